@@ -1,0 +1,3 @@
+//! Workspace-level tests live in `tests/tests/*.rs` (Rust, against the packaged `.fmu` files in
+//! `target/fmu/`) and `tests/python/` (fmpy, libcosim, PythonFMU). This crate exists because a
+//! virtual workspace never compiles a root `tests/` folder; it has no code of its own.
