@@ -1,1 +1,138 @@
-//! (being written)
+//! The FMI 2.0 co-simulation export layer shared by every FMU crate of the workspace.
+//!
+//! An FMU crate writes its model as plain Rust: a variable table
+//! ([`declare_variables!`]), a [`ModelInfo`], and an implementation of [`Model`] whose methods
+//! see only [`Values`] and `f64` times. One line, `fmi2::export_fmi2!(MyModel);`, then emits
+//! the 34 `extern "C"` functions of the standard inside that crate (a `#[no_mangle]` function
+//! defined in a dependency rlib is not reliably exported from a cdylib) plus two functions the
+//! packager uses to read the model description and documentation out of the very binary it
+//! ships, so XML and binary cannot drift.
+//!
+//! Everything that touches raw pointers lives here, in [`ffi`]; the generic instance logic in
+//! [`instance`] is safe Rust and is what the in-process tests drive. The state machine and the
+//! error policy are one table in [`machine`]. Every entry point runs inside a panic boundary:
+//! a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the instance.
+//!
+//! There is no global mutable state: each instance owns its values, its model, its copy of the
+//! callbacks and its instance name, so any number of instances coexist in one process.
+
+pub mod describe;
+pub mod ffi;
+pub mod instance;
+pub mod logger;
+pub mod machine;
+pub mod snapshot;
+pub mod types;
+pub mod uri;
+pub mod variable;
+
+pub use describe::{describe, documentation_html, DescribeError};
+pub use instance::Instance;
+pub use logger::{Category, Logger};
+pub use machine::State;
+pub use types::Status;
+pub use variable::{boolean, enumeration, integer, real, Kind, Value, Values, Variable};
+
+/// One item of an Enumeration type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumItem {
+    pub name: &'static str,
+    pub value: i32,
+    pub description: &'static str,
+}
+
+/// An Enumeration type of the model description (for mode parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [EnumItem],
+}
+
+/// What the model description says about the model apart from its variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    /// The `modelIdentifier`: the name of the shared library and of the `.fmu`.
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub can_handle_variable_communication_step_size: bool,
+    pub default_start_time: f64,
+    pub default_stop_time: f64,
+    pub default_step_size: f64,
+    pub enumerations: &'static [EnumerationType],
+    /// Paragraphs for `documentation/index.html` (plain text; blank lines separate paragraphs).
+    pub documentation: &'static str,
+}
+
+/// How a step ended when it did not fail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The step reached `t + h`.
+    Complete,
+    /// The model could not go on: it stopped at `last_successful_time` (absolute time), and
+    /// cannot be continued when `terminated` is true.
+    Discard {
+        last_successful_time: f64,
+        terminated: bool,
+        reason: &'static str,
+    },
+}
+
+/// Why a step was refused or failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// The arguments are wrong (for example a step size the model cannot take); the model has
+    /// changed nothing and the instance stays in stepComplete.
+    Usage(String),
+    /// The computation failed; the instance moves to the error state.
+    Model(String),
+}
+
+/// A non-physical or inconsistent parameter set. `message` names the variable and its value;
+/// `variable` is the name alone, for programs.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct ParameterError {
+    pub variable: &'static str,
+    pub message: String,
+}
+
+/// A model as the export layer sees it.
+///
+/// The layer owns the [`Values`] (every variable, indexed by value reference) and passes them
+/// in; the model owns whatever it derives from them (filters, integrator state). `Clone` is
+/// what fmi2GetFMUstate stores.
+pub trait Model: Clone + Send + Sized + 'static {
+    /// Everything but the variables.
+    const INFO: ModelInfo;
+    /// The variable table; a value reference is a position in it.
+    const VARIABLES: &'static [Variable];
+
+    /// A model before initialisation (start values not yet checked).
+    fn new() -> Self;
+
+    /// Check a parameter set: at fmi2ExitInitializationMode for all parameters, and before a
+    /// tunable parameter is changed between steps (on a scratch copy holding the new values).
+    fn check(values: &Values) -> Result<(), ParameterError>;
+
+    /// fmi2ExitInitializationMode, after [`Model::check`] passed: build what the parameters
+    /// define and write the initial outputs.
+    fn initialize(&mut self, values: &mut Values) -> Result<(), String>;
+
+    /// Tunable parameters changed between steps (already checked): rebuild without allocating.
+    fn retune(&mut self, values: &Values) -> Result<(), String>;
+
+    /// fmi2DoStep from `t` to `t + h`, inputs as set before the call. Must not allocate. On
+    /// [`StepError::Usage`] the model must have changed nothing.
+    fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<StepOutcome, StepError>;
+
+    /// Number of `f64` words of [`Model::save_state`].
+    fn state_len(&self) -> usize;
+    /// The model's internal state (everything not in [`Values`]) as `state_len()` words.
+    fn save_state(&self, out: &mut [f64]);
+    /// Restore [`Model::save_state`] words into an initialised model: rebuild what `values`
+    /// define, then load the words, so that the model continues bit-identically.
+    fn load_state(&mut self, values: &Values, words: &[f64]) -> Result<(), String>;
+}

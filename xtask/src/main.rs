@@ -1,1 +1,93 @@
-fn main() {}
+//! Build automation for the workspace, run as `cargo xtask <command>` (the alias is in
+//! `.cargo/config.toml`), so that a fresh machine needs nothing but the Rust toolchain and
+//! python3:
+//!
+//! - `package`: build every FMU crate (a workspace member with a `cdylib` target) in release
+//!   mode and write `target/fmu/<modelIdentifier>.fmu`. The modelDescription.xml and the
+//!   documentation are read out of the freshly built library itself (its exported
+//!   `fmi2rs_model_description` / `fmi2rs_documentation`), so XML and binary cannot drift;
+//!   the XML is validated before it is zipped.
+//! - `test`: `package`, then every test: `cargo test --workspace`, then the Python tests
+//!   (fmpy, libcosim, PythonFMU) in a virtual environment `.venv/` inside the repository,
+//!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
+//!   the pins changed.
+
+mod package;
+mod python;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "Build, package and test the FSIC FMUs")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Build the FMU cdylibs in release mode and write target/fmu/<modelIdentifier>.fmu.
+    Package,
+    /// Package the FMUs, then run every test: cargo tests, then the Python tests with fmpy.
+    Test {
+        /// Extra arguments passed to pytest (for example `-k simulate`).
+        #[arg(last = true)]
+        pytest_args: Vec<String>,
+    },
+}
+
+/// The workspace root (the parent of this crate's directory).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives inside the workspace")
+        .to_path_buf()
+}
+
+/// Run a command, failing with its command line when it does not succeed.
+pub fn run(cmd: &mut Command) -> Result<()> {
+    let line = format!("{cmd:?}");
+    eprintln!("xtask: {line}");
+    let status = cmd
+        .status()
+        .with_context(|| format!("cannot start {line}"))?;
+    if !status.success() {
+        bail!("{line} failed with {status}");
+    }
+    Ok(())
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(workspace_root());
+    c
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Cmd::Package => package::package_all().map(|fmus| {
+            for f in fmus {
+                println!("{}", f.display());
+            }
+        }),
+        Cmd::Test { pytest_args } => test(&pytest_args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn test(pytest_args: &[String]) -> Result<()> {
+    let fmus = package::package_all()?;
+    run(cargo().args(["test", "--workspace", "--release"]))?;
+    python::run_pytest(&fmus, pytest_args)
+}

@@ -1,0 +1,403 @@
+//! Build the model description of a [`Model`] from its variable table and [`crate::ModelInfo`].
+//!
+//! This is the only way our XML comes into being: the packager asks the freshly built binary
+//! for it (through the exported `fmi2rs_model_description`), and fmi2Instantiate compares the
+//! importer's fmuGUID with the GUID computed here, so an XML from another build is refused.
+//!
+//! Choices written into every description:
+//! - outputs are `initial="calculated"` and change only in fmi2DoStep, so ModelStructure/Outputs
+//!   declares `dependencies=""` (no direct feedthrough) for each of them; in InitialUnknowns
+//!   their dependencies are the parameters declared with [`crate::Variable::computed_from`];
+//! - UnitDefinitions holds every unit used, with its SI base units;
+//! - the GUID is derived from the content ([`ModelDescription::content_guid`]).
+
+use model_description::{
+    BaseUnit, CoSimulation, DefaultExperiment, EnumerationItem, Initial, LogCategory,
+    ModelDescription, ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind, Unit,
+    VariableType,
+};
+
+use crate::variable::{Causality, Kind};
+use crate::Model;
+
+/// A variable table that cannot be described.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DescribeError {
+    #[error("variable \"{variable}\" uses the unit \"{unit}\", which has no SI definition here")]
+    UnknownUnit { variable: String, unit: String },
+    #[error("variable \"{variable}\" uses the undeclared Enumeration type \"{type_name}\"")]
+    UnknownEnumeration { variable: String, type_name: String },
+    #[error("variable \"{variable}\" is computed from \"{dependency}\", which is not a variable")]
+    UnknownDependency { variable: String, dependency: String },
+    #[error("the variable name \"{0}\" is declared twice")]
+    DuplicateName(String),
+}
+
+/// SI base-unit exponents (kg, m, s, A, K, mol, cd, rad) of the units our FMUs use.
+fn si(unit: &str) -> Option<[i32; 8]> {
+    Some(match unit {
+        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
+        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
+        "rad/s2" => [0, 0, -2, 0, 0, 0, 0, 1],
+        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
+        "Hz" | "1/s" => [0, 0, -1, 0, 0, 0, 0, 0],
+        "N.m" => [1, 2, -2, 0, 0, 0, 0, 0],
+        "kg.m2" => [1, 2, 0, 0, 0, 0, 0, 0],
+        "N.m.s/rad" => [1, 2, -1, 0, 0, 0, 0, -1],
+        "N.m/rad" => [1, 2, -2, 0, 0, 0, 0, -1],
+        "N.m.s2/rad" => [1, 2, 0, 0, 0, 0, 0, -1],
+        "N.m/s" => [1, 2, -3, 0, 0, 0, 0, 0],
+        _ => return None,
+    })
+}
+
+/// The model description of `M`. `generation_time` is the `generationDateAndTime` to write
+/// (an xs:dateTime); it does not enter the GUID.
+pub fn describe<M: Model>(generation_time: Option<&str>) -> Result<ModelDescription, DescribeError> {
+    let info = M::INFO;
+    let vars = M::VARIABLES;
+    for (i, v) in vars.iter().enumerate() {
+        if vars[..i].iter().any(|w| w.name == v.name) {
+            return Err(DescribeError::DuplicateName(v.name.to_string()));
+        }
+    }
+
+    let mut units: Vec<Unit> = Vec::new();
+    let mut model_variables = Vec::with_capacity(vars.len());
+    for (vr, v) in vars.iter().enumerate() {
+        let has_start = v.causality != Causality::Output;
+        let ty = match v.kind {
+            Kind::Real { unit, start } => {
+                if !unit.is_empty() && !units.iter().any(|u| u.name == unit) {
+                    let e = si(unit).ok_or_else(|| DescribeError::UnknownUnit {
+                        variable: v.name.to_string(),
+                        unit: unit.to_string(),
+                    })?;
+                    units.push(Unit {
+                        name: unit.to_string(),
+                        base_unit: Some(BaseUnit {
+                            kg: e[0],
+                            m: e[1],
+                            s: e[2],
+                            a: e[3],
+                            k: e[4],
+                            mol: e[5],
+                            cd: e[6],
+                            rad: e[7],
+                            factor: 1.0,
+                            offset: 0.0,
+                        }),
+                    });
+                }
+                VariableType::Real {
+                    declared_type: None,
+                    unit: (!unit.is_empty()).then(|| unit.to_string()),
+                    display_unit: None,
+                    min: None,
+                    max: None,
+                    nominal: None,
+                    start: has_start.then_some(start),
+                    derivative: None,
+                }
+            }
+            Kind::Integer { start } => VariableType::Integer {
+                declared_type: None,
+                min: None,
+                max: None,
+                start: has_start.then_some(start),
+            },
+            Kind::Boolean { start } => VariableType::Boolean {
+                declared_type: None,
+                start: has_start.then_some(start),
+            },
+            Kind::Enumeration { type_name, start } => {
+                if !info.enumerations.iter().any(|e| e.name == type_name) {
+                    return Err(DescribeError::UnknownEnumeration {
+                        variable: v.name.to_string(),
+                        type_name: type_name.to_string(),
+                    });
+                }
+                VariableType::Enumeration {
+                    declared_type: type_name.to_string(),
+                    min: None,
+                    max: None,
+                    start: has_start.then_some(start),
+                }
+            }
+        };
+        for dep in v.initial_dependencies {
+            if !vars.iter().any(|w| w.name == *dep) {
+                return Err(DescribeError::UnknownDependency {
+                    variable: v.name.to_string(),
+                    dependency: dep.to_string(),
+                });
+            }
+        }
+        model_variables.push(ScalarVariable {
+            name: v.name.to_string(),
+            value_reference: vr as u32,
+            description: (!v.description.is_empty()).then(|| v.description.to_string()),
+            causality: v.causality,
+            variability: v.variability,
+            initial: (v.causality == Causality::Output).then_some(Initial::Calculated),
+            can_handle_multiple_set_per_time_instant: None,
+            ty,
+        });
+    }
+
+    let index_of = |name: &str| vars.iter().position(|w| w.name == name).map(|i| i as u32 + 1);
+    let model_structure = ModelStructure::derive(
+        &model_variables,
+        |_| Some(Vec::new()),
+        |sv| {
+            let v = vars.iter().find(|w| w.name == sv.name)?;
+            Some(v.initial_dependencies.iter().filter_map(|d| index_of(d)).collect())
+        },
+    );
+
+    let md = ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.model_name.into(),
+        guid: String::new(),
+        description: Some(info.description.into()),
+        author: None,
+        version: Some(info.version.into()),
+        copyright: None,
+        license: Some("MIT OR Apache-2.0".into()),
+        generation_tool: Some(format!("fmi2 export layer {}", env!("CARGO_PKG_VERSION"))),
+        generation_date_and_time: generation_time.map(str::to_string),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: None,
+        model_exchange: None,
+        co_simulation: Some(CoSimulation {
+            model_identifier: info.model_identifier.into(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: info
+                .can_handle_variable_communication_step_size,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
+        unit_definitions: units,
+        type_definitions: info
+            .enumerations
+            .iter()
+            .map(|e| SimpleType {
+                name: e.name.into(),
+                description: (!e.description.is_empty()).then(|| e.description.to_string()),
+                kind: SimpleTypeKind::Enumeration {
+                    quantity: None,
+                    items: e
+                        .items
+                        .iter()
+                        .map(|it| EnumerationItem {
+                            name: it.name.into(),
+                            value: it.value,
+                            description: (!it.description.is_empty())
+                                .then(|| it.description.to_string()),
+                        })
+                        .collect(),
+                },
+            })
+            .collect(),
+        log_categories: crate::logger::CATEGORIES
+            .iter()
+            .map(|(_, name, description)| LogCategory {
+                name: name.to_string(),
+                description: Some(description.to_string()),
+            })
+            .collect(),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(info.default_start_time),
+            stop_time: Some(info.default_stop_time),
+            tolerance: None,
+            step_size: Some(info.default_step_size),
+        }),
+        model_variables,
+        model_structure,
+    };
+    Ok(md.with_content_guid())
+}
+
+/// Current UTC time as an xs:dateTime (`YYYY-MM-DDThh:mm:ssZ`), or the time given by the
+/// `SOURCE_DATE_EPOCH` environment variable (reproducible builds).
+pub fn generation_time_now() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<i64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs() as i64)
+                .unwrap_or(0)
+        });
+    xs_date_time(secs)
+}
+
+/// Seconds since 1970-01-01T00:00:00Z as an xs:dateTime in UTC.
+pub fn xs_date_time(secs: i64) -> String {
+    let days = secs.div_euclid(86_400);
+    let rem = secs.rem_euclid(86_400);
+    // Civil date from days since the epoch (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + (m <= 2) as i64;
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        (rem / 60) % 60,
+        rem % 60
+    )
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `documentation/index.html`: the model's documentation paragraphs and a table of every
+/// variable, generated from the same description as the XML.
+pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
+    let mut out = String::new();
+    out.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\">");
+    out.push_str(&format!("<title>{}</title>", html_escape(&md.model_name)));
+    out.push_str(
+        "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}\
+         table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;\
+         text-align:left}</style></head>\n<body>\n",
+    );
+    out.push_str(&format!("<h1>{}</h1>\n", html_escape(&md.model_name)));
+    if let Some(d) = &md.description {
+        out.push_str(&format!("<p><em>{}</em></p>\n", html_escape(d)));
+    }
+    for para in M::INFO.documentation.split("\n\n") {
+        let para = para.trim();
+        if !para.is_empty() {
+            out.push_str(&format!("<p>{}</p>\n", html_escape(para)));
+        }
+    }
+    out.push_str(&format!(
+        "<p>GUID <code>{}</code>, FMI {} co-simulation, model identifier <code>{}</code>.</p>\n",
+        html_escape(&md.guid),
+        md.fmi_version,
+        html_escape(info_identifier(md))
+    ));
+    out.push_str(
+        "<h2>Variables</h2>\n<table>\n<tr><th>value reference</th><th>name</th>\
+         <th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th>\
+         <th>description</th></tr>\n",
+    );
+    for v in &md.model_variables {
+        let (ty, unit, start) = match &v.ty {
+            VariableType::Real { unit, start, .. } => (
+                "Real".to_string(),
+                unit.clone().unwrap_or_default(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            VariableType::Integer { start, .. } => (
+                "Integer".into(),
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            VariableType::Boolean { start, .. } => (
+                "Boolean".into(),
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            VariableType::String { start, .. } => {
+                ("String".into(), String::new(), start.clone().unwrap_or_default())
+            }
+            VariableType::Enumeration {
+                declared_type,
+                start,
+                ..
+            } => {
+                let item = md.simple_type(declared_type).and_then(|t| match &t.kind {
+                    SimpleTypeKind::Enumeration { items, .. } => items
+                        .iter()
+                        .find(|it| Some(it.value) == *start)
+                        .map(|it| it.name.clone()),
+                    _ => None,
+                });
+                (
+                    format!("Enumeration {declared_type}"),
+                    String::new(),
+                    match (start, item) {
+                        (Some(s), Some(n)) => format!("{s} ({n})"),
+                        (Some(s), None) => s.to_string(),
+                        _ => String::new(),
+                    },
+                )
+            }
+        };
+        out.push_str(&format!(
+            "<tr><td>{}</td><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            v.value_reference,
+            html_escape(&v.name),
+            v.causality,
+            v.variability,
+            html_escape(&ty),
+            html_escape(&unit),
+            html_escape(&start),
+            html_escape(v.description.as_deref().unwrap_or("")),
+        ));
+    }
+    out.push_str("</table>\n");
+    for t in &md.type_definitions {
+        if let SimpleTypeKind::Enumeration { items, .. } = &t.kind {
+            out.push_str(&format!("<h3>Enumeration {}</h3>\n<ul>\n", html_escape(&t.name)));
+            for it in items {
+                out.push_str(&format!(
+                    "<li>{} = <code>{}</code>: {}</li>\n",
+                    it.value,
+                    html_escape(&it.name),
+                    html_escape(it.description.as_deref().unwrap_or(""))
+                ));
+            }
+            out.push_str("</ul>\n");
+        }
+    }
+    out.push_str("</body>\n</html>\n");
+    out
+}
+
+fn info_identifier(md: &ModelDescription) -> &str {
+    md.co_simulation
+        .as_ref()
+        .map(|c| c.model_identifier.as_str())
+        .unwrap_or("")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn xs_date_time_of_known_instants() {
+        assert_eq!(xs_date_time(0), "1970-01-01T00:00:00Z");
+        assert_eq!(xs_date_time(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(xs_date_time(1_796_983_445), "2026-12-11T10:04:05Z");
+    }
+
+    #[test]
+    fn every_unit_has_si_exponents() {
+        for u in ["rad", "rad/s", "s", "N.m", "kg.m2", "N.m.s/rad", "N.m/rad"] {
+            assert!(si(u).is_some(), "{u}");
+        }
+        assert!(si("furlong").is_none());
+    }
+}

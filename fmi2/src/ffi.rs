@@ -1,0 +1,1048 @@
+//! The C boundary: every `extern "C"` fmi2 function of an FMU forwards to one generic function
+//! here (emitted by [`export_fmi2!`](crate::export_fmi2)), which
+//! 1. checks the component pointer (NULL, or not one of our live instances: fmi2Error),
+//! 2. turns C arrays and strings into slices (`nvr > 0` with a NULL array: fmi2Error),
+//! 3. runs the safe [`Instance`] method inside a panic boundary: a panic becomes fmi2Error
+//!    (NULL from fmi2Instantiate), is logged, and poisons the instance.
+//!
+//! All of the export side's `unsafe` is in this module.
+
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Instance, InstantiateArgs, INSTANCE_MAGIC};
+use crate::machine::Call;
+use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
+use crate::types::*;
+use crate::Model;
+
+/// The text of a panic payload.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// Borrow the instance behind a component pointer, if it is one of ours.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet freed.
+unsafe fn instance<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Instance<M>> {
+    if c.is_null() {
+        return None;
+    }
+    // SAFETY: per the contract, a non-NULL `c` points to a live `Instance<M>`; the magic check
+    // is a second line of defence against an importer passing a stale or foreign pointer.
+    let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    (inst.magic == INSTANCE_MAGIC).then_some(inst)
+}
+
+/// Run `body` on the instance behind `c` inside the panic boundary.
+///
+/// # Safety
+/// As [`instance`].
+unsafe fn guarded<M: Model, R>(
+    c: Fmi2Component,
+    function: &'static str,
+    fail: R,
+    body: impl FnOnce(&mut Instance<M>) -> R,
+) -> R {
+    // SAFETY: forwarded contract of `instance`.
+    let Some(inst) = (unsafe { instance::<M>(c) }) else {
+        return fail;
+    };
+    let ptr: *mut Instance<M> = inst;
+    // SAFETY: `ptr` is the live instance borrowed above; the closure holds the only borrow.
+    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *ptr }))) {
+        Ok(r) => r,
+        Err(payload) => {
+            // SAFETY: the borrow held by the closure ended with the unwind.
+            unsafe { &mut *ptr }.poison(function, &panic_message(payload.as_ref()));
+            fail
+        }
+    }
+}
+
+/// A C array as a slice; `None` for a NULL pointer with `n > 0`.
+///
+/// # Safety
+/// A non-NULL `p` must point to `n` valid elements for the duration of the call.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: per the contract, `p` points to `n` initialised elements.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// A mutable C array as a slice; `None` for a NULL pointer with `n > 0`.
+///
+/// # Safety
+/// A non-NULL `p` must point to `n` writable elements for the duration of the call.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: per the contract, `p` points to `n` writable elements.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// A C string, `None` for NULL.
+///
+/// # Safety
+/// A non-NULL `p` must point to a NUL-terminated string valid for the duration of the call.
+unsafe fn string<'a>(p: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: per the contract, `p` is NUL-terminated.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy())
+    }
+}
+
+fn null_array<M: Model>(inst: &Instance<M>, function: &str, array: &str, n: usize) -> Status {
+    inst.usage(
+        function,
+        format_args!("{array} is NULL while its length is {n}"),
+    )
+}
+
+/// fmi2GetTypesPlatform.
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// fmi2GetVersion.
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// fmi2Instantiate.
+///
+/// # Safety
+/// The string arguments must be NULL or NUL-terminated; `functions` NULL or a valid struct.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    guid: Fmi2String,
+    resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
+    visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: per the contract of this function.
+        let name = unsafe { string(instance_name) }.unwrap_or_default();
+        // SAFETY: as above.
+        let guid = unsafe { string(guid) };
+        // SAFETY: as above.
+        let resources = unsafe { string(resource_location) };
+        // SAFETY: a non-NULL `functions` points to a valid struct; we copy it, because the
+        // importer's struct is only guaranteed for the duration of this call.
+        let callbacks = (!functions.is_null()).then(|| unsafe { functions.read() });
+        Instance::<M>::instantiate(InstantiateArgs {
+            instance_name: &name,
+            fmu_type,
+            guid: guid.as_deref(),
+            resource_location: resources.as_deref(),
+            callbacks,
+            visible: visible != 0,
+            logging_on: logging_on != 0,
+        })
+    }));
+    match result {
+        Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as Fmi2Component,
+        _ => std::ptr::null_mut(),
+    }
+}
+
+/// fmi2FreeInstance.
+///
+/// # Safety
+/// `c` must be NULL or a live instance of `M`; it is invalid afterwards.
+pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
+    // SAFETY: forwarded contract.
+    let Some(inst) = (unsafe { instance::<M>(c) }) else {
+        return;
+    };
+    if inst.check(Call::FreeInstance, "fmi2FreeInstance").is_err() {
+        return;
+    }
+    inst.event(format_args!("fmi2FreeInstance"));
+    inst.magic = 0;
+    // SAFETY: `c` came from Box::into_raw in `instantiate` and is freed exactly once (the magic
+    // was cleared, so a second call finds no instance).
+    let boxed = unsafe { Box::from_raw(c as *mut Instance<M>) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+/// fmi2SetDebugLogging.
+///
+/// # Safety
+/// `c` a live instance; `categories` NULL or `n` valid strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: Fmi2Component,
+    on: Fmi2Boolean,
+    n: usize,
+    categories: *const Fmi2String,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2SetDebugLogging", Status::Error, |inst| {
+            let Some(list) = slice(categories, n) else {
+                return null_array(inst, "fmi2SetDebugLogging", "categories[]", n);
+            };
+            let names: Vec<String> = list
+                .iter()
+                .map(|p| string(*p).map(|s| s.into_owned()).unwrap_or_default())
+                .collect();
+            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+            inst.set_debug_logging(on != 0, &refs)
+        })
+    }
+}
+
+/// fmi2SetupExperiment.
+///
+/// # Safety
+/// `c` a live instance.
+pub unsafe fn setup_experiment<M: Model>(
+    c: Fmi2Component,
+    tolerance_defined: Fmi2Boolean,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: f64,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2SetupExperiment", Status::Error, |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start_time,
+                (stop_time_defined != 0).then_some(stop_time),
+            )
+        })
+    }
+}
+
+/// A function of one component argument (enter/exit initialisation, terminate, reset).
+///
+/// # Safety
+/// `c` a live instance.
+pub unsafe fn simple<M: Model>(
+    c: Fmi2Component,
+    function: &'static str,
+    body: fn(&mut Instance<M>) -> Status,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe { guarded::<M, _>(c, function, Status::Error, body) }
+}
+
+macro_rules! get_fn {
+    ($(#[$m:meta])* $name:ident, $ty:ty, $method:ident, $fname:literal) => {
+        $(#[$m])*
+        /// # Safety
+        /// `c` a live instance; `vr` and `value` NULL or `nvr` valid elements.
+        pub unsafe fn $name<M: Model>(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> Status {
+            // SAFETY: forwarded contract.
+            unsafe {
+                guarded::<M, _>(c, $fname, Status::Error, |inst| {
+                    let Some(vrs) = slice(vr, nvr) else {
+                        return null_array(inst, $fname, "vr[]", nvr);
+                    };
+                    let Some(out) = slice_mut(value, nvr) else {
+                        return null_array(inst, $fname, "value[]", nvr);
+                    };
+                    inst.$method(vrs, out)
+                })
+            }
+        }
+    };
+}
+
+macro_rules! set_fn {
+    ($(#[$m:meta])* $name:ident, $ty:ty, $method:ident, $fname:literal) => {
+        $(#[$m])*
+        /// # Safety
+        /// `c` a live instance; `vr` and `value` NULL or `nvr` valid elements.
+        pub unsafe fn $name<M: Model>(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> Status {
+            // SAFETY: forwarded contract.
+            unsafe {
+                guarded::<M, _>(c, $fname, Status::Error, |inst| {
+                    let Some(vrs) = slice(vr, nvr) else {
+                        return null_array(inst, $fname, "vr[]", nvr);
+                    };
+                    let Some(vals) = slice(value, nvr) else {
+                        return null_array(inst, $fname, "value[]", nvr);
+                    };
+                    inst.$method(vrs, vals)
+                })
+            }
+        }
+    };
+}
+
+get_fn!(
+    /// fmi2GetReal.
+    get_real, f64, get_real, "fmi2GetReal"
+);
+get_fn!(
+    /// fmi2GetInteger.
+    get_integer, c_int, get_integer, "fmi2GetInteger"
+);
+get_fn!(
+    /// fmi2GetBoolean.
+    get_boolean, Fmi2Boolean, get_boolean, "fmi2GetBoolean"
+);
+set_fn!(
+    /// fmi2SetReal.
+    set_real, f64, set_real, "fmi2SetReal"
+);
+set_fn!(
+    /// fmi2SetInteger.
+    set_integer, c_int, set_integer, "fmi2SetInteger"
+);
+set_fn!(
+    /// fmi2SetBoolean.
+    set_boolean, Fmi2Boolean, set_boolean, "fmi2SetBoolean"
+);
+
+/// fmi2GetString / fmi2SetString (no String variables: any value reference is refused).
+///
+/// # Safety
+/// `c` a live instance; `vr` and `value` NULL or `nvr` valid elements.
+pub unsafe fn string_access<M: Model>(
+    c: Fmi2Component,
+    function: &'static str,
+    call: Call,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const c_void,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, function, Status::Error, |inst| {
+            let Some(vrs) = slice(vr, nvr) else {
+                return null_array(inst, function, "vr[]", nvr);
+            };
+            if nvr > 0 && value.is_null() {
+                return null_array(inst, function, "value[]", nvr);
+            }
+            inst.string_access(function, call, vrs)
+        })
+    }
+}
+
+/// fmi2DoStep.
+///
+/// # Safety
+/// `c` a live instance.
+pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe { guarded::<M, _>(c, "fmi2DoStep", Status::Error, |inst| inst.do_step(t, h)) }
+}
+
+/// fmi2GetStatus.
+///
+/// # Safety
+/// `c` a live instance; `value` NULL or writable.
+pub unsafe fn get_status<M: Model>(c: Fmi2Component, kind: c_int, value: *mut c_int) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2GetStatus", Status::Error, |inst| {
+            if value.is_null() {
+                return null_array(inst, "fmi2GetStatus", "value", 1);
+            }
+            match inst.get_status(kind) {
+                Ok(s) => {
+                    // SAFETY: `value` is non-NULL and writable per the contract.
+                    *value = s as c_int;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// fmi2GetRealStatus.
+///
+/// # Safety
+/// `c` a live instance; `value` NULL or writable.
+pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: c_int, value: *mut f64) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2GetRealStatus", Status::Error, |inst| {
+            if value.is_null() {
+                return null_array(inst, "fmi2GetRealStatus", "value", 1);
+            }
+            match inst.get_real_status(kind) {
+                Ok(x) => {
+                    // SAFETY: `value` is non-NULL and writable per the contract.
+                    *value = x;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// fmi2GetBooleanStatus.
+///
+/// # Safety
+/// `c` a live instance; `value` NULL or writable.
+pub unsafe fn get_boolean_status<M: Model>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2GetBooleanStatus", Status::Error, |inst| {
+            if value.is_null() {
+                return null_array(inst, "fmi2GetBooleanStatus", "value", 1);
+            }
+            match inst.get_boolean_status(kind) {
+                Ok(b) => {
+                    // SAFETY: `value` is non-NULL and writable per the contract.
+                    *value = b as Fmi2Boolean;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// fmi2GetIntegerStatus / fmi2GetStringStatus.
+///
+/// # Safety
+/// `c` a live instance.
+pub unsafe fn other_status<M: Model>(c: Fmi2Component, function: &'static str, kind: c_int) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe { guarded::<M, _>(c, function, Status::Error, |inst| inst.other_status(function, kind)) }
+}
+
+/// The functions of capabilities the FMU does not claim.
+///
+/// # Safety
+/// `c` a live instance.
+pub unsafe fn unsupported<M: Model>(
+    c: Fmi2Component,
+    function: &'static str,
+    call: Call,
+    capability: &'static str,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, function, Status::Error, |inst| {
+            inst.unsupported(function, call, capability)
+        })
+    }
+}
+
+/// Borrow a snapshot behind an `fmi2FMUstate`, if it is one of ours.
+///
+/// # Safety
+/// `s` NULL or a pointer from [`get_fmu_state`] / [`deserialize_fmu_state`] of the same `M`.
+unsafe fn snapshot<'a, M: Model>(s: Fmi2FmuState) -> Option<&'a mut Snapshot<M>> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: per the contract; the magic check guards against foreign pointers.
+    let snap = unsafe { &mut *(s as *mut Snapshot<M>) };
+    (snap.magic == SNAPSHOT_MAGIC).then_some(snap)
+}
+
+/// fmi2GetFMUstate: a new state, or an update of the one `*state` points to.
+///
+/// # Safety
+/// `c` a live instance; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2GetFMUstate", Status::Error, |inst| {
+            if state.is_null() {
+                return null_array(inst, "fmi2GetFMUstate", "FMUstate", 1);
+            }
+            if let Some(existing) = snapshot::<M>(*state) {
+                return inst.update_fmu_state(existing);
+            }
+            match inst.get_fmu_state() {
+                Ok(snap) => {
+                    *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// fmi2SetFMUstate.
+///
+/// # Safety
+/// `c` a live instance; `state` NULL or one of our states.
+pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2SetFMUstate", Status::Error, |inst| match snapshot::<M>(state) {
+            Some(snap) => inst.set_fmu_state(snap),
+            None => inst.usage(
+                "fmi2SetFMUstate",
+                format_args!("FMUstate is NULL or not a state of this FMU"),
+            ),
+        })
+    }
+}
+
+/// fmi2FreeFMUstate.
+///
+/// # Safety
+/// `c` a live instance; `state` NULL or a valid pointer to NULL or one of our states.
+pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, "fmi2FreeFMUstate", Status::Error, |inst| {
+            if let Err(s) = inst.check(Call::FmuState, "fmi2FreeFMUstate") {
+                return s;
+            }
+            if state.is_null() || (*state).is_null() {
+                return Status::Ok;
+            }
+            match snapshot::<M>(*state) {
+                Some(snap) => {
+                    snap.magic = 0;
+                    drop(Box::from_raw(snap as *mut Snapshot<M>));
+                    *state = std::ptr::null_mut();
+                    Status::Ok
+                }
+                None => inst.usage(
+                    "fmi2FreeFMUstate",
+                    format_args!("FMUstate is not a state of this FMU"),
+                ),
+            }
+        })
+    }
+}
+
+/// fmi2SerializedFMUstateSize.
+///
+/// # Safety
+/// `c` a live instance; `state` one of our states; `size` NULL or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, F, Status::Error, |inst| {
+            if let Err(s) = inst.check(Call::FmuState, F) {
+                return s;
+            }
+            if size.is_null() {
+                return null_array(inst, F, "size", 1);
+            }
+            match snapshot::<M>(state) {
+                Some(snap) => {
+                    *size = snap.serialize().len();
+                    Status::Ok
+                }
+                None => inst.usage(F, format_args!("FMUstate is NULL or not a state of this FMU")),
+            }
+        })
+    }
+}
+
+/// fmi2SerializeFMUstate.
+///
+/// # Safety
+/// `c` a live instance; `state` one of our states; `bytes` NULL or `size` writable bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut Fmi2Byte,
+    size: usize,
+) -> Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, F, Status::Error, |inst| {
+            if let Err(s) = inst.check(Call::FmuState, F) {
+                return s;
+            }
+            let Some(snap) = snapshot::<M>(state) else {
+                return inst.usage(F, format_args!("FMUstate is NULL or not a state of this FMU"));
+            };
+            let data = snap.serialize();
+            if size < data.len() {
+                return inst.usage(
+                    F,
+                    format_args!(
+                        "the buffer holds {size} bytes, the state needs {} (ask \
+                         fmi2SerializedFMUstateSize)",
+                        data.len()
+                    ),
+                );
+            }
+            let Some(out) = slice_mut(bytes as *mut u8, data.len()) else {
+                return null_array(inst, F, "serializedState[]", size);
+            };
+            out.copy_from_slice(&data);
+            Status::Ok
+        })
+    }
+}
+
+/// fmi2DeSerializeFMUstate.
+///
+/// # Safety
+/// `c` a live instance; `bytes` NULL or `size` readable bytes; `state` NULL or a valid pointer
+/// to NULL or one of our states.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, F, Status::Error, |inst| {
+            if let Err(s) = inst.check(Call::FmuState, F) {
+                return s;
+            }
+            if state.is_null() {
+                return null_array(inst, F, "FMUstate", 1);
+            }
+            let Some(data) = slice(bytes as *const u8, size) else {
+                return null_array(inst, F, "serializedState[]", size);
+            };
+            match Snapshot::<M>::deserialize(data) {
+                Ok(snap) => {
+                    if let Some(existing) = snapshot::<M>(*state) {
+                        *existing = snap;
+                    } else {
+                        *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+                    }
+                    Status::Ok
+                }
+                Err(e) => inst.usage(F, format_args!("refused: {e}")),
+            }
+        })
+    }
+}
+
+/// Copy `text` and a NUL into `buf` when it fits; return the text's length (0 on failure).
+///
+/// # Safety
+/// `buf` NULL or `len` writable bytes.
+unsafe fn export_text(text: Option<String>, buf: *mut c_char, len: usize) -> usize {
+    let Some(text) = text else { return 0 };
+    let bytes = text.as_bytes();
+    if !buf.is_null() && len > bytes.len() {
+        // SAFETY: `buf` has `len > bytes.len()` writable bytes per the contract.
+        unsafe {
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf as *mut u8, bytes.len());
+            *buf.add(bytes.len()) = 0;
+        }
+    }
+    bytes.len()
+}
+
+/// `fmi2rs_model_description`: the packager reads the XML out of the binary it ships. Writes
+/// the NUL-terminated XML into `buf` when `len` is large enough and returns its length in
+/// bytes (without the NUL); 0 if the description cannot be built.
+///
+/// # Safety
+/// `buf` NULL or `len` writable bytes.
+pub unsafe fn model_description_export<M: Model>(buf: *mut c_char, len: usize) -> usize {
+    let now = crate::describe::generation_time_now();
+    let text = catch_unwind(|| crate::describe::<M>(Some(&now)).ok().map(|md| md.to_xml()))
+        .ok()
+        .flatten();
+    // SAFETY: forwarded contract.
+    unsafe { export_text(text, buf, len) }
+}
+
+/// `fmi2rs_documentation`: `documentation/index.html`, as [`model_description_export`].
+///
+/// # Safety
+/// `buf` NULL or `len` writable bytes.
+pub unsafe fn documentation_export<M: Model>(buf: *mut c_char, len: usize) -> usize {
+    let text = catch_unwind(|| {
+        crate::describe::<M>(None)
+            .ok()
+            .map(|md| crate::describe::documentation_html::<M>(&md))
+    })
+    .ok()
+    .flatten();
+    // SAFETY: forwarded contract.
+    unsafe { export_text(text, buf, len) }
+}
+
+/// Emit the 34 FMI 2.0 common and co-simulation functions (and the two functions the packager
+/// reads the model description and documentation with) for the model type `$model`. Invoke
+/// once, at the root of an FMU crate.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        const _: () = {
+            use ::std::ffi::{c_char, c_int, c_void};
+            use $crate::ffi;
+            use $crate::machine::Call;
+            use $crate::types::*;
+            type M = $model;
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                ffi::get_types_platform()
+            }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                ffi::get_version()
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                categories: *const Fmi2String,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::set_debug_logging::<M>(c, on, n, categories) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: Fmi2String,
+                fmu_type: c_int,
+                guid: Fmi2String,
+                resources: Fmi2String,
+                functions: *const CallbackFunctions,
+                visible: Fmi2Boolean,
+                logging_on: Fmi2Boolean,
+            ) -> Fmi2Component {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::instantiate::<M>(name, fmu_type, guid, resources, functions, visible, logging_on)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::free_instance::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                tolerance_defined: Fmi2Boolean,
+                tolerance: f64,
+                start: f64,
+                stop_defined: Fmi2Boolean,
+                stop: f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::setup_experiment::<M>(c, tolerance_defined, tolerance, start, stop_defined, stop)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::simple::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode())
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::simple::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode())
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::simple::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::simple::<M>(c, "fmi2Reset", |i| i.reset()) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *mut f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_real::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *mut c_int,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_integer::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *mut Fmi2Boolean,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_boolean::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *mut Fmi2String,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::string_access::<M>(c, "fmi2GetString", Call::GetValues, vr, nvr, value as *const c_void)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *const f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::set_real::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *const c_int,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::set_integer::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *const Fmi2Boolean,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::set_boolean::<M>(c, vr, nvr, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                nvr: usize,
+                value: *const Fmi2String,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::string_access::<M>(c, "fmi2SetString", Call::SetValues, vr, nvr, value as *const c_void)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_fmu_state::<M>(c, state) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::set_fmu_state::<M>(c, state) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::free_fmu_state::<M>(c, state) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                state: Fmi2FmuState,
+                size: *mut usize,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::serialized_fmu_state_size::<M>(c, state, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                state: Fmi2FmuState,
+                bytes: *mut Fmi2Byte,
+                size: usize,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::serialize_fmu_state::<M>(c, state, bytes, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                bytes: *const Fmi2Byte,
+                size: usize,
+                state: *mut Fmi2FmuState,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::deserialize_fmu_state::<M>(c, bytes, size, state) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Fmi2Component,
+                _unknown: *const Fmi2ValueReference,
+                _n_unknown: usize,
+                _known: *const Fmi2ValueReference,
+                _n_known: usize,
+                _dv_known: *const f64,
+                _dv_unknown: *mut f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        "fmi2GetDirectionalDerivative",
+                        Call::GetDirectionalDerivative,
+                        "providesDirectionalDerivative=\"false\"",
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _nvr: usize,
+                _order: *const c_int,
+                _value: *const f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        "fmi2SetRealInputDerivatives",
+                        Call::SetRealInputDerivatives,
+                        "canInterpolateInputs=\"false\"",
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _nvr: usize,
+                _order: *const c_int,
+                _value: *mut f64,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        "fmi2GetRealOutputDerivatives",
+                        Call::GetRealOutputDerivatives,
+                        "maxOutputDerivativeOrder=\"0\"",
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Fmi2Component,
+                t: f64,
+                h: f64,
+                no_set_prior: Fmi2Boolean,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::do_step::<M>(c, t, h, no_set_prior) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe {
+                    ffi::unsupported::<M>(
+                        c,
+                        "fmi2CancelStep",
+                        Call::CancelStep,
+                        "canRunAsynchronuously=\"false\" (steps never stay in progress)",
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut c_int) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_status::<M>(c, kind, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut f64) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_real_status::<M>(c, kind, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut c_int) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::other_status::<M>(c, "fmi2GetIntegerStatus", kind) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                value: *mut Fmi2Boolean,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::get_boolean_status::<M>(c, kind, value) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                _value: *mut Fmi2String,
+            ) -> Status {
+                // SAFETY: the importer upholds the FMI calling contract.
+                unsafe { ffi::other_status::<M>(c, "fmi2GetStringStatus", kind) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2rs_model_description(buf: *mut c_char, len: usize) -> usize {
+                // SAFETY: the packager passes a buffer of `len` bytes or NULL.
+                unsafe { ffi::model_description_export::<M>(buf, len) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2rs_documentation(buf: *mut c_char, len: usize) -> usize {
+                // SAFETY: the packager passes a buffer of `len` bytes or NULL.
+                unsafe { ffi::documentation_export::<M>(buf, len) }
+            }
+        };
+    };
+}

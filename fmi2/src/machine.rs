@@ -1,0 +1,278 @@
+//! The co-simulation state machine of FMI 2.0 (section 4.2.4), written as one table.
+//!
+//! | call \ state                          | inst | init | done | fail | canc | term | err |
+//! |---------------------------------------|------|------|------|------|------|------|-----|
+//! | fmi2SetDebugLogging                   |  x   |  x   |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2FreeInstance, fmi2Reset           |  x   |  x   |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2SetupExperiment                   |  x   |      |      |      |      |      |     |
+//! | fmi2EnterInitializationMode           |  x   |      |      |      |      |      |     |
+//! | fmi2ExitInitializationMode            |      |  x   |      |      |      |      |     |
+//! | fmi2Terminate                         |      |      |  x   |  x   |      |      |     |
+//! | fmi2Get{Real,Integer,Boolean,String}  |      |  x   |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2Set{Real,Integer,Boolean,String}  |  x   |  x   |  x   |      |      |      |     |
+//! | FMU state (get/set/free/serialise)    |  x   |  x   |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2GetDirectionalDerivative          |      |  x   |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2SetRealInputDerivatives           |  x   |  x   |  x   |      |      |      |     |
+//! | fmi2GetRealOutputDerivatives          |      |      |  x   |  x   |  x   |  x   |  x  |
+//! | fmi2DoStep                            |      |      |  x   |      |      |      |     |
+//! | fmi2CancelStep                        |      |      |      |      |      |      |     |
+//! | fmi2Get*Status                        |      |      |  x   |  x   |  x   |  x   |  x  |
+//!
+//! (inst = instantiated, init = initializationMode, done = stepComplete, fail = stepFailed,
+//! canc = stepCanceled, term = terminated, err = error.) fmi2CancelStep is legal only in
+//! stepInProgress, which a synchronous FMU never enters. In `fatal` nothing is legal.
+//!
+//! Which of the standard's variables a set call may touch in a legal state is the second half
+//! of the policy, decided per variable by [`settable`].
+//!
+//! Our error policy on top of the standard:
+//! - a **usage error** (a call illegal in the current state, a bad argument, an unknown or
+//!   unsettable variable, a NaN or infinite Real) returns fmi2Error with a logged reason,
+//!   stores nothing and leaves the state as it was;
+//! - a **model error** (a non-physical parameter combination found at
+//!   fmi2ExitInitializationMode, a failed computation inside a step) returns fmi2Error and
+//!   moves the instance to `error`, from which fmi2SetFMUstate or fmi2Reset recover;
+//! - a **panic** inside an entry point is a model error that also poisons the instance: from
+//!   then on it accepts only fmi2Reset and fmi2FreeInstance;
+//! - a step whose state stops being finite returns fmi2Discard and moves to `stepFailed` with
+//!   fmi2Terminated = true.
+//! Get*Status are also legal in `error` (the standard leaves them out), so a master can always
+//! ask why a run ended.
+
+use crate::variable::{Causality, Variability, Variable};
+
+/// The states of a co-simulation slave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl State {
+    /// Every state, for exhaustive tests.
+    pub const ALL: [State; 8] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::StepCanceled,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+    ];
+
+    /// The standard's name of the state.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Instantiated => "instantiated",
+            State::InitializationMode => "initializationMode",
+            State::StepComplete => "stepComplete",
+            State::StepFailed => "stepFailed",
+            State::StepCanceled => "stepCanceled",
+            State::Terminated => "terminated",
+            State::Error => "error",
+            State::Fatal => "fatal",
+        }
+    }
+
+    pub(crate) fn code(self) -> u8 {
+        State::ALL.iter().position(|s| *s == self).unwrap_or(0) as u8
+    }
+
+    pub(crate) fn from_code(code: u8) -> Option<State> {
+        State::ALL.get(code as usize).copied()
+    }
+}
+
+/// The groups of entry points that share a row of the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Call {
+    SetDebugLogging,
+    FreeInstance,
+    Reset,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    GetValues,
+    SetValues,
+    FmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+impl Call {
+    /// Every row of the table, for exhaustive tests.
+    pub const ALL: [Call; 16] = [
+        Call::SetDebugLogging,
+        Call::FreeInstance,
+        Call::Reset,
+        Call::SetupExperiment,
+        Call::EnterInitializationMode,
+        Call::ExitInitializationMode,
+        Call::Terminate,
+        Call::GetValues,
+        Call::SetValues,
+        Call::FmuState,
+        Call::GetDirectionalDerivative,
+        Call::SetRealInputDerivatives,
+        Call::GetRealOutputDerivatives,
+        Call::DoStep,
+        Call::CancelStep,
+        Call::GetStatus,
+    ];
+}
+
+/// Whether `call` is legal in `state` (the table above).
+pub fn allowed(call: Call, state: State) -> bool {
+    use State::*;
+    let states: &[State] = match call {
+        Call::SetDebugLogging | Call::FreeInstance | Call::Reset | Call::FmuState => &[
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ],
+        Call::SetupExperiment | Call::EnterInitializationMode => &[Instantiated],
+        Call::ExitInitializationMode => &[InitializationMode],
+        Call::Terminate => &[StepComplete, StepFailed],
+        Call::GetValues | Call::GetDirectionalDerivative => &[
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ],
+        Call::SetValues | Call::SetRealInputDerivatives => {
+            &[Instantiated, InitializationMode, StepComplete]
+        }
+        Call::GetRealOutputDerivatives | Call::GetStatus => {
+            &[StepComplete, StepFailed, StepCanceled, Terminated, Error]
+        }
+        Call::DoStep => &[StepComplete],
+        Call::CancelStep => &[],
+    };
+    states.contains(&state)
+}
+
+/// Whether a poisoned (panicked) instance still accepts `call`.
+pub fn allowed_when_poisoned(call: Call) -> bool {
+    matches!(call, Call::FreeInstance | Call::Reset)
+}
+
+/// Why a set call may not touch a variable in a state where set calls are legal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refusal {
+    /// Outputs, calculated parameters, locals, the independent variable and constants.
+    NeverSettable,
+    /// A fixed parameter after fmi2ExitInitializationMode.
+    FixedAfterInitialization,
+}
+
+/// Whether `variable` may be set in `state` (one of the states where fmi2Set* is legal).
+pub fn settable(variable: &Variable, state: State) -> Result<(), Refusal> {
+    let before_exit = matches!(state, State::Instantiated | State::InitializationMode);
+    match (variable.causality, variable.variability) {
+        (_, Variability::Constant) => Err(Refusal::NeverSettable),
+        (Causality::Input, _) => Ok(()),
+        (Causality::Parameter, Variability::Tunable) => Ok(()),
+        (Causality::Parameter, _) if before_exit => Ok(()),
+        (Causality::Parameter, _) => Err(Refusal::FixedAfterInitialization),
+        _ => Err(Refusal::NeverSettable),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variable::real;
+
+    /// The table of the module documentation, transcribed independently as rows of 'x'.
+    const EXPECTED: [(Call, &str); 16] = [
+        (Call::SetDebugLogging, "xxxxxxx-"),
+        (Call::FreeInstance, "xxxxxxx-"),
+        (Call::Reset, "xxxxxxx-"),
+        (Call::SetupExperiment, "x-------"),
+        (Call::EnterInitializationMode, "x-------"),
+        (Call::ExitInitializationMode, "-x------"),
+        (Call::Terminate, "--xx----"),
+        (Call::GetValues, "-xxxxxx-"),
+        (Call::SetValues, "xxx-----"),
+        (Call::FmuState, "xxxxxxx-"),
+        (Call::GetDirectionalDerivative, "-xxxxxx-"),
+        (Call::SetRealInputDerivatives, "xxx-----"),
+        (Call::GetRealOutputDerivatives, "--xxxxx-"),
+        (Call::DoStep, "--x-----"),
+        (Call::CancelStep, "--------"),
+        (Call::GetStatus, "--xxxxx-"),
+    ];
+
+    #[test]
+    fn every_call_in_every_state_matches_the_documented_table() {
+        assert_eq!(EXPECTED.len(), Call::ALL.len());
+        for (call, row) in EXPECTED {
+            for (state, mark) in State::ALL.iter().zip(row.chars()) {
+                assert_eq!(
+                    allowed(call, *state),
+                    mark == 'x',
+                    "{call:?} in {}",
+                    state.name()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn poisoned_instances_accept_only_free_and_reset() {
+        for call in Call::ALL {
+            assert_eq!(
+                allowed_when_poisoned(call),
+                matches!(call, Call::FreeInstance | Call::Reset)
+            );
+        }
+    }
+
+    #[test]
+    fn settable_follows_causality_and_variability() {
+        let fixed = Variable::parameter("p", real("", 0.0), "");
+        let tunable = fixed.tunable();
+        let input = Variable::input("u", real("", 0.0), "");
+        let output = Variable::output("y", real("", 0.0), "");
+        for state in [State::Instantiated, State::InitializationMode] {
+            assert_eq!(settable(&fixed, state), Ok(()));
+            assert_eq!(settable(&tunable, state), Ok(()));
+            assert_eq!(settable(&input, state), Ok(()));
+            assert_eq!(settable(&output, state), Err(Refusal::NeverSettable));
+        }
+        let s = State::StepComplete;
+        assert_eq!(
+            settable(&fixed, s),
+            Err(Refusal::FixedAfterInitialization)
+        );
+        assert_eq!(settable(&tunable, s), Ok(()));
+        assert_eq!(settable(&input, s), Ok(()));
+        assert_eq!(settable(&output, s), Err(Refusal::NeverSettable));
+    }
+
+    #[test]
+    fn state_codes_round_trip() {
+        for s in State::ALL {
+            assert_eq!(State::from_code(s.code()), Some(s));
+        }
+        assert_eq!(State::from_code(200), None);
+    }
+}
