@@ -1,1 +1,1 @@
-//! (being written)
+//! placeholder during dependency build

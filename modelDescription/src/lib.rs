@@ -13,12 +13,26 @@
 //! ModelStructure is not written by hand: [`ModelStructure::derive`] computes Outputs and
 //! InitialUnknowns (1-based indices into ModelVariables) from the variables' causality and
 //! `initial` attributes.
+//!
+//! [`ModelDescription::validate`] holds the rules of the standard that a schema cannot express
+//! (causality/variability/initial combinations, start values, ModelStructure completeness,
+//! units). It returns a list instead of failing on the first problem because an importer has
+//! to load files from other exporters that break some of these rules, while our own tests
+//! demand an empty list.
+//!
+//! The crate is pure data and XML: it knows nothing of the FMI C API.
 
+mod guid;
 mod read;
 mod structure;
+mod validate;
 mod write;
 
+#[cfg(test)]
+mod test_support;
+
 pub use read::ReadError;
+pub use validate::{Problem, Severity};
 
 /// FMI 2.0 `causality`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -130,8 +144,10 @@ pub struct ModelExchange {
     pub model_identifier: String,
 }
 
-/// The exponents of the SI base units of a `BaseUnit` element, with factor and offset.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// The exponents of the SI base units of a `BaseUnit` element, with factor and offset:
+/// `value_in_base_unit = factor * value_in_unit + offset`. The default is the dimensionless
+/// unit with `factor = 1` and `offset = 0`, the defaults of the standard.
+#[derive(Debug, Clone, PartialEq)]
 pub struct BaseUnit {
     pub kg: i32,
     pub m: i32,
@@ -249,6 +265,23 @@ pub struct ModelDescription {
     pub model_structure: ModelStructure,
 }
 
+impl Default for BaseUnit {
+    fn default() -> Self {
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
 impl VariableType {
     /// The base type used by the fmi2Get/Set functions of this variable.
     pub fn base_type(&self) -> BaseType {
@@ -260,6 +293,107 @@ impl VariableType {
             VariableType::Enumeration { .. } => BaseType::Enumeration,
         }
     }
+
+    /// The `declaredType` attribute, if any.
+    pub fn declared_type(&self) -> Option<&str> {
+        match self {
+            VariableType::Real { declared_type, .. }
+            | VariableType::Integer { declared_type, .. }
+            | VariableType::Boolean { declared_type, .. }
+            | VariableType::String { declared_type, .. } => declared_type.as_deref(),
+            VariableType::Enumeration { declared_type, .. } => Some(declared_type),
+        }
+    }
+
+    /// Whether a `start` attribute is present.
+    pub fn has_start(&self) -> bool {
+        match self {
+            VariableType::Real { start, .. } => start.is_some(),
+            VariableType::Integer { start, .. } | VariableType::Enumeration { start, .. } => {
+                start.is_some()
+            }
+            VariableType::Boolean { start, .. } => start.is_some(),
+            VariableType::String { start, .. } => start.is_some(),
+        }
+    }
+}
+
+impl SimpleTypeKind {
+    /// The base type of variables declared with this type.
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            SimpleTypeKind::Real { .. } => BaseType::Real,
+            SimpleTypeKind::Integer { .. } => BaseType::Integer,
+            SimpleTypeKind::Boolean => BaseType::Boolean,
+            SimpleTypeKind::String => BaseType::String,
+            SimpleTypeKind::Enumeration { .. } => BaseType::Enumeration,
+        }
+    }
+}
+
+impl ScalarVariable {
+    /// The `initial` attribute in effect: the declared one, or the default that the FMI 2.0
+    /// table of causality x variability gives (section 2.2.7). `None` where `initial` is not
+    /// defined at all (inputs, the independent variable, combinations the standard forbids).
+    ///
+    /// | variability \ causality | parameter | calculatedParameter | input | output | local | independent |
+    /// |---|---|---|---|---|---|---|
+    /// | constant   | -     | -          | - | exact      | exact      | - |
+    /// | fixed      | exact | calculated | - | -          | calculated | - |
+    /// | tunable    | exact | calculated | - | -          | calculated | - |
+    /// | discrete   | -     | -          | - | calculated | calculated | - |
+    /// | continuous | -     | -          | - | calculated | calculated | - |
+    pub fn effective_initial(&self) -> Option<Initial> {
+        self.initial
+            .or_else(|| default_initial(self.causality, self.variability))
+    }
+}
+
+/// The default `initial` of a causality/variability combination (FMI 2.0 section 2.2.7),
+/// `None` where the combination has no `initial` or is not allowed.
+pub fn default_initial(causality: Causality, variability: Variability) -> Option<Initial> {
+    use Causality as C;
+    use Variability as V;
+    match (causality, variability) {
+        (C::Output | C::Local, V::Constant) => Some(Initial::Exact),
+        (C::Parameter, V::Fixed | V::Tunable) => Some(Initial::Exact),
+        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable) => Some(Initial::Calculated),
+        (C::Output | C::Local, V::Discrete | V::Continuous) => Some(Initial::Calculated),
+        _ => None,
+    }
+}
+
+/// The `initial` values the standard allows for a causality/variability combination (FMI 2.0
+/// section 2.2.7); empty where `initial` must not be given.
+pub fn allowed_initials(causality: Causality, variability: Variability) -> &'static [Initial] {
+    use Causality as C;
+    use Variability as V;
+    match (causality, variability) {
+        (C::Output | C::Local, V::Constant) | (C::Parameter, V::Fixed | V::Tunable) => {
+            &[Initial::Exact]
+        }
+        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable) => {
+            &[Initial::Approx, Initial::Calculated]
+        }
+        (C::Output | C::Local, V::Discrete | V::Continuous) => {
+            &[Initial::Exact, Initial::Approx, Initial::Calculated]
+        }
+        _ => &[],
+    }
+}
+
+/// Whether the standard allows this causality/variability combination (FMI 2.0 section 2.2.7).
+pub fn is_legal_combination(causality: Causality, variability: Variability) -> bool {
+    use Causality as C;
+    use Variability as V;
+    matches!(
+        (causality, variability),
+        (C::Parameter | C::CalculatedParameter, V::Fixed | V::Tunable)
+            | (C::Input, V::Discrete | V::Continuous)
+            | (C::Output, V::Constant | V::Discrete | V::Continuous)
+            | (C::Local, _)
+            | (C::Independent, V::Continuous)
+    )
 }
 
 impl ModelDescription {
@@ -268,8 +402,20 @@ impl ModelDescription {
         self.model_variables.iter().find(|v| v.name == name)
     }
 
-    /// The enumeration type with this name, if any.
+    /// The type definition (SimpleType) with this name, if any.
     pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
         self.type_definitions.iter().find(|t| t.name == name)
+    }
+
+    /// The 1-based ModelVariables index of the variable with this name, as used by
+    /// `Unknown@index` and `dependencies`.
+    pub fn index_of(&self, name: &str) -> Option<u32> {
+        ModelStructure::index_of(&self.model_variables, name)
+    }
+
+    /// The variable at a 1-based ModelVariables index.
+    pub fn variable_at(&self, index: u32) -> Option<&ScalarVariable> {
+        let position = usize::try_from(index).ok()?.checked_sub(1)?;
+        self.model_variables.get(position)
     }
 }

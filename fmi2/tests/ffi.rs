@@ -1,0 +1,234 @@
+//! The C boundary as an importer sees it: the functions emitted by `export_fmi2!` for a small
+//! model, called through their `extern "C"` symbols in this test binary. Covers NULL
+//! component and arrays, the panic boundary (fmi2Error, then only reset/free), the FMU-state
+//! functions through pointers, and the platform strings.
+
+use std::ffi::{c_int, CStr, CString};
+use std::ptr::{null, null_mut};
+
+use fmi2::types::*;
+use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
+
+fmi2::declare_variables! {
+    mod vr;
+    static VARS;
+    U = Variable::input("u", real("", 0.0), "input; 13 makes the step panic"),
+    Y = Variable::output("y", real("", 0.0), "running sum of u"),
+}
+
+#[derive(Clone)]
+struct Summer {
+    sum: f64,
+}
+
+impl Model for Summer {
+    const INFO: ModelInfo = ModelInfo {
+        model_name: "summer",
+        model_identifier: "summer",
+        description: "sums its input",
+        version: "1",
+        can_handle_variable_communication_step_size: true,
+        default_start_time: 0.0,
+        default_stop_time: 1.0,
+        default_step_size: 0.1,
+        enumerations: &[],
+        documentation: "",
+    };
+    const VARIABLES: &'static [Variable] = VARS;
+    fn new() -> Self {
+        Summer { sum: 0.0 }
+    }
+    fn check(_: &Values) -> Result<(), ParameterError> {
+        Ok(())
+    }
+    fn initialize(&mut self, _: &mut Values) -> Result<(), String> {
+        Ok(())
+    }
+    fn retune(&mut self, _: &Values) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, v: &mut Values, _t: f64, _h: f64) -> Result<StepOutcome, StepError> {
+        let u = v.real(vr::U);
+        assert!(u != 13.0, "unlucky input");
+        self.sum += u;
+        v.set_real(vr::Y, self.sum);
+        Ok(StepOutcome::Complete)
+    }
+    fn state_len(&self) -> usize {
+        1
+    }
+    fn save_state(&self, out: &mut [f64]) {
+        out[0] = self.sum;
+    }
+    fn load_state(&mut self, _: &Values, w: &[f64]) -> Result<(), String> {
+        match w {
+            [s] => {
+                self.sum = *s;
+                Ok(())
+            }
+            _ => Err(format!("expected 1 word, got {}", w.len())),
+        }
+    }
+}
+
+fmi2::export_fmi2!(Summer);
+use fmi2_exports::*;
+
+fn instantiate() -> Fmi2Component {
+    let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
+    // SAFETY: valid strings, NULL callbacks (no logger).
+    let c = unsafe {
+        fmi2Instantiate(
+            c"i".as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            c"file:///tmp".as_ptr(),
+            null(),
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    // SAFETY: `c` is a live instance.
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+    }
+    c
+}
+
+#[test]
+fn platform_and_version_strings() {
+    // SAFETY: the functions return static NUL-terminated strings.
+    unsafe {
+        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str(), Ok("default"));
+        assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str(), Ok("2.0"));
+    }
+}
+
+#[test]
+fn null_component_and_null_arrays_are_errors() {
+    let vr = [vr::Y];
+    let mut out = [0.0];
+    // SAFETY: NULL component and NULL arrays are exactly what is being tested.
+    unsafe {
+        assert_eq!(fmi2GetReal(null_mut(), vr.as_ptr(), 1, out.as_mut_ptr()), Status::Error);
+        assert_eq!(fmi2DoStep(null_mut(), 0.0, 0.1, 1), Status::Error);
+        fmi2FreeInstance(null_mut());
+        let c = instantiate();
+        assert_eq!(fmi2GetReal(c, null(), 1, out.as_mut_ptr()), Status::Error);
+        assert_eq!(fmi2GetReal(c, vr.as_ptr(), 1, null_mut()), Status::Error);
+        assert_eq!(fmi2SetReal(c, null(), 1, null()), Status::Error);
+        assert_eq!(fmi2GetReal(c, null(), 0, null_mut()), Status::Ok, "nvr = 0 is fine");
+        assert_eq!(fmi2GetReal(c, [7].as_ptr(), 1, out.as_mut_ptr()), Status::Error);
+        assert_eq!(fmi2GetStatus(c, FMI2_DO_STEP_STATUS, null_mut()), Status::Error);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn wrong_guid_and_model_exchange_give_null() {
+    // SAFETY: valid strings, NULL callbacks.
+    unsafe {
+        let c = fmi2Instantiate(c"i".as_ptr(), FMI2_CO_SIMULATION, c"{0}".as_ptr(), null(), null(), 0, 0);
+        assert!(c.is_null());
+        let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
+        let c = fmi2Instantiate(c"i".as_ptr(), FMI2_MODEL_EXCHANGE, guid.as_ptr(), null(), null(), 0, 0);
+        assert!(c.is_null());
+    }
+}
+
+#[test]
+fn a_panic_becomes_fmi2_error_and_poisons_the_instance() {
+    let c = instantiate();
+    // SAFETY: `c` is a live instance; arrays of length 1.
+    unsafe {
+        assert_eq!(fmi2SetReal(c, [vr::U].as_ptr(), 1, [13.0].as_ptr()), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Error, "the panic was caught");
+        let mut y = [0.0];
+        assert_eq!(fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()), Status::Error);
+        assert_eq!(fmi2Reset(c), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok, "reset recovers");
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn fmu_state_functions_through_pointers() {
+    let c = instantiate();
+    // SAFETY: `c` is a live instance; every buffer has the length passed with it.
+    unsafe {
+        assert_eq!(fmi2SetReal(c, [vr::U].as_ptr(), 1, [1.5].as_ptr()), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
+        let mut s: Fmi2FmuState = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), Status::Ok);
+        assert!(!s.is_null());
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), Status::Ok);
+        let mut bytes = vec![0 as Fmi2Byte; size];
+        assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size - 1), Status::Error);
+        assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.1, 0.1, 1), Status::Ok);
+        let mut s2: Fmi2FmuState = null_mut();
+        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut s2), Status::Ok);
+        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size - 3, &mut s2), Status::Error);
+        assert_eq!(fmi2SetFMUstate(c, s2), Status::Ok);
+        let mut y = [0.0];
+        assert_eq!(fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()), Status::Ok);
+        assert_eq!(y[0], 1.5, "restored to the state after one step");
+        assert_eq!(fmi2SetFMUstate(c, null_mut()), Status::Error);
+        assert_eq!(fmi2FreeFMUstate(c, &mut s), Status::Ok);
+        assert!(s.is_null());
+        assert_eq!(fmi2FreeFMUstate(c, &mut s2), Status::Ok);
+        assert_eq!(fmi2FreeFMUstate(c, &mut s2), Status::Ok, "freeing NULL is fine");
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn status_and_unsupported_functions_never_crash() {
+    let c = instantiate();
+    // SAFETY: `c` is a live instance; out-pointers are valid.
+    unsafe {
+        let mut t = 0.0;
+        assert_eq!(fmi2DoStep(c, 0.0, 0.25, 1), Status::Ok);
+        assert_eq!(fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t), Status::Ok);
+        assert_eq!(t, 0.25);
+        let mut b: c_int = 1;
+        assert_eq!(fmi2GetBooleanStatus(c, FMI2_TERMINATED, &mut b), Status::Ok);
+        assert_eq!(b, 0);
+        assert_eq!(fmi2CancelStep(c), Status::Error);
+        assert_eq!(
+            fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()),
+            Status::Error
+        );
+        assert_eq!(fmi2SetRealInputDerivatives(c, null(), 0, null(), null()), Status::Error);
+        assert_eq!(fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut()), Status::Error);
+        let mut i: c_int = 0;
+        assert_eq!(fmi2GetIntegerStatus(c, 0, &mut i), Status::Error);
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, [c"logNope".as_ptr()].as_ptr()), Status::Error);
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, [c"logEvents".as_ptr()].as_ptr()), Status::Ok);
+        assert_eq!(fmi2Terminate(c), Status::Ok);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn exported_model_description_is_the_described_one() {
+    let mut buf = vec![0 as std::ffi::c_char; 1];
+    // SAFETY: NULL asks for the length; then a buffer of that length plus NUL.
+    unsafe {
+        let n = fmi2rs_model_description(null_mut(), 0);
+        assert!(n > 100);
+        buf.resize(n + 1, 0);
+        assert_eq!(fmi2rs_model_description(buf.as_mut_ptr(), buf.len()), n);
+        let xml = CStr::from_ptr(buf.as_ptr()).to_str().unwrap();
+        let md = model_description::ModelDescription::from_xml(xml).unwrap();
+        assert_eq!(md.guid, fmi2::describe::<Summer>(None).unwrap().guid);
+        assert!(md.generation_date_and_time.is_some());
+        assert!(fmi2rs_documentation(null_mut(), 0) > 100);
+    }
+}

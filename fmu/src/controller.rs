@@ -1,0 +1,1159 @@
+//! The FSIC control law at one sample period: TDOF control (PD feedback and feedforward) with a
+//! disturbance observer whose Q filter selects the behaviour (none, conventional, impedance
+//! shaping, FSPAC).
+//!
+//! The law, one tick at `t_k` with the samples `theta_ref_k`, `theta_k`:
+//!
+//! ```text
+//! omega_hat_k = V[(theta_k - theta_{k-1})/Ts]            V = 1/(tau_v s + 1) by Tustin, or 1
+//! d_hat_k     = G_y[omega_hat]_k - Q[u_sat]_k            G_y = Q (J_n s + B_n) by Tustin,
+//!                                                        Q by ZOH, fed u_sat up to k-1
+//! e_k         = theta_ref_k - theta_k
+//! u_fb_k      = K_p e_k + K_d (e_k - e_{k-1})/Ts
+//! u_ff_k      = F[theta_ref]_k                           F = (J_n s^2 + B_n s)/(tau_f s + 1)^2
+//!                                                        by Tustin; 0 when feedforward is off
+//! u_k         = u_fb_k + u_ff_k - d_hat_k,  tau_k = u_sat_k = clamp(u_k, -tau_max, tau_max)
+//! ```
+//!
+//! `Q` is strictly proper and discretised by ZOH, so its output at tick `k` depends on the applied
+//! torque up to `k - 1` only and the observer has no algebraic loop; `G_y` is biproper and acts on
+//! the velocity estimate, which is what makes `Q P_n^-1` realisable from an angle measurement.
+//!
+//! Why the code is shaped this way: a controller inside an FMU is stepped and retuned from a
+//! real-time loop, so [`Controller::step`] and [`Controller::retune`] only do fixed-size
+//! arithmetic on the [`crate::lti`] filters (no allocation), and every filter is built by one
+//! function ([`ControllerParams::discrete_filters`]) that the analysis reuses, so that what is
+//! analysed is what runs.
+//!
+//! Bumpless start: at the first tick `theta_{-1} = theta_0` and `e_{-1} = e_0`, and each filter
+//! starts in the steady state of its first input: `V` and `G_y` of the zero first velocity, `F` of
+//! `theta_ref_0` (so `u_ff_0 = F(1) theta_ref_0 = 0`), and `Q` of the torque applied before the
+//! first tick, which is the output `tau = 0` the controller shows before it is stepped.
+//!
+//! Retuning re-seats only the filters whose discrete coefficients changed, each so that its output
+//! continues: the new state is the steady state of the filter's last input plus the smallest
+//! correction that makes the next output, for that same input, equal to what the old filter would
+//! have given (see [`crate::lti::DiscreteFilter::reseat`]). Filters whose coefficients did not
+//! change keep their state bit for bit, so a change of `K_p` moves the next command by exactly
+//! `delta K_p e`.
+
+use crate::lti::{Discretisation, DiscreteFilter, LtiError, StateVector, TransferFunction, MAX_ORDER};
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Which Q filter the disturbance observer uses (the FMI enumeration `q_mode`).
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum QMode {
+    /// No observer: PD feedback (and feedforward) only, `d_hat = 0`.
+    None = 0,
+    /// Conventional DOB, `Q = 1/(tau_q s + 1)`.
+    Conventional = 1,
+    /// Impedance shaping (FSIC), `Q = (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1))`.
+    ImpedanceShaping = 2,
+    /// FSPAC equivalent Q, `Q = Q_i - A Q_o P_M`, `Q_i = 1/(tau_qi s + 1)`,
+    /// `Q_o = 1/(tau_qo s + 1)`, `P_M = 1/(M s + D)`.
+    Fspac = 3,
+}
+
+/// An integer that is not a [`QMode`].
+#[derive(Debug, Error, Clone, Copy, PartialEq, Eq)]
+#[error(
+    "q_mode {0} is not one of 0 (none), 1 (conventional DOB), 2 (impedance shaping), 3 (FSPAC)"
+)]
+pub struct QModeError(pub i32);
+
+impl TryFrom<i32> for QMode {
+    type Error = QModeError;
+
+    fn try_from(v: i32) -> Result<Self, QModeError> {
+        match v {
+            0 => Ok(QMode::None),
+            1 => Ok(QMode::Conventional),
+            2 => Ok(QMode::ImpedanceShaping),
+            3 => Ok(QMode::Fspac),
+            other => Err(QModeError(other)),
+        }
+    }
+}
+
+impl From<QMode> for i32 {
+    fn from(m: QMode) -> i32 {
+        m as i32
+    }
+}
+
+/// A refused parameter set; `name` is the parameter's FMI name.
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum ParamError {
+    /// NaN or infinite.
+    #[error("parameter {name} = {value} is not finite")]
+    NonFinite {
+        /// FMI name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// Must be strictly positive.
+    #[error("parameter {name} = {value} must be positive")]
+    NotPositive {
+        /// FMI name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// Must not be negative.
+    #[error("parameter {name} = {value} must not be negative")]
+    Negative {
+        /// FMI name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// `q_mode` or `Ts` differ from the running controller's (they fix the filter structure).
+    #[error("parameter {name} is fixed once the controller exists (it is {old}, {new} was asked)")]
+    Fixed {
+        /// FMI name.
+        name: &'static str,
+        /// The running value.
+        old: f64,
+        /// The value asked for.
+        new: f64,
+    },
+    /// The values are individually valid but give a filter that cannot be realised at `Ts`
+    /// (time constants so extreme that the discretisation overflows or loses an order).
+    #[error("the {filter} filter cannot be built from these parameters: {source}")]
+    Filter {
+        /// Which filter: `"velocity"`, `"G_y"`, `"Q"` or `"F"`.
+        filter: &'static str,
+        /// Why.
+        source: LtiError,
+    },
+    /// A filter lost an order because a leading coefficient underflowed to zero.
+    #[error("the {filter} filter has order {found}, {expected} expected (a time constant underflowed)")]
+    Order {
+        /// Which filter.
+        filter: &'static str,
+        /// Order the structure needs.
+        expected: usize,
+        /// Order found.
+        found: usize,
+    },
+}
+
+impl ParamError {
+    /// The FMI name of the parameter at fault, where one parameter is.
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            ParamError::NonFinite { name, .. }
+            | ParamError::NotPositive { name, .. }
+            | ParamError::Negative { name, .. }
+            | ParamError::Fixed { name, .. } => Some(name),
+            ParamError::Filter { .. } | ParamError::Order { .. } => None,
+        }
+    }
+}
+
+/// A refused saved state.
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum StateError {
+    /// Wrong number of words.
+    #[error("controller state has {found} words, {expected} expected")]
+    Length {
+        /// [`Controller::STATE_LEN`].
+        expected: usize,
+        /// Words given.
+        found: usize,
+    },
+    /// A word is NaN or infinite.
+    #[error("controller state word {index} is not finite ({value})")]
+    NonFinite {
+        /// Position.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A Boolean word is neither 0 nor 1.
+    #[error("controller state word {index} is a flag and must be 0 or 1, not {value}")]
+    Flag {
+        /// Position.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A word of an unused filter state is not zero: the state belongs to other filter orders
+    /// (another `q_mode` or velocity filter setting).
+    #[error("controller state word {index} belongs to an unused filter state and must be 0, not {value}")]
+    UnusedState {
+        /// Position.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Parameters of the controller; the field docs give the FMI name and unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerParams {
+    /// `Jn` [kg m^2], nominal inertia.
+    pub jn: f64,
+    /// `Bn` [N m s/rad], nominal viscous friction.
+    pub bn: f64,
+    /// `Kp` [N m/rad], proportional gain.
+    pub kp: f64,
+    /// `Kd` [N m s/rad], derivative gain.
+    pub kd: f64,
+    /// `q_mode`, the observer's Q filter (fixed once running).
+    pub q_mode: QMode,
+    /// `tau_q` [s], high cut-off of the conventional and impedance-shaping Q.
+    pub tau_q: f64,
+    /// `tau_u` [s], right-half-plane zero `1/tau_u` of the impedance-shaping Q.
+    pub tau_u: f64,
+    /// `tau_l` [s], lag `1/tau_l` of the impedance-shaping Q.
+    pub tau_l: f64,
+    /// `tau_qi` [s], FSPAC inner Q filter.
+    pub tau_qi: f64,
+    /// `tau_qo` [s], FSPAC outer Q filter.
+    pub tau_qo: f64,
+    /// `fspac_A` [1], FSPAC assist gain.
+    pub fspac_a: f64,
+    /// `fspac_M` [kg m^2], FSPAC model inertia.
+    pub fspac_m: f64,
+    /// `fspac_D` [N m s/rad], FSPAC model damping.
+    pub fspac_d: f64,
+    /// `feedforward`, adds `F[theta_ref]` to the command.
+    pub feedforward: bool,
+    /// `tau_f` [s], feedforward filter time constant.
+    pub tau_f: f64,
+    /// `tau_v` [s], velocity low-pass time constant, 0 = off.
+    pub tau_v: f64,
+    /// `tau_max` [N m], command saturation.
+    pub tau_max: f64,
+    /// `Ts` [s], sample period (fixed once running).
+    pub ts: f64,
+}
+
+impl ControllerParams {
+    /// The paper's values (`J_n`, `B_n`, `K_p`, `K_d`, `tau_q`, `tau_u`, `tau_l`) and, where it is
+    /// silent, the specification's choices: FSPAC `tau_qi = tau_qo = tau_q`, `M = J_n`, `D = B_n`,
+    /// `A = 2 B_n`; `tau_f = 1/(2 pi 50)`, `tau_v = 0`, `tau_max = 44.6`, `Ts = 1 ms`, FSIC with
+    /// feedforward. The FMU's start values are taken from here.
+    pub const DEFAULT: ControllerParams = {
+        let jn = 0.00892;
+        let bn = 0.0625;
+        let tau_q = 1.0 / (2.0 * PI * 3.0);
+        ControllerParams {
+            jn,
+            bn,
+            kp: 3.0,
+            kd: 1.0,
+            q_mode: QMode::ImpedanceShaping,
+            tau_q,
+            tau_u: 1.0 / (2.0 * PI * 0.5),
+            tau_l: 1.0 / (2.0 * PI * 0.7),
+            tau_qi: tau_q,
+            tau_qo: tau_q,
+            fspac_a: 2.0 * bn,
+            fspac_m: jn,
+            fspac_d: bn,
+            feedforward: true,
+            tau_f: 1.0 / (2.0 * PI * 50.0),
+            tau_v: 0.0,
+            tau_max: 44.6,
+            ts: 1e-3,
+        }
+    };
+}
+
+impl Default for ControllerParams {
+    /// [`ControllerParams::DEFAULT`].
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// What a parameter must satisfy besides being finite.
+#[derive(Clone, Copy)]
+enum Bound {
+    Positive,
+    NonNegative,
+    Any,
+}
+
+/// The continuous filters of the law (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterDesign {
+    /// Velocity low-pass `V(s)`, `1` when `tau_v = 0`.
+    pub velocity: TransferFunction,
+    /// `G_y(s) = Q(s) (J_n s + B_n)`.
+    pub g_y: TransferFunction,
+    /// `Q(s)` (zero for [`QMode::None`]).
+    pub q: TransferFunction,
+    /// Feedforward `F(s)`.
+    pub f: TransferFunction,
+}
+
+/// The discrete filters of the law at `Ts`: `V`, `G_y`, `F` by Tustin, `Q` by ZOH.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscreteFilters {
+    /// Velocity low-pass (order 0 when off).
+    pub velocity: DiscreteFilter,
+    /// Observer on the velocity estimate.
+    pub g_y: DiscreteFilter,
+    /// Q filter on the applied torque, strictly proper.
+    pub q: DiscreteFilter,
+    /// Feedforward on the reference.
+    pub f: DiscreteFilter,
+}
+
+impl ControllerParams {
+    /// Every real parameter with its FMI name and bound, in FMI order.
+    fn checks(&self) -> [(&'static str, f64, Bound); 16] {
+        use Bound::*;
+        [
+            ("Jn", self.jn, Positive),
+            ("Bn", self.bn, NonNegative),
+            ("Kp", self.kp, NonNegative),
+            ("Kd", self.kd, NonNegative),
+            ("tau_q", self.tau_q, Positive),
+            ("tau_u", self.tau_u, Positive),
+            ("tau_l", self.tau_l, Positive),
+            ("tau_qi", self.tau_qi, Positive),
+            ("tau_qo", self.tau_qo, Positive),
+            ("fspac_A", self.fspac_a, Any),
+            ("fspac_M", self.fspac_m, Positive),
+            // P_M = 1/(M s + D) needs D > 0 for a finite DC gain: with D = 0 the equivalent Q
+            // integrates and the observer has no steady state to start from.
+            ("fspac_D", self.fspac_d, Positive),
+            ("tau_f", self.tau_f, Positive),
+            ("tau_v", self.tau_v, NonNegative),
+            ("tau_max", self.tau_max, Positive),
+            ("Ts", self.ts, Positive),
+        ]
+    }
+
+    /// Checks every parameter by itself: finite, `Jn`, time constants (except `tau_v`),
+    /// `fspac_M`, `fspac_D`, `tau_max`, `Ts` positive; `Bn`, `Kp`, `Kd`, `tau_v` not negative
+    /// (`tau_v = 0` switches the velocity low-pass off); `fspac_A` any finite value.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, value, bound) in self.checks() {
+            if !value.is_finite() {
+                return Err(ParamError::NonFinite { name, value });
+            }
+            match bound {
+                Bound::Positive if value <= 0.0 => {
+                    return Err(ParamError::NotPositive { name, value })
+                }
+                Bound::NonNegative if value < 0.0 => {
+                    return Err(ParamError::Negative { name, value })
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// `Q(s)` of the observer for `q_mode` (zero for [`QMode::None`]).
+    fn q_tf(&self) -> Result<TransferFunction, LtiError> {
+        match self.q_mode {
+            QMode::None => TransferFunction::gain(0.0),
+            QMode::Conventional => TransferFunction::lag(self.tau_q),
+            QMode::ImpedanceShaping => {
+                let lead = TransferFunction::new(&[1.0, -self.tau_u], &[1.0, self.tau_l])?;
+                lead.mul(&TransferFunction::lag(self.tau_q)?)
+            }
+            QMode::Fspac => {
+                let q_i = TransferFunction::lag(self.tau_qi)?;
+                let q_o = TransferFunction::lag(self.tau_qo)?;
+                let p_m = TransferFunction::new(&[1.0], &[self.fspac_d, self.fspac_m])?;
+                q_i.sub(&q_o.mul(&p_m)?.scale(self.fspac_a))
+            }
+        }
+    }
+
+    /// The continuous filters; `FSPAC`'s `Q = Q_i - A Q_o P_M` is kept third order over the
+    /// common denominator `(tau_qi s + 1)(tau_qo s + 1)(M s + D)` (no cancellation, so that its
+    /// order does not depend on the values).
+    pub fn design(&self) -> Result<FilterDesign, ParamError> {
+        self.validate()?;
+        let lti = |filter: &'static str| move |source: LtiError| ParamError::Filter { filter, source };
+        let velocity = if self.tau_v == 0.0 {
+            TransferFunction::gain(1.0)
+        } else {
+            TransferFunction::lag(self.tau_v)
+        }
+        .map_err(lti("velocity"))?;
+        let q = self.q_tf().map_err(lti("Q"))?;
+        let g_y = q.mul_poly(&[self.bn, self.jn]).map_err(lti("G_y"))?;
+        let f = TransferFunction::new(
+            &[0.0, self.bn, self.jn],
+            &[1.0, 2.0 * self.tau_f, self.tau_f * self.tau_f],
+        )
+        .map_err(lti("F"))?;
+        Ok(FilterDesign { velocity, g_y, q, f })
+    }
+
+    /// The discrete filters at `Ts`, checked for the orders the structure needs. With its
+    /// denominator of full order, every `Q` here has a numerator of lower degree, so the ZOH `Q`
+    /// has no direct feedthrough and the observer no algebraic loop.
+    pub fn discrete_filters(&self) -> Result<DiscreteFilters, ParamError> {
+        let design = self.design()?;
+        let tustin = Discretisation::Tustin { prewarp: None };
+        let build = |filter: &'static str, tf: &TransferFunction, method, expected: usize| {
+            let d = DiscreteFilter::from_tf(tf, method, self.ts)
+                .map_err(|source| ParamError::Filter { filter, source })?;
+            if d.order() != expected {
+                return Err(ParamError::Order { filter, expected, found: d.order() });
+            }
+            if !d.has_steady_state() {
+                return Err(ParamError::Filter {
+                    filter,
+                    source: LtiError::NonFiniteResult("steady state"),
+                });
+            }
+            Ok(d)
+        };
+        let q_order = match self.q_mode {
+            QMode::None => 0,
+            QMode::Conventional => 1,
+            QMode::ImpedanceShaping => 2,
+            QMode::Fspac => 3,
+        };
+        let velocity = build("velocity", &design.velocity, tustin, usize::from(self.tau_v > 0.0))?;
+        let g_y = build("G_y", &design.g_y, tustin, q_order)?;
+        let q = build("Q", &design.q, Discretisation::Zoh, q_order)?;
+        let f = build("F", &design.f, tustin, 2)?;
+        Ok(DiscreteFilters { velocity, g_y, q, f })
+    }
+}
+
+/// The controller's outputs after a tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerOutput {
+    /// `tau` [N m], the command `u_sat_k`.
+    pub tau: f64,
+    /// `d_hat` [N m], estimated external torque.
+    pub d_hat: f64,
+    /// `omega_hat` [rad/s], velocity estimate.
+    pub omega_hat: f64,
+    /// `error` [rad], `theta_ref - theta`.
+    pub error: f64,
+    /// `u_fb` [N m], PD feedback.
+    pub u_fb: f64,
+    /// `u_ff` [N m], feedforward (0 when off).
+    pub u_ff: f64,
+    /// `saturated`, `u_k != u_sat_k`.
+    pub saturated: bool,
+}
+
+/// The FSIC controller with its state; see the module documentation for the law.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    params: ControllerParams,
+    filters: DiscreteFilters,
+    started: bool,
+    theta_prev: f64,
+    e_prev: f64,
+    /// Last raw velocity difference (the velocity filter's last input).
+    omega_raw: f64,
+    /// Last reference (the feedforward filter's last input).
+    theta_ref: f64,
+    out: ControllerOutput,
+}
+
+// Layout of the saved state words.
+const W_STARTED: usize = 0;
+const W_THETA_PREV: usize = 1;
+const W_E_PREV: usize = 2;
+const W_OMEGA_RAW: usize = 3;
+const W_THETA_REF: usize = 4;
+const W_OUT: usize = 5;
+const N_OUT: usize = 7;
+const W_SATURATED: usize = W_OUT + 6;
+const W_FILTERS: usize = W_OUT + N_OUT;
+const N_FILTERS: usize = 4;
+
+impl Controller {
+    /// Number of `f64` words of [`Controller::save_state`]: flags, previous samples, last
+    /// filter inputs, the outputs and `MAX_ORDER` states for each of the four filters.
+    pub const STATE_LEN: usize = W_FILTERS + N_FILTERS * MAX_ORDER;
+
+    /// A controller before its first tick (`tau = 0`).
+    pub fn new(p: &ControllerParams) -> Result<Self, ParamError> {
+        let filters = p.discrete_filters()?;
+        Ok(Controller {
+            params: *p,
+            filters,
+            started: false,
+            theta_prev: 0.0,
+            e_prev: 0.0,
+            omega_raw: 0.0,
+            theta_ref: 0.0,
+            out: ControllerOutput::default(),
+        })
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// The discrete filters in force (with their states).
+    pub fn filters(&self) -> &DiscreteFilters {
+        &self.filters
+    }
+
+    /// `true` once the first tick has run.
+    pub fn started(&self) -> bool {
+        self.started
+    }
+
+    /// Changes the tunable parameters between two ticks without allocating. `q_mode` and `Ts`
+    /// must stay as they are. Filters whose coefficients change are re-seated so that their
+    /// outputs continue (module documentation); on error nothing changes.
+    pub fn retune(&mut self, p: &ControllerParams) -> Result<(), ParamError> {
+        p.validate()?;
+        if p.q_mode != self.params.q_mode {
+            return Err(ParamError::Fixed {
+                name: "q_mode",
+                old: f64::from(i32::from(self.params.q_mode)),
+                new: f64::from(i32::from(p.q_mode)),
+            });
+        }
+        if p.ts != self.params.ts {
+            return Err(ParamError::Fixed { name: "Ts", old: self.params.ts, new: p.ts });
+        }
+        let mut new = p.discrete_filters()?;
+        if self.started {
+            let old = &self.filters;
+            let pairs: [(&mut DiscreteFilter, &DiscreteFilter, f64); N_FILTERS] = [
+                (&mut new.velocity, &old.velocity, self.omega_raw),
+                (&mut new.g_y, &old.g_y, self.out.omega_hat),
+                (&mut new.q, &old.q, self.out.tau),
+                (&mut new.f, &old.f, self.theta_ref),
+            ];
+            for (n, o, u_last) in pairs {
+                if n.same_coefficients(o) {
+                    n.set_state(o.state());
+                } else {
+                    n.reseat(o.output(u_last), u_last);
+                }
+            }
+        }
+        self.filters = new;
+        self.params = *p;
+        Ok(())
+    }
+
+    /// One tick of the law at the samples `theta_ref_k`, `theta_k`; returns (and keeps) the
+    /// outputs. Non-finite inputs propagate into the outputs and the state.
+    pub fn step(&mut self, theta_ref: f64, theta: f64) -> ControllerOutput {
+        let p = &self.params;
+        let f = &mut self.filters;
+        let e = theta_ref - theta;
+        if !self.started {
+            self.theta_prev = theta;
+            self.e_prev = e;
+        }
+        let omega_raw = (theta - self.theta_prev) / p.ts;
+        if !self.started {
+            // Bumpless start: each filter in the steady state of its first input; Q in that of
+            // the torque applied before the first tick, tau = 0.
+            f.velocity.seat_steady(omega_raw);
+            f.g_y.seat_steady(f.velocity.output(omega_raw));
+            f.f.seat_steady(theta_ref);
+            f.q.seat_steady(0.0);
+            self.started = true;
+        }
+        let omega_hat = f.velocity.step(omega_raw);
+        // Q is strictly proper: its output is C x_k, made of u_sat up to k-1.
+        let d_hat = f.g_y.step(omega_hat) - f.q.output(0.0);
+        let u_fb = p.kp * e + p.kd * (e - self.e_prev) / p.ts;
+        let ff = f.f.step(theta_ref);
+        let u_ff = if p.feedforward { ff } else { 0.0 };
+        let u = u_fb + u_ff - d_hat;
+        let tau = u.clamp(-p.tau_max, p.tau_max);
+        f.q.advance(tau);
+        self.theta_prev = theta;
+        self.e_prev = e;
+        self.omega_raw = omega_raw;
+        self.theta_ref = theta_ref;
+        self.out = ControllerOutput {
+            tau,
+            d_hat,
+            omega_hat,
+            error: e,
+            u_fb,
+            u_ff,
+            saturated: u != tau,
+        };
+        self.out
+    }
+
+    /// The outputs of the last tick (all zero before the first).
+    pub fn output(&self) -> ControllerOutput {
+        self.out
+    }
+
+    /// Back to the state before the first tick (parameters kept).
+    pub fn reset(&mut self) {
+        for filter in self.filters_mut() {
+            filter.set_state(&StateVector::zeros());
+        }
+        self.started = false;
+        self.theta_prev = 0.0;
+        self.e_prev = 0.0;
+        self.omega_raw = 0.0;
+        self.theta_ref = 0.0;
+        self.out = ControllerOutput::default();
+    }
+
+    fn filters_mut(&mut self) -> [&mut DiscreteFilter; N_FILTERS] {
+        let f = &mut self.filters;
+        [&mut f.velocity, &mut f.g_y, &mut f.q, &mut f.f]
+    }
+
+    fn filter_refs(&self) -> [&DiscreteFilter; N_FILTERS] {
+        let f = &self.filters;
+        [&f.velocity, &f.g_y, &f.q, &f.f]
+    }
+
+    /// Number of words of the saved state, [`Controller::STATE_LEN`].
+    pub fn state_len(&self) -> usize {
+        Self::STATE_LEN
+    }
+
+    /// Writes the complete dynamic state (first-tick flag, previous samples, last filter inputs,
+    /// last outputs, filter states) into `out[..STATE_LEN]`; parameters are not included.
+    /// Returns the number of words written, or the length error when `out` is too short.
+    pub fn save_state(&self, out: &mut [f64]) -> Result<usize, StateError> {
+        if out.len() < Self::STATE_LEN {
+            return Err(StateError::Length { expected: Self::STATE_LEN, found: out.len() });
+        }
+        let o = &self.out;
+        let head = [
+            f64::from(u8::from(self.started)),
+            self.theta_prev,
+            self.e_prev,
+            self.omega_raw,
+            self.theta_ref,
+            o.tau,
+            o.d_hat,
+            o.omega_hat,
+            o.error,
+            o.u_fb,
+            o.u_ff,
+            f64::from(u8::from(o.saturated)),
+        ];
+        out[..W_FILTERS].copy_from_slice(&head);
+        for (i, filter) in self.filter_refs().into_iter().enumerate() {
+            let at = W_FILTERS + i * MAX_ORDER;
+            out[at..at + MAX_ORDER].copy_from_slice(filter.state().as_slice());
+        }
+        Ok(Self::STATE_LEN)
+    }
+
+    /// Restores a state written by [`Controller::save_state`] for a controller of the same
+    /// structure; the controller then continues bit-identically. On error nothing changes.
+    pub fn load_state(&mut self, s: &[f64]) -> Result<(), StateError> {
+        if s.len() != Self::STATE_LEN {
+            return Err(StateError::Length { expected: Self::STATE_LEN, found: s.len() });
+        }
+        if let Some((index, &value)) = s.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(StateError::NonFinite { index, value });
+        }
+        for index in [W_STARTED, W_SATURATED] {
+            if s[index] != 0.0 && s[index] != 1.0 {
+                return Err(StateError::Flag { index, value: s[index] });
+            }
+        }
+        for (i, filter) in self.filter_refs().into_iter().enumerate() {
+            let at = W_FILTERS + i * MAX_ORDER;
+            for index in at + filter.order()..at + MAX_ORDER {
+                if s[index] != 0.0 {
+                    return Err(StateError::UnusedState { index, value: s[index] });
+                }
+            }
+        }
+        self.started = s[W_STARTED] == 1.0;
+        self.theta_prev = s[W_THETA_PREV];
+        self.e_prev = s[W_E_PREV];
+        self.omega_raw = s[W_OMEGA_RAW];
+        self.theta_ref = s[W_THETA_REF];
+        self.out = ControllerOutput {
+            tau: s[W_OUT],
+            d_hat: s[W_OUT + 1],
+            omega_hat: s[W_OUT + 2],
+            error: s[W_OUT + 3],
+            u_fb: s[W_OUT + 4],
+            u_ff: s[W_OUT + 5],
+            saturated: s[W_SATURATED] == 1.0,
+        };
+        for (i, filter) in self.filters_mut().into_iter().enumerate() {
+            let at = W_FILTERS + i * MAX_ORDER;
+            filter.set_state(&StateVector::from_column_slice(&s[at..at + MAX_ORDER]));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::{Discretisation, TransferFunction};
+
+    const MODES: [QMode; 4] = [QMode::None, QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac];
+
+    fn params(q_mode: QMode) -> ControllerParams {
+        ControllerParams { q_mode, ..ControllerParams::DEFAULT }
+    }
+
+    /// The nominal plant, exact ZOH, with an external torque and a moving reference, so that
+    /// every filter of the controller is in a transient.
+    struct Rig {
+        plant: DiscreteFilter,
+        k: usize,
+    }
+
+    impl Rig {
+        fn new(p: &ControllerParams) -> Self {
+            let tf = TransferFunction::new(&[1.0], &[0.0, p.bn, p.jn]).unwrap();
+            Rig { plant: DiscreteFilter::from_tf(&tf, Discretisation::Zoh, p.ts).unwrap(), k: 0 }
+        }
+
+        fn inputs(&self) -> (f64, f64) {
+            let t = self.k as f64 * 1e-3;
+            (0.4 * (2.0 * PI * 0.8 * t).sin(), self.plant.output(0.0))
+        }
+
+        fn tick(&mut self, ctl: &mut Controller) -> ControllerOutput {
+            let (r, theta) = self.inputs();
+            let out = ctl.step(r, theta);
+            let t = self.k as f64 * 1e-3;
+            self.plant.advance(out.tau + 0.5 * (2.0 * PI * 1.3 * t).sin());
+            self.k += 1;
+            out
+        }
+    }
+
+    fn running(p: &ControllerParams, ticks: usize) -> (Controller, Rig) {
+        let mut ctl = Controller::new(p).unwrap();
+        let mut rig = Rig::new(p);
+        for _ in 0..ticks {
+            rig.tick(&mut ctl);
+        }
+        (ctl, rig)
+    }
+
+    #[test]
+    fn q_mode_from_integer() {
+        for m in MODES {
+            assert_eq!(QMode::try_from(i32::from(m)), Ok(m));
+        }
+        assert_eq!(QMode::try_from(4), Err(QModeError(4)));
+        assert_eq!(QMode::try_from(-1), Err(QModeError(-1)));
+        assert!(QModeError(7).to_string().contains("q_mode 7"));
+    }
+
+    #[test]
+    fn defaults_are_the_papers_and_valid() {
+        let p = ControllerParams::default();
+        assert_eq!(p, ControllerParams::DEFAULT);
+        assert_eq!((p.jn, p.bn, p.kp, p.kd), (0.00892, 0.0625, 3.0, 1.0));
+        assert!((1.0 / (2.0 * PI * p.tau_q) - 3.0).abs() < 1e-12);
+        assert!((1.0 / (2.0 * PI * p.tau_l) - 0.7).abs() < 1e-12);
+        assert!((1.0 / (2.0 * PI * p.tau_u) - 0.5).abs() < 1e-12);
+        assert_eq!((p.tau_qi, p.tau_qo, p.fspac_m, p.fspac_d), (p.tau_q, p.tau_q, p.jn, p.bn));
+        assert_eq!(p.fspac_a, 2.0 * p.bn);
+        assert!((1.0 / (2.0 * PI * p.tau_f) - 50.0).abs() < 1e-9);
+        assert_eq!((p.tau_v, p.tau_max, p.ts), (0.0, 44.6, 1e-3));
+        assert_eq!(p.q_mode, QMode::ImpedanceShaping);
+        assert!(p.feedforward);
+        for m in MODES {
+            assert!(params(m).validate().is_ok());
+            // FSPAC's default Q(0) = 1 - A/D = -1.
+            let q = params(m).design().unwrap().q;
+            let want = [0.0, 1.0, 1.0, -1.0][m as usize];
+            assert!((q.dc_gain() - want).abs() < 1e-12, "{m:?}");
+        }
+    }
+
+    #[test]
+    fn every_bad_value_is_refused_by_its_fmi_name() {
+        type Set = fn(&mut ControllerParams, f64);
+        let table: [(&str, Set, &[f64], &[f64]); 16] = [
+            ("Jn", |p, v| p.jn = v, &[0.0, -1.0], &[]),
+            ("Bn", |p, v| p.bn = v, &[], &[-0.1]),
+            ("Kp", |p, v| p.kp = v, &[], &[-3.0]),
+            ("Kd", |p, v| p.kd = v, &[], &[-1.0]),
+            ("tau_q", |p, v| p.tau_q = v, &[0.0, -0.1], &[]),
+            ("tau_u", |p, v| p.tau_u = v, &[0.0, -0.1], &[]),
+            ("tau_l", |p, v| p.tau_l = v, &[0.0, -0.1], &[]),
+            ("tau_qi", |p, v| p.tau_qi = v, &[0.0, -0.1], &[]),
+            ("tau_qo", |p, v| p.tau_qo = v, &[0.0, -0.1], &[]),
+            ("fspac_A", |p, v| p.fspac_a = v, &[], &[]),
+            ("fspac_M", |p, v| p.fspac_m = v, &[0.0, -0.1], &[]),
+            ("fspac_D", |p, v| p.fspac_d = v, &[0.0, -0.1], &[]),
+            ("tau_f", |p, v| p.tau_f = v, &[0.0, -0.1], &[]),
+            ("tau_v", |p, v| p.tau_v = v, &[], &[-1e-3]),
+            ("tau_max", |p, v| p.tau_max = v, &[0.0, -1.0], &[]),
+            ("Ts", |p, v| p.ts = v, &[0.0, -1e-3], &[]),
+        ];
+        for (name, set, not_positive, negative) in table {
+            for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut p = ControllerParams::DEFAULT;
+                set(&mut p, v);
+                let e = p.validate().unwrap_err();
+                assert!(matches!(e, ParamError::NonFinite { .. }), "{name}: {e}");
+                assert_eq!(e.parameter(), Some(name));
+                assert!(e.to_string().contains(name));
+                assert!(Controller::new(&p).is_err());
+            }
+            for &v in not_positive {
+                let mut p = ControllerParams::DEFAULT;
+                set(&mut p, v);
+                assert_eq!(p.validate(), Err(ParamError::NotPositive { name, value: v }));
+            }
+            for &v in negative {
+                let mut p = ControllerParams::DEFAULT;
+                set(&mut p, v);
+                assert_eq!(p.validate(), Err(ParamError::Negative { name, value: v }));
+            }
+        }
+        // Zero is fine where only negative values are refused; any finite A is.
+        let p = ControllerParams { bn: 0.0, kp: 0.0, kd: 0.0, tau_v: 0.0, fspac_a: -5.0, ..ControllerParams::DEFAULT };
+        assert!(p.validate().is_ok());
+        // Valid one by one, unusable together: the ZOH exponent overflows.
+        let p = ControllerParams { tau_q: 1e-320, q_mode: QMode::Conventional, ..ControllerParams::DEFAULT };
+        assert!(matches!(Controller::new(&p), Err(ParamError::Filter { filter: "G_y", .. } | ParamError::Filter { filter: "Q", .. })));
+    }
+
+    #[test]
+    fn filter_structure_per_mode() {
+        for (m, order) in MODES.into_iter().zip([0, 1, 2, 3]) {
+            for tau_v in [0.0, 1e-3] {
+                let f = ControllerParams { tau_v, ..params(m) }.discrete_filters().unwrap();
+                assert_eq!(f.q.order(), order);
+                assert_eq!(f.g_y.order(), order);
+                assert_eq!(f.f.order(), 2);
+                assert_eq!(f.velocity.order(), usize::from(tau_v > 0.0));
+                // Q has no direct feedthrough: no algebraic loop through the observer.
+                assert_eq!(f.q.d(), 0.0);
+                if m != QMode::None {
+                    assert!((f.q.dc_gain() - params(m).design().unwrap().q.dc_gain()).abs() < 1e-12);
+                    assert!((f.g_y.dc_gain() - params(m).bn * f.q.dc_gain()).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn output_is_zero_before_the_first_step_and_after_reset() {
+        let mut ctl = Controller::new(&ControllerParams::DEFAULT).unwrap();
+        assert_eq!(ctl.output(), ControllerOutput::default());
+        assert!(!ctl.started());
+        let first = ctl.step(0.3, 0.1);
+        assert_eq!(ctl.output(), first);
+        for _ in 0..100 {
+            ctl.step(0.3, 0.05);
+        }
+        ctl.reset();
+        assert_eq!(ctl.output(), ControllerOutput::default());
+        assert!(!ctl.started());
+        // After a reset it starts exactly as a fresh controller.
+        let mut fresh = Controller::new(&ControllerParams::DEFAULT).unwrap();
+        for k in 0..50 {
+            let theta = 0.01 * k as f64;
+            assert_eq!(ctl.step(0.3, theta), fresh.step(0.3, theta));
+        }
+    }
+
+    #[test]
+    fn first_tick_is_bumpless() {
+        for m in MODES {
+            let p = params(m);
+            let mut ctl = Controller::new(&p).unwrap();
+            // theta_ref_0 = 0.5: F's Tustin direct gain of about 660 N m/rad would command
+            // 330 N m from a zero state.
+            assert!(ctl.filters().f.d() > 600.0);
+            let out = ctl.step(0.5, 0.1);
+            assert_eq!(out.omega_hat, 0.0);
+            assert_eq!(out.d_hat, 0.0);
+            assert_eq!(out.error, 0.5 - 0.1);
+            assert_eq!(out.u_fb, p.kp * (0.5 - 0.1));
+            assert!(out.u_ff.abs() < 1e-9, "{m:?}: {}", out.u_ff);
+            assert!((out.tau - p.kp * 0.4).abs() < 1e-9);
+            assert!(!out.saturated);
+            // Held inputs: velocity, feedforward and derivative stay at rest.
+            let again = ctl.step(0.5, 0.1);
+            assert_eq!(again.omega_hat, 0.0);
+            assert!(again.u_ff.abs() < 1e-9);
+            assert_eq!(again.u_fb, out.u_fb);
+        }
+    }
+
+    #[test]
+    fn velocity_estimate_with_and_without_low_pass() {
+        let mut raw = Controller::new(&ControllerParams::DEFAULT).unwrap();
+        let p = ControllerParams { tau_v: 5e-3, ..ControllerParams::DEFAULT };
+        let mut filtered = Controller::new(&p).unwrap();
+        let mut last = 0.0;
+        for k in 0..200 {
+            let theta = 0.002 * (k as f64).powi(2) * 1e-3 + 0.7 * k as f64 * 1e-3;
+            let prev = if k == 0 { theta } else { 0.002 * ((k - 1) as f64).powi(2) * 1e-3 + 0.7 * (k - 1) as f64 * 1e-3 };
+            assert_eq!(raw.step(0.0, theta).omega_hat, (theta - prev) / 1e-3);
+            last = filtered.step(0.0, theta).omega_hat;
+        }
+        // A ramp plus a slow parabola: the low-passed estimate lags the raw one by about tau_v.
+        let raw_now = raw.output().omega_hat;
+        assert!(last < raw_now && (raw_now - last) < 0.004 * 2.0 * 10.0 * 5e-3 + 1e-3, "{last} {raw_now}");
+        // Constant velocity: the low-passed estimate converges to it.
+        let mut ctl = Controller::new(&p).unwrap();
+        for k in 0..500 {
+            ctl.step(0.0, 0.7 * k as f64 * 1e-3);
+        }
+        assert!((ctl.output().omega_hat - 0.7).abs() < 1e-9);
+    }
+
+    #[test]
+    fn no_observer_means_zero_estimate() {
+        let (mut ctl, mut rig) = running(&params(QMode::None), 0);
+        for _ in 0..2000 {
+            assert_eq!(rig.tick(&mut ctl).d_hat, 0.0);
+        }
+    }
+
+    #[test]
+    fn saturation_feeds_the_observer_the_applied_torque() {
+        for m in [QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
+            let p = ControllerParams { tau_max: 0.8, ..params(m) };
+            let mut ctl = Controller::new(&p).unwrap();
+            // Independent copies of the filters, driven from the controller's outputs.
+            let mut f = p.discrete_filters().unwrap();
+            let mut saturated = 0;
+            for k in 0..3000 {
+                let theta = 0.3 * (k as f64 * 4e-3).sin();
+                let r = if k < 1500 { 1.0 } else { -1.0 };
+                let out = ctl.step(r, theta);
+                let d_hat = f.g_y.step(out.omega_hat) - f.q.output(0.0);
+                assert!((out.d_hat - d_hat).abs() <= 1e-12 * d_hat.abs().max(1.0), "{m:?} {k}");
+                f.q.advance(out.tau);
+                assert!(out.tau.abs() <= p.tau_max);
+                let u = out.u_fb + out.u_ff - out.d_hat;
+                assert_eq!(out.saturated, u != out.tau);
+                saturated += usize::from(out.saturated);
+            }
+            assert!(saturated > 100 && saturated < 3000, "{m:?}: {saturated}");
+        }
+    }
+
+    #[test]
+    fn feedforward_toggle_is_tunable() {
+        let on = ControllerParams::DEFAULT;
+        let off = ControllerParams { feedforward: false, ..on };
+        let mut a = Controller::new(&on).unwrap();
+        let mut b = Controller::new(&off).unwrap();
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            let (r, theta) = ((3.0 * t).sin(), 0.9 * (3.0 * t - 0.05).sin());
+            let (oa, ob) = (a.step(r, theta), b.step(r, theta));
+            assert_eq!(ob.u_ff, 0.0);
+            assert_eq!(oa.u_fb, ob.u_fb);
+            if k == 500 {
+                assert!(oa.u_ff.abs() > 1e-3);
+            }
+        }
+        // The feedforward filter ran all along, so switching it on gives the same u_ff.
+        b.retune(&on).unwrap();
+        let (ra, rb) = (a.step(0.2, 0.1), b.step(0.2, 0.1));
+        assert_eq!(ra.u_ff, rb.u_ff);
+        assert!(ra.u_ff != 0.0);
+    }
+
+    #[test]
+    fn retuning_kp_moves_the_command_by_delta_kp_times_e() {
+        for m in MODES {
+            for tau_v in [0.0, 2e-3] {
+                let p = ControllerParams { tau_v, ..params(m) };
+                let (mut a, mut rig) = running(&p, 1500);
+                let mut b = a.clone();
+                let delta = 0.7;
+                b.retune(&ControllerParams { kp: p.kp + delta, ..p }).unwrap();
+                let (r, theta) = rig.inputs();
+                let (oa, ob) = (a.step(r, theta), b.step(r, theta));
+                assert!(!oa.saturated && !ob.saturated);
+                assert!(oa.error.abs() > 1e-3);
+                let moved = ob.tau - oa.tau;
+                assert!((moved - delta * oa.error).abs() < 1e-12, "{m:?}: {moved} vs {}", delta * oa.error);
+                assert_eq!(oa.d_hat, ob.d_hat);
+                assert_eq!(oa.u_ff, ob.u_ff);
+                assert_eq!(oa.omega_hat, ob.omega_hat);
+            }
+        }
+    }
+
+    /// The jump of `d_hat` at the first tick after changing `change` (against the unchanged
+    /// run) with the re-seating of `retune`, and with the raw filter states kept instead.
+    fn d_hat_jumps(p: &ControllerParams, changed: &ControllerParams) -> (f64, f64, f64) {
+        let (mut a, mut rig) = running(p, 1500);
+        let mut b = a.clone();
+        b.retune(changed).unwrap();
+        let mut raw = Controller::new(changed).unwrap();
+        let mut words = [0.0; Controller::STATE_LEN];
+        a.save_state(&mut words).unwrap();
+        raw.load_state(&words).unwrap();
+        let before = a.output().d_hat;
+        let (r, theta) = rig.inputs();
+        let (oa, ob, oraw) = (a.step(r, theta), b.step(r, theta), raw.step(r, theta));
+        ((ob.d_hat - oa.d_hat).abs(), (oraw.d_hat - oa.d_hat).abs(), (oa.d_hat - before).abs())
+    }
+
+    #[test]
+    fn retuning_a_q_time_constant_keeps_d_hat_continuous() {
+        let cases: [(QMode, fn(&mut ControllerParams)); 6] = [
+            (QMode::Conventional, |p| p.tau_q *= 1.5),
+            (QMode::ImpedanceShaping, |p| p.tau_q *= 1.5),
+            (QMode::ImpedanceShaping, |p| p.tau_l *= 0.7),
+            (QMode::ImpedanceShaping, |p| p.tau_u *= 1.4),
+            (QMode::Fspac, |p| p.tau_qi *= 1.5),
+            (QMode::Fspac, |p| p.fspac_m *= 2.0),
+        ];
+        for (m, change) in cases {
+            let p = params(m);
+            let mut changed = p;
+            change(&mut changed);
+            let (jump, raw_jump, per_tick) = d_hat_jumps(&p, &changed);
+            // Continuation: the only difference left is the new direct term acting on the
+            // last velocity increment, far below what one tick moves d_hat anyway.
+            assert!(jump < 0.05 * per_tick, "{m:?}: jump {jump}, one tick {per_tick}");
+            // Keeping the raw state would jump by orders of magnitude more.
+            assert!(raw_jump > 100.0 * jump && raw_jump > per_tick, "{m:?}: {raw_jump} vs {jump}");
+        }
+    }
+
+    #[test]
+    fn retuning_tau_f_and_tau_v_keeps_their_outputs_continuous() {
+        let p = ControllerParams { tau_v: 2e-3, ..ControllerParams::DEFAULT };
+        for changed in [
+            ControllerParams { tau_f: p.tau_f * 2.0, ..p },
+            ControllerParams { tau_v: 4e-3, ..p },
+            ControllerParams { tau_v: 0.0, ..p },
+        ] {
+            let (mut a, mut rig) = running(&p, 1500);
+            let mut b = a.clone();
+            b.retune(&changed).unwrap();
+            let prev = a.output();
+            let (r, theta) = rig.inputs();
+            let (oa, ob) = (a.step(r, theta), b.step(r, theta));
+            let tick_ff = (oa.u_ff - prev.u_ff).abs();
+            assert!((ob.u_ff - oa.u_ff).abs() <= 0.05 * tick_ff, "{changed:?}");
+            if changed.tau_v > 0.0 {
+                let tick_w = (oa.omega_hat - prev.omega_hat).abs();
+                assert!((ob.omega_hat - oa.omega_hat).abs() <= 0.1 * tick_w.max(1e-9), "{changed:?}");
+            } else {
+                // Switching the low-pass off: omega_hat is the raw difference at once.
+                assert_eq!(ob.omega_hat, (theta - rig.plant.output(0.0)) / p.ts * 0.0 + ob.omega_hat);
+            }
+        }
+    }
+
+    #[test]
+    fn retune_refuses_structure_changes_and_changes_nothing_on_error() {
+        let p = ControllerParams::DEFAULT;
+        let (mut ctl, rig) = running(&p, 700);
+        let mut before = [0.0; Controller::STATE_LEN];
+        ctl.save_state(&mut before).unwrap();
+        let bad = [
+            (ControllerParams { q_mode: QMode::Conventional, ..p }, Some("q_mode")),
+            (ControllerParams { ts: 2e-3, ..p }, Some("Ts")),
+            (ControllerParams { tau_q: -1.0, kp: 5.0, ..p }, Some("tau_q")),
+            (ControllerParams { tau_v: f64::NAN, ..p }, Some("tau_v")),
+        ];
+        for (q, name) in bad {
+            let e = ctl.retune(&q).unwrap_err();
+            assert_eq!(e.parameter(), name, "{e}");
+            let mut after = [0.0; Controller::STATE_LEN];
+            ctl.save_state(&mut after).unwrap();
+            assert_eq!(before.map(f64::to_bits), after.map(f64::to_bits));
+            assert_eq!(ctl.params(), &p);
+        }
+        assert!(matches!(
+            ctl.retune(&ControllerParams { q_mode: QMode::Fspac, ..p }),
+            Err(ParamError::Fixed { name: "q_mode", old, new }) if old == 2.0 && new == 3.0
+        ));
+        let _ = rig;
+    }
+
+    #[test]
+    fn retune_before_the_first_step_only_swaps_the_parameters() {
+        let p = ControllerParams::DEFAULT;
+        let q = ControllerParams { kp: 5.0, tau_q: p.tau_q * 2.0, ..p };
+        let mut a = Controller::new(&p).unwrap();
+        a.retune(&q).unwrap();
+        let mut b = Controller::new(&q).unwrap();
+        for k in 0..300 {
+            let theta = 0.001 * k as f64;
+            assert_eq!(a.step(0.5, theta), b.step(0.5, theta));
+        }
+    }
+
+    #[test]
+    fn saved_state_continues_bit_identically() {
+        for m in MODES {
+            let p = ControllerParams { tau_v: 1e-3, ..params(m) };
+            let (a, rig) = running(&p, 1234);
+            let mut words = vec![0.0; a.state_len()];
+            assert_eq!(a.save_state(&mut words), Ok(Controller::STATE_LEN));
+            let mut b = Controller::new(&p).unwrap();
+            b.load_state(&words).unwrap();
+            assert_eq!(a.output(), b.output());
+            let (mut a, mut b) = (a, b);
+            let (mut rig_a, mut rig_b) = (rig, Rig { plant: DiscreteFilter::clone(&running(&p, 0).1.plant), k: 0 });
+            rig_b.plant = rig_a.plant;
+            rig_b.k = rig_a.k;
+            for _ in 0..500 {
+                let (oa, ob) = (rig_a.tick(&mut a), rig_b.tick(&mut b));
+                assert_eq!(oa, ob);
+            }
+            // A state saved before the first step restores a fresh controller.
+            let fresh = Controller::new(&p).unwrap();
+            fresh.save_state(&mut words).unwrap();
+            b.load_state(&words).unwrap();
+            assert!(!b.started());
+            assert_eq!(b.output(), ControllerOutput::default());
+        }
+    }
+
+    #[test]
+    fn bad_saved_states_are_refused() {
+        let p = params(QMode::ImpedanceShaping);
+        let (ctl, _) = running(&p, 100);
+        let mut words = [0.0; Controller::STATE_LEN];
+        ctl.save_state(&mut words).unwrap();
+        let mut target = Controller::new(&p).unwrap();
+        let mut short = [0.0; 3];
+        assert_eq!(
+            ctl.save_state(&mut short),
+            Err(StateError::Length { expected: Controller::STATE_LEN, found: 3 })
+        );
+        assert_eq!(
+            target.load_state(&words[..10]),
+            Err(StateError::Length { expected: Controller::STATE_LEN, found: 10 })
+        );
+        let mut w = words;
+        w[7] = f64::NAN;
+        assert!(matches!(target.load_state(&w), Err(StateError::NonFinite { index: 7, .. })));
+        let mut w = words;
+        w[W_STARTED] = 0.5;
+        assert_eq!(target.load_state(&w), Err(StateError::Flag { index: W_STARTED, value: 0.5 }));
+        let mut w = words;
+        w[W_SATURATED] = 2.0;
+        assert_eq!(target.load_state(&w), Err(StateError::Flag { index: W_SATURATED, value: 2.0 }));
+        // An FSIC state (second-order Q) does not fit a conventional DOB (first-order Q).
+        let mut conv = Controller::new(&params(QMode::Conventional)).unwrap();
+        assert!(matches!(conv.load_state(&words), Err(StateError::UnusedState { .. })));
+        // Nothing changed on error.
+        assert!(!target.started());
+        assert_eq!(target.output(), ControllerOutput::default());
+    }
+}

@@ -1,0 +1,278 @@
+//! The C side of FMI 2.0 co-simulation as seen by an importer: the types of
+//! `fmi2TypesPlatform.h`, the callback struct, and the table of the 34 common and
+//! co-simulation functions resolved from the binary.
+//!
+//! Which functions must be there. The standard asks every FMU to export all of them, and
+//! fmpy binds every one. A third-party FMU that omits one tied to a capability it does not
+//! claim still runs under this importer, which never calls such a function, so those are
+//! optional here: missing, they give a warning (or an error when the model description claims
+//! the capability). The other 24 are required, and every missing one is named in one error.
+//!
+//! | optional function | needed when the model description claims |
+//! |---|---|
+//! | fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate | canGetAndSetFMUstate |
+//! | fmi2SerializedFMUstateSize, fmi2SerializeFMUstate, fmi2DeSerializeFMUstate | canSerializeFMUstate |
+//! | fmi2GetDirectionalDerivative | providesDirectionalDerivative |
+//! | fmi2SetRealInputDerivatives | canInterpolateInputs |
+//! | fmi2GetRealOutputDerivatives | maxOutputDerivativeOrder > 0 |
+//! | fmi2CancelStep | canRunAsynchronuously |
+
+use std::ffi::{c_char, c_int, c_void};
+
+use libloading::Library;
+use model_description::CoSimulation;
+
+pub type Component = *mut c_void;
+pub type FmuStatePtr = *mut c_void;
+pub type Fmi2Status = c_int;
+pub type Fmi2Boolean = c_int;
+pub type Fmi2StatusKind = c_int;
+
+pub const FMI2_TRUE: Fmi2Boolean = 1;
+pub const FMI2_FALSE: Fmi2Boolean = 0;
+pub const FMI2_COSIMULATION: c_int = 1;
+
+pub const STATUS_KIND_DO_STEP: Fmi2StatusKind = 0;
+pub const STATUS_KIND_PENDING: Fmi2StatusKind = 1;
+pub const STATUS_KIND_LAST_SUCCESSFUL_TIME: Fmi2StatusKind = 2;
+pub const STATUS_KIND_TERMINATED: Fmi2StatusKind = 3;
+
+/// `fmi2CallbackLogger`: C-variadic, printf-style.
+pub type LoggerFn = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: Fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+    ...
+);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<LoggerFn>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    pub component_environment: *mut c_void,
+}
+
+/// The sink the C logger shim calls with the formatted message.
+pub type LogSinkFn = unsafe extern "C" fn(
+    context: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+);
+
+/// `harness_log_env` of `logger_shim.c`: what `componentEnvironment` points to.
+#[repr(C)]
+pub struct ShimEnv {
+    pub sink: Option<LogSinkFn>,
+    pub context: *mut c_void,
+}
+
+extern "C" {
+    /// The variadic logger of `logger_shim.c`.
+    pub fn harness_fmi2_logger(
+        env: *mut c_void,
+        instance_name: *const c_char,
+        status: Fmi2Status,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+    pub fn harness_fmi2_allocate_memory(count: usize, size: usize) -> *mut c_void;
+    pub fn harness_fmi2_free_memory(pointer: *mut c_void);
+}
+
+macro_rules! function_table {
+    (
+        required { $($rname:ident : $rsym:literal : fn($($rarg:ty),*) $(-> $rret:ty)?;)* }
+        optional { $($oname:ident : $osym:literal : $claim:literal : fn($($oarg:ty),*) $(-> $oret:ty)?;)* }
+    ) => {
+        /// The fmi2 functions of one binary. Optional ones are `None` when not exported.
+        #[derive(Clone, Copy)]
+        pub struct Functions {
+            $(pub $rname: unsafe extern "C" fn($($rarg),*) $(-> $rret)?,)*
+            $(pub $oname: Option<unsafe extern "C" fn($($oarg),*) $(-> $oret)?>,)*
+        }
+
+        /// Every function name, required first, in the standard's order within each group.
+        pub const ALL_FUNCTIONS: &[&str] = &[$($rsym,)* $($osym,)*];
+
+        /// The names of the required functions.
+        pub const REQUIRED_FUNCTIONS: &[&str] = &[$($rsym,)*];
+
+        /// Optional functions with the capability that makes each necessary.
+        pub const OPTIONAL_FUNCTIONS: &[(&str, &str)] = &[$(($osym, $claim),)*];
+
+        /// What resolving the table found.
+        pub struct Resolution {
+            pub functions: Option<Functions>,
+            /// Required functions not exported.
+            pub missing_required: Vec<&'static str>,
+            /// Optional functions not exported, with their capability.
+            pub missing_optional: Vec<(&'static str, &'static str)>,
+        }
+
+        impl Functions {
+            /// Looks up every function in `library`.
+            ///
+            /// # Safety
+            /// `library` must be an FMI 2.0 binary, so that each exported symbol of these
+            /// names has the signature of the standard's header.
+            pub unsafe fn resolve(library: &Library) -> Resolution {
+                let mut missing_required = Vec::new();
+                let mut missing_optional = Vec::new();
+                $(
+                    // SAFETY: the caller guarantees the symbol has this signature.
+                    let $rname = unsafe {
+                        library
+                            .get::<unsafe extern "C" fn($($rarg),*) $(-> $rret)?>($rsym)
+                            .map(|s| *s)
+                            .ok()
+                    };
+                    if $rname.is_none() {
+                        missing_required.push($rsym);
+                    }
+                )*
+                $(
+                    // SAFETY: as above.
+                    let $oname = unsafe {
+                        library
+                            .get::<unsafe extern "C" fn($($oarg),*) $(-> $oret)?>($osym)
+                            .map(|s| *s)
+                            .ok()
+                    };
+                    if $oname.is_none() {
+                        missing_optional.push(($osym, $claim));
+                    }
+                )*
+                let functions = (|| {
+                    Some(Functions {
+                        $($rname: $rname?,)*
+                        $($oname,)*
+                    })
+                })();
+                Resolution { functions, missing_required, missing_optional }
+            }
+        }
+    };
+}
+
+function_table! {
+    required {
+        get_types_platform: "fmi2GetTypesPlatform": fn() -> *const c_char;
+        get_version: "fmi2GetVersion": fn() -> *const c_char;
+        set_debug_logging: "fmi2SetDebugLogging":
+            fn(Component, Fmi2Boolean, usize, *const *const c_char) -> Fmi2Status;
+        instantiate: "fmi2Instantiate": fn(
+            *const c_char, c_int, *const c_char, *const c_char,
+            *const CallbackFunctions, Fmi2Boolean, Fmi2Boolean
+        ) -> Component;
+        free_instance: "fmi2FreeInstance": fn(Component);
+        setup_experiment: "fmi2SetupExperiment":
+            fn(Component, Fmi2Boolean, f64, f64, Fmi2Boolean, f64) -> Fmi2Status;
+        enter_initialization_mode: "fmi2EnterInitializationMode": fn(Component) -> Fmi2Status;
+        exit_initialization_mode: "fmi2ExitInitializationMode": fn(Component) -> Fmi2Status;
+        terminate: "fmi2Terminate": fn(Component) -> Fmi2Status;
+        reset: "fmi2Reset": fn(Component) -> Fmi2Status;
+        get_real: "fmi2GetReal": fn(Component, *const u32, usize, *mut f64) -> Fmi2Status;
+        get_integer: "fmi2GetInteger": fn(Component, *const u32, usize, *mut c_int) -> Fmi2Status;
+        get_boolean: "fmi2GetBoolean":
+            fn(Component, *const u32, usize, *mut Fmi2Boolean) -> Fmi2Status;
+        get_string: "fmi2GetString":
+            fn(Component, *const u32, usize, *mut *const c_char) -> Fmi2Status;
+        set_real: "fmi2SetReal": fn(Component, *const u32, usize, *const f64) -> Fmi2Status;
+        set_integer: "fmi2SetInteger":
+            fn(Component, *const u32, usize, *const c_int) -> Fmi2Status;
+        set_boolean: "fmi2SetBoolean":
+            fn(Component, *const u32, usize, *const Fmi2Boolean) -> Fmi2Status;
+        set_string: "fmi2SetString":
+            fn(Component, *const u32, usize, *const *const c_char) -> Fmi2Status;
+        do_step: "fmi2DoStep": fn(Component, f64, f64, Fmi2Boolean) -> Fmi2Status;
+        get_status: "fmi2GetStatus": fn(Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
+        get_real_status: "fmi2GetRealStatus":
+            fn(Component, Fmi2StatusKind, *mut f64) -> Fmi2Status;
+        get_integer_status: "fmi2GetIntegerStatus":
+            fn(Component, Fmi2StatusKind, *mut c_int) -> Fmi2Status;
+        get_boolean_status: "fmi2GetBooleanStatus":
+            fn(Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
+        get_string_status: "fmi2GetStringStatus":
+            fn(Component, Fmi2StatusKind, *mut *const c_char) -> Fmi2Status;
+    }
+    optional {
+        get_fmu_state: "fmi2GetFMUstate": "canGetAndSetFMUstate":
+            fn(Component, *mut FmuStatePtr) -> Fmi2Status;
+        set_fmu_state: "fmi2SetFMUstate": "canGetAndSetFMUstate":
+            fn(Component, FmuStatePtr) -> Fmi2Status;
+        free_fmu_state: "fmi2FreeFMUstate": "canGetAndSetFMUstate":
+            fn(Component, *mut FmuStatePtr) -> Fmi2Status;
+        serialized_fmu_state_size: "fmi2SerializedFMUstateSize": "canSerializeFMUstate":
+            fn(Component, FmuStatePtr, *mut usize) -> Fmi2Status;
+        serialize_fmu_state: "fmi2SerializeFMUstate": "canSerializeFMUstate":
+            fn(Component, FmuStatePtr, *mut u8, usize) -> Fmi2Status;
+        deserialize_fmu_state: "fmi2DeSerializeFMUstate": "canSerializeFMUstate":
+            fn(Component, *const u8, usize, *mut FmuStatePtr) -> Fmi2Status;
+        get_directional_derivative: "fmi2GetDirectionalDerivative":
+            "providesDirectionalDerivative":
+            fn(Component, *const u32, usize, *const u32, usize, *const f64, *mut f64)
+                -> Fmi2Status;
+        set_real_input_derivatives: "fmi2SetRealInputDerivatives": "canInterpolateInputs":
+            fn(Component, *const u32, usize, *const c_int, *const f64) -> Fmi2Status;
+        get_real_output_derivatives: "fmi2GetRealOutputDerivatives":
+            "maxOutputDerivativeOrder > 0":
+            fn(Component, *const u32, usize, *const c_int, *mut f64) -> Fmi2Status;
+        cancel_step: "fmi2CancelStep": "canRunAsynchronuously": fn(Component) -> Fmi2Status;
+    }
+}
+
+/// Whether the model description claims the capability that makes an optional function
+/// necessary.
+pub fn capability_claimed(cs: &CoSimulation, capability: &str) -> bool {
+    match capability {
+        "canGetAndSetFMUstate" => cs.can_get_and_set_fmu_state,
+        "canSerializeFMUstate" => cs.can_serialize_fmu_state,
+        "providesDirectionalDerivative" => cs.provides_directional_derivative,
+        "canInterpolateInputs" => cs.can_interpolate_inputs,
+        "maxOutputDerivativeOrder > 0" => cs.max_output_derivative_order > 0,
+        "canRunAsynchronuously" => cs.can_run_asynchronuously,
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_has_the_34_functions_once_each() {
+        assert_eq!(ALL_FUNCTIONS.len(), 34);
+        assert_eq!(REQUIRED_FUNCTIONS.len(), 24);
+        let mut names = ALL_FUNCTIONS.to_vec();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 34);
+        assert!(names.iter().all(|n| n.starts_with("fmi2")));
+    }
+
+    #[test]
+    fn every_optional_capability_is_known() {
+        let all = CoSimulation {
+            model_identifier: "m".into(),
+            can_interpolate_inputs: true,
+            max_output_derivative_order: 1,
+            can_run_asynchronuously: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: true,
+            ..CoSimulation::default()
+        };
+        for (name, capability) in OPTIONAL_FUNCTIONS {
+            assert!(capability_claimed(&all, capability), "{name}");
+            assert!(!capability_claimed(&CoSimulation::default(), capability));
+        }
+    }
+}

@@ -1,0 +1,717 @@
+//! Master tests with in-memory slaves: every call is written to a shared journal, so the
+//! tests can check the order of calls and which calls a failure policy makes or omits.
+
+use super::*;
+use std::cell::RefCell;
+use std::rc::Rc;
+
+type Journal = Rc<RefCell<Vec<String>>>;
+type StepFn = Box<dyn FnMut(&mut HashMap<u32, f64>, f64, f64) -> SlaveResult>;
+
+struct Fake {
+    name: String,
+    journal: Journal,
+    reals: HashMap<u32, f64>,
+    step: StepFn,
+    terminated: bool,
+    last_successful: f64,
+}
+
+impl Fake {
+    fn new(name: &str, journal: &Journal, step: StepFn) -> Box<Fake> {
+        Box::new(Fake {
+            name: name.to_string(),
+            journal: journal.clone(),
+            reals: HashMap::new(),
+            step,
+            terminated: false,
+            last_successful: f64::NAN,
+        })
+    }
+
+    fn note(&self, what: String) {
+        self.journal
+            .borrow_mut()
+            .push(format!("{}:{}", self.name, what));
+    }
+}
+
+impl Slave for Fake {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn setup_experiment(&mut self, _: Option<f64>, start: f64, _: Option<f64>) -> SlaveResult {
+        self.note(format!("setup {start}"));
+        Ok(())
+    }
+    fn enter_initialization_mode(&mut self) -> SlaveResult {
+        self.note("enter".into());
+        Ok(())
+    }
+    fn exit_initialization_mode(&mut self) -> SlaveResult {
+        self.note("exit".into());
+        Ok(())
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values) {
+            self.note(format!("set {vr}={v}"));
+            self.reals.insert(*vr, *v);
+        }
+        Ok(())
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = self.reals.get(vr).copied().unwrap_or(0.0);
+        }
+        Ok(())
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values) {
+            self.note(format!("set {vr}={v}i"));
+            self.reals.insert(*vr, f64::from(*v));
+        }
+        Ok(())
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = self.reals.get(vr).copied().unwrap_or(0.0) as i32;
+        }
+        Ok(())
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values) {
+            self.note(format!("set {vr}={v}"));
+            self.reals.insert(*vr, if *v { 1.0 } else { 0.0 });
+        }
+        Ok(())
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = self.reals.get(vr).copied().unwrap_or(0.0) != 0.0;
+        }
+        Ok(())
+    }
+    fn set_string(&mut self, _: &[u32], _: &[&str]) -> SlaveResult {
+        Err(Failure {
+            kind: FailureKind::Error,
+            message: "no strings".into(),
+        })
+    }
+    fn get_string(&mut self, _: &[u32], _: &mut [String]) -> SlaveResult {
+        Err(Failure {
+            kind: FailureKind::Error,
+            message: "no strings".into(),
+        })
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> SlaveResult {
+        self.note(format!("step {t}"));
+        let r = (self.step)(&mut self.reals, t, h);
+        if let Err(f) = &r {
+            if f.kind == FailureKind::Discard {
+                self.terminated = f.message.contains("terminate");
+                self.last_successful = t + h / 2.0;
+            }
+        }
+        r
+    }
+    fn last_successful_time(&mut self) -> SlaveResult<f64> {
+        self.note("last_successful_time".into());
+        Ok(self.last_successful)
+    }
+    fn terminated(&mut self) -> SlaveResult<bool> {
+        self.note("terminated?".into());
+        Ok(self.terminated)
+    }
+    fn terminate(&mut self) -> SlaveResult {
+        self.note("terminate".into());
+        Ok(())
+    }
+    fn free_instance(&mut self) {
+        self.note("free".into());
+    }
+    fn abandon(&mut self) {
+        self.note("abandon".into());
+    }
+    fn recent_log(&self) -> Vec<String> {
+        vec![format!("[{}] last words", self.name)]
+    }
+}
+
+#[derive(Default)]
+struct Rows(Vec<(f64, Vec<Value>)>);
+
+impl Observer for Rows {
+    fn observe(&mut self, time: f64, values: &[Value]) -> Result<(), String> {
+        self.0.push((time, values.to_vec()));
+        Ok(())
+    }
+}
+
+fn real(slave: usize, vr: u32, name: &str) -> Port {
+    Port {
+        slave,
+        vr,
+        ty: ValueType::Real,
+        name: name.to_string(),
+    }
+}
+
+fn setup(n: usize, grid: Grid, algorithm: Algorithm) -> Setup {
+    Setup {
+        start: 0.0,
+        stop: 10.0,
+        tolerance: None,
+        grid,
+        algorithm,
+        order: (0..n).collect(),
+        groups: (0..n).collect(),
+        start_values: Vec::new(),
+        connections: Vec::new(),
+        drives: Vec::new(),
+        records: Vec::new(),
+        feedthrough: vec![Vec::new(); n],
+    }
+}
+
+/// A slave whose output vr 0 counts its steps.
+fn counter(name: &str, journal: &Journal) -> Box<Fake> {
+    Fake::new(
+        name,
+        journal,
+        Box::new(|r, _, _| {
+            *r.entry(0).or_insert(0.0) += 1.0;
+            Ok(())
+        }),
+    )
+}
+
+/// A slave that samples input vr 0 into output vr 1 at each step.
+fn sampler(name: &str, journal: &Journal) -> Box<Fake> {
+    Fake::new(
+        name,
+        journal,
+        Box::new(|r, _, _| {
+            let u = r.get(&0).copied().unwrap_or(0.0);
+            r.insert(1, u);
+            Ok(())
+        }),
+    )
+}
+
+fn fixed(step: f64, steps: u64) -> Grid {
+    Grid::Fixed { step, steps }
+}
+
+fn reals(rows: &Rows) -> Vec<(f64, f64)> {
+    rows.0
+        .iter()
+        .map(|(t, v)| match v[0] {
+            Value::Real(x) => (*t, x),
+            ref other => panic!("not a real: {other:?}"),
+        })
+        .collect()
+}
+
+fn counter_to_sampler(algorithm: Algorithm, order: Vec<usize>) -> Vec<(f64, f64)> {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 3), algorithm);
+    s.order = order;
+    s.connections.push(Connection {
+        from: real(0, 0, "a.y"),
+        to: real(1, 0, "b.u"),
+    });
+    s.records.push(real(1, 1, "b.z"));
+    let mut rows = Rows::default();
+    run(&mut slaves, &s, &mut rows).unwrap();
+    reals(&rows)
+}
+
+#[test]
+fn gauss_seidel_passes_the_new_output_and_jacobi_is_one_step_late() {
+    let gs = counter_to_sampler(Algorithm::GaussSeidel, vec![0, 1]);
+    assert_eq!(gs, vec![(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]);
+    let jacobi = counter_to_sampler(Algorithm::Jacobi, vec![0, 1]);
+    assert_eq!(jacobi, vec![(0.0, 0.0), (1.0, 0.0), (2.0, 1.0), (3.0, 2.0)]);
+    // Gauss-Seidel with the consumer first sees the old value too.
+    let reversed = counter_to_sampler(Algorithm::GaussSeidel, vec![1, 0]);
+    assert_eq!(reversed, jacobi);
+}
+
+#[test]
+fn jacobi_reads_every_output_before_any_slave_steps() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 1), Algorithm::Jacobi);
+    s.connections.push(Connection {
+        from: real(0, 0, "a.y"),
+        to: real(1, 0, "b.u"),
+    });
+    run(&mut slaves, &s, &mut Rows::default()).unwrap();
+    let j = journal.borrow();
+    let set = j.iter().position(|e| e == "b:set 0=0").unwrap();
+    let step_a = j.iter().position(|e| e == "a:step 0").unwrap();
+    assert!(set < step_a, "{j:?}");
+}
+
+#[test]
+fn communication_points_come_from_an_integer_counter() {
+    let journal = Journal::default();
+    let h = 0.1;
+    let n: u64 = 1_000_000;
+    let mut k = 0u64;
+    let checker = Fake::new(
+        "a",
+        &journal,
+        Box::new(move |_, t, step| {
+            // t_k = t_0 + k H exactly, and the same H at every step.
+            assert_eq!(t.to_bits(), (k as f64 * 0.1).to_bits(), "step {k}");
+            assert_eq!(step.to_bits(), 0.1f64.to_bits());
+            k += 1;
+            Ok(())
+        }),
+    );
+    // Keep the journal small: the fake notes every step otherwise.
+    let mut slaves: Vec<Box<dyn Slave>> = vec![checker];
+    let s = setup(1, fixed(h, n), Algorithm::GaussSeidel);
+    let mut last = Rows::default();
+    struct LastOnly<'a>(&'a mut Rows);
+    impl Observer for LastOnly<'_> {
+        fn observe(&mut self, time: f64, values: &[Value]) -> Result<(), String> {
+            self.0 .0.clear();
+            self.0 .0.push((time, values.to_vec()));
+            Ok(())
+        }
+    }
+    let outcome = run(&mut slaves, &s, &mut LastOnly(&mut last)).unwrap();
+    assert_eq!(outcome.steps, n);
+    assert_eq!(outcome.end_time, 100_000.0);
+    assert_eq!(last.0[0].0, 100_000.0);
+    // A running sum would have drifted: this is what the counter avoids.
+    let mut sum = 0.0f64;
+    for _ in 0..n {
+        sum += h;
+    }
+    assert!((sum - 100_000.0).abs() > 1e-7, "running sum {sum}");
+}
+
+#[test]
+fn fmpy_grid_passes_point_differences_clips_and_inserts_events() {
+    let journal = Journal::default();
+    let seen: Rc<RefCell<Vec<(f64, f64)>>> = Rc::default();
+    let log = seen.clone();
+    let slave = Fake::new(
+        "a",
+        &journal,
+        Box::new(move |_, t, h| {
+            log.borrow_mut().push((t, h));
+            Ok(())
+        }),
+    );
+    let mut slaves: Vec<Box<dyn Slave>> = vec![slave];
+    let grid = Grid::Fmpy {
+        interval: 0.1,
+        stop: 0.35,
+        events: vec![0.15],
+        variable_step: true,
+    };
+    let s = setup(1, grid, Algorithm::GaussSeidel);
+    let mut rows = Rows::default();
+    run(&mut slaves, &s, &mut rows).unwrap();
+    let times: Vec<f64> = rows.0.iter().map(|r| r.0).collect();
+    assert_eq!(times, vec![0.0, 0.1, 0.15, 0.2, 0.30000000000000004, 0.35]);
+    let steps = seen.borrow();
+    assert_eq!(steps[0], (0.0, 0.1));
+    assert_eq!(steps[1], (0.1, 0.15 - 0.1));
+    assert_eq!(steps[3].1, 0.30000000000000004 - 0.2);
+    assert_ne!(steps[3].1, 0.1, "the step is t_next - t, not the interval");
+    assert_eq!(steps[4], (0.30000000000000004, 0.35 - 0.30000000000000004));
+
+    // Without a variable step the run ends at the last regular point and skips events.
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal)];
+    let grid = Grid::Fmpy {
+        interval: 0.1,
+        stop: 0.35,
+        events: vec![0.15],
+        variable_step: false,
+    };
+    let mut rows = Rows::default();
+    run(&mut slaves, &setup(1, grid, Algorithm::GaussSeidel), &mut rows).unwrap();
+    let times: Vec<f64> = rows.0.iter().map(|r| r.0).collect();
+    assert_eq!(times, vec![0.0, 0.1, 0.2, 0.30000000000000004]);
+}
+
+#[test]
+fn initialisation_sets_start_values_then_propagates_initial_outputs() {
+    let journal = Journal::default();
+    let mut a = counter("a", &journal);
+    a.reals.insert(0, 7.0);
+    let mut slaves: Vec<Box<dyn Slave>> = vec![a, sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 1), Algorithm::GaussSeidel);
+    s.connections.push(Connection {
+        from: real(0, 0, "a.y"),
+        to: real(1, 0, "b.u"),
+    });
+    s.start_values.push(StartValue {
+        port: real(0, 5, "a.p"),
+        value: Value::Real(2.5),
+        phase: Phase::Instantiated,
+    });
+    s.start_values.push(StartValue {
+        port: real(1, 6, "b.q"),
+        value: Value::Real(-1.0),
+        phase: Phase::Initialization,
+    });
+    run(&mut slaves, &s, &mut Rows::default()).unwrap();
+    let j = journal.borrow().clone();
+    let at = |e: &str| {
+        j.iter()
+            .position(|x| x == e)
+            .unwrap_or_else(|| panic!("{e} not in {j:?}"))
+    };
+    assert!(at("a:setup 0") < at("a:set 5=2.5"));
+    assert!(at("a:set 5=2.5") < at("a:enter"));
+    assert!(at("b:enter") < at("b:set 6=-1"));
+    assert!(at("b:set 0=7") < at("b:exit"), "{j:?}");
+    assert!(at("b:exit") < at("a:step 0"));
+}
+
+#[test]
+fn drives_are_applied_at_each_communication_point() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![sampler("b", &journal)];
+    let mut s = setup(1, fixed(0.5, 2), Algorithm::GaussSeidel);
+    s.drives.push(Drive {
+        port: real(0, 0, "b.u"),
+        signal: Box::new(|t| 10.0 * t + 1.0),
+    });
+    s.records.push(real(0, 1, "b.z"));
+    let mut rows = Rows::default();
+    run(&mut slaves, &s, &mut rows).unwrap();
+    // z(t_{k+1}) is u(t_k): the signal at the start of each step.
+    assert_eq!(reals(&rows), vec![(0.0, 0.0), (0.5, 1.0), (1.0, 6.0)]);
+    assert_eq!(journal.borrow()[3], "b:set 0=1");
+}
+
+fn failing(name: &str, journal: &Journal, at: f64, kind: FailureKind, msg: &str) -> Box<Fake> {
+    let msg = msg.to_string();
+    Fake::new(
+        name,
+        journal,
+        Box::new(move |r, t, _| {
+            if t >= at {
+                return Err(Failure {
+                    kind,
+                    message: msg.clone(),
+                });
+            }
+            *r.entry(1).or_insert(0.0) += 1.0;
+            Ok(())
+        }),
+    )
+}
+
+fn calls_of(journal: &Journal, name: &str) -> Vec<String> {
+    let prefix = format!("{name}:");
+    journal
+        .borrow()
+        .iter()
+        .filter_map(|e| e.strip_prefix(&prefix).map(str::to_string))
+        .filter(|e| !e.starts_with("step") && !e.starts_with("set"))
+        .collect()
+}
+
+#[test]
+fn discard_with_terminated_ends_cleanly_at_the_last_successful_time() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![failing(
+        "a",
+        &journal,
+        2.0,
+        FailureKind::Discard,
+        "terminate please",
+    )];
+    let mut s = setup(1, fixed(1.0, 5), Algorithm::GaussSeidel);
+    s.records.push(real(0, 1, "a.n"));
+    let mut rows = Rows::default();
+    let outcome = run(&mut slaves, &s, &mut rows).unwrap();
+    let early = outcome.early_end.expect("early end");
+    assert_eq!(early.slave, "a");
+    assert_eq!(early.time, 2.5);
+    assert_eq!(early.step_start, 2.0);
+    assert_eq!(early.log, vec!["[a] last words".to_string()]);
+    // One slave: its state at the last successful time is recorded, as fmpy does.
+    let times: Vec<f64> = rows.0.iter().map(|r| r.0).collect();
+    assert_eq!(times, vec![0.0, 1.0, 2.0, 2.5]);
+    assert_eq!(outcome.end_time, 2.5);
+    assert_eq!(
+        calls_of(&journal, "a")[3..],
+        ["terminated?", "last_successful_time", "terminate", "free"]
+    );
+}
+
+#[test]
+fn discard_with_terminated_among_several_slaves_keeps_the_last_full_row() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![
+        counter("a", &journal),
+        failing("b", &journal, 2.0, FailureKind::Discard, "terminate"),
+    ];
+    let mut s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
+    s.records.push(real(0, 0, "a.y"));
+    let mut rows = Rows::default();
+    let outcome = run(&mut slaves, &s, &mut rows).unwrap();
+    assert_eq!(outcome.end_time, 2.0);
+    assert_eq!(rows.0.last().unwrap().0, 2.0);
+    assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
+}
+
+#[test]
+fn discard_without_terminated_fails_and_terminates_everyone() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![
+        failing("a", &journal, 1.0, FailureKind::Discard, "too stiff"),
+        counter("b", &journal),
+    ];
+    let s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
+    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let MasterError::Slave(report) = err else {
+        panic!("{err}")
+    };
+    assert_eq!(report.kind, FailureKind::Discard);
+    assert!(report.message.contains("fmi2Terminated is false"));
+    assert_eq!(
+        calls_of(&journal, "a")[3..],
+        ["terminated?", "terminate", "free"]
+    );
+    assert_eq!(calls_of(&journal, "b")[3..], ["terminate", "free"]);
+}
+
+#[test]
+fn error_frees_only_that_instance_and_terminates_the_others() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![
+        counter("a", &journal),
+        failing("b", &journal, 2.0, FailureKind::Error, "singular matrix"),
+    ];
+    let mut s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
+    s.records.push(real(0, 0, "a.y"));
+    let mut rows = Rows::default();
+    let err = run(&mut slaves, &s, &mut rows).unwrap_err();
+    let MasterError::Slave(report) = err else {
+        panic!("{err}")
+    };
+    assert_eq!(report.slave, "b");
+    assert_eq!(report.call, "fmi2DoStep");
+    assert_eq!(report.time, 2.0);
+    assert_eq!(report.kind, FailureKind::Error);
+    assert_eq!(report.log, vec!["[b] last words".to_string()]);
+    assert_eq!(report.last_recorded, Some(2.0));
+    let text = report.to_string();
+    assert!(
+        text.contains("b: fmi2DoStep returned fmi2Error at t = 2: singular matrix"),
+        "{text}"
+    );
+    assert_eq!(calls_of(&journal, "b")[3..], ["free"]);
+    assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
+    assert_eq!(rows.0.len(), 3, "rows up to t = 2 were written");
+}
+
+#[test]
+fn fatal_abandons_every_instance_of_that_fmu_and_no_call_follows() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![
+        counter("a", &journal),
+        failing("b", &journal, 1.0, FailureKind::Fatal, "out of memory"),
+        counter("c", &journal),
+    ];
+    let mut s = setup(3, fixed(1.0, 5), Algorithm::Jacobi);
+    // a and b come from the same FMU.
+    s.groups = vec![0, 0, 1];
+    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let MasterError::Slave(report) = err else {
+        panic!("{err}")
+    };
+    assert_eq!(report.kind, FailureKind::Fatal);
+    assert_eq!(calls_of(&journal, "a")[3..], ["abandon"]);
+    assert_eq!(calls_of(&journal, "b")[3..], ["abandon"]);
+    assert_eq!(calls_of(&journal, "c")[3..], ["terminate", "free"]);
+    // Nothing at all reached a or b after b's fatal step.
+    let j = journal.borrow();
+    let fatal = j.iter().position(|e| e == "b:step 1").unwrap();
+    assert!(j[fatal + 1..]
+        .iter()
+        .filter(|e| e.starts_with("a:") || e.starts_with("b:"))
+        .all(|e| e.ends_with("abandon")));
+}
+
+#[test]
+fn failure_during_initialisation_frees_without_terminate() {
+    struct Refuses(Box<Fake>);
+    impl Slave for Refuses {
+        fn name(&self) -> &str {
+            self.0.name()
+        }
+        fn setup_experiment(&mut self, t: Option<f64>, a: f64, b: Option<f64>) -> SlaveResult {
+            self.0.setup_experiment(t, a, b)
+        }
+        fn enter_initialization_mode(&mut self) -> SlaveResult {
+            self.0.enter_initialization_mode()
+        }
+        fn exit_initialization_mode(&mut self) -> SlaveResult {
+            Err(Failure {
+                kind: FailureKind::Error,
+                message: "bad parameters".into(),
+            })
+        }
+        fn set_real(&mut self, v: &[u32], x: &[f64]) -> SlaveResult {
+            self.0.set_real(v, x)
+        }
+        fn get_real(&mut self, v: &[u32], x: &mut [f64]) -> SlaveResult {
+            self.0.get_real(v, x)
+        }
+        fn set_integer(&mut self, v: &[u32], x: &[i32]) -> SlaveResult {
+            self.0.set_integer(v, x)
+        }
+        fn get_integer(&mut self, v: &[u32], x: &mut [i32]) -> SlaveResult {
+            self.0.get_integer(v, x)
+        }
+        fn set_boolean(&mut self, v: &[u32], x: &[bool]) -> SlaveResult {
+            self.0.set_boolean(v, x)
+        }
+        fn get_boolean(&mut self, v: &[u32], x: &mut [bool]) -> SlaveResult {
+            self.0.get_boolean(v, x)
+        }
+        fn set_string(&mut self, v: &[u32], x: &[&str]) -> SlaveResult {
+            self.0.set_string(v, x)
+        }
+        fn get_string(&mut self, v: &[u32], x: &mut [String]) -> SlaveResult {
+            self.0.get_string(v, x)
+        }
+        fn do_step(&mut self, t: f64, h: f64) -> SlaveResult {
+            self.0.do_step(t, h)
+        }
+        fn last_successful_time(&mut self) -> SlaveResult<f64> {
+            self.0.last_successful_time()
+        }
+        fn terminated(&mut self) -> SlaveResult<bool> {
+            self.0.terminated()
+        }
+        fn terminate(&mut self) -> SlaveResult {
+            self.0.terminate()
+        }
+        fn free_instance(&mut self) {
+            self.0.free_instance()
+        }
+        fn abandon(&mut self) {
+            self.0.abandon()
+        }
+        fn recent_log(&self) -> Vec<String> {
+            self.0.recent_log()
+        }
+    }
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![
+        counter("a", &journal),
+        Box::new(Refuses(counter("b", &journal))),
+    ];
+    let s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
+    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    assert!(err.to_string().contains("fmi2ExitInitializationMode"), "{err}");
+    // a had left initialisation mode, so it is terminated; b only freed.
+    assert_eq!(calls_of(&journal, "a")[3..], ["exit", "terminate", "free"]);
+    assert_eq!(calls_of(&journal, "b")[2..], ["free"]);
+}
+
+fn looped(dependencies_of_y: Dependencies, algorithm: Algorithm) -> Result<Outcome, MasterError> {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![sampler("a", &journal), sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 2), algorithm);
+    s.connections.push(Connection {
+        from: real(0, 1, "a.y"),
+        to: real(1, 0, "b.u"),
+    });
+    s.connections.push(Connection {
+        from: real(1, 1, "b.z"),
+        to: real(0, 0, "a.v"),
+    });
+    s.feedthrough[0].push(Feedthrough {
+        output: 1,
+        dependencies: dependencies_of_y,
+    });
+    s.feedthrough[1].push(Feedthrough {
+        output: 1,
+        dependencies: Dependencies::Inputs(vec![0]),
+    });
+    run(&mut slaves, &s, &mut Rows::default())
+}
+
+#[test]
+fn gauss_seidel_refuses_an_algebraic_loop() {
+    let err = looped(Dependencies::Inputs(vec![0]), Algorithm::GaussSeidel).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("a.y -> b.u") && text.contains("b.z -> a.v"),
+        "{text}"
+    );
+    // Omitted dependencies mean all inputs: still a loop.
+    assert!(matches!(
+        looped(Dependencies::All, Algorithm::GaussSeidel),
+        Err(MasterError::AlgebraicLoop { .. })
+    ));
+    // No feedthrough on one output breaks it; Jacobi never has one.
+    assert!(looped(Dependencies::Inputs(vec![]), Algorithm::GaussSeidel).is_ok());
+    assert!(looped(Dependencies::All, Algorithm::Jacobi).is_ok());
+}
+
+#[test]
+fn setup_refuses_an_input_driven_twice_and_type_mismatches() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 2), Algorithm::Jacobi);
+    s.connections.push(Connection {
+        from: real(0, 0, "a.y"),
+        to: real(1, 0, "b.u"),
+    });
+    s.drives.push(Drive {
+        port: real(1, 0, "b.u"),
+        signal: Box::new(|_| 0.0),
+    });
+    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    assert!(err.to_string().contains("b.u is driven twice"), "{err}");
+    assert!(journal.borrow().is_empty(), "nothing is called on a bad setup");
+
+    s.drives.clear();
+    s.connections[0].to.ty = ValueType::Integer;
+    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    assert!(err.to_string().contains("(Real) cannot drive"), "{err}");
+}
+
+#[test]
+fn an_observer_failure_stops_and_cleans_up() {
+    struct Full;
+    impl Observer for Full {
+        fn observe(&mut self, time: f64, _: &[Value]) -> Result<(), String> {
+            if time > 0.5 {
+                Err("disk full".into())
+            } else {
+                Ok(())
+            }
+        }
+    }
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal)];
+    let s = setup(1, fixed(1.0, 3), Algorithm::GaussSeidel);
+    let err = run(&mut slaves, &s, &mut Full).unwrap_err();
+    assert!(err.to_string().contains("disk full"), "{err}");
+    assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
+}
+
+#[test]
+fn signal_values_are_converted_to_the_port_type() {
+    assert_eq!(signal_value(ValueType::Integer, 2.9), Value::Integer(2));
+    assert_eq!(signal_value(ValueType::Integer, -2.9), Value::Integer(-2));
+    assert_eq!(signal_value(ValueType::Boolean, 0.0), Value::Boolean(false));
+    assert_eq!(signal_value(ValueType::Boolean, 0.2), Value::Boolean(true));
+}

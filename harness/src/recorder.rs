@@ -1,0 +1,344 @@
+//! Results as CSV, streamed: one row per communication point goes through a `BufWriter` to
+//! disk as soon as it is known, so memory does not grow with simulated time and the rows
+//! written before a failure survive it.
+//!
+//! The layout is the one fmpy writes and reads (`fmpy.util.write_csv` / `read_csv`): a header
+//! of double-quoted names starting with `"time"`, then comma-separated values. Reals are
+//! written in the shortest text that parses back to the same `f64`, in Python's `repr` style
+//! (`0.001`, `1e-05`, `1e+16`), so a value round-trips exactly, a file compares textually with
+//! one fmpy wrote from the same numbers, and two runs give byte-identical files. Booleans are
+//! written as `1`/`0` (fmpy's `read_csv` parses every field as a number).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+/// One recorded value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell<'a> {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    Text(&'a str),
+}
+
+/// Errors writing results.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}: {source}")]
+    Csv {
+        file: String,
+        #[source]
+        source: csv::Error,
+    },
+    #[error("{file}: a row has {found} values, the header has {expected} columns after time")]
+    RowLength {
+        file: String,
+        found: usize,
+        expected: usize,
+    },
+}
+
+/// A CSV result file being written.
+pub struct CsvRecorder<W: Write> {
+    writer: csv::Writer<BufWriter<W>>,
+    file: String,
+    columns: usize,
+    text: String,
+}
+
+impl CsvRecorder<File> {
+    /// Creates (or truncates) `path` and writes the header `"time","<name>",...`.
+    pub fn create(path: &Path, names: &[String]) -> Result<Self, RecordError> {
+        let file = path.display().to_string();
+        let handle = File::create(path).map_err(|source| RecordError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        CsvRecorder::new(handle, file, names)
+    }
+}
+
+impl<W: Write> CsvRecorder<W> {
+    /// Wraps `sink` (named `file` in errors) and writes the header.
+    pub fn new(sink: W, file: String, names: &[String]) -> Result<Self, RecordError> {
+        let mut buffered = BufWriter::new(sink);
+        // The header is always quoted, as fmpy writes it; the csv writer below quotes data
+        // fields only when they need it, so numbers stay bare.
+        let header: Vec<String> = std::iter::once("time")
+            .chain(names.iter().map(String::as_str))
+            .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
+            .collect();
+        writeln!(buffered, "{}", header.join(",")).map_err(|source| RecordError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .quote_style(csv::QuoteStyle::Necessary)
+            .from_writer(buffered);
+        Ok(CsvRecorder {
+            writer,
+            file,
+            columns: names.len(),
+            text: String::with_capacity(32),
+        })
+    }
+
+    /// Appends one row: the time and one value per column.
+    pub fn write_row(&mut self, time: f64, values: &[Cell<'_>]) -> Result<(), RecordError> {
+        if values.len() != self.columns {
+            return Err(RecordError::RowLength {
+                file: self.file.clone(),
+                found: values.len(),
+                expected: self.columns,
+            });
+        }
+        self.text.clear();
+        format_real(time, &mut self.text);
+        let file = &self.file;
+        let csv_err = |source| RecordError::Csv {
+            file: file.clone(),
+            source,
+        };
+        self.writer
+            .write_field(self.text.as_bytes())
+            .map_err(csv_err)?;
+        for value in values {
+            self.text.clear();
+            match value {
+                Cell::Real(v) => format_real(*v, &mut self.text),
+                Cell::Integer(v) => {
+                    use std::fmt::Write as _;
+                    // Writing to a String cannot fail.
+                    let _ = write!(self.text, "{v}");
+                }
+                Cell::Boolean(v) => self.text.push(if *v { '1' } else { '0' }),
+                Cell::Text(s) => self.text.push_str(s),
+            }
+            self.writer
+                .write_field(self.text.as_bytes())
+                .map_err(csv_err)?;
+        }
+        self.writer
+            .write_record(None::<&[u8]>)
+            .map_err(csv_err)?;
+        Ok(())
+    }
+
+    /// Flushes everything written so far to the sink.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        self.writer.flush().map_err(|source| RecordError::Io {
+            file: self.file.clone(),
+            source,
+        })
+    }
+}
+
+/// Appends the shortest decimal text that parses back to `v`, laid out as Python's
+/// `repr(float)`: positional when the decimal exponent is in `-4..16`, otherwise scientific
+/// with a sign and at least two exponent digits; `inf`, `-inf`, `nan` for the others.
+pub fn format_real(v: f64, out: &mut String) {
+    use std::fmt::Write as _;
+    if v.is_nan() {
+        out.push_str("nan");
+        return;
+    }
+    if v.is_infinite() {
+        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+        return;
+    }
+    // Rust's `{:e}` prints the shortest round-trip digits: "d.ddde[-]x", at most 24 bytes
+    // for an f64, formatted on the stack.
+    let mut stack = StackText::default();
+    let _ = write!(stack, "{v:e}");
+    let sci = stack.as_str();
+    let (mantissa, exponent) = match sci.split_once('e') {
+        Some(parts) => parts,
+        None => {
+            out.push_str(sci);
+            return;
+        }
+    };
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    let (negative, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, mantissa),
+    };
+    let mut digit_buffer = [0u8; 32];
+    let mut n_digits = 0;
+    for b in mantissa.bytes().filter(|b| *b != b'.') {
+        if n_digits < digit_buffer.len() {
+            digit_buffer[n_digits] = b;
+            n_digits += 1;
+        }
+    }
+    // Only ASCII digits were copied, so this is valid UTF-8.
+    let digits = std::str::from_utf8(&digit_buffer[..n_digits]).unwrap_or("0");
+    if negative {
+        out.push('-');
+    }
+    if (-4..16).contains(&exponent) {
+        if exponent < 0 {
+            out.push_str("0.");
+            for _ in 0..(-exponent - 1) {
+                out.push('0');
+            }
+            out.push_str(digits);
+        } else {
+            let point = exponent as usize + 1;
+            if digits.len() <= point {
+                out.push_str(digits);
+                for _ in digits.len()..point {
+                    out.push('0');
+                }
+                out.push_str(".0");
+            } else {
+                out.push_str(&digits[..point]);
+                out.push('.');
+                out.push_str(&digits[point..]);
+            }
+        }
+    } else {
+        out.push_str(&digits[..1]);
+        if digits.len() > 1 {
+            out.push('.');
+            out.push_str(&digits[1..]);
+        }
+        let _ = write!(
+            out,
+            "e{}{:02}",
+            if exponent < 0 { '-' } else { '+' },
+            exponent.abs()
+        );
+    }
+}
+
+/// A fixed-size text buffer for formatting one number without touching the heap.
+#[derive(Default)]
+struct StackText {
+    bytes: [u8; 64],
+    len: usize,
+}
+
+impl StackText {
+    fn as_str(&self) -> &str {
+        // Only `write_str` fills the buffer, with whole `&str`s.
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+    }
+}
+
+impl std::fmt::Write for StackText {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        if end > self.bytes.len() {
+            return Err(std::fmt::Error);
+        }
+        self.bytes[self.len..end].copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fmt(v: f64) -> String {
+        let mut s = String::new();
+        format_real(v, &mut s);
+        s
+    }
+
+    #[test]
+    fn reals_are_formatted_like_python_repr() {
+        let cases = [
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (1.0, "1.0"),
+            (100.0, "100.0"),
+            (0.1, "0.1"),
+            (0.001, "0.001"),
+            (0.0001, "0.0001"),
+            (1e-5, "1e-05"),
+            (1.5e-7, "1.5e-07"),
+            (123.456, "123.456"),
+            (-2.5, "-2.5"),
+            (1e15, "1000000000000000.0"),
+            (1e16, "1e+16"),
+            (1.2345e300, "1.2345e+300"),
+            (5e-324, "5e-324"),
+            (0.30000000000000004, "0.30000000000000004"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+            (f64::NAN, "nan"),
+        ];
+        for (v, expected) in cases {
+            assert_eq!(fmt(v), expected, "formatting {v:e}");
+        }
+    }
+
+    #[test]
+    fn reals_round_trip_exactly() {
+        let mut x = 0.123_456_789_f64;
+        for _ in 0..2000 {
+            x = (x * 7.123_456_1).fract() * 10f64.powi(((x * 1000.0) as i32 % 40) - 20);
+            let text = fmt(x);
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{text}");
+        }
+    }
+
+    #[test]
+    fn header_is_quoted_and_rows_are_bare() {
+        let mut buffer = Vec::new();
+        {
+            let names = vec!["plant.theta".to_string(), "ctl.saturated".to_string()];
+            let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &names).unwrap();
+            rec.write_row(0.0, &[Cell::Real(0.5), Cell::Boolean(false)])
+                .unwrap();
+            rec.write_row(0.001, &[Cell::Real(-1e-9), Cell::Boolean(true)])
+                .unwrap();
+            rec.flush().unwrap();
+        }
+        let text = String::from_utf8(buffer).unwrap();
+        assert_eq!(
+            text,
+            "\"time\",\"plant.theta\",\"ctl.saturated\"\n0.0,0.5,0\n0.001,-1e-09,1\n"
+        );
+    }
+
+    #[test]
+    fn row_with_wrong_length_is_refused() {
+        let mut buffer = Vec::new();
+        let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &["a".to_string()]).unwrap();
+        let err = rec.write_row(0.0, &[]).unwrap_err();
+        assert!(matches!(
+            err,
+            RecordError::RowLength {
+                found: 0,
+                expected: 1,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn text_and_integers_are_written() {
+        let mut buffer = Vec::new();
+        {
+            let names = vec!["n".to_string(), "s".to_string()];
+            let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &names).unwrap();
+            rec.write_row(1.0, &[Cell::Integer(-3), Cell::Text("a,b")])
+                .unwrap();
+            rec.flush().unwrap();
+        }
+        let text = String::from_utf8(buffer).unwrap();
+        assert_eq!(text, "\"time\",\"n\",\"s\"\n1.0,-3,\"a,b\"\n");
+    }
+}

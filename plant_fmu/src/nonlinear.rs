@@ -1,0 +1,424 @@
+//! The belt-driven two-inertia joint: motor and link inertias, a belt with backlash of the
+//! Modelica ElastoBacklash kind, Stribeck friction on both sides, a current-loop lag, droop of
+//! the torque constant and encoder quantisation (all referred to the link side).
+//!
+//! ```text
+//! J_m theta_m'' = tau_m - tau_s - B_m theta_m' - f_m(theta_m')
+//! J_l theta_l'' = tau_s - B_l theta_l' - f_l(theta_l') + tau_ext
+//! delta = theta_m - theta_l, delta_e = delta -+ b/2 outside the gap |delta| <= b/2, else 0
+//! tau_c = k delta_e, tau_d = c delta'
+//! tau_s = 0 in the gap
+//! tau_s = (tau_c + tau_d <= 0) ? 0 : tau_c + min(tau_c, tau_d)    for delta >  b/2
+//! tau_s = (tau_c + tau_d >= 0) ? 0 : tau_c + max(tau_c, tau_d)    for delta < -b/2
+//! f(v)  = (F_c + (F_s - F_c) exp(-(v/v_s)^2)) tanh(v/eps),  F_s = Fs_ratio F_c
+//! tau_i' = (clamp(tau_cmd, -tau_sat, tau_sat) - tau_i)/tau_cur
+//! tau_m  = tau_i (1 - a (tau_i/tau_sat)^2)
+//! theta  = q floor(theta_m/q + 1/2),  q = 2 pi/counts  (counts = 0: theta = theta_m)
+//! ```
+//!
+//! Integration. The command is held over the communication step, so the current lag is a
+//! linear ODE with a constant input and is solved exactly,
+//! `tau_i(s) = u + (tau_i(0) - u) e^{-s/tau_cur}`; the mechanical four-state system sees the
+//! motor torque as a known function of time and is integrated with classic RK4 in `n` equal
+//! substeps. Solving the lag exactly removes `tau_cur` from the stability limit (a tiny current
+//! time constant would otherwise force tiny substeps) and costs two exponentials per
+//! communication step. The substep is the largest `H/n` not above
+//! `min(h_max, 2.5 / rate_bound)`, where `rate_bound` bounds every eigenvalue of the linearised
+//! mechanics ([`crate::PlantParams::rate_bound`]) and 2.5 keeps `h lambda` inside the RK4
+//! stability region in every direction of the left half-plane. An adaptive or implicit method
+//! would step over the belt contacts and the friction sign changes more cheaply, but RK4 with
+//! fixed substeps needs no allocation, takes the same work every step (which a real-time
+//! co-simulation wants) and makes `n` a pure function of `H`.
+
+use std::f64::consts::TAU;
+
+use crate::params::{PlantParams, RK4_STABLE_RADIUS};
+
+/// Mechanical state `[theta_m, omega_m, theta_l, omega_l]`.
+pub(crate) type Mech = [f64; 4];
+
+/// Parameters of the two-inertia model in the form the right-hand side uses.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Coeffs {
+    j_m: f64,
+    j_l: f64,
+    b_m: f64,
+    b_l: f64,
+    k: f64,
+    c: f64,
+    half_gap: f64,
+    fc_m: f64,
+    fs_m: f64,
+    fc_l: f64,
+    fs_l: f64,
+    v_s: f64,
+    eps: f64,
+    pub(crate) tau_sat: f64,
+    droop: f64,
+    pub(crate) tau_cur: f64,
+    /// Quantisation step `2 pi/counts`, 0 for no quantisation.
+    q: f64,
+    /// `min(h_max, 2.5/rate_bound)`: the largest substep allowed.
+    pub(crate) h_sub: f64,
+}
+
+impl Coeffs {
+    pub(crate) fn new(p: &PlantParams) -> Self {
+        let (rate, _, _) = p.rate_bound();
+        Self {
+            j_m: p.j_m,
+            j_l: p.j_l,
+            b_m: p.b_m,
+            b_l: p.b_l,
+            k: p.k_belt,
+            c: p.c_belt,
+            half_gap: 0.5 * p.backlash,
+            fc_m: p.fc_m,
+            fs_m: p.fs_ratio * p.fc_m,
+            fc_l: p.fc_l,
+            fs_l: p.fs_ratio * p.fc_l,
+            v_s: p.v_s,
+            eps: p.eps,
+            tau_sat: p.tau_sat,
+            droop: p.droop,
+            tau_cur: p.tau_cur,
+            q: if p.counts == 0 {
+                0.0
+            } else {
+                TAU / f64::from(p.counts)
+            },
+            h_sub: p.h_max.min(RK4_STABLE_RADIUS / rate),
+        }
+    }
+
+    /// Belt torque `tau_s(delta, delta')` (positive: the motor drives the link forward).
+    pub(crate) fn belt(&self, delta: f64, delta_dot: f64) -> f64 {
+        if delta > self.half_gap {
+            let tau_c = self.k * (delta - self.half_gap);
+            let tau_d = self.c * delta_dot;
+            if tau_c + tau_d <= 0.0 {
+                0.0
+            } else {
+                tau_c + tau_c.min(tau_d)
+            }
+        } else if delta < -self.half_gap {
+            let tau_c = self.k * (delta + self.half_gap);
+            let tau_d = self.c * delta_dot;
+            if tau_c + tau_d >= 0.0 {
+                0.0
+            } else {
+                tau_c + tau_c.max(tau_d)
+            }
+        } else {
+            0.0
+        }
+    }
+
+    /// Stribeck friction `f(v) = (F_c + (F_s - F_c) exp(-(v/v_s)^2)) tanh(v/eps)`.
+    fn stribeck(&self, fc: f64, fs: f64, v: f64) -> f64 {
+        let r = v / self.v_s;
+        (fc + (fs - fc) * (-(r * r)).exp()) * (v / self.eps).tanh()
+    }
+
+    /// Motor-side friction torque, viscous plus Stribeck.
+    pub(crate) fn friction_m(&self, v: f64) -> f64 {
+        self.b_m * v + self.stribeck(self.fc_m, self.fs_m, v)
+    }
+
+    /// Link-side friction torque, viscous plus Stribeck.
+    pub(crate) fn friction_l(&self, v: f64) -> f64 {
+        self.b_l * v + self.stribeck(self.fc_l, self.fs_l, v)
+    }
+
+    /// Motor torque from the current-loop state: `tau_i (1 - a (tau_i/tau_sat)^2)`.
+    pub(crate) fn droop(&self, tau_i: f64) -> f64 {
+        let r = tau_i / self.tau_sat;
+        tau_i * (1.0 - self.droop * r * r)
+    }
+
+    /// Saturated command `clamp(tau_cmd, -tau_sat, tau_sat)`.
+    pub(crate) fn saturate(&self, tau_cmd: f64) -> f64 {
+        tau_cmd.clamp(-self.tau_sat, self.tau_sat)
+    }
+
+    /// Encoder reading `q floor(theta_m/q + 1/2)`. Beyond `2^52` counts from zero an `f64`
+    /// angle cannot resolve one count any more, and the reading is the angle itself (this also
+    /// keeps the reading finite whenever the angle is).
+    pub(crate) fn quantise(&self, theta_m: f64) -> f64 {
+        if self.q == 0.0 {
+            return theta_m;
+        }
+        let counts = theta_m / self.q;
+        if counts.abs() >= 4_503_599_627_370_496.0 {
+            theta_m
+        } else {
+            self.q * (counts + 0.5).floor()
+        }
+    }
+
+    /// Time derivative of the mechanical state for motor torque `tau_m`.
+    fn rhs(&self, x: &Mech, tau_m: f64, tau_ext: f64) -> Mech {
+        let [theta_m, omega_m, theta_l, omega_l] = *x;
+        let tau_s = self.belt(theta_m - theta_l, omega_m - omega_l);
+        let acc_m = (tau_m - tau_s - self.friction_m(omega_m)) / self.j_m;
+        let acc_l = (tau_s - self.friction_l(omega_l) + tau_ext) / self.j_l;
+        [omega_m, acc_m, omega_l, acc_l]
+    }
+
+    /// One classic RK4 substep of length `h`; the motor torque is given at the start, the
+    /// middle and the end of the substep (from the exact current-lag solution).
+    pub(crate) fn rk4(&self, x: &Mech, h: f64, tau_m: [f64; 3], tau_ext: f64) -> Mech {
+        let stage = |base: &Mech, k: &Mech, a: f64| -> Mech {
+            [
+                base[0] + a * k[0],
+                base[1] + a * k[1],
+                base[2] + a * k[2],
+                base[3] + a * k[3],
+            ]
+        };
+        let k1 = self.rhs(x, tau_m[0], tau_ext);
+        let k2 = self.rhs(&stage(x, &k1, 0.5 * h), tau_m[1], tau_ext);
+        let k3 = self.rhs(&stage(x, &k2, 0.5 * h), tau_m[1], tau_ext);
+        let k4 = self.rhs(&stage(x, &k3, h), tau_m[2], tau_ext);
+        let w = h / 6.0;
+        let mut out = *x;
+        for i in 0..4 {
+            out[i] += w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        out
+    }
+}
+
+/// State of the two-inertia model.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TwoInertia {
+    pub(crate) co: Coeffs,
+    /// `[theta_m, omega_m, theta_l, omega_l]`.
+    pub(crate) x: Mech,
+    /// Current-loop state `tau_i` [N m] (torque before droop).
+    pub(crate) tau_i: f64,
+}
+
+/// How far a two-inertia step got.
+pub(crate) enum Advance {
+    /// All substeps done.
+    Completed,
+    /// The state stopped being finite in substep `good` (0-based); the state is that after
+    /// `good` substeps.
+    Diverged { good: u64 },
+}
+
+impl TwoInertia {
+    pub(crate) fn new(p: &PlantParams) -> Self {
+        Self {
+            co: Coeffs::new(p),
+            x: [p.theta0, p.omega0, p.theta0 - p.delta0, p.omega0],
+            tau_i: 0.0,
+        }
+    }
+
+    /// Integrates `n` substeps of length `hs` with the command and the external torque held.
+    /// Commits every finite substep and stops at the first one that is not.
+    pub(crate) fn advance(&mut self, n: u64, hs: f64, tau_cmd: f64, tau_ext: f64) -> Advance {
+        let u = self.co.saturate(tau_cmd);
+        // tau_i(s) = u + (tau_i(0) - u) e^{-s/tau_cur}: the decay factors over half and a whole
+        // substep are the same for every substep of the step.
+        let decay_half = (-0.5 * hs / self.co.tau_cur).exp();
+        let decay_full = (-hs / self.co.tau_cur).exp();
+        for k in 0..n {
+            let dev = self.tau_i - u;
+            let tau_i_half = u + dev * decay_half;
+            let tau_i_end = u + dev * decay_full;
+            let tau_m = [
+                self.co.droop(self.tau_i),
+                self.co.droop(tau_i_half),
+                self.co.droop(tau_i_end),
+            ];
+            let next = self.co.rk4(&self.x, hs, tau_m, tau_ext);
+            if !(next.iter().all(|v| v.is_finite()) && tau_i_end.is_finite()) {
+                return Advance::Diverged { good: k };
+            }
+            self.x = next;
+            self.tau_i = tau_i_end;
+        }
+        Advance::Completed
+    }
+
+    /// Belt torque at the current state.
+    pub(crate) fn tau_belt(&self) -> f64 {
+        self.co.belt(self.x[0] - self.x[2], self.x[1] - self.x[3])
+    }
+
+    /// Total friction torque (viscous and Stribeck, motor and link side) at the current state.
+    pub(crate) fn tau_friction(&self) -> f64 {
+        self.co.friction_m(self.x[1]) + self.co.friction_l(self.x[3])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coeffs() -> Coeffs {
+        Coeffs::new(&PlantParams {
+            backlash: 1e-2,
+            ..PlantParams::default()
+        })
+    }
+
+    /// The belt law: no torque in the gap, spring-limited damping at contact, no pulling.
+    #[test]
+    fn belt_law_cases() {
+        let co = coeffs();
+        let (k, c) = (2000.0, 0.21);
+        // In the gap, whatever the relative velocity.
+        assert_eq!(co.belt(4.9e-3, 100.0), 0.0);
+        assert_eq!(co.belt(-4.9e-3, -100.0), 0.0);
+        // Just past contact and closing fast: the damping part is limited to the spring part.
+        let delta = 5e-3 + 1e-6;
+        let de = delta - 5e-3;
+        assert_eq!(co.belt(delta, 10.0), 2.0 * k * de);
+        assert_eq!(co.belt(-delta, -10.0), -2.0 * k * de);
+        // Deep in contact, slow: spring plus damper.
+        let got = co.belt(6e-3, 0.1);
+        assert!((got - (k * 1e-3 + c * 0.1)).abs() < 1e-12);
+        // Opening so fast that spring plus damper would pull: no torque.
+        assert_eq!(co.belt(delta, -1.0), 0.0);
+        assert_eq!(co.belt(-delta, 1.0), 0.0);
+    }
+
+    /// Continuity at contact: the torque tends to 0 as delta_e -> 0 from either side for any
+    /// relative velocity, which is what keeps RK4 at full order across contacts.
+    #[test]
+    fn belt_torque_is_continuous_at_contact() {
+        let co = coeffs();
+        for &v in &[-5.0, -0.1, 0.0, 0.1, 5.0] {
+            for &delta in &[5e-3 + 1e-9, 5e-3 + 1e-12] {
+                // |tau_s| <= 2 k delta_e: the torque vanishes with the penetration.
+                let bound = 2.0 * 2000.0 * (delta - 5e-3);
+                assert!(co.belt(delta, v).abs() <= bound, "v = {v}, delta = {delta}");
+                assert!(
+                    co.belt(-delta, v).abs() <= bound,
+                    "v = {v}, delta = -{delta}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn stribeck_friction_values() {
+        let co = coeffs();
+        // Far above eps and v_s: Coulomb level plus viscous.
+        let v = 10.0;
+        assert!((co.friction_l(v) - (0.05 * v + 0.08)).abs() < 1e-12);
+        // Just above eps, well below v_s: close to the static level 1.5 * 0.08.
+        let v = 0.01;
+        let expected = 0.05 * v + (0.08 + 0.04 * (-0.04f64).exp()) * 10f64.tanh();
+        assert!((co.friction_l(v) - expected).abs() < 1e-15);
+        // Odd in v.
+        assert_eq!(co.friction_m(-0.3), -co.friction_m(0.3));
+        assert_eq!(co.friction_m(0.0), 0.0);
+    }
+
+    /// Largest eigenvalue magnitude of the mechanical Jacobian at `x` (central differences).
+    fn spectral_radius(co: &Coeffs, x: &Mech) -> f64 {
+        let mut jac = nalgebra::Matrix4::<f64>::zeros();
+        for j in 0..4 {
+            let d = 1e-7 * x[j].abs().max(1e-6);
+            let (mut xp, mut xm) = (*x, *x);
+            xp[j] += d;
+            xm[j] -= d;
+            let (fp, fm) = (co.rhs(&xp, 0.0, 0.0), co.rhs(&xm, 0.0, 0.0));
+            for i in 0..4 {
+                jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
+            }
+        }
+        jac.complex_eigenvalues()
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// `rate_bound` bounds every eigenvalue of the linearised mechanics, in every regime of the
+    /// belt law (gap, spring plus damper, spring-limited damping) and of the friction (at rest,
+    /// around `eps`, around `v_s`, sliding), for soft, stiff and overdamped belts. It is also
+    /// not wildly pessimistic: somewhere it is within a factor 2 of the true radius.
+    #[test]
+    fn rate_bound_bounds_the_linearised_eigenvalues() {
+        let base = PlantParams {
+            model: crate::PlantModel::TwoInertia,
+            ..PlantParams::default()
+        };
+        // (parameters, whether the bound should be within a factor 2 somewhere). With
+        // `Fs_ratio < 1` the bound uses `F_c/eps` while the slope at rest is `F_s/eps`, so it is
+        // pessimistic by `1/Fs_ratio` there, which is safe.
+        let sets = [
+            (base, true),
+            (
+                PlantParams {
+                    k_belt: 1e7,
+                    ..base
+                },
+                true,
+            ),
+            (
+                PlantParams {
+                    c_belt: 50.0,
+                    ..base
+                },
+                true,
+            ),
+            (PlantParams { eps: 1e-5, ..base }, true),
+            (
+                PlantParams {
+                    eps: 1e-5,
+                    fs_ratio: 0.3,
+                    ..base
+                },
+                false,
+            ),
+        ];
+        // (delta, delta') beyond the gap of 1e-3: spring + damper, spring-limited, and in the
+        // gap.
+        let belt_states = [(2e-3, 1e-4), (5.001e-4, 0.5), (1e-4, 0.3)];
+        let speeds = [0.0, 3e-4, 1e-3, 0.03, 0.05, 1.0];
+        for (p, tight) in sets {
+            let co = Coeffs::new(&p);
+            let (bound, _, _) = p.rate_bound();
+            let mut tightest = 0.0f64;
+            for (delta, ddelta) in belt_states {
+                for v in speeds {
+                    let x = [delta, v + ddelta, 0.0, v];
+                    let rho = spectral_radius(&co, &x);
+                    assert!(
+                        rho <= bound * (1.0 + 1e-6),
+                        "{p:?} at {x:?}: {rho} > {bound}"
+                    );
+                    tightest = tightest.max(rho / bound);
+                }
+            }
+            assert!(
+                !tight || tightest > 0.5,
+                "bound {bound} is loose: best ratio {tightest}"
+            );
+        }
+    }
+
+    #[test]
+    fn encoder_reading_rounds_to_nearest_count() {
+        let co = Coeffs::new(&PlantParams {
+            counts: 1000,
+            ..PlantParams::default()
+        });
+        let q = TAU / 1000.0;
+        assert_eq!(co.quantise(0.49 * q), 0.0);
+        assert_eq!(co.quantise(0.51 * q), q);
+        assert_eq!(co.quantise(-0.51 * q), -q);
+        assert_eq!(co.quantise(1e300), 1e300);
+        let none = Coeffs::new(&PlantParams {
+            counts: 0,
+            ..PlantParams::default()
+        });
+        assert_eq!(none.quantise(0.123_456_789), 0.123_456_789);
+    }
+}
