@@ -390,8 +390,9 @@ pub struct DiscreteFilter {
     d: f64,
     order: usize,
     ts: f64,
-    /// `(I - A)^-1 B`: the steady state per unit of constant input, `None` with a pole at `z = 1`.
-    steady_gain: Option<StateVector>,
+    /// `(I - A)^-1` (on the used block) and `(I - A)^-1 B`, the steady state per unit of
+    /// constant input; `None` with a pole at `z = 1`.
+    resolvent: Option<(StateMatrix, StateVector)>,
     x: StateVector,
 }
 
@@ -505,7 +506,10 @@ impl DiscreteFilter {
         if a.iter().chain(b.iter()).chain(c.iter()).any(|v| !v.is_finite()) || !d.is_finite() {
             return Err(LtiError::NonFiniteResult("filter"));
         }
-        let steady_gain = i_minus_a(&a, n).lu().solve(&b);
+        let resolvent = i_minus_a(&a, n)
+            .try_inverse()
+            .map(|m| (m, m * b))
+            .filter(|(m, g)| m.iter().chain(g.iter()).all(|v| v.is_finite()));
         Ok(DiscreteFilter {
             a,
             b,
@@ -513,7 +517,7 @@ impl DiscreteFilter {
             d,
             order: n,
             ts,
-            steady_gain: steady_gain.filter(|g| g.iter().all(|v| v.is_finite())),
+            resolvent,
             x: StateVector::zeros(),
         })
     }
@@ -590,12 +594,12 @@ impl DiscreteFilter {
 
     /// `true` when the filter has a steady state for a constant input (no pole at `z = 1`).
     pub fn has_steady_state(&self) -> bool {
-        self.steady_gain.is_some()
+        self.resolvent.is_some()
     }
 
     /// Steady state `(I - A)^-1 B u` for the constant input `u`; `None` with a pole at `z = 1`.
     pub fn steady_state(&self, u: f64) -> Option<StateVector> {
-        self.steady_gain.map(|g| g * u)
+        self.resolvent.map(|(_, g)| g * u)
     }
 
     /// Puts the filter in the steady state of the constant input `u` (so that its output is
@@ -604,16 +608,44 @@ impl DiscreteFilter {
         self.x = self.steady_state(u).unwrap_or_else(StateVector::zeros);
     }
 
-    /// Re-seats the state after a change of coefficients, so that the output continues:
-    /// the new state is the steady state of the last input `u_last` plus the smallest
-    /// correction along `C^T` that makes `C x + D u_last` equal `y_target` (the output the old
-    /// filter would have given for that input). A filter with `C = 0` or without a steady state
-    /// falls back to the steady state (or zero).
-    pub fn reseat(&mut self, y_target: f64, u_last: f64) {
-        self.seat_steady(u_last);
+    /// The quadratic through the last three inputs `[u_k, u_{k-1}, u_{k-2}]`, extrapolated one
+    /// tick: `u_{k+1} = 3 u_k - 3 u_{k-1} + u_{k-2}`.
+    pub fn extrapolate(history: &[f64; 3]) -> f64 {
+        3.0 * history[0] - 3.0 * history[1] + history[2]
+    }
+
+    /// The state `x_{k+1}` of the forced response to the quadratic input through the last three
+    /// inputs `history = [u_k, u_{k-1}, u_{k-2}]`: with `u_j = a + b j + c j^2` (`j = 0` at
+    /// `u_k`) the forced state is `x_j = X0 + X1 j + X2 j^2` with, `M = (I - A)^-1`, `g = M B`,
+    /// `X2 = g c`, `X1 = g b - 2 M X2`, `X0 = g a - M (X1 + X2)`, and `x_{k+1} = X0 + X1 + X2`.
+    /// For a constant history this is the steady state. `None` with a pole at `z = 1`.
+    pub fn forced_state(&self, history: &[f64; 3]) -> Option<StateVector> {
+        let (m, g) = self.resolvent?;
+        let [u0, u1, u2] = *history;
+        let a = u0;
+        let b = (3.0 * u0 - 4.0 * u1 + u2) / 2.0;
+        let c = (u0 - 2.0 * u1 + u2) / 2.0;
+        let x2 = g * c;
+        let x1 = g * b - m * x2 * 2.0;
+        let x0 = g * a - m * (x1 + x2);
+        Some(x0 + x1 + x2)
+    }
+
+    /// Re-seats the state after a change of coefficients so that the output continues: the new
+    /// state is the forced state of the quadratic through the last three inputs
+    /// ([`forced_state`](Self::forced_state)), so that the filter carries on as if it had always
+    /// seen that input trajectory (a differentiating filter does not see a step), plus the
+    /// smallest correction along `C^T` that makes its output for the extrapolated next input
+    /// ([`extrapolate`](Self::extrapolate)) equal `y_target`, the output the old filter gives
+    /// for that input. At the next tick the output then differs from the old filter's only by
+    /// `(D_new - D_old)` times the input's departure from the extrapolation (a third difference;
+    /// nothing at all for a strictly proper filter). A filter without a steady state is zeroed
+    /// and corrected the same way.
+    pub fn reseat(&mut self, y_target: f64, history: &[f64; 3]) {
+        self.x = self.forced_state(history).unwrap_or_else(StateVector::zeros);
         let cc = (self.c * self.c.transpose())[0];
         if cc > 0.0 {
-            let miss = y_target - self.output(u_last);
+            let miss = y_target - self.output(Self::extrapolate(history));
             self.x += self.c.transpose() * (miss / cc);
         }
     }
@@ -634,8 +666,8 @@ impl DiscreteFilter {
 
     /// DC gain `H(z = 1) = C (I - A)^-1 B + D` (infinite with a pole at `z = 1`).
     pub fn dc_gain(&self) -> f64 {
-        match self.steady_gain {
-            Some(g) => (self.c * g)[0] + self.d,
+        match self.resolvent {
+            Some((_, g)) => (self.c * g)[0] + self.d,
             None => f64::INFINITY,
         }
     }
@@ -903,18 +935,31 @@ mod tests {
         for _ in 0..10 {
             assert!((f.step(2.0) - y0).abs() < 1e-12);
         }
+        // The forced state of a quadratic input is where a long run on that input ends up.
+        let u = |j: f64| 0.3 + 0.01 * j - 2e-5 * j * j;
+        let mut long = f;
+        long.set_state(&StateVector::zeros());
+        for j in 0..6000 {
+            long.step(u(j as f64));
+        }
+        let forced = f.forced_state(&[u(5999.0), u(5998.0), u(5997.0)]).unwrap();
+        let err = (long.state() - forced).norm() / forced.norm();
+        assert!(err < 1e-9, "{err}");
+        assert_eq!(DiscreteFilter::extrapolate(&[u(2.0), u(1.0), u(0.0)]), u(3.0));
+        // A constant history gives the steady state.
+        assert_eq!(f.forced_state(&[2.0, 2.0, 2.0]), f.steady_state(2.0));
         // After a transient, reseat a filter with other coefficients to continue the output.
         for k in 0..37 {
             f.step((k as f64 * 0.1).sin());
         }
-        let u_last = 36.0f64 * 0.1;
-        let u_last = u_last.sin();
-        let target = f.output(u_last);
+        let history = [3.6f64.sin(), 3.5f64.sin(), 3.4f64.sin()];
+        let next = DiscreteFilter::extrapolate(&history);
+        let target = f.output(next);
         let other = g_y(&q_conv());
         let mut g = DiscreteFilter::from_tf(&other, Discretisation::Tustin { prewarp: None }, TS)
             .unwrap();
-        g.reseat(target, u_last);
-        assert!((g.output(u_last) - target).abs() < 1e-12);
+        g.reseat(target, &history);
+        assert!((g.output(next) - target).abs() < 1e-12);
         // Unused states stay zero.
         assert!(g.state().iter().skip(g.order()).all(|&v| v == 0.0));
         assert!(f.same_coefficients(&f.clone()));

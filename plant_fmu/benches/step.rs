@@ -74,8 +74,8 @@ fn main() {
     ];
     for (name, p) in configs {
         let n = Plant::new(&p)
-            .and_then(|pl| Ok(pl.substeps_for(H)))
-            .expect("valid")
+            .expect("bench parameters are valid")
+            .substeps_for(H)
             .expect("step accepted");
         let ns = ns_per_step(&p);
         println!("{name:<34} {n:>9} {ns:>12.0} {:>12.1}", ns / n as f64);

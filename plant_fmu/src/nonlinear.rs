@@ -34,7 +34,7 @@ use std::f64::consts::TAU;
 
 use crate::params::{PlantParams, RK4_STABLE_RADIUS};
 
-/// Mechanical state `[theta_m, omega_m, theta_l, omega_l]`.
+/// Mechanical state `(theta_m, omega_m, theta_l, omega_l)`.
 pub(crate) type Mech = [f64; 4];
 
 /// Parameters of the two-inertia model in the form the right-hand side uses.
@@ -193,9 +193,9 @@ impl Coeffs {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TwoInertia {
     pub(crate) co: Coeffs,
-    /// `[theta_m, omega_m, theta_l, omega_l]`.
+    /// `(theta_m, omega_m, theta_l, omega_l)`.
     pub(crate) x: Mech,
-    /// Current-loop state `tau_i` [N m] (torque before droop).
+    /// Current-loop state `tau_i` (N m) (torque before droop).
     pub(crate) tau_i: f64,
 }
 

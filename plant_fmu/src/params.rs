@@ -101,49 +101,49 @@ impl ParamError {
 pub struct PlantParams {
     /// `model`: which equations are integrated.
     pub model: PlantModel,
-    /// `J` [kg m^2]: total inertia of the rigid model.
+    /// `J` (kg m^2): total inertia of the rigid model.
     pub j: f64,
-    /// `B` [N m s/rad]: viscous damping of the rigid model.
+    /// `B` (N m s/rad): viscous damping of the rigid model.
     pub b: f64,
-    /// `theta0` [rad]: start angle (the motor angle in the two-inertia model).
+    /// `theta0` (rad): start angle (the motor angle in the two-inertia model).
     pub theta0: f64,
-    /// `omega0` [rad/s]: start velocity (of both inertias in the two-inertia model).
+    /// `omega0` (rad/s): start velocity (of both inertias in the two-inertia model).
     pub omega0: f64,
-    /// `J_m` [kg m^2]: motor-side inertia, reflected to the link.
+    /// `J_m` (kg m^2): motor-side inertia, reflected to the link.
     pub j_m: f64,
-    /// `J_l` [kg m^2]: link-side inertia.
+    /// `J_l` (kg m^2): link-side inertia.
     pub j_l: f64,
-    /// `B_m` [N m s/rad]: motor-side viscous damping.
+    /// `B_m` (N m s/rad): motor-side viscous damping.
     pub b_m: f64,
-    /// `B_l` [N m s/rad]: link-side viscous damping.
+    /// `B_l` (N m s/rad): link-side viscous damping.
     pub b_l: f64,
-    /// `k_belt` [N m/rad]: belt stiffness.
+    /// `k_belt` (N m/rad): belt stiffness.
     pub k_belt: f64,
-    /// `c_belt` [N m s/rad]: belt damping.
+    /// `c_belt` (N m s/rad): belt damping.
     pub c_belt: f64,
-    /// `backlash` [rad]: total gap of the belt drive.
+    /// `backlash` (rad): total gap of the belt drive.
     pub backlash: f64,
-    /// `Fc_m` [N m]: motor-side Coulomb friction.
+    /// `Fc_m` (N m): motor-side Coulomb friction.
     pub fc_m: f64,
-    /// `Fc_l` [N m]: link-side Coulomb friction.
+    /// `Fc_l` (N m): link-side Coulomb friction.
     pub fc_l: f64,
-    /// `Fs_ratio` [1]: static over Coulomb friction, `F_s = Fs_ratio F_c` on both sides.
+    /// `Fs_ratio` (1): static over Coulomb friction, `F_s = Fs_ratio F_c` on both sides.
     pub fs_ratio: f64,
-    /// `v_s` [rad/s]: Stribeck velocity.
+    /// `v_s` (rad/s): Stribeck velocity.
     pub v_s: f64,
-    /// `eps` [rad/s]: velocity scale of the `tanh` that regularises the friction sign.
+    /// `eps` (rad/s): velocity scale of the `tanh` that regularises the friction sign.
     pub eps: f64,
-    /// `tau_sat` [N m]: saturation of the commanded torque.
+    /// `tau_sat` (N m): saturation of the commanded torque.
     pub tau_sat: f64,
-    /// `droop` [1]: torque-constant droop `a`, `tau_m = tau_i (1 - a (tau_i/tau_sat)^2)`.
+    /// `droop` (1): torque-constant droop `a`, `tau_m = tau_i (1 - a (tau_i/tau_sat)^2)`.
     pub droop: f64,
-    /// `tau_cur` [s]: time constant of the current loop.
+    /// `tau_cur` (s): time constant of the current loop.
     pub tau_cur: f64,
-    /// `counts` [1]: encoder counts per link revolution; 0 disables quantisation.
+    /// `counts` (1): encoder counts per link revolution; 0 disables quantisation.
     pub counts: i32,
-    /// `delta0` [rad]: start value of motor minus link angle.
+    /// `delta0` (rad): start value of motor minus link angle.
     pub delta0: f64,
-    /// `h_max` [s]: largest internal integration substep of the two-inertia model.
+    /// `h_max` (s): largest internal integration substep of the two-inertia model.
     pub h_max: f64,
 }
 
@@ -293,7 +293,7 @@ impl PlantParams {
     /// anywhere in the state space, with the parameter that dominates it.
     ///
     /// The mechanical part is `M x'' + C x' + K x = 0` with symmetric `M = diag(J_m, J_l)`,
-    /// `K = k_eff [[1, -1], [-1, 1]]` and `C = c_eff [[1, -1], [-1, 1]] + diag(B_m + f_m',
+    /// `K = k_eff [(1, -1), (-1, 1)]` and `C = c_eff [(1, -1), (-1, 1)] + diag(B_m + f_m',
     /// B_l + f_l')`. For an eigenpair `(lambda, v)`, `lambda^2 m + lambda c + k = 0` with the
     /// Rayleigh quotients `m = v* M v`, `c = v* C v`, `k = v* K v`, so
     /// `|lambda| <= max(sqrt(k/m), |c|/m)`. The belt law locally acts as `(k_eff, c_eff)` in

@@ -22,21 +22,21 @@ pub const MAX_STATE_LEN: usize = 5;
 /// inputs of the step to come).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantOutputs {
-    /// Measured angle [rad]: the motor encoder in link units, quantised to `2 pi/counts`
+    /// Measured angle (rad): the motor encoder in link units, quantised to `2 pi/counts`
     /// (model 1); the joint angle (model 0).
     pub theta: f64,
-    /// Motor-side velocity [rad/s] (model 0: the joint velocity).
+    /// Motor-side velocity, rad/s (model 0: the joint velocity).
     pub omega: f64,
-    /// Link angle [rad] (model 0: equal to `theta`).
+    /// Link angle, rad (model 0: equal to `theta`).
     pub theta_link: f64,
-    /// Link velocity [rad/s] (model 0: equal to `omega`).
+    /// Link velocity, rad/s (model 0: equal to `omega`).
     pub omega_link: f64,
-    /// Belt torque `tau_s` [N m] (model 0: 0, there is no belt).
+    /// Belt torque `tau_s`, N m (model 0: 0, there is no belt).
     pub tau_belt: f64,
-    /// Applied motor torque [N m]: after current lag, saturation and droop (model 1); the
+    /// Applied motor torque (N m): after current lag, saturation and droop (model 1); the
     /// command `tau` held over the last step (model 0). 0 before the first step.
     pub tau_motor: f64,
-    /// Total friction torque [N m], viscous plus Stribeck on both sides (model 1); the viscous
+    /// Total friction torque (N m), viscous plus Stribeck on both sides (model 1); the viscous
     /// torque `B omega` (model 0), so that model 1 tends to model 0 in the rigid limit. Positive
     /// when it opposes positive motion.
     pub tau_friction: f64,
@@ -51,7 +51,7 @@ pub enum StepOutcome {
     /// substep, `advanced` seconds (a whole number of substeps, possibly 0) after the start of
     /// the step.
     Diverged {
-        /// Time actually integrated [s].
+        /// Time actually integrated (s).
         advanced: f64,
     },
 }
@@ -62,7 +62,7 @@ pub enum StepError {
     /// The step size is zero, negative or not finite.
     #[error("step size h = {h} s is not a positive finite number")]
     InvalidStepSize {
-        /// The step size given [s].
+        /// The step size given (s).
         h: f64,
     },
     /// An input is NaN or infinite.
@@ -157,7 +157,7 @@ impl Plant {
         self.core = Core::new(&self.params);
     }
 
-    /// Largest substep the plant takes [s]: `min(h_max, 2.5/rate_bound)` in model 1, infinite
+    /// Largest substep the plant takes (s): `min(h_max, 2.5/rate_bound)` in model 1, infinite
     /// in model 0 (exact for any step).
     pub fn max_substep(&self) -> f64 {
         match &self.core {

@@ -8,7 +8,7 @@
 //! phi1(z) = (e^z - 1)/z,   phi2(z) = (e^z - 1 - z)/z^2 = (phi1(z) - 1)/z
 //! ```
 //!
-//! which is the matrix exponential of the augmented system `[theta, omega, u]` written out. The
+//! which is the matrix exponential of the augmented system `(theta, omega, u)` written out. The
 //! `phi` functions are evaluated without cancellation (`expm1`, and a Taylor series of `phi2`
 //! for `|z| < 2`), so the update is exact to a few ULP for every `h`, including `B = 0`
 //! (`phi1(0) = 1`, `phi2(0) = 1/2`: uniform acceleration) and very long steps (`z -> -inf`
@@ -54,11 +54,11 @@ pub fn phi2(z: f64) -> f64 {
 pub(crate) struct Rigid {
     j: f64,
     b: f64,
-    /// Angle [rad].
+    /// Angle (rad).
     pub(crate) theta: f64,
-    /// Velocity [rad/s].
+    /// Velocity (rad/s).
     pub(crate) omega: f64,
-    /// Motor torque applied over the last step [N m] (0 before the first step).
+    /// Motor torque applied over the last step (N m) (0 before the first step).
     pub(crate) tau_applied: f64,
 }
 

@@ -72,28 +72,31 @@ fn damped_long_steps_match_the_textbook_closed_form() {
 
 /// All step sizes against the matrix exponential of `[theta, omega, u]' = [[0, 1, 0],
 /// [0, -B/J, 1/J], [0, 0, 0]] [theta, omega, u]` (nalgebra's Pade approximant with scaling and
-/// squaring, itself accurate to a few 1e-16 here).
+/// squaring, itself accurate to a few 1e-16 here). From rest the angle is the forced term
+/// `(u/J) h^2 phi2(z)` alone, which checks `phi2` where its quotient form would cancel.
 #[test]
 fn every_step_size_matches_the_matrix_exponential() {
-    let (j, b, theta0, omega0, u) = (0.00892, 0.0625, -1.5, 0.8, 0.27);
-    for h in [1e-9, 1e-6, 1e-4, 1e-3, 0.01, 0.1, 0.5, 2.0] {
-        let m = Matrix3::new(0.0, 1.0, 0.0, 0.0, -b / j, 1.0 / j, 0.0, 0.0, 0.0) * h;
-        let x = m.exp() * Vector3::new(theta0, omega0, u);
-        let mut p = rigid(j, b, theta0, omega0);
-        p.step(h, u, 0.0).unwrap();
-        let o = p.outputs();
-        assert!(
-            rel(o.theta, x[0]) < 1e-14,
-            "h = {h}: theta {} vs {}",
-            o.theta,
-            x[0]
-        );
-        assert!(
-            rel(o.omega, x[1]) < 1e-14,
-            "h = {h}: omega {} vs {}",
-            o.omega,
-            x[1]
-        );
+    let (j, b, u) = (0.00892, 0.0625, 0.27);
+    for (theta0, omega0) in [(-1.5, 0.8), (0.0, 0.0)] {
+        for h in [1e-9, 1e-6, 1e-4, 1e-3, 0.01, 0.1, 0.5, 2.0] {
+            let m = Matrix3::new(0.0, 1.0, 0.0, 0.0, -b / j, 1.0 / j, 0.0, 0.0, 0.0) * h;
+            let x = m.exp() * Vector3::new(theta0, omega0, u);
+            let mut p = rigid(j, b, theta0, omega0);
+            p.step(h, u, 0.0).unwrap();
+            let o = p.outputs();
+            assert!(
+                rel(o.theta, x[0]) < 1e-14,
+                "h = {h}: theta {} vs {}",
+                o.theta,
+                x[0]
+            );
+            assert!(
+                rel(o.omega, x[1]) < 1e-14,
+                "h = {h}: omega {} vs {}",
+                o.omega,
+                x[1]
+            );
+        }
     }
 }
 
