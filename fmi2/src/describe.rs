@@ -28,7 +28,10 @@ pub enum DescribeError {
     #[error("variable \"{variable}\" uses the undeclared Enumeration type \"{type_name}\"")]
     UnknownEnumeration { variable: String, type_name: String },
     #[error("variable \"{variable}\" is computed from \"{dependency}\", which is not a variable")]
-    UnknownDependency { variable: String, dependency: String },
+    UnknownDependency {
+        variable: String,
+        dependency: String,
+    },
     #[error("the variable name \"{0}\" is declared twice")]
     DuplicateName(String),
 }
@@ -53,7 +56,9 @@ fn si(unit: &str) -> Option<[i32; 8]> {
 
 /// The model description of `M`. `generation_time` is the `generationDateAndTime` to write
 /// (an xs:dateTime); it does not enter the GUID.
-pub fn describe<M: Model>(generation_time: Option<&str>) -> Result<ModelDescription, DescribeError> {
+pub fn describe<M: Model>(
+    generation_time: Option<&str>,
+) -> Result<ModelDescription, DescribeError> {
     let info = M::INFO;
     let vars = M::VARIABLES;
     for (i, v) in vars.iter().enumerate() {
@@ -145,13 +150,22 @@ pub fn describe<M: Model>(generation_time: Option<&str>) -> Result<ModelDescript
         });
     }
 
-    let index_of = |name: &str| vars.iter().position(|w| w.name == name).map(|i| i as u32 + 1);
+    let index_of = |name: &str| {
+        vars.iter()
+            .position(|w| w.name == name)
+            .map(|i| i as u32 + 1)
+    };
     let model_structure = ModelStructure::derive(
         &model_variables,
         |_| Some(Vec::new()),
         |sv| {
             let v = vars.iter().find(|w| w.name == sv.name)?;
-            Some(v.initial_dependencies.iter().filter_map(|d| index_of(d)).collect())
+            Some(
+                v.initial_dependencies
+                    .iter()
+                    .filter_map(|d| index_of(d))
+                    .collect(),
+            )
         },
     );
 
@@ -317,9 +331,11 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
                 String::new(),
                 start.map(|s| s.to_string()).unwrap_or_default(),
             ),
-            VariableType::String { start, .. } => {
-                ("String".into(), String::new(), start.clone().unwrap_or_default())
-            }
+            VariableType::String { start, .. } => (
+                "String".into(),
+                String::new(),
+                start.clone().unwrap_or_default(),
+            ),
             VariableType::Enumeration {
                 declared_type,
                 start,
@@ -359,7 +375,10 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
     out.push_str("</table>\n");
     for t in &md.type_definitions {
         if let SimpleTypeKind::Enumeration { items, .. } = &t.kind {
-            out.push_str(&format!("<h3>Enumeration {}</h3>\n<ul>\n", html_escape(&t.name)));
+            out.push_str(&format!(
+                "<h3>Enumeration {}</h3>\n<ul>\n",
+                html_escape(&t.name)
+            ));
             for it in items {
                 out.push_str(&format!(
                     "<li>{} = <code>{}</code>: {}</li>\n",

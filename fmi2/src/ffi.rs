@@ -358,7 +358,12 @@ pub unsafe fn string_access<M: Model>(
 ///
 /// # Safety
 /// `c` a live instance.
-pub unsafe fn do_step<M: Model>(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Status {
+pub unsafe fn do_step<M: Model>(
+    c: Fmi2Component,
+    t: f64,
+    h: f64,
+    _no_set_prior: Fmi2Boolean,
+) -> Status {
     // SAFETY: forwarded contract.
     unsafe { guarded::<M, _>(c, "fmi2DoStep", Status::Error, |inst| inst.do_step(t, h)) }
 }
@@ -440,9 +445,17 @@ pub unsafe fn get_boolean_status<M: Model>(
 ///
 /// # Safety
 /// `c` a live instance.
-pub unsafe fn other_status<M: Model>(c: Fmi2Component, function: &'static str, kind: c_int) -> Status {
+pub unsafe fn other_status<M: Model>(
+    c: Fmi2Component,
+    function: &'static str,
+    kind: c_int,
+) -> Status {
     // SAFETY: forwarded contract.
-    unsafe { guarded::<M, _>(c, function, Status::Error, |inst| inst.other_status(function, kind)) }
+    unsafe {
+        guarded::<M, _>(c, function, Status::Error, |inst| {
+            inst.other_status(function, kind)
+        })
+    }
 }
 
 /// The functions of capabilities the FMU does not claim.
@@ -508,12 +521,14 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2SetFMUstate", Status::Error, |inst| match snapshot::<M>(state) {
-            Some(snap) => inst.set_fmu_state(snap),
-            None => inst.usage(
-                "fmi2SetFMUstate",
-                format_args!("FMUstate is NULL or not a state of this FMU"),
-            ),
+        guarded::<M, _>(c, "fmi2SetFMUstate", Status::Error, |inst| {
+            match snapshot::<M>(state) {
+                Some(snap) => inst.set_fmu_state(snap),
+                None => inst.usage(
+                    "fmi2SetFMUstate",
+                    format_args!("FMUstate is NULL or not a state of this FMU"),
+                ),
+            }
         })
     }
 }
@@ -572,7 +587,10 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
                     *size = snap.serialize().len();
                     Status::Ok
                 }
-                None => inst.usage(F, format_args!("FMUstate is NULL or not a state of this FMU")),
+                None => inst.usage(
+                    F,
+                    format_args!("FMUstate is NULL or not a state of this FMU"),
+                ),
             }
         })
     }
@@ -596,7 +614,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                 return s;
             }
             let Some(snap) = snapshot::<M>(state) else {
-                return inst.usage(F, format_args!("FMUstate is NULL or not a state of this FMU"));
+                return inst.usage(
+                    F,
+                    format_args!("FMUstate is NULL or not a state of this FMU"),
+                );
             };
             let data = snap.serialize();
             if size < data.len() {
@@ -753,7 +774,9 @@ macro_rules! export_fmi2 {
             ) -> Fmi2Component {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::instantiate::<M>(name, fmu_type, guid, resources, functions, visible, logging_on)
+                    ffi::instantiate::<M>(
+                        name, fmu_type, guid, resources, functions, visible, logging_on,
+                    )
                 }
             }
             #[no_mangle]
@@ -772,21 +795,32 @@ macro_rules! export_fmi2 {
             ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::setup_experiment::<M>(c, tolerance_defined, tolerance, start, stop_defined, stop)
+                    ffi::setup_experiment::<M>(
+                        c,
+                        tolerance_defined,
+                        tolerance,
+                        start,
+                        stop_defined,
+                        stop,
+                    )
                 }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::simple::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode())
+                    ffi::simple::<M>(c, "fmi2EnterInitializationMode", |i| {
+                        i.enter_initialization_mode()
+                    })
                 }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::simple::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode())
+                    ffi::simple::<M>(c, "fmi2ExitInitializationMode", |i| {
+                        i.exit_initialization_mode()
+                    })
                 }
             }
             #[no_mangle]
@@ -838,7 +872,14 @@ macro_rules! export_fmi2 {
             ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::string_access::<M>(c, "fmi2GetString", Call::GetValues, vr, nvr, value as *const c_void)
+                    ffi::string_access::<M>(
+                        c,
+                        "fmi2GetString",
+                        Call::GetValues,
+                        vr,
+                        nvr,
+                        value as *const c_void,
+                    )
                 }
             }
             #[no_mangle]
@@ -880,21 +921,37 @@ macro_rules! export_fmi2 {
             ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
-                    ffi::string_access::<M>(c, "fmi2SetString", Call::SetValues, vr, nvr, value as *const c_void)
+                    ffi::string_access::<M>(
+                        c,
+                        "fmi2SetString",
+                        Call::SetValues,
+                        vr,
+                        nvr,
+                        value as *const c_void,
+                    )
                 }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: Fmi2Component,
+                state: *mut Fmi2FmuState,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::get_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: Fmi2Component,
+                state: Fmi2FmuState,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::set_fmu_state::<M>(c, state) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Fmi2Component,
+                state: *mut Fmi2FmuState,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::free_fmu_state::<M>(c, state) }
             }
@@ -1006,17 +1063,29 @@ macro_rules! export_fmi2 {
                 }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut c_int) -> Status {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                value: *mut c_int,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::get_status::<M>(c, kind, value) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut f64) -> Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                value: *mut f64,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::get_real_status::<M>(c, kind, value) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut c_int) -> Status {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                _value: *mut c_int,
+            ) -> Status {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe { ffi::other_status::<M>(c, "fmi2GetIntegerStatus", kind) }
             }
@@ -1039,7 +1108,10 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::other_status::<M>(c, "fmi2GetStringStatus", kind) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2rs_model_description(buf: *mut c_char, len: usize) -> usize {
+            pub unsafe extern "C" fn fmi2rs_model_description(
+                buf: *mut c_char,
+                len: usize,
+            ) -> usize {
                 // SAFETY: the packager passes a buffer of `len` bytes or NULL.
                 unsafe { ffi::model_description_export::<M>(buf, len) }
             }

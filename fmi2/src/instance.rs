@@ -13,7 +13,7 @@ use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
 use crate::types::{self, CallbackFunctions, Status};
-use crate::variable::{Causality, Kind, Value, Values, Variable, Variability};
+use crate::variable::{Causality, Kind, Value, Values, Variability, Variable};
 use crate::{Model, StepError, StepOutcome};
 
 /// A tag at the start of every instance, checked by [`crate::ffi`] before it trusts a
@@ -280,7 +280,9 @@ impl<M: Model> Instance<M> {
             if !stop.is_finite() || stop < start_time {
                 return self.usage(
                     F,
-                    format_args!("stopTime {stop} is not a finite time after startTime {start_time}"),
+                    format_args!(
+                        "stopTime {stop} is not a finite time after startTime {start_time}"
+                    ),
                 );
             }
         }
@@ -517,7 +519,10 @@ impl<M: Model> Instance<M> {
             if let Err(e) = self.model.retune(&self.values) {
                 return self.model_error(function, format_args!("{e}"));
             }
-            self.event(format_args!("{function}: parameters retuned at t = {}", self.time));
+            self.event(format_args!(
+                "{function}: parameters retuned at t = {}",
+                self.time
+            ));
         }
         Status::Ok
     }

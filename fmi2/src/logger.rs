@@ -258,7 +258,10 @@ mod tests {
         assert_eq!(msg.to_str().unwrap(), "bad 5%%");
         l.set_debug_logging(true, ["logEvents"]).unwrap();
         let (cat, msg) = l.render(Category::Events, format_args!("shown")).unwrap();
-        assert_eq!((cat.to_str().unwrap(), msg.to_str().unwrap()), ("logEvents", "shown"));
+        assert_eq!(
+            (cat.to_str().unwrap(), msg.to_str().unwrap()),
+            ("logEvents", "shown")
+        );
         assert_eq!(l.instance_name(), "ctl");
     }
 }

@@ -36,6 +36,7 @@
 //!   then on it accepts only fmi2Reset and fmi2FreeInstance;
 //! - a step whose state stops being finite returns fmi2Discard and moves to `stepFailed` with
 //!   fmi2Terminated = true.
+//!
 //! Get*Status are also legal in `error` (the standard leaves them out), so a master can always
 //! ask why a run ended.
 
@@ -259,10 +260,7 @@ mod tests {
             assert_eq!(settable(&output, state), Err(Refusal::NeverSettable));
         }
         let s = State::StepComplete;
-        assert_eq!(
-            settable(&fixed, s),
-            Err(Refusal::FixedAfterInitialization)
-        );
+        assert_eq!(settable(&fixed, s), Err(Refusal::FixedAfterInitialization));
         assert_eq!(settable(&tunable, s), Ok(()));
         assert_eq!(settable(&input, s), Ok(()));
         assert_eq!(settable(&output, s), Err(Refusal::NeverSettable));

@@ -65,14 +65,8 @@ pub const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
 pub const FMI2_TERMINATED: c_int = 3;
 
 /// `fmi2CallbackLogger`: printf-style and C-variadic.
-pub type CallbackLogger = unsafe extern "C" fn(
-    Fmi2ComponentEnvironment,
-    Fmi2String,
-    c_int,
-    Fmi2String,
-    Fmi2String,
-    ...
-);
+pub type CallbackLogger =
+    unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, c_int, Fmi2String, Fmi2String, ...);
 
 /// `fmi2CallbackFunctions`. Every field may be NULL from a careless importer, hence `Option`.
 #[repr(C)]

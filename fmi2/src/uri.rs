@@ -31,7 +31,9 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
         rest
     };
     if !path.starts_with('/') {
-        return Err(format!("resource location \"{uri}\" is not an absolute path"));
+        return Err(format!(
+            "resource location \"{uri}\" is not an absolute path"
+        ));
     }
     let decoded = percent_decode_str(path)
         .decode_utf8()

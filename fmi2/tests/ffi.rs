@@ -102,7 +102,10 @@ fn instantiate() -> Fmi2Component {
 fn platform_and_version_strings() {
     // SAFETY: the functions return static NUL-terminated strings.
     unsafe {
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str(), Ok("default"));
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str(),
+            Ok("default")
+        );
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str(), Ok("2.0"));
     }
 }
@@ -113,16 +116,29 @@ fn null_component_and_null_arrays_are_errors() {
     let mut out = [0.0];
     // SAFETY: NULL component and NULL arrays are exactly what is being tested.
     unsafe {
-        assert_eq!(fmi2GetReal(null_mut(), vr.as_ptr(), 1, out.as_mut_ptr()), Status::Error);
+        assert_eq!(
+            fmi2GetReal(null_mut(), vr.as_ptr(), 1, out.as_mut_ptr()),
+            Status::Error
+        );
         assert_eq!(fmi2DoStep(null_mut(), 0.0, 0.1, 1), Status::Error);
         fmi2FreeInstance(null_mut());
         let c = instantiate();
         assert_eq!(fmi2GetReal(c, null(), 1, out.as_mut_ptr()), Status::Error);
         assert_eq!(fmi2GetReal(c, vr.as_ptr(), 1, null_mut()), Status::Error);
         assert_eq!(fmi2SetReal(c, null(), 1, null()), Status::Error);
-        assert_eq!(fmi2GetReal(c, null(), 0, null_mut()), Status::Ok, "nvr = 0 is fine");
-        assert_eq!(fmi2GetReal(c, [7].as_ptr(), 1, out.as_mut_ptr()), Status::Error);
-        assert_eq!(fmi2GetStatus(c, FMI2_DO_STEP_STATUS, null_mut()), Status::Error);
+        assert_eq!(
+            fmi2GetReal(c, null(), 0, null_mut()),
+            Status::Ok,
+            "nvr = 0 is fine"
+        );
+        assert_eq!(
+            fmi2GetReal(c, [7].as_ptr(), 1, out.as_mut_ptr()),
+            Status::Error
+        );
+        assert_eq!(
+            fmi2GetStatus(c, FMI2_DO_STEP_STATUS, null_mut()),
+            Status::Error
+        );
         fmi2FreeInstance(c);
     }
 }
@@ -131,10 +147,26 @@ fn null_component_and_null_arrays_are_errors() {
 fn wrong_guid_and_model_exchange_give_null() {
     // SAFETY: valid strings, NULL callbacks.
     unsafe {
-        let c = fmi2Instantiate(c"i".as_ptr(), FMI2_CO_SIMULATION, c"{0}".as_ptr(), null(), null(), 0, 0);
+        let c = fmi2Instantiate(
+            c"i".as_ptr(),
+            FMI2_CO_SIMULATION,
+            c"{0}".as_ptr(),
+            null(),
+            null(),
+            0,
+            0,
+        );
         assert!(c.is_null());
         let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
-        let c = fmi2Instantiate(c"i".as_ptr(), FMI2_MODEL_EXCHANGE, guid.as_ptr(), null(), null(), 0, 0);
+        let c = fmi2Instantiate(
+            c"i".as_ptr(),
+            FMI2_MODEL_EXCHANGE,
+            guid.as_ptr(),
+            null(),
+            null(),
+            0,
+            0,
+        );
         assert!(c.is_null());
     }
 }
@@ -144,10 +176,20 @@ fn a_panic_becomes_fmi2_error_and_poisons_the_instance() {
     let c = instantiate();
     // SAFETY: `c` is a live instance; arrays of length 1.
     unsafe {
-        assert_eq!(fmi2SetReal(c, [vr::U].as_ptr(), 1, [13.0].as_ptr()), Status::Ok);
-        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Error, "the panic was caught");
+        assert_eq!(
+            fmi2SetReal(c, [vr::U].as_ptr(), 1, [13.0].as_ptr()),
+            Status::Ok
+        );
+        assert_eq!(
+            fmi2DoStep(c, 0.0, 0.1, 1),
+            Status::Error,
+            "the panic was caught"
+        );
         let mut y = [0.0];
-        assert_eq!(fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()), Status::Error);
+        assert_eq!(
+            fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()),
+            Status::Error
+        );
         assert_eq!(fmi2Reset(c), Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
@@ -161,7 +203,10 @@ fn fmu_state_functions_through_pointers() {
     let c = instantiate();
     // SAFETY: `c` is a live instance; every buffer has the length passed with it.
     unsafe {
-        assert_eq!(fmi2SetReal(c, [vr::U].as_ptr(), 1, [1.5].as_ptr()), Status::Ok);
+        assert_eq!(
+            fmi2SetReal(c, [vr::U].as_ptr(), 1, [1.5].as_ptr()),
+            Status::Ok
+        );
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
         let mut s: Fmi2FmuState = null_mut();
         assert_eq!(fmi2GetFMUstate(c, &mut s), Status::Ok);
@@ -169,21 +214,40 @@ fn fmu_state_functions_through_pointers() {
         let mut size = 0usize;
         assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), Status::Ok);
         let mut bytes = vec![0 as Fmi2Byte; size];
-        assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size - 1), Status::Error);
-        assert_eq!(fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size), Status::Ok);
+        assert_eq!(
+            fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size - 1),
+            Status::Error
+        );
+        assert_eq!(
+            fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size),
+            Status::Ok
+        );
         assert_eq!(fmi2DoStep(c, 0.1, 0.1, 1), Status::Ok);
         let mut s2: Fmi2FmuState = null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut s2), Status::Ok);
-        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size - 3, &mut s2), Status::Error);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut s2),
+            Status::Ok
+        );
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size - 3, &mut s2),
+            Status::Error
+        );
         assert_eq!(fmi2SetFMUstate(c, s2), Status::Ok);
         let mut y = [0.0];
-        assert_eq!(fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()), Status::Ok);
+        assert_eq!(
+            fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()),
+            Status::Ok
+        );
         assert_eq!(y[0], 1.5, "restored to the state after one step");
         assert_eq!(fmi2SetFMUstate(c, null_mut()), Status::Error);
         assert_eq!(fmi2FreeFMUstate(c, &mut s), Status::Ok);
         assert!(s.is_null());
         assert_eq!(fmi2FreeFMUstate(c, &mut s2), Status::Ok);
-        assert_eq!(fmi2FreeFMUstate(c, &mut s2), Status::Ok, "freeing NULL is fine");
+        assert_eq!(
+            fmi2FreeFMUstate(c, &mut s2),
+            Status::Ok,
+            "freeing NULL is fine"
+        );
         fmi2FreeInstance(c);
     }
 }
@@ -195,7 +259,10 @@ fn status_and_unsupported_functions_never_crash() {
     unsafe {
         let mut t = 0.0;
         assert_eq!(fmi2DoStep(c, 0.0, 0.25, 1), Status::Ok);
-        assert_eq!(fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t), Status::Ok);
+        assert_eq!(
+            fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t),
+            Status::Ok
+        );
         assert_eq!(t, 0.25);
         let mut b: c_int = 1;
         assert_eq!(fmi2GetBooleanStatus(c, FMI2_TERMINATED, &mut b), Status::Ok);
@@ -205,12 +272,24 @@ fn status_and_unsupported_functions_never_crash() {
             fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()),
             Status::Error
         );
-        assert_eq!(fmi2SetRealInputDerivatives(c, null(), 0, null(), null()), Status::Error);
-        assert_eq!(fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut()), Status::Error);
+        assert_eq!(
+            fmi2SetRealInputDerivatives(c, null(), 0, null(), null()),
+            Status::Error
+        );
+        assert_eq!(
+            fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut()),
+            Status::Error
+        );
         let mut i: c_int = 0;
         assert_eq!(fmi2GetIntegerStatus(c, 0, &mut i), Status::Error);
-        assert_eq!(fmi2SetDebugLogging(c, 1, 1, [c"logNope".as_ptr()].as_ptr()), Status::Error);
-        assert_eq!(fmi2SetDebugLogging(c, 1, 1, [c"logEvents".as_ptr()].as_ptr()), Status::Ok);
+        assert_eq!(
+            fmi2SetDebugLogging(c, 1, 1, [c"logNope".as_ptr()].as_ptr()),
+            Status::Error
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(c, 1, 1, [c"logEvents".as_ptr()].as_ptr()),
+            Status::Ok
+        );
         assert_eq!(fmi2Terminate(c), Status::Ok);
         fmi2FreeInstance(c);
     }

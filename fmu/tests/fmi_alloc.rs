@@ -48,14 +48,29 @@ fn step_get_and_set_allocate_nothing() {
     let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
     // SAFETY: valid strings and NULL callbacks; `c` is used only while alive.
     unsafe {
-        let c = fmi2Instantiate(c"ctl".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 0);
+        let c = fmi2Instantiate(
+            c"ctl".as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            null(),
+            null(),
+            0,
+            0,
+        );
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
 
         let inputs = [vr::THETA_REF, vr::THETA];
-        let outputs = [vr::TAU, vr::D_HAT, vr::OMEGA_HAT, vr::ERROR, vr::U_FB, vr::U_FF];
+        let outputs = [
+            vr::TAU,
+            vr::D_HAT,
+            vr::OMEGA_HAT,
+            vr::ERROR,
+            vr::U_FB,
+            vr::U_FF,
+        ];
         let mut out = [0.0; 6];
         let mut sat = [0];
         let h = 1e-3;
@@ -65,10 +80,19 @@ fn step_get_and_set_allocate_nothing() {
         for k in 0..2000u32 {
             let t = f64::from(k) * h;
             let r = 0.5 * (2.0 * std::f64::consts::PI * 0.7 * t).sin();
-            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 2, [r, theta].as_ptr()), Status::Ok);
+            assert_eq!(
+                fmi2SetReal(c, inputs.as_ptr(), 2, [r, theta].as_ptr()),
+                Status::Ok
+            );
             assert_eq!(fmi2DoStep(c, t, h, 1), Status::Ok);
-            assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 6, out.as_mut_ptr()), Status::Ok);
-            assert_eq!(fmi2GetBoolean(c, [vr::SATURATED].as_ptr(), 1, sat.as_mut_ptr()), Status::Ok);
+            assert_eq!(
+                fmi2GetReal(c, outputs.as_ptr(), 6, out.as_mut_ptr()),
+                Status::Ok
+            );
+            assert_eq!(
+                fmi2GetBoolean(c, [vr::SATURATED].as_ptr(), 1, sat.as_mut_ptr()),
+                Status::Ok
+            );
             theta += 0.9 * (r - theta) * 0.05;
             if k % 250 == 100 {
                 // Retuning between steps rebuilds the filters.
@@ -79,7 +103,10 @@ fn step_get_and_set_allocate_nothing() {
                     Status::Ok
                 );
                 let ff = i32::from(k % 500 != 100);
-                assert_eq!(fmi2SetBoolean(c, [vr::FEEDFORWARD].as_ptr(), 1, [ff].as_ptr()), Status::Ok);
+                assert_eq!(
+                    fmi2SetBoolean(c, [vr::FEEDFORWARD].as_ptr(), 1, [ff].as_ptr()),
+                    Status::Ok
+                );
             }
         }
         COUNTING.store(false, Ordering::SeqCst);
@@ -93,7 +120,10 @@ fn step_get_and_set_allocate_nothing() {
         COUNTING.store(true, Ordering::SeqCst);
         drop(std::hint::black_box(Box::new(1u64)));
         COUNTING.store(false, Ordering::SeqCst);
-        assert!(ALLOCATIONS.load(Ordering::SeqCst) > 0, "the counting allocator is not active");
+        assert!(
+            ALLOCATIONS.load(Ordering::SeqCst) > 0,
+            "the counting allocator is not active"
+        );
         fmi2FreeInstance(c);
     }
 }

@@ -221,10 +221,18 @@ pub fn format_real(v: f64, out: &mut String) {
 }
 
 /// A fixed-size text buffer for formatting one number without touching the heap.
-#[derive(Default)]
 struct StackText {
-    bytes: [u8; 64],
+    bytes: [u8; 32],
     len: usize,
+}
+
+impl Default for StackText {
+    fn default() -> Self {
+        StackText {
+            bytes: [0; 32],
+            len: 0,
+        }
+    }
 }
 
 impl StackText {

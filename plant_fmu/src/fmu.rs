@@ -170,7 +170,8 @@ being finite the step returns fmi2Discard at the last good substep with fmi2Term
 
     fn new() -> Self {
         JointPlantFmu {
-            plant: Plant::new(&PlantParams::DEFAULT).expect("the default plant parameters are valid"),
+            plant: Plant::new(&PlantParams::DEFAULT)
+                .expect("the default plant parameters are valid"),
         }
     }
 
@@ -203,7 +204,8 @@ being finite the step returns fmi2Discard at the last good substep with fmi2Term
                 Ok(StepOutcome::Discard {
                     last_successful_time: t + advanced,
                     terminated: true,
-                    reason: "the plant state stopped being finite; it stays at the last finite substep",
+                    reason:
+                        "the plant state stopped being finite; it stays at the last finite substep",
                 })
             }
             Err(e) => Err(StepError::Usage(e.to_string())),

@@ -3,7 +3,8 @@
 //!
 //! Input: `tau = 0.5 sin(2 pi (0.2 t + 0.8 t^2))` N m and a 0.3 N m link torque from 1.0 s to
 //! 1.3 s, both held over each 1 ms step, for 3 s. This drives repeated backlash contacts and
-//! stick-slip, where fixed-step RK4 is least accurate.
+//! stick-slip, where fixed-step RK4 is least accurate. The reference itself is converged: at
+//! 1/16 and at 1/64 of the default substep it agrees to 8e-10 rad.
 
 mod common;
 

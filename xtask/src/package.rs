@@ -133,7 +133,10 @@ fn package_one(so: &Path, out_dir: &Path) -> Result<PathBuf> {
             "the model description of {} has {} problem(s) ({} errors):\n  {}",
             so.display(),
             list.len(),
-            problems.iter().filter(|p| p.severity == Severity::Error).count(),
+            problems
+                .iter()
+                .filter(|p| p.severity == Severity::Error)
+                .count(),
             list.join("\n  ")
         );
     }
@@ -149,7 +152,8 @@ fn package_one(so: &Path, out_dir: &Path) -> Result<PathBuf> {
 
     let path = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!(".{id}.fmu.tmp"));
-    let file = fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let file =
+        fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     let mut zip = ZipWriter::new(file);
     let opts = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)

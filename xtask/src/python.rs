@@ -31,7 +31,14 @@ fn ensure_venv() -> Result<PathBuf> {
             .context("cannot create the virtual environment (is python3 with venv installed?)")?;
     }
     run(Command::new(&python)
-        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "-r",
+        ])
         .arg(&requirements))?;
     fs::write(&stamp, wanted).with_context(|| format!("cannot write {}", stamp.display()))?;
     Ok(python)
@@ -47,7 +54,14 @@ pub fn run_pytest(fmus: &[PathBuf], extra: &[String]) -> Result<()> {
         .context("no FMU was packaged")?;
     let mut cmd = Command::new(&python);
     cmd.current_dir(&root)
-        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
+        .args([
+            "-m",
+            "pytest",
+            "tests/python",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+        ])
         .args(extra)
         .env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_TARGET_DIR", fmu_dir.parent().unwrap_or(fmu_dir));

@@ -5,8 +5,10 @@
 
 use super::*;
 use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
-use crate::{declare_variables, real, integer, boolean, enumeration, EnumItem, EnumerationType,
-    ModelInfo, ParameterError};
+use crate::{
+    boolean, declare_variables, enumeration, integer, real, EnumItem, EnumerationType, ModelInfo,
+    ParameterError,
+};
 
 declare_variables! {
     pub mod vr;
@@ -21,8 +23,16 @@ declare_variables! {
 }
 
 const MODES: &[EnumItem] = &[
-    EnumItem { name: "one", value: 1, description: "first" },
-    EnumItem { name: "two", value: 2, description: "second" },
+    EnumItem {
+        name: "one",
+        value: 1,
+        description: "first",
+    },
+    EnumItem {
+        name: "two",
+        value: 2,
+        description: "second",
+    },
 ];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -42,13 +52,21 @@ impl Model for TestModel {
         default_start_time: 0.0,
         default_stop_time: 1.0,
         default_step_size: 1e-3,
-        enumerations: &[EnumerationType { name: "Mode", description: "modes", items: MODES }],
+        enumerations: &[EnumerationType {
+            name: "Mode",
+            description: "modes",
+            items: MODES,
+        }],
         documentation: "A test integrator.\n\nSecond paragraph.",
     };
     const VARIABLES: &'static [Variable] = TEST_VARIABLES;
 
     fn new() -> Self {
-        TestModel { x: 0.0, gain: 0.0, steps: 0 }
+        TestModel {
+            x: 0.0,
+            gain: 0.0,
+            steps: 0,
+        }
     }
 
     fn check(values: &Values) -> Result<(), ParameterError> {
@@ -90,7 +108,9 @@ impl Model for TestModel {
             return Err(StepError::Model("u = -1 is not allowed in mode two".into()));
         }
         if h > 10.0 {
-            return Err(StepError::Usage("steps longer than 10 s are refused".into()));
+            return Err(StepError::Usage(
+                "steps longer than 10 s are refused".into(),
+            ));
         }
         let next = self.x + self.gain * u * h * 1e300;
         if !next.is_finite() {
@@ -172,10 +192,14 @@ fn instantiate_checks_guid_type_and_resources() {
         .err()
         .unwrap();
     assert!(e.contains("{wrong}") && e.contains("does not match"), "{e}");
-    let e = Instance::<TestModel>::instantiate(base(None, FMI2_CO_SIMULATION)).err().unwrap();
+    let e = Instance::<TestModel>::instantiate(base(None, FMI2_CO_SIMULATION))
+        .err()
+        .unwrap();
     assert!(e.contains("NULL"), "{e}");
     let leaked: &'static str = Box::leak(g.into_boxed_str());
-    let e = Instance::<TestModel>::instantiate(base(Some(leaked), 0)).err().unwrap();
+    let e = Instance::<TestModel>::instantiate(base(Some(leaked), 0))
+        .err()
+        .unwrap();
     assert!(e.contains("fmi2ModelExchange"), "{e}");
     let i = new_instance();
     assert_eq!(i.resources(), Some(std::path::Path::new("/tmp/x y/")));
@@ -196,33 +220,57 @@ fn guid_is_deterministic_and_in_the_description() {
 fn every_function_in_every_state_follows_the_table() {
     type Probe = (Call, &'static str, fn(&mut Instance<TestModel>) -> Status);
     let probes: &[Probe] = &[
-        (Call::SetDebugLogging, "fmi2SetDebugLogging", |i| i.set_debug_logging(true, &[])),
+        (Call::SetDebugLogging, "fmi2SetDebugLogging", |i| {
+            i.set_debug_logging(true, &[])
+        }),
         (Call::Reset, "fmi2Reset", |i| i.reset()),
-        (Call::SetupExperiment, "fmi2SetupExperiment", |i| i.setup_experiment(None, 0.0, None)),
-        (Call::EnterInitializationMode, "fmi2EnterInitializationMode", |i| {
-            i.enter_initialization_mode()
+        (Call::SetupExperiment, "fmi2SetupExperiment", |i| {
+            i.setup_experiment(None, 0.0, None)
         }),
-        (Call::ExitInitializationMode, "fmi2ExitInitializationMode", |i| {
-            i.exit_initialization_mode()
-        }),
+        (
+            Call::EnterInitializationMode,
+            "fmi2EnterInitializationMode",
+            |i| i.enter_initialization_mode(),
+        ),
+        (
+            Call::ExitInitializationMode,
+            "fmi2ExitInitializationMode",
+            |i| i.exit_initialization_mode(),
+        ),
         (Call::Terminate, "fmi2Terminate", |i| i.terminate()),
-        (Call::GetValues, "fmi2GetReal", |i| i.get_real(&[vr::X], &mut [0.0])),
-        (Call::GetValues, "fmi2GetInteger", |i| i.get_integer(&[vr::MODE], &mut [0])),
-        (Call::GetValues, "fmi2GetBoolean", |i| i.get_boolean(&[vr::POSITIVE], &mut [0])),
-        (Call::GetValues, "fmi2GetString", |i| i.string_access("fmi2GetString", Call::GetValues, &[])),
-        (Call::SetValues, "fmi2SetReal", |i| i.set_real(&[vr::U], &[0.25])),
-        (Call::SetValues, "fmi2SetString", |i| i.string_access("fmi2SetString", Call::SetValues, &[])),
-        (Call::FmuState, "fmi2GetFMUstate", |i| match i.get_fmu_state() {
-            Ok(_) => Status::Ok,
-            Err(s) => s,
+        (Call::GetValues, "fmi2GetReal", |i| {
+            i.get_real(&[vr::X], &mut [0.0])
+        }),
+        (Call::GetValues, "fmi2GetInteger", |i| {
+            i.get_integer(&[vr::MODE], &mut [0])
+        }),
+        (Call::GetValues, "fmi2GetBoolean", |i| {
+            i.get_boolean(&[vr::POSITIVE], &mut [0])
+        }),
+        (Call::GetValues, "fmi2GetString", |i| {
+            i.string_access("fmi2GetString", Call::GetValues, &[])
+        }),
+        (Call::SetValues, "fmi2SetReal", |i| {
+            i.set_real(&[vr::U], &[0.25])
+        }),
+        (Call::SetValues, "fmi2SetString", |i| {
+            i.string_access("fmi2SetString", Call::SetValues, &[])
+        }),
+        (Call::FmuState, "fmi2GetFMUstate", |i| {
+            match i.get_fmu_state() {
+                Ok(_) => Status::Ok,
+                Err(s) => s,
+            }
         }),
         (Call::DoStep, "fmi2DoStep", |i| {
             let t = i.time();
             i.do_step(t, 1e-3)
         }),
-        (Call::GetStatus, "fmi2GetRealStatus", |i| match i.get_real_status(FMI2_LAST_SUCCESSFUL_TIME) {
-            Ok(_) => Status::Ok,
-            Err(s) => s,
+        (Call::GetStatus, "fmi2GetRealStatus", |i| {
+            match i.get_real_status(FMI2_LAST_SUCCESSFUL_TIME) {
+                Ok(_) => Status::Ok,
+                Err(s) => s,
+            }
         }),
     ];
     for state in State::ALL {
@@ -233,14 +281,25 @@ fn every_function_in_every_state_follows_the_table() {
                 assert_ne!(status, Status::Error, "{name} in {}", state.name());
             } else {
                 assert_eq!(status, Status::Error, "{name} in {}", state.name());
-                assert_eq!(inst.state(), state, "{name} refused in {} changed the state", state.name());
+                assert_eq!(
+                    inst.state(),
+                    state,
+                    "{name} refused in {} changed the state",
+                    state.name()
+                );
             }
         }
         // The capabilities we do not claim fail in every state, without changing it.
         for (call, name) in [
-            (Call::GetDirectionalDerivative, "fmi2GetDirectionalDerivative"),
+            (
+                Call::GetDirectionalDerivative,
+                "fmi2GetDirectionalDerivative",
+            ),
             (Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives"),
-            (Call::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives"),
+            (
+                Call::GetRealOutputDerivatives,
+                "fmi2GetRealOutputDerivatives",
+            ),
             (Call::CancelStep, "fmi2CancelStep"),
         ] {
             let inst = in_state(state);
@@ -253,8 +312,15 @@ fn every_function_in_every_state_follows_the_table() {
 #[test]
 fn set_calls_follow_causality_and_variability() {
     let mut i = new_instance();
-    assert_eq!(i.set_real(&[vr::OFFSET, vr::GAIN, vr::U], &[1.0, 3.0, 0.5]), Status::Ok);
-    assert_eq!(i.set_real(&[vr::X], &[1.0]), Status::Error, "outputs are never settable");
+    assert_eq!(
+        i.set_real(&[vr::OFFSET, vr::GAIN, vr::U], &[1.0, 3.0, 0.5]),
+        Status::Ok
+    );
+    assert_eq!(
+        i.set_real(&[vr::X], &[1.0]),
+        Status::Error,
+        "outputs are never settable"
+    );
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     assert_eq!(i.values().real(vr::X), 1.0);
@@ -268,7 +334,11 @@ fn set_calls_follow_causality_and_variability() {
     assert_eq!(i.set_real(&[vr::GAIN], &[-1.0]), Status::Error);
     assert_eq!(i.values().real(vr::GAIN), 4.0);
     assert_eq!(i.model().gain, 4.0);
-    assert_eq!(i.state(), State::StepComplete, "a usage error keeps the state");
+    assert_eq!(
+        i.state(),
+        State::StepComplete,
+        "a usage error keeps the state"
+    );
 }
 
 #[test]
@@ -276,7 +346,11 @@ fn set_real_refuses_non_finite_and_stores_nothing_of_a_refused_array() {
     let mut i = initialized();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(i.set_real(&[vr::U, vr::GAIN], &[0.75, bad]), Status::Error);
-        assert_eq!(i.values().real(vr::U), 0.0, "the valid first element was not stored");
+        assert_eq!(
+            i.values().real(vr::U),
+            0.0,
+            "the valid first element was not stored"
+        );
         assert_eq!(i.values().real(vr::GAIN), 2.0);
     }
 }
@@ -288,7 +362,10 @@ fn unknown_value_references_and_wrong_types_are_refused() {
     assert_eq!(i.get_real(&[vr::MODE], &mut [0.0]), Status::Error);
     assert_eq!(i.get_integer(&[vr::X], &mut [0]), Status::Error);
     assert_eq!(i.set_integer(&[vr::U], &[1]), Status::Error);
-    assert_eq!(i.string_access("fmi2GetString", Call::GetValues, &[0]), Status::Error);
+    assert_eq!(
+        i.string_access("fmi2GetString", Call::GetValues, &[0]),
+        Status::Error
+    );
     assert_eq!(i.reset(), Status::Ok);
     // Enumerations take only item values.
     assert_eq!(i.set_integer(&[vr::MODE], &[7]), Status::Error);
@@ -300,7 +377,11 @@ fn unknown_value_references_and_wrong_types_are_refused() {
 fn do_step_checks_time_step_and_stop_time() {
     let mut i = initialized();
     assert_eq!(i.set_real(&[vr::U], &[1.0]), Status::Ok);
-    assert_eq!(i.do_step(0.1, 1e-3), Status::Error, "wrong communication point");
+    assert_eq!(
+        i.do_step(0.1, 1e-3),
+        Status::Error,
+        "wrong communication point"
+    );
     assert_eq!(i.do_step(0.0, 0.0), Status::Error, "zero step");
     assert_eq!(i.do_step(0.0, -1e-3), Status::Error, "negative step");
     assert_eq!(i.do_step(0.0, 1.5), Status::Error, "past stopTime");
@@ -337,8 +418,16 @@ fn model_error_moves_to_error_and_reset_recovers() {
     assert_eq!(i.set_real(&[vr::U], &[-1.0]), Status::Ok);
     assert_eq!(i.do_step(0.0, 1e-3), Status::Error);
     assert_eq!(i.state(), State::Error);
-    assert_eq!(i.terminate(), Status::Error, "fmi2Terminate is illegal in error");
-    assert_eq!(i.get_real(&[vr::X], &mut [0.0]), Status::Ok, "Get* is legal in error");
+    assert_eq!(
+        i.terminate(),
+        Status::Error,
+        "fmi2Terminate is illegal in error"
+    );
+    assert_eq!(
+        i.get_real(&[vr::X], &mut [0.0]),
+        Status::Ok,
+        "Get* is legal in error"
+    );
     assert_eq!(i.reset(), Status::Ok);
     assert_eq!(i.state(), State::Instantiated);
     assert_eq!(i.values().integer(vr::MODE), 1, "start values restored");
@@ -388,12 +477,16 @@ fn deserialize_refuses_bad_bytes() {
     let i = initialized();
     let bytes = i.get_fmu_state().unwrap().serialize();
     assert!(Snapshot::<TestModel>::deserialize(&bytes).is_ok());
-    let short = Snapshot::<TestModel>::deserialize(&bytes[..bytes.len() - 1]).err().unwrap();
+    let short = Snapshot::<TestModel>::deserialize(&bytes[..bytes.len() - 1])
+        .err()
+        .unwrap();
     assert!(short.contains("bytes"), "{short}");
     let mut longer = bytes.clone();
     longer.push(0);
     assert!(Snapshot::<TestModel>::deserialize(&longer).is_err());
-    let foreign = Snapshot::<TestModel>::deserialize(&[0x42; 200]).err().unwrap();
+    let foreign = Snapshot::<TestModel>::deserialize(&[0x42; 200])
+        .err()
+        .unwrap();
     assert!(foreign.contains("not a serialised"), "{foreign}");
     for pos in [8, 12, 30, bytes.len() / 2, bytes.len() - 1] {
         let mut flipped = bytes.clone();
@@ -434,7 +527,10 @@ fn poisoned_instance_accepts_only_reset_and_free() {
 fn status_queries_refuse_unknown_kinds() {
     let i = initialized();
     assert_eq!(i.get_real_status(FMI2_TERMINATED), Err(Status::Error));
-    assert_eq!(i.get_boolean_status(FMI2_LAST_SUCCESSFUL_TIME), Err(Status::Error));
+    assert_eq!(
+        i.get_boolean_status(FMI2_LAST_SUCCESSFUL_TIME),
+        Err(Status::Error)
+    );
     assert_eq!(i.get_status(1), Err(Status::Error));
     assert_eq!(i.other_status("fmi2GetIntegerStatus", 0), Status::Error);
 }
