@@ -643,9 +643,19 @@ impl DiscreteFilter {
     /// and corrected the same way.
     pub fn reseat(&mut self, y_target: f64, history: &[f64; 3]) {
         self.x = self.forced_state(history).unwrap_or_else(StateVector::zeros);
+        let miss = y_target - self.output(Self::extrapolate(history));
+        let along_gain = self.resolvent.map(|(_, g)| g).filter(|g| {
+            let cg = (self.c * g)[0];
+            cg.abs() > 1e-9 * self.c.norm() * g.norm()
+        });
+        if std::env::var("RESEAT_CT").is_err() {
+        if let Some(g) = along_gain {
+            self.x += g * (miss / (self.c * g)[0]);
+            return;
+        }
+        }
         let cc = (self.c * self.c.transpose())[0];
         if cc > 0.0 {
-            let miss = y_target - self.output(Self::extrapolate(history));
             self.x += self.c.transpose() * (miss / cc);
         }
     }

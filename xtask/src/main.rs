@@ -88,6 +88,12 @@ fn main() -> ExitCode {
 
 fn test(pytest_args: &[String]) -> Result<()> {
     let fmus = package::package_all()?;
-    run(cargo().args(["test", "--workspace", "--release"]))?;
+    let fmu_dir = fmus
+        .first()
+        .and_then(|p| p.parent())
+        .context("no FMU was packaged")?;
+    run(cargo()
+        .args(["test", "--workspace", "--release"])
+        .env("FSIC_FMU_DIR", fmu_dir))?;
     python::run_pytest(&fmus, pytest_args)
 }

@@ -391,7 +391,10 @@ fn drives_are_applied_at_each_communication_point() {
     run(&mut slaves, &s, &mut rows).unwrap();
     // z(t_{k+1}) is u(t_k): the signal at the start of each step.
     assert_eq!(reals(&rows), vec![(0.0, 0.0), (0.5, 1.0), (1.0, 6.0)]);
-    assert_eq!(journal.borrow()[3], "b:set 0=1");
+    let j = journal.borrow();
+    // Set at t_0 before fmi2ExitInitializationMode, then again before the step from t_0.
+    assert_eq!(j[2..5], ["b:set 0=1", "b:exit", "b:set 0=1"]);
+    assert!(j.contains(&"b:set 0=6".to_string()));
 }
 
 fn failing(name: &str, journal: &Journal, at: f64, kind: FailureKind, msg: &str) -> Box<Fake> {
@@ -418,7 +421,7 @@ fn calls_of(journal: &Journal, name: &str) -> Vec<String> {
         .borrow()
         .iter()
         .filter_map(|e| e.strip_prefix(&prefix).map(str::to_string))
-        .filter(|e| !e.starts_with("step") && !e.starts_with("set"))
+        .filter(|e| !e.starts_with("step ") && !e.starts_with("set "))
         .collect()
 }
 
@@ -620,7 +623,7 @@ fn failure_during_initialisation_frees_without_terminate() {
     let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     assert!(err.to_string().contains("fmi2ExitInitializationMode"), "{err}");
     // a had left initialisation mode, so it is terminated; b only freed.
-    assert_eq!(calls_of(&journal, "a")[3..], ["exit", "terminate", "free"]);
+    assert_eq!(calls_of(&journal, "a")[2..], ["exit", "terminate", "free"]);
     assert_eq!(calls_of(&journal, "b")[2..], ["free"]);
 }
 

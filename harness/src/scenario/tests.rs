@@ -380,7 +380,7 @@ fn values_are_checked_against_variable_types_and_settability() {
     assert!(e.contains("expected a number for a Real variable, found string"), "{e}");
     let e = err(&BASE.replace("K_p = 2", "J_n_calc = 1.0"));
     assert!(e.contains("controller.J_n_calc: cannot be set"), "{e}");
-    let e = err(&BASE.replace("K_p = 2", "q_mode = 9"));
+    let e = err(&BASE.replace("q_mode = \"fsic\"", "q_mode = 9"));
     assert!(e.contains("9 is not a value of Enumeration QMode"), "{e}");
     let e = resolve(
         BASE,

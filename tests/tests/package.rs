@@ -1,0 +1,203 @@
+//! The packaged `.fmu` files (written by `cargo xtask package`) are what importers get: the zip
+//! layout of the standard, a model description without any problem, a binary that exports all
+//! 34 functions and whose own model description is the one in the archive (so XML and binary
+//! cannot drift), and documentation listing every variable.
+//!
+//! The FMUs are looked up in `$FSIC_FMU_DIR` (set by `cargo xtask test`), else in
+//! `target/fmu/` of the workspace.
+
+use std::ffi::c_char;
+use std::io::Read;
+use std::path::PathBuf;
+
+use model_description::ModelDescription;
+
+const FMUS: [&str; 2] = ["fsic_controller", "joint_plant"];
+
+const FMI2_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+fn fmu_dir() -> PathBuf {
+    std::env::var_os("FSIC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"))
+}
+
+fn fmu_path(id: &str) -> PathBuf {
+    let p = fmu_dir().join(format!("{id}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo xtask package` first (or `cargo xtask test`)",
+        p.display()
+    );
+    p
+}
+
+struct Unpacked {
+    entries: Vec<(String, Option<u32>, Vec<u8>)>,
+}
+
+impl Unpacked {
+    fn open(id: &str) -> Unpacked {
+        let file = std::fs::File::open(fmu_path(id)).unwrap();
+        let mut zip = zip::ZipArchive::new(file).unwrap();
+        let mut entries = Vec::new();
+        for i in 0..zip.len() {
+            let mut e = zip.by_index(i).unwrap();
+            let mut data = Vec::new();
+            e.read_to_end(&mut data).unwrap();
+            entries.push((e.name().unwrap().to_string(), e.unix_mode(), data));
+        }
+        Unpacked { entries }
+    }
+
+    fn get(&self, name: &str) -> &[u8] {
+        &self
+            .entries
+            .iter()
+            .find(|e| e.0 == name)
+            .unwrap_or_else(|| panic!("{name} is not in the archive"))
+            .2
+    }
+}
+
+fn without_date(md: &ModelDescription) -> ModelDescription {
+    let mut md = md.clone();
+    md.generation_date_and_time = None;
+    md
+}
+
+#[test]
+fn archives_have_the_standard_layout() {
+    for id in FMUS {
+        let u = Unpacked::open(id);
+        let mut names: Vec<&str> = u.entries.iter().map(|e| e.0.as_str()).collect();
+        names.sort();
+        let so = format!("binaries/linux64/{id}.so");
+        let mut expected = vec![
+            "modelDescription.xml",
+            so.as_str(),
+            "documentation/index.html",
+        ];
+        expected.sort();
+        assert_eq!(names, expected, "{id}");
+        for (name, mode, _) in &u.entries {
+            assert!(!name.contains('\\') && !name.contains("..") && !name.starts_with('/'));
+            if let Some(mode) = mode {
+                assert_ne!(mode & 0o170000, 0o120000, "{id}: {name} is a symlink");
+            }
+        }
+    }
+}
+
+#[test]
+fn model_descriptions_are_clean_and_content_addressed() {
+    for id in FMUS {
+        let u = Unpacked::open(id);
+        let xml = std::str::from_utf8(u.get("modelDescription.xml")).unwrap();
+        let md = ModelDescription::from_xml(xml).unwrap();
+        assert_eq!(md.validate(), vec![], "{id}");
+        assert_eq!(md.guid, md.content_guid(), "{id}");
+        let cs = md.co_simulation.as_ref().unwrap();
+        assert_eq!(cs.model_identifier, id);
+        assert!(cs.can_not_use_memory_management_functions);
+        assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state);
+        assert!(md.model_exchange.is_none());
+        // Every output has dependencies="" (no direct feedthrough).
+        for o in &md.model_structure.outputs {
+            assert_eq!(o.dependencies, Some(vec![]), "{id}: output {}", o.index);
+        }
+        for cat in ["logEvents", "logStatusWarning", "logStatusError", "logAll"] {
+            assert!(
+                md.log_categories.iter().any(|c| c.name == cat),
+                "{id}: {cat}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_binary_exports_every_function_and_its_own_model_description() {
+    type Export = unsafe extern "C" fn(*mut c_char, usize) -> usize;
+    for id in FMUS {
+        let u = Unpacked::open(id);
+        let dir = tempfile::tempdir().unwrap();
+        let so = dir.path().join(format!("{id}.so"));
+        std::fs::write(&so, u.get(&format!("binaries/linux64/{id}.so"))).unwrap();
+        // SAFETY: loading our own FMU library runs no initialiser with side effects.
+        let lib = unsafe { libloading::Library::new(&so) }.unwrap();
+        for f in FMI2_FUNCTIONS {
+            // SAFETY: only the symbol's presence is checked; it is not called.
+            let sym = unsafe { lib.get::<unsafe extern "C" fn()>(f.as_bytes()) };
+            assert!(sym.is_ok(), "{id} does not export {f}");
+        }
+        // SAFETY: the symbol has this signature (fmi2::export_fmi2!); the buffer is large
+        // enough for the length it reported, plus the NUL.
+        let xml = unsafe {
+            let f: libloading::Symbol<Export> = lib.get(b"fmi2rs_model_description").unwrap();
+            let n = f(std::ptr::null_mut(), 0);
+            let mut buf = vec![0u8; n + 1];
+            assert_eq!(f(buf.as_mut_ptr() as *mut c_char, buf.len()), n);
+            buf.truncate(n);
+            String::from_utf8(buf).unwrap()
+        };
+        let from_binary = ModelDescription::from_xml(&xml).unwrap();
+        let packaged =
+            ModelDescription::from_xml(std::str::from_utf8(u.get("modelDescription.xml")).unwrap())
+                .unwrap();
+        assert_eq!(without_date(&from_binary), without_date(&packaged), "{id}");
+    }
+}
+
+#[test]
+fn documentation_lists_every_variable() {
+    for id in FMUS {
+        let u = Unpacked::open(id);
+        let html = std::str::from_utf8(u.get("documentation/index.html")).unwrap();
+        let md =
+            ModelDescription::from_xml(std::str::from_utf8(u.get("modelDescription.xml")).unwrap())
+                .unwrap();
+        for v in &md.model_variables {
+            assert!(
+                html.contains(&format!("<code>{}</code>", v.name)),
+                "{id}: {} missing from the documentation",
+                v.name
+            );
+        }
+        assert!(html.contains(&md.guid));
+    }
+}
