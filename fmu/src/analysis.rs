@@ -97,10 +97,18 @@ impl Plant {
     /// A plant, checked: `J > 0`, `B >= 0`, both finite.
     pub fn new(j: f64, b: f64) -> Result<Self, AnalysisError> {
         if !(j.is_finite() && j > 0.0) {
-            return Err(AnalysisError::Plant { name: "J", value: j, must: "positive and finite" });
+            return Err(AnalysisError::Plant {
+                name: "J",
+                value: j,
+                must: "positive and finite",
+            });
         }
         if !(b.is_finite() && b >= 0.0) {
-            return Err(AnalysisError::Plant { name: "B", value: b, must: "non-negative and finite" });
+            return Err(AnalysisError::Plant {
+                name: "B",
+                value: b,
+                must: "non-negative and finite",
+            });
         }
         Ok(Plant { j, b })
     }
@@ -203,7 +211,10 @@ impl Poly {
 
     /// Value at a complex point.
     pub fn eval(&self, x: C64) -> C64 {
-        self.0.iter().rev().fold(C64::new(0.0, 0.0), |acc, &c| acc * x + c)
+        self.0
+            .iter()
+            .rev()
+            .fold(C64::new(0.0, 0.0), |acc, &c| acc * x + c)
     }
 
     /// Degree (exact zeros at the top ignored); `None` for the zero polynomial.
@@ -230,7 +241,11 @@ impl Poly {
             return roots;
         }
         let sigma = (c[0] / c[m]).abs().powf(1.0 / m as f64);
-        let sigma = if sigma.is_finite() && sigma > 0.0 { sigma } else { 1.0 };
+        let sigma = if sigma.is_finite() && sigma > 0.0 {
+            sigma
+        } else {
+            1.0
+        };
         // p(sigma t)/(c_m sigma^m) = t^m + sum_i (c_i sigma^(i - m)/c_m) t^i
         let mut comp = DMatrix::<f64>::zeros(m, m);
         for i in 0..m - 1 {
@@ -275,7 +290,13 @@ impl ContinuousLoop {
     pub fn new(p: &ControllerParams, plant: Plant) -> Result<Self, AnalysisError> {
         plant.check()?;
         let design = p.design()?;
-        Ok(ContinuousLoop { params: *p, plant, q: design.q, v: design.velocity, f: design.f })
+        Ok(ContinuousLoop {
+            params: *p,
+            plant,
+            q: design.q,
+            v: design.velocity,
+            f: design.f,
+        })
     }
 
     fn parts(&self, s: C64) -> (C64, C64, C64, C64, C64, C64) {
@@ -283,7 +304,11 @@ impl ContinuousLoop {
         let d_p = s * (s * self.plant.j + self.plant.b);
         let d_pn = s * (s * p.jn + p.bn);
         let c = s * p.kd + p.kp;
-        let f = if p.feedforward { self.f.eval(s) } else { C64::new(0.0, 0.0) };
+        let f = if p.feedforward {
+            self.f.eval(s)
+        } else {
+            C64::new(0.0, 0.0)
+        };
         (d_p, d_pn, c, self.q.eval(s), self.v.eval(s), f)
     }
 
@@ -319,7 +344,8 @@ impl ContinuousLoop {
         let c = Poly(vec![p.kp, p.kd]);
         let (nq, dq) = (tf_num(&self.q), tf_den(&self.q));
         let (nv, dv) = (tf_num(&self.v), tf_den(&self.v));
-        d_p.mul(&dq.sub(&nq)).mul(&dv)
+        d_p.mul(&dq.sub(&nq))
+            .mul(&dv)
             .add(&c.mul(&dq).mul(&dv))
             .add(&nq.mul(&nv).mul(&d_pn))
     }
@@ -333,7 +359,10 @@ impl ContinuousLoop {
     pub fn stability(&self) -> Stability {
         let poles = self.poles();
         let margin = poles.iter().map(|r| r.re).fold(f64::NEG_INFINITY, f64::max);
-        Stability { stable: !poles.is_empty() && margin < 0.0, margin }
+        Stability {
+            stable: !poles.is_empty() && margin < 0.0,
+            margin,
+        }
     }
 }
 
@@ -359,7 +388,11 @@ impl ClosedLoop {
         if self.a.iter().any(|v| !v.is_finite()) {
             return f64::INFINITY;
         }
-        self.a.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max)
+        self.a
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
     }
 
     /// Response from input `input` (0 = `r`, 1 = `d`) to output `output` (0 = `theta`,
@@ -406,12 +439,21 @@ pub struct DiscreteLoop {
 
 impl DiscreteLoop {
     /// The loop of `p` around `plant`, closed with `delay`.
-    pub fn new(p: &ControllerParams, plant: Plant, delay: LoopDelay) -> Result<Self, AnalysisError> {
+    pub fn new(
+        p: &ControllerParams,
+        plant: Plant,
+        delay: LoopDelay,
+    ) -> Result<Self, AnalysisError> {
         plant.check()?;
         let filters = p.discrete_filters()?;
         let tf = TransferFunction::new(&[1.0], &[0.0, plant.b, plant.j])?;
         let plant = DiscreteFilter::from_tf(&tf, Discretisation::Zoh, p.ts)?;
-        Ok(DiscreteLoop { params: *p, delay, filters, plant })
+        Ok(DiscreteLoop {
+            params: *p,
+            delay,
+            filters,
+            plant,
+        })
     }
 
     /// The controller's filters this loop is made of.
@@ -438,7 +480,11 @@ impl DiscreteLoop {
         let c = diff * p.kd + p.kp;
         let q = fl.q.eval_z(z)?;
         let obs = fl.g_y.eval_z(z)? * fl.velocity.eval_z(z)? * diff;
-        let f = if p.feedforward { fl.f.eval_z(z)? } else { C64::new(0.0, 0.0) };
+        let f = if p.feedforward {
+            fl.f.eval_z(z)?
+        } else {
+            C64::new(0.0, 0.0)
+        };
         let den = (one - q) + p_eff * (c + obs);
         let den_fb = one + p_eff * c;
         Some(match r {
@@ -471,7 +517,12 @@ impl DiscreteLoop {
         let fl = &self.filters;
         let ts = p.ts;
         let np = self.plant.order();
-        let (nv, ng, nf, nq) = (fl.velocity.order(), fl.g_y.order(), fl.f.order(), fl.q.order());
+        let (nv, ng, nf, nq) = (
+            fl.velocity.order(),
+            fl.g_y.order(),
+            fl.f.order(),
+            fl.q.order(),
+        );
         let i_th = np;
         let i_e = i_th + 1;
         let i_v = i_e + 1;
@@ -548,7 +599,10 @@ impl DiscreteLoop {
     /// Stable when the spectral radius of the closed-loop state matrix is below 1.
     pub fn stability(&self) -> Stability {
         let rho = self.state_space().spectral_radius();
-        Stability { stable: rho < 1.0, margin: rho }
+        Stability {
+            stable: rho < 1.0,
+            margin: rho,
+        }
     }
 }
 
@@ -573,7 +627,10 @@ pub fn hinf_norm(mag: impl Fn(f64) -> f64, f_min: f64, f_max: f64) -> Result<Pea
             best_i = i;
         }
     }
-    let (mut lo, mut hi) = (grid(best_i.saturating_sub(1)).ln(), grid((best_i + 1).min(n)).ln());
+    let (mut lo, mut hi) = (
+        grid(best_i.saturating_sub(1)).ln(),
+        grid((best_i + 1).min(n)).ln(),
+    );
     let g = (5f64.sqrt() - 1.0) / 2.0;
     let at = |x: f64| mag(x.exp());
     let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
@@ -595,9 +652,15 @@ pub fn hinf_norm(mag: impl Fn(f64) -> f64, f_min: f64, f_max: f64) -> Result<Pea
     }
     let (x, v) = if v1 > v2 { (x1, v1) } else { (x2, v2) };
     Ok(if v > best {
-        Peak { value: v, freq_hz: x.exp() }
+        Peak {
+            value: v,
+            freq_hz: x.exp(),
+        }
     } else {
-        Peak { value: best, freq_hz: grid(best_i) }
+        Peak {
+            value: best,
+            freq_hz: grid(best_i),
+        }
     })
 }
 
@@ -669,7 +732,11 @@ pub fn inertia_stability_range(
         let mut good = 1.0f64;
         loop {
             let next = good * factor;
-            let beyond = if factor > 1.0 { next >= limit } else { next <= limit };
+            let beyond = if factor > 1.0 {
+                next >= limit
+            } else {
+                next <= limit
+            };
             let candidate = if beyond { limit } else { next };
             if !holds(p, candidate, b, criterion)? {
                 let (mut lo, mut hi) = (good.ln(), candidate.ln());
@@ -689,7 +756,10 @@ pub fn inertia_stability_range(
             good = candidate;
         }
     };
-    Ok(StabilityRange { lower: boundary(1.0 / 1.2, RATIO_MIN)?, upper: boundary(1.2, RATIO_MAX)? })
+    Ok(StabilityRange {
+        lower: boundary(1.0 / 1.2, RATIO_MIN)?,
+        upper: boundary(1.2, RATIO_MAX)?,
+    })
 }
 
 #[cfg(test)]
@@ -698,7 +768,10 @@ mod tests {
     use crate::controller::{Controller, QMode};
 
     fn params(mode: QMode) -> ControllerParams {
-        ControllerParams { q_mode: mode, ..ControllerParams::default() }
+        ControllerParams {
+            q_mode: mode,
+            ..ControllerParams::default()
+        }
     }
 
     #[test]
@@ -718,7 +791,10 @@ mod tests {
         ];
         assert_eq!(roots.len(), 5);
         for w in want {
-            let nearest = roots.iter().map(|r| (r - w).norm()).fold(f64::INFINITY, f64::min);
+            let nearest = roots
+                .iter()
+                .map(|r| (r - w).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-9 * w.norm().max(1.0), "{w} not in {roots:?}");
         }
         assert!(Poly(vec![3.0]).roots().is_empty());
@@ -743,9 +819,17 @@ mod tests {
 
     #[test]
     fn state_space_and_component_responses_agree() {
-        for mode in [QMode::None, QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
+        for mode in [
+            QMode::None,
+            QMode::Conventional,
+            QMode::ImpedanceShaping,
+            QMode::Fspac,
+        ] {
             for tau_v in [0.0, 2e-3] {
-                let p = ControllerParams { tau_v, ..params(mode) };
+                let p = ControllerParams {
+                    tau_v,
+                    ..params(mode)
+                };
                 for delay in [LoopDelay::GaussSeidel, LoopDelay::Jacobi] {
                     let plant = Plant::new(1.7 * p.jn, 0.5 * p.bn).unwrap();
                     let dl = DiscreteLoop::new(&p, plant, delay).unwrap();
@@ -754,7 +838,10 @@ mod tests {
                         for (resp, input) in [(Response::Compliance, 1), (Response::Tracking, 0)] {
                             let a = dl.response(resp, f).unwrap();
                             let b = ss.freq_response(input, 0, f).unwrap();
-                            assert!((a - b).norm() < 1e-9 * a.norm(), "{mode:?} {delay:?} {f}: {a} {b}");
+                            assert!(
+                                (a - b).norm() < 1e-9 * a.norm(),
+                                "{mode:?} {delay:?} {f}: {a} {b}"
+                            );
                         }
                     }
                 }
@@ -766,7 +853,10 @@ mod tests {
     fn the_state_space_loop_is_the_controller_running() {
         // Gauss-Seidel: the controller ticks on theta_k, then the ZOH plant takes u_k + d_k.
         for mode in [QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
-            let p = ControllerParams { tau_v: 1e-3, ..params(mode) };
+            let p = ControllerParams {
+                tau_v: 1e-3,
+                ..params(mode)
+            };
             let dl = DiscreteLoop::new(&p, Plant::nominal(&p), LoopDelay::GaussSeidel).unwrap();
             let ss = dl.state_space();
             let n = 3000;
@@ -780,7 +870,9 @@ mod tests {
                 let theta = plant.output(0.0);
                 let out = ctl.step(r[k], theta);
                 plant.advance(out.tau + d[k]);
-                worst = worst.max((theta - sim[k].0).abs()).max((out.tau - sim[k].1).abs());
+                worst = worst
+                    .max((theta - sim[k].0).abs())
+                    .max((out.tau - sim[k].1).abs());
             }
             assert!(worst < 1e-11, "{mode:?}: {worst}");
         }
@@ -789,8 +881,14 @@ mod tests {
     #[test]
     fn plant_and_frequency_refusals() {
         let p = ControllerParams::default();
-        assert!(matches!(Plant::new(0.0, 1.0), Err(AnalysisError::Plant { name: "J", .. })));
-        assert!(matches!(Plant::new(1.0, -1.0), Err(AnalysisError::Plant { name: "B", .. })));
+        assert!(matches!(
+            Plant::new(0.0, 1.0),
+            Err(AnalysisError::Plant { name: "J", .. })
+        ));
+        assert!(matches!(
+            Plant::new(1.0, -1.0),
+            Err(AnalysisError::Plant { name: "B", .. })
+        ));
         let dl = DiscreteLoop::new(&p, Plant::nominal(&p), LoopDelay::Jacobi).unwrap();
         assert!(dl.response(Response::Q, 500.0).is_err());
         assert!(dl.response(Response::Q, -1.0).is_err());
@@ -799,10 +897,18 @@ mod tests {
         let bad = ControllerParams { ts: 0.0, ..p };
         assert!(matches!(
             ContinuousLoop::new(&bad, Plant::nominal(&p)),
-            Err(AnalysisError::Params(ParamError::NotPositive { name: "Ts", .. }))
+            Err(AnalysisError::Params(ParamError::NotPositive {
+                name: "Ts",
+                ..
+            }))
         ));
         // A controller that cannot stabilise the nominal plant has no range.
-        let unstable = ControllerParams { kp: 0.0, kd: 0.0, q_mode: QMode::None, ..p };
+        let unstable = ControllerParams {
+            kp: 0.0,
+            kd: 0.0,
+            q_mode: QMode::None,
+            ..p
+        };
         assert_eq!(
             inertia_stability_range(&unstable, p.bn, Criterion::Continuous),
             Err(AnalysisError::NominalUnstable)
@@ -839,7 +945,10 @@ mod tests {
         want.extend(Poly(vec![p.kp, p.bn + p.kd, p.jn]).roots());
         assert_eq!(poles.len(), want.len());
         for w in want {
-            let nearest = poles.iter().map(|r| (r - w).norm()).fold(f64::INFINITY, f64::min);
+            let nearest = poles
+                .iter()
+                .map(|r| (r - w).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-8 * w.norm(), "{w} not in {poles:?}");
         }
     }

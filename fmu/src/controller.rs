@@ -31,17 +31,19 @@
 //! first tick, which is the output `tau = 0` the controller shows before it is stepped.
 //!
 //! Retuning re-seats only the filters whose discrete coefficients changed, each so that its output
-//! continues ([`crate::lti::DiscreteFilter::reseat`]): the new state is the one the new filter
-//! would have on the quadratic input trajectory through its last three inputs, plus the smallest
-//! correction that makes its output for the extrapolated next input equal to the old filter's.
-//! The quadratic matters for `F`, a double differentiator with a direct gain of about 660 N m/rad:
-//! seated in the steady state of its last input alone, it would see the next increment of a moving
-//! reference as a step and kick by up to a newton-metre. Filters whose coefficients did not change
-//! keep their state bit for bit, so a change of `K_p` moves the next command by exactly
-//! `delta K_p e`, and a changed time constant of the strictly proper `Q` moves nothing at all at
-//! the next tick.
+//! continues from its current value ([`crate::lti::DiscreteFilter::reseat_from`]): the new filter
+//! takes over the input's level, slope and curvature (the forced state of the quadratic through
+//! its last three inputs) and as much of the old filter's memory of earlier inputs as its own
+//! dynamics can reproduce, with its next output equal to the old one's. The quadratic matters for
+//! `F`, a double differentiator with a direct gain of about 660 N m/rad: seated in the steady
+//! state of its last input it would take the next increment of a moving reference for a step and
+//! kick by up to a newton-metre. Filters whose coefficients did not change keep their state bit for
+//! bit, so a change of `K_p` moves the next command by exactly `delta K_p e`, and a changed time
+//! constant of the strictly proper `Q` moves nothing at all at the next tick.
 
-use crate::lti::{Discretisation, DiscreteFilter, LtiError, StateVector, TransferFunction, MAX_ORDER};
+use crate::lti::{
+    DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
+};
 use std::f64::consts::PI;
 use thiserror::Error;
 
@@ -134,7 +136,9 @@ pub enum ParamError {
         source: LtiError,
     },
     /// A filter lost an order because a leading coefficient underflowed to zero.
-    #[error("the {filter} filter has order {found}, {expected} expected (a time constant underflowed)")]
+    #[error(
+        "the {filter} filter has order {found}, {expected} expected (a time constant underflowed)"
+    )]
     Order {
         /// Which filter.
         filter: &'static str,
@@ -199,41 +203,41 @@ pub enum StateError {
 /// Parameters of the controller; the field docs give the FMI name and unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerParams {
-    /// `Jn` [kg m^2], nominal inertia.
+    /// `Jn` (kg m^2), nominal inertia.
     pub jn: f64,
-    /// `Bn` [N m s/rad], nominal viscous friction.
+    /// `Bn` (N m s/rad), nominal viscous friction.
     pub bn: f64,
-    /// `Kp` [N m/rad], proportional gain.
+    /// `Kp` (N m/rad), proportional gain.
     pub kp: f64,
-    /// `Kd` [N m s/rad], derivative gain.
+    /// `Kd` (N m s/rad), derivative gain.
     pub kd: f64,
     /// `q_mode`, the observer's Q filter (fixed once running).
     pub q_mode: QMode,
-    /// `tau_q` [s], high cut-off of the conventional and impedance-shaping Q.
+    /// `tau_q` (s), high cut-off of the conventional and impedance-shaping Q.
     pub tau_q: f64,
-    /// `tau_u` [s], right-half-plane zero `1/tau_u` of the impedance-shaping Q.
+    /// `tau_u` (s), right-half-plane zero `1/tau_u` of the impedance-shaping Q.
     pub tau_u: f64,
-    /// `tau_l` [s], lag `1/tau_l` of the impedance-shaping Q.
+    /// `tau_l` (s), lag `1/tau_l` of the impedance-shaping Q.
     pub tau_l: f64,
-    /// `tau_qi` [s], FSPAC inner Q filter.
+    /// `tau_qi` (s), FSPAC inner Q filter.
     pub tau_qi: f64,
-    /// `tau_qo` [s], FSPAC outer Q filter.
+    /// `tau_qo` (s), FSPAC outer Q filter.
     pub tau_qo: f64,
-    /// `fspac_A` [1], FSPAC assist gain.
+    /// `fspac_A` (1), FSPAC assist gain.
     pub fspac_a: f64,
-    /// `fspac_M` [kg m^2], FSPAC model inertia.
+    /// `fspac_M` (kg m^2), FSPAC model inertia.
     pub fspac_m: f64,
-    /// `fspac_D` [N m s/rad], FSPAC model damping.
+    /// `fspac_D` (N m s/rad), FSPAC model damping.
     pub fspac_d: f64,
     /// `feedforward`, adds `F[theta_ref]` to the command.
     pub feedforward: bool,
-    /// `tau_f` [s], feedforward filter time constant.
+    /// `tau_f` (s), feedforward filter time constant.
     pub tau_f: f64,
-    /// `tau_v` [s], velocity low-pass time constant, 0 = off.
+    /// `tau_v` (s), velocity low-pass time constant, 0 = off.
     pub tau_v: f64,
-    /// `tau_max` [N m], command saturation.
+    /// `tau_max` (N m), command saturation.
     pub tau_max: f64,
-    /// `Ts` [s], sample period (fixed once running).
+    /// `Ts` (s), sample period (fixed once running).
     pub ts: f64,
 }
 
@@ -380,7 +384,8 @@ impl ControllerParams {
     /// order does not depend on the values).
     pub fn design(&self) -> Result<FilterDesign, ParamError> {
         self.validate()?;
-        let lti = |filter: &'static str| move |source: LtiError| ParamError::Filter { filter, source };
+        let lti =
+            |filter: &'static str| move |source: LtiError| ParamError::Filter { filter, source };
         let velocity = if self.tau_v == 0.0 {
             TransferFunction::gain(1.0)
         } else {
@@ -394,7 +399,12 @@ impl ControllerParams {
             &[1.0, 2.0 * self.tau_f, self.tau_f * self.tau_f],
         )
         .map_err(lti("F"))?;
-        Ok(FilterDesign { velocity, g_y, q, f })
+        Ok(FilterDesign {
+            velocity,
+            g_y,
+            q,
+            f,
+        })
     }
 
     /// The discrete filters at `Ts`, checked for the orders the structure needs. With its
@@ -407,7 +417,11 @@ impl ControllerParams {
             let d = DiscreteFilter::from_tf(tf, method, self.ts)
                 .map_err(|source| ParamError::Filter { filter, source })?;
             if d.order() != expected {
-                return Err(ParamError::Order { filter, expected, found: d.order() });
+                return Err(ParamError::Order {
+                    filter,
+                    expected,
+                    found: d.order(),
+                });
             }
             if !d.has_steady_state() {
                 return Err(ParamError::Filter {
@@ -423,28 +437,38 @@ impl ControllerParams {
             QMode::ImpedanceShaping => 2,
             QMode::Fspac => 3,
         };
-        let velocity = build("velocity", &design.velocity, tustin, usize::from(self.tau_v > 0.0))?;
+        let velocity = build(
+            "velocity",
+            &design.velocity,
+            tustin,
+            usize::from(self.tau_v > 0.0),
+        )?;
         let g_y = build("G_y", &design.g_y, tustin, q_order)?;
         let q = build("Q", &design.q, Discretisation::Zoh, q_order)?;
         let f = build("F", &design.f, tustin, 2)?;
-        Ok(DiscreteFilters { velocity, g_y, q, f })
+        Ok(DiscreteFilters {
+            velocity,
+            g_y,
+            q,
+            f,
+        })
     }
 }
 
 /// The controller's outputs after a tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControllerOutput {
-    /// `tau` [N m], the command `u_sat_k`.
+    /// `tau` (N m), the command `u_sat_k`.
     pub tau: f64,
-    /// `d_hat` [N m], estimated external torque.
+    /// `d_hat` (N m), estimated external torque.
     pub d_hat: f64,
-    /// `omega_hat` [rad/s], velocity estimate.
+    /// `omega_hat` (rad/s), velocity estimate.
     pub omega_hat: f64,
-    /// `error` [rad], `theta_ref - theta`.
+    /// `error` (rad), `theta_ref - theta`.
     pub error: f64,
-    /// `u_fb` [N m], PD feedback.
+    /// `u_fb` (N m), PD feedback.
     pub u_fb: f64,
-    /// `u_ff` [N m], feedforward (0 when off).
+    /// `u_ff` (N m), feedforward (0 when off).
     pub u_ff: f64,
     /// `saturated`, `u_k != u_sat_k`.
     pub saturated: bool,
@@ -522,7 +546,7 @@ impl Controller {
 
     /// Changes the tunable parameters between two ticks without allocating. `q_mode` and `Ts`
     /// must stay as they are. A filter whose coefficients do not change keeps its state bit for
-    /// bit; one whose coefficients change is re-seated by [`DiscreteFilter::reseat`] so that its
+    /// bit; one whose coefficients change takes over by [`DiscreteFilter::reseat_from`] so that its
     /// output continues (module documentation). On error nothing changes.
     pub fn retune(&mut self, p: &ControllerParams) -> Result<(), ParamError> {
         p.validate()?;
@@ -534,7 +558,11 @@ impl Controller {
             });
         }
         if p.ts != self.params.ts {
-            return Err(ParamError::Fixed { name: "Ts", old: self.params.ts, new: p.ts });
+            return Err(ParamError::Fixed {
+                name: "Ts",
+                old: self.params.ts,
+                new: p.ts,
+            });
         }
         let mut new = p.discrete_filters()?;
         if self.started {
@@ -549,7 +577,7 @@ impl Controller {
                 if n.same_coefficients(o) {
                     n.set_state(o.state());
                 } else {
-                    n.reseat(o.output(DiscreteFilter::extrapolate(history)), history);
+                    n.reseat_from(o, history);
                 }
             }
         }
@@ -645,7 +673,10 @@ impl Controller {
     /// Returns the number of words written, or the length error when `out` is too short.
     pub fn save_state(&self, out: &mut [f64]) -> Result<usize, StateError> {
         if out.len() < Self::STATE_LEN {
-            return Err(StateError::Length { expected: Self::STATE_LEN, found: out.len() });
+            return Err(StateError::Length {
+                expected: Self::STATE_LEN,
+                found: out.len(),
+            });
         }
         out[W_STARTED] = f64::from(u8::from(self.started));
         out[W_THETA_PREV] = self.theta_prev;
@@ -674,22 +705,32 @@ impl Controller {
     /// structure; the controller then continues bit-identically. On error nothing changes.
     pub fn load_state(&mut self, s: &[f64]) -> Result<(), StateError> {
         if s.len() != Self::STATE_LEN {
-            return Err(StateError::Length { expected: Self::STATE_LEN, found: s.len() });
+            return Err(StateError::Length {
+                expected: Self::STATE_LEN,
+                found: s.len(),
+            });
         }
         if let Some((index, &value)) = s.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(StateError::NonFinite { index, value });
         }
         for index in [W_STARTED, W_SATURATED] {
             if s[index] != 0.0 && s[index] != 1.0 {
-                return Err(StateError::Flag { index, value: s[index] });
+                return Err(StateError::Flag {
+                    index,
+                    value: s[index],
+                });
             }
         }
         for (i, filter) in self.filter_refs().into_iter().enumerate() {
             let at = W_FILTERS + i * MAX_ORDER;
-            for index in at + filter.order()..at + MAX_ORDER {
-                if s[index] != 0.0 {
-                    return Err(StateError::UnusedState { index, value: s[index] });
-                }
+            let unused = at + filter.order()..at + MAX_ORDER;
+            if let Some((index, &value)) = s[unused.clone()]
+                .iter()
+                .zip(unused)
+                .map(|(v, index)| (index, v))
+                .find(|(_, &v)| v != 0.0)
+            {
+                return Err(StateError::UnusedState { index, value });
             }
         }
         self.started = s[W_STARTED] == 1.0;
@@ -720,10 +761,18 @@ mod tests {
     use super::*;
     use crate::lti::{Discretisation, TransferFunction};
 
-    const MODES: [QMode; 4] = [QMode::None, QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac];
+    const MODES: [QMode; 4] = [
+        QMode::None,
+        QMode::Conventional,
+        QMode::ImpedanceShaping,
+        QMode::Fspac,
+    ];
 
     fn params(q_mode: QMode) -> ControllerParams {
-        ControllerParams { q_mode, ..ControllerParams::DEFAULT }
+        ControllerParams {
+            q_mode,
+            ..ControllerParams::DEFAULT
+        }
     }
 
     /// The nominal plant, exact ZOH, with an external torque and a moving reference, so that
@@ -736,7 +785,10 @@ mod tests {
     impl Rig {
         fn new(p: &ControllerParams) -> Self {
             let tf = TransferFunction::new(&[1.0], &[0.0, p.bn, p.jn]).unwrap();
-            Rig { plant: DiscreteFilter::from_tf(&tf, Discretisation::Zoh, p.ts).unwrap(), k: 0 }
+            Rig {
+                plant: DiscreteFilter::from_tf(&tf, Discretisation::Zoh, p.ts).unwrap(),
+                k: 0,
+            }
         }
 
         fn inputs(&self) -> (f64, f64) {
@@ -748,7 +800,8 @@ mod tests {
             let (r, theta) = self.inputs();
             let out = ctl.step(r, theta);
             let t = self.k as f64 * 1e-3;
-            self.plant.advance(out.tau + 0.5 * (2.0 * PI * 1.3 * t).sin());
+            self.plant
+                .advance(out.tau + 0.5 * (2.0 * PI * 1.3 * t).sin());
             self.k += 1;
             out
         }
@@ -781,7 +834,10 @@ mod tests {
         assert!((1.0 / (2.0 * PI * p.tau_q) - 3.0).abs() < 1e-12);
         assert!((1.0 / (2.0 * PI * p.tau_l) - 0.7).abs() < 1e-12);
         assert!((1.0 / (2.0 * PI * p.tau_u) - 0.5).abs() < 1e-12);
-        assert_eq!((p.tau_qi, p.tau_qo, p.fspac_m, p.fspac_d), (p.tau_q, p.tau_q, p.jn, p.bn));
+        assert_eq!(
+            (p.tau_qi, p.tau_qo, p.fspac_m, p.fspac_d),
+            (p.tau_q, p.tau_q, p.jn, p.bn)
+        );
         assert_eq!(p.fspac_a, 2.0 * p.bn);
         assert!((1.0 / (2.0 * PI * p.tau_f) - 50.0).abs() < 1e-9);
         assert_eq!((p.tau_v, p.tau_max, p.ts), (0.0, 44.6, 1e-3));
@@ -830,7 +886,10 @@ mod tests {
             for &v in not_positive {
                 let mut p = ControllerParams::DEFAULT;
                 set(&mut p, v);
-                assert_eq!(p.validate(), Err(ParamError::NotPositive { name, value: v }));
+                assert_eq!(
+                    p.validate(),
+                    Err(ParamError::NotPositive { name, value: v })
+                );
             }
             for &v in negative {
                 let mut p = ControllerParams::DEFAULT;
@@ -839,18 +898,34 @@ mod tests {
             }
         }
         // Zero is fine where only negative values are refused; any finite A is.
-        let p = ControllerParams { bn: 0.0, kp: 0.0, kd: 0.0, tau_v: 0.0, fspac_a: -5.0, ..ControllerParams::DEFAULT };
+        let p = ControllerParams {
+            bn: 0.0,
+            kp: 0.0,
+            kd: 0.0,
+            tau_v: 0.0,
+            fspac_a: -5.0,
+            ..ControllerParams::DEFAULT
+        };
         assert!(p.validate().is_ok());
         // Valid one by one, unusable together: the ZOH exponent overflows.
-        let p = ControllerParams { tau_q: 1e-320, q_mode: QMode::Conventional, ..ControllerParams::DEFAULT };
-        assert!(matches!(Controller::new(&p), Err(ParamError::Filter { filter: "G_y", .. } | ParamError::Filter { filter: "Q", .. })));
+        let p = ControllerParams {
+            tau_q: 1e-320,
+            q_mode: QMode::Conventional,
+            ..ControllerParams::DEFAULT
+        };
+        assert!(matches!(
+            Controller::new(&p),
+            Err(ParamError::Filter { filter: "G_y", .. } | ParamError::Filter { filter: "Q", .. })
+        ));
     }
 
     #[test]
     fn filter_structure_per_mode() {
         for (m, order) in MODES.into_iter().zip([0, 1, 2, 3]) {
             for tau_v in [0.0, 1e-3] {
-                let f = ControllerParams { tau_v, ..params(m) }.discrete_filters().unwrap();
+                let f = ControllerParams { tau_v, ..params(m) }
+                    .discrete_filters()
+                    .unwrap();
                 assert_eq!(f.q.order(), order);
                 assert_eq!(f.g_y.order(), order);
                 assert_eq!(f.f.order(), 2);
@@ -858,7 +933,9 @@ mod tests {
                 // Q has no direct feedthrough: no algebraic loop through the observer.
                 assert_eq!(f.q.d(), 0.0);
                 if m != QMode::None {
-                    assert!((f.q.dc_gain() - params(m).design().unwrap().q.dc_gain()).abs() < 1e-12);
+                    assert!(
+                        (f.q.dc_gain() - params(m).design().unwrap().q.dc_gain()).abs() < 1e-12
+                    );
                     assert!((f.g_y.dc_gain() - params(m).bn * f.q.dc_gain()).abs() < 1e-12);
                 }
             }
@@ -912,25 +989,32 @@ mod tests {
 
     #[test]
     fn velocity_estimate_with_and_without_low_pass() {
+        // theta = v t + alpha t^2/2: the raw estimate is the exact backward difference, and the
+        // low-passed one lags it by tau_v alpha once settled (the lag of 1/(tau_v s + 1) on a
+        // ramp, which Tustin keeps).
+        let (v, alpha, tau_v) = (0.7, 4.0, 5e-3);
+        let theta = |k: usize| {
+            let t = k as f64 * 1e-3;
+            v * t + 0.5 * alpha * t * t
+        };
         let mut raw = Controller::new(&ControllerParams::DEFAULT).unwrap();
-        let p = ControllerParams { tau_v: 5e-3, ..ControllerParams::DEFAULT };
-        let mut filtered = Controller::new(&p).unwrap();
-        let mut last = 0.0;
-        for k in 0..200 {
-            let theta = 0.002 * (k as f64).powi(2) * 1e-3 + 0.7 * k as f64 * 1e-3;
-            let prev = if k == 0 { theta } else { 0.002 * ((k - 1) as f64).powi(2) * 1e-3 + 0.7 * (k - 1) as f64 * 1e-3 };
-            assert_eq!(raw.step(0.0, theta).omega_hat, (theta - prev) / 1e-3);
-            last = filtered.step(0.0, theta).omega_hat;
+        let mut filtered = Controller::new(&ControllerParams {
+            tau_v,
+            ..ControllerParams::DEFAULT
+        })
+        .unwrap();
+        for k in 0..500usize {
+            let prev = theta(k.saturating_sub(1));
+            let w_raw = raw.step(0.0, theta(k)).omega_hat;
+            assert_eq!(w_raw, (theta(k) - prev) / 1e-3);
+            let w = filtered.step(0.0, theta(k)).omega_hat;
+            if k == 0 {
+                assert_eq!(w, 0.0);
+            }
+            if k == 499 {
+                assert!((w_raw - w - tau_v * alpha).abs() < 1e-9, "{w_raw} {w}");
+            }
         }
-        // A ramp plus a slow parabola: the low-passed estimate lags the raw one by about tau_v.
-        let raw_now = raw.output().omega_hat;
-        assert!(last < raw_now && (raw_now - last) < 0.004 * 2.0 * 10.0 * 5e-3 + 1e-3, "{last} {raw_now}");
-        // Constant velocity: the low-passed estimate converges to it.
-        let mut ctl = Controller::new(&p).unwrap();
-        for k in 0..500 {
-            ctl.step(0.0, 0.7 * k as f64 * 1e-3);
-        }
-        assert!((ctl.output().omega_hat - 0.7).abs() < 1e-9);
     }
 
     #[test]
@@ -944,7 +1028,10 @@ mod tests {
     #[test]
     fn saturation_feeds_the_observer_the_applied_torque() {
         for m in [QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
-            let p = ControllerParams { tau_max: 0.8, ..params(m) };
+            let p = ControllerParams {
+                tau_max: 0.8,
+                ..params(m)
+            };
             let mut ctl = Controller::new(&p).unwrap();
             // Independent copies of the filters, driven from the controller's outputs.
             let mut f = p.discrete_filters().unwrap();
@@ -954,7 +1041,10 @@ mod tests {
                 let r = if k < 1500 { 1.0 } else { -1.0 };
                 let out = ctl.step(r, theta);
                 let d_hat = f.g_y.step(out.omega_hat) - f.q.output(0.0);
-                assert!((out.d_hat - d_hat).abs() <= 1e-12 * d_hat.abs().max(1.0), "{m:?} {k}");
+                assert!(
+                    (out.d_hat - d_hat).abs() <= 1e-12 * d_hat.abs().max(1.0),
+                    "{m:?} {k}"
+                );
                 f.q.advance(out.tau);
                 assert!(out.tau.abs() <= p.tau_max);
                 let u = out.u_fb + out.u_ff - out.d_hat;
@@ -968,7 +1058,10 @@ mod tests {
     #[test]
     fn feedforward_toggle_is_tunable() {
         let on = ControllerParams::DEFAULT;
-        let off = ControllerParams { feedforward: false, ..on };
+        let off = ControllerParams {
+            feedforward: false,
+            ..on
+        };
         let mut a = Controller::new(&on).unwrap();
         let mut b = Controller::new(&off).unwrap();
         for k in 0..1000 {
@@ -993,16 +1086,24 @@ mod tests {
         for m in MODES {
             for tau_v in [0.0, 2e-3] {
                 let p = ControllerParams { tau_v, ..params(m) };
-                let (mut a, mut rig) = running(&p, 1500);
+                let (mut a, rig) = running(&p, 1500);
                 let mut b = a.clone();
                 let delta = 0.7;
-                b.retune(&ControllerParams { kp: p.kp + delta, ..p }).unwrap();
+                b.retune(&ControllerParams {
+                    kp: p.kp + delta,
+                    ..p
+                })
+                .unwrap();
                 let (r, theta) = rig.inputs();
                 let (oa, ob) = (a.step(r, theta), b.step(r, theta));
                 assert!(!oa.saturated && !ob.saturated);
                 assert!(oa.error.abs() > 1e-3);
                 let moved = ob.tau - oa.tau;
-                assert!((moved - delta * oa.error).abs() < 1e-12, "{m:?}: {moved} vs {}", delta * oa.error);
+                assert!(
+                    (moved - delta * oa.error).abs() < 1e-12,
+                    "{m:?}: {moved} vs {}",
+                    delta * oa.error
+                );
                 assert_eq!(oa.d_hat, ob.d_hat);
                 assert_eq!(oa.u_ff, ob.u_ff);
                 assert_eq!(oa.omega_hat, ob.omega_hat);
@@ -1010,37 +1111,82 @@ mod tests {
         }
     }
 
-    /// Runs `p` for 1500 ticks, then continues three copies for `ticks` ticks: unchanged,
-    /// retuned to `changed`, and `changed` with the raw filter states kept (no re-seating).
+    /// Four closed loops driven by the same reference and external torque: `p` unchanged; `p`
+    /// retuned to `changed` after 1500 ticks; `changed` with the raw filter states of `p` kept at
+    /// that point (no re-seating; `None` when the filter orders differ); and `changed` from the
+    /// start. Returns the outputs from tick 1499 on.
     fn retuned_runs(
         p: &ControllerParams,
         changed: &ControllerParams,
         ticks: usize,
-    ) -> [Vec<ControllerOutput>; 3] {
+    ) -> [Option<Vec<ControllerOutput>>; 4] {
         let (a, rig) = running(p, 1500);
+        let (c, rig_c) = running(changed, 1500);
         let mut b = a.clone();
         b.retune(changed).unwrap();
         let mut raw = Controller::new(changed).unwrap();
         let mut words = [0.0; Controller::STATE_LEN];
         a.save_state(&mut words).unwrap();
-        raw.load_state(&words).unwrap();
-        let mut runs = [vec![a.output()], vec![b.output()], vec![raw.output()]];
-        for (run, mut ctl) in runs.iter_mut().zip([a, b, raw]) {
-            let mut rig = Rig { plant: rig.plant, k: rig.k };
-            for _ in 0..ticks {
-                run.push(rig.tick(&mut ctl));
-            }
-        }
-        runs
+        let raw = raw.load_state(&words).ok().map(|()| raw);
+        let loops = [
+            Some((a, rig.plant)),
+            Some((b, rig.plant)),
+            raw.map(|r| (r, rig.plant)),
+            Some((c, rig_c.plant)),
+        ];
+        loops.map(|l| {
+            l.map(|(mut ctl, plant)| {
+                let mut rig = Rig { plant, k: 1500 };
+                let mut run = vec![ctl.output()];
+                for _ in 0..ticks {
+                    run.push(rig.tick(&mut ctl));
+                }
+                run
+            })
+        })
     }
 
-    fn largest_second_difference(v: &[f64]) -> f64 {
-        v.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]).abs()).fold(0.0, f64::max)
+    /// Checks the hand-over of the output `get` after a retune: no jump at the next tick
+    /// (`jump_limit` times one tick's own change), keeping the raw states would jump, and the
+    /// retuned run converges to the run that had the new parameters all along.
+    fn check_hand_over(
+        p: &ControllerParams,
+        changed: &ControllerParams,
+        get: fn(&ControllerOutput) -> f64,
+        jump_limit: f64,
+    ) {
+        let [a, b, raw, c] = retuned_runs(p, changed, 4000);
+        let v =
+            |run: Option<Vec<ControllerOutput>>| run.unwrap().iter().map(get).collect::<Vec<_>>();
+        let (a, b, raw, c) = (v(a), v(b), v(raw), v(c));
+        let per_tick = (a[1] - a[0]).abs();
+        let jump = (b[1] - a[1]).abs();
+        let raw_jump = (raw[1] - a[1]).abs();
+        assert!(
+            jump <= jump_limit * per_tick,
+            "{changed:?}: jump {jump}, one tick {per_tick}"
+        );
+        assert!(
+            raw_jump > 100.0 * jump.max(1e-12),
+            "{changed:?}: raw {raw_jump} vs {jump}"
+        );
+        // The old and the new filters differ by `spread`; the retuned run ends on the new one.
+        let spread = a
+            .iter()
+            .zip(&c)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let end = (b[b.len() - 1] - c[c.len() - 1]).abs();
+        assert!(
+            spread > 1e-6 && end < 1e-3 * spread,
+            "{changed:?}: end {end}, spread {spread}"
+        );
     }
 
     #[test]
     fn retuning_a_q_time_constant_keeps_d_hat_continuous() {
-        let cases: [(QMode, fn(&mut ControllerParams)); 6] = [
+        type Change = fn(&mut ControllerParams);
+        let cases: [(QMode, Change); 6] = [
             (QMode::Conventional, |p| p.tau_q *= 1.5),
             (QMode::ImpedanceShaping, |p| p.tau_q *= 1.5),
             (QMode::ImpedanceShaping, |p| p.tau_l *= 0.7),
@@ -1052,32 +1198,34 @@ mod tests {
             let p = params(m);
             let mut changed = p;
             change(&mut changed);
-            let [a, b, raw] = retuned_runs(&p, &changed, 20);
-            let d = |run: &[ControllerOutput]| run.iter().map(|o| o.d_hat).collect::<Vec<_>>();
-            let (da, db, draw) = (d(&a), d(&b), d(&raw));
-            let per_tick = (da[1] - da[0]).abs();
-            let jump = (db[1] - da[1]).abs();
-            let raw_jump = (draw[1] - da[1]).abs();
-            eprintln!("{m:?} diff: {:?}", db.iter().zip(&da).take(12).map(|(x, y)| format!("{:.2e}", x - y)).collect::<Vec<_>>());
-            eprintln!("{m:?}: jump {jump:e} per tick {per_tick:e} raw {raw_jump:e} curv a {:e} b {:e} raw {:e}", largest_second_difference(&da), largest_second_difference(&db), largest_second_difference(&draw));
+            check_hand_over(&p, &changed, |o| o.d_hat, 1e-3);
         }
     }
 
     #[test]
     fn retuning_tau_f_and_tau_v_keeps_their_outputs_continuous() {
-        let p = ControllerParams { tau_v: 2e-3, ..ControllerParams::DEFAULT };
-        for changed in [
-            ControllerParams { tau_f: p.tau_f * 2.0, ..p },
-            ControllerParams { tau_f: p.tau_f * 0.5, ..p },
-            ControllerParams { tau_v: 4e-3, ..p },
-        ] {
-            let [a, b, raw] = retuned_runs(&p, &changed, 20);
-            for (name, get) in [("u_ff", (|o: &ControllerOutput| o.u_ff) as fn(&ControllerOutput) -> f64), ("omega_hat", |o| o.omega_hat)] {
-                let v = |run: &[ControllerOutput]| run.iter().map(get).collect::<Vec<_>>();
-                let (va, vb, vraw) = (v(&a), v(&b), v(&raw));
-                eprintln!("{name}: jump {:e} per tick {:e} raw {:e} curv a {:e} b {:e} raw {:e}", (vb[1]-va[1]).abs(), (va[1]-va[0]).abs(), (vraw[1]-va[1]).abs(), largest_second_difference(&va), largest_second_difference(&vb), largest_second_difference(&vraw));
-            }
+        let p = ControllerParams {
+            tau_v: 2e-3,
+            ..ControllerParams::DEFAULT
+        };
+        for tau_f in [p.tau_f * 2.0, p.tau_f * 0.5] {
+            check_hand_over(&p, &ControllerParams { tau_f, ..p }, |o| o.u_ff, 0.1);
         }
+        check_hand_over(
+            &p,
+            &ControllerParams { tau_v: 4e-3, ..p },
+            |o| o.omega_hat,
+            0.1,
+        );
+        // Switching the low-pass off: omega_hat is the raw difference from the next tick on.
+        let (mut ctl, mut rig) = running(&p, 1499);
+        let th_prev = rig.inputs().1;
+        let filtered = rig.tick(&mut ctl).omega_hat;
+        ctl.retune(&ControllerParams { tau_v: 0.0, ..p }).unwrap();
+        let th_now = rig.inputs().1;
+        let out = rig.tick(&mut ctl);
+        assert_eq!(out.omega_hat, (th_now - th_prev) / p.ts);
+        assert!(filtered != out.omega_hat);
     }
 
     #[test]
@@ -1087,10 +1235,29 @@ mod tests {
         let mut before = [0.0; Controller::STATE_LEN];
         ctl.save_state(&mut before).unwrap();
         let bad = [
-            (ControllerParams { q_mode: QMode::Conventional, ..p }, Some("q_mode")),
+            (
+                ControllerParams {
+                    q_mode: QMode::Conventional,
+                    ..p
+                },
+                Some("q_mode"),
+            ),
             (ControllerParams { ts: 2e-3, ..p }, Some("Ts")),
-            (ControllerParams { tau_q: -1.0, kp: 5.0, ..p }, Some("tau_q")),
-            (ControllerParams { tau_v: f64::NAN, ..p }, Some("tau_v")),
+            (
+                ControllerParams {
+                    tau_q: -1.0,
+                    kp: 5.0,
+                    ..p
+                },
+                Some("tau_q"),
+            ),
+            (
+                ControllerParams {
+                    tau_v: f64::NAN,
+                    ..p
+                },
+                Some("tau_v"),
+            ),
         ];
         for (q, name) in bad {
             let e = ctl.retune(&q).unwrap_err();
@@ -1110,7 +1277,11 @@ mod tests {
     #[test]
     fn retune_before_the_first_step_only_swaps_the_parameters() {
         let p = ControllerParams::DEFAULT;
-        let q = ControllerParams { kp: 5.0, tau_q: p.tau_q * 2.0, ..p };
+        let q = ControllerParams {
+            kp: 5.0,
+            tau_q: p.tau_q * 2.0,
+            ..p
+        };
         let mut a = Controller::new(&p).unwrap();
         a.retune(&q).unwrap();
         let mut b = Controller::new(&q).unwrap();
@@ -1123,7 +1294,10 @@ mod tests {
     #[test]
     fn saved_state_continues_bit_identically() {
         for m in MODES {
-            let p = ControllerParams { tau_v: 1e-3, ..params(m) };
+            let p = ControllerParams {
+                tau_v: 1e-3,
+                ..params(m)
+            };
             let (a, rig) = running(&p, 1234);
             let mut words = vec![0.0; a.state_len()];
             assert_eq!(a.save_state(&mut words), Ok(Controller::STATE_LEN));
@@ -1131,7 +1305,13 @@ mod tests {
             b.load_state(&words).unwrap();
             assert_eq!(a.output(), b.output());
             let (mut a, mut b) = (a, b);
-            let (mut rig_a, mut rig_b) = (rig, Rig { plant: DiscreteFilter::clone(&running(&p, 0).1.plant), k: 0 });
+            let (mut rig_a, mut rig_b) = (
+                rig,
+                Rig {
+                    plant: DiscreteFilter::clone(&running(&p, 0).1.plant),
+                    k: 0,
+                },
+            );
             rig_b.plant = rig_a.plant;
             rig_b.k = rig_a.k;
             for _ in 0..500 {
@@ -1157,24 +1337,48 @@ mod tests {
         let mut short = [0.0; 3];
         assert_eq!(
             ctl.save_state(&mut short),
-            Err(StateError::Length { expected: Controller::STATE_LEN, found: 3 })
+            Err(StateError::Length {
+                expected: Controller::STATE_LEN,
+                found: 3
+            })
         );
         assert_eq!(
             target.load_state(&words[..10]),
-            Err(StateError::Length { expected: Controller::STATE_LEN, found: 10 })
+            Err(StateError::Length {
+                expected: Controller::STATE_LEN,
+                found: 10
+            })
         );
         let mut w = words;
         w[7] = f64::NAN;
-        assert!(matches!(target.load_state(&w), Err(StateError::NonFinite { index: 7, .. })));
+        assert!(matches!(
+            target.load_state(&w),
+            Err(StateError::NonFinite { index: 7, .. })
+        ));
         let mut w = words;
         w[W_STARTED] = 0.5;
-        assert_eq!(target.load_state(&w), Err(StateError::Flag { index: W_STARTED, value: 0.5 }));
+        assert_eq!(
+            target.load_state(&w),
+            Err(StateError::Flag {
+                index: W_STARTED,
+                value: 0.5
+            })
+        );
         let mut w = words;
         w[W_SATURATED] = 2.0;
-        assert_eq!(target.load_state(&w), Err(StateError::Flag { index: W_SATURATED, value: 2.0 }));
+        assert_eq!(
+            target.load_state(&w),
+            Err(StateError::Flag {
+                index: W_SATURATED,
+                value: 2.0
+            })
+        );
         // An FSIC state (second-order Q) does not fit a conventional DOB (first-order Q).
         let mut conv = Controller::new(&params(QMode::Conventional)).unwrap();
-        assert!(matches!(conv.load_state(&words), Err(StateError::UnusedState { .. })));
+        assert!(matches!(
+            conv.load_state(&words),
+            Err(StateError::UnusedState { .. })
+        ));
         // Nothing changed on error.
         assert!(!target.started());
         assert_eq!(target.output(), ControllerOutput::default());

@@ -10,6 +10,10 @@
 //! the leading `n` states; the trailing rows and columns of its matrices are zero and its unused
 //! states stay zero forever.
 //!
+//! A filter whose coefficients change while it runs hands over to its successor through
+//! [`DiscreteFilter::reseat_from`], which keeps the output continuous and carries the memory of
+//! past inputs over; the controller's retuning is built on it.
+//!
 //! Polynomials are stored in **ascending** powers: coefficient `i` multiplies `s^i` (or `z^-i` for
 //! the discrete coefficients of [`DiscreteFilter::coefficients`], which is the usual signal
 //! processing order `b0 + b1 z^-1 + ...`).
@@ -198,7 +202,11 @@ impl TransferFunction {
     /// an observer `Q(s) (J_n s + B_n)` is formed from an improper nominal inverse model.
     pub fn mul_poly(&self, p: &[f64]) -> Result<Self, LtiError> {
         if let Some((index, &value)) = p.iter().enumerate().find(|(_, c)| !c.is_finite()) {
-            return Err(LtiError::NonFiniteCoefficient { part: "numerator", index, value });
+            return Err(LtiError::NonFiniteCoefficient {
+                part: "numerator",
+                index,
+                value,
+            });
         }
         let Some(dp) = degree(p) else {
             return Self::new(&[0.0], &self.den);
@@ -380,7 +388,7 @@ impl ZCoefficients {
 /// `x_{k+1} = A x_k + B u_k`, at sample period `ts`.
 ///
 /// The real-time operations ([`output`](Self::output), [`advance`](Self::advance),
-/// [`step`](Self::step), [`seat_steady`](Self::seat_steady), [`reseat`](Self::reseat)) are
+/// [`step`](Self::step), [`seat_steady`](Self::seat_steady), [`reseat_from`](Self::reseat_from)) are
 /// plain fixed-size arithmetic and never allocate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiscreteFilter {
@@ -493,9 +501,7 @@ impl DiscreteFilter {
                         ipa[(i, j)] += alpha * ss.a[(i, j)];
                     }
                 }
-                let m = ima
-                    .try_inverse()
-                    .ok_or(LtiError::TustinSingular { k })?;
+                let m = ima.try_inverse().ok_or(LtiError::TustinSingular { k })?;
                 let a = m * ipa;
                 let mb = m * ss.b;
                 let c = ss.c * m;
@@ -503,7 +509,12 @@ impl DiscreteFilter {
                 (a, mb * (2.0 * alpha), c, d)
             }
         };
-        if a.iter().chain(b.iter()).chain(c.iter()).any(|v| !v.is_finite()) || !d.is_finite() {
+        if a.iter()
+            .chain(b.iter())
+            .chain(c.iter())
+            .any(|v| !v.is_finite())
+            || !d.is_finite()
+        {
             return Err(LtiError::NonFiniteResult("filter"));
         }
         let resolvent = i_minus_a(&a, n)
@@ -523,7 +534,11 @@ impl DiscreteFilter {
     }
 
     /// Realises `tf` in controllable canonical form and discretises it (the controller's path).
-    pub fn from_tf(tf: &TransferFunction, method: Discretisation, ts: f64) -> Result<Self, LtiError> {
+    pub fn from_tf(
+        tf: &TransferFunction,
+        method: Discretisation,
+        ts: f64,
+    ) -> Result<Self, LtiError> {
         Self::discretise(
             &StateSpace::realise(tf, CanonicalForm::Controllable),
             method,
@@ -631,31 +646,86 @@ impl DiscreteFilter {
         Some(x0 + x1 + x2)
     }
 
-    /// Re-seats the state after a change of coefficients so that the output continues: the new
-    /// state is the forced state of the quadratic through the last three inputs
-    /// ([`forced_state`](Self::forced_state)), so that the filter carries on as if it had always
-    /// seen that input trajectory (a differentiating filter does not see a step), plus the
-    /// smallest correction along `C^T` that makes its output for the extrapolated next input
-    /// ([`extrapolate`](Self::extrapolate)) equal `y_target`, the output the old filter gives
-    /// for that input. At the next tick the output then differs from the old filter's only by
-    /// `(D_new - D_old)` times the input's departure from the extrapolation (a third difference;
-    /// nothing at all for a strictly proper filter). A filter without a steady state is zeroed
-    /// and corrected the same way.
-    pub fn reseat(&mut self, y_target: f64, history: &[f64; 3]) {
-        self.x = self.forced_state(history).unwrap_or_else(StateVector::zeros);
-        let miss = y_target - self.output(Self::extrapolate(history));
-        let along_gain = self.resolvent.map(|(_, g)| g).filter(|g| {
-            let cg = (self.c * g)[0];
-            cg.abs() > 1e-9 * self.c.norm() * g.norm()
-        });
-        if std::env::var("RESEAT_CT").is_err() {
-        if let Some(g) = along_gain {
-            self.x += g * (miss / (self.c * g)[0]);
+    /// Re-seats this (new) filter to take over from `old`, a filter with other coefficients that
+    /// has been running on the same input, whose last three inputs were
+    /// `history = [u_k, u_{k-1}, u_{k-2}]`, so that the output continues from its current value
+    /// and the memory of past inputs carries over.
+    ///
+    /// Each filter's state is split into the forced state of the quadratic input trajectory
+    /// through `history` ([`forced_state`](Self::forced_state); it carries the input's level,
+    /// slope and curvature, so that a differentiating filter such as the feedforward does not see
+    /// the input's next increment as a step) and a transient `t_old = x_old - x_f,old`, whose free
+    /// output `C_old A_old^i t_old` is the memory of earlier inputs. The new state is
+    /// `x = x_f + t`, where `t` makes the output for the extrapolated next input `u_p`
+    /// ([`extrapolate`](Self::extrapolate)) equal to the old filter's exactly, and otherwise
+    /// reproduces the old memory as closely as possible over the infinite horizon: it minimises
+    /// `sum_i (C A^i t - C_old A_old^i t_old)^2` subject to that constraint. With the Gramian
+    /// `W = sum_i (A^i)^T C^T C A^i` and the cross Gramian `X = sum_i (A^i)^T C^T C_old A_old^i`
+    /// (both summed by doubling, `S <- S + M^T S N`, `M <- M^2`, `N <- N^2`), the solution is
+    /// `t = W^-1 (X t_old + C^T l)` with the multiplier `l` that meets the constraint (`W` is
+    /// regularised by `1e-12 tr(W)` for modes the output does not see).
+    ///
+    /// At the next tick the output then differs from the old filter's only by
+    /// `(D - D_old)(u_{k+1} - u_p)`, a third difference of the input (nothing for a strictly
+    /// proper filter); afterwards the new dynamics act on the new inputs. Without a steady state
+    /// (a pole at `z = 1`) or with a Gramian that does not converge (an unstable filter), the
+    /// filter falls back to the smallest state change along `C^T` that keeps the output.
+    pub fn reseat_from(&mut self, old: &DiscreteFilter, history: &[f64; 3]) {
+        let u_p = Self::extrapolate(history);
+        let y_old = old.output(u_p);
+        let n = self.order;
+        if n == 0 {
             return;
         }
+        if let (Some(ss_new), Some(ss_old)) =
+            (self.forced_state(history), old.forced_state(history))
+        {
+            let t_old = old.x - ss_old;
+            let q = self.c.transpose() * self.c;
+            let cross = self.c.transpose() * old.c;
+            let (mut w, mut x) = (q, cross);
+            // Powers of the used blocks only (the identity rows of unused states never decay).
+            let used = |a: &StateMatrix, n: usize| {
+                StateMatrix::from_fn(|i, j| if i < n && j < n { a[(i, j)] } else { 0.0 })
+            };
+            let (mut m_new, mut m_old) = (used(&self.a, n), used(&old.a, old.order));
+            for _ in 0..40 {
+                w += m_new.transpose() * w * m_new;
+                x += m_new.transpose() * x * m_old;
+                m_new = m_new * m_new;
+                m_old = m_old * m_old;
+                if m_new.amax() < 1e-18 && m_old.amax() < 1e-18 {
+                    break;
+                }
+            }
+            let converged = m_new.amax() < 1e-9 && m_old.amax() < 1e-9;
+            let mut reg = w;
+            let eps = 1e-12 * w.trace();
+            for i in 0..MAX_ORDER {
+                // Unused states: keep the system regular; their rows are zero anyway.
+                reg[(i, i)] += if i < n { eps } else { 1.0 };
+            }
+            if let (true, Some(w_inv)) = (converged && eps > 0.0, reg.try_inverse()) {
+                let free = w_inv * (x * t_old);
+                let dir = w_inv * self.c.transpose();
+                let c_dir = (self.c * dir)[0];
+                let target = y_old - (self.c * ss_new)[0] - self.d * u_p;
+                if c_dir > 0.0 && c_dir.is_finite() {
+                    let l = (target - (self.c * free)[0]) / c_dir;
+                    let t = free + dir * l;
+                    if t.iter().all(|v| v.is_finite()) {
+                        self.x = ss_new + t;
+                        return;
+                    }
+                }
+            }
+            self.x = ss_new;
+        } else {
+            self.x = StateVector::zeros();
         }
         let cc = (self.c * self.c.transpose())[0];
         if cc > 0.0 {
+            let miss = y_old - self.output(u_p);
             self.x += self.c.transpose() * (miss / cc);
         }
     }
@@ -762,7 +832,9 @@ mod tests {
     fn test_vectors_of_the_specification() {
         let zoh = Discretisation::Zoh;
         let tustin = Discretisation::Tustin { prewarp: None };
-        let q = DiscreteFilter::from_tf(&q_imp(), zoh, TS).unwrap().coefficients();
+        let q = DiscreteFilter::from_tf(&q_imp(), zoh, TS)
+            .unwrap()
+            .coefficients();
         assert_coeffs(q.num(), &[0.0, -0.0260435012, 0.0261254490]);
         assert_coeffs(q.den(), &[1.0, -1.9769384143, 0.9770203622]);
         let g = DiscreteFilter::from_tf(&g_y(&q_imp()), tustin, TS)
@@ -770,16 +842,23 @@ mod tests {
             .coefficients();
         assert_coeffs(g.num(), &[-0.2331321373, 0.4653700426, -0.2322327835]);
         assert_coeffs(g.den(), &[1.0, -1.9769378595, 0.9770198099]);
-        let c = DiscreteFilter::from_tf(&q_conv(), zoh, TS).unwrap().coefficients();
+        let c = DiscreteFilter::from_tf(&q_conv(), zoh, TS)
+            .unwrap()
+            .coefficients();
         assert_coeffs(c.num(), &[0.0, 0.0186730140]);
         assert_coeffs(c.den(), &[1.0, -0.9813269860]);
     }
 
     #[test]
     fn observable_form_discretises_to_the_same_coefficients() {
-        for method in [Discretisation::Zoh, Discretisation::Tustin { prewarp: None }] {
+        for method in [
+            Discretisation::Zoh,
+            Discretisation::Tustin { prewarp: None },
+        ] {
             let tf = g_y(&q_imp());
-            let ctrb = DiscreteFilter::from_tf(&tf, method, TS).unwrap().coefficients();
+            let ctrb = DiscreteFilter::from_tf(&tf, method, TS)
+                .unwrap()
+                .coefficients();
             let obsv = DiscreteFilter::discretise(
                 &StateSpace::realise(&tf, CanonicalForm::Observable),
                 method,
@@ -817,26 +896,27 @@ mod tests {
         }
         assert!((y - 0.9995264663).abs() < 1e-9);
         // The right-half-plane zero: the undershoot to about -0.73 at 74 ms.
-        assert!((min.0 + 0.73).abs() < 0.005 && (min.1 as i32 - 74).abs() <= 1, "{min:?}");
+        assert!(
+            (min.0 + 0.73).abs() < 0.005 && (min.1 - 74i32).abs() <= 1,
+            "{min:?}"
+        );
     }
 
     #[test]
     fn dc_gains() {
         let q = DiscreteFilter::from_tf(&q_imp(), Discretisation::Zoh, TS).unwrap();
         assert!((q.dc_gain() - 1.0).abs() < 1e-12);
-        let g = DiscreteFilter::from_tf(
-            &g_y(&q_imp()),
-            Discretisation::Tustin { prewarp: None },
-            TS,
-        )
-        .unwrap();
+        let g =
+            DiscreteFilter::from_tf(&g_y(&q_imp()), Discretisation::Tustin { prewarp: None }, TS)
+                .unwrap();
         assert!((g.dc_gain() - BN).abs() < 1e-12);
         // The same through the coefficients: sum(num)/sum(den).
         let c = g.coefficients();
         let ratio = c.num().iter().sum::<f64>() / c.den().iter().sum::<f64>();
         assert!((ratio - BN).abs() < 1e-9);
-        let f = DiscreteFilter::from_tf(&feedforward(), Discretisation::Tustin { prewarp: None }, TS)
-            .unwrap();
+        let f =
+            DiscreteFilter::from_tf(&feedforward(), Discretisation::Tustin { prewarp: None }, TS)
+                .unwrap();
         assert!(f.dc_gain().abs() < 1e-9);
     }
 
@@ -871,8 +951,12 @@ mod tests {
         let tustin = Discretisation::Tustin { prewarp: None };
         for q in [q_imp(), q_conv()] {
             let gy = g_y(&q);
-            let (mag, phase) =
-                worst_errors(&DiscreteFilter::from_tf(&gy, tustin, TS).unwrap(), &gy, 100.0, false);
+            let (mag, phase) = worst_errors(
+                &DiscreteFilter::from_tf(&gy, tustin, TS).unwrap(),
+                &gy,
+                100.0,
+                false,
+            );
             assert!(mag < 0.035 && phase < 0.2, "G_y Tustin: {mag} {phase}");
             // ZOH: the hold is a half-sample delay; the complex error includes phase.
             let (err, _) = worst_errors(
@@ -884,8 +968,12 @@ mod tests {
             assert!(err < 0.02, "Q ZOH: {err}");
         }
         let f = feedforward();
-        let (mag, phase) =
-            worst_errors(&DiscreteFilter::from_tf(&f, tustin, TS).unwrap(), &f, 10.0, false);
+        let (mag, phase) = worst_errors(
+            &DiscreteFilter::from_tf(&f, tustin, TS).unwrap(),
+            &f,
+            10.0,
+            false,
+        );
         assert!(mag < 0.035 && phase < 0.2, "F Tustin: {mag} {phase}");
     }
 
@@ -893,14 +981,14 @@ mod tests {
     fn prewarping_makes_the_response_exact_at_its_frequency() {
         let w0 = 2.0 * PI * 200.0;
         let tf = feedforward();
-        let d = DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: Some(w0) }, TS)
-            .unwrap();
+        let d =
+            DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: Some(w0) }, TS).unwrap();
         let err = (d.freq_response(w0).unwrap() - tf.freq_response(w0)).norm()
             / tf.freq_response(w0).norm();
         assert!(err < 1e-12, "{err}");
         // The plain map is visibly off there.
-        let plain = DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: None }, TS)
-            .unwrap();
+        let plain =
+            DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: None }, TS).unwrap();
         let err_plain = (plain.freq_response(w0).unwrap() - tf.freq_response(w0)).norm()
             / tf.freq_response(w0).norm();
         assert!(err_plain > 1e-3, "{err_plain}");
@@ -937,14 +1025,15 @@ mod tests {
     #[test]
     fn steady_state_and_reseat() {
         let tf = g_y(&q_imp());
-        let mut f = DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: None }, TS)
-            .unwrap();
+        let mut f =
+            DiscreteFilter::from_tf(&tf, Discretisation::Tustin { prewarp: None }, TS).unwrap();
         f.seat_steady(2.0);
         let y0 = f.output(2.0);
         assert!((y0 - 2.0 * BN).abs() < 1e-12);
         for _ in 0..10 {
             assert!((f.step(2.0) - y0).abs() < 1e-12);
         }
+        assert_eq!(DiscreteFilter::extrapolate(&[4.0, 1.0, 0.0]), 9.0);
         // The forced state of a quadratic input is where a long run on that input ends up.
         let u = |j: f64| 0.3 + 0.01 * j - 2e-5 * j * j;
         let mut long = f;
@@ -955,21 +1044,29 @@ mod tests {
         let forced = f.forced_state(&[u(5999.0), u(5998.0), u(5997.0)]).unwrap();
         let err = (long.state() - forced).norm() / forced.norm();
         assert!(err < 1e-9, "{err}");
-        assert_eq!(DiscreteFilter::extrapolate(&[u(2.0), u(1.0), u(0.0)]), u(3.0));
         // A constant history gives the steady state.
         assert_eq!(f.forced_state(&[2.0, 2.0, 2.0]), f.steady_state(2.0));
-        // After a transient, reseat a filter with other coefficients to continue the output.
+        // After a transient, a filter with other coefficients takes over: same next output.
         for k in 0..37 {
             f.step((k as f64 * 0.1).sin());
         }
         let history = [3.6f64.sin(), 3.5f64.sin(), 3.4f64.sin()];
         let next = DiscreteFilter::extrapolate(&history);
-        let target = f.output(next);
         let other = g_y(&q_conv());
-        let mut g = DiscreteFilter::from_tf(&other, Discretisation::Tustin { prewarp: None }, TS)
-            .unwrap();
-        g.reseat(target, &history);
-        assert!((g.output(next) - target).abs() < 1e-12);
+        let mut g =
+            DiscreteFilter::from_tf(&other, Discretisation::Tustin { prewarp: None }, TS).unwrap();
+        g.reseat_from(&f, &history);
+        assert!((g.output(next) - f.output(next)).abs() < 1e-12);
+        // Taking over from an identical filter reproduces its state.
+        let mut same = f;
+        same.set_state(&StateVector::zeros());
+        same.reseat_from(&f, &history);
+        assert!(
+            (same.state() - f.state()).norm() < 1e-6 * f.state().norm(),
+            "{:?} {:?}",
+            same.state(),
+            f.state()
+        );
         // Unused states stay zero.
         assert!(g.state().iter().skip(g.order()).all(|&v| v == 0.0));
         assert!(f.same_coefficients(&f.clone()));
@@ -996,23 +1093,38 @@ mod tests {
         );
         assert_eq!(a.mul_poly(&[0.0]).unwrap().num(), &[0.0, 0.0]);
         // Trailing exact zeros are not counted.
-        assert_eq!(TransferFunction::new(&[1.0, 0.0, 0.0], &[1.0, 1.0, 0.0]).unwrap().order(), 1);
+        assert_eq!(
+            TransferFunction::new(&[1.0, 0.0, 0.0], &[1.0, 1.0, 0.0])
+                .unwrap()
+                .order(),
+            1
+        );
         assert_eq!(
             TransferFunction::new(&[1.0, 1.0], &[1.0]),
             Err(LtiError::Improper { num: 1, den: 0 })
         );
-        assert_eq!(TransferFunction::new(&[1.0], &[0.0, 0.0]), Err(LtiError::ZeroDenominator));
+        assert_eq!(
+            TransferFunction::new(&[1.0], &[0.0, 0.0]),
+            Err(LtiError::ZeroDenominator)
+        );
         assert_eq!(
             TransferFunction::new(&[1.0], &[1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
             Err(LtiError::OrderTooHigh { order: 5 })
         );
         assert!(matches!(
             TransferFunction::new(&[f64::NAN], &[1.0]),
-            Err(LtiError::NonFiniteCoefficient { part: "numerator", index: 0, .. })
+            Err(LtiError::NonFiniteCoefficient {
+                part: "numerator",
+                index: 0,
+                ..
+            })
         ));
         let big = TransferFunction::new(&[1.0], &[1.0, 1.0, 1.0]).unwrap();
         assert_eq!(big.mul(&big).unwrap().order(), 4);
-        assert_eq!(big.mul(&big).unwrap().mul(&a), Err(LtiError::OrderTooHigh { order: 5 }));
+        assert_eq!(
+            big.mul(&big).unwrap().mul(&a),
+            Err(LtiError::OrderTooHigh { order: 5 })
+        );
         assert_eq!(
             DiscreteFilter::from_tf(&a, Discretisation::Zoh, 0.0),
             Err(LtiError::BadSamplePeriod(0.0))
@@ -1030,8 +1142,12 @@ mod tests {
             Err(LtiError::NonFiniteResult(_))
         ));
         // Order 0: a pure gain.
-        let mut k = DiscreteFilter::from_tf(&TransferFunction::gain(2.5).unwrap(), Discretisation::Zoh, TS)
-            .unwrap();
+        let mut k = DiscreteFilter::from_tf(
+            &TransferFunction::gain(2.5).unwrap(),
+            Discretisation::Zoh,
+            TS,
+        )
+        .unwrap();
         assert_eq!(k.step(2.0), 5.0);
         assert_eq!(k.coefficients().num(), &[2.5]);
     }

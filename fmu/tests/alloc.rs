@@ -62,8 +62,16 @@ fn the_counter_sees_allocations() {
 
 #[test]
 fn step_retune_and_state_do_not_allocate() {
-    for mode in [QMode::None, QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
-        let base = ControllerParams { q_mode: mode, ..ControllerParams::default() };
+    for mode in [
+        QMode::None,
+        QMode::Conventional,
+        QMode::ImpedanceShaping,
+        QMode::Fspac,
+    ] {
+        let base = ControllerParams {
+            q_mode: mode,
+            ..ControllerParams::default()
+        };
         let tuned = ControllerParams {
             kp: 4.0,
             kd: 0.8,
@@ -87,7 +95,8 @@ fn step_retune_and_state_do_not_allocate() {
             let out = ctl.step(0.5 * (2.0 * t).sin(), 0.45 * (2.0 * t - 0.1).sin());
             sum += out.tau + ctl.output().d_hat;
             if k % 500 == 250 {
-                ctl.retune(if k % 1000 == 250 { &tuned } else { &base }).unwrap();
+                ctl.retune(if k % 1000 == 250 { &tuned } else { &base })
+                    .unwrap();
             }
             if k == 1200 {
                 ctl.save_state(&mut saved).unwrap();
@@ -100,10 +109,18 @@ fn step_retune_and_state_do_not_allocate() {
             }
         }
         // A refused retune does not allocate either.
-        let bad = ControllerParams { tau_q: -1.0, ..base };
+        let bad = ControllerParams {
+            tau_q: -1.0,
+            ..base
+        };
         assert!(ctl.retune(&bad).is_err());
         let after = allocations();
         assert!(sum.is_finite());
-        assert_eq!(after - before, 0, "{mode:?}: {} allocations", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "{mode:?}: {} allocations",
+            after - before
+        );
     }
 }

@@ -66,7 +66,10 @@ fn measured_compliance(p: &ControllerParams, f: f64) -> f64 {
 fn sine_fit_recovers_a_known_sine() {
     let w = 2.0 * PI * 0.7;
     let t: Vec<f64> = (0..10000).map(|k| k as f64 * 1e-3).collect();
-    let y: Vec<f64> = t.iter().map(|&tk| 0.3 * (w * tk + 0.4).sin() + 0.1).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&tk| 0.3 * (w * tk + 0.4).sin() + 0.1)
+        .collect();
     assert!((sine_amplitude(&t, &y, w) - 0.3).abs() < 1e-12);
     assert_eq!(fit_samples(0.7, 1e-3), 10000);
     assert_eq!(fit_samples(2.0, 1e-3), 2000);
@@ -75,7 +78,10 @@ fn sine_fit_recovers_a_known_sine() {
 /// Measures the five compliance values of `mode` and holds them to the continuous oracle
 /// (specification section 4) and to the analysis of the same sampled loop.
 fn check_mode(mode: QMode, oracle: [f64; 5]) {
-    let p = ControllerParams { q_mode: mode, ..ControllerParams::default() };
+    let p = ControllerParams {
+        q_mode: mode,
+        ..ControllerParams::default()
+    };
     let sampled = DiscreteLoop::new(&p, Plant::nominal(&p), LoopDelay::GaussSeidel).unwrap();
     for (f, want) in FREQS.iter().zip(oracle) {
         let got = measured_compliance(&p, *f);
@@ -86,9 +92,14 @@ fn check_mode(mode: QMode, oracle: [f64; 5]) {
             100.0 * (got / want - 1.0),
             got / analysed - 1.0
         );
-        assert!((got / want - 1.0).abs() < 0.02, "{mode:?} {f} Hz: {got} vs oracle {want}");
         assert!(
-            (got / analysed - 1.0).abs() < 0.005,
+            (got / want - 1.0).abs() < 0.02,
+            "{mode:?} {f} Hz: {got} vs oracle {want}"
+        );
+        // The requirement is 0.5 %; the loop is exactly the analysed one, so what is left is the
+        // settling residue (about 1e-7).
+        assert!(
+            (got / analysed - 1.0).abs() < 1e-5,
             "{mode:?} {f} Hz: {got} vs sampled analysis {analysed}"
         );
     }
@@ -101,12 +112,18 @@ fn compliance_pd_only() {
 
 #[test]
 fn compliance_conventional_dob() {
-    check_mode(QMode::Conventional, [0.01085, 0.03325, 0.04160, 0.04403, 0.04125]);
+    check_mode(
+        QMode::Conventional,
+        [0.01085, 0.03325, 0.04160, 0.04403, 0.04125],
+    );
 }
 
 #[test]
 fn compliance_fsic() {
-    check_mode(QMode::ImpedanceShaping, [0.1213, 0.3263, 0.3333, 0.2872, 0.1587]);
+    check_mode(
+        QMode::ImpedanceShaping,
+        [0.1213, 0.3263, 0.3333, 0.2872, 0.1587],
+    );
 }
 
 #[test]

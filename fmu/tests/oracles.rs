@@ -13,7 +13,10 @@ use fsic_controller::controller::{ControllerParams, QMode};
 const FREQS: [f64; 5] = [0.1, 0.4, 0.7, 1.0, 2.0];
 
 fn params(q_mode: QMode) -> ControllerParams {
-    ControllerParams { q_mode, ..ControllerParams::default() }
+    ControllerParams {
+        q_mode,
+        ..ControllerParams::default()
+    }
 }
 
 fn nominal(q_mode: QMode) -> ContinuousLoop {
@@ -26,7 +29,10 @@ fn assert_oracle(what: &str, got: f64, want: &str) {
     let w: f64 = want.parse().unwrap();
     let decimals = want.split('.').nth(1).map_or(0, str::len);
     let tol = 0.5 * 10f64.powi(-(decimals as i32)) * (1.0 + 1e-9);
-    assert!((got - w).abs() <= tol, "{what}: {got} is not {want} (tolerance {tol})");
+    assert!(
+        (got - w).abs() <= tol,
+        "{what}: {got} is not {want} (tolerance {tol})"
+    );
 }
 
 fn assert_row(what: &str, cl: &ContinuousLoop, r: Response, want: [&str; 5]) {
@@ -61,8 +67,18 @@ fn sensitivities() {
     let s_fb = ["0.0128", "0.0420", "0.0594", "0.0734", "0.1199"];
     assert_row("|S_fb|", &pd, Response::SensitivityFb, s_fb);
     // The feedback-only sensitivity does not depend on the Q filter.
-    assert_row("|S_fb| (FSIC parameters)", &fsic, Response::SensitivityFb, s_fb);
-    assert_row("|S_tdof| without observer", &pd, Response::SensitivityTdof, s_fb);
+    assert_row(
+        "|S_fb| (FSIC parameters)",
+        &fsic,
+        Response::SensitivityFb,
+        s_fb,
+    );
+    assert_row(
+        "|S_tdof| without observer",
+        &pd,
+        Response::SensitivityTdof,
+        s_fb,
+    );
     assert_row(
         "|S_tdof| conventional",
         &conv,
@@ -95,13 +111,30 @@ fn sensitivities() {
 #[test]
 fn compliance_of_the_four_modes() {
     let rows = [
-        (QMode::None, ["0.3257", "0.2516", "0.1831", "0.1392", "0.0744"]),
-        (QMode::Conventional, ["0.01085", "0.03325", "0.04160", "0.04403", "0.04125"]),
-        (QMode::ImpedanceShaping, ["0.1213", "0.3263", "0.3333", "0.2872", "0.1587"]),
-        (QMode::Fspac, ["0.6476", "0.4594", "0.2821", "0.1705", "0.0315"]),
+        (
+            QMode::None,
+            ["0.3257", "0.2516", "0.1831", "0.1392", "0.0744"],
+        ),
+        (
+            QMode::Conventional,
+            ["0.01085", "0.03325", "0.04160", "0.04403", "0.04125"],
+        ),
+        (
+            QMode::ImpedanceShaping,
+            ["0.1213", "0.3263", "0.3333", "0.2872", "0.1587"],
+        ),
+        (
+            QMode::Fspac,
+            ["0.6476", "0.4594", "0.2821", "0.1705", "0.0315"],
+        ),
     ];
     for (mode, want) in rows {
-        assert_row(&format!("|Y/D| {mode:?}"), &nominal(mode), Response::Compliance, want);
+        assert_row(
+            &format!("|Y/D| {mode:?}"),
+            &nominal(mode),
+            Response::Compliance,
+            want,
+        );
     }
 }
 
@@ -143,8 +176,18 @@ fn assert_range(mode: QMode, criterion: Criterion, lower: Option<&str>, upper: O
 #[test]
 fn stability_continuous() {
     assert_range(QMode::None, Criterion::Continuous, None, None);
-    assert_range(QMode::Conventional, Criterion::Continuous, None, Some("56.2"));
-    assert_range(QMode::ImpedanceShaping, Criterion::Continuous, None, Some("34.57"));
+    assert_range(
+        QMode::Conventional,
+        Criterion::Continuous,
+        None,
+        Some("56.2"),
+    );
+    assert_range(
+        QMode::ImpedanceShaping,
+        Criterion::Continuous,
+        None,
+        Some("34.57"),
+    );
 }
 
 #[test]
@@ -166,8 +209,18 @@ fn stability_sampled_jacobi() {
 #[test]
 fn stability_small_gain() {
     assert_range(QMode::None, Criterion::SmallGain, Some("0.46"), None);
-    assert_range(QMode::Conventional, Criterion::SmallGain, Some("0.50"), Some("17.5"));
-    assert_range(QMode::ImpedanceShaping, Criterion::SmallGain, Some("0.41"), Some("34.57"));
+    assert_range(
+        QMode::Conventional,
+        Criterion::SmallGain,
+        Some("0.50"),
+        Some("17.5"),
+    );
+    assert_range(
+        QMode::ImpedanceShaping,
+        Criterion::SmallGain,
+        Some("0.41"),
+        Some("34.57"),
+    );
 }
 
 #[test]
@@ -178,9 +231,13 @@ fn stability_boundaries_are_where_the_verdict_flips() {
         inertia_stability_range(&p, p.bn, Criterion::Discrete(LoopDelay::GaussSeidel)).unwrap();
     let upper = range.upper.unwrap();
     let at = |ratio: f64| {
-        DiscreteLoop::new(&p, Plant::new(ratio * p.jn, p.bn).unwrap(), LoopDelay::GaussSeidel)
-            .unwrap()
-            .stability()
+        DiscreteLoop::new(
+            &p,
+            Plant::new(ratio * p.jn, p.bn).unwrap(),
+            LoopDelay::GaussSeidel,
+        )
+        .unwrap()
+        .stability()
     };
     assert!(at(upper * 0.999).stable && at(upper * 0.999).margin < 1.0);
     assert!(!at(upper * 1.001).stable && at(upper * 1.001).margin > 1.0);
@@ -195,11 +252,18 @@ fn tracking_error_of_fsic() {
         (false, 2.0, ["0.0124", "0.0352", "0.0836", "0.1529"]),
     ];
     for (feedforward, ratio, want) in rows {
-        let p = ControllerParams { feedforward, ..ControllerParams::default() };
+        let p = ControllerParams {
+            feedforward,
+            ..ControllerParams::default()
+        };
         let cl = ContinuousLoop::new(&p, Plant::new(ratio * p.jn, p.bn).unwrap()).unwrap();
         for (f, w) in [0.1, 0.4, 0.7, 1.0].iter().zip(want) {
             let got = cl.response(Response::TrackingError, *f).unwrap().norm();
-            assert_oracle(&format!("|e/r| ff {feedforward} J {ratio} J_n at {f} Hz"), got, w);
+            assert_oracle(
+                &format!("|e/r| ff {feedforward} J {ratio} J_n at {f} Hz"),
+                got,
+                w,
+            );
         }
     }
 }
@@ -208,7 +272,12 @@ fn tracking_error_of_fsic() {
 fn sampled_compliance_is_close_to_continuous() {
     // The 1 kHz loop stays within 2 % of the continuous compliance below 2 Hz; FSPAC at 2 Hz is
     // the largest deviation, 1.3 % below.
-    for mode in [QMode::None, QMode::Conventional, QMode::ImpedanceShaping, QMode::Fspac] {
+    for mode in [
+        QMode::None,
+        QMode::Conventional,
+        QMode::ImpedanceShaping,
+        QMode::Fspac,
+    ] {
         let p = params(mode);
         let cl = ContinuousLoop::new(&p, Plant::nominal(&p)).unwrap();
         let dl = DiscreteLoop::new(&p, Plant::nominal(&p), LoopDelay::GaussSeidel).unwrap();

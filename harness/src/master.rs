@@ -107,8 +107,12 @@ pub type SlaveResult<T = ()> = Result<T, Failure>;
 pub trait Slave {
     /// The instance name, for messages.
     fn name(&self) -> &str;
-    fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>)
-        -> SlaveResult;
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> SlaveResult;
     fn enter_initialization_mode(&mut self) -> SlaveResult;
     fn exit_initialization_mode(&mut self) -> SlaveResult;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult;
@@ -336,11 +340,7 @@ pub fn run(
         slaves,
         setup,
         life: Vec::new(),
-        values: setup
-            .records
-            .iter()
-            .map(|p| zero_value(p.ty))
-            .collect(),
+        values: setup.records.iter().map(|p| zero_value(p.ty)).collect(),
         last_recorded: None,
         steps: 0,
     };
@@ -368,7 +368,9 @@ fn check(n: usize, setup: &Setup) -> Result<(), MasterError> {
         ));
     }
     if setup.groups.len() != n || setup.feedthrough.len() != n {
-        return bad(format!("groups and feedthrough need one entry per slave ({n})"));
+        return bad(format!(
+            "groups and feedthrough need one entry per slave ({n})"
+        ));
     }
     let ports = setup
         .connections
@@ -392,7 +394,10 @@ fn check(n: usize, setup: &Setup) -> Result<(), MasterError> {
     }
     for d in &setup.drives {
         if d.port.ty == ValueType::String {
-            return bad(format!("{}: a String input cannot follow a signal", d.port.name));
+            return bad(format!(
+                "{}: a String input cannot follow a signal",
+                d.port.name
+            ));
         }
     }
     for s in &setup.start_values {
@@ -505,6 +510,15 @@ pub fn find_algebraic_loop(setup: &Setup) -> Option<String> {
         }
     }
     None
+}
+
+/// `first; second`, or `second` alone when `first` is empty.
+fn join_message(first: &str, second: &str) -> String {
+    if first.is_empty() {
+        second.trim().to_string()
+    } else {
+        format!("{first}; {}", second.trim())
+    }
 }
 
 fn zero_value(ty: ValueType) -> Value {
@@ -836,7 +850,7 @@ impl Master<'_, '_> {
                 t,
                 Failure {
                     kind: FailureKind::Discard,
-                    message: format!("{} (fmi2Terminated is false)", f.message),
+                    message: join_message(&f.message, "fmi2Terminated is false"),
                 },
             )),
             Err(g) => Err(self.fail(
@@ -845,9 +859,12 @@ impl Master<'_, '_> {
                 t,
                 Failure {
                     kind: FailureKind::Discard,
-                    message: format!(
-                        "{}; then fmi2GetBooleanStatus(fmi2Terminated) failed: {}",
-                        f.message, g.message
+                    message: join_message(
+                        &f.message,
+                        &format!(
+                            "then fmi2GetBooleanStatus(fmi2Terminated) returned {} {}",
+                            g.kind, g.message
+                        ),
                     ),
                 },
             )),

@@ -126,9 +126,7 @@ impl<W: Write> CsvRecorder<W> {
                 .write_field(self.text.as_bytes())
                 .map_err(csv_err)?;
         }
-        self.writer
-            .write_record(None::<&[u8]>)
-            .map_err(csv_err)?;
+        self.writer.write_record(None::<&[u8]>).map_err(csv_err)?;
         Ok(())
     }
 
@@ -221,18 +219,10 @@ pub fn format_real(v: f64, out: &mut String) {
 }
 
 /// A fixed-size text buffer for formatting one number without touching the heap.
+#[derive(Default)]
 struct StackText {
     bytes: [u8; 32],
     len: usize,
-}
-
-impl Default for StackText {
-    fn default() -> Self {
-        StackText {
-            bytes: [0; 32],
-            len: 0,
-        }
-    }
 }
 
 impl StackText {
@@ -298,7 +288,11 @@ mod tests {
         for _ in 0..2000 {
             x = (x * 7.123_456_1).fract() * 10f64.powi(((x * 1000.0) as i32 % 40) - 20);
             let text = fmt(x);
-            assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{text}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{text}"
+            );
         }
     }
 

@@ -438,10 +438,11 @@ impl Scenario {
         if step <= 0.0 {
             return Err(self.invalid(format!("experiment step = {step} must be > 0")));
         }
-        let steps = grid_steps(start, stop, step)
-            .ok_or_else(|| self.invalid(format!(
+        let steps = grid_steps(start, stop, step).ok_or_else(|| {
+            self.invalid(format!(
                 "experiment stop = {stop} must be at least one step ({step}) after start = {start}"
-            )))?;
+            ))
+        })?;
         let end = start + steps as f64 * step;
         if !crate::signal::isclose(end, stop) {
             warnings.push(format!(
@@ -468,9 +469,9 @@ impl Scenario {
                         .instance(name)
                         .map_err(|m| self.invalid(format!("experiment order: {m}")))?;
                     if order.contains(&i) {
-                        return Err(self.invalid(format!(
-                            "experiment order names \"{name}\" twice"
-                        )));
+                        return Err(
+                            self.invalid(format!("experiment order names \"{name}\" twice"))
+                        );
                     }
                     order.push(i);
                 }
@@ -549,12 +550,11 @@ impl Scenario {
         // Fixed values: the file's parameters, then --set (a later value for the same
         // variable replaces an earlier one).
         let mut fixed: Vec<FixedValue> = Vec::new();
-        let mut put = |fixed_value: FixedValue| {
-            match fixed.iter_mut().find(|f| f.var == fixed_value.var) {
+        let mut put =
+            |fixed_value: FixedValue| match fixed.iter_mut().find(|f| f.var == fixed_value.var) {
                 Some(slot) => *slot = fixed_value,
                 None => fixed.push(fixed_value),
-            }
-        };
+            };
         for (entry, f) in self.content.fmu.iter().enumerate() {
             for (key, value) in &f.parameters {
                 let full = format!("{}.{key}", f.name);
@@ -672,7 +672,10 @@ impl Scenario {
             return Err(self.invalid(format!("{label}: {input} is a String input")));
         }
         let spec = |e: toml::de::Error| {
-            self.invalid(format!("{label}: {}", e.to_string().trim().replace('\n', " ")))
+            self.invalid(format!(
+                "{label}: {}",
+                e.to_string().trim().replace('\n', " ")
+            ))
         };
         let value = toml::Value::Table(rest);
         let signal = match kind.as_str() {
@@ -726,8 +729,8 @@ impl Scenario {
                 } else {
                     self.dir.join(&s.file)
                 };
-                let columns = CsvColumns::read(&path)
-                    .map_err(|e| self.invalid(format!("{label}: {e}")))?;
+                let columns =
+                    CsvColumns::read(&path).map_err(|e| self.invalid(format!("{label}: {e}")))?;
                 let column = s.column.clone().unwrap_or_else(|| sv.name.clone());
                 let interpolation = match s.interpolation {
                     Some(InterpolationSpec::Linear) => Interpolation::Linear,
@@ -761,7 +764,7 @@ impl Scenario {
 /// relative of a grid point counts as on it. `None` when not even one step fits.
 pub fn grid_steps(start: f64, stop: f64, step: f64) -> Option<u64> {
     let n = (stop - start) / step;
-    if !n.is_finite() || n < 0.0 || n > 9.0e15 {
+    if !(0.0..=9.0e15).contains(&n) {
         return None;
     }
     let rounded = n.round();
@@ -902,9 +905,9 @@ impl<'a> Lookup<'a> {
     }
 
     fn variable(&self, full: &str) -> Result<(VarRef, &'a ScalarVariable), String> {
-        let (inst, var) = full.split_once('.').ok_or_else(|| {
-            format!("\"{full}\" is not of the form instance.variable")
-        })?;
+        let (inst, var) = full
+            .split_once('.')
+            .ok_or_else(|| format!("\"{full}\" is not of the form instance.variable"))?;
         let i = self.instance(inst)?;
         let md = self.descriptions[i];
         match md.variable(var) {
@@ -992,7 +995,11 @@ fn enumeration_value(
 }
 
 /// Checks an Enumeration integer against the items of its type.
-fn enumeration_integer(md: &ModelDescription, sv: &ScalarVariable, v: i64) -> Result<Value, String> {
+fn enumeration_integer(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    v: i64,
+) -> Result<Value, String> {
     let items = enumeration_items(md, sv).unwrap_or(&[]);
     let v = i32::try_from(v).map_err(|_| format!("{v} is out of the Integer range"))?;
     if !items.is_empty() && !items.iter().any(|i| i.value == v) {

@@ -580,7 +580,10 @@ mod tests {
         .validate("plant.tau_ext")
         .unwrap_err()
         .to_string();
-        assert!(err.contains("plant.tau_ext") && err.contains("duration"), "{err}");
+        assert!(
+            err.contains("plant.tau_ext") && err.contains("duration"),
+            "{err}"
+        );
         assert!(Signal::Constant { value: f64::NAN }.validate("x").is_err());
         let decreasing = Signal::Table(table(&[0.0, 2.0, 1.0], &[0.0; 3], Interpolation::Linear));
         assert!(decreasing.validate("x").is_err());

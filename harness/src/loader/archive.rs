@@ -132,12 +132,11 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
         file: file.clone(),
         source,
     })?;
-    let mut zip = zip::ZipArchive::new(io::BufReader::new(handle)).map_err(|source| {
-        ArchiveError::Zip {
+    let mut zip =
+        zip::ZipArchive::new(io::BufReader::new(handle)).map_err(|source| ArchiveError::Zip {
             file: file.clone(),
             source,
-        }
-    })?;
+        })?;
     if zip.len() > limits.max_entries {
         return Err(ArchiveError::TooManyEntries {
             file,
@@ -150,17 +149,18 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
     let mut plan = Vec::with_capacity(zip.len());
     let mut declared_total: u64 = 0;
     for index in 0..zip.len() {
-        let entry = zip.by_index_raw(index).map_err(|source| ArchiveError::Zip {
-            file: file.clone(),
-            source,
-        })?;
-        let name = String::from_utf8_lossy(entry.name_raw()).into_owned();
-        let relative =
-            safe_relative_path(&name).map_err(|reason| ArchiveError::UnsafePath {
+        let entry = zip
+            .by_index_raw(index)
+            .map_err(|source| ArchiveError::Zip {
                 file: file.clone(),
-                entry: name.clone(),
-                reason,
+                source,
             })?;
+        let name = String::from_utf8_lossy(entry.name_raw()).into_owned();
+        let relative = safe_relative_path(&name).map_err(|reason| ArchiveError::UnsafePath {
+            file: file.clone(),
+            entry: name.clone(),
+            reason,
+        })?;
         if entry.is_symlink() {
             return Err(ArchiveError::Symlink { file, entry: name });
         }
@@ -308,10 +308,7 @@ mod tests {
             safe_relative_path("binaries/linux64/m.so").unwrap(),
             PathBuf::from("binaries/linux64/m.so")
         );
-        assert_eq!(
-            safe_relative_path("./a//b").unwrap(),
-            PathBuf::from("a/b")
-        );
+        assert_eq!(safe_relative_path("./a//b").unwrap(), PathBuf::from("a/b"));
         assert!(safe_relative_path("../evil").is_err());
         assert!(safe_relative_path("a/../../evil").is_err());
         assert!(safe_relative_path("a\\..\\evil").is_err());
@@ -341,7 +338,10 @@ mod tests {
         fs::create_dir(&dest).unwrap();
         let err = unpack(&path, &dest, &Limits::default()).unwrap_err();
         let text = err.to_string();
-        assert!(text.contains("\"../escaped.txt\"") && text.contains(".."), "{text}");
+        assert!(
+            text.contains("\"../escaped.txt\"") && text.contains(".."),
+            "{text}"
+        );
         assert!(!d.path().join("escaped.txt").exists());
         assert!(
             !dest.join("ok.txt").exists(),
@@ -354,8 +354,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("l.fmu");
         let mut w = zip::ZipWriter::new(fs::File::create(&path).unwrap());
-        w.add_symlink("resources/link", "/etc/passwd", SimpleFileOptions::default())
-            .unwrap();
+        w.add_symlink(
+            "resources/link",
+            "/etc/passwd",
+            SimpleFileOptions::default(),
+        )
+        .unwrap();
         w.finish().unwrap();
         let err = unpack_to_temp(&path, &Limits::default()).unwrap_err();
         assert!(matches!(&err, ArchiveError::Symlink { entry, .. } if entry == "resources/link"));
@@ -430,7 +434,10 @@ mod tests {
         w.write_all(b"2").unwrap();
         w.finish().unwrap();
         let err = unpack_to_temp(&path, &Limits::default()).unwrap_err();
-        assert!(matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "a/./x"), "{err}");
+        assert!(
+            matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "a/./x"),
+            "{err}"
+        );
     }
 
     #[test]

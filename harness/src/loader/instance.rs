@@ -688,7 +688,15 @@ impl Instance {
         let get = self.optional(function, self.shared.functions.get_real_output_derivatives)?;
         self.call(function, |_, c| {
             // SAFETY: the three arrays hold `vrs.len()` elements.
-            unsafe { get(c, vrs.as_ptr(), vrs.len(), orders.as_ptr(), values.as_mut_ptr()) }
+            unsafe {
+                get(
+                    c,
+                    vrs.as_ptr(),
+                    vrs.len(),
+                    orders.as_ptr(),
+                    values.as_mut_ptr(),
+                )
+            }
         })
     }
 

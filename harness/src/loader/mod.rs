@@ -352,13 +352,7 @@ impl Fmu {
         guid: &str,
         options: &InstanceOptions,
     ) -> CallResult<Instance> {
-        Instance::instantiate(
-            self.shared.clone(),
-            name,
-            guid,
-            &self.resource_uri,
-            options,
-        )
+        Instance::instantiate(self.shared.clone(), name, guid, &self.resource_uri, options)
     }
 }
 

@@ -337,7 +337,12 @@ fn fmpy_grid_passes_point_differences_clips_and_inserts_events() {
         variable_step: false,
     };
     let mut rows = Rows::default();
-    run(&mut slaves, &setup(1, grid, Algorithm::GaussSeidel), &mut rows).unwrap();
+    run(
+        &mut slaves,
+        &setup(1, grid, Algorithm::GaussSeidel),
+        &mut rows,
+    )
+    .unwrap();
     let times: Vec<f64> = rows.0.iter().map(|r| r.0).collect();
     assert_eq!(times, vec![0.0, 0.1, 0.2, 0.30000000000000004]);
 }
@@ -483,7 +488,7 @@ fn discard_without_terminated_fails_and_terminates_everyone() {
         panic!("{err}")
     };
     assert_eq!(report.kind, FailureKind::Discard);
-    assert!(report.message.contains("fmi2Terminated is false"));
+    assert_eq!(report.message, "too stiff; fmi2Terminated is false");
     assert_eq!(
         calls_of(&journal, "a")[3..],
         ["terminated?", "terminate", "free"]
@@ -621,7 +626,10 @@ fn failure_during_initialisation_frees_without_terminate() {
     ];
     let s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
     let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
-    assert!(err.to_string().contains("fmi2ExitInitializationMode"), "{err}");
+    assert!(
+        err.to_string().contains("fmi2ExitInitializationMode"),
+        "{err}"
+    );
     // a had left initialisation mode, so it is terminated; b only freed.
     assert_eq!(calls_of(&journal, "a")[2..], ["exit", "terminate", "free"]);
     assert_eq!(calls_of(&journal, "b")[2..], ["free"]);
@@ -683,7 +691,10 @@ fn setup_refuses_an_input_driven_twice_and_type_mismatches() {
     });
     let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     assert!(err.to_string().contains("b.u is driven twice"), "{err}");
-    assert!(journal.borrow().is_empty(), "nothing is called on a bad setup");
+    assert!(
+        journal.borrow().is_empty(),
+        "nothing is called on a bad setup"
+    );
 
     s.drives.clear();
     s.connections[0].to.ty = ValueType::Integer;

@@ -99,7 +99,13 @@ fn controller() -> ModelDescription {
                     start: None,
                 },
             ),
-            var("J_n_calc", 13, C::CalculatedParameter, V::Fixed, real_ty(None)),
+            var(
+                "J_n_calc",
+                13,
+                C::CalculatedParameter,
+                V::Fixed,
+                real_ty(None),
+            ),
         ],
         vec![q_mode],
     )
@@ -220,7 +226,11 @@ fn the_base_scenario_resolves() {
         .iter()
         .find(|f| f.var.name == "controller.K_p")
         .unwrap();
-    assert_eq!(kp.value, Value::Real(2.0), "an integer is accepted for a Real");
+    assert_eq!(
+        kp.value,
+        Value::Real(2.0),
+        "an integer is accepted for a Real"
+    );
     assert_eq!(plan.stimuli.len(), 2);
     assert_eq!(
         plan.stimuli[1].signal,
@@ -313,7 +323,10 @@ fn unknown_names_are_refused_with_a_suggestion() {
         "{e}"
     );
     let e = err(&BASE.replace("kind = \"sine\"", "kind = \"sinus\""));
-    assert!(e.contains("unknown kind \"sinus\"; did you mean \"sine\"?"), "{e}");
+    assert!(
+        e.contains("unknown kind \"sinus\"; did you mean \"sine\"?"),
+        "{e}"
+    );
     let e = err(&BASE.replace("amplitude = 0.5", "amplitud = 0.5"));
     assert!(e.contains("amplitud"), "{e}");
     let e = resolve(
@@ -354,15 +367,20 @@ fn connections_are_checked_for_causality_and_type() {
 
 #[test]
 fn an_input_driven_twice_is_refused() {
-    let twice = format!("{BASE}\n[[connection]]\nfrom = \"controller.d_hat\"\nto = \"plant.tau\"\n");
+    let twice =
+        format!("{BASE}\n[[connection]]\nfrom = \"controller.d_hat\"\nto = \"plant.tau\"\n");
     let e = err(&twice);
     assert!(
         e.contains("input plant.tau is driven twice: by the connection from controller.tau and by the connection from controller.d_hat"),
         "{e}"
     );
-    let both = format!("{BASE}\n[[stimulus]]\ninput = \"plant.tau\"\nkind = \"constant\"\nvalue = 1.0\n");
+    let both =
+        format!("{BASE}\n[[stimulus]]\ninput = \"plant.tau\"\nkind = \"constant\"\nvalue = 1.0\n");
     let e = err(&both);
-    assert!(e.contains("plant.tau is driven twice") && e.contains("stimulus #3"), "{e}");
+    assert!(
+        e.contains("plant.tau is driven twice") && e.contains("stimulus #3"),
+        "{e}"
+    );
     let e = resolve(
         BASE,
         &Overrides {
@@ -377,7 +395,10 @@ fn an_input_driven_twice_is_refused() {
 #[test]
 fn values_are_checked_against_variable_types_and_settability() {
     let e = err(&BASE.replace("K_p = 2", "K_p = \"three\""));
-    assert!(e.contains("expected a number for a Real variable, found string"), "{e}");
+    assert!(
+        e.contains("expected a number for a Real variable, found string"),
+        "{e}"
+    );
     let e = err(&BASE.replace("K_p = 2", "J_n_calc = 1.0"));
     assert!(e.contains("controller.J_n_calc: cannot be set"), "{e}");
     let e = err(&BASE.replace("q_mode = \"fsic\"", "q_mode = 9"));
@@ -417,9 +438,17 @@ fn order_and_grid_are_checked() {
     assert!(e.contains("missing: controller"), "{e}");
     let e = err(&BASE.replace("step = 0.001", "step = 2.0"));
     assert!(e.contains("at least one step"), "{e}");
-    let plan = resolve(&BASE.replace("stop = 1.0", "stop = 1.0005"), &Overrides::default()).unwrap();
+    let plan = resolve(
+        &BASE.replace("stop = 1.0", "stop = 1.0005"),
+        &Overrides::default(),
+    )
+    .unwrap();
     assert_eq!(plan.steps, 1000);
-    assert!(plan.warnings[0].contains("not on the grid"), "{:?}", plan.warnings);
+    assert!(
+        plan.warnings[0].contains("not on the grid"),
+        "{:?}",
+        plan.warnings
+    );
     assert_eq!(grid_steps(0.0, 10.0, 0.1), Some(100));
     assert_eq!(grid_steps(0.0, 0.3, 0.1), Some(3));
     assert_eq!(grid_steps(0.0, 0.35, 0.1), Some(3));
@@ -443,7 +472,10 @@ fn table_stimuli_read_csv_relative_to_the_scenario() {
     let plan = scenario.resolve(&[&c, &p], &Overrides::default()).unwrap();
     assert_eq!(plan.stimuli[1].signal.value(0.5), 1.0);
     let scenario = Scenario::parse(
-        &text.replace("file = \"in.csv\"", "file = \"in.csv\"\ncolumn = \"tau_ex\""),
+        &text.replace(
+            "file = \"in.csv\"",
+            "file = \"in.csv\"\ncolumn = \"tau_ex\"",
+        ),
         "s.toml",
         dir.path(),
     )
@@ -464,7 +496,9 @@ fn records_can_be_chosen_and_are_checked() {
     let plan = resolve(&text, &Overrides::default()).unwrap();
     let names: Vec<&str> = plan.records.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(names, ["plant.theta", "controller.K_p"]);
-    let e = err(&format!("{BASE}\n[record]\nvariables = [\"plant.thetta\"]\n"));
+    let e = err(&format!(
+        "{BASE}\n[record]\nvariables = [\"plant.thetta\"]\n"
+    ));
     assert!(e.contains("did you mean \"theta\"?"), "{e}");
     let e = err(&format!(
         "{BASE}\n[record]\nvariables = [\"plant.theta\", \"plant.theta\"]\n"
@@ -477,8 +511,13 @@ fn file_level_checks() {
     let e = parse(&BASE.replace("name = \"plant\"", "name = \"controller\""))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("two [[fmu]] entries are named \"controller\""), "{e}");
-    let e = parse("[experiment]\nstop = 1\nstep = 0.1\n").unwrap_err().to_string();
+    assert!(
+        e.contains("two [[fmu]] entries are named \"controller\""),
+        "{e}"
+    );
+    let e = parse("[experiment]\nstop = 1\nstep = 0.1\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no [[fmu]] entry"), "{e}");
     let e = parse("not toml at all = = =").unwrap_err().to_string();
     assert!(e.starts_with("s.toml:"), "{e}");
@@ -489,7 +528,10 @@ fn edit_distance_and_suggestions() {
     assert_eq!(edit_distance("kitten", "sitting"), 3);
     assert_eq!(edit_distance("", "abc"), 3);
     assert_eq!(edit_distance("tau", "tau"), 0);
-    assert_eq!(suggest("thta", ["theta", "tau"]), "; did you mean \"theta\"?");
+    assert_eq!(
+        suggest("thta", ["theta", "tau"]),
+        "; did you mean \"theta\"?"
+    );
     assert_eq!(suggest("xyz", ["theta"]), "");
     assert_eq!("jacobi".parse::<Algorithm>(), Ok(Algorithm::Jacobi));
     assert!("gaus-seidel"

@@ -7,7 +7,7 @@
  *   0 k            parameter, fixed, Real, start 1
  *   1 u            input, continuous, Real, start 0
  *   2 x            output, continuous: x += k u h per step when mode = on (no feedthrough)
- *   3 y            output, continuous: y = k u (direct feedthrough from u)
+ *   3 y            output, continuous: y = k u, evaluated on every get (direct feedthrough)
  *   4 n            output, discrete, Integer: steps taken
  *   5 mode         parameter, fixed, Enumeration Mode (off = 0, on = 1), start 1
  *   6 fail_at      parameter, fixed, Real: a step ending after this time fails
@@ -257,7 +257,8 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
     for (i = 0; i < n; i++) {
         double *p = real_ref(&inst->m, vr[i]);
         if (p == NULL) return bad_vr(inst, "fmi2GetReal", vr[i]);
-        v[i] = *p;
+        /* y has direct feedthrough: it follows u at once, also in initialisation mode. */
+        v[i] = vr[i] == 3 ? inst->m.k * inst->m.u : *p;
     }
     return fmi2OK;
 }

@@ -1,0 +1,562 @@
+//! The `harness` binary end to end with the C test FMU: results, determinism, the failure
+//! policy as seen by the FMU (its call trace), and each error path with its message and exit
+//! code.
+
+mod support;
+
+use std::path::Path;
+
+use support::{harness, read_csv, stderr, trace};
+
+const TWO: &str = r#"
+[experiment]
+stop = 1.0
+step = 0.1
+
+[[fmu]]
+name = "a"
+path = "a.fmu"
+[fmu.parameters]
+k = 2.0
+
+[[fmu]]
+name = "b"
+path = "b.fmu"
+[fmu.parameters]
+mode = "on"
+
+[[connection]]
+from = "a.x"
+to = "b.u"
+
+[[stimulus]]
+input = "a.u"
+kind = "constant"
+value = 1.0
+"#;
+
+fn setup(scenario: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu(dir.path(), "a");
+    support::fake_fmu(dir.path(), "b");
+    std::fs::write(dir.path().join("s.toml"), scenario).unwrap();
+    dir
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+#[test]
+fn run_writes_fmpy_style_csv_and_repeats_byte_for_byte() {
+    let dir = setup(TWO);
+    for out in ["r1.csv", "r2.csv"] {
+        let o = harness(&["run", "s.toml", "--output", out], dir.path(), &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("wrote {out}: 11 rows up to t = 1")),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let r1 = std::fs::read(dir.path().join("r1.csv")).unwrap();
+    let r2 = std::fs::read(dir.path().join("r2.csv")).unwrap();
+    assert_eq!(r1, r2, "two runs give byte-identical files");
+    let text = String::from_utf8(r1).unwrap();
+    assert!(
+        text.starts_with(
+            "\"time\",\"a.x\",\"a.y\",\"a.n\",\"b.x\",\"b.y\",\"b.n\"\n0.0,0.0,2.0,0,0.0,0.0,0\n"
+        ),
+        "{text}"
+    );
+
+    let (header, rows) = read_csv(&dir.path().join("r1.csv"));
+    assert_eq!(rows.len(), 11);
+    let (ax, by, t) = (column(&header, "a.x"), column(&header, "b.y"), 0);
+    // Gauss-Seidel in file order: b sees a's output at t_{k+1}.
+    for (k, row) in rows.iter().enumerate().skip(1) {
+        assert_eq!(row[by], row[ax], "row {k}");
+    }
+    // t_k = k H from the integer counter.
+    assert_eq!(rows[3][t], 3.0 * 0.1);
+    assert_eq!(rows[10][t], 1.0);
+    // a.x integrates k u = 2: x_k = sum of 2 * 0.1.
+    let mut x = 0.0;
+    for row in rows.iter().skip(1) {
+        x += 2.0 * 1.0 * 0.1;
+        assert_eq!(row[ax], x);
+    }
+}
+
+#[test]
+fn jacobi_delays_the_coupling_by_one_step() {
+    let dir = setup(TWO);
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--algorithm",
+            "jacobi",
+            "--output",
+            "j.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("j.csv"));
+    let (ax, by) = (column(&header, "a.x"), column(&header, "b.y"));
+    for k in 1..rows.len() {
+        assert_eq!(rows[k][by], rows[k - 1][ax], "row {k}");
+    }
+}
+
+#[test]
+fn set_overrides_parameters_with_enumeration_names_and_the_grid() {
+    let dir = setup(TWO);
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--set",
+            "b.mode=off",
+            "--set",
+            "a.k=3",
+            "--stop-time",
+            "0.5",
+            "--step",
+            "0.05",
+            "--output",
+            "o.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("o.csv"));
+    assert_eq!(rows.len(), 11);
+    assert_eq!(rows[10][0], 0.5);
+    assert!(
+        rows.iter().all(|r| r[column(&header, "b.x")] == 0.0),
+        "mode off"
+    );
+    assert!((rows[10][column(&header, "a.x")] - 1.5).abs() < 1e-12);
+}
+
+#[test]
+fn initial_outputs_reach_connected_inputs_before_initialisation_ends() {
+    let dir = setup(&TWO.replace("from = \"a.x\"", "from = \"a.y\""));
+    let trace_file = dir.path().join("trace.txt");
+    let o = harness(
+        &["run", "s.toml", "--stop-time", "0.1", "--output", "i.csv"],
+        dir.path(),
+        &[("HARNESS_FAKE_TRACE", &trace_file)],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines = trace(&trace_file);
+    // a.y = k u = 2 after a's exit; b.u must hold it before b's exit.
+    let b_exit = lines
+        .iter()
+        .position(|l| l.starts_with("b fmi2ExitInitializationMode"))
+        .unwrap();
+    assert_eq!(
+        lines[b_exit], "b fmi2ExitInitializationMode u=2",
+        "{lines:#?}"
+    );
+    let set = lines.iter().position(|l| l == "b fmi2SetReal 1=2").unwrap();
+    assert!(set < b_exit);
+    let k_set = lines.iter().position(|l| l == "a fmi2SetReal 0=2").unwrap();
+    let a_enter = lines
+        .iter()
+        .position(|l| l == "a fmi2EnterInitializationMode")
+        .unwrap();
+    assert!(
+        k_set < a_enter,
+        "parameters before fmi2EnterInitializationMode"
+    );
+}
+
+fn after<'a>(lines: &'a [String], marker: &str) -> &'a [String] {
+    let i = lines
+        .iter()
+        .position(|l| l.starts_with(marker))
+        .unwrap_or_else(|| panic!("{marker} not in {lines:#?}"));
+    &lines[i + 1..]
+}
+
+fn calls<'a>(lines: &'a [String], instance: &str) -> Vec<&'a str> {
+    lines
+        .iter()
+        .filter_map(|l| l.strip_prefix(&format!("{instance} ")))
+        .filter(|l| !l.starts_with("fmi2GetReal") && !l.starts_with("fmi2SetReal"))
+        .collect()
+}
+
+#[test]
+fn an_error_frees_only_that_instance_and_keeps_the_rows() {
+    let scenario = TWO.replace(
+        "mode = \"on\"",
+        "mode = \"on\"\nfail_at = 0.45\nfail_status = 3",
+    );
+    let dir = setup(&scenario);
+    let trace_file = dir.path().join("trace.txt");
+    let o = harness(
+        &["run", "s.toml", "--output", "e.csv"],
+        dir.path(),
+        &[("HARNESS_FAKE_TRACE", &trace_file)],
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let err = stderr(&o);
+    let first = err.lines().find(|l| l.starts_with("error: ")).unwrap();
+    assert!(
+        first.contains("b: fmi2DoStep returned fmi2Error at t = 0.4")
+            && first.contains("results written up to t = 0.4"),
+        "{err}"
+    );
+    assert!(
+        err.contains("log: [b] fmi2Error logStatusError: step from t = 0.4 failed"),
+        "{err}"
+    );
+    let lines = trace(&trace_file);
+    let rest = after(&lines, "b fmi2DoStep 0.40000000000000002");
+    assert_eq!(calls(rest, "b"), ["fmi2FreeInstance"]);
+    assert_eq!(calls(rest, "a"), ["fmi2Terminate", "fmi2FreeInstance"]);
+    let (_, rows) = read_csv(&dir.path().join("e.csv"));
+    assert_eq!(rows.len(), 5, "rows at t = 0 .. 0.4 stay written");
+}
+
+#[test]
+fn fatal_calls_nothing_more_on_that_fmu() {
+    // a and b from the same file (one FMU), c from another.
+    let scenario = format!(
+        "{}\n[[fmu]]\nname = \"c\"\npath = \"c.fmu\"\n",
+        TWO.replace("path = \"b.fmu\"", "path = \"a.fmu\"").replace(
+            "mode = \"on\"",
+            "mode = \"on\"\nfail_at = 0.25\nfail_status = 4"
+        )
+    );
+    let dir = setup(&scenario);
+    support::fake_fmu(dir.path(), "c");
+    let trace_file = dir.path().join("trace.txt");
+    let o = harness(
+        &["run", "s.toml", "--output", "f.csv"],
+        dir.path(),
+        &[("HARNESS_FAKE_TRACE", &trace_file)],
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(stderr(&o).contains("fmi2Fatal"), "{}", stderr(&o));
+    let lines = trace(&trace_file);
+    let rest = after(&lines, "b fmi2DoStep 0.20000000000000001");
+    assert!(calls(rest, "a").is_empty(), "{rest:#?}");
+    assert!(calls(rest, "b").is_empty(), "{rest:#?}");
+    assert_eq!(calls(rest, "c"), ["fmi2Terminate", "fmi2FreeInstance"]);
+}
+
+#[test]
+fn discard_with_terminated_ends_cleanly_and_without_fails() {
+    let scenario = TWO.replace(
+        "mode = \"on\"",
+        "mode = \"on\"\nfail_at = 0.45\nfail_status = 2",
+    );
+    let dir = setup(&scenario);
+    let o = harness(&["run", "s.toml", "--output", "d.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: b: fmi2DoStep from t = 0.4 returned fmi2Discard with fmi2Terminated = true; the simulation ended at its last successful time t = 0.45"),
+        "{}",
+        stderr(&o)
+    );
+    let (_, rows) = read_csv(&dir.path().join("d.csv"));
+    assert_eq!(rows.last().unwrap()[0], 0.4);
+
+    let dir = setup(&scenario.replace(
+        "fail_status = 2",
+        "fail_status = 2\ndiscard_terminates = false",
+    ));
+    let o = harness(&["run", "s.toml", "--output", "d.csv"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "fmi2Discard at t = 0.4: fmi2Terminated is false (results written up to t = 0.4)"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+fn run_error(dir: &Path) -> (Option<i32>, String) {
+    let o = harness(&["run", "s.toml", "--output", "x.csv"], dir, &[]);
+    let err = stderr(&o);
+    let first = err
+        .lines()
+        .find(|l| l.starts_with("error: "))
+        .unwrap_or("")
+        .to_string();
+    (o.status.code(), first)
+}
+
+#[test]
+fn a_malicious_archive_is_refused() {
+    let dir = setup(TWO);
+    let so = support::compile(dir.path(), "evil_bin", &[]);
+    support::pack(
+        &dir.path().join("a.fmu"),
+        &support::xml(support::GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[("../outside.txt", b"escaped")],
+    );
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(3));
+    assert!(
+        first.contains(
+            "a.fmu: entry \"../outside.txt\" contains a \"..\" component; refusing to unpack"
+        ),
+        "{first}"
+    );
+    assert!(!dir.path().parent().unwrap().join("outside.txt").exists());
+}
+
+#[test]
+fn a_missing_symbol_is_refused() {
+    let dir = setup(TWO);
+    let so = support::compile(dir.path(), "few", &["ONLY_A_FEW"]);
+    support::pack(
+        &dir.path().join("b.fmu"),
+        &support::xml(support::GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(3));
+    assert!(
+        first.contains("binaries/linux64/fake.so does not export 27 required fmi2 functions: fmi2GetTypesPlatform, fmi2SetDebugLogging, fmi2FreeInstance"),
+        "{first}"
+    );
+}
+
+#[test]
+fn a_wrong_guid_is_refused() {
+    let dir = setup(TWO);
+    let so = support::compile(dir.path(), "guid_bin", &[]);
+    support::pack(
+        &dir.path().join("b.fmu"),
+        &support::xml("{not-the-binary-guid}", "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(3));
+    assert!(
+        first.contains("b: fmi2Instantiate returned NULL (GUID {not-the-binary-guid}): wrong GUID {not-the-binary-guid}, expected {fake-0000-guid}"),
+        "{first}"
+    );
+}
+
+#[test]
+fn an_unknown_variable_is_refused_with_a_suggestion() {
+    let dir = setup(&TWO.replace("to = \"b.u\"", "to = \"b.uu\""));
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(2));
+    assert!(
+        first.contains("connection a.x -> b.uu: b has no variable \"uu\"; did you mean \"u\"?"),
+        "{first}"
+    );
+    let dir = setup(TWO);
+    let o = harness(&["run", "s.toml", "--set", "b.mod=on"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("did you mean \"mode\"?"),
+        "{}",
+        stderr(&o)
+    );
+    let o = harness(&["run", "s.toml", "--set", "b.mode=of"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("\"of\" is not an item of Enumeration Mode; did you mean \"off\"?"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_type_mismatch_in_a_connection_is_refused() {
+    let dir = setup(&TWO.replace("from = \"a.x\"", "from = \"a.n\""));
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(2));
+    assert!(
+        first.contains("connection a.n -> b.u: type mismatch, a.n is Integer but b.u is Real"),
+        "{first}"
+    );
+}
+
+#[test]
+fn an_algebraic_loop_is_refused_under_gauss_seidel_only() {
+    let looped = TWO.replace("from = \"a.x\"", "from = \"a.y\"").replace(
+        "[[stimulus]]\ninput = \"a.u\"\nkind = \"constant\"\nvalue = 1.0\n",
+        "[[connection]]\nfrom = \"b.y\"\nto = \"a.u\"\n",
+    );
+    let dir = setup(&looped);
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(2));
+    assert!(
+        first.contains("algebraic loop under Gauss-Seidel: a.y -> b.u, b.y -> a.u"),
+        "{first}"
+    );
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--algorithm",
+            "jacobi",
+            "--output",
+            "j.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn simulate_steps_like_fmpy_and_applies_the_input_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::fake_fmu(dir.path(), "fake");
+    std::fs::write(
+        dir.path().join("in.csv"),
+        "\"time\",\"u\"\n0.0,0.0\n0.25,1.0\n1.0,1.0\n",
+    )
+    .unwrap();
+    let trace_file = dir.path().join("trace.txt");
+    let o = harness(
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--input-file",
+            "in.csv",
+            "--start-values",
+            "k=2",
+            "mode=on",
+            "--stop-time",
+            "1",
+            "--step",
+            "0.1",
+            "--output",
+            "sim.csv",
+        ],
+        dir.path(),
+        &[("HARNESS_FAKE_TRACE", &trace_file)],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("sim.csv"));
+    // fmpy's recorder order: outputs, Reals first, then Integers.
+    assert_eq!(header, ["time", "x", "y", "n"]);
+    assert_eq!(rows.len(), 11);
+    // Steps are t_{k+1} - t_k with t_k = k * 0.1, as fmpy passes them.
+    let steps: Vec<(f64, f64)> = trace(&trace_file)
+        .iter()
+        .filter_map(|l| l.strip_prefix("fake fmi2DoStep "))
+        .map(|l| {
+            let (t, h) = l.split_once(' ').unwrap();
+            (t.parse().unwrap(), h.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(steps.len(), 10);
+    for (k, (t, h)) in steps.iter().enumerate() {
+        let tk = k as f64 * 0.1;
+        let next = (k + 1) as f64 * 0.1;
+        assert_eq!(*t, tk);
+        assert_eq!(*h, next - tk, "step {k}");
+    }
+    assert_ne!(steps[2].1, 0.1, "0.30000000000000004 - 0.2 is not 0.1");
+    // x integrates k u(t_k) h with u interpolated as fmpy does.
+    let u = |t: f64| -> f64 {
+        if t >= 0.25 {
+            1.0
+        } else {
+            let w0 = (0.25 - t) / 0.25;
+            w0 * 0.0 + (1.0 - w0) * 1.0
+        }
+    };
+    let mut x = 0.0;
+    for (k, (t, h)) in steps.iter().enumerate() {
+        x += 2.0 * u(*t) * h;
+        assert_eq!(rows[k + 1][1], x, "x at row {}", k + 1);
+    }
+}
+
+#[test]
+fn simulate_records_the_last_successful_time_after_a_terminating_discard() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::fake_fmu(dir.path(), "fake");
+    let o = harness(
+        &[
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--start-values",
+            "fail_at=0.45",
+            "fail_status=2",
+            "--output",
+            "d.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows) = read_csv(&dir.path().join("d.csv"));
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    // The default experiment's step 0.1; the failing step starts at 0.4.
+    assert_eq!(times.len(), 6);
+    assert_eq!(*times.last().unwrap(), 0.45);
+    let o = harness(
+        &["simulate", fmu.to_str().unwrap(), "--start-values", "x=1"],
+        dir.path(),
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("x=1: x cannot be set"),
+        "{}",
+        stderr(&o)
+    );
+    let o = harness(
+        &["simulate", fmu.to_str().unwrap(), "--start-values", "kk=1"],
+        dir.path(),
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("did you mean \"k\"?"), "{}", stderr(&o));
+}
+
+#[test]
+fn info_lists_model_capabilities_and_variables() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::fake_fmu(dir.path(), "fake");
+    let o = harness(&["info", fmu.to_str().unwrap()], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(out.contains("Model:        fake"), "{out}");
+    assert!(out.contains("GUID:         {fake-0000-guid}"), "{out}");
+    assert!(out.contains("canGetAndSetFMUstate"), "{out}");
+    assert!(out.contains("Variables (10):"), "{out}");
+    let mode = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("mode "))
+        .unwrap();
+    assert!(
+        mode.contains("Enumeration Mode") && mode.contains("1 (on)"),
+        "{mode}"
+    );
+    let o = harness(&["info", "missing.fmu"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(
+        stderr(&o).starts_with("error: missing.fmu: "),
+        "{}",
+        stderr(&o)
+    );
+}
