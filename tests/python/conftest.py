@@ -22,7 +22,6 @@ import itertools
 import math
 import os
 import pathlib
-import shutil
 import struct
 
 import numpy as np
@@ -151,10 +150,11 @@ class Slave:
     """
 
     def __init__(self, unzipdir: str, md, instance_name: str = "instance", guid: str | None = None,
-                 logging_on: bool = False):
+                 logging_on: bool = False, log: list | None = None):
         self.md = md
         self.vars = variables(md)
-        self.log: list[tuple[str, str, str]] = []
+        # Pass `log` to keep the messages of an instantiation that fails.
+        self.log: list[tuple[str, str, str]] = [] if log is None else log
         self.time = 0.0
         self.start_time = 0.0
         self.step_count = 0
@@ -253,8 +253,8 @@ class Slave:
 
 
 class RealPort:
-    """Pre-built ctypes buffers to get or set a fixed list of Real variables without allocating
-    Python objects per call (the closed-loop tests run tens of thousands of steps)."""
+    """Pre-built ctypes buffers to get or set a fixed list of Real variables, so that a call does
+    not rebuild its arrays (the closed-loop tests run tens of thousands of steps)."""
 
     def __init__(self, slave: Slave, *names: str):
         self.slave = slave
@@ -271,40 +271,32 @@ class RealPort:
         return self.values[:]
 
 
-def closed_loop(controller: Slave, plant: Slave, n_steps: int, h: float, tau_ext, theta_ref=None,
-                record=("theta",)) -> np.ndarray:
+def closed_loop(controller: Slave, plant: Slave, n_steps: int, h: float, tau_ext, theta_ref=None) -> np.ndarray:
     """Gauss-Seidel loop, controller first: at t_k set the controller's theta from the plant's
     theta, step the controller, set the plant's tau from the controller's tau (and tau_ext(t_k),
-    held over the step), step the plant. Returns the recorded plant outputs after each step,
-    one row per step (row k is the value at t_{k+1})."""
+    held over the step), step the plant. Returns the plant's theta after each step (element k
+    is theta(t_{k+1}))."""
     ctrl_in = RealPort(controller, "theta_ref", "theta")
     ctrl_out = RealPort(controller, "tau")
     plant_in = RealPort(plant, "tau", "tau_ext")
-    plant_theta = RealPort(plant, "theta")
-    plant_rec = RealPort(plant, *record)
-    out = np.empty((n_steps, len(record)))
-    t0 = controller.time
+    plant_out = RealPort(plant, "theta")
+    if controller.step_count != plant.step_count:
+        raise ValueError("controller and plant must stand at the same communication point")
+    out = np.empty(n_steps)
     k0 = controller.step_count
-    c_step = controller.fmu.fmi2DoStep
-    p_step = plant.fmu.fmi2DoStep
-    c_comp = controller.fmu.component
-    p_comp = plant.fmu.component
-    theta = plant_theta.get()[0]
+    c_step, c_comp = controller.fmu.fmi2DoStep, controller.fmu.component
+    p_step, p_comp = plant.fmu.fmi2DoStep, plant.fmu.component
+    theta = plant_out.get()[0]
     for i in range(n_steps):
         t = controller.start_time + (k0 + i) * h
         ctrl_in.set(0.0 if theta_ref is None else theta_ref(t), theta)
         c_step(c_comp, t, h, fmi2True)
-        u = ctrl_out.get()[0]
-        plant_in.set(u, tau_ext(t))
+        plant_in.set(ctrl_out.get()[0], tau_ext(t))
         p_step(p_comp, t, h, fmi2True)
-        row = plant_rec.get()
-        out[i, :] = row
-        theta = row[0] if record[0] == "theta" else plant_theta.get()[0]
-    controller.step_count = k0 + n_steps
-    plant.step_count += n_steps
-    controller.time = controller.start_time + controller.step_count * h
-    plant.time = plant.start_time + plant.step_count * h
-    assert math.isclose(controller.time, t0 + n_steps * h, rel_tol=0, abs_tol=1e-9)
+        theta = out[i] = plant_out.get()[0]
+    for s in (controller, plant):
+        s.step_count = k0 + n_steps
+        s.time = s.start_time + s.step_count * h
     return out
 
 
@@ -314,8 +306,3 @@ def sine_amplitude(t: np.ndarray, y: np.ndarray, f: float) -> float:
     basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
     coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
     return float(math.hypot(coef[0], coef[1]))
-
-
-def copy_unzipped(src: str, dst: pathlib.Path) -> str:
-    shutil.copytree(src, dst)
-    return str(dst)

@@ -44,7 +44,7 @@ def test_closed_loop_compliance_matches_oracle(controller_dir, controller_md, pl
     with Slave(controller_dir, controller_md, "controller") as ctrl, Slave(plant_dir, plant_md, "plant") as plant:
         ctrl.initialize(q_mode=q_mode)
         plant.initialize(model=0)
-        theta = closed_loop(ctrl, plant, n, TS, lambda t: AMPLITUDE * math.sin(2 * math.pi * f * t))[:, 0]
+        theta = closed_loop(ctrl, plant, n, TS, lambda t: AMPLITUDE * math.sin(2 * math.pi * f * t))
     t = np.arange(1, n + 1) * TS  # row k holds theta(t_{k+1})
     window = slice(round(SETTLE / TS), n)
     compliance = sine_amplitude(t[window], theta[window], f) / AMPLITUDE

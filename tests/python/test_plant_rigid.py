@@ -71,4 +71,4 @@ def test_simulate_torque_steps_matches_closed_form(plant_fmu):
     # tau_motor reports the torque applied over the last step (model 0).
     for ti, u in STEPS[1:]:
         k = int(round(ti / H)) + 1
-        assert result["tau_motor"][k] == u, (ti, result["tau_motor"][k - 1 : k + 2])
+        assert result["tau_motor"][k] == u, (ti, result["tau_motor"][k - 1:k + 2])

@@ -134,148 +134,16 @@ impl Fmu {
         Fmu::load_with(path, &LoadOptions::default())
     }
 
+    /// Unpacks and reads the model description without loading the binary: the archive and
+    /// XML checks of [`Fmu::load`], for showing an FMU whose binary cannot be loaded here.
+    pub fn describe(path: &Path) -> Result<(ModelDescription, Vec<String>), LoadError> {
+        let unpacked = Unpacked::open(path, &LoadOptions::default())?;
+        Ok((unpacked.model_description, unpacked.warnings))
+    }
+
     /// Unpacks, reads, checks, dlopens and resolves.
     pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Fmu, LoadError> {
-        let file = path.display().to_string();
-        let dir = tempfile::Builder::new()
-            .prefix("harness-fmu-")
-            .tempdir()
-            .map_err(|source| LoadError::TempDir {
-                file: file.clone(),
-                source,
-            })?;
-        archive::unpack(path, dir.path(), &options.limits)?;
-
-        let xml_path = dir.path().join("modelDescription.xml");
-        if !xml_path.is_file() {
-            return Err(LoadError::NoModelDescription { file });
-        }
-        let xml = std::fs::read_to_string(&xml_path).map_err(|source| LoadError::ReadXml {
-            file: file.clone(),
-            source,
-        })?;
-        let model_description =
-            ModelDescription::from_xml(&xml).map_err(|source| LoadError::ModelDescription {
-                file: file.clone(),
-                source,
-            })?;
-        let mut warnings = Vec::new();
-        let mut errors = Vec::new();
-        for problem in model_description.validate() {
-            match problem.severity {
-                Severity::Warning => warnings.push(format!("{file}: {}", problem.message)),
-                Severity::Error => errors.push(problem.message),
-            }
-        }
-        if !errors.is_empty() {
-            return Err(LoadError::Invalid {
-                file,
-                problems: errors,
-            });
-        }
-        let Some(cs) = model_description.co_simulation.clone() else {
-            return Err(LoadError::NotCoSimulation { file });
-        };
-        let binary_rel = format!("binaries/{PLATFORM}/{}.so", cs.model_identifier);
-        let binary_path = dir.path().join(&binary_rel);
-        if !binary_path.is_file() {
-            let found = std::fs::read_dir(dir.path().join("binaries"))
-                .map(|entries| {
-                    let mut names: Vec<String> = entries
-                        .filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect();
-                    names.sort();
-                    names
-                })
-                .unwrap_or_default();
-            return Err(LoadError::NoBinary {
-                file,
-                expected: binary_rel,
-                found,
-            });
-        }
-
-        // SAFETY: loading a shared library runs its initialisers; an FMU binary is trusted
-        // code by the nature of co-simulation (the same trust fmpy and every importer give).
-        let library = unsafe { Library::new(&binary_path) }.map_err(|e| {
-            let mut message = e.to_string();
-            if message.contains("undefined symbol: Py") {
-                message.push_str(
-                    " (the binary expects libpython in the process: run with LD_PRELOAD set to \
-                     the interpreter's libpython3.x.so)",
-                );
-            }
-            LoadError::Dlopen {
-                file: file.clone(),
-                binary: binary_rel.clone(),
-                message,
-            }
-        })?;
-        // SAFETY: the library is an FMI 2.0 binary; its fmi2* symbols have the standard's
-        // signatures.
-        let resolution = unsafe { ffi::Functions::resolve(&library) };
-        let mut missing: Vec<String> = resolution
-            .missing_required
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        for (function, capability) in &resolution.missing_optional {
-            if ffi::capability_claimed(&cs, capability) {
-                missing.push(format!("{function} (needed for {capability}=\"true\")"));
-            } else {
-                warnings.push(format!(
-                    "{file}: {binary_rel} does not export {function} (the FMU does not claim \
-                     {capability}, so it is never called)"
-                ));
-            }
-        }
-        let functions = match resolution.functions {
-            Some(functions) if missing.is_empty() => functions,
-            _ => {
-                return Err(LoadError::MissingFunctions {
-                    file,
-                    binary: binary_rel,
-                    missing,
-                })
-            }
-        };
-        // SAFETY: both functions take no argument and return a static string (or NULL).
-        let (types_platform, version) = unsafe {
-            (
-                c_text((functions.get_types_platform)()),
-                c_text((functions.get_version)()),
-            )
-        };
-        if version != "2.0" {
-            warnings.push(format!(
-                "{file}: fmi2GetVersion returns \"{version}\", expected \"2.0\""
-            ));
-        }
-        if types_platform != "default" {
-            warnings.push(format!(
-                "{file}: fmi2GetTypesPlatform returns \"{types_platform}\", expected \"default\""
-            ));
-        }
-        let unpacked = dir.path().to_path_buf();
-        let resource_uri = file_uri(&unpacked.join("resources"));
-        Ok(Fmu {
-            shared: Arc::new(Shared {
-                functions,
-                _library: library,
-                fatal: AtomicBool::new(false),
-                _dir: dir,
-            }),
-            model_description,
-            warnings,
-            source: path.to_path_buf(),
-            unpacked,
-            resource_uri,
-            binary: binary_rel,
-            types_platform,
-            version,
-            instantiated: AtomicBool::new(false),
-        })
+        Unpacked::open(path, options)?.load_binary()
     }
 
     /// The parsed model description.
@@ -353,6 +221,184 @@ impl Fmu {
         options: &InstanceOptions,
     ) -> CallResult<Instance> {
         Instance::instantiate(self.shared.clone(), name, guid, &self.resource_uri, options)
+    }
+}
+
+/// An archive unpacked and its model description read and checked.
+struct Unpacked {
+    file: String,
+    source: PathBuf,
+    dir: tempfile::TempDir,
+    model_description: ModelDescription,
+    warnings: Vec<String>,
+}
+
+impl Unpacked {
+    fn open(path: &Path, options: &LoadOptions) -> Result<Unpacked, LoadError> {
+        let file = path.display().to_string();
+        let dir = tempfile::Builder::new()
+            .prefix("harness-fmu-")
+            .tempdir()
+            .map_err(|source| LoadError::TempDir {
+                file: file.clone(),
+                source,
+            })?;
+        archive::unpack(path, dir.path(), &options.limits)?;
+
+        let xml_path = dir.path().join("modelDescription.xml");
+        if !xml_path.is_file() {
+            return Err(LoadError::NoModelDescription { file });
+        }
+        let xml = std::fs::read_to_string(&xml_path).map_err(|source| LoadError::ReadXml {
+            file: file.clone(),
+            source,
+        })?;
+        let model_description =
+            ModelDescription::from_xml(&xml).map_err(|source| LoadError::ModelDescription {
+                file: file.clone(),
+                source,
+            })?;
+        let mut warnings = Vec::new();
+        let mut errors = Vec::new();
+        for problem in model_description.validate() {
+            match problem.severity {
+                Severity::Warning => warnings.push(format!("{file}: {}", problem.message)),
+                Severity::Error => errors.push(problem.message),
+            }
+        }
+        if !errors.is_empty() {
+            return Err(LoadError::Invalid {
+                file,
+                problems: errors,
+            });
+        }
+        Ok(Unpacked {
+            file,
+            source: path.to_path_buf(),
+            dir,
+            model_description,
+            warnings,
+        })
+    }
+
+    fn load_binary(self) -> Result<Fmu, LoadError> {
+        let Unpacked {
+            file,
+            source,
+            dir,
+            model_description,
+            mut warnings,
+        } = self;
+        let Some(cs) = model_description.co_simulation.clone() else {
+            return Err(LoadError::NotCoSimulation { file });
+        };
+        let binary_rel = format!("binaries/{PLATFORM}/{}.so", cs.model_identifier);
+        let binary_path = dir.path().join(&binary_rel);
+        if !binary_path.is_file() {
+            let found = std::fs::read_dir(dir.path().join("binaries"))
+                .map(|entries| {
+                    let mut names: Vec<String> = entries
+                        .filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect();
+                    names.sort();
+                    names
+                })
+                .unwrap_or_default();
+            return Err(LoadError::NoBinary {
+                file,
+                expected: binary_rel,
+                found,
+            });
+        }
+
+        // SAFETY: loading a shared library runs its initialisers; an FMU binary is trusted
+        // code by the nature of co-simulation (the same trust fmpy and every importer give).
+        let library = unsafe { Library::new(&binary_path) }.map_err(|e| {
+            // libloading's own text is generic ("dlopen failed"); dlerror's is in the source.
+            let mut message = e.to_string();
+            let mut cause = std::error::Error::source(&e);
+            while let Some(c) = cause {
+                message = format!("{message}: {c}");
+                cause = c.source();
+            }
+            if message.contains("undefined symbol: Py") || message.contains("undefined symbol: _Py")
+            {
+                message.push_str(
+                    " (the binary expects libpython in the process: run with LD_PRELOAD set to \
+                     the interpreter's libpython3.x.so)",
+                );
+            }
+            LoadError::Dlopen {
+                file: file.clone(),
+                binary: binary_rel.clone(),
+                message,
+            }
+        })?;
+        // SAFETY: the library is an FMI 2.0 binary; its fmi2* symbols have the standard's
+        // signatures.
+        let resolution = unsafe { ffi::Functions::resolve(&library) };
+        let mut missing: Vec<String> = resolution
+            .missing_required
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        for (function, capability) in &resolution.missing_optional {
+            if ffi::capability_claimed(&cs, capability) {
+                missing.push(format!("{function} (needed for {capability}=\"true\")"));
+            } else {
+                warnings.push(format!(
+                    "{file}: {binary_rel} does not export {function} (the FMU does not claim \
+                     {capability}, so it is never called)"
+                ));
+            }
+        }
+        let functions = match resolution.functions {
+            Some(functions) if missing.is_empty() => functions,
+            _ => {
+                return Err(LoadError::MissingFunctions {
+                    file,
+                    binary: binary_rel,
+                    missing,
+                })
+            }
+        };
+        // SAFETY: both functions take no argument and return a static string (or NULL).
+        let (types_platform, version) = unsafe {
+            (
+                c_text((functions.get_types_platform)()),
+                c_text((functions.get_version)()),
+            )
+        };
+        if version != "2.0" {
+            warnings.push(format!(
+                "{file}: fmi2GetVersion returns \"{version}\", expected \"2.0\""
+            ));
+        }
+        if types_platform != "default" {
+            warnings.push(format!(
+                "{file}: fmi2GetTypesPlatform returns \"{types_platform}\", expected \"default\""
+            ));
+        }
+        let unpacked = dir.path().to_path_buf();
+        let resource_uri = file_uri(&unpacked.join("resources"));
+        Ok(Fmu {
+            shared: Arc::new(Shared {
+                functions,
+                _library: library,
+                fatal: AtomicBool::new(false),
+                _dir: dir,
+            }),
+            model_description,
+            warnings,
+            source,
+            unpacked,
+            resource_uri,
+            binary: binary_rel,
+            types_platform,
+            version,
+            instantiated: AtomicBool::new(false),
+        })
     }
 }
 

@@ -1,0 +1,512 @@
+//! The harness on real FMUs: this project's controller and plant (packaged by
+//! `cargo xtask package` into `FSIC_FMU_DIR`, default `target/fmu`), compared with fmpy, and a
+//! third-party FMU built here with PythonFMU. The Python side runs with `FSIC_PYTHON` (default
+//! `.venv/bin/python`, the environment `cargo xtask test` creates, with fmpy and pythonfmu).
+//! Nothing here is skipped: a missing FMU or interpreter fails the test with what to run.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use harness::loader::Fmu;
+use model_description::SimpleTypeKind;
+use support::{harness, read_csv, stderr};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn fmu(name: &str) -> PathBuf {
+    let dir = std::env::var_os("FSIC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target/fmu"));
+    let path = dir.join(format!("{name}.fmu"));
+    assert!(
+        path.is_file(),
+        "{} is missing: run `cargo xtask package` (or set FSIC_FMU_DIR to the directory of the \
+         packaged FMUs)",
+        path.display()
+    );
+    std::fs::canonicalize(path).unwrap()
+}
+
+fn python() -> PathBuf {
+    let python = std::env::var_os("FSIC_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join(".venv/bin/python"));
+    assert!(
+        python.is_file(),
+        "{} is missing: run `cargo xtask test` once to create the Python environment (or set \
+         FSIC_PYTHON to an interpreter with fmpy 0.3.32 and pythonfmu 0.7.0)",
+        python.display()
+    );
+    python
+}
+
+fn run_python(args: &[&str], cwd: &Path) -> String {
+    let out = Command::new(python())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "python {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The integer value of an enumeration item of a variable of an FMU.
+fn item(fmu_path: &Path, type_name: &str, item: &str) -> i32 {
+    let (md, _) = Fmu::describe(fmu_path).unwrap();
+    match &md.simple_type(type_name).unwrap().kind {
+        SimpleTypeKind::Enumeration { items, .. } => {
+            items.iter().find(|i| i.name == item).unwrap().value
+        }
+        other => panic!("{type_name} is not an enumeration: {other:?}"),
+    }
+}
+
+/// A shipped scenario with its FMU paths pointed at the FMUs under test.
+fn scenario(dir: &Path, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenarios").join(name)).unwrap();
+    let controller = fmu("fsic_controller");
+    let plant = fmu("joint_plant");
+    let text = text
+        .replace(
+            "\"../target/fmu/fsic_controller.fmu\"",
+            &format!("{:?}", controller.display().to_string()),
+        )
+        .replace(
+            "\"../target/fmu/joint_plant.fmu\"",
+            &format!("{:?}", plant.display().to_string()),
+        );
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Amplitude of the sine of frequency `f` in `y(t)` by least squares on
+/// `a sin(w t) + b cos(w t) + c` over the samples with `t >= from`.
+fn sine_amplitude(t: &[f64], y: &[f64], f: f64, from: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f;
+    let mut n = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for (&ti, &yi) in t.iter().zip(y).filter(|(ti, _)| **ti >= from) {
+        let basis = [(w * ti).sin(), (w * ti).cos(), 1.0];
+        for i in 0..3 {
+            r[i] += basis[i] * yi;
+            for j in 0..3 {
+                n[i][j] += basis[i] * basis[j];
+            }
+        }
+    }
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&n);
+    let solve = |col: usize| {
+        let mut m = n;
+        for i in 0..3 {
+            m[i][col] = r[i];
+        }
+        det(&m) / d
+    };
+    solve(0).hypot(solve(1))
+}
+
+fn column<'a>(header: &[String], rows: &'a [Vec<f64>], name: &str) -> Vec<f64> {
+    let j = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    rows.iter().map(|r| r[j]).collect()
+}
+
+#[test]
+fn the_compliance_scenario_reproduces_the_oracle_and_repeats_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(dir.path(), "compliance.toml");
+    let path = path.to_str().unwrap();
+    for (q_mode, oracle) in [("fsic", 0.3263), ("none", 0.2516), ("conventional", 0.03325)] {
+        let out = format!("{q_mode}.csv");
+        let set = format!("controller.q_mode={q_mode}");
+        let o = harness(
+            &["run", path, "--set", &set, "--output", &out],
+            dir.path(),
+            &[],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (header, rows) = read_csv(&dir.path().join(&out));
+        let t = column(&header, &rows, "time");
+        let theta = column(&header, &rows, "plant.theta");
+        // |Y/D| at 0.4 Hz (FSIC-MATH section 4), amplitude of theta over 0.5 N m.
+        let compliance = sine_amplitude(&t, &theta, 0.4, 10.0) / 0.5;
+        assert!(
+            (compliance / oracle - 1.0).abs() < 0.02,
+            "{q_mode}: |Y/D| = {compliance}, oracle {oracle}"
+        );
+    }
+    let o = harness(&["run", path, "--output", "again.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("fsic.csv")).unwrap(),
+        std::fs::read(dir.path().join("again.csv")).unwrap(),
+        "two runs of the same scenario give byte-identical files"
+    );
+}
+
+#[test]
+fn the_tracking_scenario_tracks_with_feedforward() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(dir.path(), "tracking.toml");
+    let path = path.to_str().unwrap();
+    for (feedforward, oracle) in [("true", 0.0007), ("false", 0.0420)] {
+        let out = format!("ff_{feedforward}.csv");
+        let set = format!("controller.feedforward={feedforward}");
+        let o = harness(&["run", path, "--set", &set, "--output", &out], dir.path(), &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (header, rows) = read_csv(&dir.path().join(&out));
+        let t = column(&header, &rows, "time");
+        let e = column(&header, &rows, "controller.error");
+        // |e/r| at 0.4 Hz for a 0.5 rad reference (FSIC-MATH section 6).
+        let ratio = sine_amplitude(&t, &e, 0.4, 10.0) / 0.5;
+        assert!(
+            (ratio / oracle - 1.0).abs() < 0.1,
+            "feedforward {feedforward}: |e/r| = {ratio}, oracle {oracle}"
+        );
+    }
+}
+
+/// Runs the loop in the harness and in Python with fmpy's FMU2Slave; every value agrees to
+/// 1e-12.
+fn compare_closed_loop(algorithm: &str, q_mode: &str, model: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let controller = fmu("fsic_controller");
+    let plant = fmu("joint_plant");
+    let steps = 3000;
+    let step = 0.001;
+    let scenario = format!(
+        r#"
+[experiment]
+stop = {stop:?}
+step = {step:?}
+algorithm = "{algorithm}"
+order = ["controller", "plant"]
+
+[[fmu]]
+name = "controller"
+path = {controller:?}
+[fmu.parameters]
+q_mode = "{q_mode}"
+Ts = {step:?}
+
+[[fmu]]
+name = "plant"
+path = {plant:?}
+[fmu.parameters]
+model = "{model}"
+
+[[connection]]
+from = "controller.tau"
+to = "plant.tau"
+
+[[connection]]
+from = "plant.theta"
+to = "controller.theta"
+
+[[stimulus]]
+input = "controller.theta_ref"
+kind = "sine"
+amplitude = 0.5
+frequency = 0.7
+
+[[stimulus]]
+input = "plant.tau_ext"
+kind = "sine"
+amplitude = 0.5
+frequency = 2.0
+
+[record]
+variables = ["plant.theta", "plant.theta_link", "plant.omega", "controller.tau", "controller.d_hat", "controller.u_fb", "controller.saturated"]
+"#,
+        stop = steps as f64 * step,
+        controller = controller.display().to_string(),
+        plant = plant.display().to_string(),
+    );
+    std::fs::write(dir.path().join("loop.toml"), scenario).unwrap();
+    let o = harness(
+        &["run", "loop.toml", "--output", "harness.csv"],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/closed_loop.py");
+    let q = item(&controller, "QMode", q_mode).to_string();
+    let m = item(&plant, "PlantModel", model).to_string();
+    run_python(
+        &[
+            script.to_str().unwrap(),
+            controller.to_str().unwrap(),
+            plant.to_str().unwrap(),
+            algorithm,
+            &step.to_string(),
+            &steps.to_string(),
+            &q,
+            &m,
+            "0.5",
+            "0.7",
+            "0.5",
+            "2.0",
+            "fmpy.csv",
+        ],
+        dir.path(),
+    );
+    let (h_header, h_rows) = read_csv(&dir.path().join("harness.csv"));
+    let (p_header, p_rows) = read_csv(&dir.path().join("fmpy.csv"));
+    assert_eq!(h_header, p_header);
+    assert_eq!(h_rows.len(), steps + 1);
+    assert_eq!(h_rows.len(), p_rows.len());
+    let mut moved = 0.0f64;
+    for (k, (a, b)) in h_rows.iter().zip(&p_rows).enumerate() {
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "{algorithm}/{q_mode}/{model}: row {k}, {}: harness {x}, fmpy {y}",
+                h_header[j]
+            );
+        }
+        moved = moved.max(a[1].abs());
+    }
+    assert!(moved > 1e-3, "the loop moved (max |theta| = {moved})");
+}
+
+#[test]
+fn the_closed_loop_equals_fmpy_under_gauss_seidel() {
+    compare_closed_loop("gauss-seidel", "fsic", "two_inertia");
+}
+
+#[test]
+fn the_closed_loop_equals_fmpy_under_jacobi() {
+    compare_closed_loop("jacobi", "conventional", "rigid");
+}
+
+#[test]
+fn simulate_equals_fmpy_simulate_on_the_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let plant = fmu("joint_plant");
+    // Irregular input times, none repeated, past the stop time.
+    let mut input = String::from("\"time\",\"tau\",\"tau_ext\"\n");
+    for i in 0..=90 {
+        let t = i as f64 * 0.0137;
+        let tau = 2.0 * (2.0 * std::f64::consts::PI * 1.3 * t).sin();
+        let tau_ext = 0.3 * (2.0 * std::f64::consts::PI * 0.4 * t).cos();
+        input.push_str(&format!("{t:?},{tau:?},{tau_ext:?}\n"));
+    }
+    std::fs::write(dir.path().join("in.csv"), input).unwrap();
+    let model = item(&plant, "PlantModel", "two_inertia").to_string();
+    let o = harness(
+        &[
+            "simulate",
+            plant.to_str().unwrap(),
+            "--input-file",
+            "in.csv",
+            "--step",
+            "0.001",
+            "--stop-time",
+            "1.2",
+            "--start-values",
+            &format!("model={model}"),
+            "--output",
+            "harness.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    run_python(
+        &[
+            "-m",
+            "fmpy",
+            "simulate",
+            plant.to_str().unwrap(),
+            "--input-file",
+            "in.csv",
+            "--output-interval",
+            "0.001",
+            "--stop-time",
+            "1.2",
+            "--start-values",
+            "model",
+            &model,
+            "--output-file",
+            "fmpy.csv",
+        ],
+        dir.path(),
+    );
+    let (h_header, h_rows) = read_csv(&dir.path().join("harness.csv"));
+    let (p_header, p_rows) = read_csv(&dir.path().join("fmpy.csv"));
+    assert_eq!(h_header, p_header, "the same columns in the same order");
+    assert_eq!(h_rows.len(), p_rows.len());
+    assert_eq!(h_rows.len(), 1201);
+    for (j, name) in h_header.iter().enumerate() {
+        let scale = h_rows.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
+        for (k, (a, b)) in h_rows.iter().zip(&p_rows).enumerate() {
+            assert!(
+                (a[j] - b[j]).abs() <= 1e-9 * a[j].abs().max(b[j].abs()).max(1e-6 * scale),
+                "row {k}, {name}: harness {}, fmpy {}",
+                a[j],
+                b[j]
+            );
+        }
+    }
+}
+
+const GAIN_PY: &str = r#"
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+
+class Gain(Fmi2Slave):
+    description = "y = k u; x integrates k u"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.k = 2.0
+        self.u = 0.0
+        self.y = 0.0
+        self.x = 0.0
+        self.register_variable(Real("k", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+        self.register_variable(Real("x", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        self.x += self.k * self.u * step_size
+        self.y = self.k * self.u
+        return True
+"#;
+
+/// Builds the PythonFMU test FMU; returns it with the environment its binary needs.
+fn pythonfmu_gain(dir: &Path) -> (PathBuf, Vec<(&'static str, PathBuf)>) {
+    std::fs::write(dir.join("gain.py"), GAIN_PY).unwrap();
+    run_python(
+        &["-m", "pythonfmu", "build", "-f", "gain.py", "-d", "."],
+        dir,
+    );
+    let libpython = run_python(
+        &[
+            "-c",
+            "import os, sysconfig; print(os.path.join(sysconfig.get_config_var('LIBDIR'), \
+             sysconfig.get_config_var('LDLIBRARY')))",
+        ],
+        dir,
+    );
+    let site = run_python(
+        &["-c", "import site; print(site.getsitepackages()[0])"],
+        dir,
+    );
+    (
+        dir.join("Gain.fmu"),
+        vec![
+            ("LD_PRELOAD", PathBuf::from(libpython.trim())),
+            ("PYTHONPATH", PathBuf::from(site.trim())),
+        ],
+    )
+}
+
+#[test]
+fn a_pythonfmu_fmu_runs_under_simulate_and_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let (gain, env) = pythonfmu_gain(dir.path());
+    let env: Vec<(&str, &Path)> = env.iter().map(|(k, v)| (*k, v.as_path())).collect();
+
+    std::fs::write(dir.path().join("in.csv"), "\"time\",\"u\"\n0,1\n1,3\n").unwrap();
+    let o = harness(
+        &[
+            "simulate",
+            gain.to_str().unwrap(),
+            "--input-file",
+            "in.csv",
+            "--step",
+            "0.25",
+            "--stop-time",
+            "1",
+            "--output",
+            "sim.csv",
+        ],
+        dir.path(),
+        &env,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // PythonFMU omits the outputs from InitialUnknowns: tolerated with a warning.
+    assert!(stderr(&o).contains("InitialUnknowns"), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("sim.csv"));
+    assert_eq!(header, ["time", "y", "x"]);
+    // u(t_k) = 1 + 2 t_k; y = 2 u(t_k); x += 2 u(t_k) 0.25, as do_step defines them.
+    let expected = [
+        [0.0, 0.0, 0.0],
+        [0.25, 2.0, 0.5],
+        [0.5, 3.0, 1.25],
+        [0.75, 4.0, 2.25],
+        [1.0, 5.0, 3.5],
+    ];
+    for (row, want) in rows.iter().zip(expected) {
+        assert_eq!(row[..], want[..]);
+    }
+
+    let scenario = format!(
+        r#"
+[experiment]
+stop = 1.0
+step = 0.5
+
+[[fmu]]
+name = "first"
+path = {gain:?}
+
+[[fmu]]
+name = "second"
+path = {gain:?}
+[fmu.parameters]
+k = 3.0
+
+[[connection]]
+from = "first.y"
+to = "second.u"
+
+[[stimulus]]
+input = "first.u"
+kind = "constant"
+value = 1.0
+"#,
+        gain = gain.display().to_string()
+    );
+    std::fs::write(dir.path().join("two.toml"), scenario).unwrap();
+    let o = harness(
+        &["run", "two.toml", "--output", "run.csv"],
+        dir.path(),
+        &env,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("run.csv"));
+    assert_eq!(
+        header,
+        ["time", "first.y", "first.x", "second.y", "second.x"]
+    );
+    // first: y = 2, x = 2 t; second (Gauss-Seidel, after first): u = 2, y = 6, x = 6 t.
+    assert_eq!(rows[1], [0.5, 2.0, 1.0, 6.0, 3.0]);
+    assert_eq!(rows[2], [1.0, 2.0, 2.0, 6.0, 6.0]);
+
+    // Without libpython in the process the binary cannot load, and the error says why.
+    let o = harness(&["run", "two.toml"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("LD_PRELOAD"), "{}", stderr(&o));
+}
