@@ -7,7 +7,7 @@
 //! ([`crate::signal`]), and streams rows to the CSV recorder ([`crate::recorder`]). Each
 //! error keeps its cause; [`AppError::exit_code`] maps it to the process exit code.
 
-use std::collections::HashMap;
+use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -646,7 +646,7 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
     let mut events = Vec::new();
     if let Some(input_file) = &options.input_file {
         let columns = CsvColumns::read(input_file)?;
-        let mut used: HashMap<String, ()> = HashMap::new();
+        let mut used: HashSet<String> = HashSet::new();
         for (name, _) in &columns.columns {
             let sv = variable(name)?;
             if sv.causality != Causality::Input && sv.variability != Variability::Tunable {
@@ -668,14 +668,14 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
                 events.extend(table.event_times());
                 drives.push(drive(&var_ref(sv), Signal::Table(table)));
             }
-            used.insert(name.clone(), ());
+            used.insert(name.clone());
         }
         for sv in md
             .model_variables
             .iter()
             .filter(|v| v.causality == Causality::Input)
         {
-            if !used.contains_key(&sv.name) {
+            if !used.contains(&sv.name) {
                 warnings.push(format!(
                     "{}: no column for input \"{}\"",
                     input_file.display(),

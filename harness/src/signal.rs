@@ -119,12 +119,6 @@ pub enum SignalError {
     },
     #[error("{file}: no data rows")]
     Empty { file: String },
-    #[error("{file}: no column \"{column}\"{suggestion}")]
-    NoColumn {
-        file: String,
-        column: String,
-        suggestion: String,
-    },
     #[error("{what}: {reason}")]
     Invalid { what: String, reason: String },
 }

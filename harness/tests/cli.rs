@@ -337,6 +337,15 @@ fn a_missing_symbol_is_refused() {
         first.contains("binaries/linux64/fake.so does not export 27 required fmi2 functions: fmi2GetTypesPlatform, fmi2SetDebugLogging, fmi2FreeInstance"),
         "{first}"
     );
+    // `info` still shows the description, and why the binary cannot be used.
+    let o = harness(&["info", "b.fmu"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(out.contains("Model:        fake"), "{out}");
+    assert!(
+        out.contains("Binary:       not loadable: b.fmu: binaries/linux64/fake.so does not export"),
+        "{out}"
+    );
 }
 
 #[test]

@@ -306,3 +306,22 @@ fn an_omitted_output_in_initial_unknowns_is_only_a_warning() {
         fmu.warnings()
     );
 }
+
+#[test]
+fn an_fmu_instantiable_once_refuses_a_second_instance() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = support::compile(dir.path(), "fake", &[]);
+    let once = support::xml(support::GUID, "fake").replace(
+        "canSerializeFMUstate=\"true\"",
+        "canSerializeFMUstate=\"true\" canBeInstantiatedOnlyOncePerProcess=\"true\"",
+    );
+    let path = dir.path().join("once.fmu");
+    support::pack(&path, &once, Some(&so), "fake", &[]);
+    let fmu = Fmu::load(&path).unwrap();
+    let _first = fmu.instantiate("a", &InstanceOptions::default()).unwrap();
+    let err = match fmu.instantiate("b", &InstanceOptions::default()) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a second instance was created"),
+    };
+    assert!(err.contains("only once per process"), "{err}");
+}

@@ -92,8 +92,11 @@ fn test(pytest_args: &[String]) -> Result<()> {
         .first()
         .and_then(|p| p.parent())
         .context("no FMU was packaged")?;
+    // The Rust integration tests drive fmpy and PythonFMU too, so the environment comes first.
+    let python = python::ensure_venv()?;
     run(cargo()
         .args(["test", "--workspace", "--release"])
-        .env("FSIC_FMU_DIR", fmu_dir))?;
-    python::run_pytest(&fmus, pytest_args)
+        .env("FSIC_FMU_DIR", fmu_dir)
+        .env("FSIC_PYTHON", &python))?;
+    python::run_pytest(&python, fmu_dir, pytest_args)
 }

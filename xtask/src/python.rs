@@ -6,14 +6,15 @@
 //! repository are always the versions the tests ran with.
 
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, Result};
 
 use crate::{run, workspace_root};
 
-fn ensure_venv() -> Result<PathBuf> {
+/// The virtual environment's interpreter, after creating or updating the environment.
+pub fn ensure_venv() -> Result<PathBuf> {
     let root = workspace_root();
     let venv = root.join(".venv");
     let requirements = root.join("tests/python/requirements.txt");
@@ -44,26 +45,14 @@ fn ensure_venv() -> Result<PathBuf> {
     Ok(python)
 }
 
-/// Run the Python tests against the packaged FMUs.
-pub fn run_pytest(fmus: &[PathBuf], extra: &[String]) -> Result<()> {
-    let python = ensure_venv()?;
+/// Run the Python tests against the packaged FMUs in `fmu_dir`.
+pub fn run_pytest(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()> {
     let root = workspace_root();
-    let fmu_dir = fmus
-        .first()
-        .and_then(|p| p.parent())
-        .context("no FMU was packaged")?;
-    let mut cmd = Command::new(&python);
+    let mut cmd = Command::new(python);
     cmd.current_dir(&root)
-        .args([
-            "-m",
-            "pytest",
-            "tests/python",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-        ])
+        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
         .args(extra)
         .env("FSIC_FMU_DIR", fmu_dir)
-        .env("FSIC_TARGET_DIR", fmu_dir.parent().unwrap_or(fmu_dir));
+        .env("FSIC_PYTHON", python);
     run(&mut cmd)
 }

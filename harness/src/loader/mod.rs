@@ -212,16 +212,6 @@ impl Fmu {
             options,
         )
     }
-
-    /// Like [`Fmu::instantiate`] with another GUID (to check that an FMU refuses it).
-    pub fn instantiate_with_guid(
-        &self,
-        name: &str,
-        guid: &str,
-        options: &InstanceOptions,
-    ) -> CallResult<Instance> {
-        Instance::instantiate(self.shared.clone(), name, guid, &self.resource_uri, options)
-    }
 }
 
 /// An archive unpacked and its model description read and checked.
