@@ -368,6 +368,34 @@ pub unsafe fn do_step<M: Model>(
     unsafe { guarded::<M, _>(c, "fmi2DoStep", Status::Error, |inst| inst.do_step(t, h)) }
 }
 
+/// The shared body of the status queries: check the out-pointer, ask, write the answer.
+///
+/// # Safety
+/// `c` a live instance; `value` NULL or writable.
+unsafe fn status_query<M: Model, T>(
+    c: Fmi2Component,
+    function: &'static str,
+    value: *mut T,
+    query: impl FnOnce(&Instance<M>) -> Result<T, Status>,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guarded::<M, _>(c, function, Status::Error, |inst| {
+            if value.is_null() {
+                return null_array(inst, function, "value", 1);
+            }
+            match query(inst) {
+                Ok(x) => {
+                    // SAFETY: `value` is non-NULL and writable per the contract.
+                    *value = x;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
 /// fmi2GetStatus.
 ///
 /// # Safety
@@ -375,18 +403,8 @@ pub unsafe fn do_step<M: Model>(
 pub unsafe fn get_status<M: Model>(c: Fmi2Component, kind: c_int, value: *mut c_int) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2GetStatus", Status::Error, |inst| {
-            if value.is_null() {
-                return null_array(inst, "fmi2GetStatus", "value", 1);
-            }
-            match inst.get_status(kind) {
-                Ok(s) => {
-                    // SAFETY: `value` is non-NULL and writable per the contract.
-                    *value = s as c_int;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+        status_query::<M, _>(c, "fmi2GetStatus", value, |i| {
+            i.get_status(kind).map(|s| s as c_int)
         })
     }
 }
@@ -397,21 +415,7 @@ pub unsafe fn get_status<M: Model>(c: Fmi2Component, kind: c_int, value: *mut c_
 /// `c` a live instance; `value` NULL or writable.
 pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: c_int, value: *mut f64) -> Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        guarded::<M, _>(c, "fmi2GetRealStatus", Status::Error, |inst| {
-            if value.is_null() {
-                return null_array(inst, "fmi2GetRealStatus", "value", 1);
-            }
-            match inst.get_real_status(kind) {
-                Ok(x) => {
-                    // SAFETY: `value` is non-NULL and writable per the contract.
-                    *value = x;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
-        })
-    }
+    unsafe { status_query::<M, _>(c, "fmi2GetRealStatus", value, |i| i.get_real_status(kind)) }
 }
 
 /// fmi2GetBooleanStatus.
@@ -425,18 +429,8 @@ pub unsafe fn get_boolean_status<M: Model>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2GetBooleanStatus", Status::Error, |inst| {
-            if value.is_null() {
-                return null_array(inst, "fmi2GetBooleanStatus", "value", 1);
-            }
-            match inst.get_boolean_status(kind) {
-                Ok(b) => {
-                    // SAFETY: `value` is non-NULL and writable per the contract.
-                    *value = b as Fmi2Boolean;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+        status_query::<M, _>(c, "fmi2GetBooleanStatus", value, |i| {
+            i.get_boolean_status(kind).map(Fmi2Boolean::from)
         })
     }
 }

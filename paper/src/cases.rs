@@ -1,0 +1,345 @@
+//! What is run: the four controllers, the packaged FMUs, and the grid of experiments.
+//!
+//! Everything the pipeline computes is a function of a [`Config`]; [`Config::paper`] is the
+//! paper's grid (FSIC-MATH section 6), and a test builds a smaller one. The controller
+//! parameters are [`ControllerParams::DEFAULT`] (the paper's values) with only `q_mode` and
+//! `feedforward` varied, so the analytic side and the FMU (whose start values come from the
+//! same constant) describe the same controller.
+
+use std::path::{Path, PathBuf};
+
+use fsic_controller::analysis::LoopDelay;
+use fsic_controller::controller::{ControllerParams, QMode};
+
+use crate::error::PaperError;
+
+/// The four controllers of the paper (the `q_mode` of the controller FMU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Controller {
+    /// PD feedback only, no observer.
+    Pd,
+    /// Conventional disturbance observer, `Q = 1/(tau_q s + 1)`.
+    Conventional,
+    /// Frequency-shaped impedance control: the impedance-shaping Q.
+    Fsic,
+    /// The FSPAC equivalent Q.
+    Fspac,
+}
+
+impl Controller {
+    /// All four, in the order of the tables.
+    pub const ALL: [Controller; 4] = [
+        Controller::Pd,
+        Controller::Conventional,
+        Controller::Fsic,
+        Controller::Fspac,
+    ];
+
+    /// The three the paper's figures compare.
+    pub const FIGURES: [Controller; 3] =
+        [Controller::Pd, Controller::Conventional, Controller::Fsic];
+
+    /// The observer's Q filter.
+    pub fn q_mode(self) -> QMode {
+        match self {
+            Controller::Pd => QMode::None,
+            Controller::Conventional => QMode::Conventional,
+            Controller::Fsic => QMode::ImpedanceShaping,
+            Controller::Fspac => QMode::Fspac,
+        }
+    }
+
+    /// The enumeration item of the FMU's `q_mode`.
+    pub fn fmi_item(self) -> &'static str {
+        match self {
+            Controller::Pd => "none",
+            Controller::Conventional => "conventional",
+            Controller::Fsic => "fsic",
+            Controller::Fspac => "fspac",
+        }
+    }
+
+    /// Short name for file names and CSV cells.
+    pub fn key(self) -> &'static str {
+        match self {
+            Controller::Pd => "pd",
+            Controller::Conventional => "conventional",
+            Controller::Fsic => "fsic",
+            Controller::Fspac => "fspac",
+        }
+    }
+
+    /// Name in tables and legends.
+    pub fn label(self) -> &'static str {
+        match self {
+            Controller::Pd => "PD only",
+            Controller::Conventional => "conventional DOB",
+            Controller::Fsic => "FSIC",
+            Controller::Fspac => "FSPAC",
+        }
+    }
+
+    /// The paper's parameters with this Q filter.
+    pub fn params(self, feedforward: bool) -> ControllerParams {
+        ControllerParams {
+            q_mode: self.q_mode(),
+            feedforward,
+            ..ControllerParams::DEFAULT
+        }
+    }
+}
+
+/// The master algorithm's name in a scenario file and in the tables.
+pub fn algorithm_name(delay: LoopDelay) -> &'static str {
+    match delay {
+        LoopDelay::GaussSeidel => "gauss-seidel",
+        LoopDelay::Jacobi => "jacobi",
+    }
+}
+
+/// The two packaged FMUs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fmus {
+    /// `fsic_controller.fmu`, absolute.
+    pub controller: PathBuf,
+    /// `joint_plant.fmu`, absolute.
+    pub plant: PathBuf,
+}
+
+impl Fmus {
+    /// The FMUs in `dir` (as `cargo xtask package` writes them), made absolute because the
+    /// scenario files that name them live elsewhere.
+    pub fn in_dir(dir: &Path) -> Result<Fmus, PaperError> {
+        let find = |name: &str| -> Result<PathBuf, PaperError> {
+            let path = dir.join(name);
+            if !path.is_file() {
+                return Err(PaperError::MissingFmu { path });
+            }
+            std::fs::canonicalize(&path).map_err(|e| PaperError::io(&path, e))
+        };
+        Ok(Fmus {
+            controller: find("fsic_controller.fmu")?,
+            plant: find("joint_plant.fmu")?,
+        })
+    }
+}
+
+/// The stability-map grid of the analytic shading and the co-simulated sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapGrid {
+    /// `J/J_n` range of the plot (log axis).
+    pub j_range: (f64, f64),
+    /// Cells along `J/J_n` of the analytic shading.
+    pub j_cells: usize,
+    /// `B/B_n` range of the plot (log axis).
+    pub b_range: (f64, f64),
+    /// Cells along `B/B_n` of the analytic shading.
+    pub b_cells: usize,
+    /// `B/B_n` values at which the boundary lines are computed.
+    pub b_lines: usize,
+    /// `J/J_n` values (at `B = B_n`) co-simulated for the map, besides the 0.9x/1.1x
+    /// confirmations of the boundaries.
+    pub cosim_ratios: Vec<f64>,
+}
+
+/// Everything the pipeline runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Compliance experiment: controllers.
+    pub compliance_controllers: Vec<Controller>,
+    /// Compliance experiment: frequencies of `tau_ext`, Hz.
+    pub compliance_freqs: Vec<f64>,
+    /// Amplitude of `tau_ext`, N m.
+    pub compliance_amplitude: f64,
+    /// Also run the compliance experiment on the two-inertia plant.
+    pub nonlinear: bool,
+    /// Tracking experiment: frequencies of `theta_ref`, Hz.
+    pub tracking_freqs: Vec<f64>,
+    /// Amplitude of `theta_ref`, rad.
+    pub tracking_amplitude: f64,
+    /// Tracking experiment: plant inertias `J/J_n`.
+    pub tracking_inertia_ratios: Vec<f64>,
+    /// Settling time before the sine fit, s.
+    pub settle: f64,
+    /// Shortest fit window, s; the window is the smallest whole number of periods not
+    /// shorter than this.
+    pub fit_min: f64,
+    /// Controllers of the robust-stability experiment.
+    pub stability_controllers: Vec<Controller>,
+    /// Master algorithms of the robust-stability experiment.
+    pub stability_algorithms: Vec<LoopDelay>,
+    /// Length of a stability run, s (FSIC-MATH section 6: 60 s).
+    pub stability_stop: f64,
+    /// Initial angle offset `theta0` of a stability run, rad.
+    pub stability_offset: f64,
+    /// Stability map.
+    pub map: MapGrid,
+    /// Parallel co-simulation workers.
+    pub workers: usize,
+    /// Show progress bars.
+    pub progress: bool,
+    /// Keep every raw harness result file under `<out>/runs/`.
+    pub keep_runs: bool,
+    /// Draw the SVG plots.
+    pub plots: bool,
+}
+
+impl Config {
+    /// The paper's experiments (FSIC-MATH section 6).
+    pub fn paper() -> Config {
+        Config {
+            compliance_controllers: Controller::ALL.to_vec(),
+            compliance_freqs: vec![0.1, 0.4, 0.7, 1.0, 2.0],
+            compliance_amplitude: 0.5,
+            nonlinear: true,
+            tracking_freqs: vec![0.1, 0.4, 0.7, 1.0],
+            tracking_amplitude: 0.5,
+            tracking_inertia_ratios: vec![1.0, 2.0],
+            settle: 5.0,
+            fit_min: 5.0,
+            stability_controllers: Controller::FIGURES.to_vec(),
+            stability_algorithms: vec![LoopDelay::GaussSeidel, LoopDelay::Jacobi],
+            stability_stop: 60.0,
+            stability_offset: 0.01,
+            map: MapGrid {
+                j_range: (0.01, 100.0),
+                j_cells: 80,
+                b_range: (0.25, 4.0),
+                b_cells: 24,
+                b_lines: 13,
+                cosim_ratios: vec![0.02, 0.2, 1.0, 5.0, 20.0, 80.0],
+            },
+            workers: 2,
+            progress: true,
+            keep_runs: false,
+            plots: true,
+        }
+    }
+
+    /// Checks the grid for values the pipeline cannot use.
+    pub fn validate(&self) -> Result<(), PaperError> {
+        let bad = |m: String| Err(PaperError::Config(m));
+        let positive = |name: &str, v: f64| -> Result<(), PaperError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(format!("{name} = {v} must be positive and finite"))
+            }
+        };
+        for &f in self.compliance_freqs.iter().chain(&self.tracking_freqs) {
+            positive("frequency", f)?;
+            if f >= 50.0 {
+                return bad(format!(
+                    "frequency {f} Hz is too high for a 1 kHz loop and a sine fit"
+                ));
+            }
+        }
+        for &r in self
+            .tracking_inertia_ratios
+            .iter()
+            .chain(&self.map.cosim_ratios)
+        {
+            positive("J/J_n", r)?;
+        }
+        positive("compliance_amplitude", self.compliance_amplitude)?;
+        positive("tracking_amplitude", self.tracking_amplitude)?;
+        positive("settle", self.settle)?;
+        positive("fit_min", self.fit_min)?;
+        positive("stability_offset", self.stability_offset)?;
+        if !(self.stability_stop.is_finite() && self.stability_stop > 5.0) {
+            return bad(format!(
+                "stability_stop = {} must exceed the 5 s envelope window",
+                self.stability_stop
+            ));
+        }
+        if self.workers == 0 {
+            return bad("workers must be at least 1".into());
+        }
+        let m = &self.map;
+        for (name, (lo, hi)) in [("j_range", m.j_range), ("b_range", m.b_range)] {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+                return bad(format!(
+                    "map {name} = ({lo}, {hi}) must be positive and increasing"
+                ));
+            }
+        }
+        if m.j_cells < 2 || m.b_cells < 1 || m.b_lines < 2 {
+            return bad("the map needs at least 2 J cells, 1 B cell and 2 B lines".into());
+        }
+        Ok(())
+    }
+}
+
+/// `n` points from `lo` to `hi` evenly spaced on a log axis (both ends included).
+pub fn log_space(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    match n {
+        0 => Vec::new(),
+        1 => vec![lo],
+        _ => (0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controllers_map_to_the_fmu_and_the_analysis() {
+        let modes: Vec<QMode> = Controller::ALL.iter().map(|c| c.q_mode()).collect();
+        assert_eq!(
+            modes,
+            [
+                QMode::None,
+                QMode::Conventional,
+                QMode::ImpedanceShaping,
+                QMode::Fspac
+            ]
+        );
+        let items: Vec<&str> = Controller::ALL.iter().map(|c| c.fmi_item()).collect();
+        assert_eq!(items, ["none", "conventional", "fsic", "fspac"]);
+        let p = Controller::Conventional.params(false);
+        assert_eq!(p.q_mode, QMode::Conventional);
+        assert!(!p.feedforward);
+        assert_eq!(p.kp, ControllerParams::DEFAULT.kp);
+    }
+
+    #[test]
+    fn the_paper_grid_is_valid_and_bad_grids_are_named() {
+        Config::paper().validate().unwrap();
+        let mut c = Config::paper();
+        c.compliance_freqs.push(-1.0);
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("frequency = -1"), "{e}");
+        let mut c = Config::paper();
+        c.stability_stop = 4.0;
+        assert!(c.validate().unwrap_err().to_string().contains("stability_stop"));
+        let mut c = Config::paper();
+        c.workers = 0;
+        assert!(c.validate().unwrap_err().to_string().contains("workers"));
+        let mut c = Config::paper();
+        c.map.b_range = (2.0, 1.0);
+        assert!(c.validate().unwrap_err().to_string().contains("b_range"));
+    }
+
+    #[test]
+    fn log_space_ends_and_ratio() {
+        let v = log_space(0.01, 100.0, 5);
+        assert_eq!(v.len(), 5);
+        assert!((v[0] - 0.01).abs() < 1e-15 && (v[4] - 100.0).abs() < 1e-9);
+        assert!((v[2] - 1.0).abs() < 1e-12);
+        assert!(log_space(1.0, 2.0, 0).is_empty());
+        assert_eq!(log_space(3.0, 9.0, 1), vec![3.0]);
+    }
+
+    #[test]
+    fn missing_fmus_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = Fmus::in_dir(dir.path()).unwrap_err();
+        assert!(e.to_string().contains("fsic_controller.fmu"), "{e}");
+        std::fs::write(dir.path().join("fsic_controller.fmu"), b"x").unwrap();
+        let e = Fmus::in_dir(dir.path()).unwrap_err();
+        assert!(e.to_string().contains("joint_plant.fmu"), "{e}");
+    }
+}

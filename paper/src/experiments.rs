@@ -1,0 +1,652 @@
+//! The three experiments of FSIC-MATH section 6 as co-simulation cases, and what is measured
+//! from each run.
+//!
+//! - Compliance: `theta_ref = 0`, `tau_ext = A sin(2 pi f t)`; the amplitude of `theta` (and of
+//!   `theta_link` on the two-inertia plant) over `A` by a sine fit over whole periods after
+//!   settling.
+//! - Tracking: `tau_ext = 0`, `theta_ref = A sin(2 pi f t)`; amplitude ratio and phase of
+//!   `theta` against the reference, and the RMS of `e = theta_ref - theta` over the same window.
+//! - Robust stability: 60 s from `theta0 = offset` with nothing driving the loop. Stable if the
+//!   envelope `max |theta|` over the last 5 s is below `0.1 offset`; unstable if `|theta|`
+//!   exceeds `10 offset`, `saturated` becomes true, or the run ends early (or fails); neither
+//!   is reported as undecided rather than forced either way. The saturation test is what sees
+//!   an unstable lower boundary: the clamp turns the growing mode into a bounded limit cycle
+//!   within a fraction of a second.
+//!
+//! Reference and external torque are evaluated from their formulas at the row times, because a
+//! row at `t_k` holds `theta_k` while the controller's input columns still hold the samples
+//! of the step before; the sampled-loop analysis relates exactly these sequences.
+
+use fsic_controller::analysis::LoopDelay;
+
+use crate::cases::{algorithm_name, Config, Controller};
+use crate::cosim::{Case, Param, RunOutcome, Stimulus, Trace, STEP};
+use crate::error::PaperError;
+use crate::fit::{fit_sine, rms, SineFit};
+
+/// Rows kept for the plots: one every this many steps (10 ms).
+pub const DECIMATE: usize = 10;
+
+/// Which plant a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PlantKind {
+    /// The rigid linear model, with `J = ratio J_n`.
+    Rigid,
+    /// The two-inertia belt drive with friction and backlash (its defaults).
+    TwoInertia,
+}
+
+impl PlantKind {
+    /// Name in files and tables.
+    pub fn key(self) -> &'static str {
+        match self {
+            PlantKind::Rigid => "rigid",
+            PlantKind::TwoInertia => "two_inertia",
+        }
+    }
+}
+
+/// Text of a number for a file name: `0.4` -> `0p4`.
+pub fn tag(x: f64) -> String {
+    format!("{x}").replace('.', "p").replace('-', "m")
+}
+
+/// The fit window `[start, stop)` and the stop time of a sine experiment at `f`.
+pub fn window(config: &Config, f: f64) -> (f64, f64) {
+    let periods = (config.fit_min * f - 1e-9).ceil().max(1.0);
+    (config.settle, config.settle + periods / f)
+}
+
+/// A down-sampled copy of some columns, for the plots and their CSV files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Times.
+    pub time: Vec<f64>,
+    /// `(name, values)`.
+    pub columns: Vec<(String, Vec<f64>)>,
+}
+
+impl Series {
+    fn of(time: &[f64], columns: Vec<(String, Vec<f64>)>) -> Series {
+        let pick = |v: &[f64]| v.iter().step_by(DECIMATE).copied().collect::<Vec<_>>();
+        Series {
+            time: pick(time),
+            columns: columns.into_iter().map(|(n, v)| (n, pick(&v))).collect(),
+        }
+    }
+
+    /// A column by name.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+fn column<'t>(trace: &'t Trace, case: &str, name: &str) -> Result<&'t [f64], PaperError> {
+    trace.column(name).ok_or_else(|| PaperError::Fit {
+        case: case.to_string(),
+        signal: name.to_string(),
+        message: "not recorded".into(),
+    })
+}
+
+fn finished<'o>(outcome: &'o RunOutcome, case: &Case) -> Result<&'o Trace, PaperError> {
+    match outcome {
+        RunOutcome::Finished(trace) if trace.end_time >= case.stop - 0.5 * STEP => Ok(trace),
+        RunOutcome::Finished(trace) => Err(PaperError::Fit {
+            case: case.id.clone(),
+            signal: "plant.theta".into(),
+            message: format!(
+                "the run ended early at t = {} ({})",
+                trace.end_time,
+                trace.warnings.join("; ")
+            ),
+        }),
+        RunOutcome::Failed { message, .. } => Err(PaperError::Fit {
+            case: case.id.clone(),
+            signal: "plant.theta".into(),
+            message: format!("the run failed: {message}"),
+        }),
+    }
+}
+
+fn fit(trace: &Trace, case: &Case, name: &str, f: f64, w: (f64, f64)) -> Result<SineFit, PaperError> {
+    let y = column(trace, &case.id, name)?;
+    fit_sine(&trace.time, y, f, w.0, w.1).map_err(|e| PaperError::Fit {
+        case: case.id.clone(),
+        signal: name.to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn any_saturated(trace: &Trace, case: &Case) -> Result<Option<f64>, PaperError> {
+    let s = column(trace, &case.id, "controller.saturated")?;
+    Ok(trace
+        .time
+        .iter()
+        .zip(s)
+        .find(|(_, &v)| v != 0.0)
+        .map(|(&t, _)| t))
+}
+
+/// A compliance run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplianceSpec {
+    /// Controller.
+    pub controller: Controller,
+    /// Plant.
+    pub plant: PlantKind,
+    /// Frequency of `tau_ext`, Hz.
+    pub freq: f64,
+}
+
+/// What a compliance run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplianceRun {
+    /// What was run.
+    pub spec: ComplianceSpec,
+    /// Fit of `theta` (amplitude in rad).
+    pub theta: SineFit,
+    /// Fit of `theta_link`.
+    pub theta_link: SineFit,
+    /// `|theta|/|tau_ext|`, rad/(N m).
+    pub compliance: f64,
+    /// `|theta_link|/|tau_ext|`, rad/(N m).
+    pub compliance_link: f64,
+    /// First time `saturated` was true.
+    pub saturated_at: Option<f64>,
+    /// Down-sampled `theta`, `theta_link`, `tau_ext`.
+    pub series: Series,
+}
+
+/// The case of a compliance run.
+pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
+    let (_, stop) = window(config, spec.freq);
+    let mut plant = vec![("model", Param::Item(match spec.plant {
+        PlantKind::Rigid => "rigid",
+        PlantKind::TwoInertia => "two_inertia",
+    }))];
+    if spec.plant == PlantKind::Rigid {
+        plant.push(("J", Param::Real(spec.controller.params(true).jn)));
+        plant.push(("B", Param::Real(spec.controller.params(true).bn)));
+    }
+    Case {
+        id: format!(
+            "compliance_{}_{}_{}hz",
+            spec.plant.key(),
+            spec.controller.key(),
+            tag(spec.freq)
+        ),
+        algorithm: LoopDelay::GaussSeidel,
+        stop,
+        controller: vec![("q_mode", Param::Item(spec.controller.fmi_item()))],
+        plant,
+        theta_ref: Stimulus::Constant(0.0),
+        tau_ext: Stimulus::Sine {
+            amplitude: config.compliance_amplitude,
+            frequency: spec.freq,
+        },
+        record: vec![
+            "plant.theta",
+            "plant.theta_link",
+            "controller.tau",
+            "controller.d_hat",
+            "controller.saturated",
+        ],
+    }
+}
+
+/// Measures a compliance run.
+pub fn measure_compliance(
+    config: &Config,
+    spec: &ComplianceSpec,
+    case: &Case,
+    outcome: &RunOutcome,
+) -> Result<ComplianceRun, PaperError> {
+    let trace = finished(outcome, case)?;
+    let w = window(config, spec.freq);
+    let theta = fit(trace, case, "plant.theta", spec.freq, w)?;
+    let theta_link = fit(trace, case, "plant.theta_link", spec.freq, w)?;
+    let tau_ext: Vec<f64> = trace.time.iter().map(|&t| case.tau_ext.value(t)).collect();
+    let series = Series::of(
+        &trace.time,
+        vec![
+            ("theta".into(), column(trace, &case.id, "plant.theta")?.to_vec()),
+            (
+                "theta_link".into(),
+                column(trace, &case.id, "plant.theta_link")?.to_vec(),
+            ),
+            ("tau_ext".into(), tau_ext),
+        ],
+    );
+    Ok(ComplianceRun {
+        spec: spec.clone(),
+        compliance: theta.amplitude / config.compliance_amplitude,
+        compliance_link: theta_link.amplitude / config.compliance_amplitude,
+        theta,
+        theta_link,
+        saturated_at: any_saturated(trace, case)?,
+        series,
+    })
+}
+
+/// A tracking run (FSIC).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingSpec {
+    /// With the feedforward `F`.
+    pub feedforward: bool,
+    /// Plant inertia over `J_n`.
+    pub j_ratio: f64,
+    /// Frequency of `theta_ref`, Hz.
+    pub freq: f64,
+}
+
+/// What a tracking run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingRun {
+    /// What was run.
+    pub spec: TrackingSpec,
+    /// Fit of `theta`.
+    pub theta: SineFit,
+    /// `|theta|/|theta_ref|`.
+    pub ratio: f64,
+    /// Phase of `theta` against `theta_ref`, degrees.
+    pub phase_deg: f64,
+    /// RMS of `theta_ref - theta` over the fit window, rad.
+    pub rms_error: f64,
+    /// First time `saturated` was true.
+    pub saturated_at: Option<f64>,
+    /// Down-sampled `theta_ref`, `theta`, `error`.
+    pub series: Series,
+}
+
+/// The case of a tracking run.
+pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
+    let (_, stop) = window(config, spec.freq);
+    let p = Controller::Fsic.params(spec.feedforward);
+    Case {
+        id: format!(
+            "tracking_j{}_{}_{}hz",
+            tag(spec.j_ratio),
+            if spec.feedforward { "ff" } else { "noff" },
+            tag(spec.freq)
+        ),
+        algorithm: LoopDelay::GaussSeidel,
+        stop,
+        controller: vec![
+            ("q_mode", Param::Item(Controller::Fsic.fmi_item())),
+            ("feedforward", Param::Bool(spec.feedforward)),
+        ],
+        plant: vec![
+            ("model", Param::Item("rigid")),
+            ("J", Param::Real(spec.j_ratio * p.jn)),
+            ("B", Param::Real(p.bn)),
+        ],
+        theta_ref: Stimulus::Sine {
+            amplitude: config.tracking_amplitude,
+            frequency: spec.freq,
+        },
+        tau_ext: Stimulus::Constant(0.0),
+        record: vec![
+            "plant.theta",
+            "controller.tau",
+            "controller.u_ff",
+            "controller.saturated",
+        ],
+    }
+}
+
+/// Measures a tracking run.
+pub fn measure_tracking(
+    config: &Config,
+    spec: &TrackingSpec,
+    case: &Case,
+    outcome: &RunOutcome,
+) -> Result<TrackingRun, PaperError> {
+    let trace = finished(outcome, case)?;
+    let w = window(config, spec.freq);
+    let theta = fit(trace, case, "plant.theta", spec.freq, w)?;
+    let th = column(trace, &case.id, "plant.theta")?;
+    let reference: Vec<f64> = trace.time.iter().map(|&t| case.theta_ref.value(t)).collect();
+    let error: Vec<f64> = reference.iter().zip(th).map(|(r, y)| r - y).collect();
+    let rms_error = rms(&trace.time, &error, w.0, w.1).ok_or_else(|| PaperError::Fit {
+        case: case.id.clone(),
+        signal: "error".into(),
+        message: "no samples in the window".into(),
+    })?;
+    let series = Series::of(
+        &trace.time,
+        vec![
+            ("theta_ref".into(), reference),
+            ("theta".into(), th.to_vec()),
+            ("error".into(), error),
+        ],
+    );
+    Ok(TrackingRun {
+        spec: spec.clone(),
+        ratio: theta.amplitude / config.tracking_amplitude,
+        phase_deg: theta.phase.to_degrees(),
+        theta,
+        rms_error,
+        saturated_at: any_saturated(trace, case)?,
+        series,
+    })
+}
+
+/// Why a stability run is made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StabilityRole {
+    /// Confirms an analytic boundary from one side: `J/J_n = factor * bound`.
+    Boundary {
+        /// The upper or the lower boundary.
+        upper: bool,
+        /// The analytic boundary, `J/J_n`.
+        bound: f64,
+        /// 0.9 or 1.1.
+        factor: f64,
+    },
+    /// A point of the co-simulated stability map.
+    Map,
+}
+
+/// A stability run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StabilitySpec {
+    /// Controller.
+    pub controller: Controller,
+    /// Master algorithm.
+    pub algorithm: LoopDelay,
+    /// Plant inertia over `J_n`.
+    pub j_ratio: f64,
+    /// Why.
+    pub role: StabilityRole,
+    /// The sampled-loop analysis says stable.
+    pub expected_stable: bool,
+}
+
+/// The verdict of the FSIC-MATH section 6 criterion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The tail envelope fell below 0.1x the offset.
+    Stable,
+    /// Exceeded 10x the offset, saturated, ended early or failed.
+    Unstable,
+    /// Neither.
+    Undecided,
+}
+
+impl Verdict {
+    /// Word in the tables.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Stable => "stable",
+            Verdict::Unstable => "unstable",
+            Verdict::Undecided => "undecided",
+        }
+    }
+}
+
+/// What a stability run showed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StabilityRun {
+    /// What was run.
+    pub spec: StabilitySpec,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Why, in words (the first event that decided it).
+    pub reason: String,
+    /// `max |theta|` over the run.
+    pub max_abs: f64,
+    /// `max |theta|` over the last 5 s.
+    pub tail_envelope: f64,
+    /// First time `saturated` was true.
+    pub saturated_at: Option<f64>,
+    /// Last recorded time.
+    pub end_time: f64,
+}
+
+impl StabilityRun {
+    /// The verdict is the analysis's.
+    pub fn agrees(&self) -> bool {
+        match self.verdict {
+            Verdict::Stable => self.spec.expected_stable,
+            Verdict::Unstable => !self.spec.expected_stable,
+            Verdict::Undecided => false,
+        }
+    }
+}
+
+/// The case of a stability run.
+pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
+    let p = spec.controller.params(true);
+    let role = match spec.role {
+        StabilityRole::Boundary { upper, factor, .. } => {
+            format!("{}{}", if upper { "upper" } else { "lower" }, tag(factor))
+        }
+        StabilityRole::Map => "map".to_string(),
+    };
+    Case {
+        id: format!(
+            "stability_{}_{}_{}_j{}",
+            algorithm_name(spec.algorithm),
+            spec.controller.key(),
+            role,
+            tag((spec.j_ratio * 1e6).round() / 1e6)
+        ),
+        algorithm: spec.algorithm,
+        stop: config.stability_stop,
+        controller: vec![("q_mode", Param::Item(spec.controller.fmi_item()))],
+        plant: vec![
+            ("model", Param::Item("rigid")),
+            ("J", Param::Real(spec.j_ratio * p.jn)),
+            ("B", Param::Real(p.bn)),
+            ("theta0", Param::Real(config.stability_offset)),
+        ],
+        theta_ref: Stimulus::Constant(0.0),
+        tau_ext: Stimulus::Constant(0.0),
+        record: vec!["plant.theta", "controller.saturated"],
+    }
+}
+
+/// Applies the criterion to a stability run.
+pub fn judge_stability(
+    config: &Config,
+    spec: &StabilitySpec,
+    case: &Case,
+    outcome: &RunOutcome,
+) -> Result<StabilityRun, PaperError> {
+    let (trace, failure) = match outcome {
+        RunOutcome::Finished(t) => (t, None),
+        RunOutcome::Failed { trace, message } => (trace, Some(message.as_str())),
+    };
+    let offset = config.stability_offset;
+    let theta = column(trace, &case.id, "plant.theta")?;
+    let saturated_at = any_saturated(trace, case)?;
+    let max_abs = theta
+        .iter()
+        .fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY });
+    let exceeded_at = trace
+        .time
+        .iter()
+        .zip(theta)
+        .find(|(_, v)| !(v.abs() <= 10.0 * offset))
+        .map(|(&t, _)| t);
+    let tail_start = case.stop - 5.0;
+    let tail_envelope = trace
+        .time
+        .iter()
+        .zip(theta)
+        .filter(|(&t, _)| t >= tail_start - 1e-9)
+        .fold(0.0f64, |m, (_, v)| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY });
+    let early = trace.end_time < case.stop - 0.5 * STEP;
+    // The earliest decisive event names the reason.
+    let mut events: Vec<(f64, String)> = Vec::new();
+    if let Some(t) = saturated_at {
+        events.push((t, format!("saturated at t = {t:.3} s")));
+    }
+    if let Some(t) = exceeded_at {
+        events.push((t, format!("|theta| > 10x offset at t = {t:.3} s")));
+    }
+    if let Some(m) = failure {
+        events.push((trace.end_time, format!("run failed at t = {:.3} s: {m}", trace.end_time)));
+    } else if early {
+        events.push((trace.end_time, format!("run ended early at t = {:.3} s", trace.end_time)));
+    }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (verdict, reason) = if let Some((_, why)) = events.into_iter().next() {
+        (Verdict::Unstable, why)
+    } else if tail_envelope < 0.1 * offset {
+        (
+            Verdict::Stable,
+            format!("envelope of the last 5 s = {:.2e} x offset", tail_envelope / offset),
+        )
+    } else {
+        (
+            Verdict::Undecided,
+            format!(
+                "envelope of the last 5 s = {:.3} x offset, max |theta| = {:.3} x offset",
+                tail_envelope / offset,
+                max_abs / offset
+            ),
+        )
+    };
+    Ok(StabilityRun {
+        spec: spec.clone(),
+        verdict,
+        reason,
+        max_abs,
+        tail_envelope,
+        saturated_at,
+        end_time: trace.end_time,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(stop: f64, theta: impl Fn(f64) -> f64, saturated_from: Option<f64>) -> Trace {
+        let n = (stop / STEP).round() as usize;
+        let time: Vec<f64> = (0..=n).map(|k| k as f64 * STEP).collect();
+        let th = time.iter().map(|&t| theta(t)).collect();
+        let sat = time
+            .iter()
+            .map(|&t| f64::from(u8::from(saturated_from.is_some_and(|s| t >= s))))
+            .collect();
+        Trace {
+            end_time: *time.last().unwrap(),
+            time,
+            columns: vec![
+                ("plant.theta".into(), th),
+                ("controller.saturated".into(), sat),
+            ],
+            warnings: Vec::new(),
+        }
+    }
+
+    fn spec(expected_stable: bool) -> StabilitySpec {
+        StabilitySpec {
+            controller: Controller::Fsic,
+            algorithm: LoopDelay::GaussSeidel,
+            j_ratio: 1.0,
+            role: StabilityRole::Map,
+            expected_stable,
+        }
+    }
+
+    #[test]
+    fn the_stability_criterion() {
+        let config = Config {
+            stability_stop: 20.0,
+            ..Config::paper()
+        };
+        let case = stability_case(&config, &spec(true));
+        assert_eq!(case.stop, 20.0);
+        let judge = |t: Trace| judge_stability(&config, &spec(true), &case, &RunOutcome::Finished(t)).unwrap();
+        // Decaying from the offset: stable.
+        let r = judge(trace(20.0, |t| 0.01 * (-t).exp(), None));
+        assert_eq!(r.verdict, Verdict::Stable, "{r:?}");
+        assert!(r.agrees());
+        // A slow decay that is still at 0.2x the offset at the end: undecided.
+        let r = judge(trace(20.0, |t| 0.01 * (-t / 12.0).exp(), None));
+        assert_eq!(r.verdict, Verdict::Undecided, "{r:?}");
+        assert!(!r.agrees());
+        // A limit cycle held by the clamp: unstable as soon as it saturates.
+        let r = judge(trace(20.0, |t| 0.02 * (50.0 * t).sin(), Some(0.2)));
+        assert_eq!(r.verdict, Verdict::Unstable);
+        assert!(r.reason.contains("saturated at t = 0.200"), "{}", r.reason);
+        // Growth past 10x the offset.
+        let r = judge(trace(20.0, |t| 0.01 * (0.2 * t).exp(), None));
+        assert_eq!(r.verdict, Verdict::Unstable);
+        assert!(r.reason.contains("10x"), "{}", r.reason);
+        // An early end.
+        let r = judge(trace(12.0, |_| 0.0, None));
+        assert_eq!(r.verdict, Verdict::Unstable);
+        assert!(r.reason.contains("ended early"), "{}", r.reason);
+        // A failed run.
+        let failed = RunOutcome::Failed {
+            trace: trace(3.0, |_| 0.0, None),
+            message: "plant: fmi2DoStep failed".into(),
+        };
+        let r = judge_stability(&config, &spec(false), &case, &failed).unwrap();
+        assert_eq!(r.verdict, Verdict::Unstable);
+        assert!(r.agrees() && r.reason.contains("fmi2DoStep"), "{}", r.reason);
+    }
+
+    #[test]
+    fn windows_hold_whole_periods() {
+        let c = Config::paper();
+        assert_eq!(window(&c, 0.1), (5.0, 15.0));
+        assert_eq!(window(&c, 2.0), (5.0, 10.0));
+        let (a, b) = window(&c, 0.7);
+        assert!((b - a - 4.0 / 0.7).abs() < 1e-12);
+        assert_eq!(window(&c, 0.4), (5.0, 10.0));
+    }
+
+    #[test]
+    fn case_names_and_parameters() {
+        let c = Config::paper();
+        let case = compliance_case(
+            &c,
+            &ComplianceSpec {
+                controller: Controller::Conventional,
+                plant: PlantKind::TwoInertia,
+                freq: 0.4,
+            },
+        );
+        assert_eq!(case.id, "compliance_two_inertia_conventional_0p4hz");
+        assert_eq!(case.plant, vec![("model", Param::Item("two_inertia"))]);
+        let case = tracking_case(
+            &c,
+            &TrackingSpec {
+                feedforward: false,
+                j_ratio: 2.0,
+                freq: 1.0,
+            },
+        );
+        assert_eq!(case.id, "tracking_j2_noff_1hz");
+        assert!(case.plant.contains(&("J", Param::Real(2.0 * 0.00892))));
+        assert!(case.controller.contains(&("feedforward", Param::Bool(false))));
+        let s = StabilitySpec {
+            role: StabilityRole::Boundary {
+                upper: false,
+                bound: 0.0514,
+                factor: 0.9,
+            },
+            j_ratio: 0.9 * 0.0514,
+            ..spec(false)
+        };
+        let case = stability_case(&c, &s);
+        assert_eq!(case.id, "stability_gauss-seidel_fsic_lower0p9_j0p04626");
+        assert!(case.plant.contains(&("theta0", Param::Real(0.01))));
+    }
+
+    #[test]
+    fn tags() {
+        assert_eq!(tag(0.4), "0p4");
+        assert_eq!(tag(2.0), "2");
+        assert_eq!(tag(-1.5), "m1p5");
+    }
+}
