@@ -15,8 +15,8 @@
 
 pub mod analysis;
 pub mod controller;
-pub mod lti;
 pub mod fmu;
+pub mod lti;
 
 pub use fmu::FsicControllerFmu;
 
