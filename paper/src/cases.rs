@@ -124,6 +124,52 @@ impl Fmus {
     }
 }
 
+/// Start values of the two-inertia plant that the report quotes, read from the packaged
+/// plant's model description (so the report follows the FMU, not a copy of its defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantDefaults {
+    /// Motor-side Coulomb friction, N m.
+    pub fc_m: f64,
+    /// Link-side Coulomb friction, N m.
+    pub fc_l: f64,
+    /// Static over Coulomb friction.
+    pub fs_ratio: f64,
+    /// Stribeck velocity, rad/s.
+    pub v_s: f64,
+    /// Total backlash, rad.
+    pub backlash: f64,
+    /// Belt stiffness, N m/rad.
+    pub k_belt: f64,
+}
+
+impl PlantDefaults {
+    /// Reads the start values from `plant` (a `joint_plant.fmu`).
+    pub fn read(plant: &Path) -> Result<PlantDefaults, PaperError> {
+        let (md, _) =
+            harness::loader::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
+                path: plant.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        let start = |name: &str| -> Result<f64, PaperError> {
+            match md.variable(name).map(|v| &v.ty) {
+                Some(model_description::VariableType::Real { start: Some(x), .. }) => Ok(*x),
+                _ => Err(PaperError::ResultFile {
+                    path: plant.to_path_buf(),
+                    message: format!("no Real variable \"{name}\" with a start value"),
+                }),
+            }
+        };
+        Ok(PlantDefaults {
+            fc_m: start("Fc_m")?,
+            fc_l: start("Fc_l")?,
+            fs_ratio: start("Fs_ratio")?,
+            v_s: start("v_s")?,
+            backlash: start("backlash")?,
+            k_belt: start("k_belt")?,
+        })
+    }
+}
+
 /// The stability-map grid of the analytic shading and the co-simulated sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapGrid {
@@ -153,6 +199,9 @@ pub struct Config {
     pub compliance_amplitude: f64,
     /// Also run the compliance experiment on the two-inertia plant.
     pub nonlinear: bool,
+    /// Also run it on the two-inertia plant without friction, without backlash and without
+    /// both, to attribute its departure from the linear analysis.
+    pub attribution: bool,
     /// Tracking experiment: frequencies of `theta_ref`, Hz.
     pub tracking_freqs: Vec<f64>,
     /// Amplitude of `theta_ref`, rad.
@@ -192,6 +241,7 @@ impl Config {
             compliance_freqs: vec![0.1, 0.4, 0.7, 1.0, 2.0],
             compliance_amplitude: 0.5,
             nonlinear: true,
+            attribution: true,
             tracking_freqs: vec![0.1, 0.4, 0.7, 1.0],
             tracking_amplitude: 0.5,
             tracking_inertia_ratios: vec![1.0, 2.0],
@@ -314,7 +364,11 @@ mod tests {
         assert!(e.contains("frequency = -1"), "{e}");
         let mut c = Config::paper();
         c.stability_stop = 4.0;
-        assert!(c.validate().unwrap_err().to_string().contains("stability_stop"));
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("stability_stop"));
         let mut c = Config::paper();
         c.workers = 0;
         assert!(c.validate().unwrap_err().to_string().contains("workers"));

@@ -19,9 +19,9 @@ pub enum PaperError {
     Harness {
         /// The run's name.
         case: String,
-        /// The harness error.
+        /// The harness error (boxed: it is large, and rare).
         #[source]
-        source: harness::app::AppError,
+        source: Box<harness::app::AppError>,
         /// The failing FMU's last log lines.
         details: Vec<String>,
     },

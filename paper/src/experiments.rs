@@ -30,19 +30,76 @@ pub const DECIMATE: usize = 10;
 /// Which plant a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PlantKind {
-    /// The rigid linear model, with `J = ratio J_n`.
+    /// The rigid linear model `J = J_n`, `B = B_n`.
     Rigid,
     /// The two-inertia belt drive with friction and backlash (its defaults).
     TwoInertia,
+    /// The two-inertia plant without Coulomb and static friction (`Fc_m = Fc_l = 0`).
+    NoFriction,
+    /// The two-inertia plant without backlash (`backlash = 0`).
+    NoBacklash,
+    /// The two-inertia plant without either.
+    NoFrictionNoBacklash,
 }
 
 impl PlantKind {
+    /// The two-inertia variants that take one nonlinearity out at a time, to attribute the
+    /// departure from the linear analysis.
+    pub const ATTRIBUTION: [PlantKind; 3] = [
+        PlantKind::NoFriction,
+        PlantKind::NoBacklash,
+        PlantKind::NoFrictionNoBacklash,
+    ];
+
     /// Name in files and tables.
     pub fn key(self) -> &'static str {
         match self {
             PlantKind::Rigid => "rigid",
             PlantKind::TwoInertia => "two_inertia",
+            PlantKind::NoFriction => "two_inertia_no_friction",
+            PlantKind::NoBacklash => "two_inertia_no_backlash",
+            PlantKind::NoFrictionNoBacklash => "two_inertia_no_friction_no_backlash",
         }
+    }
+
+    /// Name in the report.
+    pub fn label(self) -> &'static str {
+        match self {
+            PlantKind::Rigid => "rigid",
+            PlantKind::TwoInertia => "two-inertia",
+            PlantKind::NoFriction => "two-inertia without friction",
+            PlantKind::NoBacklash => "two-inertia without backlash",
+            PlantKind::NoFrictionNoBacklash => "two-inertia without friction and backlash",
+        }
+    }
+
+    /// The plant FMU's parameters (besides its defaults).
+    pub fn params(self) -> Vec<(&'static str, Param)> {
+        let p = Controller::Fsic.params(true);
+        let no_friction = [("Fc_m", Param::Real(0.0)), ("Fc_l", Param::Real(0.0))];
+        let no_backlash = [("backlash", Param::Real(0.0))];
+        let mut v = vec![(
+            "model",
+            Param::Item(if self == PlantKind::Rigid {
+                "rigid"
+            } else {
+                "two_inertia"
+            }),
+        )];
+        match self {
+            PlantKind::Rigid => {
+                v.push(("J", Param::Real(p.jn)));
+                v.push(("B", Param::Real(p.bn)));
+            }
+            PlantKind::TwoInertia => {}
+            PlantKind::NoFriction => v.extend(no_friction),
+            PlantKind::NoBacklash => v.extend(no_backlash),
+            PlantKind::NoFrictionNoBacklash => {
+                v.extend(no_friction);
+                v.extend(no_backlash);
+            }
+        }
+        v
     }
 }
 
@@ -51,9 +108,21 @@ pub fn tag(x: f64) -> String {
     format!("{x}").replace('.', "p").replace('-', "m")
 }
 
-/// The fit window `[start, stop)` and the stop time of a sine experiment at `f`.
+/// The fit window `[start, stop)` and the stop time of a sine experiment at `f`: the smallest
+/// number of whole periods that lasts at least `fit_min` and also spans a whole number of
+/// steps (so that the samples cover each phase of the sine equally, which the RMS of the error
+/// needs; 0.7 Hz takes 7 periods = 10 s), or, if none within 64 periods does, the smallest
+/// number of periods lasting `fit_min`.
 pub fn window(config: &Config, f: f64) -> (f64, f64) {
-    let periods = (config.fit_min * f - 1e-9).ceil().max(1.0);
+    let first = (config.fit_min * f - 1e-9).ceil().max(1.0);
+    let whole_steps = |n: f64| {
+        let steps = n / (f * STEP);
+        (steps - steps.round()).abs() < 1e-6
+    };
+    let periods = (0..64)
+        .map(|k| first + k as f64)
+        .find(|&n| whole_steps(n))
+        .unwrap_or(first);
     (config.settle, config.settle + periods / f)
 }
 
@@ -112,7 +181,13 @@ fn finished<'o>(outcome: &'o RunOutcome, case: &Case) -> Result<&'o Trace, Paper
     }
 }
 
-fn fit(trace: &Trace, case: &Case, name: &str, f: f64, w: (f64, f64)) -> Result<SineFit, PaperError> {
+fn fit(
+    trace: &Trace,
+    case: &Case,
+    name: &str,
+    f: f64,
+    w: (f64, f64),
+) -> Result<SineFit, PaperError> {
     let y = column(trace, &case.id, name)?;
     fit_sine(&trace.time, y, f, w.0, w.1).map_err(|e| PaperError::Fit {
         case: case.id.clone(),
@@ -164,14 +239,7 @@ pub struct ComplianceRun {
 /// The case of a compliance run.
 pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
     let (_, stop) = window(config, spec.freq);
-    let mut plant = vec![("model", Param::Item(match spec.plant {
-        PlantKind::Rigid => "rigid",
-        PlantKind::TwoInertia => "two_inertia",
-    }))];
-    if spec.plant == PlantKind::Rigid {
-        plant.push(("J", Param::Real(spec.controller.params(true).jn)));
-        plant.push(("B", Param::Real(spec.controller.params(true).bn)));
-    }
+    let plant = spec.plant.params();
     Case {
         id: format!(
             "compliance_{}_{}_{}hz",
@@ -213,7 +281,10 @@ pub fn measure_compliance(
     let series = Series::of(
         &trace.time,
         vec![
-            ("theta".into(), column(trace, &case.id, "plant.theta")?.to_vec()),
+            (
+                "theta".into(),
+                column(trace, &case.id, "plant.theta")?.to_vec(),
+            ),
             (
                 "theta_link".into(),
                 column(trace, &case.id, "plant.theta_link")?.to_vec(),
@@ -309,7 +380,11 @@ pub fn measure_tracking(
     let w = window(config, spec.freq);
     let theta = fit(trace, case, "plant.theta", spec.freq, w)?;
     let th = column(trace, &case.id, "plant.theta")?;
-    let reference: Vec<f64> = trace.time.iter().map(|&t| case.theta_ref.value(t)).collect();
+    let reference: Vec<f64> = trace
+        .time
+        .iter()
+        .map(|&t| case.theta_ref.value(t))
+        .collect();
     let error: Vec<f64> = reference.iter().zip(th).map(|(r, y)| r - y).collect();
     let rms_error = rms(&trace.time, &error, w.0, w.1).ok_or_else(|| PaperError::Fit {
         case: case.id.clone(),
@@ -464,14 +539,18 @@ pub fn judge_stability(
     let offset = config.stability_offset;
     let theta = column(trace, &case.id, "plant.theta")?;
     let saturated_at = any_saturated(trace, case)?;
-    let max_abs = theta
-        .iter()
-        .fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY });
+    let max_abs = theta.iter().fold(0.0f64, |m, v| {
+        if v.is_finite() {
+            m.max(v.abs())
+        } else {
+            f64::INFINITY
+        }
+    });
     let exceeded_at = trace
         .time
         .iter()
         .zip(theta)
-        .find(|(_, v)| !(v.abs() <= 10.0 * offset))
+        .find(|(_, v)| v.is_nan() || v.abs() > 10.0 * offset)
         .map(|(&t, _)| t);
     let tail_start = case.stop - 5.0;
     let tail_envelope = trace
@@ -479,7 +558,13 @@ pub fn judge_stability(
         .iter()
         .zip(theta)
         .filter(|(&t, _)| t >= tail_start - 1e-9)
-        .fold(0.0f64, |m, (_, v)| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY });
+        .fold(0.0f64, |m, (_, v)| {
+            if v.is_finite() {
+                m.max(v.abs())
+            } else {
+                f64::INFINITY
+            }
+        });
     let early = trace.end_time < case.stop - 0.5 * STEP;
     // The earliest decisive event names the reason.
     let mut events: Vec<(f64, String)> = Vec::new();
@@ -490,9 +575,15 @@ pub fn judge_stability(
         events.push((t, format!("|theta| > 10x offset at t = {t:.3} s")));
     }
     if let Some(m) = failure {
-        events.push((trace.end_time, format!("run failed at t = {:.3} s: {m}", trace.end_time)));
+        events.push((
+            trace.end_time,
+            format!("run failed at t = {:.3} s: {m}", trace.end_time),
+        ));
     } else if early {
-        events.push((trace.end_time, format!("run ended early at t = {:.3} s", trace.end_time)));
+        events.push((
+            trace.end_time,
+            format!("run ended early at t = {:.3} s", trace.end_time),
+        ));
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (verdict, reason) = if let Some((_, why)) = events.into_iter().next() {
@@ -500,7 +591,10 @@ pub fn judge_stability(
     } else if tail_envelope < 0.1 * offset {
         (
             Verdict::Stable,
-            format!("envelope of the last 5 s = {:.2e} x offset", tail_envelope / offset),
+            format!(
+                "envelope of the last 5 s = {:.2e} x offset",
+                tail_envelope / offset
+            ),
         )
     } else {
         (
@@ -564,7 +658,9 @@ mod tests {
         };
         let case = stability_case(&config, &spec(true));
         assert_eq!(case.stop, 20.0);
-        let judge = |t: Trace| judge_stability(&config, &spec(true), &case, &RunOutcome::Finished(t)).unwrap();
+        let judge = |t: Trace| {
+            judge_stability(&config, &spec(true), &case, &RunOutcome::Finished(t)).unwrap()
+        };
         // Decaying from the offset: stable.
         let r = judge(trace(20.0, |t| 0.01 * (-t).exp(), None));
         assert_eq!(r.verdict, Verdict::Stable, "{r:?}");
@@ -592,7 +688,11 @@ mod tests {
         };
         let r = judge_stability(&config, &spec(false), &case, &failed).unwrap();
         assert_eq!(r.verdict, Verdict::Unstable);
-        assert!(r.agrees() && r.reason.contains("fmi2DoStep"), "{}", r.reason);
+        assert!(
+            r.agrees() && r.reason.contains("fmi2DoStep"),
+            "{}",
+            r.reason
+        );
     }
 
     #[test]
@@ -601,7 +701,10 @@ mod tests {
         assert_eq!(window(&c, 0.1), (5.0, 15.0));
         assert_eq!(window(&c, 2.0), (5.0, 10.0));
         let (a, b) = window(&c, 0.7);
-        assert!((b - a - 4.0 / 0.7).abs() < 1e-12);
+        assert!((b - a - 10.0).abs() < 1e-12, "{b}");
+        // No whole number of steps within 64 periods: the shortest whole-period window.
+        let (a, b) = window(&c, 0.3001);
+        assert!((b - a - 2.0 / 0.3001).abs() < 1e-12, "{b}");
         assert_eq!(window(&c, 0.4), (5.0, 10.0));
     }
 
@@ -618,6 +721,19 @@ mod tests {
         );
         assert_eq!(case.id, "compliance_two_inertia_conventional_0p4hz");
         assert_eq!(case.plant, vec![("model", Param::Item("two_inertia"))]);
+        assert_eq!(
+            PlantKind::NoFrictionNoBacklash.params(),
+            vec![
+                ("model", Param::Item("two_inertia")),
+                ("Fc_m", Param::Real(0.0)),
+                ("Fc_l", Param::Real(0.0)),
+                ("backlash", Param::Real(0.0)),
+            ]
+        );
+        assert_eq!(
+            PlantKind::Rigid.params()[0],
+            ("model", Param::Item("rigid"))
+        );
         let case = tracking_case(
             &c,
             &TrackingSpec {
@@ -628,7 +744,9 @@ mod tests {
         );
         assert_eq!(case.id, "tracking_j2_noff_1hz");
         assert!(case.plant.contains(&("J", Param::Real(2.0 * 0.00892))));
-        assert!(case.controller.contains(&("feedforward", Param::Bool(false))));
+        assert!(case
+            .controller
+            .contains(&("feedforward", Param::Bool(false))));
         let s = StabilitySpec {
             role: StabilityRole::Boundary {
                 upper: false,

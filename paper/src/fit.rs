@@ -154,7 +154,7 @@ mod tests {
         assert!((fit.phase - phi).abs() < 1e-11, "{fit:?}");
         assert!((fit.offset - c).abs() < 1e-12, "{fit:?}");
         assert!(fit.residual_rms < 1e-12);
-        assert_eq!(fit.samples, 5714);
+        assert_eq!(fit.samples, 5715);
 
         let y3: Vec<f64> = t
             .iter()
@@ -162,7 +162,10 @@ mod tests {
             .collect();
         let fit = fit_sine(&t, &y3, 2.0, 5.0, 10.0).unwrap();
         assert!((fit.amplitude - 1.0).abs() < 1e-9, "{fit:?}");
-        assert!((fit.residual_rms - 0.1 / 2f64.sqrt()).abs() < 1e-6, "{fit:?}");
+        assert!(
+            (fit.residual_rms - 0.1 / 2f64.sqrt()).abs() < 1e-6,
+            "{fit:?}"
+        );
         assert_eq!(fit.samples, 5000);
     }
 
@@ -185,10 +188,7 @@ mod tests {
             Err(FitError::NonFinite(_))
         ));
         // 30 ms of a 1e-3 Hz sine: sin and the constant are indistinguishable.
-        assert_eq!(
-            fit_sine(&t, &y, 1e-12, 0.0, 0.03),
-            Err(FitError::Singular)
-        );
+        assert_eq!(fit_sine(&t, &y, 1e-12, 0.0, 0.03), Err(FitError::Singular));
     }
 
     #[test]

@@ -11,6 +11,8 @@
 //!   (fmpy, libcosim, PythonFMU) in a virtual environment `.venv/` inside the repository,
 //!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
 //!   the pins changed.
+//! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
+//!   paper's analysis and co-simulated experiments, written to `results/paper/`.
 
 mod package;
 mod python;
@@ -37,6 +39,12 @@ enum Cmd {
         /// Extra arguments passed to pytest (for example `-k simulate`).
         #[arg(last = true)]
         pytest_args: Vec<String>,
+    },
+    /// Package the FMUs, then run the paper's analysis and experiments into results/paper/.
+    Paper {
+        /// Extra arguments passed to the paper binary (for example `--keep-runs`).
+        #[arg(last = true)]
+        paper_args: Vec<String>,
     },
 }
 
@@ -76,6 +84,7 @@ fn main() -> ExitCode {
             }
         }),
         Cmd::Test { pytest_args } => test(&pytest_args),
+        Cmd::Paper { paper_args } => paper(&paper_args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -99,4 +108,30 @@ fn test(pytest_args: &[String]) -> Result<()> {
         .env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_PYTHON", &python))?;
     python::run_pytest(&python, fmu_dir, pytest_args)
+}
+
+fn paper(paper_args: &[String]) -> Result<()> {
+    let fmus = package::package_all()?;
+    let fmu_dir = fmus
+        .first()
+        .and_then(|p| p.parent())
+        .context("no FMU was packaged")?;
+    // The paper binary gets a target directory of its own: its dependencies enable other
+    // features of crates the FMUs share (num-traits' `default`, through plotters), so building
+    // it where the FMUs are built would rebuild the controller crate on every alternation
+    // between `package` and `paper`.
+    let target = fmu_dir
+        .parent()
+        .context("the FMU directory has no parent")?
+        .join("paper");
+    let out = workspace_root().join("results").join("paper");
+    run(cargo()
+        .args(["run", "--release", "--package", "paper", "--target-dir"])
+        .arg(&target)
+        .arg("--")
+        .arg("--fmu-dir")
+        .arg(fmu_dir)
+        .arg("--out")
+        .arg(&out)
+        .args(paper_args))
 }

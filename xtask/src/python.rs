@@ -50,7 +50,14 @@ pub fn run_pytest(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()>
     let root = workspace_root();
     let mut cmd = Command::new(python);
     cmd.current_dir(&root)
-        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
+        .args([
+            "-m",
+            "pytest",
+            "tests/python",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+        ])
         .args(extra)
         .env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_PYTHON", python);

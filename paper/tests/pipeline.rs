@@ -1,0 +1,238 @@
+//! The whole pipeline on a reduced grid, on the packaged FMUs, into a temporary directory: the
+//! co-simulated numbers of tables 1 and 3 are checked against the analysis and against the
+//! oracle values of FSIC-MATH section 4, which were computed independently of this code.
+//!
+//! The FMUs are looked up in `$FSIC_FMU_DIR` (set by `cargo xtask test`), else in
+//! `<workspace>/target/fmu`.
+
+use std::path::PathBuf;
+
+use fsic_controller::analysis::LoopDelay;
+use paper::cases::{Config, Controller, MapGrid, PlantDefaults};
+use paper::experiments::{StabilityRole, Verdict};
+use paper::PaperError;
+
+fn fmu_dir() -> PathBuf {
+    let dir = std::env::var_os("FSIC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
+    for name in ["fsic_controller.fmu", "joint_plant.fmu"] {
+        assert!(
+            dir.join(name).is_file(),
+            "{} is missing: run `cargo xtask package` first (or `cargo xtask test`), or set \
+             FSIC_FMU_DIR to the directory of the packaged FMUs",
+            dir.join(name).display()
+        );
+    }
+    dir
+}
+
+fn reduced() -> Config {
+    Config {
+        compliance_freqs: vec![0.4, 2.0],
+        attribution: false,
+        tracking_freqs: vec![0.4],
+        map: MapGrid {
+            j_range: (0.01, 100.0),
+            j_cells: 8,
+            b_range: (0.5, 2.0),
+            b_cells: 2,
+            b_lines: 2,
+            cosim_ratios: vec![1.0],
+        },
+        progress: false,
+        ..Config::paper()
+    }
+}
+
+/// FSIC-MATH section 4, `|Y/D|` at 0.4 and 2 Hz.
+const COMPLIANCE_ORACLE: [(Controller, f64, f64); 4] = [
+    (Controller::Pd, 0.2516, 0.0744),
+    (Controller::Conventional, 0.03325, 0.04125),
+    (Controller::Fsic, 0.3263, 0.1587),
+    (Controller::Fspac, 0.4594, 0.0315),
+];
+
+/// FSIC-MATH section 4, the 1 kHz rows: (controller, Gauss-Seidel lower, upper, Jacobi lower,
+/// upper), as printed there.
+type OracleRow = (Controller, f64, Option<f64>, f64, Option<f64>);
+const STABILITY_ORACLE: [OracleRow; 3] = [
+    (Controller::Pd, 0.0514, None, 0.1294, None),
+    (
+        Controller::Conventional,
+        0.0607,
+        Some(54.77),
+        0.1529,
+        Some(53.72),
+    ),
+    (Controller::Fsic, 0.0383, Some(34.46), 0.0972, Some(34.25)),
+];
+
+fn close_printed(got: f64, printed: f64) -> bool {
+    // Within half a unit of the last decimal printed.
+    let text = format!("{printed}");
+    let decimals = text.split('.').nth(1).map_or(0, str::len) as i32;
+    (got - printed).abs() <= 0.5 * 10f64.powi(-decimals) * 1.0001
+}
+
+#[test]
+fn reduced_pipeline_reproduces_tables_1_and_3() {
+    let out = tempfile::TempDir::new().unwrap();
+    let config = reduced();
+    let results = paper::run(&config, &fmu_dir(), out.path()).unwrap();
+
+    // Table 1: every controller at both frequencies, rigid and two-inertia.
+    assert_eq!(results.compliance.len(), 8);
+    for r in &results.compliance {
+        let (d, c) = (r.rel_diff_discrete(), r.rel_diff_continuous());
+        assert!(
+            d.abs() < 0.02 && c.abs() < 0.02,
+            "{:?} {} Hz: {d} {c}",
+            r.controller,
+            r.freq
+        );
+        // The sampled analysis is what the co-simulation computes: only the fit separates them.
+        assert!(d.abs() < 1e-3, "{:?} {} Hz: {d}", r.controller, r.freq);
+        let (_, at04, at2) = COMPLIANCE_ORACLE
+            .iter()
+            .find(|o| o.0 == r.controller)
+            .copied()
+            .unwrap();
+        let oracle = if r.freq == 0.4 { at04 } else { at2 };
+        let rel = r.linear.compliance / oracle - 1.0;
+        assert!(
+            rel.abs() < 0.02,
+            "{:?} {} Hz: {} vs oracle {oracle}",
+            r.controller,
+            r.freq,
+            r.linear.compliance
+        );
+        assert!(r.linear.saturated_at.is_none());
+        let n = r.nonlinear.as_ref().expect("two-inertia run");
+        assert!(n.compliance.is_finite() && n.compliance > 0.0);
+        assert!(n.compliance_link.is_finite() && n.compliance_link > 0.0);
+        // Friction and backlash move the two-inertia plant away from the linear one, but by
+        // less than a factor of two at these frequencies.
+        let ratio = n.compliance / r.linear.compliance;
+        assert!(
+            (0.5..2.0).contains(&ratio),
+            "{:?} {}: {ratio}",
+            r.controller,
+            r.freq
+        );
+        assert!(r.attribution.is_empty());
+    }
+
+    // Table 3: the analytic boundaries are the oracle's, and each 0.9x/1.1x co-simulation
+    // lands on the side the analysis puts it.
+    assert_eq!(results.stability.len(), 6);
+    for row in &results.stability {
+        let (_, gl, gu, jl, ju) = STABILITY_ORACLE
+            .iter()
+            .find(|o| o.0 == row.controller)
+            .copied()
+            .unwrap();
+        let (want_lower, want_upper) = match row.algorithm {
+            LoopDelay::GaussSeidel => (gl, gu),
+            LoopDelay::Jacobi => (jl, ju),
+        };
+        let range = row.ranges.discrete(row.algorithm);
+        let lower = range.lower.expect("a lower boundary");
+        assert!(close_printed(lower, want_lower), "{row:?}");
+        match (range.upper, want_upper) {
+            (Some(u), Some(w)) => assert!(close_printed(u, w), "{row:?}"),
+            (None, None) => {}
+            other => panic!("{:?} {:?}: upper {other:?}", row.controller, row.algorithm),
+        }
+        let bounds = 1 + usize::from(want_upper.is_some());
+        assert_eq!(row.runs.len(), 2 * bounds, "{row:?}");
+        for run in &row.runs {
+            let StabilityRole::Boundary { upper, factor, .. } = run.spec.role else {
+                panic!("not a boundary run: {run:?}");
+            };
+            // Below a lower boundary and above an upper one: unstable.
+            let should_be_stable = (factor > 1.0) != upper;
+            assert_eq!(run.spec.expected_stable, should_be_stable, "{run:?}");
+            assert!(
+                run.agrees(),
+                "{:?} {:?} {}x: {} ({})",
+                run.spec.controller,
+                run.spec.algorithm,
+                factor,
+                run.verdict.word(),
+                run.reason
+            );
+            assert_ne!(run.verdict, Verdict::Undecided);
+        }
+    }
+    for run in &results.map_runs {
+        assert!(run.agrees() && run.verdict == Verdict::Stable, "{run:?}");
+    }
+
+    // Table 2 on the reduced grid: co-simulated next to the sampled analysis.
+    assert_eq!(results.tracking.len(), 4);
+    for r in &results.tracking {
+        let a = &r.analytic.tracking.discrete;
+        assert!((r.run.ratio - a.mag).abs() < 1e-4, "{r:?}");
+        assert!(
+            paper::fit::wrap_deg(r.run.phase_deg - a.phase_deg).abs() < 0.05,
+            "{r:?}"
+        );
+        let rms = r.analytic_rms(config.tracking_amplitude, true);
+        assert!((r.run.rms_error - rms).abs() < 1e-5, "{r:?}");
+    }
+
+    // The files: every one listed exists, the report names the tables, the SVGs are SVG.
+    assert!(results.files.iter().any(|f| f.as_os_str() == "report.md"));
+    for f in &results.files {
+        let path = out.path().join(f);
+        let meta = std::fs::metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(meta.len() > 0, "{} is empty", path.display());
+        if f.extension().is_some_and(|e| e == "svg") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(
+                text.contains("<svg") && text.trim_end().ends_with("</svg>"),
+                "{}",
+                path.display()
+            );
+        }
+    }
+    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    for heading in [
+        "## Table 1",
+        "## Table 2",
+        "## Table 3",
+        "## Table 4",
+        "## Where the nonlinear plant departs",
+    ] {
+        assert!(report.contains(heading), "report.md lacks {heading}");
+    }
+    let table1 = std::fs::read_to_string(out.path().join("table1_compliance.csv")).unwrap();
+    assert_eq!(table1.lines().count(), 1 + 8);
+    // One scenario file per co-simulation, rerunnable with the harness.
+    let scenarios = std::fs::read_dir(out.path().join("scenarios"))
+        .unwrap()
+        .count();
+    assert_eq!(scenarios, results.timings.runs);
+}
+
+#[test]
+fn plant_defaults_come_from_the_packaged_plant() {
+    let d = PlantDefaults::read(&fmu_dir().join("joint_plant.fmu")).unwrap();
+    // FSIC-MATH section 5.
+    assert_eq!((d.fc_m, d.fc_l, d.fs_ratio, d.v_s), (0.02, 0.08, 1.5, 0.05));
+    assert_eq!((d.backlash, d.k_belt), (1e-3, 2000.0));
+}
+
+#[test]
+fn a_missing_fmu_directory_is_named() {
+    let out = tempfile::TempDir::new().unwrap();
+    let missing = out.path().join("no-fmus");
+    let e = paper::run(&reduced(), &missing, out.path()).unwrap_err();
+    assert!(matches!(e, PaperError::MissingFmu { .. }), "{e}");
+    assert!(e.to_string().contains("fsic_controller.fmu"), "{e}");
+    let mut bad = reduced();
+    bad.tracking_freqs = vec![0.0];
+    let e = paper::run(&bad, &fmu_dir(), out.path()).unwrap_err();
+    assert!(matches!(e, PaperError::Config(_)), "{e}");
+}
