@@ -155,7 +155,7 @@ impl Model for JointPlantFmu {
 referred to the link side. Inputs tau (command) and tau_ext (external torque on the link) are held \
 over each communication step; any step size is accepted. Outputs describe the end of the last step \
 and have no direct feedthrough.\n\n\
-model = 0 (rigid): J theta'' + B theta' = tau + tau_ext, integrated exactly (matrix exponential) for \
+model = 0 (rigid): J theta'' + B theta' = tau + tau_ext, integrated exactly (the closed form of the matrix exponential of the step) for \
 the held inputs; theta = theta_link, omega = omega_link, tau_belt = 0, tau_motor is the command \
 held over the last step and tau_friction the viscous torque B omega.\n\n\
 model = 1 (two-inertia): motor and link inertias coupled by a belt with backlash (no torque in the \
