@@ -249,8 +249,10 @@ pub unsafe fn simple<M: Model>(
     unsafe { guarded::<M, _>(c, function, Status::Error, body) }
 }
 
-macro_rules! get_fn {
-    ($(#[$m:meta])* $name:ident, $ty:ty, $method:ident, $fname:literal) => {
+/// The get and set functions of one base type: `$ptr` is the value array's pointer type and
+/// `$slicer` turns it into a slice (`slice_mut` for get, `slice` for set).
+macro_rules! access_fn {
+    ($(#[$m:meta])* $name:ident, $ptr:ty, $slicer:ident, $method:ident, $fname:literal) => {
         $(#[$m])*
         /// # Safety
         /// `c` a live instance; `vr` and `value` NULL or `nvr` valid elements.
@@ -258,7 +260,7 @@ macro_rules! get_fn {
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
             nvr: usize,
-            value: *mut $ty,
+            value: $ptr,
         ) -> Status {
             // SAFETY: forwarded contract.
             unsafe {
@@ -266,66 +268,39 @@ macro_rules! get_fn {
                     let Some(vrs) = slice(vr, nvr) else {
                         return null_array(inst, $fname, "vr[]", nvr);
                     };
-                    let Some(out) = slice_mut(value, nvr) else {
+                    let Some(values) = $slicer(value, nvr) else {
                         return null_array(inst, $fname, "value[]", nvr);
                     };
-                    inst.$method(vrs, out)
+                    inst.$method(vrs, values)
                 })
             }
         }
     };
 }
 
-macro_rules! set_fn {
-    ($(#[$m:meta])* $name:ident, $ty:ty, $method:ident, $fname:literal) => {
-        $(#[$m])*
-        /// # Safety
-        /// `c` a live instance; `vr` and `value` NULL or `nvr` valid elements.
-        pub unsafe fn $name<M: Model>(
-            c: Fmi2Component,
-            vr: *const Fmi2ValueReference,
-            nvr: usize,
-            value: *const $ty,
-        ) -> Status {
-            // SAFETY: forwarded contract.
-            unsafe {
-                guarded::<M, _>(c, $fname, Status::Error, |inst| {
-                    let Some(vrs) = slice(vr, nvr) else {
-                        return null_array(inst, $fname, "vr[]", nvr);
-                    };
-                    let Some(vals) = slice(value, nvr) else {
-                        return null_array(inst, $fname, "value[]", nvr);
-                    };
-                    inst.$method(vrs, vals)
-                })
-            }
-        }
-    };
-}
-
-get_fn!(
+access_fn!(
     /// fmi2GetReal.
-    get_real, f64, get_real, "fmi2GetReal"
+    get_real, *mut f64, slice_mut, get_real, "fmi2GetReal"
 );
-get_fn!(
+access_fn!(
     /// fmi2GetInteger.
-    get_integer, c_int, get_integer, "fmi2GetInteger"
+    get_integer, *mut c_int, slice_mut, get_integer, "fmi2GetInteger"
 );
-get_fn!(
+access_fn!(
     /// fmi2GetBoolean.
-    get_boolean, Fmi2Boolean, get_boolean, "fmi2GetBoolean"
+    get_boolean, *mut Fmi2Boolean, slice_mut, get_boolean, "fmi2GetBoolean"
 );
-set_fn!(
+access_fn!(
     /// fmi2SetReal.
-    set_real, f64, set_real, "fmi2SetReal"
+    set_real, *const f64, slice, set_real, "fmi2SetReal"
 );
-set_fn!(
+access_fn!(
     /// fmi2SetInteger.
-    set_integer, c_int, set_integer, "fmi2SetInteger"
+    set_integer, *const c_int, slice, set_integer, "fmi2SetInteger"
 );
-set_fn!(
+access_fn!(
     /// fmi2SetBoolean.
-    set_boolean, Fmi2Boolean, set_boolean, "fmi2SetBoolean"
+    set_boolean, *const Fmi2Boolean, slice, set_boolean, "fmi2SetBoolean"
 );
 
 /// fmi2GetString / fmi2SetString (no String variables: any value reference is refused).
