@@ -72,7 +72,12 @@ pub fn describe<M: Model>(
     for (vr, v) in vars.iter().enumerate() {
         let has_start = v.causality != Causality::Output;
         let ty = match v.kind {
-            Kind::Real { unit, start } => {
+            Kind::Real {
+                unit,
+                start,
+                min,
+                max,
+            } => {
                 if !unit.is_empty() && !units.iter().any(|u| u.name == unit) {
                     let e = si(unit).ok_or_else(|| DescribeError::UnknownUnit {
                         variable: v.name.to_string(),
@@ -98,17 +103,17 @@ pub fn describe<M: Model>(
                     declared_type: None,
                     unit: (!unit.is_empty()).then(|| unit.to_string()),
                     display_unit: None,
-                    min: None,
-                    max: None,
+                    min,
+                    max,
                     nominal: None,
                     start: has_start.then_some(start),
                     derivative: None,
                 }
             }
-            Kind::Integer { start } => VariableType::Integer {
+            Kind::Integer { start, min, max } => VariableType::Integer {
                 declared_type: None,
-                min: None,
-                max: None,
+                min,
+                max,
                 start: has_start.then_some(start),
             },
             Kind::Boolean { start } => VariableType::Boolean {
@@ -141,7 +146,7 @@ pub fn describe<M: Model>(
         model_variables.push(ScalarVariable {
             name: v.name.to_string(),
             value_reference: vr as u32,
-            description: (!v.description.is_empty()).then(|| v.description.to_string()),
+            description: variable_description(v),
             causality: v.causality,
             variability: v.variability,
             initial: (v.causality == Causality::Output).then_some(Initial::Calculated),
@@ -178,7 +183,7 @@ pub fn describe<M: Model>(
         version: Some(info.version.into()),
         copyright: None,
         license: Some("MIT OR Apache-2.0".into()),
-        generation_tool: Some(format!("fmi2 export layer {}", env!("CARGO_PKG_VERSION"))),
+        generation_tool: Some(generation_tool(&info)),
         generation_date_and_time: generation_time.map(str::to_string),
         variable_naming_convention: Some("flat".into()),
         number_of_event_indicators: None,
@@ -239,6 +244,41 @@ pub fn describe<M: Model>(
 }
 
 /// Current UTC time as an xs:dateTime (`YYYY-MM-DDThh:mm:ssZ`), or the time given by the
+/// The start of `generationTool`; the maths crate's build id follows it.
+const GENERATION_TOOL: &str = "fmi2 export layer";
+/// What separates the export layer's version from the build id in `generationTool`.
+const BUILD_ID_MARK: &str = "; maths build ";
+
+/// `generationTool`: the export layer's version and the maths crate's build id, e.g.
+/// `fmi2 export layer 0.1.0; maths build 0.1.0+0123456789abcdef`.
+fn generation_tool(info: &crate::ModelInfo) -> String {
+    format!(
+        "{GENERATION_TOOL} {}{BUILD_ID_MARK}{}",
+        env!("CARGO_PKG_VERSION"),
+        info.build_id
+    )
+}
+
+/// The maths crate's build id in a `generationTool` written by this layer, if it is one.
+pub fn build_id_of(generation_tool: &str) -> Option<&str> {
+    generation_tool
+        .strip_prefix(GENERATION_TOOL)?
+        .split_once(BUILD_ID_MARK)
+        .map(|(_, id)| id)
+}
+
+/// A variable's description; a parameter with a strict bound (which FMI's inclusive
+/// `min`/`max` cannot express) says so, e.g. `Inertia (must be > 0)`.
+fn variable_description(v: &crate::Variable) -> Option<String> {
+    let rule = v.range.and_then(|r| r.strict_rule());
+    match (v.description.is_empty(), rule) {
+        (true, None) => None,
+        (true, Some(rule)) => Some(format!("must be {rule}")),
+        (false, None) => Some(v.description.to_string()),
+        (false, Some(rule)) => Some(format!("{} (must be {rule})", v.description)),
+    }
+}
+
 /// `SOURCE_DATE_EPOCH` environment variable (reproducible builds).
 pub fn generation_time_now() -> String {
     let secs = std::env::var("SOURCE_DATE_EPOCH")

@@ -44,8 +44,9 @@ pub struct Instance<M: Model> {
     pub(crate) stop_time: Option<f64>,
     pub(crate) values: Values,
     scratch: Values,
-    pub(crate) model: M,
-    pub(crate) initialized: bool,
+    /// The model, built at fmi2ExitInitializationMode (none before: no default model is
+    /// built that the parameters would replace).
+    pub(crate) model: Option<M>,
     pub(crate) last: LastStep,
     resources: Option<PathBuf>,
 }
@@ -59,6 +60,19 @@ pub struct InstantiateArgs<'a> {
     pub callbacks: Option<CallbackFunctions>,
     pub visible: bool,
     pub logging_on: bool,
+}
+
+/// FMI's `min`/`max` check (both inclusive) of a value to be set.
+fn within<T: PartialOrd + std::fmt::Display>(
+    x: T,
+    min: Option<T>,
+    max: Option<T>,
+) -> Result<(), String> {
+    match (min, max) {
+        (Some(m), _) if x < m => Err(format!("{x} is below its min {m}")),
+        (_, Some(m)) if x > m => Err(format!("{x} is above its max {m}")),
+        _ => Ok(()),
+    }
 }
 
 fn tolerance(t: f64) -> f64 {
@@ -133,8 +147,7 @@ impl<M: Model> Instance<M> {
             stop_time: None,
             scratch: values.clone(),
             values,
-            model: M::new(),
-            initialized: false,
+            model: None,
             last: LastStep {
                 status: Status::Ok,
                 last_successful_time: 0.0,
@@ -166,9 +179,9 @@ impl<M: Model> Instance<M> {
         &self.values
     }
 
-    /// The model.
-    pub fn model(&self) -> &M {
-        &self.model
+    /// The model, once initialised.
+    pub fn model(&self) -> Option<&M> {
+        self.model.as_ref()
     }
 
     /// The resource directory from fmuResourceLocation, if one was given and understood.
@@ -298,7 +311,28 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.state = State::InitializationMode;
+        self.refresh_initial_outputs();
         Status::Ok
+    }
+
+    /// Inside initialisation mode, the outputs are those computed from the current start
+    /// values (as the InitialUnknowns declare): prepare a model from them and let it write its
+    /// outputs. While the parameters are invalid (the refusal comes at
+    /// fmi2ExitInitializationMode) the outputs show their declared start values.
+    fn refresh_initial_outputs(&mut self) {
+        if self.state != State::InitializationMode {
+            return;
+        }
+        match M::prepare(&self.values) {
+            Ok(model) => model.write_outputs(&mut self.values),
+            Err(_) => {
+                for (slot, var) in self.values.slots_mut().iter_mut().zip(M::VARIABLES) {
+                    if var.causality == Causality::Output {
+                        *slot = Value::start(&var.kind);
+                    }
+                }
+            }
+        }
     }
 
     /// fmi2ExitInitializationMode: check every parameter, then build the model. A bad
@@ -308,15 +342,12 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(Call::ExitInitializationMode, F) {
             return s;
         }
-        if let Err(e) = M::check(&self.values) {
-            return self.model_error(F, format_args!("invalid parameter: {e}"));
-        }
-        let mut model = M::new();
-        if let Err(e) = model.initialize(&mut self.values) {
-            return self.model_error(F, format_args!("{e}"));
-        }
-        self.model = model;
-        self.initialized = true;
+        let model = match M::prepare(&self.values) {
+            Ok(m) => m,
+            Err(e) => return self.model_error(F, format_args!("invalid parameter: {e}")),
+        };
+        model.write_outputs(&mut self.values);
+        self.model = Some(model);
         self.time = self.start_time;
         self.last = LastStep {
             status: Status::Ok,
@@ -346,8 +377,7 @@ impl<M: Model> Instance<M> {
         }
         self.values = Values::start(M::VARIABLES);
         self.scratch.copy_from(&self.values);
-        self.model = M::new();
-        self.initialized = false;
+        self.model = None;
         self.poisoned = false;
         self.state = State::Instantiated;
         self.time = 0.0;
@@ -512,26 +542,36 @@ impl<M: Model> Instance<M> {
             }
         }
         if tuning {
-            if let Err(e) = M::check(&self.scratch) {
-                return self.usage(function, format_args!("refused: {e}"));
-            }
+            let prepared = match self.model.as_ref() {
+                Some(model) => model.prepare_retune(&self.scratch),
+                None => return self.model_error(function, format_args!("no model to retune")),
+            };
+            let tuning = match prepared {
+                Ok(t) => t,
+                Err(e) => return self.usage(function, format_args!("refused: {e}")),
+            };
             self.values.copy_from(&self.scratch);
-            if let Err(e) = self.model.retune(&self.values) {
-                return self.model_error(function, format_args!("{e}"));
+            if let Some(model) = self.model.as_mut() {
+                model.apply_retune(tuning);
             }
             self.event(format_args!(
                 "{function}: parameters retuned at t = {}",
                 self.time
             ));
         }
+        self.refresh_initial_outputs();
         Status::Ok
     }
 
     /// fmi2SetReal. NaN and infinities are refused.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         self.set_slots("fmi2SetReal", vrs, |i, var| match var.kind {
-            Kind::Real { .. } if values[i].is_finite() => Ok(Value::Real(values[i])),
-            Kind::Real { .. } => Err(format!("{} is not a finite value", values[i])),
+            Kind::Real { .. } if !values[i].is_finite() => {
+                Err(format!("{} is not a finite value", values[i]))
+            }
+            Kind::Real { min, max, .. } => {
+                within(values[i], min, max).map(|()| Value::Real(values[i]))
+            }
             _ => Err(format!("is not a Real ({:?})", var.kind)),
         })
     }
@@ -540,7 +580,9 @@ impl<M: Model> Instance<M> {
     /// of its items).
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         self.set_slots("fmi2SetInteger", vrs, |i, var| match var.kind {
-            Kind::Integer { .. } => Ok(Value::Integer(values[i])),
+            Kind::Integer { min, max, .. } => {
+                within(values[i], min, max).map(|()| Value::Integer(values[i]))
+            }
             Kind::Enumeration { type_name, .. } => {
                 let items = M::INFO
                     .enumerations
@@ -608,7 +650,10 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        match self.model.do_step(&mut self.values, t, h) {
+        let Some(model) = self.model.as_mut() else {
+            return self.model_error(F, format_args!("the model was not initialised"));
+        };
+        match model.do_step(&mut self.values, t, h) {
             Ok(StepOutcome::Complete) => {
                 self.time = t + h;
                 self.last = LastStep {

@@ -30,8 +30,12 @@ pub use describe::{describe, documentation_html, DescribeError};
 pub use instance::Instance;
 pub use logger::{Category, Logger};
 pub use machine::State;
+pub use param_table;
 pub use types::Status;
-pub use variable::{boolean, enumeration, integer, real, Kind, Value, Values, Variable};
+pub use variable::{
+    boolean, enumeration, integer, integer_in, real, DeclaredRange, Kind, SlotType, Value, Values,
+    Variable, Vr,
+};
 
 /// One item of an Enumeration type.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +65,10 @@ pub struct ModelInfo {
     pub default_start_time: f64,
     pub default_stop_time: f64,
     pub default_step_size: f64,
+    /// Written to `generationTool` (not part of the GUID's input): the build id of the maths
+    /// crate the model is made of, so that a consumer linking that crate can refuse an FMU
+    /// built from other maths.
+    pub build_id: &'static str,
     pub enumerations: &'static [EnumerationType],
     /// Paragraphs for `documentation/index.html` (plain text; blank lines separate paragraphs).
     pub documentation: &'static str,
@@ -92,6 +100,16 @@ pub enum StepError {
 
 /// A non-physical or inconsistent parameter set. `message` names the variable and its value;
 /// `variable` is the name alone, for programs.
+///
+/// ```compile_fail
+/// // Using a variable as another type than declared is a compile error.
+/// fmi2::declare_variables! {
+///     mod vr;
+///     static VARS;
+///     parameters: ();
+///     Y: bool = fmi2::Variable::output("y", fmi2::real("", 0.0), "a Real"),
+/// }
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct ParameterError {
@@ -104,25 +122,33 @@ pub struct ParameterError {
 /// The layer owns the [`Values`] (every variable, indexed by value reference) and passes them
 /// in; the model owns whatever it derives from them (filters, integrator state). `Clone` is
 /// what fmi2GetFMUstate stores.
+///
+/// Parameters are prepared once: [`Model::prepare`] validates them and builds the model, and
+/// a retune is validated and built by [`Model::prepare_retune`] and then applied by
+/// [`Model::apply_retune`], which cannot fail. No model exists before initialisation.
 pub trait Model: Clone + Send + Sized + 'static {
     /// Everything but the variables.
     const INFO: ModelInfo;
     /// The variable table; a value reference is a position in it.
     const VARIABLES: &'static [Variable];
+    /// What a checked change of tunable parameters builds, ready to apply.
+    type Tuning;
 
-    /// A model before initialisation (start values not yet checked).
-    fn new() -> Self;
+    /// Validate every parameter in `values` and build the model from them, before its first
+    /// step. Used at fmi2ExitInitializationMode, for the outputs shown in initialisation
+    /// mode, and to restore an FMU state.
+    fn prepare(values: &Values) -> Result<Self, ParameterError>;
 
-    /// Check a parameter set: at fmi2ExitInitializationMode for all parameters, and before a
-    /// tunable parameter is changed between steps (on a scratch copy holding the new values).
-    fn check(values: &Values) -> Result<(), ParameterError>;
+    /// Write the outputs the model shows now into `values` (after [`Model::prepare`], the
+    /// initial outputs).
+    fn write_outputs(&self, values: &mut Values);
 
-    /// fmi2ExitInitializationMode, after [`Model::check`] passed: build what the parameters
-    /// define and write the initial outputs.
-    fn initialize(&mut self, values: &mut Values) -> Result<(), String>;
+    /// Tunable parameters are to change between steps to `values`: validate them and build
+    /// what they define, changing nothing. Must not allocate on success.
+    fn prepare_retune(&self, values: &Values) -> Result<Self::Tuning, ParameterError>;
 
-    /// Tunable parameters changed between steps (already checked): rebuild without allocating.
-    fn retune(&mut self, values: &Values) -> Result<(), String>;
+    /// Apply a prepared retune. Must not allocate.
+    fn apply_retune(&mut self, tuning: Self::Tuning);
 
     /// fmi2DoStep from `t` to `t + h`, inputs as set before the call. Must not allocate. On
     /// [`StepError::Usage`] the model must have changed nothing.
@@ -132,7 +158,7 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn state_len(&self) -> usize;
     /// The model's internal state (everything not in [`Values`]) as `state_len()` words.
     fn save_state(&self, out: &mut [f64]);
-    /// Restore [`Model::save_state`] words into an initialised model: rebuild what `values`
-    /// define, then load the words, so that the model continues bit-identically.
-    fn load_state(&mut self, values: &Values, words: &[f64]) -> Result<(), String>;
+    /// Load [`Model::save_state`] words into a freshly prepared model, so that it continues
+    /// bit-identically.
+    fn load_state(&mut self, words: &[f64]) -> Result<(), String>;
 }

@@ -40,8 +40,8 @@ pub struct Snapshot<M: Model> {
     start_time: f64,
     stop_time: Option<f64>,
     values: Values,
-    model: M,
-    initialized: bool,
+    /// The model, once initialised.
+    model: Option<M>,
     last: LastStep,
 }
 
@@ -55,7 +55,6 @@ impl<M: Model> Snapshot<M> {
             stop_time: inst.stop_time,
             values: inst.values.clone(),
             model: inst.model.clone(),
-            initialized: inst.initialized,
             last: inst.last,
         }
     }
@@ -67,7 +66,6 @@ impl<M: Model> Snapshot<M> {
         self.stop_time = inst.stop_time;
         self.values.copy_from(&inst.values);
         self.model.clone_from(&inst.model);
-        self.initialized = inst.initialized;
         self.last = inst.last;
     }
 
@@ -78,7 +76,6 @@ impl<M: Model> Snapshot<M> {
         inst.stop_time = self.stop_time;
         inst.values.copy_from(&self.values);
         inst.model.clone_from(&self.model);
-        inst.initialized = self.initialized;
         inst.last = self.last;
     }
 
@@ -90,7 +87,7 @@ impl<M: Model> Snapshot<M> {
         w.extend_from_slice(&layout_hash::<M>().to_le_bytes());
         w.extend_from_slice(&0u64.to_le_bytes()); // total length, patched below
         w.push(self.state.code());
-        w.push(self.initialized as u8);
+        w.push(self.model.is_some() as u8);
         w.push(self.last.terminated as u8);
         w.push(status_code(self.last.status));
         w.push(self.stop_time.is_some() as u8);
@@ -112,14 +109,10 @@ impl<M: Model> Snapshot<M> {
             };
             w.extend_from_slice(&bits.to_le_bytes());
         }
-        let n = if self.initialized {
-            self.model.state_len()
-        } else {
-            0
-        };
+        let n = self.model.as_ref().map_or(0, M::state_len);
         let mut words = vec![0.0; n];
-        if self.initialized {
-            self.model.save_state(&mut words);
+        if let Some(model) = &self.model {
+            model.save_state(&mut words);
         }
         w.extend_from_slice(&(n as u32).to_le_bytes());
         for x in words {
@@ -210,13 +203,16 @@ impl<M: Model> Snapshot<M> {
         if r.pos != bytes.len() - 8 {
             return Err("trailing bytes after the model state".into());
         }
-        let mut model = M::new();
-        if initialized {
-            M::check(&values).map_err(|e| format!("the state holds an invalid parameter: {e}"))?;
-            model.load_state(&values, &words)?;
+        let model = if initialized {
+            let mut model = M::prepare(&values)
+                .map_err(|e| format!("the state holds an invalid parameter: {e}"))?;
+            model.load_state(&words)?;
+            Some(model)
         } else if nwords != 0 {
             return Err("an uninitialised state must not carry model words".into());
-        }
+        } else {
+            None
+        };
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             state,
@@ -225,7 +221,6 @@ impl<M: Model> Snapshot<M> {
             stop_time: has_stop.then_some(stop),
             values,
             model,
-            initialized,
             last: LastStep {
                 status,
                 last_successful_time,

@@ -1,12 +1,22 @@
 //! The variable table: the one place where an FMU declares a variable. Its value reference
 //! (the position in the table), its XML entry, its start value and its documentation all come
 //! from one [`Variable`] entry written with [`declare_variables!`](crate::declare_variables).
+//! Parameters are not declared here at all: they come from the maths crate's
+//! [`param_table::ParamSet`] table and are appended after the inputs and outputs by
+//! [`table`], with causality `parameter`, `fixed` or `tunable`, `min`/`max` from their range.
 //!
 //! Values live in one slot per variable ([`Values`]), so value references are unique across
-//! base types and a get/set of the wrong type is caught by a tag check instead of aliasing
-//! another variable.
+//! base types and a get/set of the wrong type through the C interface is caught by a tag check
+//! instead of aliasing another variable. Inside the FMU, value references are typed
+//! ([`Vr<f64>`], [`Vr<i32>`], [`Vr<bool>`]) and checked against the table at compile time, so
+//! using a variable as the wrong type is a compile error.
+
+#![forbid(unsafe_code)]
+
+use std::marker::PhantomData;
 
 pub use model_description::{Causality, Variability};
+use param_table::{Field, Param, ParamSet, ParamValue, Range};
 
 /// The type of a variable and its start (or pre-initialisation) value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,9 +25,17 @@ pub enum Kind {
     Real {
         unit: &'static str,
         start: f64,
+        /// FMI `min` (inclusive).
+        min: Option<f64>,
+        /// FMI `max` (inclusive).
+        max: Option<f64>,
     },
     Integer {
         start: i32,
+        /// FMI `min` (inclusive).
+        min: Option<i32>,
+        /// FMI `max` (inclusive).
+        max: Option<i32>,
     },
     Boolean {
         start: bool,
@@ -31,11 +49,28 @@ pub enum Kind {
 
 /// A Real variable of this unit with this start value.
 pub const fn real(unit: &'static str, start: f64) -> Kind {
-    Kind::Real { unit, start }
+    Kind::Real {
+        unit,
+        start,
+        min: None,
+        max: None,
+    }
 }
 /// An Integer variable with this start value.
 pub const fn integer(start: i32) -> Kind {
-    Kind::Integer { start }
+    Kind::Integer {
+        start,
+        min: None,
+        max: None,
+    }
+}
+/// An Integer variable with this start value and inclusive `min`/`max`.
+pub const fn integer_in(start: i32, min: i32, max: i32) -> Kind {
+    Kind::Integer {
+        start,
+        min: Some(min),
+        max: Some(max),
+    }
 }
 /// A Boolean variable with this start value.
 pub const fn boolean(start: bool) -> Kind {
@@ -57,6 +92,31 @@ pub struct Variable {
     /// For outputs: the parameters (by name) whose start values the initial value of this output
     /// is computed from, written as the InitialUnknowns `dependencies`.
     pub initial_dependencies: &'static [&'static str],
+    /// For parameters: the range as the maths crate declares it. FMI's `min`/`max` (in
+    /// [`Kind`]) are inclusive; a strict bound is checked when the model is prepared, and the
+    /// model description states it in the variable's description.
+    pub range: Option<DeclaredRange>,
+}
+
+/// A parameter's range with its strictness, as declared in the maths crate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DeclaredRange {
+    Real(Range<f64>),
+    Integer(Range<i32>),
+}
+
+impl DeclaredRange {
+    /// The rule in words when a bound is strict (`> 0`, `in [0, 0.333)`), which FMI's
+    /// inclusive `min`/`max` cannot say.
+    pub fn strict_rule(&self) -> Option<String> {
+        match self {
+            DeclaredRange::Real(r) if r.min.is_strict() || r.max.is_strict() => Some(r.to_string()),
+            DeclaredRange::Integer(r) if r.min.is_strict() || r.max.is_strict() => {
+                Some(r.to_string())
+            }
+            _ => None,
+        }
+    }
 }
 
 impl Variable {
@@ -69,6 +129,7 @@ impl Variable {
             variability: Variability::Fixed,
             kind,
             initial_dependencies: &[],
+            range: None,
         }
     }
 
@@ -84,6 +145,7 @@ impl Variable {
             },
             kind,
             initial_dependencies: &[],
+            range: None,
         }
     }
 
@@ -101,6 +163,7 @@ impl Variable {
             },
             kind,
             initial_dependencies: &[],
+            range: None,
         }
     }
 
@@ -127,10 +190,10 @@ pub enum Value {
 }
 
 impl Value {
-    fn start(kind: &Kind) -> Value {
+    pub(crate) fn start(kind: &Kind) -> Value {
         match *kind {
             Kind::Real { start, .. } => Value::Real(start),
-            Kind::Integer { start } | Kind::Enumeration { start, .. } => Value::Integer(start),
+            Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => Value::Integer(start),
             Kind::Boolean { start } => Value::Boolean(start),
         }
     }
@@ -193,87 +256,291 @@ impl Values {
         self.slots.copy_from_slice(&other.slots);
     }
 
-    /// A Real value.
-    pub fn real(&self, vr: u32) -> f64 {
-        match self.slots[vr as usize] {
-            Value::Real(x) => x,
-            other => panic!("value reference {vr} is not a Real but {other:?}"),
-        }
+    /// The value of a typed value reference.
+    pub fn get_typed<T: SlotType>(&self, vr: Vr<T>) -> T {
+        T::read(self.slots[vr.index()])
     }
 
-    /// An Integer or Enumeration value.
-    pub fn integer(&self, vr: u32) -> i32 {
-        match self.slots[vr as usize] {
-            Value::Integer(x) => x,
-            other => panic!("value reference {vr} is not an Integer but {other:?}"),
-        }
+    /// Store the value of a typed value reference.
+    pub fn set_typed<T: SlotType>(&mut self, vr: Vr<T>, x: T) {
+        self.slots[vr.index()] = T::write(x);
+    }
+
+    /// A Real value.
+    pub fn real(&self, vr: Vr<f64>) -> f64 {
+        self.get_typed(vr)
+    }
+
+    /// An Integer value.
+    pub fn integer(&self, vr: Vr<i32>) -> i32 {
+        self.get_typed(vr)
     }
 
     /// A Boolean value.
-    pub fn boolean(&self, vr: u32) -> bool {
-        match self.slots[vr as usize] {
-            Value::Boolean(x) => x,
-            other => panic!("value reference {vr} is not a Boolean but {other:?}"),
-        }
+    pub fn boolean(&self, vr: Vr<bool>) -> bool {
+        self.get_typed(vr)
     }
 
     /// Store a Real value.
-    pub fn set_real(&mut self, vr: u32, x: f64) {
-        match &mut self.slots[vr as usize] {
-            Value::Real(slot) => *slot = x,
-            other => panic!("value reference {vr} is not a Real but {other:?}"),
-        }
+    pub fn set_real(&mut self, vr: Vr<f64>, x: f64) {
+        self.set_typed(vr, x)
     }
 
-    /// Store an Integer or Enumeration value.
-    pub fn set_integer(&mut self, vr: u32, x: i32) {
-        match &mut self.slots[vr as usize] {
-            Value::Integer(slot) => *slot = x,
-            other => panic!("value reference {vr} is not an Integer but {other:?}"),
-        }
+    /// Store an Integer value.
+    pub fn set_integer(&mut self, vr: Vr<i32>, x: i32) {
+        self.set_typed(vr, x)
     }
 
     /// Store a Boolean value.
-    pub fn set_boolean(&mut self, vr: u32, x: bool) {
-        match &mut self.slots[vr as usize] {
-            Value::Boolean(slot) => *slot = x,
-            other => panic!("value reference {vr} is not a Boolean but {other:?}"),
+    pub fn set_boolean(&mut self, vr: Vr<bool>, x: bool) {
+        self.set_typed(vr, x)
+    }
+
+    /// The parameter set `P` held in the slots from value reference `first` on, in the order
+    /// of `P::TABLE` (as [`table`] laid them out). A value the field cannot hold (a mode
+    /// outside its list) is refused with the parameter's name.
+    pub fn params<P: ParamSet>(&self, first: u32) -> Result<P, param_table::RangeError> {
+        let mut p = P::DEFAULT;
+        for (i, param) in P::TABLE.iter().enumerate() {
+            let v = match self.slots[first as usize + i] {
+                Value::Real(x) => ParamValue::Real(x),
+                Value::Integer(x) => ParamValue::Integer(x),
+                Value::Boolean(x) => ParamValue::Boolean(x),
+            };
+            param.set(&mut p, v)?;
+        }
+        Ok(p)
+    }
+}
+
+/// The Rust type of a slot: `f64` (Real), `i32` (Integer), `bool` (Boolean).
+pub trait SlotType: Copy + sealed::Sealed {
+    /// Read a slot. A [`Vr`] of this type can only be made for a slot of this type (checked
+    /// when the table is compiled), so the other arms are never taken; they read as zero.
+    fn read(v: Value) -> Self;
+    /// The slot holding `x`.
+    fn write(x: Self) -> Value;
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for i32 {}
+    impl Sealed for bool {}
+}
+
+impl SlotType for f64 {
+    fn read(v: Value) -> f64 {
+        match v {
+            Value::Real(x) => x,
+            _ => 0.0,
+        }
+    }
+    fn write(x: f64) -> Value {
+        Value::Real(x)
+    }
+}
+
+impl SlotType for i32 {
+    fn read(v: Value) -> i32 {
+        match v {
+            Value::Integer(x) => x,
+            _ => 0,
+        }
+    }
+    fn write(x: i32) -> Value {
+        Value::Integer(x)
+    }
+}
+
+impl SlotType for bool {
+    fn read(v: Value) -> bool {
+        match v {
+            Value::Boolean(x) => x,
+            _ => false,
+        }
+    }
+    fn write(x: bool) -> Value {
+        Value::Boolean(x)
+    }
+}
+
+/// A value reference of a variable of Rust type `T`, made only by [`declare_variables!`]
+/// (crate::declare_variables) through `Vr::<T>::checked`, which fails to compile when the
+/// table's variable at that position is of another type.
+#[derive(Debug, PartialEq, Eq)]
+pub struct Vr<T>(u32, PhantomData<T>);
+
+impl<T> Clone for Vr<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Vr<T> {}
+
+impl<T> Vr<T> {
+    /// The value reference.
+    pub const fn get(self) -> u32 {
+        self.0
+    }
+
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl Vr<f64> {
+    /// The Real at `pos` of `table`; a compile error (const panic) when it is not a Real.
+    pub const fn checked(table: &[Variable], pos: usize) -> Self {
+        assert!(
+            matches!(table[pos].kind, Kind::Real { .. }),
+            "declared f64 but the variable is not a Real"
+        );
+        Vr(pos as u32, PhantomData)
+    }
+}
+
+impl Vr<i32> {
+    /// The Integer at `pos` of `table`; a compile error (const panic) when it is not an
+    /// Integer.
+    pub const fn checked(table: &[Variable], pos: usize) -> Self {
+        assert!(
+            matches!(table[pos].kind, Kind::Integer { .. }),
+            "declared i32 but the variable is not an Integer"
+        );
+        Vr(pos as u32, PhantomData)
+    }
+}
+
+impl Vr<bool> {
+    /// The Boolean at `pos` of `table`; a compile error (const panic) when it is not a
+    /// Boolean.
+    pub const fn checked(table: &[Variable], pos: usize) -> Self {
+        assert!(
+            matches!(table[pos].kind, Kind::Boolean { .. }),
+            "declared bool but the variable is not a Boolean"
+        );
+        Vr(pos as u32, PhantomData)
+    }
+}
+
+impl Variable {
+    /// The FMI parameter of a maths crate's parameter declaration: causality `parameter`,
+    /// variability `tunable` or `fixed`, start at the default, `min`/`max` from the range.
+    pub const fn from_param<P>(p: &Param<P>) -> Variable {
+        let (kind, range) = match p.field {
+            Field::Real { default, range, .. } => (
+                Kind::Real {
+                    unit: p.unit,
+                    start: default,
+                    min: range.min.value(),
+                    max: range.max.value(),
+                },
+                Some(DeclaredRange::Real(range)),
+            ),
+            Field::Integer { default, range, .. } => (
+                Kind::Integer {
+                    start: default,
+                    min: range.min.value(),
+                    max: range.max.value(),
+                },
+                Some(DeclaredRange::Integer(range)),
+            ),
+            Field::Boolean { default, .. } => (Kind::Boolean { start: default }, None),
+        };
+        Variable {
+            name: p.name,
+            description: p.description,
+            causality: Causality::Parameter,
+            variability: if p.tunable {
+                Variability::Tunable
+            } else {
+                Variability::Fixed
+            },
+            kind,
+            initial_dependencies: &[],
+            range,
         }
     }
 }
 
-/// Declare an FMU's variable table once.
+/// The value reference of the variable called `name` in `table` (for tests and tools; the
+/// model itself uses the typed references of [`declare_variables!`](crate::declare_variables)).
+pub fn value_reference(table: &[Variable], name: &str) -> Option<u32> {
+    table.iter().position(|v| v.name == name).map(|i| i as u32)
+}
+
+/// The whole variable table of an FMU: its inputs and outputs `io`, then one parameter per
+/// entry of `P::TABLE`, in that order. `N` must be `io.len() + P::TABLE.len()` (a compile
+/// error otherwise, when used in a `static`).
+pub const fn table<const N: usize, P>(io: &[Variable], params: &[Param<P>]) -> [Variable; N] {
+    assert!(
+        N == io.len() + params.len(),
+        "table length is not inputs/outputs plus parameters"
+    );
+    let mut out = [Variable::input("", boolean(false), ""); N];
+    let mut i = 0;
+    while i < io.len() {
+        out[i] = io[i];
+        i += 1;
+    }
+    let mut j = 0;
+    while j < params.len() {
+        out[i + j] = Variable::from_param(&params[j]);
+        j += 1;
+    }
+    out
+}
+
+/// Declare an FMU's variable table once: its inputs and outputs here, its parameters from
+/// the maths crate's parameter struct.
 ///
 /// ```ignore
 /// fmi2::declare_variables! {
 ///     /// Value references of the joint plant.
 ///     pub mod vr;
 ///     pub static VARIABLES;
-///     TAU = Variable::input("tau", real("N.m", 0.0), "Motor torque command"),
-///     THETA = Variable::output("theta", real("rad", 0.0), "Measured angle"),
+///     parameters: joint::PlantParams;
+///     TAU: f64 = Variable::input("tau", real("N.m", 0.0), "Motor torque command"),
+///     THETA: f64 = Variable::output("theta", real("rad", 0.0), "Measured angle"),
 /// }
 /// ```
-/// expands to `pub mod vr { pub const TAU: u32 = 0; pub const THETA: u32 = 1; pub const LEN: usize = 2; }` and
-/// `pub static VARIABLES: &[Variable] = &[..]` in the same order, so a value reference is the
-/// position of its declaration and cannot drift from the table.
+/// expands to `pub mod vr { pub const TAU: Vr<f64> = ..; pub const THETA: Vr<f64> = ..;
+/// pub const PARAMETERS: u32 = 2; pub const LEN: usize = 2 + parameters; }` and
+/// `pub static VARIABLES: [Variable; LEN]`, the inputs and outputs in order, then the
+/// parameters in the order of their table. A value reference is the position of its
+/// declaration and cannot drift from the table, and a typed value reference whose type is
+/// not the variable's is a compile error.
 #[macro_export]
 macro_rules! declare_variables {
     (
         $(#[$modmeta:meta])* $modvis:vis mod $module:ident;
         $tablevis:vis static $table:ident;
-        $($name:ident = $decl:expr),+ $(,)?
+        parameters: $params:ty;
+        $($name:ident : $ty:ty = $decl:expr),+ $(,)?
     ) => {
         $(#[$modmeta])*
         #[allow(non_upper_case_globals, dead_code)]
         $modvis mod $module {
+            #[allow(unused_imports)]
+            use super::*;
             #[allow(non_camel_case_types, clippy::upper_case_acronyms, dead_code)]
             #[repr(u32)]
             enum Position { $($name),+ }
-            $(pub const $name: u32 = Position::$name as u32;)+
-            /// Number of declared variables.
-            pub const LEN: usize = [$(stringify!($name)),+].len();
+            /// The inputs and outputs, in declaration order.
+            pub(super) const IO: &[$crate::Variable] = &[$($decl),+];
+            $(pub const $name: $crate::Vr<$ty> =
+                $crate::Vr::<$ty>::checked(IO, Position::$name as usize);)+
+            /// Value reference of the first parameter; the parameters follow in table order.
+            pub const PARAMETERS: u32 = IO.len() as u32;
+            /// Number of variables.
+            pub const LEN: usize =
+                IO.len() + <$params as $crate::param_table::ParamSet>::TABLE.len();
         }
-        $tablevis static $table: &[$crate::Variable] = &[$($decl),+];
+        $tablevis static $table: [$crate::Variable; $module::LEN] = $crate::variable::table(
+            $module::IO,
+            <$params as $crate::param_table::ParamSet>::TABLE,
+        );
     };
 }
 
@@ -281,36 +548,95 @@ macro_rules! declare_variables {
 mod tests {
     use super::*;
 
+    param_table::params! {
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Demo {
+            a: real = 1.5, "a", "s", Range::POSITIVE, tunable, "a";
+            n: integer = 2, "n", "", Range::between(0, 3), fixed, "n";
+        }
+    }
+
     crate::declare_variables! {
         mod vr;
         static TABLE;
-        A = Variable::parameter("a", real("s", 1.5), "a").tunable(),
-        B = Variable::input("b", integer(3), "b"),
-        C = Variable::output("c", boolean(true), "c"),
+        parameters: Demo;
+        B: i32 = Variable::input("b", integer(3), "b"),
+        C: bool = Variable::output("c", boolean(true), "c"),
+        D: f64 = Variable::output("d", real("m", 0.5), "d"),
     }
 
     #[test]
     fn value_references_are_table_positions() {
-        assert_eq!((vr::A, vr::B, vr::C, vr::LEN), (0, 1, 2, 3));
-        assert_eq!(TABLE[vr::B as usize].name, "b");
-        assert_eq!(TABLE[vr::A as usize].variability, Variability::Tunable);
-        assert_eq!(TABLE[vr::B as usize].variability, Variability::Discrete);
+        assert_eq!(
+            (
+                vr::B.get(),
+                vr::C.get(),
+                vr::D.get(),
+                vr::PARAMETERS,
+                vr::LEN
+            ),
+            (0, 1, 2, 3, 5)
+        );
+        assert_eq!(TABLE[vr::B.get() as usize].name, "b");
+        assert_eq!(
+            TABLE[vr::B.get() as usize].variability,
+            Variability::Discrete
+        );
+    }
+
+    #[test]
+    fn parameters_come_from_the_parameter_table() {
+        let a = &TABLE[3];
+        assert_eq!(
+            (a.name, a.causality, a.variability),
+            ("a", Causality::Parameter, Variability::Tunable)
+        );
+        assert_eq!(
+            a.kind,
+            Kind::Real {
+                unit: "s",
+                start: 1.5,
+                min: Some(0.0),
+                max: None
+            }
+        );
+        assert_eq!(
+            a.range.and_then(|r| r.strict_rule()).as_deref(),
+            Some("> 0")
+        );
+        let n = &TABLE[4];
+        assert_eq!(n.variability, Variability::Fixed);
+        assert_eq!(
+            n.kind,
+            Kind::Integer {
+                start: 2,
+                min: Some(0),
+                max: Some(3)
+            }
+        );
+        assert_eq!(n.range.and_then(|r| r.strict_rule()), None);
     }
 
     #[test]
     fn values_start_typed_and_store() {
-        let mut v = Values::start(TABLE);
-        assert_eq!(v.real(vr::A), 1.5);
+        let mut v = Values::start(&TABLE);
         assert_eq!(v.integer(vr::B), 3);
         assert!(v.boolean(vr::C));
-        v.set_real(vr::A, 2.0);
-        assert_eq!(v.get(vr::A), Some(Value::Real(2.0)));
+        assert_eq!(v.real(vr::D), 0.5);
+        v.set_real(vr::D, 2.0);
+        assert_eq!(v.get(vr::D.get()), Some(Value::Real(2.0)));
         assert_eq!(v.get(99), None);
     }
 
     #[test]
-    #[should_panic(expected = "not a Real")]
-    fn wrong_type_access_panics() {
-        Values::start(TABLE).real(vr::B);
+    fn parameters_read_back_from_the_slots() {
+        let mut v = Values::start(&TABLE);
+        assert_eq!(v.params::<Demo>(vr::PARAMETERS).unwrap(), Demo::DEFAULT);
+        v.slots_mut()[3] = Value::Real(7.0);
+        v.slots_mut()[4] = Value::Integer(1);
+        assert_eq!(
+            v.params::<Demo>(vr::PARAMETERS).unwrap(),
+            Demo { a: 7.0, n: 1 }
+        );
     }
 }

@@ -12,8 +12,9 @@ use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Value
 fmi2::declare_variables! {
     mod vr;
     static VARS;
-    U = Variable::input("u", real("", 0.0), "input; 13 makes the step panic"),
-    Y = Variable::output("y", real("", 0.0), "running sum of u"),
+    parameters: ();
+    U: f64 = Variable::input("u", real("", 0.0), "input; 13 makes the step panic"),
+    Y: f64 = Variable::output("y", real("", 0.0), "running sum of u"),
 }
 
 #[derive(Clone)]
@@ -31,22 +32,22 @@ impl Model for Summer {
         default_start_time: 0.0,
         default_stop_time: 1.0,
         default_step_size: 0.1,
+        build_id: "1+0000000000000000",
         enumerations: &[],
         documentation: "",
     };
-    const VARIABLES: &'static [Variable] = VARS;
-    fn new() -> Self {
-        Summer { sum: 0.0 }
+    const VARIABLES: &'static [Variable] = &VARS;
+    type Tuning = ();
+    fn prepare(_: &Values) -> Result<Self, ParameterError> {
+        Ok(Summer { sum: 0.0 })
     }
-    fn check(_: &Values) -> Result<(), ParameterError> {
+    fn write_outputs(&self, v: &mut Values) {
+        v.set_real(vr::Y, self.sum);
+    }
+    fn prepare_retune(&self, _: &Values) -> Result<(), ParameterError> {
         Ok(())
     }
-    fn initialize(&mut self, _: &mut Values) -> Result<(), String> {
-        Ok(())
-    }
-    fn retune(&mut self, _: &Values) -> Result<(), String> {
-        Ok(())
-    }
+    fn apply_retune(&mut self, _: ()) {}
     fn do_step(&mut self, v: &mut Values, _t: f64, _h: f64) -> Result<StepOutcome, StepError> {
         let u = v.real(vr::U);
         assert!(u != 13.0, "unlucky input");
@@ -60,7 +61,7 @@ impl Model for Summer {
     fn save_state(&self, out: &mut [f64]) {
         out[0] = self.sum;
     }
-    fn load_state(&mut self, _: &Values, w: &[f64]) -> Result<(), String> {
+    fn load_state(&mut self, w: &[f64]) -> Result<(), String> {
         match w {
             [s] => {
                 self.sum = *s;
@@ -112,7 +113,7 @@ fn platform_and_version_strings() {
 
 #[test]
 fn null_component_and_null_arrays_are_errors() {
-    let vr = [vr::Y];
+    let vr = [vr::Y.get()];
     let mut out = [0.0];
     // SAFETY: NULL component and NULL arrays are exactly what is being tested.
     unsafe {
@@ -177,7 +178,7 @@ fn a_panic_becomes_fmi2_error_and_poisons_the_instance() {
     // SAFETY: `c` is a live instance; arrays of length 1.
     unsafe {
         assert_eq!(
-            fmi2SetReal(c, [vr::U].as_ptr(), 1, [13.0].as_ptr()),
+            fmi2SetReal(c, [vr::U.get()].as_ptr(), 1, [13.0].as_ptr()),
             Status::Ok
         );
         assert_eq!(
@@ -187,7 +188,7 @@ fn a_panic_becomes_fmi2_error_and_poisons_the_instance() {
         );
         let mut y = [0.0];
         assert_eq!(
-            fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()),
+            fmi2GetReal(c, [vr::Y.get()].as_ptr(), 1, y.as_mut_ptr()),
             Status::Error
         );
         assert_eq!(fmi2Reset(c), Status::Ok);
@@ -204,7 +205,7 @@ fn fmu_state_functions_through_pointers() {
     // SAFETY: `c` is a live instance; every buffer has the length passed with it.
     unsafe {
         assert_eq!(
-            fmi2SetReal(c, [vr::U].as_ptr(), 1, [1.5].as_ptr()),
+            fmi2SetReal(c, [vr::U.get()].as_ptr(), 1, [1.5].as_ptr()),
             Status::Ok
         );
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
@@ -235,7 +236,7 @@ fn fmu_state_functions_through_pointers() {
         assert_eq!(fmi2SetFMUstate(c, s2), Status::Ok);
         let mut y = [0.0];
         assert_eq!(
-            fmi2GetReal(c, [vr::Y].as_ptr(), 1, y.as_mut_ptr()),
+            fmi2GetReal(c, [vr::Y.get()].as_ptr(), 1, y.as_mut_ptr()),
             Status::Ok
         );
         assert_eq!(y[0], 1.5, "restored to the state after one step");

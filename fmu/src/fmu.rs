@@ -10,88 +10,34 @@
 //! a zero-delay sampled loop; Jacobi gives a one-sample delay.
 
 use fmi2::{
-    boolean, enumeration, real, EnumItem, EnumerationType, Model, ModelInfo, ParameterError,
-    StepError, StepOutcome, Values, Variable,
+    boolean, real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable,
 };
-
-use crate::controller::{Controller, ControllerOutput, ControllerParams, ParamError, QMode};
-
-const D: ControllerParams = ControllerParams::DEFAULT;
+use fsic::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared};
 
 /// Relative tolerance between the communication step and `Ts`.
 pub const STEP_TOLERANCE: f64 = 1e-9;
 
 fmi2::declare_variables! {
-    /// Value references of the FSIC controller.
+    /// Value references of the FSIC controller: the inputs and outputs below, then every
+    /// parameter of [`ControllerParams`] in its table's order from [`vr::PARAMETERS`] on.
     pub mod vr;
     pub static VARIABLES;
-    THETA_REF = Variable::input("theta_ref", real("rad", 0.0), "Reference angle r"),
-    THETA = Variable::input("theta", real("rad", 0.0), "Measured joint angle y"),
-    TAU = Variable::output("tau", real("N.m", 0.0),
+    parameters: ControllerParams;
+    THETA_REF: f64 = Variable::input("theta_ref", real("rad", 0.0), "Reference angle r"),
+    THETA: f64 = Variable::input("theta", real("rad", 0.0), "Measured joint angle y"),
+    TAU: f64 = Variable::output("tau", real("N.m", 0.0),
         "Torque command u_sat (0 before the first step), held until the next step"),
-    D_HAT = Variable::output("d_hat", real("N.m", 0.0),
+    D_HAT: f64 = Variable::output("d_hat", real("N.m", 0.0),
         "Disturbance-observer estimate of the external torque, G_y[omega_hat] - Q[u_sat]"),
-    OMEGA_HAT = Variable::output("omega_hat", real("rad/s", 0.0),
+    OMEGA_HAT: f64 = Variable::output("omega_hat", real("rad/s", 0.0),
         "Velocity estimate (theta_k - theta_{k-1})/Ts, low-passed when tau_v > 0"),
-    ERROR = Variable::output("error", real("rad", 0.0), "Tracking error theta_ref - theta"),
-    U_FB = Variable::output("u_fb", real("N.m", 0.0), "PD feedback Kp e + Kd (e_k - e_{k-1})/Ts"),
-    U_FF = Variable::output("u_ff", real("N.m", 0.0),
+    ERROR: f64 = Variable::output("error", real("rad", 0.0), "Tracking error theta_ref - theta"),
+    U_FB: f64 = Variable::output("u_fb", real("N.m", 0.0), "PD feedback Kp e + Kd (e_k - e_{k-1})/Ts"),
+    U_FF: f64 = Variable::output("u_ff", real("N.m", 0.0),
         "Feedforward F[theta_ref], F(s) = (Jn s^2 + Bn s)/(tau_f s + 1)^2 (0 when off)"),
-    SATURATED = Variable::output("saturated", boolean(false),
+    SATURATED: bool = Variable::output("saturated", boolean(false),
         "True when the command was clamped to +-tau_max at the last step"),
-    JN = Variable::parameter("Jn", real("kg.m2", D.jn), "Nominal inertia J_n of P_n = 1/(J_n s^2 + B_n s)").tunable(),
-    BN = Variable::parameter("Bn", real("N.m.s/rad", D.bn), "Nominal viscous friction B_n").tunable(),
-    KP = Variable::parameter("Kp", real("N.m/rad", D.kp), "Proportional gain of C(s) = Kp + Kd s").tunable(),
-    KD = Variable::parameter("Kd", real("N.m.s/rad", D.kd), "Derivative gain of C(s) = Kp + Kd s").tunable(),
-    Q_MODE = Variable::parameter("q_mode", enumeration("QMode", D.q_mode as i32),
-        "Q filter of the disturbance observer"),
-    TAU_Q = Variable::parameter("tau_q", real("s", D.tau_q),
-        "Cut-off time constant of the conventional and impedance-shaping Q (paper: 1/(2 pi 3))").tunable(),
-    TAU_U = Variable::parameter("tau_u", real("s", D.tau_u),
-        "Right-half-plane zero 1/tau_u of the impedance-shaping Q (paper: 1/(2 pi 0.5))").tunable(),
-    TAU_L = Variable::parameter("tau_l", real("s", D.tau_l),
-        "Lag 1/tau_l of the impedance-shaping Q (paper: 1/(2 pi 0.7)); tau_l = tau_u is all-pass").tunable(),
-    TAU_QI = Variable::parameter("tau_qi", real("s", D.tau_qi), "FSPAC inner Q_i = 1/(tau_qi s + 1)").tunable(),
-    TAU_QO = Variable::parameter("tau_qo", real("s", D.tau_qo), "FSPAC outer Q_o = 1/(tau_qo s + 1)").tunable(),
-    FSPAC_A = Variable::parameter("fspac_A", real("N.m.s/rad", D.fspac_a),
-        "FSPAC assist gain A in Q = Q_i - A Q_o P_M").tunable(),
-    FSPAC_M = Variable::parameter("fspac_M", real("kg.m2", D.fspac_m),
-        "FSPAC model inertia M of P_M = 1/(M s + D)").tunable(),
-    FSPAC_D = Variable::parameter("fspac_D", real("N.m.s/rad", D.fspac_d),
-        "FSPAC model damping D of P_M = 1/(M s + D)").tunable(),
-    FEEDFORWARD = Variable::parameter("feedforward", boolean(D.feedforward),
-        "Add the feedforward F[theta_ref] to the command").tunable(),
-    TAU_F = Variable::parameter("tau_f", real("s", D.tau_f),
-        "Time constant of the feedforward filter (1/(2 pi 50) s)").tunable(),
-    TAU_V = Variable::parameter("tau_v", real("s", D.tau_v),
-        "Time constant of the velocity low-pass (0 = off)").tunable(),
-    TAU_MAX = Variable::parameter("tau_max", real("N.m", D.tau_max), "Command saturation").tunable(),
-    TS = Variable::parameter("Ts", real("s", D.ts),
-        "Sample period; the communication step must equal it"),
 }
-
-const Q_MODES: &[EnumItem] = &[
-    EnumItem {
-        name: "none",
-        value: QMode::None as i32,
-        description: "No observer: PD feedback (and feedforward) only",
-    },
-    EnumItem {
-        name: "conventional",
-        value: QMode::Conventional as i32,
-        description: "Conventional DOB, Q = 1/(tau_q s + 1)",
-    },
-    EnumItem {
-        name: "fsic",
-        value: QMode::ImpedanceShaping as i32,
-        description: "Impedance shaping (FSIC), Q = (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1))",
-    },
-    EnumItem {
-        name: "fspac",
-        value: QMode::Fspac as i32,
-        description: "FSPAC equivalent Q = Q_i - A Q_o P_M",
-    },
-];
 
 fn param_error(e: ParamError) -> ParameterError {
     ParameterError {
@@ -102,30 +48,8 @@ fn param_error(e: ParamError) -> ParameterError {
 
 /// The parameter set the values describe.
 fn params(v: &Values) -> Result<ControllerParams, ParameterError> {
-    let q_mode = QMode::try_from(v.integer(vr::Q_MODE)).map_err(|e| ParameterError {
-        variable: "q_mode",
-        message: e.to_string(),
-    })?;
-    Ok(ControllerParams {
-        jn: v.real(vr::JN),
-        bn: v.real(vr::BN),
-        kp: v.real(vr::KP),
-        kd: v.real(vr::KD),
-        q_mode,
-        tau_q: v.real(vr::TAU_Q),
-        tau_u: v.real(vr::TAU_U),
-        tau_l: v.real(vr::TAU_L),
-        tau_qi: v.real(vr::TAU_QI),
-        tau_qo: v.real(vr::TAU_QO),
-        fspac_a: v.real(vr::FSPAC_A),
-        fspac_m: v.real(vr::FSPAC_M),
-        fspac_d: v.real(vr::FSPAC_D),
-        feedforward: v.boolean(vr::FEEDFORWARD),
-        tau_f: v.real(vr::TAU_F),
-        tau_v: v.real(vr::TAU_V),
-        tau_max: v.real(vr::TAU_MAX),
-        ts: v.real(vr::TS),
-    })
+    v.params(vr::PARAMETERS)
+        .map_err(|e| param_error(ParamError::Range(e)))
 }
 
 fn write_outputs(o: &ControllerOutput, v: &mut Values) {
@@ -154,12 +78,9 @@ impl Model for FsicControllerFmu {
         can_handle_variable_communication_step_size: false,
         default_start_time: 0.0,
         default_stop_time: 10.0,
-        default_step_size: D.ts,
-        enumerations: &[EnumerationType {
-            name: "QMode",
-            description: "Q filter of the disturbance observer",
-            items: Q_MODES,
-        }],
+        default_step_size: ControllerParams::DEFAULT.ts,
+        build_id: fsic::BUILD_ID,
+        enumerations: &[],
         documentation: "Two-degree-of-freedom control of a torque-driven joint with a disturbance \
 observer (FSIC, paper Fig. 2): u = Kp e + Kd de/dt + F[theta_ref] - d_hat, with d_hat = \
 G_y[omega_hat] - Q[u_sat], G_y(s) = Q(s) (Jn s + Bn) discretised by Tustin and Q(s) by ZOH, so the \
@@ -179,31 +100,28 @@ without allocation and each continues from its current output. q_mode and Ts are
 (Ts <= 0, non-positive time constants, negative tau_v, Jn <= 0, NaN or infinite values) are refused \
 with a message naming the parameter.",
     };
-    const VARIABLES: &'static [Variable] = VARIABLES;
+    const VARIABLES: &'static [Variable] = &VARIABLES;
+    type Tuning = Prepared;
 
-    fn new() -> Self {
-        FsicControllerFmu {
-            controller: Controller::new(&ControllerParams::DEFAULT)
-                .expect("the default controller parameters are valid"),
-        }
+    fn prepare(values: &Values) -> Result<Self, ParameterError> {
+        let p = params(values)?.prepare().map_err(param_error)?;
+        Ok(FsicControllerFmu {
+            controller: Controller::from_prepared(p),
+        })
     }
 
-    fn check(values: &Values) -> Result<(), ParameterError> {
-        let p = params(values)?;
-        p.validate().map_err(param_error)?;
-        p.discrete_filters().map(|_| ()).map_err(param_error)
-    }
-
-    fn initialize(&mut self, values: &mut Values) -> Result<(), String> {
-        let p = params(values).map_err(|e| e.to_string())?;
-        self.controller = Controller::new(&p).map_err(|e| e.to_string())?;
+    fn write_outputs(&self, values: &mut Values) {
         write_outputs(&self.controller.output(), values);
-        Ok(())
     }
 
-    fn retune(&mut self, values: &Values) -> Result<(), String> {
-        let p = params(values).map_err(|e| e.to_string())?;
-        self.controller.retune(&p).map_err(|e| e.to_string())
+    fn prepare_retune(&self, values: &Values) -> Result<Prepared, ParameterError> {
+        self.controller
+            .prepare_retune(&params(values)?)
+            .map_err(param_error)
+    }
+
+    fn apply_retune(&mut self, tuning: Prepared) {
+        self.controller.apply_retune(tuning);
     }
 
     fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Result<StepOutcome, StepError> {
@@ -236,11 +154,7 @@ with a message naming the parameter.",
         let _ = self.controller.save_state(out);
     }
 
-    fn load_state(&mut self, values: &Values, words: &[f64]) -> Result<(), String> {
-        let p = params(values).map_err(|e| e.to_string())?;
-        let mut c = Controller::new(&p).map_err(|e| e.to_string())?;
-        c.load_state(words).map_err(|e| e.to_string())?;
-        self.controller = c;
-        Ok(())
+    fn load_state(&mut self, words: &[f64]) -> Result<(), String> {
+        self.controller.load_state(words).map_err(|e| e.to_string())
     }
 }

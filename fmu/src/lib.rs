@@ -1,22 +1,15 @@
-//! The FSIC controller: frequency-shaped impedance control (TDOF control with an
-//! impedance-shaping disturbance observer) for a single joint.
+//! The FSIC controller FMU: FMI 2.0 co-simulation glue over the controller maths of crate
+//! [`fsic`], and nothing else.
 //!
-//! The crate keeps the mathematics free of any FMI type, so that the controller can be tested,
-//! analysed and reused in process, and the FMI layer is a thin shell around it:
-//!
-//! - [`lti`]: transfer functions, canonical realisations, ZOH and Tustin discretisation, and the
-//!   fixed-size real-time filter every part of the controller is built from;
-//! - [`controller`]: the control law at one sample period, its parameters, tuning and state;
-//! - [`analysis`]: continuous and sampled-data frequency responses, H-infinity norms and
-//!   robust-stability boundaries of the closed loop, built from the same filters the controller
-//!   runs;
-//! - [`fmu`]: the FMI 2.0 variable table and the mapping onto [`controller::Controller`];
-//!   `fmi2::export_fmi2!` emits the C functions of the cdylib.
+//! Why it is shaped this way: the maths (discretisation, the control law, the analysis) lives
+//! in `fsic`, which knows nothing of FMI, so that it can be tested, analysed and linked by the
+//! paper and the benches. This crate only maps the FMI variables onto it: [`fmu`] declares the
+//! inputs and outputs and takes every parameter, with its start value, unit, range and
+//! documentation, from `fsic`'s parameter table; `fmi2::export_fmi2!` emits the C functions of
+//! the cdylib. A binary cannot link two FMU crates (both export the `fmi2*` symbols), which is
+//! why nothing but this crate's own tests depends on it.
 
-pub mod analysis;
-pub mod controller;
 pub mod fmu;
-pub mod lti;
 
 pub use fmu::FsicControllerFmu;
 

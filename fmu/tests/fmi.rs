@@ -11,6 +11,11 @@ use fsic_controller::fmi2_exports::*;
 use fsic_controller::fmu::vr;
 use fsic_controller::FsicControllerFmu;
 
+/// The value reference of a parameter, by its FMI name.
+fn pvr(name: &str) -> u32 {
+    fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
+}
+
 fn instance(reals: &[(u32, f64)]) -> Fmi2Component {
     let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
     // SAFETY: valid strings and NULL callbacks; arrays of the lengths passed.
@@ -54,35 +59,38 @@ fn tau_is_zero_before_the_first_step_and_the_step_must_equal_ts() {
     // SAFETY: `c` is a live instance.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
-        assert_eq!(real(c, vr::TAU), 0.0);
+        assert_eq!(real(c, vr::TAU.get()), 0.0);
         assert_eq!(
-            fmi2SetReal(c, [vr::THETA_REF].as_ptr(), 1, [0.01].as_ptr()),
+            fmi2SetReal(c, [vr::THETA_REF.get()].as_ptr(), 1, [0.01].as_ptr()),
             Status::Ok
         );
         for h in [2e-3, 0.5e-3, 1e-3 * (1.0 + 1e-8)] {
             assert_eq!(fmi2DoStep(c, 0.0, h, 1), Status::Error, "h = {h}");
         }
-        assert_eq!(real(c, vr::TAU), 0.0, "a refused step changed nothing");
+        assert_eq!(
+            real(c, vr::TAU.get()),
+            0.0,
+            "a refused step changed nothing"
+        );
         // Within 1e-9 relative of Ts is accepted (fmpy's t_{k+1} - t_k).
         assert_eq!(fmi2DoStep(c, 0.0, 1e-3 * (1.0 + 1e-12), 1), Status::Ok);
         // Bumpless first tick: e_{-1} = e_0, so u_fb = Kp e exactly; u_ff from its steady state.
-        assert_eq!(real(c, vr::U_FB), 3.0 * 0.01);
-        assert_eq!(real(c, vr::ERROR), 0.01);
-        assert!(real(c, vr::TAU) != 0.0, "tau holds the new command");
+        assert_eq!(real(c, vr::U_FB.get()), 3.0 * 0.01);
+        assert_eq!(real(c, vr::ERROR.get()), 0.01);
+        assert!(real(c, vr::TAU.get()) != 0.0, "tau holds the new command");
         fmi2FreeInstance(c);
     }
 }
 
 #[test]
 fn bad_parameters_are_model_errors_at_exit_initialization() {
+    // A value on a strict bound (FMI min/max are inclusive, so fmi2SetReal takes it) is
+    // refused when the model is built.
     for (r, x) in [
-        (vr::TS, 0.0),
-        (vr::TS, -1e-3),
-        (vr::JN, 0.0),
-        (vr::TAU_Q, 0.0),
-        (vr::TAU_L, -0.2),
-        (vr::TAU_V, -1e-3),
-        (vr::TAU_F, 0.0),
+        (pvr("Ts"), 0.0),
+        (pvr("Jn"), 0.0),
+        (pvr("tau_q"), 0.0),
+        (pvr("tau_f"), 0.0),
     ] {
         let c = instance(&[(r, x)]);
         // SAFETY: `c` is a live instance.
@@ -92,8 +100,24 @@ fn bad_parameters_are_model_errors_at_exit_initialization() {
             fmi2FreeInstance(c);
         }
     }
+    // A value below the declared min is refused by fmi2SetReal itself, and stores nothing.
+    for (r, x) in [
+        (pvr("Ts"), -1e-3),
+        (pvr("tau_l"), -0.2),
+        (pvr("tau_v"), -1e-3),
+    ] {
+        let c = instance(&[]);
+        // SAFETY: `c` is a live instance; arrays of length 1.
+        unsafe {
+            let before = real(c, r);
+            assert_eq!(fmi2SetReal(c, [r].as_ptr(), 1, [x].as_ptr()), Status::Error);
+            assert_eq!(real(c, r), before, "vr {r}: nothing stored");
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            fmi2FreeInstance(c);
+        }
+    }
     // tau_v = 0 means "no velocity low-pass" and is valid.
-    let c = instance(&[(vr::TAU_V, 0.0)]);
+    let c = instance(&[(pvr("tau_v"), 0.0)]);
     // SAFETY: `c` is a live instance.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
@@ -108,38 +132,43 @@ fn tuning_checks_before_storing_and_fixed_parameters_stay_fixed() {
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), Status::Ok);
-        let tau_q = real(c, vr::TAU_Q);
+        let tau_q = real(c, pvr("tau_q"));
         for bad in [-0.05, 0.0, f64::NAN, f64::INFINITY] {
             assert_eq!(
-                fmi2SetReal(c, [vr::TAU_Q].as_ptr(), 1, [bad].as_ptr()),
+                fmi2SetReal(c, [pvr("tau_q")].as_ptr(), 1, [bad].as_ptr()),
                 Status::Error,
                 "tau_q = {bad}"
             );
-            assert_eq!(real(c, vr::TAU_Q), tau_q, "nothing stored");
+            assert_eq!(real(c, pvr("tau_q")), tau_q, "nothing stored");
         }
         // A valid change next to an invalid one in the same call stores neither.
         assert_eq!(
-            fmi2SetReal(c, [vr::KP, vr::TAU_V].as_ptr(), 2, [5.0, -1.0].as_ptr()),
+            fmi2SetReal(
+                c,
+                [pvr("Kp"), pvr("tau_v")].as_ptr(),
+                2,
+                [5.0, -1.0].as_ptr()
+            ),
             Status::Error
         );
-        assert_eq!(real(c, vr::KP), 3.0);
+        assert_eq!(real(c, pvr("Kp")), 3.0);
         assert_eq!(
-            fmi2SetReal(c, [vr::KP].as_ptr(), 1, [5.0].as_ptr()),
+            fmi2SetReal(c, [pvr("Kp")].as_ptr(), 1, [5.0].as_ptr()),
             Status::Ok
         );
-        assert_eq!(real(c, vr::KP), 5.0);
+        assert_eq!(real(c, pvr("Kp")), 5.0);
         assert_eq!(
-            fmi2SetReal(c, [vr::TS].as_ptr(), 1, [2e-3].as_ptr()),
+            fmi2SetReal(c, [pvr("Ts")].as_ptr(), 1, [2e-3].as_ptr()),
             Status::Error,
             "Ts is fixed"
         );
         assert_eq!(
-            fmi2SetInteger(c, [vr::Q_MODE].as_ptr(), 1, [1].as_ptr()),
+            fmi2SetInteger(c, [pvr("q_mode")].as_ptr(), 1, [1].as_ptr()),
             Status::Error,
             "q_mode is fixed"
         );
         assert_eq!(
-            fmi2SetReal(c, [vr::TAU].as_ptr(), 1, [1.0].as_ptr()),
+            fmi2SetReal(c, [vr::TAU.get()].as_ptr(), 1, [1.0].as_ptr()),
             Status::Error,
             "outputs are never set"
         );

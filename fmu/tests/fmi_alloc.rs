@@ -13,6 +13,11 @@ use fsic_controller::fmi2_exports::*;
 use fsic_controller::fmu::vr;
 use fsic_controller::FsicControllerFmu;
 
+/// The value reference of a parameter, by its FMI name.
+fn pvr(name: &str) -> u32 {
+    fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
+}
+
 struct Counting;
 
 static COUNTING: AtomicBool = AtomicBool::new(false);
@@ -62,14 +67,14 @@ fn step_get_and_set_allocate_nothing() {
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
 
-        let inputs = [vr::THETA_REF, vr::THETA];
+        let inputs = [vr::THETA_REF.get(), vr::THETA.get()];
         let outputs = [
-            vr::TAU,
-            vr::D_HAT,
-            vr::OMEGA_HAT,
-            vr::ERROR,
-            vr::U_FB,
-            vr::U_FF,
+            vr::TAU.get(),
+            vr::D_HAT.get(),
+            vr::OMEGA_HAT.get(),
+            vr::ERROR.get(),
+            vr::U_FB.get(),
+            vr::U_FF.get(),
         ];
         let mut out = [0.0; 6];
         let mut sat = [0];
@@ -90,7 +95,7 @@ fn step_get_and_set_allocate_nothing() {
                 Status::Ok
             );
             assert_eq!(
-                fmi2GetBoolean(c, [vr::SATURATED].as_ptr(), 1, sat.as_mut_ptr()),
+                fmi2GetBoolean(c, [vr::SATURATED.get()].as_ptr(), 1, sat.as_mut_ptr()),
                 Status::Ok
             );
             theta += 0.9 * (r - theta) * 0.05;
@@ -99,12 +104,17 @@ fn step_get_and_set_allocate_nothing() {
                 let kp = 3.0 + f64::from(k % 7) * 0.1;
                 let tau_l = 1.0 / (2.0 * std::f64::consts::PI * (0.6 + f64::from(k % 3) * 0.05));
                 assert_eq!(
-                    fmi2SetReal(c, [vr::KP, vr::TAU_L].as_ptr(), 2, [kp, tau_l].as_ptr()),
+                    fmi2SetReal(
+                        c,
+                        [pvr("Kp"), pvr("tau_l")].as_ptr(),
+                        2,
+                        [kp, tau_l].as_ptr()
+                    ),
                     Status::Ok
                 );
                 let ff = i32::from(k % 500 != 100);
                 assert_eq!(
-                    fmi2SetBoolean(c, [vr::FEEDFORWARD].as_ptr(), 1, [ff].as_ptr()),
+                    fmi2SetBoolean(c, [pvr("feedforward")].as_ptr(), 1, [ff].as_ptr()),
                     Status::Ok
                 );
             }

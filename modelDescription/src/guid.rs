@@ -4,8 +4,10 @@
 //! that makes binary and XML incompatible. Hashing the content gives that for free and makes
 //! the GUID reproducible: the same source always yields the same GUID, so the binary, which
 //! compiles the GUID in, and the XML, which is written from the same [`ModelDescription`],
-//! cannot disagree. The hash excludes the `guid` itself (it would be circular) and
-//! `generationDateAndTime` (a rebuild of the same model must not change it).
+//! cannot disagree. The hash excludes the `guid` itself (it would be circular),
+//! `generationDateAndTime` (a rebuild of the same model must not change it) and
+//! `generationTool` (it carries the build id of the model's maths, which changes with every
+//! edit of that code; the GUID is tied to the interface: variables, capabilities, defaults).
 //!
 //! The hash is a name-based UUID (version 5, SHA-1) over the XML written by
 //! [`ModelDescription::to_xml`] with those two attributes blanked, in a namespace of this
@@ -20,12 +22,13 @@ const NAMESPACE: Uuid = uuid::uuid!("67422ebb-56ac-4e42-abf8-fe13e0f9f126");
 
 impl ModelDescription {
     /// The GUID derived from the content, `{xxxxxxxx-xxxx-5xxx-xxxx-xxxxxxxxxxxx}` (lower-case
-    /// hex in braces, the usual FMI style). Independent of the current `guid` and
-    /// `generation_date_and_time`.
+    /// hex in braces, the usual FMI style). Independent of the current `guid`,
+    /// `generation_date_and_time` and `generation_tool`.
     pub fn content_guid(&self) -> String {
         let mut blank = self.clone();
         blank.guid = String::new();
         blank.generation_date_and_time = None;
+        blank.generation_tool = None;
         let uuid = Uuid::new_v5(&NAMESPACE, blank.to_xml().as_bytes());
         format!("{{{}}}", uuid.hyphenated())
     }
@@ -58,13 +61,15 @@ mod tests {
     }
 
     #[test]
-    fn guid_ignores_guid_and_generation_date() {
+    fn guid_ignores_guid_generation_date_and_tool() {
         let base = rich_model().content_guid();
         let mut md = rich_model();
         md.guid = "{something else}".into();
         md.generation_date_and_time = Some("1999-12-31T23:59:59Z".into());
         assert_eq!(md.content_guid(), base);
         md.generation_date_and_time = None;
+        assert_eq!(md.content_guid(), base);
+        md.generation_tool = Some("another build of the maths".into());
         assert_eq!(md.content_guid(), base);
     }
 

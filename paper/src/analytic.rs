@@ -1,4 +1,4 @@
-//! The analytic side of every table and figure, from `fsic_controller::analysis`.
+//! The analytic side of every table and figure, from `fsic::analysis`.
 //!
 //! Two models answer each question: the continuous loop of the paper (`s` domain, the numbers of
 //! FSIC-MATH section 4) and the sampled loop exactly as the FMUs run it at `Ts` under the given
@@ -9,11 +9,11 @@
 
 use std::f64::consts::PI;
 
-use fsic_controller::analysis::{
+use fsic::analysis::{
     hinf_norm, holds, inertia_stability_range, ContinuousLoop, Criterion, DiscreteLoop, LoopDelay,
     Peak, Plant, Response, StabilityRange,
 };
-use fsic_controller::controller::ControllerParams;
+use fsic::controller::ControllerParams;
 use nalgebra::Complex;
 
 use crate::cases::Controller;
@@ -48,7 +48,7 @@ pub struct Pair {
     pub discrete: Polar,
 }
 
-fn context(what: String) -> impl FnOnce(fsic_controller::analysis::AnalysisError) -> PaperError {
+fn context(what: String) -> impl FnOnce(fsic::analysis::AnalysisError) -> PaperError {
     move |e| PaperError::analysis(what, e)
 }
 

@@ -8,8 +8,8 @@
 
 use std::path::{Path, PathBuf};
 
-use fsic_controller::analysis::LoopDelay;
-use fsic_controller::controller::{ControllerParams, QMode};
+use fsic::analysis::LoopDelay;
+use fsic::controller::{ControllerParams, QMode};
 
 use crate::error::PaperError;
 
@@ -117,11 +117,37 @@ impl Fmus {
             }
             std::fs::canonicalize(&path).map_err(|e| PaperError::io(&path, e))
         };
-        Ok(Fmus {
+        let fmus = Fmus {
             controller: find("fsic_controller.fmu")?,
             plant: find("joint_plant.fmu")?,
-        })
+        };
+        check_build(&fmus.controller, fsic::BUILD_ID)?;
+        check_build(&fmus.plant, joint::BUILD_ID)?;
+        Ok(fmus)
     }
+}
+
+/// Refuse an `.fmu` whose maths is not the build this binary links: the analysis comes from
+/// the linked crate, the co-simulation from the `.fmu`, and both halves of every table must
+/// describe the same controller and plant. The FMU states its maths crate's build id in
+/// `generationTool`.
+pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
+    let (md, _) = harness::loader::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
+        path: fmu.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let found = md
+        .generation_tool
+        .as_deref()
+        .and_then(fmi2::describe::build_id_of);
+    if found == Some(expected) {
+        return Ok(());
+    }
+    Err(PaperError::BuildMismatch {
+        path: fmu.to_path_buf(),
+        found: found.unwrap_or("none").to_string(),
+        expected: expected.to_string(),
+    })
 }
 
 /// Start values of the two-inertia plant that the report quotes, read from the packaged

@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use fsic_controller::analysis::LoopDelay;
+use fsic::analysis::LoopDelay;
 use harness::app::{self, RunOptions};
 use indicatif::ProgressBar;
 

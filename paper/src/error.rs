@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use fsic_controller::analysis::AnalysisError;
+use fsic::analysis::AnalysisError;
 
 /// Why the pipeline stopped.
 #[derive(Debug, thiserror::Error)]
@@ -13,6 +13,19 @@ pub enum PaperError {
     MissingFmu {
         /// The path looked at.
         path: PathBuf,
+    },
+    /// A packaged FMU was built from other maths than the crate this binary links.
+    #[error(
+        "{path} was built from maths build {found}, but this paper binary links build \
+         {expected}: run `cargo xtask paper` (it packages the FMUs from the same source first)"
+    )]
+    BuildMismatch {
+        /// The FMU.
+        path: PathBuf,
+        /// The build id in its generationTool ("none" when it has none).
+        found: String,
+        /// The build id of the linked maths crate.
+        expected: String,
     },
     /// The harness refused or failed a run that had to succeed.
     #[error("co-simulation {case}: {source}{}", details_text(.details))]

@@ -17,7 +17,7 @@
 //! row at `t_k` holds `theta_k` while the controller's input columns still hold the samples
 //! of the step before; the sampled-loop analysis relates exactly these sequences.
 
-use fsic_controller::analysis::LoopDelay;
+use fsic::analysis::LoopDelay;
 
 use crate::cases::{algorithm_name, Config, Controller};
 use crate::cosim::{Case, Param, RunOutcome, Stimulus, Trace, STEP};

@@ -6,7 +6,7 @@
 //! The crate is a pipeline of small layers so that each step can be tested alone:
 //!
 //! - [`cases`]: the controllers, the FMU paths and the grid of experiments ([`Config`]);
-//! - [`analytic`]: every analytic number, from `fsic_controller::analysis`;
+//! - [`analytic`]: every analytic number, from `fsic::analysis`;
 //! - [`cosim`]: one co-simulation = one scenario file run by the harness library on the
 //!   packaged .fmu files (never an in-process model), and a two-thread job pool;
 //! - [`fit`]: least-squares sine fits of the recorded signals;

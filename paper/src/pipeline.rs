@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use fsic_controller::analysis::{self, AnalysisError, Criterion, LoopDelay, StabilityRange};
+use fsic::analysis::{self, AnalysisError, Criterion, LoopDelay, StabilityRange};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::analytic::{self, Bode, HinfRow, Pair, StabilityRanges, TrackingAnalytic};

@@ -669,16 +669,8 @@ fn map_panel(
         }
     }
     for (alg, y, c) in [
-        (
-            fsic_controller::analysis::LoopDelay::GaussSeidel,
-            MAP_OFFSET,
-            BLACK,
-        ),
-        (
-            fsic_controller::analysis::LoopDelay::Jacobi,
-            1.0 / MAP_OFFSET,
-            VIOLET,
-        ),
+        (fsic::analysis::LoopDelay::GaussSeidel, MAP_OFFSET, BLACK),
+        (fsic::analysis::LoopDelay::Jacobi, 1.0 / MAP_OFFSET, VIOLET),
     ] {
         chart
             .draw_series(

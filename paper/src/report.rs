@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use fsic_controller::analysis::StabilityRange;
+use fsic::analysis::StabilityRange;
 
 use crate::cases::{algorithm_name, Config, Controller};
 use crate::cosim::STEP;
@@ -815,7 +815,7 @@ fn departures(results: &Results) -> String {
     t
 }
 
-fn peak_at(p: &fsic_controller::analysis::Peak, f_min: f64, f_max: f64) -> String {
+fn peak_at(p: &fsic::analysis::Peak, f_min: f64, f_max: f64) -> String {
     if p.freq_hz >= 0.99 * f_max {
         "f -> inf".into()
     } else if p.freq_hz <= 1.01 * f_min {
@@ -990,12 +990,14 @@ fn stability_text(results: &Results) -> String {
     }
     let mut narrower = Vec::new();
     for c in Controller::ALL {
-        let gs = results.stability.iter().find(|r| {
-            r.controller == c && r.algorithm == fsic_controller::analysis::LoopDelay::GaussSeidel
-        });
-        let jac = results.stability.iter().find(|r| {
-            r.controller == c && r.algorithm == fsic_controller::analysis::LoopDelay::Jacobi
-        });
+        let gs = results
+            .stability
+            .iter()
+            .find(|r| r.controller == c && r.algorithm == fsic::analysis::LoopDelay::GaussSeidel);
+        let jac = results
+            .stability
+            .iter()
+            .find(|r| r.controller == c && r.algorithm == fsic::analysis::LoopDelay::Jacobi);
         if let (Some(g), Some(j)) = (gs, jac) {
             let (g, j) = (g.ranges.gauss_seidel, j.ranges.jacobi);
             let inside = j.lower.unwrap_or(0.0) >= g.lower.unwrap_or(0.0)
@@ -1024,7 +1026,7 @@ fn stability_text(results: &Results) -> String {
     for r in results
         .stability
         .iter()
-        .filter(|r| r.algorithm == fsic_controller::analysis::LoopDelay::GaussSeidel)
+        .filter(|r| r.algorithm == fsic::analysis::LoopDelay::GaussSeidel)
     {
         let (s, c) = (r.ranges.small_gain, r.ranges.continuous);
         let inside = s.lower.unwrap_or(0.0) >= c.lower.unwrap_or(0.0)
@@ -1093,7 +1095,7 @@ pub fn write_report(
          packaged `fsic_controller.fmu` against the packaged `joint_plant.fmu` through the Rust \
          master (`harness::app::run`, the code path of `harness run`), from a scenario file in \
          `scenarios/` of this directory that can be rerun as it is. The analytic values come \
-         from `fsic_controller::analysis`: the continuous loop of the paper, and the sampled loop \
+         from `fsic::analysis`: the continuous loop of the paper, and the sampled loop \
          exactly as the FMUs run it (plant discretised exactly, the controller's own filters, \
          the master algorithm's delay).\n\n",
     );

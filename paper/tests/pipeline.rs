@@ -7,7 +7,7 @@
 
 use std::path::PathBuf;
 
-use fsic_controller::analysis::LoopDelay;
+use fsic::analysis::LoopDelay;
 use paper::cases::{Config, Controller, MapGrid, PlantDefaults};
 use paper::experiments::{StabilityRole, Verdict};
 use paper::PaperError;
@@ -235,4 +235,44 @@ fn a_missing_fmu_directory_is_named() {
     bad.tracking_freqs = vec![0.0];
     let e = paper::run(&bad, &fmu_dir(), out.path()).unwrap_err();
     assert!(matches!(e, PaperError::Config(_)), "{e}");
+}
+
+/// The packaged FMUs carry the build ids of the maths crates this test links; an `.fmu` whose
+/// `generationTool` names another build is refused with a message naming it and both ids.
+#[test]
+fn fmus_of_another_maths_build_are_refused() {
+    use std::io::{Read, Write};
+    let dir = fmu_dir();
+    paper::cases::Fmus::in_dir(&dir).expect("the packaged FMUs are this build");
+
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["fsic_controller.fmu", "joint_plant.fmu"] {
+        let mut archive =
+            zip::ZipArchive::new(std::fs::File::open(dir.join(name)).unwrap()).unwrap();
+        let out = std::fs::File::create(tmp.path().join(name)).unwrap();
+        let mut writer = zip::ZipWriter::new(out);
+        for i in 0..archive.len() {
+            let mut entry = archive.by_index(i).unwrap();
+            let entry_name = entry.name().unwrap().to_string();
+            let mut bytes = Vec::new();
+            entry.read_to_end(&mut bytes).unwrap();
+            if entry_name == "modelDescription.xml" && name == "joint_plant.fmu" {
+                let xml = String::from_utf8(bytes).unwrap();
+                let edited = xml.replace(joint::BUILD_ID, "0.0.0+ffffffffffffffff");
+                assert_ne!(edited, xml, "the plant states its build id");
+                bytes = edited.into_bytes();
+            }
+            writer
+                .start_file(entry_name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            writer.write_all(&bytes).unwrap();
+        }
+        writer.finish().unwrap();
+    }
+    let err = paper::cases::Fmus::in_dir(tmp.path()).unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, PaperError::BuildMismatch { .. }), "{msg}");
+    assert!(msg.contains("joint_plant.fmu"), "{msg}");
+    assert!(msg.contains("0.0.0+ffffffffffffffff"), "{msg}");
+    assert!(msg.contains(joint::BUILD_ID), "{msg}");
 }

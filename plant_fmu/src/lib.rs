@@ -1,32 +1,15 @@
-//! Joint plant of the FSIC experiments: a rigid linear joint (`model = 0`) and a belt-driven
-//! two-inertia joint with backlash, Stribeck friction, a current-loop lag, torque droop and an
-//! encoder (`model = 1`).
+//! The joint plant FMU: FMI 2.0 co-simulation glue over the joint dynamics of crate [`joint`],
+//! and nothing else.
 //!
-//! The dynamics live in plain Rust with no FMI type in sight, so that they can be tested,
-//! benchmarked and reused on their own; the FMU layer only maps variables onto [`PlantParams`],
-//! calls [`Plant::step`] once per communication step and copies [`Plant::outputs`] out.
-//!
-//! - [`params`]: the parameter set, its defaults and the physical-range rules.
-//! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step.
-//! - `nonlinear`: the two-inertia equations and their substepped RK4 integration.
-//! - [`plant`]: the step / output / state-vector interface over both models.
-//! - [`fmu`]: the FMI 2.0 variable table and the mapping onto [`Plant`]; `fmi2::export_fmi2!`
-//!   emits the C functions of the cdylib.
-//!
-//! All torques and angles are referred to the link side. Inputs are held over each step; the
-//! outputs describe the end of the last step.
-
-pub mod params;
-pub mod plant;
-pub mod rigid;
-
-mod nonlinear;
-
-pub use params::{ParamError, PlantModel, PlantParams, DEFAULT_H_MAX, RK4_STABLE_RADIUS};
-pub use plant::{
-    Plant, PlantOutputs, StateError, StepError, StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS,
-    RIGID_STATE_NAMES, TWO_INERTIA_STATE_NAMES,
-};
+//! Why it is shaped this way: the dynamics (the rigid joint integrated exactly, the
+//! two-inertia joint and its integrator) live in `joint`, which knows nothing of FMI, so that
+//! they can be tested, benchmarked and linked in process. This crate only maps the FMI
+//! variables onto them: [`fmu`] declares the inputs and outputs and takes every parameter, with
+//! its start value, unit, range and documentation, from `joint`'s parameter table; the model
+//! calls `Plant::step` once per communication step and copies the outputs out.
+//! `fmi2::export_fmi2!` emits the C functions of the cdylib. A binary cannot link two FMU
+//! crates (both export the `fmi2*` symbols), which is why nothing but this crate's own tests
+//! and bench depends on it.
 
 pub mod fmu;
 

@@ -11,6 +11,11 @@ use joint_plant::fmi2_exports::*;
 use joint_plant::fmu::vr;
 use joint_plant::JointPlantFmu;
 
+/// The value reference of a parameter, by its FMI name.
+fn pvr(name: &str) -> u32 {
+    fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
+}
+
 /// An instance in initialisation mode with the given Real and Integer parameters set.
 fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
     let guid = CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
@@ -40,17 +45,17 @@ fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
 
 #[test]
 fn a_state_that_stops_being_finite_is_discarded_and_terminated() {
-    let c = instance(&[(vr::J, 1e-300)], &[]);
+    let c = instance(&[(pvr("J"), 1e-300)], &[]);
     // SAFETY: `c` is a live instance; out-pointers are valid.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         assert_eq!(
-            fmi2SetReal(c, [vr::TAU].as_ptr(), 1, [1.0].as_ptr()),
+            fmi2SetReal(c, [vr::TAU.get()].as_ptr(), 1, [1.0].as_ptr()),
             Status::Ok
         );
         assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), Status::Ok);
         assert_eq!(
-            fmi2SetReal(c, [vr::TAU].as_ptr(), 1, [1e300].as_ptr()),
+            fmi2SetReal(c, [vr::TAU.get()].as_ptr(), 1, [1e300].as_ptr()),
             Status::Ok
         );
         assert_eq!(fmi2DoStep(c, 1e-3, 1.0, 1), Status::Discard);
@@ -68,7 +73,7 @@ fn a_state_that_stops_being_finite_is_discarded_and_terminated() {
         assert_eq!(terminated, FMI2_TRUE);
         let mut theta = [f64::NAN];
         assert_eq!(
-            fmi2GetReal(c, [vr::THETA].as_ptr(), 1, theta.as_mut_ptr()),
+            fmi2GetReal(c, [vr::THETA.get()].as_ptr(), 1, theta.as_mut_ptr()),
             Status::Ok
         );
         assert!(
@@ -87,12 +92,12 @@ fn a_state_that_stops_being_finite_is_discarded_and_terminated() {
 
 #[test]
 fn too_many_substeps_are_refused_without_change() {
-    let c = instance(&[(vr::H_MAX, 1e-8)], &[(vr::MODEL, 1)]);
+    let c = instance(&[(pvr("h_max"), 1e-8)], &[(pvr("model"), 1)]);
     // SAFETY: `c` is a live instance; out-pointers are valid.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         assert_eq!(
-            fmi2SetReal(c, [vr::TAU].as_ptr(), 1, [0.5].as_ptr()),
+            fmi2SetReal(c, [vr::TAU.get()].as_ptr(), 1, [0.5].as_ptr()),
             Status::Ok
         );
         // 1 s / 1e-8 s = 1e8 substeps > 1e7.
@@ -111,7 +116,7 @@ fn too_many_substeps_are_refused_without_change() {
         assert_eq!(fmi2DoStep(c, 0.0, 1e-4, 1), Status::Ok);
         let mut theta = [0.0];
         assert_eq!(
-            fmi2GetReal(c, [vr::OMEGA].as_ptr(), 1, theta.as_mut_ptr()),
+            fmi2GetReal(c, [vr::OMEGA.get()].as_ptr(), 1, theta.as_mut_ptr()),
             Status::Ok
         );
         assert!(theta[0] > 0.0, "the motor started to turn");
@@ -121,12 +126,16 @@ fn too_many_substeps_are_refused_without_change() {
 
 #[test]
 fn non_physical_parameters_are_model_errors_at_exit_initialization() {
+    // Values on a strict bound (FMI min/max are inclusive, so fmi2SetReal takes them) and
+    // combinations too stiff to integrate are refused when the plant is built.
     for (reals, ints) in [
-        (vec![(vr::J, 0.0)], vec![]),
-        (vec![(vr::B, -0.1)], vec![]),
-        (vec![(vr::J_M, -1.0)], vec![(vr::MODEL, 1)]),
-        (vec![(vr::DROOP, 0.34)], vec![(vr::MODEL, 1)]),
-        (vec![], vec![(vr::COUNTS, -1), (vr::MODEL, 1)]),
+        (vec![(pvr("J"), 0.0)], vec![]),
+        (vec![(pvr("J_m"), 0.0)], vec![(pvr("model"), 1)]),
+        (vec![(pvr("droop"), 1.0 / 3.0)], vec![(pvr("model"), 1)]),
+        (
+            vec![(pvr("k_belt"), 1e300), (pvr("J_m"), 1e-300)],
+            vec![(pvr("model"), 1)],
+        ),
     ] {
         let c = instance(&reals, &ints);
         // SAFETY: `c` is a live instance.
@@ -152,24 +161,54 @@ fn non_physical_parameters_are_model_errors_at_exit_initialization() {
     }
 }
 
+/// Values outside the declared min/max are refused by the Set call itself, and store nothing.
+#[test]
+fn values_outside_min_max_are_refused_when_set() {
+    let c = instance(&[], &[]);
+    // SAFETY: `c` is a live instance; arrays of length 1.
+    unsafe {
+        for (r, x) in [(pvr("B"), -0.1), (pvr("J_m"), -1.0), (pvr("droop"), 0.34)] {
+            assert_eq!(fmi2SetReal(c, [r].as_ptr(), 1, [x].as_ptr()), Status::Error);
+        }
+        for (r, x) in [(pvr("counts"), -1), (pvr("model"), 2), (pvr("model"), -1)] {
+            assert_eq!(
+                fmi2SetInteger(c, [r].as_ptr(), 1, [x].as_ptr()),
+                Status::Error
+            );
+        }
+        assert_eq!(
+            fmi2ExitInitializationMode(c),
+            Status::Ok,
+            "nothing was stored"
+        );
+        fmi2FreeInstance(c);
+    }
+}
+
 #[test]
 fn every_plant_parameter_is_fixed() {
     let c = instance(&[], &[]);
     // SAFETY: `c` is a live instance.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
-        for r in [vr::J, vr::B, vr::THETA0, vr::K_BELT, vr::H_MAX] {
+        for r in [
+            pvr("J"),
+            pvr("B"),
+            pvr("theta0"),
+            pvr("k_belt"),
+            pvr("h_max"),
+        ] {
             assert_eq!(
                 fmi2SetReal(c, [r].as_ptr(), 1, [1.0].as_ptr()),
                 Status::Error
             );
         }
         assert_eq!(
-            fmi2SetInteger(c, [vr::MODEL].as_ptr(), 1, [1].as_ptr()),
+            fmi2SetInteger(c, [pvr("model")].as_ptr(), 1, [1].as_ptr()),
             Status::Error
         );
         assert_eq!(
-            fmi2SetReal(c, [vr::TAU_EXT].as_ptr(), 1, [0.1].as_ptr()),
+            fmi2SetReal(c, [vr::TAU_EXT.get()].as_ptr(), 1, [0.1].as_ptr()),
             Status::Ok
         );
         fmi2FreeInstance(c);

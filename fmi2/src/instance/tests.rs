@@ -1,45 +1,74 @@
 //! In-process tests of the instance logic with a small test model: an integrator
-//! `x' = gain * u` with a fixed parameter, a tunable gain, an Enumeration mode and a Boolean
+//! `x' = gain * u` with a fixed parameter, a tunable gain, an integer mode and a Boolean
 //! output; an input of 1e300 makes its state overflow (fmi2Discard), `u = -1` with mode 2 is a
 //! model error, `u = -2` panics.
 
 use super::*;
 use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
-use crate::{
-    boolean, declare_variables, enumeration, integer, real, EnumItem, EnumerationType, ModelInfo,
-    ParameterError,
-};
+use crate::{boolean, declare_variables, real, ModelInfo, ParameterError};
+use param_table::Range;
+
+param_table::params! {
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct TestParams {
+        offset: real = 0.5, "offset", "rad", Range::ANY, fixed, "fixed start offset";
+        gain: real = 2.0, "gain", "1/s", Range::NON_NEGATIVE, tunable, "tunable gain";
+        mode: integer = 1, "mode", "", Range::between(1, 2), fixed, "a mode";
+        count: integer = 3, "count", "", Range::ANY_INTEGER, fixed, "an integer parameter";
+    }
+}
 
 declare_variables! {
     pub mod vr;
     pub static TEST_VARIABLES;
-    OFFSET = Variable::parameter("offset", real("rad", 0.5), "fixed start offset"),
-    GAIN = Variable::parameter("gain", real("1/s", 2.0), "tunable gain").tunable(),
-    MODE = Variable::parameter("mode", enumeration("Mode", 1), "a mode"),
-    COUNT = Variable::parameter("count", integer(3), "an integer parameter"),
-    U = Variable::input("u", real("", 0.0), "input"),
-    X = Variable::output("x", real("rad", 0.0), "integrated state").computed_from(&["offset"]),
-    POSITIVE = Variable::output("positive", boolean(false), "x > 0"),
+    parameters: TestParams;
+    U: f64 = Variable::input("u", real("", 0.0), "input"),
+    X: f64 = Variable::output("x", real("rad", 0.0), "integrated state").computed_from(&["offset"]),
+    POSITIVE: bool = Variable::output("positive", boolean(false), "x > 0"),
 }
 
-const MODES: &[EnumItem] = &[
-    EnumItem {
-        name: "one",
-        value: 1,
-        description: "first",
-    },
-    EnumItem {
-        name: "two",
-        value: 2,
-        description: "second",
-    },
-];
+/// Value references of the parameters, in table order after the inputs and outputs.
+pub mod pvr {
+    use super::vr::PARAMETERS;
+    pub const OFFSET: u32 = PARAMETERS;
+    pub const GAIN: u32 = PARAMETERS + 1;
+    pub const MODE: u32 = PARAMETERS + 2;
+    pub const COUNT: u32 = PARAMETERS + 3;
+}
+
+/// The Real or Integer held at a raw value reference, as f64.
+pub fn value(v: &Values, vr: u32) -> f64 {
+    match v.get(vr) {
+        Some(Value::Real(x)) => x,
+        Some(Value::Integer(x)) => f64::from(x),
+        other => panic!("value reference {vr}: {other:?}"),
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestModel {
     x: f64,
     gain: f64,
+    mode: i32,
     steps: u64,
+}
+
+fn params(values: &Values) -> Result<TestParams, ParameterError> {
+    let p: TestParams = values.params(vr::PARAMETERS).map_err(|e| ParameterError {
+        variable: e.name,
+        message: e.to_string(),
+    })?;
+    param_table::check(&p).map_err(|e| ParameterError {
+        variable: e.name,
+        message: e.to_string(),
+    })?;
+    if p.count < 0 {
+        return Err(ParameterError {
+            variable: "count",
+            message: format!("count = {} must not be negative", p.count),
+        });
+    }
+    Ok(p)
 }
 
 impl Model for TestModel {
@@ -52,51 +81,34 @@ impl Model for TestModel {
         default_start_time: 0.0,
         default_stop_time: 1.0,
         default_step_size: 1e-3,
-        enumerations: &[EnumerationType {
-            name: "Mode",
-            description: "modes",
-            items: MODES,
-        }],
+        build_id: "test+0000000000000000",
+        enumerations: &[],
         documentation: "A test integrator.\n\nSecond paragraph.",
     };
-    const VARIABLES: &'static [Variable] = TEST_VARIABLES;
+    const VARIABLES: &'static [Variable] = &TEST_VARIABLES;
+    type Tuning = f64;
 
-    fn new() -> Self {
-        TestModel {
-            x: 0.0,
-            gain: 0.0,
+    fn prepare(values: &Values) -> Result<Self, ParameterError> {
+        let p = params(values)?;
+        Ok(TestModel {
+            x: p.offset,
+            gain: p.gain,
+            mode: p.mode,
             steps: 0,
-        }
+        })
     }
 
-    fn check(values: &Values) -> Result<(), ParameterError> {
-        let g = values.real(vr::GAIN);
-        if g < 0.0 {
-            return Err(ParameterError {
-                variable: "gain",
-                message: format!("gain = {g} must not be negative"),
-            });
-        }
-        if values.integer(vr::COUNT) < 0 {
-            return Err(ParameterError {
-                variable: "count",
-                message: format!("count = {} must not be negative", values.integer(vr::COUNT)),
-            });
-        }
-        Ok(())
-    }
-
-    fn initialize(&mut self, values: &mut Values) -> Result<(), String> {
-        self.x = values.real(vr::OFFSET);
-        self.gain = values.real(vr::GAIN);
+    fn write_outputs(&self, values: &mut Values) {
         values.set_real(vr::X, self.x);
         values.set_boolean(vr::POSITIVE, self.x > 0.0);
-        Ok(())
     }
 
-    fn retune(&mut self, values: &Values) -> Result<(), String> {
-        self.gain = values.real(vr::GAIN);
-        Ok(())
+    fn prepare_retune(&self, values: &Values) -> Result<f64, ParameterError> {
+        Ok(params(values)?.gain)
+    }
+
+    fn apply_retune(&mut self, gain: f64) {
+        self.gain = gain;
     }
 
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<StepOutcome, StepError> {
@@ -104,7 +116,7 @@ impl Model for TestModel {
         if u == -2.0 {
             panic!("test panic");
         }
-        if u == -1.0 && values.integer(vr::MODE) == 2 {
+        if u == -1.0 && self.mode == 2 {
             return Err(StepError::Model("u = -1 is not allowed in mode two".into()));
         }
         if h > 10.0 {
@@ -122,8 +134,7 @@ impl Model for TestModel {
         }
         self.x += self.gain * u * h;
         self.steps += 1;
-        values.set_real(vr::X, self.x);
-        values.set_boolean(vr::POSITIVE, self.x > 0.0);
+        self.write_outputs(values);
         Ok(StepOutcome::Complete)
     }
 
@@ -133,12 +144,12 @@ impl Model for TestModel {
     fn save_state(&self, out: &mut [f64]) {
         out.copy_from_slice(&[self.x, self.gain, self.steps as f64]);
     }
-    fn load_state(&mut self, values: &Values, words: &[f64]) -> Result<(), String> {
+    fn load_state(&mut self, words: &[f64]) -> Result<(), String> {
         if words.len() != 3 {
             return Err(format!("expected 3 words, got {}", words.len()));
         }
-        self.gain = values.real(vr::GAIN);
         self.x = words[0];
+        self.gain = words[1];
         self.steps = words[2] as u64;
         Ok(())
     }
@@ -239,19 +250,19 @@ fn every_function_in_every_state_follows_the_table() {
         ),
         (Call::Terminate, "fmi2Terminate", |i| i.terminate()),
         (Call::GetValues, "fmi2GetReal", |i| {
-            i.get_real(&[vr::X], &mut [0.0])
+            i.get_real(&[vr::X.get()], &mut [0.0])
         }),
         (Call::GetValues, "fmi2GetInteger", |i| {
-            i.get_integer(&[vr::MODE], &mut [0])
+            i.get_integer(&[pvr::MODE], &mut [0])
         }),
         (Call::GetValues, "fmi2GetBoolean", |i| {
-            i.get_boolean(&[vr::POSITIVE], &mut [0])
+            i.get_boolean(&[vr::POSITIVE.get()], &mut [0])
         }),
         (Call::GetValues, "fmi2GetString", |i| {
             i.string_access("fmi2GetString", Call::GetValues, &[])
         }),
         (Call::SetValues, "fmi2SetReal", |i| {
-            i.set_real(&[vr::U], &[0.25])
+            i.set_real(&[vr::U.get()], &[0.25])
         }),
         (Call::SetValues, "fmi2SetString", |i| {
             i.string_access("fmi2SetString", Call::SetValues, &[])
@@ -313,11 +324,11 @@ fn every_function_in_every_state_follows_the_table() {
 fn set_calls_follow_causality_and_variability() {
     let mut i = new_instance();
     assert_eq!(
-        i.set_real(&[vr::OFFSET, vr::GAIN, vr::U], &[1.0, 3.0, 0.5]),
+        i.set_real(&[pvr::OFFSET, pvr::GAIN, vr::U.get()], &[1.0, 3.0, 0.5]),
         Status::Ok
     );
     assert_eq!(
-        i.set_real(&[vr::X], &[1.0]),
+        i.set_real(&[vr::X.get()], &[1.0]),
         Status::Error,
         "outputs are never settable"
     );
@@ -325,15 +336,15 @@ fn set_calls_follow_causality_and_variability() {
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     assert_eq!(i.values().real(vr::X), 1.0);
     // Fixed parameter after initialisation: refused, nothing stored.
-    assert_eq!(i.set_real(&[vr::OFFSET], &[2.0]), Status::Error);
-    assert_eq!(i.values().real(vr::OFFSET), 1.0);
+    assert_eq!(i.set_real(&[pvr::OFFSET], &[2.0]), Status::Error);
+    assert_eq!(value(i.values(), pvr::OFFSET), 1.0);
     // Tunable: accepted and handed to the model.
-    assert_eq!(i.set_real(&[vr::GAIN], &[4.0]), Status::Ok);
-    assert_eq!(i.model().gain, 4.0);
+    assert_eq!(i.set_real(&[pvr::GAIN], &[4.0]), Status::Ok);
+    assert_eq!(i.model().unwrap().gain, 4.0);
     // A tunable value the model refuses: nothing stored.
-    assert_eq!(i.set_real(&[vr::GAIN], &[-1.0]), Status::Error);
-    assert_eq!(i.values().real(vr::GAIN), 4.0);
-    assert_eq!(i.model().gain, 4.0);
+    assert_eq!(i.set_real(&[pvr::GAIN], &[-1.0]), Status::Error);
+    assert_eq!(value(i.values(), pvr::GAIN), 4.0);
+    assert_eq!(i.model().unwrap().gain, 4.0);
     assert_eq!(
         i.state(),
         State::StepComplete,
@@ -345,13 +356,16 @@ fn set_calls_follow_causality_and_variability() {
 fn set_real_refuses_non_finite_and_stores_nothing_of_a_refused_array() {
     let mut i = initialized();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(i.set_real(&[vr::U, vr::GAIN], &[0.75, bad]), Status::Error);
+        assert_eq!(
+            i.set_real(&[vr::U.get(), pvr::GAIN], &[0.75, bad]),
+            Status::Error
+        );
         assert_eq!(
             i.values().real(vr::U),
             0.0,
             "the valid first element was not stored"
         );
-        assert_eq!(i.values().real(vr::GAIN), 2.0);
+        assert_eq!(value(i.values(), pvr::GAIN), 2.0);
     }
 }
 
@@ -359,24 +373,24 @@ fn set_real_refuses_non_finite_and_stores_nothing_of_a_refused_array() {
 fn unknown_value_references_and_wrong_types_are_refused() {
     let mut i = initialized();
     assert_eq!(i.get_real(&[99], &mut [0.0]), Status::Error);
-    assert_eq!(i.get_real(&[vr::MODE], &mut [0.0]), Status::Error);
-    assert_eq!(i.get_integer(&[vr::X], &mut [0]), Status::Error);
-    assert_eq!(i.set_integer(&[vr::U], &[1]), Status::Error);
+    assert_eq!(i.get_real(&[pvr::MODE], &mut [0.0]), Status::Error);
+    assert_eq!(i.get_integer(&[vr::X.get()], &mut [0]), Status::Error);
+    assert_eq!(i.set_integer(&[vr::U.get()], &[1]), Status::Error);
     assert_eq!(
         i.string_access("fmi2GetString", Call::GetValues, &[0]),
         Status::Error
     );
     assert_eq!(i.reset(), Status::Ok);
     // Enumerations take only item values.
-    assert_eq!(i.set_integer(&[vr::MODE], &[7]), Status::Error);
-    assert_eq!(i.set_integer(&[vr::MODE], &[2]), Status::Ok);
-    assert_eq!(i.values().integer(vr::MODE), 2);
+    assert_eq!(i.set_integer(&[pvr::MODE], &[7]), Status::Error);
+    assert_eq!(i.set_integer(&[pvr::MODE], &[2]), Status::Ok);
+    assert_eq!(value(i.values(), pvr::MODE), 2.0);
 }
 
 #[test]
 fn do_step_checks_time_step_and_stop_time() {
     let mut i = initialized();
-    assert_eq!(i.set_real(&[vr::U], &[1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::U.get()], &[1.0]), Status::Ok);
     assert_eq!(
         i.do_step(0.1, 1e-3),
         Status::Error,
@@ -400,7 +414,7 @@ fn do_step_checks_time_step_and_stop_time() {
 fn discard_reports_last_successful_time_and_terminated() {
     let mut i = initialized();
     assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
-    assert_eq!(i.set_real(&[vr::U], &[1e300]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::U.get()], &[1e300]), Status::Ok);
     assert_eq!(i.do_step(0.01, 0.01), Status::Discard);
     assert_eq!(i.state(), State::StepFailed);
     assert_eq!(i.get_real_status(FMI2_LAST_SUCCESSFUL_TIME), Ok(0.01));
@@ -412,10 +426,10 @@ fn discard_reports_last_successful_time_and_terminated() {
 #[test]
 fn model_error_moves_to_error_and_reset_recovers() {
     let mut i = new_instance();
-    assert_eq!(i.set_integer(&[vr::MODE], &[2]), Status::Ok);
+    assert_eq!(i.set_integer(&[pvr::MODE], &[2]), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
-    assert_eq!(i.set_real(&[vr::U], &[-1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::U.get()], &[-1.0]), Status::Ok);
     assert_eq!(i.do_step(0.0, 1e-3), Status::Error);
     assert_eq!(i.state(), State::Error);
     assert_eq!(
@@ -424,19 +438,19 @@ fn model_error_moves_to_error_and_reset_recovers() {
         "fmi2Terminate is illegal in error"
     );
     assert_eq!(
-        i.get_real(&[vr::X], &mut [0.0]),
+        i.get_real(&[vr::X.get()], &mut [0.0]),
         Status::Ok,
         "Get* is legal in error"
     );
     assert_eq!(i.reset(), Status::Ok);
     assert_eq!(i.state(), State::Instantiated);
-    assert_eq!(i.values().integer(vr::MODE), 1, "start values restored");
+    assert_eq!(value(i.values(), pvr::MODE), 1.0, "start values restored");
 }
 
 #[test]
 fn invalid_parameter_at_exit_initialization_is_a_model_error() {
     let mut i = new_instance();
-    assert_eq!(i.set_integer(&[vr::COUNT], &[-4]), Status::Ok);
+    assert_eq!(i.set_integer(&[pvr::COUNT], &[-4]), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Error);
     assert_eq!(i.state(), State::Error);
@@ -445,7 +459,7 @@ fn invalid_parameter_at_exit_initialization_is_a_model_error() {
 #[test]
 fn fmu_state_restores_and_continues_bit_identically() {
     let mut a = initialized();
-    assert_eq!(a.set_real(&[vr::U], &[0.3]), Status::Ok);
+    assert_eq!(a.set_real(&[vr::U.get()], &[0.3]), Status::Ok);
     for k in 0..5 {
         assert_eq!(a.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
     }
@@ -454,7 +468,7 @@ fn fmu_state_restores_and_continues_bit_identically() {
     let run = |i: &mut Instance<TestModel>| -> Vec<u64> {
         (5..50)
             .map(|k| {
-                assert_eq!(i.set_real(&[vr::U], &[(k as f64).sin()]), Status::Ok);
+                assert_eq!(i.set_real(&[vr::U.get()], &[(k as f64).sin()]), Status::Ok);
                 assert_eq!(i.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
                 i.values().real(vr::X).to_bits()
             })
@@ -503,8 +517,8 @@ fn deserialize_refuses_bad_bytes() {
 fn instances_are_independent() {
     let mut a = initialized();
     let mut b = initialized();
-    assert_eq!(a.set_real(&[vr::U], &[1.0]), Status::Ok);
-    assert_eq!(b.set_real(&[vr::U], &[-0.5]), Status::Ok);
+    assert_eq!(a.set_real(&[vr::U.get()], &[1.0]), Status::Ok);
+    assert_eq!(b.set_real(&[vr::U.get()], &[-0.5]), Status::Ok);
     assert_eq!(a.do_step(0.0, 0.1), Status::Ok);
     assert_eq!(b.do_step(0.0, 0.1), Status::Ok);
     assert!((a.values().real(vr::X) - 0.7).abs() < 1e-12);
@@ -516,7 +530,7 @@ fn poisoned_instance_accepts_only_reset_and_free() {
     let mut i = initialized();
     i.poison("fmi2DoStep", "test");
     assert!(i.poisoned());
-    assert_eq!(i.get_real(&[vr::X], &mut [0.0]), Status::Error);
+    assert_eq!(i.get_real(&[vr::X.get()], &mut [0.0]), Status::Error);
     assert_eq!(i.set_debug_logging(true, &[]), Status::Error);
     assert_eq!(i.reset(), Status::Ok);
     assert!(!i.poisoned());
@@ -533,4 +547,39 @@ fn status_queries_refuse_unknown_kinds() {
     );
     assert_eq!(i.get_status(1), Err(Status::Error));
     assert_eq!(i.other_status("fmi2GetIntegerStatus", 0), Status::Error);
+}
+
+/// Inside initialisation mode an output shows the value computed from the current start
+/// values (as InitialUnknowns declares), not its declared start; while the parameters are
+/// invalid it shows its declared start, and the refusal comes at fmi2ExitInitializationMode.
+#[test]
+fn outputs_in_initialisation_mode_follow_the_start_values() {
+    let mut i = new_instance();
+    assert_eq!(i.set_real(&[pvr::OFFSET], &[0.25]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    let mut x = [0.0];
+    let mut positive = [0];
+    assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
+    assert_eq!(
+        x,
+        [0.25],
+        "computed from offset at fmi2EnterInitializationMode"
+    );
+    assert_eq!(i.set_real(&[pvr::OFFSET], &[-0.75]), Status::Ok);
+    assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
+    assert_eq!(
+        i.get_boolean(&[vr::POSITIVE.get()], &mut positive),
+        Status::Ok
+    );
+    assert_eq!((x, positive), ([-0.75], [0]), "recomputed after a Set");
+    assert_eq!(i.set_integer(&[pvr::COUNT], &[-1]), Status::Ok);
+    assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
+    assert_eq!(x, [0.0], "invalid parameters: the declared start");
+    assert_eq!(i.set_integer(&[pvr::COUNT], &[1]), Status::Ok);
+    assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
+    assert_eq!(x, [-0.75]);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
+    assert_eq!(x, [-0.75]);
 }

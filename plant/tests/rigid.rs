@@ -2,7 +2,7 @@
 //! that are free of cancellation where they are used, against a matrix exponential of the
 //! augmented system, and against itself across step sizes.
 
-use joint_plant::{Plant, PlantOutputs, PlantParams, StepOutcome};
+use joint::{Plant, PlantOutputs, PlantParams, StepOutcome};
 use nalgebra::{Matrix3, Vector3};
 
 fn rigid(j: f64, b: f64, theta0: f64, omega0: f64) -> Plant {

@@ -7,7 +7,7 @@ mod common;
 use std::f64::consts::PI;
 
 use common::{chirp, pulse, H};
-use joint_plant::{Plant, PlantModel, PlantParams, StepOutcome};
+use joint::{Plant, PlantModel, PlantParams, StepOutcome};
 
 fn two_inertia() -> PlantParams {
     PlantParams {

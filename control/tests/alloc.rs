@@ -4,7 +4,7 @@
 //! The count is per thread (a `const`-initialised thread-local without destructor, which the
 //! allocator may touch safely), so the test harness's own threads do not disturb it.
 
-use fsic_controller::controller::{Controller, ControllerParams, QMode};
+use fsic::controller::{Controller, ControllerParams, QMode};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

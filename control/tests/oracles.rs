@@ -4,11 +4,11 @@
 //! Each oracle is written as it is printed there and checked to half a unit of its last printed
 //! digit, which is at least three significant digits wherever the table prints that many.
 
-use fsic_controller::analysis::{
+use fsic::analysis::{
     hinf_norm, inertia_stability_range, ContinuousLoop, Criterion, DiscreteLoop, LoopDelay, Plant,
     Response,
 };
-use fsic_controller::controller::{ControllerParams, QMode};
+use fsic::controller::{ControllerParams, QMode};
 
 const FREQS: [f64; 5] = [0.1, 0.4, 0.7, 1.0, 2.0];
 

@@ -9,7 +9,7 @@
 
 use std::f64::consts::PI;
 
-use joint_plant::PlantParams;
+use joint::PlantParams;
 
 /// Communication step of the tests [s].
 pub const H: f64 = 1e-3;

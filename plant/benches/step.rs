@@ -10,10 +10,7 @@ use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
 
-use fmi2::types::{Status, FMI2_CO_SIMULATION};
-use joint_plant::fmi2_exports::*;
-use joint_plant::fmu::vr;
-use joint_plant::{JointPlantFmu, Plant, PlantModel, PlantParams, DEFAULT_H_MAX};
+use joint::{Plant, PlantModel, PlantParams, DEFAULT_H_MAX};
 
 const H: f64 = 1e-3;
 const STEPS: u64 = 3000;
@@ -58,57 +55,6 @@ fn ns_per_step(p: &PlantParams) -> f64 {
     best
 }
 
-/// Fastest wall time of one communication step through the exported C functions, in process:
-/// fmi2SetReal of both inputs, fmi2DoStep, fmi2GetReal of every output [ns].
-fn ns_per_fmi2_step(model: i32) -> f64 {
-    let guid = std::ffi::CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
-    let inputs = [vr::TAU, vr::TAU_EXT];
-    let outputs = [
-        vr::THETA,
-        vr::OMEGA,
-        vr::THETA_LINK,
-        vr::OMEGA_LINK,
-        vr::TAU_BELT,
-        vr::TAU_MOTOR,
-        vr::TAU_FRICTION,
-    ];
-    let mut out = [0.0; 7];
-    let mut best = f64::INFINITY;
-    // SAFETY: valid strings, NULL callbacks, arrays of the lengths passed; the instance is
-    // freed before the pointer goes out of scope.
-    unsafe {
-        for _ in 0..RUNS {
-            let c = fmi2Instantiate(
-                c"bench".as_ptr(),
-                FMI2_CO_SIMULATION,
-                guid.as_ptr(),
-                std::ptr::null(),
-                std::ptr::null(),
-                0,
-                0,
-            );
-            assert_eq!(
-                fmi2SetInteger(c, [vr::MODEL].as_ptr(), 1, [model].as_ptr()),
-                Status::Ok
-            );
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
-            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
-            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
-            let start = Instant::now();
-            for k in 0..STEPS {
-                let (tau, tau_ext) = input(k);
-                fmi2SetReal(c, inputs.as_ptr(), 2, [tau, tau_ext].as_ptr());
-                black_box(fmi2DoStep(c, k as f64 * H, black_box(H), 1));
-                fmi2GetReal(c, outputs.as_ptr(), 7, out.as_mut_ptr());
-                black_box(out);
-            }
-            best = best.min(start.elapsed().as_nanos() as f64 / STEPS as f64);
-            fmi2FreeInstance(c);
-        }
-    }
-    best
-}
-
 fn main() {
     let rigid = PlantParams::default();
     let two = PlantParams {
@@ -134,18 +80,6 @@ fn main() {
         let ns = ns_per_step(&p);
         println!("{name:<34} {n:>9} {ns:>12.0} {:>12.1}", ns / n as f64);
     }
-    for (name, model, n) in [
-        ("fmi2DoStep + get/set, model 0", 0, 1u64),
-        (
-            "fmi2DoStep + get/set, model 1",
-            1,
-            (H / DEFAULT_H_MAX).round() as u64,
-        ),
-    ] {
-        let ns = ns_per_fmi2_step(model);
-        println!("{name:<34} {n:>9} {ns:>12.0} {:>12.1}", ns / n as f64);
-    }
-
     println!();
     println!("h_max sweep: largest |theta_link error| over 3 s against h_max = 10 us / 64");
     println!("{:>10} {:>14} {:>8}", "h_max [us]", "error [rad]", "1e-6?");

@@ -44,6 +44,7 @@
 use crate::lti::{
     DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
 };
+use param_table::{ParamSet, Range, RangeError};
 use std::f64::consts::PI;
 use thiserror::Error;
 
@@ -92,30 +93,9 @@ impl From<QMode> for i32 {
 /// A refused parameter set; `name` is the parameter's FMI name.
 #[derive(Debug, Error, Clone, Copy, PartialEq)]
 pub enum ParamError {
-    /// NaN or infinite.
-    #[error("parameter {name} = {value} is not finite")]
-    NonFinite {
-        /// FMI name.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// Must be strictly positive.
-    #[error("parameter {name} = {value} must be positive")]
-    NotPositive {
-        /// FMI name.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// Must not be negative.
-    #[error("parameter {name} = {value} must not be negative")]
-    Negative {
-        /// FMI name.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-    },
+    /// Outside its declared range, or not finite ([`ControllerParams`]'s table says which).
+    #[error(transparent)]
+    Range(#[from] RangeError),
     /// `q_mode` or `Ts` differ from the running controller's (they fix the filter structure).
     #[error("parameter {name} is fixed once the controller exists (it is {old}, {new} was asked)")]
     Fixed {
@@ -153,10 +133,8 @@ impl ParamError {
     /// The FMI name of the parameter at fault, where one parameter is.
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
-            ParamError::NonFinite { name, .. }
-            | ParamError::NotPositive { name, .. }
-            | ParamError::Negative { name, .. }
-            | ParamError::Fixed { name, .. } => Some(name),
+            ParamError::Range(e) => Some(e.name),
+            ParamError::Fixed { name, .. } => Some(name),
             ParamError::Filter { .. } | ParamError::Order { .. } => None,
         }
     }
@@ -200,77 +178,65 @@ pub enum StateError {
     },
 }
 
-/// Parameters of the controller; the field docs give the FMI name and unit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControllerParams {
-    /// `Jn` (kg m^2), nominal inertia.
-    pub jn: f64,
-    /// `Bn` (N m s/rad), nominal viscous friction.
-    pub bn: f64,
-    /// `Kp` (N m/rad), proportional gain.
-    pub kp: f64,
-    /// `Kd` (N m s/rad), derivative gain.
-    pub kd: f64,
-    /// `q_mode`, the observer's Q filter (fixed once running).
-    pub q_mode: QMode,
-    /// `tau_q` (s), high cut-off of the conventional and impedance-shaping Q.
-    pub tau_q: f64,
-    /// `tau_u` (s), right-half-plane zero `1/tau_u` of the impedance-shaping Q.
-    pub tau_u: f64,
-    /// `tau_l` (s), lag `1/tau_l` of the impedance-shaping Q.
-    pub tau_l: f64,
-    /// `tau_qi` (s), FSPAC inner Q filter.
-    pub tau_qi: f64,
-    /// `tau_qo` (s), FSPAC outer Q filter.
-    pub tau_qo: f64,
-    /// `fspac_A` (1), FSPAC assist gain.
-    pub fspac_a: f64,
-    /// `fspac_M` (kg m^2), FSPAC model inertia.
-    pub fspac_m: f64,
-    /// `fspac_D` (N m s/rad), FSPAC model damping.
-    pub fspac_d: f64,
-    /// `feedforward`, adds `F[theta_ref]` to the command.
-    pub feedforward: bool,
-    /// `tau_f` (s), feedforward filter time constant.
-    pub tau_f: f64,
-    /// `tau_v` (s), velocity low-pass time constant, 0 = off.
-    pub tau_v: f64,
-    /// `tau_max` (N m), command saturation.
-    pub tau_max: f64,
-    /// `Ts` (s), sample period (fixed once running).
-    pub ts: f64,
+/// The paper's `tau_q = 1/(2 pi 3)` s, also the default of both FSPAC filters.
+const TAU_Q: f64 = 1.0 / (2.0 * PI * 3.0);
+/// The paper's nominal inertia `J_n` (kg m^2), also the default FSPAC model inertia `M`.
+const JN: f64 = 0.00892;
+/// The paper's nominal viscous friction `B_n` (N m s/rad), also the default FSPAC `D`.
+const BN: f64 = 0.0625;
+
+param_table::params! {
+    /// Parameters of the controller, one line each: field, kind, default, FMI name, unit,
+    /// range, tunable or fixed, documentation. The defaults are the paper's values (`J_n`,
+    /// `B_n`, `K_p`, `K_d`, `tau_q`, `tau_u`, `tau_l`) and, where it is silent, the
+    /// specification's choices: FSPAC `tau_qi = tau_qo = tau_q`, `M = J_n`, `D = B_n`,
+    /// `A = 2 B_n`; `tau_f = 1/(2 pi 50)`, `tau_v = 0` (off), `tau_max = 44.6`, `Ts = 1 ms`,
+    /// FSIC with feedforward. The FMU's parameters and their start values come from this table.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ControllerParams {
+        jn: real = JN, "Jn", "kg.m2", Range::POSITIVE, tunable,
+            "Nominal inertia J_n of P_n = 1/(J_n s^2 + B_n s)";
+        bn: real = BN, "Bn", "N.m.s/rad", Range::NON_NEGATIVE, tunable,
+            "Nominal viscous friction B_n";
+        kp: real = 3.0, "Kp", "N.m/rad", Range::NON_NEGATIVE, tunable,
+            "Proportional gain of C(s) = Kp + Kd s";
+        kd: real = 1.0, "Kd", "N.m.s/rad", Range::NON_NEGATIVE, tunable,
+            "Derivative gain of C(s) = Kp + Kd s";
+        q_mode: mode(QMode) = QMode::ImpedanceShaping, "q_mode", "", Range::between(0, 3), fixed,
+            "Q filter of the disturbance observer: 0 = none (PD only), 1 = conventional DOB 1/(tau_q s + 1), 2 = FSIC impedance shaping (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1)), 3 = FSPAC Q_i - A Q_o P_M";
+        tau_q: real = TAU_Q, "tau_q", "s", Range::POSITIVE, tunable,
+            "Cut-off time constant of the conventional and impedance-shaping Q (paper: 1/(2 pi 3))";
+        tau_u: real = 1.0 / (2.0 * PI * 0.5), "tau_u", "s", Range::POSITIVE, tunable,
+            "Right-half-plane zero 1/tau_u of the impedance-shaping Q (paper: 1/(2 pi 0.5))";
+        tau_l: real = 1.0 / (2.0 * PI * 0.7), "tau_l", "s", Range::POSITIVE, tunable,
+            "Lag 1/tau_l of the impedance-shaping Q (paper: 1/(2 pi 0.7)); tau_l = tau_u is all-pass";
+        tau_qi: real = TAU_Q, "tau_qi", "s", Range::POSITIVE, tunable,
+            "FSPAC inner Q_i = 1/(tau_qi s + 1)";
+        tau_qo: real = TAU_Q, "tau_qo", "s", Range::POSITIVE, tunable,
+            "FSPAC outer Q_o = 1/(tau_qo s + 1)";
+        fspac_a: real = 2.0 * BN, "fspac_A", "N.m.s/rad", Range::ANY, tunable,
+            "FSPAC assist gain A in Q = Q_i - A Q_o P_M";
+        fspac_m: real = JN, "fspac_M", "kg.m2", Range::POSITIVE, tunable,
+            "FSPAC model inertia M of P_M = 1/(M s + D)";
+        // P_M = 1/(M s + D) needs D > 0 for a finite DC gain: with D = 0 the equivalent Q
+        // integrates and the observer has no steady state to start from.
+        fspac_d: real = BN, "fspac_D", "N.m.s/rad", Range::POSITIVE, tunable,
+            "FSPAC model damping D of P_M = 1/(M s + D)";
+        feedforward: boolean = true, "feedforward", "", (), tunable,
+            "Add the feedforward F[theta_ref] to the command";
+        tau_f: real = 1.0 / (2.0 * PI * 50.0), "tau_f", "s", Range::POSITIVE, tunable,
+            "Time constant of the feedforward filter (1/(2 pi 50) s)";
+        tau_v: real = 0.0, "tau_v", "s", Range::NON_NEGATIVE, tunable,
+            "Time constant of the velocity low-pass (0 = off)";
+        tau_max: real = 44.6, "tau_max", "N.m", Range::POSITIVE, tunable, "Command saturation";
+        ts: real = 1e-3, "Ts", "s", Range::POSITIVE, fixed,
+            "Sample period; the communication step must equal it";
+    }
 }
 
 impl ControllerParams {
-    /// The paper's values (`J_n`, `B_n`, `K_p`, `K_d`, `tau_q`, `tau_u`, `tau_l`) and, where it is
-    /// silent, the specification's choices: FSPAC `tau_qi = tau_qo = tau_q`, `M = J_n`, `D = B_n`,
-    /// `A = 2 B_n`; `tau_f = 1/(2 pi 50)`, `tau_v = 0`, `tau_max = 44.6`, `Ts = 1 ms`, FSIC with
-    /// feedforward. The FMU's start values are taken from here.
-    pub const DEFAULT: ControllerParams = {
-        let jn = 0.00892;
-        let bn = 0.0625;
-        let tau_q = 1.0 / (2.0 * PI * 3.0);
-        ControllerParams {
-            jn,
-            bn,
-            kp: 3.0,
-            kd: 1.0,
-            q_mode: QMode::ImpedanceShaping,
-            tau_q,
-            tau_u: 1.0 / (2.0 * PI * 0.5),
-            tau_l: 1.0 / (2.0 * PI * 0.7),
-            tau_qi: tau_q,
-            tau_qo: tau_q,
-            fspac_a: 2.0 * bn,
-            fspac_m: jn,
-            fspac_d: bn,
-            feedforward: true,
-            tau_f: 1.0 / (2.0 * PI * 50.0),
-            tau_v: 0.0,
-            tau_max: 44.6,
-            ts: 1e-3,
-        }
-    };
+    /// The defaults (see the type's documentation).
+    pub const DEFAULT: ControllerParams = <ControllerParams as ParamSet>::DEFAULT;
 }
 
 impl Default for ControllerParams {
@@ -278,14 +244,6 @@ impl Default for ControllerParams {
     fn default() -> Self {
         Self::DEFAULT
     }
-}
-
-/// What a parameter must satisfy besides being finite.
-#[derive(Clone, Copy)]
-enum Bound {
-    Positive,
-    NonNegative,
-    Any,
 }
 
 /// The continuous filters of the law (see the module documentation).
@@ -315,50 +273,12 @@ pub struct DiscreteFilters {
 }
 
 impl ControllerParams {
-    /// Every real parameter with its FMI name and bound, in FMI order.
-    fn checks(&self) -> [(&'static str, f64, Bound); 16] {
-        use Bound::*;
-        [
-            ("Jn", self.jn, Positive),
-            ("Bn", self.bn, NonNegative),
-            ("Kp", self.kp, NonNegative),
-            ("Kd", self.kd, NonNegative),
-            ("tau_q", self.tau_q, Positive),
-            ("tau_u", self.tau_u, Positive),
-            ("tau_l", self.tau_l, Positive),
-            ("tau_qi", self.tau_qi, Positive),
-            ("tau_qo", self.tau_qo, Positive),
-            ("fspac_A", self.fspac_a, Any),
-            ("fspac_M", self.fspac_m, Positive),
-            // P_M = 1/(M s + D) needs D > 0 for a finite DC gain: with D = 0 the equivalent Q
-            // integrates and the observer has no steady state to start from.
-            ("fspac_D", self.fspac_d, Positive),
-            ("tau_f", self.tau_f, Positive),
-            ("tau_v", self.tau_v, NonNegative),
-            ("tau_max", self.tau_max, Positive),
-            ("Ts", self.ts, Positive),
-        ]
-    }
-
-    /// Checks every parameter by itself: finite, `Jn`, time constants (except `tau_v`),
-    /// `fspac_M`, `fspac_D`, `tau_max`, `Ts` positive; `Bn`, `Kp`, `Kd`, `tau_v` not negative
-    /// (`tau_v = 0` switches the velocity low-pass off); `fspac_A` any finite value.
+    /// Checks every parameter by itself against its declared range ([`ParamSet::TABLE`]):
+    /// finite; `Jn`, time constants (except `tau_v`), `fspac_M`, `fspac_D`, `tau_max`, `Ts`
+    /// positive; `Bn`, `Kp`, `Kd`, `tau_v` not negative (`tau_v = 0` switches the velocity
+    /// low-pass off); `fspac_A` any finite value.
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (name, value, bound) in self.checks() {
-            if !value.is_finite() {
-                return Err(ParamError::NonFinite { name, value });
-            }
-            match bound {
-                Bound::Positive if value <= 0.0 => {
-                    return Err(ParamError::NotPositive { name, value })
-                }
-                Bound::NonNegative if value < 0.0 => {
-                    return Err(ParamError::Negative { name, value })
-                }
-                _ => {}
-            }
-        }
-        Ok(())
+        Ok(param_table::check(self)?)
     }
 
     /// `Q(s)` of the observer for `q_mode` (zero for [`QMode::None`]).
@@ -455,6 +375,32 @@ impl ControllerParams {
     }
 }
 
+/// A parameter set that passed every check, with the discrete filters it defines: what a
+/// model builds once at initialisation and at each retune, then applies without checking or
+/// building anything again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prepared {
+    params: ControllerParams,
+    filters: DiscreteFilters,
+}
+
+impl Prepared {
+    /// The parameters.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+}
+
+impl ControllerParams {
+    /// Validate and build the discrete filters, once.
+    pub fn prepare(&self) -> Result<Prepared, ParamError> {
+        Ok(Prepared {
+            params: *self,
+            filters: self.discrete_filters()?,
+        })
+    }
+}
+
 /// The controller's outputs after a tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControllerOutput {
@@ -517,16 +463,22 @@ impl Controller {
 
     /// A controller before its first tick (`tau = 0`).
     pub fn new(p: &ControllerParams) -> Result<Self, ParamError> {
-        let filters = p.discrete_filters()?;
-        Ok(Controller {
-            params: *p,
+        Ok(Self::from_prepared(p.prepare()?))
+    }
+
+    /// A controller before its first tick from a prepared parameter set: nothing is checked or
+    /// built again.
+    pub fn from_prepared(prepared: Prepared) -> Self {
+        let Prepared { params, filters } = prepared;
+        Controller {
+            params,
             filters,
             started: false,
             theta_prev: 0.0,
             e_prev: 0.0,
             history: [[0.0; 3]; N_FILTERS],
             out: ControllerOutput::default(),
-        })
+        }
     }
 
     /// The parameters in force.
@@ -549,6 +501,14 @@ impl Controller {
     /// bit; one whose coefficients change takes over by [`DiscreteFilter::reseat_from`] so that its
     /// output continues (module documentation). On error nothing changes.
     pub fn retune(&mut self, p: &ControllerParams) -> Result<(), ParamError> {
+        let prepared = self.prepare_retune(p)?;
+        self.apply_retune(prepared);
+        Ok(())
+    }
+
+    /// The checking half of [`Controller::retune`]: validate `p`, refuse a change of `q_mode`
+    /// or `Ts`, and build the new filters. Changes nothing.
+    pub fn prepare_retune(&self, p: &ControllerParams) -> Result<Prepared, ParamError> {
         p.validate()?;
         if p.q_mode != self.params.q_mode {
             return Err(ParamError::Fixed {
@@ -564,7 +524,16 @@ impl Controller {
                 new: p.ts,
             });
         }
-        let mut new = p.discrete_filters()?;
+        p.prepare()
+    }
+
+    /// The applying half of [`Controller::retune`]: take over the prepared filters, re-seating
+    /// those whose coefficients changed. Cannot fail and does not allocate.
+    pub fn apply_retune(&mut self, prepared: Prepared) {
+        let Prepared {
+            params: p,
+            filters: mut new,
+        } = prepared;
         if self.started {
             let old = &self.filters;
             let pairs: [(&mut DiscreteFilter, &DiscreteFilter); N_FILTERS] = [
@@ -582,8 +551,7 @@ impl Controller {
             }
         }
         self.filters = new;
-        self.params = *p;
-        Ok(())
+        self.params = p;
     }
 
     /// One tick of the law at the samples `theta_ref_k`, `theta_k`; returns (and keeps) the
@@ -878,7 +846,10 @@ mod tests {
                 let mut p = ControllerParams::DEFAULT;
                 set(&mut p, v);
                 let e = p.validate().unwrap_err();
-                assert!(matches!(e, ParamError::NonFinite { .. }), "{name}: {e}");
+                assert!(
+                    matches!(&e, ParamError::Range(r) if r.rule == param_table::Rule::Finite),
+                    "{name}: {e}"
+                );
                 assert_eq!(e.parameter(), Some(name));
                 assert!(e.to_string().contains(name));
                 assert!(Controller::new(&p).is_err());
@@ -886,15 +857,21 @@ mod tests {
             for &v in not_positive {
                 let mut p = ControllerParams::DEFAULT;
                 set(&mut p, v);
+                let e = p.validate().unwrap_err();
+                assert_eq!(e.parameter(), Some(name));
                 assert_eq!(
-                    p.validate(),
-                    Err(ParamError::NotPositive { name, value: v })
+                    e.to_string(),
+                    format!("parameter {name} = {v} is out of range: it must be > 0")
                 );
             }
             for &v in negative {
                 let mut p = ControllerParams::DEFAULT;
                 set(&mut p, v);
-                assert_eq!(p.validate(), Err(ParamError::Negative { name, value: v }));
+                let e = p.validate().unwrap_err();
+                assert_eq!(
+                    e.to_string(),
+                    format!("parameter {name} = {v} is out of range: it must be >= 0")
+                );
             }
         }
         // Zero is fine where only negative values are refused; any finite A is.

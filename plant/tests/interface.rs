@@ -5,10 +5,11 @@
 mod common;
 
 use common::{chirp, pulse, H};
-use joint_plant::{
-    ParamError, Plant, PlantModel, PlantParams, StateError, StepError, StepOutcome, MAX_STATE_LEN,
-    MAX_SUBSTEPS, RK4_STABLE_RADIUS,
+use joint::{
+    ParamError, ParamSet, Plant, PlantModel, PlantParams, StateError, StepError, StepOutcome,
+    MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
 };
+use param_table::ParamValue;
 
 fn two_inertia() -> PlantParams {
     PlantParams {
@@ -97,61 +98,73 @@ fn refusals_name_the_parameter() {
 /// A NaN or an infinity in any real parameter is refused by name, whatever the model.
 #[test]
 fn non_finite_parameters_are_refused_by_name() {
-    let names = PlantParams::default().reals().map(|(n, _)| n);
+    let reals: Vec<_> = PlantParams::TABLE
+        .iter()
+        .filter(|p| matches!(p.field, param_table::Field::Real { .. }))
+        .collect();
+    assert_eq!(reals.len(), 21);
     for model in [PlantModel::RigidLinear, PlantModel::TwoInertia] {
-        for (i, name) in names.iter().enumerate().filter(|(_, n)| **n != "counts") {
-            for bad in [f64::NAN, f64::INFINITY] {
+        for param in &reals {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 let mut p = PlantParams {
                     model,
                     ..PlantParams::default()
                 };
-                let fields: [&mut f64; 21] = [
-                    &mut p.j,
-                    &mut p.b,
-                    &mut p.theta0,
-                    &mut p.omega0,
-                    &mut p.j_m,
-                    &mut p.j_l,
-                    &mut p.b_m,
-                    &mut p.b_l,
-                    &mut p.k_belt,
-                    &mut p.c_belt,
-                    &mut p.backlash,
-                    &mut p.fc_m,
-                    &mut p.fc_l,
-                    &mut p.fs_ratio,
-                    &mut p.v_s,
-                    &mut p.eps,
-                    &mut p.tau_sat,
-                    &mut p.droop,
-                    &mut p.tau_cur,
-                    &mut p.delta0,
-                    &mut p.h_max,
-                ];
-                *fields.into_iter().nth(i).unwrap() = bad;
+                param.set(&mut p, ParamValue::Real(bad)).unwrap();
                 match p.validate() {
-                    Err(ParamError::NotFinite { name: got, .. }) => assert_eq!(got, *name),
-                    other => panic!("{name} = {bad}: {other:?}"),
+                    Err(ParamError::Range(e)) => {
+                        assert_eq!((e.name, e.rule), (param.name, param_table::Rule::Finite))
+                    }
+                    other => panic!("{} = {bad}: {other:?}", param.name),
                 }
             }
         }
     }
 }
 
-/// Each model checks what it uses: the rigid model ignores the two-inertia parameters and the
-/// two-inertia model ignores `J` and `B`. `Fs_ratio` below 1 is allowed.
+/// Every range holds whatever the model, as the FMU's `min`/`max` do: the rigid model refuses
+/// a bad two-inertia parameter and the other way round. `Fs_ratio` below 1 is allowed.
 #[test]
-fn each_model_checks_only_its_own_parameters() {
-    let rigid = PlantParams {
-        j_m: -1.0,
-        droop: 5.0,
-        h_max: 0.0,
-        ..PlantParams::default()
-    };
-    rigid.validate().unwrap();
+fn every_range_holds_in_both_models() {
+    let rigid = PlantParams::default();
+    for (name, bad) in [
+        ("J_m", PlantParams { j_m: -1.0, ..rigid }),
+        (
+            "droop",
+            PlantParams {
+                droop: 5.0,
+                ..rigid
+            },
+        ),
+        (
+            "h_max",
+            PlantParams {
+                h_max: 0.0,
+                ..rigid
+            },
+        ),
+    ] {
+        assert_eq!(bad.validate().unwrap_err().name(), name);
+    }
+    for (name, bad) in [
+        (
+            "J",
+            PlantParams {
+                j: -1.0,
+                ..two_inertia()
+            },
+        ),
+        (
+            "B",
+            PlantParams {
+                b: -1.0,
+                ..two_inertia()
+            },
+        ),
+    ] {
+        assert_eq!(bad.validate().unwrap_err().name(), name);
+    }
     let two = PlantParams {
-        j: -1.0,
-        b: -1.0,
         fs_ratio: 0.5,
         counts: 0,
         ..two_inertia()
@@ -164,8 +177,12 @@ fn model_numbers_convert_both_ways() {
     assert_eq!(PlantModel::try_from(0).unwrap(), PlantModel::RigidLinear);
     assert_eq!(PlantModel::try_from(1).unwrap(), PlantModel::TwoInertia);
     let err = PlantModel::try_from(2).unwrap_err();
-    assert_eq!(err, ParamError::UnknownModel { value: 2 });
-    assert_eq!(err.name(), "model");
+    assert_eq!(err, joint::ModelError(2));
+    let mut p = PlantParams::default();
+    let model = PlantParams::param("model").unwrap();
+    let refused = model.set(&mut p, ParamValue::Integer(2)).unwrap_err();
+    assert_eq!(refused.name, "model");
+    assert_eq!(p, PlantParams::default(), "a refused value changes nothing");
     assert_eq!(i32::from(PlantModel::TwoInertia), 1);
 }
 

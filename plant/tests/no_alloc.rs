@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use joint_plant::{Plant, PlantModel, PlantParams, StepOutcome, MAX_STATE_LEN};
+use joint::{Plant, PlantModel, PlantParams, StepOutcome, MAX_STATE_LEN};
 
 struct Counting;
 

@@ -7,9 +7,9 @@
 //! -2.9 rad/s, has decayed by e^-14 by then) `theta_k` is fitted by least squares with
 //! `a sin + b cos + c` over a whole number of periods.
 
-use fsic_controller::analysis::{DiscreteLoop, LoopDelay, Plant, Response};
-use fsic_controller::controller::{Controller, ControllerParams, QMode};
-use fsic_controller::lti::{DiscreteFilter, Discretisation, TransferFunction};
+use fsic::analysis::{DiscreteLoop, LoopDelay, Plant, Response};
+use fsic::controller::{Controller, ControllerParams, QMode};
+use fsic::lti::{DiscreteFilter, Discretisation, TransferFunction};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 

@@ -9,7 +9,7 @@
 mod common;
 
 use common::{chirp, pulse, Reference, H};
-use joint_plant::{Plant, PlantModel, PlantParams, StepOutcome};
+use joint::{Plant, PlantModel, PlantParams, StepOutcome};
 
 #[test]
 fn default_plant_tracks_fine_reference_within_1e6_rad() {

@@ -897,10 +897,7 @@ mod tests {
         let bad = ControllerParams { ts: 0.0, ..p };
         assert!(matches!(
             ContinuousLoop::new(&bad, Plant::nominal(&p)),
-            Err(AnalysisError::Params(ParamError::NotPositive {
-                name: "Ts",
-                ..
-            }))
+            Err(AnalysisError::Params(ParamError::Range(r))) if r.name == "Ts"
         ));
         // A controller that cannot stabilise the nominal plant has no range.
         let unstable = ControllerParams {

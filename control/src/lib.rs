@@ -1,0 +1,32 @@
+//! The FSIC controller's mathematics: frequency-shaped impedance control (TDOF control with an
+//! impedance-shaping disturbance observer) for a single joint, with no FMI type and no
+//! `unsafe`.
+//!
+//! Why a crate of its own: the controller FMU (`fmu/`) is a thin FMI shell over this crate,
+//! and the paper, the benches and the cross-crate tests link this crate for analysis while they
+//! co-simulate the packaged `.fmu`. An FMU crate cannot be a library of another binary (each
+//! exports the `fmi2*` symbols, so two of them cannot be linked together), and analysis that
+//! links the FMU crate cannot tell whether it is the same build as the `.fmu` it runs. So the
+//! maths lives here, and [`BUILD_ID`] (the crate version plus a hash of this crate's source)
+//! is compiled both into this crate and, through the FMU crate, into the FMU's
+//! `generationTool`, where a consumer can check that the two match.
+//!
+//! - [`lti`]: transfer functions, canonical realisations, ZOH and Tustin discretisation, and the
+//!   fixed-size real-time filter every part of the controller is built from;
+//! - [`controller`]: the control law at one sample period, its parameters (declared once, in a
+//!   const table with defaults, units, ranges and documentation), tuning and state;
+//! - [`analysis`]: continuous and sampled-data frequency responses, H-infinity norms and
+//!   robust-stability boundaries of the closed loop, built from the same filters the controller
+//!   runs.
+
+#![forbid(unsafe_code)]
+
+pub mod analysis;
+pub mod controller;
+pub mod lti;
+
+pub use controller::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared, QMode};
+pub use param_table::ParamSet;
+
+/// This crate's build id: `"{version}+{16 hex digits of a SHA-256 of its source}"`.
+pub const BUILD_ID: &str = env!("BUILD_ID");

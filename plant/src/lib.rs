@@ -1,0 +1,38 @@
+//! The joint of the FSIC experiments as plain dynamics, with no FMI type and no `unsafe`: a
+//! rigid linear joint (`model = 0`) and a belt-driven two-inertia joint with backlash, Stribeck
+//! friction, a current-loop lag, torque droop and an encoder (`model = 1`).
+//!
+//! Why a crate of its own: the plant FMU (`plant_fmu/`) is a thin FMI shell over this crate,
+//! and the closed-loop tests, the benches and the paper need the same dynamics in process
+//! without linking an FMU crate (each FMU crate exports the `fmi2*` symbols, so two cannot be
+//! linked into one binary). [`BUILD_ID`] (the crate version plus a hash of this crate's source)
+//! is compiled in here and, through the FMU crate, into the FMU's `generationTool`.
+//!
+//! - [`params`]: the parameter set, declared once (a const table with defaults, units, ranges
+//!   and documentation), and the rules that make it physical;
+//! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step;
+//! - `nonlinear`: the two-inertia equations and their substepped RK4 integration;
+//! - [`plant`]: the step / output / state-vector interface over both models.
+//!
+//! All torques and angles are referred to the link side. Inputs are held over each step; the
+//! outputs describe the end of the last step.
+
+#![forbid(unsafe_code)]
+
+pub mod params;
+pub mod plant;
+pub mod rigid;
+
+mod nonlinear;
+
+pub use param_table::ParamSet;
+pub use params::{
+    ModelError, ParamError, PlantModel, PlantParams, DEFAULT_H_MAX, RK4_STABLE_RADIUS,
+};
+pub use plant::{
+    Plant, PlantOutputs, StateError, StepError, StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS,
+    RIGID_STATE_NAMES, TWO_INERTIA_STATE_NAMES,
+};
+
+/// This crate's build id: `"{version}+{16 hex digits of a SHA-256 of its source}"`.
+pub const BUILD_ID: &str = env!("BUILD_ID");
