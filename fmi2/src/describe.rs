@@ -9,12 +9,14 @@
 //!   declares `dependencies=""` (no direct feedthrough) for each of them; in InitialUnknowns
 //!   their dependencies are the parameters declared with [`crate::Variable::computed_from`];
 //! - UnitDefinitions holds every unit used, with its SI base units;
+//! - a declared `min`/`max` is written for Reals and Integers, and refused here unless finite,
+//!   ordered and holding the start value; there are no TypeDefinitions (modes are Integers with
+//!   a range, never Enumerations: see [`crate::Kind`]);
 //! - the GUID is derived from the content ([`ModelDescription::content_guid`]).
 
 use model_description::{
-    BaseUnit, CoSimulation, DefaultExperiment, EnumerationItem, Initial, LogCategory,
-    ModelDescription, ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind, Unit,
-    VariableType,
+    BaseUnit, CoSimulation, DefaultExperiment, Initial, LogCategory, ModelDescription,
+    ModelStructure, ScalarVariable, Unit, VariableType,
 };
 
 use crate::variable::{Causality, Kind};
@@ -25,8 +27,8 @@ use crate::Model;
 pub enum DescribeError {
     #[error("variable \"{variable}\" uses the unit \"{unit}\", which has no SI definition here")]
     UnknownUnit { variable: String, unit: String },
-    #[error("variable \"{variable}\" uses the undeclared Enumeration type \"{type_name}\"")]
-    UnknownEnumeration { variable: String, type_name: String },
+    #[error("variable \"{variable}\": {problem}")]
+    BadRange { variable: String, problem: String },
     #[error("variable \"{variable}\" is computed from \"{dependency}\", which is not a variable")]
     UnknownDependency {
         variable: String,
@@ -54,6 +56,39 @@ fn si(unit: &str) -> Option<[i32; 8]> {
     })
 }
 
+/// A declared range must be finite, ordered and hold the start value (Integers are checked
+/// through their exact `f64` values).
+fn check_range(
+    variable: &str,
+    start: f64,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> Result<(), DescribeError> {
+    let bad = |problem: String| DescribeError::BadRange {
+        variable: variable.to_string(),
+        problem,
+    };
+    for (name, bound) in [("min", min), ("max", max)] {
+        if let Some(b) = bound.filter(|b| !b.is_finite()) {
+            return Err(bad(format!("{name} {b} is not a finite bound")));
+        }
+    }
+    if let (Some(lo), Some(hi)) = (min, max) {
+        if lo > hi {
+            return Err(bad(format!("min {lo} is greater than max {hi}")));
+        }
+    }
+    if min.is_some_and(|lo| start < lo) || max.is_some_and(|hi| start > hi) {
+        let bound = |b: Option<f64>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
+        return Err(bad(format!(
+            "start {start} is outside its range [{}, {}]",
+            bound(min),
+            bound(max)
+        )));
+    }
+    Ok(())
+}
+
 /// The model description of `M`. `generation_time` is the `generationDateAndTime` to write
 /// (an xs:dateTime); it does not enter the GUID.
 pub fn describe<M: Model>(
@@ -72,7 +107,13 @@ pub fn describe<M: Model>(
     for (vr, v) in vars.iter().enumerate() {
         let has_start = v.causality != Causality::Output;
         let ty = match v.kind {
-            Kind::Real { unit, start } => {
+            Kind::Real {
+                unit,
+                start,
+                min,
+                max,
+            } => {
+                check_range(v.name, start, min, max)?;
                 if !unit.is_empty() && !units.iter().any(|u| u.name == unit) {
                     let e = si(unit).ok_or_else(|| DescribeError::UnknownUnit {
                         variable: v.name.to_string(),
@@ -98,37 +139,26 @@ pub fn describe<M: Model>(
                     declared_type: None,
                     unit: (!unit.is_empty()).then(|| unit.to_string()),
                     display_unit: None,
-                    min: None,
-                    max: None,
+                    min,
+                    max,
                     nominal: None,
                     start: has_start.then_some(start),
                     derivative: None,
                 }
             }
-            Kind::Integer { start } => VariableType::Integer {
-                declared_type: None,
-                min: None,
-                max: None,
-                start: has_start.then_some(start),
-            },
+            Kind::Integer { start, min, max } => {
+                check_range(v.name, start.into(), min.map(f64::from), max.map(f64::from))?;
+                VariableType::Integer {
+                    declared_type: None,
+                    min,
+                    max,
+                    start: has_start.then_some(start),
+                }
+            }
             Kind::Boolean { start } => VariableType::Boolean {
                 declared_type: None,
                 start: has_start.then_some(start),
             },
-            Kind::Enumeration { type_name, start } => {
-                if !info.enumerations.iter().any(|e| e.name == type_name) {
-                    return Err(DescribeError::UnknownEnumeration {
-                        variable: v.name.to_string(),
-                        type_name: type_name.to_string(),
-                    });
-                }
-                VariableType::Enumeration {
-                    declared_type: type_name.to_string(),
-                    min: None,
-                    max: None,
-                    start: has_start.then_some(start),
-                }
-            }
         };
         for dep in v.initial_dependencies {
             if !vars.iter().any(|w| w.name == *dep) {
@@ -198,27 +228,7 @@ pub fn describe<M: Model>(
             provides_directional_derivative: false,
         }),
         unit_definitions: units,
-        type_definitions: info
-            .enumerations
-            .iter()
-            .map(|e| SimpleType {
-                name: e.name.into(),
-                description: (!e.description.is_empty()).then(|| e.description.to_string()),
-                kind: SimpleTypeKind::Enumeration {
-                    quantity: None,
-                    items: e
-                        .items
-                        .iter()
-                        .map(|it| EnumerationItem {
-                            name: it.name.into(),
-                            value: it.value,
-                            description: (!it.description.is_empty())
-                                .then(|| it.description.to_string()),
-                        })
-                        .collect(),
-                },
-            })
-            .collect(),
+        type_definitions: Vec::new(),
         log_categories: crate::logger::CATEGORIES
             .iter()
             .map(|(_, name, description)| LogCategory {
@@ -312,7 +322,7 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
     out.push_str(
         "<h2>Variables</h2>\n<table>\n<tr><th>value reference</th><th>name</th>\
          <th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th>\
-         <th>description</th></tr>\n",
+         <th>range</th><th>description</th></tr>\n",
     );
     for v in &md.model_variables {
         let (ty, unit, start) = match &v.ty {
@@ -336,32 +346,20 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
                 String::new(),
                 start.clone().unwrap_or_default(),
             ),
+            // Never written by this layer (modes are ranged Integers); kept for completeness.
             VariableType::Enumeration {
                 declared_type,
                 start,
                 ..
-            } => {
-                let item = md.simple_type(declared_type).and_then(|t| match &t.kind {
-                    SimpleTypeKind::Enumeration { items, .. } => items
-                        .iter()
-                        .find(|it| Some(it.value) == *start)
-                        .map(|it| it.name.clone()),
-                    _ => None,
-                });
-                (
-                    format!("Enumeration {declared_type}"),
-                    String::new(),
-                    match (start, item) {
-                        (Some(s), Some(n)) => format!("{s} ({n})"),
-                        (Some(s), None) => s.to_string(),
-                        _ => String::new(),
-                    },
-                )
-            }
+            } => (
+                format!("Enumeration {declared_type}"),
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
         };
         out.push_str(&format!(
             "<tr><td>{}</td><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td></tr>\n",
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             v.value_reference,
             html_escape(&v.name),
             v.causality,
@@ -369,29 +367,31 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
             html_escape(&ty),
             html_escape(&unit),
             html_escape(&start),
+            html_escape(&range(&v.ty)),
             html_escape(v.description.as_deref().unwrap_or("")),
         ));
     }
     out.push_str("</table>\n");
-    for t in &md.type_definitions {
-        if let SimpleTypeKind::Enumeration { items, .. } = &t.kind {
-            out.push_str(&format!(
-                "<h3>Enumeration {}</h3>\n<ul>\n",
-                html_escape(&t.name)
-            ));
-            for it in items {
-                out.push_str(&format!(
-                    "<li>{} = <code>{}</code>: {}</li>\n",
-                    it.value,
-                    html_escape(&it.name),
-                    html_escape(it.description.as_deref().unwrap_or(""))
-                ));
-            }
-            out.push_str("</ul>\n");
-        }
-    }
     out.push_str("</body>\n</html>\n");
     out
+}
+
+/// `[min, max]` of a variable with a declared range (`-` for an open side), else empty.
+fn range(ty: &VariableType) -> String {
+    fn text<T: std::fmt::Display>(min: &Option<T>, max: &Option<T>) -> String {
+        if min.is_none() && max.is_none() {
+            return String::new();
+        }
+        let side = |b: &Option<T>| b.as_ref().map_or_else(|| "-".to_string(), T::to_string);
+        format!("[{}, {}]", side(min), side(max))
+    }
+    match ty {
+        VariableType::Real { min, max, .. } => text(min, max),
+        VariableType::Integer { min, max, .. } | VariableType::Enumeration { min, max, .. } => {
+            text(min, max)
+        }
+        VariableType::Boolean { .. } | VariableType::String { .. } => String::new(),
+    }
 }
 
 fn info_identifier(md: &ModelDescription) -> &str {
@@ -410,6 +410,28 @@ mod tests {
         assert_eq!(xs_date_time(0), "1970-01-01T00:00:00Z");
         assert_eq!(xs_date_time(951_782_400), "2000-02-29T00:00:00Z");
         assert_eq!(xs_date_time(1_796_983_445), "2026-12-11T10:04:05Z");
+    }
+
+    #[test]
+    fn ranges_must_be_finite_ordered_and_hold_the_start() {
+        assert_eq!(check_range("m", 2.0, Some(0.0), Some(3.0)), Ok(()));
+        assert_eq!(check_range("m", 0.0, None, None), Ok(()));
+        let problem = |r: Result<(), DescribeError>| match r {
+            Err(DescribeError::BadRange { variable, problem }) => format!("{variable}: {problem}"),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            problem(check_range("q_mode", 4.0, Some(0.0), Some(3.0))),
+            "q_mode: start 4 is outside its range [0, 3]"
+        );
+        assert_eq!(
+            problem(check_range("x", 0.0, Some(1.0), Some(-1.0))),
+            "x: min 1 is greater than max -1"
+        );
+        assert_eq!(
+            problem(check_range("x", 0.0, None, Some(f64::NAN))),
+            "x: max NaN is not a finite bound"
+        );
     }
 
     #[test]

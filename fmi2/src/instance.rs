@@ -381,7 +381,6 @@ impl<M: Model> Instance<M> {
             Kind::Real { .. } => "Real",
             Kind::Integer { .. } => "Integer",
             Kind::Boolean { .. } => "Boolean",
-            Kind::Enumeration { .. } => "Enumeration",
         };
         self.usage(
             function,
@@ -423,7 +422,7 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// fmi2GetInteger (Integer and Enumeration variables).
+    /// fmi2GetInteger.
     pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status {
         self.get_slots("fmi2GetInteger", vrs, out, |v| match v {
             Value::Integer(x) => Some(x),
@@ -527,41 +526,27 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi2SetReal. NaN and infinities are refused.
+    /// fmi2SetReal. NaN, infinities and values outside a declared `[min, max]` are refused.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         self.set_slots("fmi2SetReal", vrs, |i, var| match var.kind {
-            Kind::Real { .. } if values[i].is_finite() => Ok(Value::Real(values[i])),
-            Kind::Real { .. } => Err(format!("{} is not a finite value", values[i])),
+            Kind::Real { .. } if !values[i].is_finite() => {
+                Err(format!("{} is not a finite value", values[i]))
+            }
+            Kind::Real { .. } => match var.kind.real_out_of_range(values[i]) {
+                Some(why) => Err(why),
+                None => Ok(Value::Real(values[i])),
+            },
             _ => Err(format!("is not a Real ({:?})", var.kind)),
         })
     }
 
-    /// fmi2SetInteger (Integer and Enumeration variables; an Enumeration takes only the values
-    /// of its items).
+    /// fmi2SetInteger. Values outside a declared `[min, max]` are refused.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         self.set_slots("fmi2SetInteger", vrs, |i, var| match var.kind {
-            Kind::Integer { .. } => Ok(Value::Integer(values[i])),
-            Kind::Enumeration { type_name, .. } => {
-                let items = M::INFO
-                    .enumerations
-                    .iter()
-                    .find(|e| e.name == type_name)
-                    .map(|e| e.items)
-                    .unwrap_or(&[]);
-                if items.iter().any(|it| it.value == values[i]) {
-                    Ok(Value::Integer(values[i]))
-                } else {
-                    let list: Vec<String> = items
-                        .iter()
-                        .map(|it| format!("{} = {}", it.value, it.name))
-                        .collect();
-                    Err(format!(
-                        "{} is not an item of {type_name} ({})",
-                        values[i],
-                        list.join(", ")
-                    ))
-                }
-            }
+            Kind::Integer { .. } => match var.kind.integer_out_of_range(values[i]) {
+                Some(why) => Err(why),
+                None => Ok(Value::Integer(values[i])),
+            },
             _ => Err(format!("is not an Integer ({:?})", var.kind)),
         })
     }

@@ -31,23 +31,7 @@ pub use instance::Instance;
 pub use logger::{Category, Logger};
 pub use machine::State;
 pub use types::Status;
-pub use variable::{boolean, enumeration, integer, real, Kind, Value, Values, Variable};
-
-/// One item of an Enumeration type.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnumItem {
-    pub name: &'static str,
-    pub value: i32,
-    pub description: &'static str,
-}
-
-/// An Enumeration type of the model description (for mode parameters).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnumerationType {
-    pub name: &'static str,
-    pub description: &'static str,
-    pub items: &'static [EnumItem],
-}
+pub use variable::{boolean, integer, integer_in, real, real_in, Kind, Value, Values, Variable};
 
 /// What the model description says about the model apart from its variables.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,7 +45,6 @@ pub struct ModelInfo {
     pub default_start_time: f64,
     pub default_stop_time: f64,
     pub default_step_size: f64,
-    pub enumerations: &'static [EnumerationType],
     /// Paragraphs for `documentation/index.html` (plain text; blank lines separate paragraphs).
     pub documentation: &'static str,
 }

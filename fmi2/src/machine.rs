@@ -27,8 +27,8 @@
 //!
 //! Our error policy on top of the standard:
 //! - a **usage error** (a call illegal in the current state, a bad argument, an unknown or
-//!   unsettable variable, a NaN or infinite Real) returns fmi2Error with a logged reason,
-//!   stores nothing and leaves the state as it was;
+//!   unsettable variable, a NaN or infinite Real, a value outside a declared `min`/`max`)
+//!   returns fmi2Error with a logged reason, stores nothing and leaves the state as it was;
 //! - a **model error** (a non-physical parameter combination found at
 //!   fmi2ExitInitializationMode, a failed computation inside a step) returns fmi2Error and
 //!   moves the instance to `error`, from which fmi2SetFMUstate or fmi2Reset recover;

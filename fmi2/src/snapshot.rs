@@ -189,9 +189,7 @@ impl<M: Model> Snapshot<M> {
             let bits = r.u64()?;
             let v = match (tag, var.kind) {
                 (1, Kind::Real { .. }) => Value::Real(f64::from_bits(bits)),
-                (2, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
-                    Value::Integer(bits as u32 as i32)
-                }
+                (2, Kind::Integer { .. }) => Value::Integer(bits as u32 as i32),
                 (3, Kind::Boolean { .. }) => Value::Boolean(bits != 0),
                 _ => {
                     return Err(format!(
@@ -264,7 +262,6 @@ pub fn layout_hash<M: Model>() -> u64 {
             Kind::Real { .. } => 1,
             Kind::Integer { .. } => 2,
             Kind::Boolean { .. } => 3,
-            Kind::Enumeration { .. } => 4,
         });
     }
     fnv1a(&bytes)

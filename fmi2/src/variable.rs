@@ -8,42 +8,101 @@
 
 pub use model_description::{Causality, Variability};
 
-/// The type of a variable and its start (or pre-initialisation) value.
+/// The type of a variable, its start (or pre-initialisation) value and, for Reals and
+/// Integers, an optional range.
+///
+/// A declared `min`/`max` is written into the model description and enforced by the export
+/// layer: a set outside it is refused with fmi2Error and stores nothing. Modes are Integers
+/// with a range, never Enumerations: several importers ignore FMI 2.0 Enumeration variables
+/// (libcosim, ecos) or fail on them (INTO-CPS, FMI.jl).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
     /// `unit` is `""` for a dimensionless value.
     Real {
         unit: &'static str,
         start: f64,
+        min: Option<f64>,
+        max: Option<f64>,
     },
     Integer {
         start: i32,
+        min: Option<i32>,
+        max: Option<i32>,
     },
     Boolean {
         start: bool,
     },
-    /// An Enumeration whose type is declared in [`crate::ModelInfo::enumerations`].
-    Enumeration {
-        type_name: &'static str,
-        start: i32,
-    },
 }
 
-/// A Real variable of this unit with this start value.
-pub const fn real(unit: &'static str, start: f64) -> Kind {
-    Kind::Real { unit, start }
+impl Kind {
+    /// Why `x` is outside the declared range of this Real kind, if it is.
+    pub fn real_out_of_range(&self, x: f64) -> Option<String> {
+        match *self {
+            Kind::Real { min, max, .. } => out_of_range(x, min, max),
+            _ => None,
+        }
+    }
+
+    /// Why `x` is outside the declared range of this Integer kind, if it is.
+    pub fn integer_out_of_range(&self, x: i32) -> Option<String> {
+        match *self {
+            Kind::Integer { min, max, .. } => out_of_range(x, min, max),
+            _ => None,
+        }
+    }
 }
-/// An Integer variable with this start value.
+
+fn out_of_range<T: PartialOrd + std::fmt::Display + Copy>(
+    x: T,
+    min: Option<T>,
+    max: Option<T>,
+) -> Option<String> {
+    let below = min.is_some_and(|lo| x < lo);
+    let above = max.is_some_and(|hi| x > hi);
+    (below || above).then(|| {
+        let bound = |b: Option<T>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
+        format!("{x} is outside its range [{}, {}]", bound(min), bound(max))
+    })
+}
+
+/// A Real variable of this unit with this start value and no declared range.
+pub const fn real(unit: &'static str, start: f64) -> Kind {
+    Kind::Real {
+        unit,
+        start,
+        min: None,
+        max: None,
+    }
+}
+/// A Real variable of this unit with this start value, limited to `[min, max]`.
+pub const fn real_in(unit: &'static str, start: f64, min: f64, max: f64) -> Kind {
+    Kind::Real {
+        unit,
+        start,
+        min: Some(min),
+        max: Some(max),
+    }
+}
+/// An Integer variable with this start value and no declared range.
 pub const fn integer(start: i32) -> Kind {
-    Kind::Integer { start }
+    Kind::Integer {
+        start,
+        min: None,
+        max: None,
+    }
+}
+/// An Integer variable with this start value, limited to `[min, max]` (a mode: the variable's
+/// description lists what each value means).
+pub const fn integer_in(start: i32, min: i32, max: i32) -> Kind {
+    Kind::Integer {
+        start,
+        min: Some(min),
+        max: Some(max),
+    }
 }
 /// A Boolean variable with this start value.
 pub const fn boolean(start: bool) -> Kind {
     Kind::Boolean { start }
-}
-/// An Enumeration variable of the named type with this start value.
-pub const fn enumeration(type_name: &'static str, start: i32) -> Kind {
-    Kind::Enumeration { type_name, start }
 }
 
 /// One declared variable.
@@ -121,7 +180,6 @@ impl Variable {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Value {
     Real(f64),
-    /// Integer and Enumeration variables.
     Integer(i32),
     Boolean(bool),
 }
@@ -130,7 +188,7 @@ impl Value {
     fn start(kind: &Kind) -> Value {
         match *kind {
             Kind::Real { start, .. } => Value::Real(start),
-            Kind::Integer { start } | Kind::Enumeration { start, .. } => Value::Integer(start),
+            Kind::Integer { start, .. } => Value::Integer(start),
             Kind::Boolean { start } => Value::Boolean(start),
         }
     }
@@ -201,7 +259,7 @@ impl Values {
         }
     }
 
-    /// An Integer or Enumeration value.
+    /// An Integer value.
     pub fn integer(&self, vr: u32) -> i32 {
         match self.slots[vr as usize] {
             Value::Integer(x) => x,
@@ -225,7 +283,7 @@ impl Values {
         }
     }
 
-    /// Store an Integer or Enumeration value.
+    /// Store an Integer value.
     pub fn set_integer(&mut self, vr: u32, x: i32) {
         match &mut self.slots[vr as usize] {
             Value::Integer(slot) => *slot = x,
@@ -306,6 +364,42 @@ mod tests {
         v.set_real(vr::A, 2.0);
         assert_eq!(v.get(vr::A), Some(Value::Real(2.0)));
         assert_eq!(v.get(99), None);
+    }
+
+    #[test]
+    fn ranges_name_the_value_and_the_bounds() {
+        let mode = integer_in(2, 0, 3);
+        assert_eq!(mode.integer_out_of_range(0), None);
+        assert_eq!(mode.integer_out_of_range(3), None);
+        assert_eq!(
+            mode.integer_out_of_range(4).as_deref(),
+            Some("4 is outside its range [0, 3]")
+        );
+        assert_eq!(
+            mode.integer_out_of_range(-1).as_deref(),
+            Some("-1 is outside its range [0, 3]")
+        );
+        assert_eq!(integer(5).integer_out_of_range(i32::MIN), None);
+        let gain = real_in("1/s", 1.0, 0.5, 2.5);
+        assert_eq!(gain.real_out_of_range(2.5), None);
+        assert_eq!(
+            gain.real_out_of_range(0.25).as_deref(),
+            Some("0.25 is outside its range [0.5, 2.5]")
+        );
+        let open = Kind::Real {
+            unit: "",
+            start: 0.0,
+            min: Some(0.0),
+            max: None,
+        };
+        assert_eq!(
+            open.real_out_of_range(-1.0).as_deref(),
+            Some("-1 is outside its range [0, -]")
+        );
+        assert_eq!(open.real_out_of_range(1e300), None);
+        assert_eq!(real("s", 1.0).real_out_of_range(-1e300), None);
+        // A range of one type says nothing about another.
+        assert_eq!(mode.real_out_of_range(9.0), None);
     }
 
     #[test]

@@ -31,7 +31,6 @@ impl Model for Summer {
         default_start_time: 0.0,
         default_stop_time: 1.0,
         default_step_size: 0.1,
-        enumerations: &[],
         documentation: "",
     };
     const VARIABLES: &'static [Variable] = VARS;

@@ -47,7 +47,7 @@ use crate::lti::{
 use std::f64::consts::PI;
 use thiserror::Error;
 
-/// Which Q filter the disturbance observer uses (the FMI enumeration `q_mode`).
+/// Which Q filter the disturbance observer uses (the FMU's Integer parameter `q_mode`, 0 to 3).
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum QMode {

@@ -10,8 +10,8 @@
 //! a zero-delay sampled loop; Jacobi gives a one-sample delay.
 
 use fmi2::{
-    boolean, enumeration, real, EnumItem, EnumerationType, Model, ModelInfo, ParameterError,
-    StepError, StepOutcome, Values, Variable,
+    boolean, integer_in, real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values,
+    Variable,
 };
 
 use crate::controller::{Controller, ControllerOutput, ControllerParams, ParamError, QMode};
@@ -43,8 +43,8 @@ fmi2::declare_variables! {
     BN = Variable::parameter("Bn", real("N.m.s/rad", D.bn), "Nominal viscous friction B_n").tunable(),
     KP = Variable::parameter("Kp", real("N.m/rad", D.kp), "Proportional gain of C(s) = Kp + Kd s").tunable(),
     KD = Variable::parameter("Kd", real("N.m.s/rad", D.kd), "Derivative gain of C(s) = Kp + Kd s").tunable(),
-    Q_MODE = Variable::parameter("q_mode", enumeration("QMode", D.q_mode as i32),
-        "Q filter of the disturbance observer"),
+    Q_MODE = Variable::parameter("q_mode", integer_in(D.q_mode as i32, 0, 3),
+        "Q filter of the disturbance observer: 0 = none (PD only), 1 = conventional DOB, 2 = FSIC impedance shaping, 3 = FSPAC"),
     TAU_Q = Variable::parameter("tau_q", real("s", D.tau_q),
         "Cut-off time constant of the conventional and impedance-shaping Q (paper: 1/(2 pi 3))").tunable(),
     TAU_U = Variable::parameter("tau_u", real("s", D.tau_u),
@@ -69,29 +69,6 @@ fmi2::declare_variables! {
     TS = Variable::parameter("Ts", real("s", D.ts),
         "Sample period; the communication step must equal it"),
 }
-
-const Q_MODES: &[EnumItem] = &[
-    EnumItem {
-        name: "none",
-        value: QMode::None as i32,
-        description: "No observer: PD feedback (and feedforward) only",
-    },
-    EnumItem {
-        name: "conventional",
-        value: QMode::Conventional as i32,
-        description: "Conventional DOB, Q = 1/(tau_q s + 1)",
-    },
-    EnumItem {
-        name: "fsic",
-        value: QMode::ImpedanceShaping as i32,
-        description: "Impedance shaping (FSIC), Q = (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1))",
-    },
-    EnumItem {
-        name: "fspac",
-        value: QMode::Fspac as i32,
-        description: "FSPAC equivalent Q = Q_i - A Q_o P_M",
-    },
-];
 
 fn param_error(e: ParamError) -> ParameterError {
     ParameterError {
@@ -155,11 +132,6 @@ impl Model for FsicControllerFmu {
         default_start_time: 0.0,
         default_stop_time: 10.0,
         default_step_size: D.ts,
-        enumerations: &[EnumerationType {
-            name: "QMode",
-            description: "Q filter of the disturbance observer",
-            items: Q_MODES,
-        }],
         documentation: "Two-degree-of-freedom control of a torque-driven joint with a disturbance \
 observer (FSIC, paper Fig. 2): u = Kp e + Kd de/dt + F[theta_ref] - d_hat, with d_hat = \
 G_y[omega_hat] - Q[u_sat], G_y(s) = Q(s) (Jn s + Bn) discretised by Tustin and Q(s) by ZOH, so the \

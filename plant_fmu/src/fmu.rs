@@ -8,8 +8,8 @@
 //! returns fmi2Discard at the last good substep with fmi2Terminated = true.
 
 use fmi2::{
-    enumeration, integer, real, EnumItem, EnumerationType, Model, ModelInfo, ParameterError,
-    StepError, StepOutcome, Values, Variable,
+    integer, integer_in, real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values,
+    Variable,
 };
 
 use crate::{Plant, PlantModel, PlantParams, StepOutcome as PlantStep};
@@ -40,8 +40,8 @@ fmi2::declare_variables! {
     TAU_FRICTION = Variable::output("tau_friction", real("N.m", 0.0),
         "Total friction torque, viscous plus Stribeck, positive when it opposes positive motion (model 0: the viscous torque B omega)")
         .computed_from(&["omega0", "B", "B_m", "B_l", "Fc_m", "Fc_l", "Fs_ratio", "v_s", "eps", "model"]),
-    MODEL = Variable::parameter("model", enumeration("PlantModel", D.model as i32),
-        "Equations integrated: rigid linear (paper's nominal model) or two-inertia nonlinear"),
+    MODEL = Variable::parameter("model", integer_in(D.model as i32, 0, 1),
+        "Equations integrated: 0 = rigid linear (paper's nominal model), 1 = two-inertia nonlinear"),
     J = Variable::parameter("J", real("kg.m2", D.j), "Inertia of the rigid model"),
     B = Variable::parameter("B", real("N.m.s/rad", D.b), "Viscous damping of the rigid model"),
     THETA0 = Variable::parameter("theta0", real("rad", D.theta0), "Start angle (of the motor in model 1)"),
@@ -66,19 +66,6 @@ fmi2::declare_variables! {
     DELTA0 = Variable::parameter("delta0", real("rad", D.delta0), "Start value of motor minus link angle"),
     H_MAX = Variable::parameter("h_max", real("s", D.h_max), "Largest internal integration substep of model 1"),
 }
-
-const MODELS: &[EnumItem] = &[
-    EnumItem {
-        name: "rigid",
-        value: 0,
-        description: "Rigid linear joint J theta'' + B theta' = tau + tau_ext, integrated exactly",
-    },
-    EnumItem {
-        name: "two_inertia",
-        value: 1,
-        description: "Belt-driven two-inertia joint with backlash, Stribeck friction, current lag, droop and encoder",
-    },
-];
 
 /// The parameter set the values describe (a `model` outside the enumeration stays as given
 /// and is refused by [`PlantParams::validate`]).
@@ -146,11 +133,6 @@ impl Model for JointPlantFmu {
         default_start_time: 0.0,
         default_stop_time: 10.0,
         default_step_size: 1e-3,
-        enumerations: &[EnumerationType {
-            name: "PlantModel",
-            description: "Which joint equations are integrated",
-            items: MODELS,
-        }],
         documentation: "A torque-driven robot joint for the FSIC experiments. All quantities are \
 referred to the link side. Inputs tau (command) and tau_ext (external torque on the link) are held \
 over each communication step; any step size is accepted. Outputs describe the end of the last step \

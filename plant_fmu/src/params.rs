@@ -7,7 +7,7 @@
 
 use thiserror::Error;
 
-/// Which equations the plant integrates (the FMU's `model` enumeration parameter).
+/// Which equations the plant integrates (the FMU's Integer parameter `model`, 0 or 1).
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PlantModel {

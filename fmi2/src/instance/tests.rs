@@ -1,39 +1,25 @@
 //! In-process tests of the instance logic with a small test model: an integrator
-//! `x' = gain * u` with a fixed parameter, a tunable gain, an Enumeration mode and a Boolean
+//! `x' = gain * u` with a fixed ranged parameter, a tunable gain, a ranged Integer mode and a Boolean
 //! output; an input of 1e300 makes its state overflow (fmi2Discard), `u = -1` with mode 2 is a
 //! model error, `u = -2` panics.
 
 use super::*;
 use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
 use crate::{
-    boolean, declare_variables, enumeration, integer, real, EnumItem, EnumerationType, ModelInfo,
-    ParameterError,
+    boolean, declare_variables, integer, integer_in, real, real_in, ModelInfo, ParameterError,
 };
 
 declare_variables! {
     pub mod vr;
     pub static TEST_VARIABLES;
-    OFFSET = Variable::parameter("offset", real("rad", 0.5), "fixed start offset"),
+    OFFSET = Variable::parameter("offset", real_in("rad", 0.5, -10.0, 10.0), "fixed start offset"),
     GAIN = Variable::parameter("gain", real("1/s", 2.0), "tunable gain").tunable(),
-    MODE = Variable::parameter("mode", enumeration("Mode", 1), "a mode"),
+    MODE = Variable::parameter("mode", integer_in(1, 1, 2), "a mode: 1 = one, 2 = two"),
     COUNT = Variable::parameter("count", integer(3), "an integer parameter"),
     U = Variable::input("u", real("", 0.0), "input"),
     X = Variable::output("x", real("rad", 0.0), "integrated state").computed_from(&["offset"]),
     POSITIVE = Variable::output("positive", boolean(false), "x > 0"),
 }
-
-const MODES: &[EnumItem] = &[
-    EnumItem {
-        name: "one",
-        value: 1,
-        description: "first",
-    },
-    EnumItem {
-        name: "two",
-        value: 2,
-        description: "second",
-    },
-];
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestModel {
@@ -52,11 +38,6 @@ impl Model for TestModel {
         default_start_time: 0.0,
         default_stop_time: 1.0,
         default_step_size: 1e-3,
-        enumerations: &[EnumerationType {
-            name: "Mode",
-            description: "modes",
-            items: MODES,
-        }],
         documentation: "A test integrator.\n\nSecond paragraph.",
     };
     const VARIABLES: &'static [Variable] = TEST_VARIABLES;
@@ -214,6 +195,61 @@ fn guid_is_deterministic_and_in_the_description() {
     assert!(md.guid.starts_with('{') && md.guid.ends_with('}'));
 }
 
+#[test]
+fn declared_ranges_are_written_into_the_description() {
+    use model_description::VariableType;
+    let md = crate::describe::<TestModel>(None).unwrap();
+    let ty = |name: &str| {
+        &md.model_variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .ty
+    };
+    assert!(
+        matches!(
+            ty("mode"),
+            VariableType::Integer {
+                min: Some(1),
+                max: Some(2),
+                start: Some(1),
+                ..
+            }
+        ),
+        "{:?}",
+        ty("mode")
+    );
+    assert!(
+        matches!(ty("offset"), VariableType::Real { min: Some(lo), max: Some(hi), .. } if *lo == -10.0 && *hi == 10.0),
+        "{:?}",
+        ty("offset")
+    );
+    assert!(
+        matches!(
+            ty("count"),
+            VariableType::Integer {
+                min: None,
+                max: None,
+                ..
+            }
+        ),
+        "{:?}",
+        ty("count")
+    );
+    assert!(md.type_definitions.is_empty(), "no Enumeration types");
+    assert_eq!(md.validate(), vec![]);
+    let xml = md.to_xml();
+    assert!(
+        xml.contains(r#"<Integer min="1" max="2" start="1"/>"#),
+        "{xml}"
+    );
+    let html = crate::documentation_html::<TestModel>(&md);
+    assert!(
+        html.contains("<td>[1, 2]</td>") && html.contains("<td>[-10, 10]</td>"),
+        "{html}"
+    );
+}
+
 /// Every entry point in every state: legal calls do not fail on account of the state, illegal
 /// ones return fmi2Error and leave the state as it was.
 #[test]
@@ -367,10 +403,49 @@ fn unknown_value_references_and_wrong_types_are_refused() {
         Status::Error
     );
     assert_eq!(i.reset(), Status::Ok);
-    // Enumerations take only item values.
+    // A ranged Integer takes only values in [min, max].
     assert_eq!(i.set_integer(&[vr::MODE], &[7]), Status::Error);
     assert_eq!(i.set_integer(&[vr::MODE], &[2]), Status::Ok);
     assert_eq!(i.values().integer(vr::MODE), 2);
+}
+
+#[test]
+fn sets_outside_a_declared_range_are_refused_and_store_nothing() {
+    let mut i = new_instance();
+    for bad in [0, 3, i32::MIN, i32::MAX] {
+        assert_eq!(
+            i.set_integer(&[vr::COUNT, vr::MODE], &[5, bad]),
+            Status::Error,
+            "mode = {bad}"
+        );
+        assert_eq!(
+            i.values().integer(vr::COUNT),
+            3,
+            "the valid first element was not stored"
+        );
+        assert_eq!(i.values().integer(vr::MODE), 1);
+    }
+    for bad in [-10.5, 10.000001, 1e300] {
+        assert_eq!(
+            i.set_real(&[vr::U, vr::OFFSET], &[0.25, bad]),
+            Status::Error
+        );
+        assert_eq!(
+            i.values().real(vr::U),
+            0.0,
+            "the valid first element was not stored"
+        );
+        assert_eq!(i.values().real(vr::OFFSET), 0.5);
+    }
+    // The bounds themselves are inside; an Integer without a range takes any value.
+    assert_eq!(
+        i.set_integer(&[vr::MODE, vr::COUNT], &[2, i32::MAX]),
+        Status::Ok
+    );
+    assert_eq!(i.set_real(&[vr::OFFSET], &[-10.0]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::OFFSET], &[10.0]), Status::Ok);
+    assert_eq!(i.values().integer(vr::MODE), 2);
+    assert_eq!(i.values().real(vr::OFFSET), 10.0);
 }
 
 #[test]
