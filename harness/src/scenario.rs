@@ -23,8 +23,9 @@
 //! name = "controller"       # instance name
 //! path = "../target/fmu/fsic_controller.fmu"   # relative to this file
 //! [fmu.parameters]          # any settable variable: parameters, start values, free inputs
-//! q_mode = "fsic"           # Enumeration: item name or integer
-//! K_p = 3.0
+//! q_mode = 1                # an Integer (here 1 = conventional DOB)
+//! Kp = 3.0
+//! # mode = "fast"           # an Enumeration (other exporters' FMUs): item name or integer
 //!
 //! [[connection]]
 //! from = "controller.tau"   # an output

@@ -9,8 +9,6 @@ mod support;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use harness::loader::Fmu;
-use model_description::SimpleTypeKind;
 use support::{harness, read_csv, stderr};
 
 fn root() -> PathBuf {
@@ -59,17 +57,6 @@ fn run_python(args: &[&str], cwd: &Path) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8(out.stdout).unwrap()
-}
-
-/// The integer value of an enumeration item of a variable of an FMU.
-fn item(fmu_path: &Path, type_name: &str, item: &str) -> i32 {
-    let (md, _) = Fmu::describe(fmu_path).unwrap();
-    match &md.simple_type(type_name).unwrap().kind {
-        SimpleTypeKind::Enumeration { items, .. } => {
-            items.iter().find(|i| i.name == item).unwrap().value
-        }
-        other => panic!("{type_name} is not an enumeration: {other:?}"),
-    }
 }
 
 /// A shipped scenario with its FMU paths pointed at the FMUs under test.
@@ -135,12 +122,13 @@ fn the_compliance_scenario_reproduces_the_oracle_and_repeats_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
     let path = scenario(dir.path(), "compliance.toml");
     let path = path.to_str().unwrap();
-    for (q_mode, oracle) in [
-        ("fsic", 0.3263),
-        ("none", 0.2516),
-        ("conventional", 0.03325),
+    // q_mode: 0 = none (PD only), 1 = conventional DOB, 2 = FSIC (the default).
+    for (q_mode, name, oracle) in [
+        (2, "fsic", 0.3263),
+        (0, "none", 0.2516),
+        (1, "conventional", 0.03325),
     ] {
-        let out = format!("{q_mode}.csv");
+        let out = format!("{name}.csv");
         let set = format!("controller.q_mode={q_mode}");
         let o = harness(
             &["run", path, "--set", &set, "--output", &out],
@@ -155,7 +143,7 @@ fn the_compliance_scenario_reproduces_the_oracle_and_repeats_byte_for_byte() {
         let compliance = sine_amplitude(&t, &theta, 0.4, 10.0) / 0.5;
         assert!(
             (compliance / oracle - 1.0).abs() < 0.02,
-            "{q_mode}: |Y/D| = {compliance}, oracle {oracle}"
+            "{name}: |Y/D| = {compliance}, oracle {oracle}"
         );
     }
     let o = harness(&["run", path, "--output", "again.csv"], dir.path(), &[]);
@@ -194,8 +182,8 @@ fn the_tracking_scenario_tracks_with_feedforward() {
 }
 
 /// Runs the loop in the harness and in Python with fmpy's FMU2Slave; every value agrees to
-/// 1e-12.
-fn compare_closed_loop(algorithm: &str, q_mode: &str, model: &str) {
+/// 1e-12 (relative to max(1, |value|)). `q_mode` and `model` are the Integer mode parameters.
+fn compare_closed_loop(algorithm: &str, q_mode: i32, model: i32) {
     let dir = tempfile::tempdir().unwrap();
     let controller = fmu("fsic_controller");
     let plant = fmu("joint_plant");
@@ -213,14 +201,14 @@ order = ["controller", "plant"]
 name = "controller"
 path = {controller:?}
 [fmu.parameters]
-q_mode = "{q_mode}"
+q_mode = {q_mode}
 Ts = {step:?}
 
 [[fmu]]
 name = "plant"
 path = {plant:?}
 [fmu.parameters]
-model = "{model}"
+model = {model}
 
 [[connection]]
 from = "controller.tau"
@@ -258,8 +246,8 @@ variables = ["plant.theta", "plant.theta_link", "plant.omega", "controller.tau",
     assert!(o.status.success(), "{}", stderr(&o));
 
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/closed_loop.py");
-    let q = item(&controller, "QMode", q_mode).to_string();
-    let m = item(&plant, "PlantModel", model).to_string();
+    let q = q_mode.to_string();
+    let m = model.to_string();
     run_python(
         &[
             script.to_str().unwrap(),
@@ -299,12 +287,14 @@ variables = ["plant.theta", "plant.theta_link", "plant.omega", "controller.tau",
 
 #[test]
 fn the_closed_loop_equals_fmpy_under_gauss_seidel() {
-    compare_closed_loop("gauss-seidel", "fsic", "two_inertia");
+    // FSIC on the two-inertia plant.
+    compare_closed_loop("gauss-seidel", 2, 1);
 }
 
 #[test]
 fn the_closed_loop_equals_fmpy_under_jacobi() {
-    compare_closed_loop("jacobi", "conventional", "rigid");
+    // The conventional DOB on the rigid plant.
+    compare_closed_loop("jacobi", 1, 0);
 }
 
 #[test]
@@ -320,7 +310,7 @@ fn simulate_equals_fmpy_simulate_on_the_plant() {
         input.push_str(&format!("{t:?},{tau:?},{tau_ext:?}\n"));
     }
     std::fs::write(dir.path().join("in.csv"), input).unwrap();
-    let model = item(&plant, "PlantModel", "two_inertia").to_string();
+    let model = "1".to_string(); // two-inertia
     let o = harness(
         &[
             "simulate",

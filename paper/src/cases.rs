@@ -49,14 +49,9 @@ impl Controller {
         }
     }
 
-    /// The enumeration item of the FMU's `q_mode`.
-    pub fn fmi_item(self) -> &'static str {
-        match self {
-            Controller::Pd => "none",
-            Controller::Conventional => "conventional",
-            Controller::Fsic => "fsic",
-            Controller::Fspac => "fspac",
-        }
+    /// The value of the controller FMU's Integer parameter `q_mode`.
+    pub fn fmi_q_mode(self) -> i32 {
+        self.q_mode() as i32
     }
 
     /// Short name for file names and CSV cells.
@@ -347,8 +342,8 @@ mod tests {
                 QMode::Fspac
             ]
         );
-        let items: Vec<&str> = Controller::ALL.iter().map(|c| c.fmi_item()).collect();
-        assert_eq!(items, ["none", "conventional", "fsic", "fspac"]);
+        let values: Vec<i32> = Controller::ALL.iter().map(|c| c.fmi_q_mode()).collect();
+        assert_eq!(values, [0, 1, 2, 3]);
         let p = Controller::Conventional.params(false);
         assert_eq!(p.q_mode, QMode::Conventional);
         assert!(!p.feedforward);

@@ -32,8 +32,14 @@ pub enum Param {
     Real(f64),
     /// A Boolean.
     Bool(bool),
-    /// An enumeration item by name.
-    Item(&'static str),
+    /// An Integer mode parameter (`q_mode`, `model`): its value, and the mode's name, written
+    /// as a comment beside it.
+    Mode {
+        /// The Integer value.
+        value: i32,
+        /// What the value selects.
+        name: &'static str,
+    },
 }
 
 /// A stimulus of one input.
@@ -88,8 +94,13 @@ fn param_value(p: &Param) -> toml::Value {
     match p {
         Param::Real(x) => toml::Value::Float(*x),
         Param::Bool(b) => toml::Value::Boolean(*b),
-        Param::Item(s) => toml::Value::String((*s).to_string()),
+        Param::Mode { value, .. } => toml::Value::Integer((*value).into()),
     }
+}
+
+/// Text for a one-line TOML comment: no line breaks.
+fn comment(s: &str) -> String {
+    s.replace(['\n', '\r'], " ")
 }
 
 /// A TOML string literal (quoted and escaped by the toml crate).
@@ -160,7 +171,14 @@ impl Case {
                 quoted(&path.display().to_string())
             );
             for (k, v) in params.iter() {
-                let _ = writeln!(out, "{k} = {}", param_value(v));
+                match v {
+                    Param::Mode { name, .. } => {
+                        let _ = writeln!(out, "{k} = {}  # {}", param_value(v), comment(name));
+                    }
+                    _ => {
+                        let _ = writeln!(out, "{k} = {}", param_value(v));
+                    }
+                }
             }
         }
         for (from, to) in [
@@ -367,10 +385,25 @@ mod tests {
             algorithm: LoopDelay::Jacobi,
             stop: 2.5,
             controller: vec![
-                ("q_mode", Param::Item("fsic")),
+                (
+                    "q_mode",
+                    Param::Mode {
+                        value: 2,
+                        name: "FSIC",
+                    },
+                ),
                 ("feedforward", Param::Bool(false)),
             ],
-            plant: vec![("J", Param::Real(0.5)), ("model", Param::Item("rigid"))],
+            plant: vec![
+                ("J", Param::Real(0.5)),
+                (
+                    "model",
+                    Param::Mode {
+                        value: 0,
+                        name: "rigid",
+                    },
+                ),
+            ],
             theta_ref: Stimulus::Constant(0.0),
             tau_ext: Stimulus::Sine {
                 amplitude: 0.5,
@@ -396,6 +429,14 @@ mod tests {
             value["fmu"][0]["parameters"]["feedforward"].as_bool(),
             Some(false)
         );
+        // The modes are Integers, each with a comment naming it.
+        assert_eq!(
+            value["fmu"][0]["parameters"]["q_mode"].as_integer(),
+            Some(2)
+        );
+        assert_eq!(value["fmu"][1]["parameters"]["model"].as_integer(), Some(0));
+        assert!(text.contains("\nq_mode = 2  # FSIC\n"), "{text}");
+        assert!(text.contains("\nmodel = 0  # rigid\n"), "{text}");
         assert_eq!(value["stimulus"][1]["kind"].as_str(), Some("sine"));
         assert_eq!(
             value["record"]["variables"][1].as_str(),

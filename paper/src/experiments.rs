@@ -73,19 +73,21 @@ impl PlantKind {
         }
     }
 
+    /// The plant FMU's Integer parameter `model`: 0 = rigid linear, 1 = two-inertia.
+    pub fn model(self) -> (&'static str, Param) {
+        let (value, name) = match self {
+            PlantKind::Rigid => (0, "rigid"),
+            _ => (1, "two-inertia"),
+        };
+        ("model", Param::Mode { value, name })
+    }
+
     /// The plant FMU's parameters (besides its defaults).
     pub fn params(self) -> Vec<(&'static str, Param)> {
         let p = Controller::Fsic.params(true);
         let no_friction = [("Fc_m", Param::Real(0.0)), ("Fc_l", Param::Real(0.0))];
         let no_backlash = [("backlash", Param::Real(0.0))];
-        let mut v = vec![(
-            "model",
-            Param::Item(if self == PlantKind::Rigid {
-                "rigid"
-            } else {
-                "two_inertia"
-            }),
-        )];
+        let mut v = vec![self.model()];
         match self {
             PlantKind::Rigid => {
                 v.push(("J", Param::Real(p.jn)));
@@ -101,6 +103,17 @@ impl PlantKind {
         }
         v
     }
+}
+
+/// The controller FMU's Integer parameter `q_mode` for this controller.
+fn q_mode(controller: Controller) -> (&'static str, Param) {
+    (
+        "q_mode",
+        Param::Mode {
+            value: controller.fmi_q_mode(),
+            name: controller.label(),
+        },
+    )
 }
 
 /// Text of a number for a file name: `0.4` -> `0p4`.
@@ -249,7 +262,7 @@ pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
         ),
         algorithm: LoopDelay::GaussSeidel,
         stop,
-        controller: vec![("q_mode", Param::Item(spec.controller.fmi_item()))],
+        controller: vec![q_mode(spec.controller)],
         plant,
         theta_ref: Stimulus::Constant(0.0),
         tau_ext: Stimulus::Sine {
@@ -347,11 +360,11 @@ pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
         algorithm: LoopDelay::GaussSeidel,
         stop,
         controller: vec![
-            ("q_mode", Param::Item(Controller::Fsic.fmi_item())),
+            q_mode(Controller::Fsic),
             ("feedforward", Param::Bool(spec.feedforward)),
         ],
         plant: vec![
-            ("model", Param::Item("rigid")),
+            PlantKind::Rigid.model(),
             ("J", Param::Real(spec.j_ratio * p.jn)),
             ("B", Param::Real(p.bn)),
         ],
@@ -512,9 +525,9 @@ pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
         ),
         algorithm: spec.algorithm,
         stop: config.stability_stop,
-        controller: vec![("q_mode", Param::Item(spec.controller.fmi_item()))],
+        controller: vec![q_mode(spec.controller)],
         plant: vec![
-            ("model", Param::Item("rigid")),
+            PlantKind::Rigid.model(),
             ("J", Param::Real(spec.j_ratio * p.jn)),
             ("B", Param::Real(p.bn)),
             ("theta0", Param::Real(config.stability_offset)),
@@ -720,11 +733,28 @@ mod tests {
             },
         );
         assert_eq!(case.id, "compliance_two_inertia_conventional_0p4hz");
-        assert_eq!(case.plant, vec![("model", Param::Item("two_inertia"))]);
+        let two_inertia = (
+            "model",
+            Param::Mode {
+                value: 1,
+                name: "two-inertia",
+            },
+        );
+        assert_eq!(case.plant, vec![two_inertia.clone()]);
+        assert_eq!(
+            case.controller,
+            vec![(
+                "q_mode",
+                Param::Mode {
+                    value: 1,
+                    name: "conventional DOB"
+                }
+            )]
+        );
         assert_eq!(
             PlantKind::NoFrictionNoBacklash.params(),
             vec![
-                ("model", Param::Item("two_inertia")),
+                two_inertia,
                 ("Fc_m", Param::Real(0.0)),
                 ("Fc_l", Param::Real(0.0)),
                 ("backlash", Param::Real(0.0)),
@@ -732,7 +762,13 @@ mod tests {
         );
         assert_eq!(
             PlantKind::Rigid.params()[0],
-            ("model", Param::Item("rigid"))
+            (
+                "model",
+                Param::Mode {
+                    value: 0,
+                    name: "rigid"
+                }
+            )
         );
         let case = tracking_case(
             &c,

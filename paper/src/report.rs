@@ -646,10 +646,9 @@ fn departures(results: &Results) -> String {
             .find(|a| a.spec.plant == k)
             .map(|a| (a.compliance, a.compliance_link))
     };
-    let _ =
-        writeln!(
+    let _ = writeln!(
         t,
-        "The two-inertia plant (`model = two_inertia`) is a motor and a link coupled by a belt \
+        "The two-inertia plant (`model = 1`) is a motor and a link coupled by a belt \
          with {} mrad of backlash and stiffness {} N m/rad, with Coulomb friction {} N m on the \
          motor and {} N m on the link ({} times that at rest, falling off above the Stribeck \
          velocity {} rad/s), a current loop with saturation and torque droop, and an encoder on \
@@ -664,8 +663,18 @@ fn departures(results: &Results) -> String {
         d.fc_l,
         d.fs_ratio,
         d.v_s,
-        sig(rows.iter().map(|r| full(r) / r.linear.compliance).fold(f64::INFINITY, f64::min), 3),
-        sig(rows.iter().map(|r| full(r) / r.linear.compliance).fold(0.0, f64::max), 3),
+        sig(
+            rows.iter()
+                .map(|r| full(r) / r.linear.compliance)
+                .fold(f64::INFINITY, f64::min),
+            3
+        ),
+        sig(
+            rows.iter()
+                .map(|r| full(r) / r.linear.compliance)
+                .fold(0.0, f64::max),
+            3
+        ),
     );
     t.push_str(&attribution_table(&results.compliance));
     t.push('\n');

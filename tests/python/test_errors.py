@@ -1,13 +1,13 @@
 """Refusals reach the importer's logger with a message that names the culprit, and change
 nothing: a wrong GUID at instantiation, setting an output, a NaN or infinite Real, a fixed
-parameter after initialisation."""
+parameter after initialisation, a mode outside its declared range."""
 
 import math
 
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from conftest import Slave
+from conftest import Slave, variables
 
 WRONG_GUID = "{00000000-0000-0000-0000-000000000000}"
 
@@ -65,3 +65,25 @@ def test_fixed_parameter_after_initialisation_is_refused_naming_it(controller_di
             s.set(q_mode=2)
         assert any(st == "ERROR" and '"q_mode"' in m for st, _, m in s.log), s.messages()
         assert s.get("q_mode")[0] == 1
+
+
+@pytest.mark.parametrize("which, name, low, high", [("controller", "q_mode", 0, 3), ("plant", "model", 0, 1)])
+def test_mode_outside_its_declared_range_is_refused_naming_variable_and_value(which, name, low, high, request):
+    """The modes are Integers with min/max (not Enumerations, which several importers ignore); a
+    value outside the range is refused with fmi2Error before anything is stored."""
+    unzipdir = request.getfixturevalue(f"{which}_dir")
+    md = request.getfixturevalue(f"{which}_md")
+    variable = variables(md)[name]
+    assert (variable.type, variable.min, variable.max) == ("Integer", str(low), str(high))
+    assert all(f"{value} = " in variable.description for value in range(low, high + 1)), variable.description
+    with Slave(unzipdir, md, which) as s:
+        for bad in (low - 1, high + 1):
+            n_log = len(s.log)
+            with pytest.raises(FMICallException) as refused:
+                s.set(**{name: bad})
+            assert refused.value.function == "fmi2SetInteger" and refused.value.status == 3
+            new = s.log[n_log:]
+            assert any(st == "ERROR" and f'"{name}"' in m and f"{bad} is outside its range [{low}, {high}]" in m
+                       for st, _, m in new), new
+        s.initialize()
+        assert s.get(name)[0] == int(variable.start), "a refused value was stored"

@@ -3,12 +3,9 @@ warning or an error from its FMI Library or from the FMU, and give the same outp
 
 libcosim logs to stdout; the run happens in a child process (cosim_run.py) whose output is
 captured whole at trace level. The capture is checked to contain the FMI Library's and the FMU's
-own messages, so that a silent capture cannot pass for a clean one.
-
-libcosim itself (not its FMI Library) says it ignores FMI 2.0 Enumeration variables ("FMI 2.0
-Enumeration variable type not supported, variable with name ... will be ignored"): a limitation
-of the importer that costs nothing here (the modes keep their defaults). That warning is accepted
-for exactly the Enumeration variables of the model description, and nothing else is.
+own messages, so that a silent capture cannot pass for a clean one. No warning is accepted: the
+mode parameters are Integers with min/max, since libcosim ignores FMI 2.0 Enumeration variables
+(with a warning). The closed loop of both FMUs under libcosim is in test_engines.py.
 """
 
 import json
@@ -23,10 +20,6 @@ from conftest import CONTROLLER, PLANT, Slave, fmu_file
 
 STEP_NS = 1_000_000
 H = 1e-3
-ENUM_NOTICE = re.compile(
-    r"\[warning\] FMI 2\.0 Enumeration variable type not supported, variable with name (\w+) "
-    r"will be ignored$"
-)
 BAD_LEVEL = re.compile(r"\[(warning|error|fatal)\]")
 
 CASES = {
@@ -80,14 +73,9 @@ def test_libcosim_runs_without_warnings_and_matches_fmpy(identifier, tmp_path, r
     # logger reached libcosim.
     assert "[FMI Library: FMILIB] Parsing finished successfully" in log, log[:2000]
     assert "fmi2Instantiate" in log and "category=logEvents" in log, log[:2000]
-    enumerations = {v.name for v in md.modelVariables if v.type == "Enumeration"}
-    problems = []
-    for line in log.splitlines():
-        notice = ENUM_NOTICE.search(line)
-        if notice and notice.group(1) in enumerations:
-            continue
-        if BAD_LEVEL.search(line) or "FMI status=warning" in line or "FMI status=error" in line:
-            problems.append(line)
+    assert not any(v.type == "Enumeration" for v in md.modelVariables), "libcosim ignores Enumerations"
+    problems = [line for line in log.splitlines()
+                if BAD_LEVEL.search(line) or "FMI status=warning" in line or "FMI status=error" in line]
     assert problems == [], "libcosim reported:\n" + "\n".join(problems)
 
     assert result["error_code"] == 0

@@ -1,5 +1,5 @@
 """`fmpy simulate` (library call, input file) runs the plant in both modes, rigid (model 0) and
-two-inertia nonlinear (model 1, chosen by a start value of the Enumeration parameter).
+two-inertia nonlinear (model 1, chosen by a start value of the Integer parameter `model`).
 
 Checks: outputs finite; in model 0 the measured angle is the link angle; in model 1 the two angles
 differ, but by no more than the belt can give (backlash and elastic deflection: well under 0.01

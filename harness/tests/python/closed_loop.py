@@ -4,8 +4,8 @@ master runs it, so that the two can be compared to 1e-12.
 Usage: closed_loop.py CONTROLLER_FMU PLANT_FMU ALGORITHM STEP STEPS Q_MODE MODEL
                       REF_AMPLITUDE REF_FREQUENCY EXT_AMPLITUDE EXT_FREQUENCY OUT_CSV
 
-ALGORITHM is gauss-seidel (controller first) or jacobi; Q_MODE and MODEL are the integer values
-of the enumerations. The stimuli are theta_ref = A_r sin(2 pi f_r t) and
+ALGORITHM is gauss-seidel (controller first) or jacobi; Q_MODE and MODEL are the values of the
+Integer mode parameters (controller.q_mode 0..3, plant.model 0..1). The stimuli are theta_ref = A_r sin(2 pi f_r t) and
 tau_ext = A_e sin(2 pi f_e t), evaluated with the same floating-point operations as the
 harness (offset + amplitude * sin(2 pi f (t - start) + phase) with zero offset, start, phase).
 The CSV has the header "time", then the recorded variables, written with repr().
