@@ -1,10 +1,10 @@
 """Shared fixtures and helpers for the importer tests of the packaged FMUs.
 
 These tests check the FMUs from the outside, the way third-party importers see them: fmpy (the
-reference Python importer) and libcosim. They never link the Rust code; they load the `.fmu`
-files that `cargo xtask package` wrote into the directory named by `FSIC_FMU_DIR`. A missing
-variable or file fails every test that needs it (a skipped importer test would hide a broken
-package).
+reference Python importer), libcosim and ecos, the last two also against the Rust master's binary
+(`harness_bin`). They never link the Rust code; they load the `.fmu` files that `cargo xtask
+package` wrote into the directory named by `FSIC_FMU_DIR`. A missing variable or file fails every
+test that needs it (a skipped importer test would hide a broken package).
 
 Value references are always looked up by name in the FMU's own modelDescription.xml, so the
 tests keep working when the variable table is reordered and fail loudly when a name disappears.
@@ -71,6 +71,22 @@ def plant_fmu() -> pathlib.Path:
 @pytest.fixture(scope="session")
 def controller_fmu() -> pathlib.Path:
     return fmu_file(CONTROLLER)
+
+
+@pytest.fixture(scope="session")
+def harness_bin() -> pathlib.Path:
+    """The Rust master's binary: `FSIC_HARNESS` (set by `cargo xtask test`), else the release
+    build in the repository's target directory; fails the test when it is missing."""
+    configured = os.environ.get("FSIC_HARNESS")
+    path = pathlib.Path(configured) if configured else (
+        pathlib.Path(__file__).resolve().parents[2] / "target" / "release" / "harness")
+    if not path.is_file():
+        pytest.fail(
+            f"the harness binary {path} is missing (`cargo xtask test` builds it; by hand: "
+            "`cargo build --release -p harness`, or set FSIC_HARNESS)",
+            pytrace=False,
+        )
+    return path.resolve()
 
 
 @pytest.fixture(scope="session")

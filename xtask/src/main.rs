@@ -8,7 +8,7 @@
 //!   `fmi2rs_model_description` / `fmi2rs_documentation`), so XML and binary cannot drift;
 //!   the XML is validated before it is zipped.
 //! - `test`: `package`, then every test: `cargo test --workspace`, then the Python tests
-//!   (fmpy, libcosim, PythonFMU) in a virtual environment `.venv/` inside the repository,
+//!   (fmpy, libcosim, ecos, PythonFMU) in a virtual environment `.venv/` inside the repository,
 //!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
 //!   the pins changed.
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
@@ -107,7 +107,13 @@ fn test(pytest_args: &[String]) -> Result<()> {
         .args(["test", "--workspace", "--release"])
         .env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_PYTHON", &python))?;
-    python::run_pytest(&python, fmu_dir, pytest_args)
+    // `cargo test --workspace --release` has built the harness binary for its own CLI tests.
+    let harness = fmu_dir
+        .parent()
+        .context("the FMU directory has no parent")?
+        .join("release")
+        .join("harness");
+    python::run_pytest(&python, fmu_dir, &harness, pytest_args)
 }
 
 fn paper(paper_args: &[String]) -> Result<()> {

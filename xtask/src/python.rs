@@ -45,8 +45,9 @@ pub fn ensure_venv() -> Result<PathBuf> {
     Ok(python)
 }
 
-/// Run the Python tests against the packaged FMUs in `fmu_dir`.
-pub fn run_pytest(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()> {
+/// Run the Python tests against the packaged FMUs in `fmu_dir`, with `harness` the release
+/// binary of the Rust master (the engine tests compare libcosim and ecos with it).
+pub fn run_pytest(python: &Path, fmu_dir: &Path, harness: &Path, extra: &[String]) -> Result<()> {
     let root = workspace_root();
     let mut cmd = Command::new(python);
     cmd.current_dir(&root)
@@ -60,6 +61,7 @@ pub fn run_pytest(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()>
         ])
         .args(extra)
         .env("FSIC_FMU_DIR", fmu_dir)
-        .env("FSIC_PYTHON", python);
+        .env("FSIC_PYTHON", python)
+        .env("FSIC_HARNESS", harness);
     run(&mut cmd)
 }
