@@ -92,12 +92,14 @@ fn check_mode(mode: QMode, oracle: [f64; 5]) {
             100.0 * (got / want - 1.0),
             got / analysed - 1.0
         );
+        // Within 2 % of the continuous-time oracle: the 1 kHz sampling alone moves the
+        // compliance by up to 1.3 % (FSPAC at 2 Hz).
         assert!(
             (got / want - 1.0).abs() < 0.02,
             "{mode:?} {f} Hz: {got} vs oracle {want}"
         );
-        // The requirement is 0.5 %; the loop is exactly the analysed one, so what is left is the
-        // settling residue (about 1e-7).
+        // Within 1e-5 (relative) of the analysis of the same sampled loop: the loop is exactly the
+        // analysed one, so what is left is the settling residue of the fit (about 1e-7).
         assert!(
             (got / analysed - 1.0).abs() < 1e-5,
             "{mode:?} {f} Hz: {got} vs sampled analysis {analysed}"

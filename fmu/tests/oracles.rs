@@ -270,8 +270,8 @@ fn tracking_error_of_fsic() {
 
 #[test]
 fn sampled_compliance_is_close_to_continuous() {
-    // The 1 kHz loop stays within 2 % of the continuous compliance below 2 Hz; FSPAC at 2 Hz is
-    // the largest deviation, 1.3 % below.
+    // The 1 kHz loop stays within 2 % of the continuous compliance from 0.1 to 2 Hz; FSPAC at
+    // 2 Hz is the largest deviation, 1.3 % below (held to 0.987 +- 0.001 below).
     for mode in [
         QMode::None,
         QMode::Conventional,

@@ -114,7 +114,7 @@ def test_pd_only_controller_commands_kp_times_error(controller_fmu, controller_m
     assert not isinstance(result, Exception), f"{result}\n{log}"
     assert result["tau"][0] == 0.0
     # fmpy interpolates between the two rows, which moves the inputs in their last bit; the
-    # derivative term turns that into a few 1e-15 N m.
+    # derivative term turns that into a few 1e-15 N m, held here to 1e-12 N m.
     np.testing.assert_allclose(result["tau"][1:], kp * 0.02, rtol=0, atol=1e-12)
     assert (result["d_hat"] == 0.0).all()
 
