@@ -33,25 +33,9 @@ pub use machine::State;
 pub use param_table;
 pub use types::Status;
 pub use variable::{
-    boolean, enumeration, integer, integer_in, real, DeclaredRange, Kind, SlotType, Value, Values,
+    boolean, integer, integer_in, real, real_in, DeclaredRange, Kind, SlotType, Value, Values,
     Variable, Vr,
 };
-
-/// One item of an Enumeration type.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnumItem {
-    pub name: &'static str,
-    pub value: i32,
-    pub description: &'static str,
-}
-
-/// An Enumeration type of the model description (for mode parameters).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnumerationType {
-    pub name: &'static str,
-    pub description: &'static str,
-    pub items: &'static [EnumItem],
-}
 
 /// What the model description says about the model apart from its variables.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,7 +53,6 @@ pub struct ModelInfo {
     /// crate the model is made of, so that a consumer linking that crate can refuse an FMU
     /// built from other maths.
     pub build_id: &'static str,
-    pub enumerations: &'static [EnumerationType],
     /// Paragraphs for `documentation/index.html` (plain text; blank lines separate paragraphs).
     pub documentation: &'static str,
 }

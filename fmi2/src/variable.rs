@@ -18,7 +18,13 @@ use std::marker::PhantomData;
 pub use model_description::{Causality, Variability};
 use param_table::{Field, Param, ParamSet, ParamValue, Range};
 
-/// The type of a variable and its start (or pre-initialisation) value.
+/// The type of a variable, its start (or pre-initialisation) value and, for Reals and
+/// Integers, an optional range.
+///
+/// A declared `min`/`max` is written into the model description and enforced by the export
+/// layer: a set outside it is refused with fmi2Error and stores nothing. Modes are Integers
+/// with a range, never Enumerations: several importers ignore FMI 2.0 Enumeration variables
+/// (libcosim, ecos) or fail on them (INTO-CPS, FMI.jl).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
     /// `unit` is `""` for a dimensionless value.
@@ -40,14 +46,40 @@ pub enum Kind {
     Boolean {
         start: bool,
     },
-    /// An Enumeration whose type is declared in [`crate::ModelInfo::enumerations`].
-    Enumeration {
-        type_name: &'static str,
-        start: i32,
-    },
 }
 
-/// A Real variable of this unit with this start value.
+impl Kind {
+    /// Why `x` is outside the declared range of this Real kind, if it is.
+    pub fn real_out_of_range(&self, x: f64) -> Option<String> {
+        match *self {
+            Kind::Real { min, max, .. } => out_of_range(x, min, max),
+            _ => None,
+        }
+    }
+
+    /// Why `x` is outside the declared range of this Integer kind, if it is.
+    pub fn integer_out_of_range(&self, x: i32) -> Option<String> {
+        match *self {
+            Kind::Integer { min, max, .. } => out_of_range(x, min, max),
+            _ => None,
+        }
+    }
+}
+
+fn out_of_range<T: PartialOrd + std::fmt::Display + Copy>(
+    x: T,
+    min: Option<T>,
+    max: Option<T>,
+) -> Option<String> {
+    let below = min.is_some_and(|lo| x < lo);
+    let above = max.is_some_and(|hi| x > hi);
+    (below || above).then(|| {
+        let bound = |b: Option<T>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
+        format!("{x} is outside its range [{}, {}]", bound(min), bound(max))
+    })
+}
+
+/// A Real variable of this unit with this start value and no declared range.
 pub const fn real(unit: &'static str, start: f64) -> Kind {
     Kind::Real {
         unit,
@@ -56,7 +88,16 @@ pub const fn real(unit: &'static str, start: f64) -> Kind {
         max: None,
     }
 }
-/// An Integer variable with this start value.
+/// A Real variable of this unit with this start value, limited to `[min, max]`.
+pub const fn real_in(unit: &'static str, start: f64, min: f64, max: f64) -> Kind {
+    Kind::Real {
+        unit,
+        start,
+        min: Some(min),
+        max: Some(max),
+    }
+}
+/// An Integer variable with this start value and no declared range.
 pub const fn integer(start: i32) -> Kind {
     Kind::Integer {
         start,
@@ -75,10 +116,6 @@ pub const fn integer_in(start: i32, min: i32, max: i32) -> Kind {
 /// A Boolean variable with this start value.
 pub const fn boolean(start: bool) -> Kind {
     Kind::Boolean { start }
-}
-/// An Enumeration variable of the named type with this start value.
-pub const fn enumeration(type_name: &'static str, start: i32) -> Kind {
-    Kind::Enumeration { type_name, start }
 }
 
 /// One declared variable.
@@ -184,7 +221,6 @@ impl Variable {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Value {
     Real(f64),
-    /// Integer and Enumeration variables.
     Integer(i32),
     Boolean(bool),
 }
@@ -193,7 +229,7 @@ impl Value {
     pub(crate) fn start(kind: &Kind) -> Value {
         match *kind {
             Kind::Real { start, .. } => Value::Real(start),
-            Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => Value::Integer(start),
+            Kind::Integer { start, .. } => Value::Integer(start),
             Kind::Boolean { start } => Value::Boolean(start),
         }
     }

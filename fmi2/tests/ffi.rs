@@ -33,7 +33,6 @@ impl Model for Summer {
         default_stop_time: 1.0,
         default_step_size: 0.1,
         build_id: "1+0000000000000000",
-        enumerations: &[],
         documentation: "",
     };
     const VARIABLES: &'static [Variable] = &VARS;

@@ -80,7 +80,6 @@ impl Model for FsicControllerFmu {
         default_stop_time: 10.0,
         default_step_size: ControllerParams::DEFAULT.ts,
         build_id: fsic::BUILD_ID,
-        enumerations: &[],
         documentation: "Two-degree-of-freedom control of a torque-driven joint with a disturbance \
 observer (FSIC, paper Fig. 2): u = Kp e + Kd de/dt + F[theta_ref] - d_hat, with d_hat = \
 G_y[omega_hat] - Q[u_sat], G_y(s) = Q(s) (Jn s + Bn) discretised by Tustin and Q(s) by ZOH, so the \

@@ -11,6 +11,8 @@
 //! - [`scenario`] reads TOML scenario files and resolves `instance.variable` names against
 //!   model descriptions.
 //! - [`signal`] evaluates stimuli and CSV tables; [`recorder`] streams CSV results.
+//! - [`metrics`] computes typed measurements (compliance, extremes, stability, RMS) from a
+//!   run's recorded values.
 //! - [`app`] joins them into the commands of the `harness` binary, whose `main` only parses
 //!   the command line and maps errors to exit codes.
 //!
@@ -22,6 +24,8 @@ pub mod app;
 pub mod loader;
 #[forbid(unsafe_code)]
 pub mod master;
+#[forbid(unsafe_code)]
+pub mod metrics;
 #[forbid(unsafe_code)]
 pub mod recorder;
 #[forbid(unsafe_code)]

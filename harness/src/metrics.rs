@@ -597,7 +597,11 @@ mod tests {
         let v = c.evaluate(&r).unwrap();
         assert!((v.amplitude - gain).abs() < 1e-12, "{v:?}");
         let expected = -2.0 * PI * f * delay;
-        assert!((v.phase - expected).abs() < 1e-10, "{} vs {expected}", v.phase);
+        assert!(
+            (v.phase - expected).abs() < 1e-10,
+            "{} vs {expected}",
+            v.phase
+        );
         assert_eq!(v.window, (5.0, 15.0));
         assert!((v.input.amplitude - 0.5).abs() < 1e-12);
         assert!((v.output.offset - 0.01).abs() < 1e-12);
@@ -620,7 +624,10 @@ mod tests {
         assert_eq!(a, 5.0);
         assert!((b - (5.0 + 7.0 / 0.7)).abs() < 1e-12, "{b}");
         assert!(matches!(c.window(5.5), Err(MetricError::TooShort { .. })));
-        let bad = Compliance { f: 0.0, ..c.clone() };
+        let bad = Compliance {
+            f: 0.0,
+            ..c.clone()
+        };
         assert!(matches!(bad.window(15.0), Err(MetricError::Spec { .. })));
         let mut r = rows(15.0, &[("y", &|t| t.sin()), ("u", &|t| t.cos())]);
         r.ended = Some(Ok("fmi2Discard".into()));
@@ -634,7 +641,16 @@ mod tests {
 
     #[test]
     fn max_abs_and_rms_over_windows() {
-        let r = rows(2.0, &[("e", &|t| if t < 1.0 { 3.0 } else { (2.0 * PI * 10.0 * t).sin() })]);
+        let r = rows(
+            2.0,
+            &[("e", &|t| {
+                if t < 1.0 {
+                    3.0
+                } else {
+                    (2.0 * PI * 10.0 * t).sin()
+                }
+            })],
+        );
         let all = MaxAbs {
             variable: "e".into(),
             window: Window::ALL,
@@ -660,7 +676,10 @@ mod tests {
                 end: Some(6.0),
             },
         };
-        assert!(matches!(empty.evaluate(&r), Err(MetricError::EmptyWindow { .. })));
+        assert!(matches!(
+            empty.evaluate(&r),
+            Err(MetricError::EmptyWindow { .. })
+        ));
         let mut nan = r.clone();
         nan.columns[0].1[10] = f64::NAN;
         assert_eq!(all.evaluate(&nan).unwrap(), f64::INFINITY);

@@ -9,7 +9,7 @@
 //! - [`analytic`]: every analytic number, from `fsic::analysis`;
 //! - [`cosim`]: one co-simulation = one scenario file run by the harness library on the
 //!   packaged .fmu files (never an in-process model), and a two-thread job pool;
-//! - [`fit`]: least-squares sine fits of the recorded signals;
+//! - [`fit`]: least-squares sine fits of the recorded signals (from `harness::metrics`);
 //! - [`experiments`]: the compliance, tracking and stability experiments as cases, and what
 //!   is measured from each run (including the stability criterion);
 //! - [`pipeline`]: runs all of it and collects [`Results`];
@@ -24,7 +24,7 @@ pub mod cases;
 pub mod cosim;
 pub mod error;
 pub mod experiments;
-pub mod fit;
+pub use harness::metrics::fit;
 pub mod pipeline;
 pub mod plots;
 pub mod report;

@@ -70,6 +70,14 @@ impl Range<f64> {
         max: Bound::None,
     };
 
+    /// `[min, max]`.
+    pub const fn closed(min: f64, max: f64) -> Self {
+        Range {
+            min: Bound::Inclusive(min),
+            max: Bound::Inclusive(max),
+        }
+    }
+
     /// `[min, max)`.
     pub const fn half_open(min: f64, max: f64) -> Self {
         Range {

@@ -80,7 +80,6 @@ impl Model for JointPlantFmu {
         default_stop_time: 10.0,
         default_step_size: 1e-3,
         build_id: joint::BUILD_ID,
-        enumerations: &[],
         documentation: "A torque-driven robot joint for the FSIC experiments. All quantities are \
 referred to the link side. Inputs tau (command) and tau_ext (external torque on the link) are held \
 over each communication step; any step size is accepted. Outputs describe the end of the last step \

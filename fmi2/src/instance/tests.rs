@@ -1,5 +1,5 @@
 //! In-process tests of the instance logic with a small test model: an integrator
-//! `x' = gain * u` with a fixed parameter, a tunable gain, an integer mode and a Boolean
+//! `x' = gain * u` with a fixed ranged parameter, a tunable gain, a ranged Integer mode and a Boolean
 //! output; an input of 1e300 makes its state overflow (fmi2Discard), `u = -1` with mode 2 is a
 //! model error, `u = -2` panics.
 
@@ -11,7 +11,7 @@ use param_table::Range;
 param_table::params! {
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct TestParams {
-        offset: real = 0.5, "offset", "rad", Range::ANY, fixed, "fixed start offset";
+        offset: real = 0.5, "offset", "rad", Range::closed(-10.0, 10.0), fixed, "fixed start offset";
         gain: real = 2.0, "gain", "1/s", Range::NON_NEGATIVE, tunable, "tunable gain";
         mode: integer = 1, "mode", "", Range::between(1, 2), fixed, "a mode";
         count: integer = 3, "count", "", Range::ANY_INTEGER, fixed, "an integer parameter";
@@ -82,7 +82,6 @@ impl Model for TestModel {
         default_stop_time: 1.0,
         default_step_size: 1e-3,
         build_id: "test+0000000000000000",
-        enumerations: &[],
         documentation: "A test integrator.\n\nSecond paragraph.",
     };
     const VARIABLES: &'static [Variable] = &TEST_VARIABLES;
@@ -582,4 +581,98 @@ fn outputs_in_initialisation_mode_follow_the_start_values() {
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     assert_eq!(i.get_real(&[vr::X.get()], &mut x), Status::Ok);
     assert_eq!(x, [-0.75]);
+}
+
+#[test]
+fn declared_ranges_are_written_into_the_description() {
+    use model_description::VariableType;
+    let md = crate::describe::<TestModel>(None).unwrap();
+    let ty = |name: &str| {
+        &md.model_variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .ty
+    };
+    assert!(
+        matches!(
+            ty("mode"),
+            VariableType::Integer {
+                min: Some(1),
+                max: Some(2),
+                start: Some(1),
+                ..
+            }
+        ),
+        "{:?}",
+        ty("mode")
+    );
+    assert!(
+        matches!(ty("offset"), VariableType::Real { min: Some(lo), max: Some(hi), .. } if *lo == -10.0 && *hi == 10.0),
+        "{:?}",
+        ty("offset")
+    );
+    assert!(
+        matches!(
+            ty("count"),
+            VariableType::Integer {
+                min: None,
+                max: None,
+                ..
+            }
+        ),
+        "{:?}",
+        ty("count")
+    );
+    assert!(md.type_definitions.is_empty(), "no Enumeration types");
+    assert_eq!(md.validate(), vec![]);
+    let xml = md.to_xml();
+    assert!(
+        xml.contains(r#"<Integer min="1" max="2" start="1"/>"#),
+        "{xml}"
+    );
+    let html = crate::documentation_html::<TestModel>(&md);
+    assert!(
+        html.contains("<td>[1, 2]</td>") && html.contains("<td>[-10, 10]</td>"),
+        "{html}"
+    );
+}
+
+#[test]
+fn sets_outside_a_declared_range_are_refused_and_store_nothing() {
+    let mut i = new_instance();
+    for bad in [0, 3, i32::MIN, i32::MAX] {
+        assert_eq!(
+            i.set_integer(&[pvr::COUNT, pvr::MODE], &[5, bad]),
+            Status::Error,
+            "mode = {bad}"
+        );
+        assert_eq!(
+            value(i.values(), pvr::COUNT),
+            3.0,
+            "the valid first element was not stored"
+        );
+        assert_eq!(value(i.values(), pvr::MODE), 1.0);
+    }
+    for bad in [-10.5, 10.000001, 1e300] {
+        assert_eq!(
+            i.set_real(&[vr::U.get(), pvr::OFFSET], &[0.25, bad]),
+            Status::Error
+        );
+        assert_eq!(
+            i.values().real(vr::U),
+            0.0,
+            "the valid first element was not stored"
+        );
+        assert_eq!(value(i.values(), pvr::OFFSET), 0.5);
+    }
+    // The bounds themselves are inside; an Integer without a range takes any value.
+    assert_eq!(
+        i.set_integer(&[pvr::MODE, pvr::COUNT], &[2, i32::MAX]),
+        Status::Ok
+    );
+    assert_eq!(i.set_real(&[pvr::OFFSET], &[-10.0]), Status::Ok);
+    assert_eq!(i.set_real(&[pvr::OFFSET], &[10.0]), Status::Ok);
+    assert_eq!(value(i.values(), pvr::MODE), 2.0);
+    assert_eq!(value(i.values(), pvr::OFFSET), 10.0);
 }
