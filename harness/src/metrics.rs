@@ -190,7 +190,7 @@ impl Compliance {
             });
         }
         let periods = ((end - self.settle) * self.f + 1e-6).floor();
-        if !(periods >= 1.0) {
+        if periods.is_nan() || periods < 1.0 {
             return Err(MetricError::TooShort {
                 metric: Self::NAME,
                 end,

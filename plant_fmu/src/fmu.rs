@@ -6,6 +6,13 @@
 //! size is accepted (`canHandleVariableCommunicationStepSize="true"`); outputs describe the end
 //! of the last step and have no direct feedthrough. When the state stops being finite the step
 //! returns fmi2Discard at the last good substep with fmi2Terminated = true.
+//!
+//! A step within 1e-9 relative of a whole number of nanoseconds is integrated as exactly that
+//! many nanoseconds ([`integration_step`]). Masters that keep time in integer nanoseconds
+//! (libcosim) pass `t_{k+1} - t_k` of their clock converted to seconds, which differs from `H`
+//! in the last bits; without this the two-inertia state would differ in its last bits too, and
+//! the quantised encoder angle would eventually land on the other side of a count from the run
+//! of a master that passes `H`.
 
 use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
 use joint::{ParamError, Plant, PlantParams, StepOutcome as PlantStep};
@@ -49,6 +56,21 @@ fn param_error(e: ParamError) -> ParameterError {
 fn params(v: &Values) -> Result<PlantParams, ParameterError> {
     v.params(vr::PARAMETERS)
         .map_err(|e| param_error(ParamError::Range(e)))
+}
+
+/// The step the plant integrates for a communication step `h`: `n` nanoseconds, as the double
+/// nearest to `n * 1e-9` (`n / 1e9`, correctly rounded), when `h` is within `1e-9 * n` ns of
+/// a whole number `n >= 1` of nanoseconds; `h` itself otherwise. The change is at most 1e-9
+/// relative, far inside the integration error, and it makes `H = 1e-3` and libcosim's
+/// `0.0010000000000000009` the same step.
+pub fn integration_step(h: f64) -> f64 {
+    let ns = h * 1e9;
+    let whole = ns.round();
+    if whole >= 1.0 && (ns - whole).abs() <= 1e-9 * whole {
+        whole / 1e9
+    } else {
+        h
+    }
 }
 
 fn write_outputs(plant: &Plant, v: &mut Values) {
@@ -117,7 +139,7 @@ being finite the step returns fmi2Discard at the last good substep with fmi2Term
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<StepOutcome, StepError> {
         let tau = values.real(vr::TAU);
         let tau_ext = values.real(vr::TAU_EXT);
-        match self.plant.step(h, tau, tau_ext) {
+        match self.plant.step(integration_step(h), tau, tau_ext) {
             Ok(PlantStep::Completed) => {
                 write_outputs(&self.plant, values);
                 Ok(StepOutcome::Complete)
@@ -146,5 +168,25 @@ being finite the step returns fmi2Discard at the last good substep with fmi2Term
 
     fn load_state(&mut self, words: &[f64]) -> Result<(), String> {
         self.plant.load_state(words).map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::integration_step;
+
+    #[test]
+    fn steps_on_the_nanosecond_grid_are_snapped_to_it() {
+        // libcosim's steps: differences of nanosecond times converted to seconds.
+        for k in [0u64, 1, 1136, 4999, 1_000_000] {
+            let h = (k + 1) as f64 * 1e6 / 1e9 - k as f64 * 1e6 / 1e9;
+            assert_eq!(integration_step(h).to_bits(), 1e-3f64.to_bits(), "k = {k}: {h:e}");
+        }
+        assert_eq!(integration_step(1e-3).to_bits(), 1e-3f64.to_bits());
+        assert_eq!(integration_step(2.5e-4), 2.5e-4);
+        // Off the grid, or below one nanosecond: unchanged.
+        for h in [1.0 / 3.0 * 1e-3, 1e-3 * (1.0 + 1e-8), 3e-10, 1e-12] {
+            assert_eq!(integration_step(h), h, "{h:e}");
+        }
     }
 }

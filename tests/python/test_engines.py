@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import pathlib
 import re
 import subprocess
@@ -207,16 +206,8 @@ def test_ecos_logs_no_warning(engine_runs):
     assert problems == [], "ecos reported:\n" + "\n".join(problems)
 
 
-LIBCOSIM_ENCODER = pytest.mark.xfail(
-    strict=True, raises=AssertionError,
-    reason="libcosim passes fmi2DoStep t_{k+1} - t_k of its nanosecond clock (H + O(1e-16) s), the "
-           "harness H: a last-bit difference in the two-inertia state crosses an encoder edge at "
-           "step 1137, and samples then differ by one or two counts (up to 7.5e-8 rad); see "
-           "test_libcosim_difference_is_its_step_arithmetic")
-
-
 @pytest.mark.parametrize("engine, case", [
-    pytest.param("libcosim", "encoder", marks=LIBCOSIM_ENCODER),
+    ("libcosim", "encoder"),
     ("libcosim", "no_encoder"),
     ("ecos", "encoder"),
     ("ecos", "no_encoder"),
@@ -272,11 +263,14 @@ def jacobi_through_fmpy(controller_dir, controller_md, plant_dir, plant_md, grid
         plant.free()
 
 
-def test_libcosim_difference_is_its_step_arithmetic(
+def test_libcosim_steps_integrate_as_h(
         engine_runs, harness_rows, controller_dir, controller_md, plant_dir, plant_md):
-    """The same Jacobi loop through fmpy gives libcosim's run when fmi2DoStep gets libcosim's
-    communication points and steps (nanoseconds converted to double, the step as the difference
-    of two converted times) and the harness's run when it gets t_k = k H and H."""
+    """libcosim passes fmi2DoStep the difference of two nanosecond times converted to double,
+    which differs from H in the last bits. The plant integrates a step within 1e-9 relative of a
+    whole number of nanoseconds as exactly that step, so the same Jacobi loop through fmpy gives
+    the same bits with libcosim's communication points and steps as with t_k = k H and H, and
+    both equal libcosim's run and the harness's (with the encoder quantising the angle, a
+    last-bit difference would otherwise cross an encoder edge within a few thousand steps)."""
     step_ns = round(H * 1e9)
 
     def libcosim_grid(k):
@@ -290,12 +284,8 @@ def test_libcosim_difference_is_its_step_arithmetic(
     args = (controller_dir, controller_md, plant_dir, plant_md)
     like_libcosim = jacobi_through_fmpy(*args, libcosim_grid)
     like_harness = jacobi_through_fmpy(*args, lambda k: (k * H, H))
+    assert np.array_equal(like_libcosim[0], like_harness[0])
+    assert np.array_equal(like_libcosim[1], like_harness[1])
     assert np.max(np.abs(like_libcosim[0] - np.asarray(result["theta"]))) <= TOLERANCE
-    assert np.max(np.abs(like_libcosim[1] - np.asarray(result["tau"]))) <= TOLERANCE
     assert np.max(np.abs(like_harness[0] - rows[1:, 1])) <= TOLERANCE
     assert np.max(np.abs(like_harness[1] - rows[1:, 2])) <= TOLERANCE
-    # And the two differ by whole encoder counts, not by a drift.
-    quantum = 2 * math.pi / int(variables(plant_md)["counts"].start)
-    counts = (like_libcosim[0] - like_harness[0]) / quantum
-    assert np.max(np.abs(counts - np.round(counts))) < 1e-6
-    assert round(float(np.max(np.abs(counts)))) in (1, 2)
