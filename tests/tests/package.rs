@@ -124,6 +124,29 @@ fn archives_have_the_standard_layout() {
     }
 }
 
+/// The committed GUIDs of the packaged FMUs. The GUID is derived from the interface
+/// (variables, capabilities, defaults, descriptions; not the build id of the maths), so a
+/// change that alters it by accident fails here. When the interface changes on purpose, the
+/// new GUID goes here in the same commit.
+const GOLDEN_GUIDS: [(&str, &str); 2] = [
+    ("fsic_controller", "{9a12c027-ff9c-5cec-b212-f0a9c63dbcc4}"),
+    ("joint_plant", "{4763210c-3e11-5a5b-bc0a-5ae797d313df}"),
+];
+
+#[test]
+fn guids_are_the_committed_ones() {
+    for (id, golden) in GOLDEN_GUIDS {
+        let u = Unpacked::open(id);
+        let xml = std::str::from_utf8(u.get("modelDescription.xml")).unwrap();
+        let md = ModelDescription::from_xml(xml).unwrap();
+        assert_eq!(
+            md.guid, golden,
+            "{id}: the GUID changed, so the interface did; if that was meant, commit the new GUID \
+             in GOLDEN_GUIDS"
+        );
+    }
+}
+
 #[test]
 fn model_descriptions_are_clean_and_content_addressed() {
     for id in FMUS {
