@@ -240,16 +240,7 @@ fn status_code(s: Status) -> u8 {
 }
 
 fn status_from_code(c: u8) -> Option<Status> {
-    [
-        Status::Ok,
-        Status::Warning,
-        Status::Discard,
-        Status::Error,
-        Status::Fatal,
-        Status::Pending,
-    ]
-    .get(c as usize)
-    .copied()
+    Status::from_c(c.into())
 }
 
 /// FNV-1a 64 over the identifier and the (name, type) of every variable: a state from another

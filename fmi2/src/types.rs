@@ -1,80 +1,14 @@
-//! The C types of the FMI 2.0 headers (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`) that the
-//! export layer needs, spelled as Rust. Enumerations that arrive *from* the importer are taken
-//! as plain `c_int` and decoded by hand, so that an out-of-range value is an error, not
-//! undefined behaviour.
+//! The C types of the FMI 2.0 headers, re-exported from the workspace's one definition in
+//! [`fmi2_types`] (shared with the harness's loader, so exporter and importer cannot drift).
+//! Enumerations that arrive *from* the importer are taken as plain `c_int` and decoded by
+//! hand, so that an out-of-range value is an error, not undefined behaviour.
 
-use std::ffi::{c_char, c_int, c_uint, c_void};
+#![forbid(unsafe_code)]
 
-/// `fmi2Component`: the opaque instance pointer handed to the importer.
-pub type Fmi2Component = *mut c_void;
-/// `fmi2ComponentEnvironment`.
-pub type Fmi2ComponentEnvironment = *mut c_void;
-/// `fmi2FMUstate`.
-pub type Fmi2FmuState = *mut c_void;
-/// `fmi2ValueReference`.
-pub type Fmi2ValueReference = c_uint;
-/// `fmi2Real`.
-pub type Fmi2Real = f64;
-/// `fmi2Integer`.
-pub type Fmi2Integer = c_int;
-/// `fmi2Boolean` (an int: 0 false, anything else true).
-pub type Fmi2Boolean = c_int;
-/// `fmi2String`.
-pub type Fmi2String = *const c_char;
-/// `fmi2Byte`.
-pub type Fmi2Byte = c_char;
-
-/// `fmi2True` / `fmi2False`.
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-
-/// `fmi2Status`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
-
-impl Status {
-    /// The name the standard gives this status.
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "fmi2OK",
-            Status::Warning => "fmi2Warning",
-            Status::Discard => "fmi2Discard",
-            Status::Error => "fmi2Error",
-            Status::Fatal => "fmi2Fatal",
-            Status::Pending => "fmi2Pending",
-        }
-    }
-}
-
-/// `fmi2Type`: `fmi2ModelExchange = 0`, `fmi2CoSimulation = 1`.
-pub const FMI2_MODEL_EXCHANGE: c_int = 0;
-pub const FMI2_CO_SIMULATION: c_int = 1;
-
-/// `fmi2StatusKind`.
-pub const FMI2_DO_STEP_STATUS: c_int = 0;
-pub const FMI2_PENDING_STATUS: c_int = 1;
-pub const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
-pub const FMI2_TERMINATED: c_int = 3;
-
-/// `fmi2CallbackLogger`: printf-style and C-variadic.
-pub type CallbackLogger =
-    unsafe extern "C" fn(Fmi2ComponentEnvironment, Fmi2String, c_int, Fmi2String, Fmi2String, ...);
-
-/// `fmi2CallbackFunctions`. Every field may be NULL from a careless importer, hence `Option`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct CallbackFunctions {
-    pub logger: Option<CallbackLogger>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(Fmi2ComponentEnvironment, c_int)>,
-    pub component_environment: Fmi2ComponentEnvironment,
-}
+pub use fmi2_types::{
+    CallbackAllocateMemory, CallbackFreeMemory, CallbackFunctions, CallbackLogger, Fmi2Boolean,
+    Fmi2Byte, Fmi2Component, Fmi2ComponentEnvironment, Fmi2FmuState, Fmi2Integer, Fmi2Real,
+    Fmi2StatusC, Fmi2StatusKind, Fmi2String, Fmi2Type, Fmi2ValueReference, Status, StepFinished,
+    FMI2_CO_SIMULATION, FMI2_DO_STEP_STATUS, FMI2_FALSE, FMI2_LAST_SUCCESSFUL_TIME,
+    FMI2_MODEL_EXCHANGE, FMI2_PENDING_STATUS, FMI2_TERMINATED, FMI2_TRUE,
+};

@@ -1,6 +1,7 @@
 //! The C side of FMI 2.0 co-simulation as seen by an importer: the types of
-//! `fmi2TypesPlatform.h`, the callback struct, and the table of the 34 common and
-//! co-simulation functions resolved from the binary.
+//! `fmi2TypesPlatform.h` and the callback struct (re-exported from `fmi2_types`), the C
+//! logger shim, and the table of the 34 common and co-simulation functions resolved from the
+//! binary.
 //!
 //! Which functions must be there. The standard asks every FMU to export all of them, and
 //! fmpy binds every one. A third-party FMU that omits one tied to a capability it does not
@@ -22,40 +23,14 @@ use std::ffi::{c_char, c_int, c_void};
 use libloading::Library;
 use model_description::CoSimulation;
 
-pub type Component = *mut c_void;
-pub type FmuStatePtr = *mut c_void;
-pub type Fmi2Status = c_int;
-pub type Fmi2Boolean = c_int;
-pub type Fmi2StatusKind = c_int;
-
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-pub const FMI2_COSIMULATION: c_int = 1;
-
-pub const STATUS_KIND_DO_STEP: Fmi2StatusKind = 0;
-pub const STATUS_KIND_PENDING: Fmi2StatusKind = 1;
-pub const STATUS_KIND_LAST_SUCCESSFUL_TIME: Fmi2StatusKind = 2;
-pub const STATUS_KIND_TERMINATED: Fmi2StatusKind = 3;
-
-/// `fmi2CallbackLogger`: C-variadic, printf-style.
-pub type LoggerFn = unsafe extern "C" fn(
-    env: *mut c_void,
-    instance_name: *const c_char,
-    status: Fmi2Status,
-    category: *const c_char,
-    message: *const c_char,
-    ...
-);
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: Option<LoggerFn>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
-    pub component_environment: *mut c_void,
-}
+// The C types of the FMI 2.0 headers are defined once for the workspace, in `fmi2_types`
+// (shared with the export layer). A status returned by the FMU is a plain `c_int` in every
+// signature below and is decoded with `Status::from_c`, so an out-of-range value is no UB.
+pub use fmi2_types::{
+    CallbackFunctions, CallbackLogger, Fmi2Boolean, Fmi2Component, Fmi2FmuState, Fmi2StatusC,
+    Fmi2StatusKind, FMI2_CO_SIMULATION, FMI2_DO_STEP_STATUS, FMI2_FALSE, FMI2_LAST_SUCCESSFUL_TIME,
+    FMI2_PENDING_STATUS, FMI2_TERMINATED, FMI2_TRUE,
+};
 
 /// The sink the C logger shim calls with the formatted message.
 pub type LogSinkFn = unsafe extern "C" fn(
@@ -78,7 +53,7 @@ extern "C" {
     pub fn harness_fmi2_logger(
         env: *mut c_void,
         instance_name: *const c_char,
-        status: Fmi2Status,
+        status: Fmi2StatusC,
         category: *const c_char,
         message: *const c_char,
         ...
@@ -167,65 +142,71 @@ function_table! {
         get_types_platform: "fmi2GetTypesPlatform": fn() -> *const c_char;
         get_version: "fmi2GetVersion": fn() -> *const c_char;
         set_debug_logging: "fmi2SetDebugLogging":
-            fn(Component, Fmi2Boolean, usize, *const *const c_char) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2Boolean, usize, *const *const c_char) -> Fmi2StatusC;
         instantiate: "fmi2Instantiate": fn(
             *const c_char, c_int, *const c_char, *const c_char,
             *const CallbackFunctions, Fmi2Boolean, Fmi2Boolean
-        ) -> Component;
-        free_instance: "fmi2FreeInstance": fn(Component);
+        ) -> Fmi2Component;
+        free_instance: "fmi2FreeInstance": fn(Fmi2Component);
         setup_experiment: "fmi2SetupExperiment":
-            fn(Component, Fmi2Boolean, f64, f64, Fmi2Boolean, f64) -> Fmi2Status;
-        enter_initialization_mode: "fmi2EnterInitializationMode": fn(Component) -> Fmi2Status;
-        exit_initialization_mode: "fmi2ExitInitializationMode": fn(Component) -> Fmi2Status;
-        terminate: "fmi2Terminate": fn(Component) -> Fmi2Status;
-        reset: "fmi2Reset": fn(Component) -> Fmi2Status;
-        get_real: "fmi2GetReal": fn(Component, *const u32, usize, *mut f64) -> Fmi2Status;
-        get_integer: "fmi2GetInteger": fn(Component, *const u32, usize, *mut c_int) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2Boolean, f64, f64, Fmi2Boolean, f64) -> Fmi2StatusC;
+        enter_initialization_mode: "fmi2EnterInitializationMode":
+            fn(Fmi2Component) -> Fmi2StatusC;
+        exit_initialization_mode: "fmi2ExitInitializationMode":
+            fn(Fmi2Component) -> Fmi2StatusC;
+        terminate: "fmi2Terminate": fn(Fmi2Component) -> Fmi2StatusC;
+        reset: "fmi2Reset": fn(Fmi2Component) -> Fmi2StatusC;
+        get_real: "fmi2GetReal":
+            fn(Fmi2Component, *const u32, usize, *mut f64) -> Fmi2StatusC;
+        get_integer: "fmi2GetInteger":
+            fn(Fmi2Component, *const u32, usize, *mut c_int) -> Fmi2StatusC;
         get_boolean: "fmi2GetBoolean":
-            fn(Component, *const u32, usize, *mut Fmi2Boolean) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *mut Fmi2Boolean) -> Fmi2StatusC;
         get_string: "fmi2GetString":
-            fn(Component, *const u32, usize, *mut *const c_char) -> Fmi2Status;
-        set_real: "fmi2SetReal": fn(Component, *const u32, usize, *const f64) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *mut *const c_char) -> Fmi2StatusC;
+        set_real: "fmi2SetReal":
+            fn(Fmi2Component, *const u32, usize, *const f64) -> Fmi2StatusC;
         set_integer: "fmi2SetInteger":
-            fn(Component, *const u32, usize, *const c_int) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const c_int) -> Fmi2StatusC;
         set_boolean: "fmi2SetBoolean":
-            fn(Component, *const u32, usize, *const Fmi2Boolean) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const Fmi2Boolean) -> Fmi2StatusC;
         set_string: "fmi2SetString":
-            fn(Component, *const u32, usize, *const *const c_char) -> Fmi2Status;
-        do_step: "fmi2DoStep": fn(Component, f64, f64, Fmi2Boolean) -> Fmi2Status;
-        get_status: "fmi2GetStatus": fn(Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const *const c_char) -> Fmi2StatusC;
+        do_step: "fmi2DoStep": fn(Fmi2Component, f64, f64, Fmi2Boolean) -> Fmi2StatusC;
+        get_status: "fmi2GetStatus":
+            fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2StatusC) -> Fmi2StatusC;
         get_real_status: "fmi2GetRealStatus":
-            fn(Component, Fmi2StatusKind, *mut f64) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2StatusKind, *mut f64) -> Fmi2StatusC;
         get_integer_status: "fmi2GetIntegerStatus":
-            fn(Component, Fmi2StatusKind, *mut c_int) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2StatusKind, *mut c_int) -> Fmi2StatusC;
         get_boolean_status: "fmi2GetBooleanStatus":
-            fn(Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2StatusC;
         get_string_status: "fmi2GetStringStatus":
-            fn(Component, Fmi2StatusKind, *mut *const c_char) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2StatusKind, *mut *const c_char) -> Fmi2StatusC;
     }
     optional {
         get_fmu_state: "fmi2GetFMUstate": "canGetAndSetFMUstate":
-            fn(Component, *mut FmuStatePtr) -> Fmi2Status;
+            fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2StatusC;
         set_fmu_state: "fmi2SetFMUstate": "canGetAndSetFMUstate":
-            fn(Component, FmuStatePtr) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2FmuState) -> Fmi2StatusC;
         free_fmu_state: "fmi2FreeFMUstate": "canGetAndSetFMUstate":
-            fn(Component, *mut FmuStatePtr) -> Fmi2Status;
+            fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2StatusC;
         serialized_fmu_state_size: "fmi2SerializedFMUstateSize": "canSerializeFMUstate":
-            fn(Component, FmuStatePtr, *mut usize) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2StatusC;
         serialize_fmu_state: "fmi2SerializeFMUstate": "canSerializeFMUstate":
-            fn(Component, FmuStatePtr, *mut u8, usize) -> Fmi2Status;
+            fn(Fmi2Component, Fmi2FmuState, *mut u8, usize) -> Fmi2StatusC;
         deserialize_fmu_state: "fmi2DeSerializeFMUstate": "canSerializeFMUstate":
-            fn(Component, *const u8, usize, *mut FmuStatePtr) -> Fmi2Status;
+            fn(Fmi2Component, *const u8, usize, *mut Fmi2FmuState) -> Fmi2StatusC;
         get_directional_derivative: "fmi2GetDirectionalDerivative":
             "providesDirectionalDerivative":
-            fn(Component, *const u32, usize, *const u32, usize, *const f64, *mut f64)
-                -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const u32, usize, *const f64, *mut f64)
+                -> Fmi2StatusC;
         set_real_input_derivatives: "fmi2SetRealInputDerivatives": "canInterpolateInputs":
-            fn(Component, *const u32, usize, *const c_int, *const f64) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const c_int, *const f64) -> Fmi2StatusC;
         get_real_output_derivatives: "fmi2GetRealOutputDerivatives":
             "maxOutputDerivativeOrder > 0":
-            fn(Component, *const u32, usize, *const c_int, *mut f64) -> Fmi2Status;
-        cancel_step: "fmi2CancelStep": "canRunAsynchronuously": fn(Component) -> Fmi2Status;
+            fn(Fmi2Component, *const u32, usize, *const c_int, *mut f64) -> Fmi2StatusC;
+        cancel_step: "fmi2CancelStep": "canRunAsynchronuously": fn(Fmi2Component) -> Fmi2StatusC;
     }
 }
 

@@ -14,45 +14,15 @@ use std::ptr::NonNull;
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
-use super::ffi::{self, CallbackFunctions, Component, FmuStatePtr, Functions, ShimEnv};
+use super::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions, ShimEnv};
 use super::Shared;
 
-/// An fmi2Status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
-}
+pub use fmi2_types::Status;
 
-impl Status {
-    /// Maps the C value; a value outside the standard's enumeration is taken as fmi2Error.
-    pub fn from_raw(raw: c_int) -> Status {
-        match raw {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            4 => Status::Fatal,
-            5 => Status::Pending,
-            _ => Status::Error,
-        }
-    }
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Status::Ok => "fmi2OK",
-            Status::Warning => "fmi2Warning",
-            Status::Discard => "fmi2Discard",
-            Status::Error => "fmi2Error",
-            Status::Fatal => "fmi2Fatal",
-            Status::Pending => "fmi2Pending",
-        })
-    }
+/// Maps a status the FMU returned or logged; a value outside the standard's enumeration is
+/// taken as fmi2Error.
+fn decode_status(raw: c_int) -> Status {
+    Status::from_c(raw).unwrap_or(Status::Error)
 }
 
 /// One message the FMU logged.
@@ -154,7 +124,7 @@ impl InstanceError {
 /// A saved FMU state, valid only with the instance that made it.
 #[derive(Debug)]
 pub struct FmuState {
-    ptr: FmuStatePtr,
+    ptr: Fmi2FmuState,
 }
 
 struct LogBook {
@@ -199,7 +169,7 @@ unsafe extern "C" fn log_sink(
         let log = unsafe { &*(context as *const LogContext) };
         let line = LogLine {
             instance: text(instance_name),
-            status: Status::from_raw(status),
+            status: decode_status(status),
             category: text(category),
             message: text(message),
         };
@@ -226,7 +196,7 @@ pub struct Instance {
     _callbacks: Box<CallbackFunctions>,
     log: Box<LogContext>,
     name: String,
-    states: Vec<FmuStatePtr>,
+    states: Vec<Fmi2FmuState>,
     bool_scratch: Vec<c_int>,
     string_scratch: Vec<*const c_char>,
 }
@@ -283,7 +253,7 @@ impl Instance {
         let component = unsafe {
             (shared.functions.instantiate)(
                 c_name.as_ptr(),
-                ffi::FMI2_COSIMULATION,
+                ffi::FMI2_CO_SIMULATION,
                 c_guid.as_ptr(),
                 c_uri.as_ptr(),
                 &*callbacks,
@@ -346,7 +316,7 @@ impl Instance {
     fn call(
         &mut self,
         function: &'static str,
-        f: impl FnOnce(&Functions, Component) -> ffi::Fmi2Status,
+        f: impl FnOnce(&Functions, Fmi2Component) -> ffi::Fmi2StatusC,
     ) -> CallResult {
         if self.is_fatal() {
             return Err(InstanceError::AfterFatal {
@@ -354,7 +324,7 @@ impl Instance {
                 function,
             });
         }
-        let status = Status::from_raw(f(&self.shared.functions, self.component.as_ptr()));
+        let status = decode_status(f(&self.shared.functions, self.component.as_ptr()));
         match status {
             Status::Ok | Status::Warning | Status::Pending => Ok(status),
             Status::Fatal => {
@@ -584,9 +554,9 @@ impl Instance {
         let mut value = 0;
         self.call("fmi2GetStatus", |f, c| {
             // SAFETY: `value` is a valid out pointer.
-            unsafe { (f.get_status)(c, ffi::STATUS_KIND_DO_STEP, &mut value) }
+            unsafe { (f.get_status)(c, ffi::FMI2_DO_STEP_STATUS, &mut value) }
         })?;
-        Ok(Status::from_raw(value))
+        Ok(decode_status(value))
     }
 
     /// fmi2GetStringStatus(fmi2PendingStatus).
@@ -594,7 +564,7 @@ impl Instance {
         let mut value: *const c_char = std::ptr::null();
         self.call("fmi2GetStringStatus", |f, c| {
             // SAFETY: `value` is a valid out pointer.
-            unsafe { (f.get_string_status)(c, ffi::STATUS_KIND_PENDING, &mut value) }
+            unsafe { (f.get_string_status)(c, ffi::FMI2_PENDING_STATUS, &mut value) }
         })?;
         Ok(text(value))
     }
@@ -604,7 +574,7 @@ impl Instance {
         let mut value = 0.0;
         self.call("fmi2GetRealStatus", |f, c| {
             // SAFETY: `value` is a valid out pointer.
-            unsafe { (f.get_real_status)(c, ffi::STATUS_KIND_LAST_SUCCESSFUL_TIME, &mut value) }
+            unsafe { (f.get_real_status)(c, ffi::FMI2_LAST_SUCCESSFUL_TIME, &mut value) }
         })?;
         Ok(value)
     }
@@ -614,7 +584,7 @@ impl Instance {
         let mut value = ffi::FMI2_FALSE;
         self.call("fmi2GetBooleanStatus", |f, c| {
             // SAFETY: `value` is a valid out pointer.
-            unsafe { (f.get_boolean_status)(c, ffi::STATUS_KIND_TERMINATED, &mut value) }
+            unsafe { (f.get_boolean_status)(c, ffi::FMI2_TERMINATED, &mut value) }
         })?;
         Ok(value != ffi::FMI2_FALSE)
     }
@@ -703,7 +673,7 @@ impl Instance {
     /// fmi2GetFMUstate: saves the current state.
     pub fn get_fmu_state(&mut self) -> CallResult<FmuState> {
         let get = self.optional("fmi2GetFMUstate", self.shared.functions.get_fmu_state)?;
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
         // SAFETY: `state` is a valid out pointer (NULL asks the FMU for a new state).
         self.call("fmi2GetFMUstate", |_, c| unsafe { get(c, &mut state) })?;
         if state.is_null() {
@@ -774,7 +744,7 @@ impl Instance {
             "fmi2DeSerializeFMUstate",
             self.shared.functions.deserialize_fmu_state,
         )?;
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
         // SAFETY: `bytes` holds `len` bytes; `state` is a valid out pointer.
         self.call("fmi2DeSerializeFMUstate", |_, c| unsafe {
             deserialize(c, bytes.as_ptr(), bytes.len(), &mut state)
@@ -822,13 +792,13 @@ mod tests {
 
     #[test]
     fn statuses_map_from_c_values() {
-        assert_eq!(Status::from_raw(0), Status::Ok);
-        assert_eq!(Status::from_raw(1), Status::Warning);
-        assert_eq!(Status::from_raw(2), Status::Discard);
-        assert_eq!(Status::from_raw(3), Status::Error);
-        assert_eq!(Status::from_raw(4), Status::Fatal);
-        assert_eq!(Status::from_raw(5), Status::Pending);
-        assert_eq!(Status::from_raw(17), Status::Error);
+        assert_eq!(decode_status(0), Status::Ok);
+        assert_eq!(decode_status(1), Status::Warning);
+        assert_eq!(decode_status(2), Status::Discard);
+        assert_eq!(decode_status(3), Status::Error);
+        assert_eq!(decode_status(4), Status::Fatal);
+        assert_eq!(decode_status(5), Status::Pending);
+        assert_eq!(decode_status(17), Status::Error);
         assert_eq!(Status::Discard.to_string(), "fmi2Discard");
     }
 
