@@ -10,6 +10,16 @@
 //!   their dependencies are the parameters declared with [`crate::Variable::computed_from`];
 //! - UnitDefinitions holds every unit used, with its SI base units;
 //! - the GUID is derived from the content ([`ModelDescription::content_guid`]).
+//!
+//! The GUID fmi2Instantiate compares with is derived once per model and process, the first
+//! time it is needed, and kept in a [`ModelGuid`] that `export_fmi2!` emits as a `static` of
+//! the FMU crate (a generic function cannot own a `static` per type parameter).
+
+#![forbid(unsafe_code)]
+
+use std::marker::PhantomData;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 use model_description::{
     BaseUnit, CoSimulation, DefaultExperiment, EnumerationItem, Initial, LogCategory,
@@ -34,6 +44,53 @@ pub enum DescribeError {
     },
     #[error("the variable name \"{0}\" is declared twice")]
     DuplicateName(String),
+}
+
+/// The GUID of the model `M`, derived from its model description the first time it is asked
+/// for and kept for the life of the process. `export_fmi2!` emits one as a `static` in every
+/// FMU crate; fmi2Instantiate reads it, so the XML is not built again for every instance.
+pub struct ModelGuid<M> {
+    guid: OnceLock<Result<String, String>>,
+    derivations: AtomicUsize,
+    // `fn() -> M`: the cell holds no `M`, so it is `Sync` whatever `M` is.
+    model: PhantomData<fn() -> M>,
+}
+
+impl<M: Model> ModelGuid<M> {
+    /// An empty cell, for a `static`.
+    pub const fn new() -> Self {
+        ModelGuid {
+            guid: OnceLock::new(),
+            derivations: AtomicUsize::new(0),
+            model: PhantomData,
+        }
+    }
+
+    /// The GUID, or why the model description cannot be built. Derived on the first call only.
+    pub fn get(&self) -> Result<&str, &str> {
+        self.guid
+            .get_or_init(|| {
+                self.derivations.fetch_add(1, Ordering::Relaxed);
+                describe::<M>(None)
+                    .map(|md| md.guid)
+                    .map_err(|e| e.to_string())
+            })
+            .as_ref()
+            .map(String::as_str)
+            .map_err(String::as_str)
+    }
+
+    /// How many times the GUID was derived from the model description (0 before the first
+    /// [`ModelGuid::get`], 1 after it, whatever the number of calls).
+    pub fn derivations(&self) -> usize {
+        self.derivations.load(Ordering::Relaxed)
+    }
+}
+
+impl<M: Model> Default for ModelGuid<M> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// SI base-unit exponents (kg, m, s, A, K, mol, cd, rad) of the units our FMUs use.

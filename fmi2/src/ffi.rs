@@ -10,6 +10,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use crate::describe::ModelGuid;
 use crate::instance::{Instance, InstantiateArgs, INSTANCE_MAGIC};
 use crate::machine::Call;
 use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
@@ -127,11 +128,14 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// fmi2Instantiate.
+/// fmi2Instantiate. `guid_cell` is the model's GUID, derived once per process (a `static`
+/// emitted by [`export_fmi2!`](crate::export_fmi2)).
 ///
 /// # Safety
 /// The string arguments must be NULL or NUL-terminated; `functions` NULL or a valid struct.
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: Model>(
+    guid_cell: &ModelGuid<M>,
     instance_name: Fmi2String,
     fmu_type: c_int,
     guid: Fmi2String,
@@ -154,6 +158,7 @@ pub unsafe fn instantiate<M: Model>(
             instance_name: &name,
             fmu_type,
             guid: guid.as_deref(),
+            expected_guid: guid_cell.get(),
             resource_location: resources.as_deref(),
             callbacks,
             visible: visible != 0,
@@ -713,6 +718,11 @@ macro_rules! export_fmi2 {
             use $crate::types::*;
             type M = $model;
 
+            /// The GUID of this binary, derived from its model description on the first
+            /// fmi2Instantiate and kept for the life of the process.
+            pub static FMI2_GUID: $crate::describe::ModelGuid<M> =
+                $crate::describe::ModelGuid::new();
+
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
                 ffi::get_types_platform()
@@ -744,7 +754,7 @@ macro_rules! export_fmi2 {
                 // SAFETY: the importer upholds the FMI calling contract.
                 unsafe {
                     ffi::instantiate::<M>(
-                        name, fmu_type, guid, resources, functions, visible, logging_on,
+                        &FMI2_GUID, name, fmu_type, guid, resources, functions, visible, logging_on,
                     )
                 }
             }

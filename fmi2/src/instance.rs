@@ -55,6 +55,8 @@ pub struct InstantiateArgs<'a> {
     pub instance_name: &'a str,
     pub fmu_type: c_int,
     pub guid: Option<&'a str>,
+    /// The GUID of this binary ([`crate::describe::ModelGuid`]), or why it cannot be derived.
+    pub expected_guid: Result<&'a str, &'a str>,
     pub resource_location: Option<&'a str>,
     pub callbacks: Option<CallbackFunctions>,
     pub visible: bool,
@@ -93,8 +95,8 @@ impl<M: Model> Instance<M> {
                 M::INFO.model_identifier
             ));
         }
-        let expected = match crate::describe::<M>(None) {
-            Ok(md) => md.guid,
+        let expected = match args.expected_guid {
+            Ok(g) => g,
             Err(e) => return fail(format!("the model description cannot be built: {e}")),
         };
         match args.guid {

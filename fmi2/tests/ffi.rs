@@ -171,6 +171,23 @@ fn wrong_guid_and_model_exchange_give_null() {
     }
 }
 
+/// fmi2Instantiate takes the GUID from the `static` that `export_fmi2!` emits: it is derived
+/// from the model description once, however many instances are created.
+#[test]
+fn the_guid_is_derived_once_per_process() {
+    let instances: Vec<Fmi2Component> = (0..4).map(|_| instantiate()).collect();
+    assert_eq!(FMI2_GUID.derivations(), 1);
+    assert_eq!(
+        FMI2_GUID.get(),
+        Ok(fmi2::describe::<Summer>(None).unwrap().guid.as_str())
+    );
+    for c in instances {
+        // SAFETY: `c` is a live instance, freed once.
+        unsafe { fmi2FreeInstance(c) };
+    }
+    assert_eq!(FMI2_GUID.derivations(), 1);
+}
+
 #[test]
 fn a_panic_becomes_fmi2_error_and_poisons_the_instance() {
     let c = instantiate();

@@ -154,6 +154,7 @@ pub fn new_instance() -> Instance<TestModel> {
         instance_name: "t",
         fmu_type: FMI2_CO_SIMULATION,
         guid: Some(&g),
+        expected_guid: Ok(&g),
         resource_location: Some("file:///tmp/x%20y/"),
         callbacks: None,
         visible: false,
@@ -178,11 +179,12 @@ fn in_state(state: State) -> Instance<TestModel> {
 
 #[test]
 fn instantiate_checks_guid_type_and_resources() {
-    let g = guid();
+    let g: &'static str = Box::leak(guid().into_boxed_str());
     let base = |guid: Option<&'static str>, fmu_type| InstantiateArgs {
         instance_name: "t",
         fmu_type,
         guid,
+        expected_guid: Ok(g),
         resource_location: None,
         callbacks: None,
         visible: false,
@@ -196,14 +198,49 @@ fn instantiate_checks_guid_type_and_resources() {
         .err()
         .unwrap();
     assert!(e.contains("NULL"), "{e}");
-    let leaked: &'static str = Box::leak(g.into_boxed_str());
-    let e = Instance::<TestModel>::instantiate(base(Some(leaked), 0))
+    let e = Instance::<TestModel>::instantiate(base(Some(g), 0))
         .err()
         .unwrap();
     assert!(e.contains("fmi2ModelExchange"), "{e}");
     let i = new_instance();
     assert_eq!(i.resources(), Some(std::path::Path::new("/tmp/x y/")));
     assert_eq!(i.state(), State::Instantiated);
+}
+
+/// fmi2Instantiate compares with the GUID it is handed (derived once per process by
+/// `ModelGuid`), and never derives one from the model description itself.
+#[test]
+fn instantiate_compares_with_the_guid_it_is_given() {
+    let args = |guid: &'static str, expected: Result<&'static str, &'static str>| InstantiateArgs {
+        instance_name: "t",
+        fmu_type: FMI2_CO_SIMULATION,
+        guid: Some(guid),
+        expected_guid: expected,
+        resource_location: None,
+        callbacks: None,
+        visible: false,
+        logging_on: false,
+    };
+    assert!(Instance::<TestModel>::instantiate(args("{given}", Ok("{given}"))).is_ok());
+    let real: &'static str = Box::leak(guid().into_boxed_str());
+    let e = Instance::<TestModel>::instantiate(args(real, Ok("{given}")))
+        .err()
+        .unwrap();
+    assert!(e.contains("does not match") && e.contains("{given}"), "{e}");
+    let e = Instance::<TestModel>::instantiate(args(real, Err("no units")))
+        .err()
+        .unwrap();
+    assert!(e.contains("cannot be built: no units"), "{e}");
+}
+
+#[test]
+fn the_guid_cell_derives_once_and_agrees_with_the_description() {
+    let cell = crate::describe::ModelGuid::<TestModel>::new();
+    assert_eq!(cell.derivations(), 0);
+    for _ in 0..5 {
+        assert_eq!(cell.get(), Ok(guid().as_str()));
+    }
+    assert_eq!(cell.derivations(), 1);
 }
 
 #[test]
