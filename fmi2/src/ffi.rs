@@ -12,6 +12,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::describe::ModelGuid;
 use crate::instance::{Instance, InstantiateArgs, INSTANCE_MAGIC};
+use crate::logger::{Category, Logger};
 use crate::machine::Call;
 use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
 use crate::types::*;
@@ -131,6 +132,11 @@ pub fn get_version() -> *const c_char {
 /// fmi2Instantiate. `guid_cell` is the model's GUID, derived once per process (a `static`
 /// emitted by [`export_fmi2!`](crate::export_fmi2)).
 ///
+/// Refused with NULL (FMI 2.0, section 2.1.5): a NULL `functions` or `functions->logger`
+/// (silently: there is nothing to log through), a NULL `instanceName` or one with no
+/// character other than white space (logged), and everything [`Instance::instantiate`]
+/// refuses (logged).
+///
 /// # Safety
 /// The string arguments must be NULL or NUL-terminated; `functions` NULL or a valid struct.
 #[allow(clippy::too_many_arguments)]
@@ -145,30 +151,40 @@ pub unsafe fn instantiate<M: Model>(
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return None;
+        }
+        // SAFETY: a non-NULL `functions` points to a valid struct (contract); it is copied,
+        // because the importer's struct is only guaranteed for the duration of this call.
+        let callbacks = unsafe { functions.read() };
+        let logger = callbacks.logger?;
         // SAFETY: per the contract of this function.
-        let name = unsafe { string(instance_name) }.unwrap_or_default();
+        let Some(name) = (unsafe { string(instance_name) }) else {
+            Logger::new(Some(logger), callbacks.component_environment, "", false).log(
+                Status::Error,
+                Category::StatusError,
+                format_args!("fmi2Instantiate: instanceName is NULL; FMI 2.0 requires a name"),
+            );
+            return None;
+        };
         // SAFETY: as above.
         let guid = unsafe { string(guid) };
         // SAFETY: as above.
         let resources = unsafe { string(resource_location) };
-        // SAFETY: a non-NULL `functions` points to a valid struct; we copy it, because the
-        // importer's struct is only guaranteed for the duration of this call.
-        let callbacks = (!functions.is_null()).then(|| unsafe { functions.read() });
-        Instance::<M>::instantiate(InstantiateArgs {
+        let inst = Instance::<M>::instantiate(InstantiateArgs {
             instance_name: &name,
             fmu_type,
             guid: guid.as_deref(),
             expected_guid: guid_cell.get(),
             resource_location: resources.as_deref(),
-            callbacks,
+            callbacks: Some(callbacks),
             visible: visible != 0,
             logging_on: logging_on != 0,
         })
+        .ok()?;
+        Some(Box::into_raw(Box::new(inst)) as Fmi2Component)
     }));
-    match result {
-        Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as Fmi2Component,
-        _ => std::ptr::null_mut(),
-    }
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
 
 /// fmi2FreeInstance.

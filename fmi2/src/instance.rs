@@ -50,7 +50,9 @@ pub struct Instance<M: Model> {
     resources: Option<PathBuf>,
 }
 
-/// The arguments of fmi2Instantiate, already converted from C.
+/// The arguments of fmi2Instantiate, already converted from C. [`crate::ffi`] has refused a
+/// NULL `instanceName`, a NULL `functions` and a NULL `functions->logger` before; in process,
+/// `callbacks: None` makes an instance that logs nothing.
 pub struct InstantiateArgs<'a> {
     pub instance_name: &'a str,
     pub fmu_type: c_int,
@@ -84,6 +86,13 @@ impl<M: Model> Instance<M> {
             );
             Err(msg)
         };
+        if args.instance_name.trim().is_empty() {
+            return fail(format!(
+                "instanceName \"{}\" has no character other than white space; FMI 2.0 requires \
+                 a non-empty name",
+                args.instance_name
+            ));
+        }
         if args.fmu_type != types::FMI2_CO_SIMULATION {
             let what = if args.fmu_type == types::FMI2_MODEL_EXCHANGE {
                 "fmi2ModelExchange".to_string()

@@ -1,10 +1,14 @@
 //! The C boundary as an importer sees it: the functions emitted by `export_fmi2!` for a small
 //! model, called through their `extern "C"` symbols in this test binary. Covers NULL
-//! component and arrays, the panic boundary (fmi2Error, then only reset/free), the FMU-state
-//! functions through pointers, and the platform strings.
+//! component and arrays, the arguments fmi2Instantiate refuses, the panic boundary (fmi2Error,
+//! then only reset/free), the FMU-state functions through pointers, and the platform strings.
+//! The logger is the harness's C shim (the callback is C-variadic), feeding a [`Capture`].
 
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+use harness::loader::ffi::{harness_fmi2_logger, ShimEnv};
 
 use fmi2::types::*;
 use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
@@ -74,16 +78,119 @@ impl Model for Summer {
 fmi2::export_fmi2!(Summer);
 use fmi2_exports::*;
 
+/// Log lines received through the harness's C logger shim, as `[instance] status category:
+/// message`. Boxed, since the FMU keeps a pointer to its `env`.
+struct Capture {
+    env: ShimEnv,
+    lines: Mutex<Vec<String>>,
+}
+
+fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        return "(NULL)".into();
+    }
+    // SAFETY: the shim passes NUL-terminated strings alive for the call.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+unsafe extern "C" fn sink(
+    context: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: `context` is the boxed Capture that registered this sink; it outlives the
+        // instances that log to it.
+        let capture = unsafe { &*(context as *const Capture) };
+        let status = Status::from_c(status).map_or("?", Status::name);
+        let line = format!(
+            "[{}] {status} {}: {}",
+            text(instance_name),
+            text(category),
+            text(message)
+        );
+        capture.lines.lock().unwrap().push(line);
+    }));
+}
+
+impl Capture {
+    fn new() -> Box<Capture> {
+        let mut c = Box::new(Capture {
+            env: ShimEnv {
+                sink: Some(sink),
+                context: null_mut(),
+            },
+            lines: Mutex::new(Vec::new()),
+        });
+        c.env.context = &*c as *const Capture as *mut c_void;
+        c
+    }
+
+    /// The callbacks an importer passes: the C shim as logger, this capture as environment.
+    fn callbacks(&self) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(harness_fmi2_logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: &self.env as *const ShimEnv as *mut c_void,
+        }
+    }
+
+    fn lines(&self) -> Vec<String> {
+        self.lines.lock().unwrap().clone()
+    }
+
+    fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.lines.lock().unwrap())
+    }
+}
+
+/// Callbacks whose logger drops every message (the shim with no environment).
+fn quiet() -> CallbackFunctions {
+    CallbackFunctions {
+        logger: Some(harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    }
+}
+
+fn guid() -> CString {
+    CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap()
+}
+
+/// fmi2Instantiate with these callbacks and a valid GUID.
+fn instantiate_with(name: *const c_char, functions: *const CallbackFunctions) -> Fmi2Component {
+    let guid = guid();
+    // SAFETY: `name` is NULL or NUL-terminated (the callers' literals); `functions` NULL or a
+    // struct alive for the call.
+    unsafe {
+        fmi2Instantiate(
+            name,
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            c"file:///tmp".as_ptr(),
+            functions,
+            0,
+            0,
+        )
+    }
+}
+
 fn instantiate() -> Fmi2Component {
-    let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
-    // SAFETY: valid strings, NULL callbacks (no logger).
+    let guid = guid();
+    // SAFETY: valid strings and callbacks.
     let c = unsafe {
         fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             c"file:///tmp".as_ptr(),
-            null(),
+            &quiet(),
             0,
             0,
         )
@@ -145,30 +252,81 @@ fn null_component_and_null_arrays_are_errors() {
 
 #[test]
 fn wrong_guid_and_model_exchange_give_null() {
-    // SAFETY: valid strings, NULL callbacks.
+    let capture = Capture::new();
+    // SAFETY: valid strings and callbacks.
     unsafe {
         let c = fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_CO_SIMULATION,
             c"{0}".as_ptr(),
             null(),
-            null(),
+            &capture.callbacks(),
             0,
             0,
         );
         assert!(c.is_null());
-        let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
+        let lines = capture.take();
+        assert!(
+            lines.len() == 1 && lines[0].contains("{0}") && lines[0].contains("does not match"),
+            "{lines:?}"
+        );
+        let guid = guid();
         let c = fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_MODEL_EXCHANGE,
             guid.as_ptr(),
             null(),
-            null(),
+            &capture.callbacks(),
             0,
             0,
         );
         assert!(c.is_null());
+        let lines = capture.take();
+        assert!(
+            lines.len() == 1 && lines[0].contains("fmi2ModelExchange"),
+            "{lines:?}"
+        );
     }
+}
+
+/// FMI 2.0, section 2.1.5: instanceName must be non-NULL with a character that is not white
+/// space, `functions` and `functions->logger` non-NULL. Each is refused with NULL, and the
+/// reason is logged when there is a logger.
+#[test]
+fn instantiate_refuses_a_missing_name_or_logger() {
+    let capture = Capture::new();
+    let callbacks = capture.callbacks();
+    // A NULL name and names with nothing but white space.
+    assert!(instantiate_with(null(), &callbacks).is_null());
+    let lines = capture.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].contains("fmi2Error logStatusError: fmi2Instantiate: instanceName is NULL"),
+        "{lines:?}"
+    );
+    for blank in [c"", c" ", c" \t\r\n "] {
+        assert!(instantiate_with(blank.as_ptr(), &callbacks).is_null());
+        let lines = capture.take();
+        assert_eq!(lines.len(), 1, "{blank:?}: {lines:?}");
+        assert!(
+            lines[0].contains("fmi2Instantiate: instanceName") && lines[0].contains("white space"),
+            "{lines:?}"
+        );
+    }
+    // No callbacks, or callbacks without a logger: NULL, and nothing to log through.
+    assert!(instantiate_with(c"i".as_ptr(), null()).is_null());
+    let no_logger = CallbackFunctions {
+        logger: None,
+        ..capture.callbacks()
+    };
+    assert!(instantiate_with(c"i".as_ptr(), &no_logger).is_null());
+    assert!(instantiate_with(null(), &no_logger).is_null());
+    assert_eq!(capture.lines(), Vec::<String>::new());
+    // A name with one visible character, spaces around it, is fine.
+    let c = instantiate_with(c" x ".as_ptr(), &callbacks);
+    assert!(!c.is_null());
+    // SAFETY: `c` is a live instance, freed once.
+    unsafe { fmi2FreeInstance(c) };
 }
 
 /// fmi2Instantiate takes the GUID from the `static` that `export_fmi2!` emits: it is derived

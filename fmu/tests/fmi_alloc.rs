@@ -13,6 +13,18 @@ use fsic_controller::fmi2_exports::*;
 use fsic_controller::fmu::vr;
 use fsic_controller::FsicControllerFmu;
 
+/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
+/// fmi2Instantiate requires a logger.
+fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
+    fmi2::types::CallbackFunctions {
+        logger: Some(harness::loader::ffi::harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
 struct Counting;
 
 static COUNTING: AtomicBool = AtomicBool::new(false);
@@ -46,14 +58,14 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn step_get_and_set_allocate_nothing() {
     let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
-    // SAFETY: valid strings and NULL callbacks; `c` is used only while alive.
+    // SAFETY: valid strings and callbacks; `c` is used only while alive.
     unsafe {
         let c = fmi2Instantiate(
             c"ctl".as_ptr(),
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            null(),
+            &quiet_callbacks(),
             0,
             0,
         );

@@ -58,6 +58,18 @@ fn ns_per_step(p: &PlantParams) -> f64 {
     best
 }
 
+/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
+/// fmi2Instantiate requires a logger.
+fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
+    fmi2::types::CallbackFunctions {
+        logger: Some(harness::loader::ffi::harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
 /// Fastest wall time of one communication step through the exported C functions, in process:
 /// fmi2SetReal of both inputs, fmi2DoStep, fmi2GetReal of every output [ns].
 fn ns_per_fmi2_step(model: i32) -> f64 {
@@ -74,7 +86,7 @@ fn ns_per_fmi2_step(model: i32) -> f64 {
     ];
     let mut out = [0.0; 7];
     let mut best = f64::INFINITY;
-    // SAFETY: valid strings, NULL callbacks, arrays of the lengths passed; the instance is
+    // SAFETY: valid strings and callbacks, arrays of the lengths passed; the instance is
     // freed before the pointer goes out of scope.
     unsafe {
         for _ in 0..RUNS {
@@ -83,10 +95,11 @@ fn ns_per_fmi2_step(model: i32) -> f64 {
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
                 std::ptr::null(),
-                std::ptr::null(),
+                &quiet_callbacks(),
                 0,
                 0,
             );
+            assert!(!c.is_null());
             assert_eq!(
                 fmi2SetInteger(c, [vr::MODEL].as_ptr(), 1, [model].as_ptr()),
                 Status::Ok

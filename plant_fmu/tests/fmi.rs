@@ -11,17 +11,29 @@ use joint_plant::fmi2_exports::*;
 use joint_plant::fmu::vr;
 use joint_plant::JointPlantFmu;
 
+/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
+/// fmi2Instantiate requires a logger.
+fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
+    fmi2::types::CallbackFunctions {
+        logger: Some(harness::loader::ffi::harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
 /// An instance in initialisation mode with the given Real and Integer parameters set.
 fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
     let guid = CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
-    // SAFETY: valid strings and NULL callbacks; arrays of the lengths passed.
+    // SAFETY: valid strings and callbacks; arrays of the lengths passed.
     unsafe {
         let c = fmi2Instantiate(
             c"plant".as_ptr(),
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            null(),
+            &quiet_callbacks(),
             0,
             0,
         );

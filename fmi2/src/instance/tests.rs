@@ -244,6 +244,29 @@ fn the_guid_cell_derives_once_and_agrees_with_the_description() {
 }
 
 #[test]
+fn instantiate_refuses_a_name_of_white_space_only() {
+    let g: &'static str = Box::leak(guid().into_boxed_str());
+    for name in ["", " ", "\t \n", "\u{3000}"] {
+        let e = Instance::<TestModel>::instantiate(InstantiateArgs {
+            instance_name: name,
+            fmu_type: FMI2_CO_SIMULATION,
+            guid: Some(g),
+            expected_guid: Ok(g),
+            resource_location: None,
+            callbacks: None,
+            visible: false,
+            logging_on: false,
+        })
+        .err()
+        .unwrap();
+        assert!(
+            e.contains("instanceName") && e.contains("white space"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn guid_is_deterministic_and_in_the_description() {
     assert_eq!(guid(), guid());
     let md = crate::describe::<TestModel>(Some("2026-01-01T00:00:00Z")).unwrap();
