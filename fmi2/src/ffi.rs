@@ -5,7 +5,11 @@
 //! 3. runs the safe [`Instance`] method inside a panic boundary: a panic becomes fmi2Error
 //!    (NULL from fmi2Instantiate), is logged, and poisons the instance.
 //!
-//! All of the export side's `unsafe` is in this module.
+//! All of the export side's `unsafe` is in this module (the export macro included); every
+//! other module of the crate forbids it. Every `unsafe` block says why it is sound in a
+//! `// SAFETY:` comment.
+
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -17,6 +21,75 @@ use crate::machine::Call;
 use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
 use crate::types::*;
 use crate::Model;
+
+/// The importer's `fmi2CallbackLogger` with its `componentEnvironment`: the one way the safe
+/// code of the layer calls into the importer ([`Logger`] holds one). Only this module makes
+/// one, from the callbacks the importer passed to fmi2Instantiate.
+#[derive(Debug, Clone, Copy)]
+pub struct LogCallback {
+    function: CallbackLogger,
+    environment: Fmi2ComponentEnvironment,
+}
+
+// SAFETY: the environment pointer is only handed back to the importer's own callback; the
+// FMI standard lets the importer call an instance from any thread, one call at a time.
+unsafe impl Send for LogCallback {}
+
+/// Whether a printf format holds a conversion: a `%` that is not part of `%%`.
+fn has_conversion(format: &CStr) -> bool {
+    let mut bytes = format.to_bytes().iter();
+    while let Some(b) = bytes.next() {
+        if *b == b'%' && bytes.next() != Some(&b'%') {
+            return true;
+        }
+    }
+    false
+}
+
+impl LogCallback {
+    /// The logger of the importer's callback struct, `None` when `functions->logger` is NULL.
+    fn from_callbacks(callbacks: &CallbackFunctions) -> Option<LogCallback> {
+        callbacks.logger.map(|function| LogCallback {
+            function,
+            environment: callbacks.component_environment,
+        })
+    }
+
+    /// Pass one message on. The message is the printf format and should have every `%`
+    /// doubled ([`escape_percent`](crate::logger::escape_percent)); one that still holds a
+    /// conversion is passed as the argument of a `"%s"` format instead, so no variadic
+    /// argument is ever read that was not passed.
+    pub fn call(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr) {
+        if has_conversion(message) {
+            // SAFETY: the callback is the importer's fmi2CallbackLogger, valid (by the FMI
+            // calling contract) for the life of the instance, with its own environment; every
+            // string is NUL-terminated and outlives the call; the format "%s" reads exactly
+            // the one string argument passed.
+            unsafe {
+                (self.function)(
+                    self.environment,
+                    instance_name.as_ptr(),
+                    status.to_c(),
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
+            }
+        } else {
+            // SAFETY: as above; the message holds no conversion (checked), so the callback
+            // reads no variadic argument.
+            unsafe {
+                (self.function)(
+                    self.environment,
+                    instance_name.as_ptr(),
+                    status.to_c(),
+                    category.as_ptr(),
+                    message.as_ptr(),
+                )
+            }
+        }
+    }
+}
 
 /// The text of a panic payload.
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -157,10 +230,10 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: a non-NULL `functions` points to a valid struct (contract); it is copied,
         // because the importer's struct is only guaranteed for the duration of this call.
         let callbacks = unsafe { functions.read() };
-        let logger = callbacks.logger?;
+        let logger = LogCallback::from_callbacks(&callbacks)?;
         // SAFETY: per the contract of this function.
         let Some(name) = (unsafe { string(instance_name) }) else {
-            Logger::new(Some(logger), callbacks.component_environment, "", false).log(
+            Logger::new(Some(logger), "", false).log(
                 Status::Error,
                 Category::StatusError,
                 format_args!("fmi2Instantiate: instanceName is NULL; FMI 2.0 requires a name"),
@@ -177,7 +250,7 @@ pub unsafe fn instantiate<M: Model>(
             guid: guid.as_deref(),
             expected_guid: guid_cell.get(),
             resource_location: resources.as_deref(),
-            callbacks: Some(callbacks),
+            logger: Some(logger),
             visible: visible != 0,
             logging_on: logging_on != 0,
         })
@@ -724,7 +797,7 @@ macro_rules! export_fmi2 {
     ($model:ty) => {
         /// The exported FMI 2.0 functions of this FMU (generated by `fmi2::export_fmi2!`).
         #[doc(hidden)]
-        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        #[allow(non_snake_case, unsafe_code, clippy::missing_safety_doc)]
         pub mod fmi2_exports {
             #[allow(unused_imports)]
             use super::*;

@@ -6,13 +6,16 @@
 //! logs which call and which state and changes nothing. Set calls validate every value before
 //! storing any, so a refused array stores nothing.
 
+#![forbid(unsafe_code)]
+
 use std::ffi::c_int;
 use std::path::PathBuf;
 
+use crate::ffi::LogCallback;
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
-use crate::types::{self, CallbackFunctions, Status};
+use crate::types::{self, Status};
 use crate::variable::{Causality, Kind, Value, Values, Variability, Variable};
 use crate::{Model, StepError, StepOutcome};
 
@@ -52,7 +55,7 @@ pub struct Instance<M: Model> {
 
 /// The arguments of fmi2Instantiate, already converted from C. [`crate::ffi`] has refused a
 /// NULL `instanceName`, a NULL `functions` and a NULL `functions->logger` before; in process,
-/// `callbacks: None` makes an instance that logs nothing.
+/// `logger: None` makes an instance that logs nothing.
 pub struct InstantiateArgs<'a> {
     pub instance_name: &'a str,
     pub fmu_type: c_int,
@@ -60,7 +63,8 @@ pub struct InstantiateArgs<'a> {
     /// The GUID of this binary ([`crate::describe::ModelGuid`]), or why it cannot be derived.
     pub expected_guid: Result<&'a str, &'a str>,
     pub resource_location: Option<&'a str>,
-    pub callbacks: Option<CallbackFunctions>,
+    /// The importer's `functions->logger` and `componentEnvironment`.
+    pub logger: Option<LogCallback>,
     pub visible: bool,
     pub logging_on: bool,
 }
@@ -73,11 +77,7 @@ impl<M: Model> Instance<M> {
     /// fmi2Instantiate. On failure the reason has been logged through the importer's logger
     /// (when it gave one) and is returned.
     pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
-        let (callback, env) = match args.callbacks {
-            Some(cb) => (cb.logger, cb.component_environment),
-            None => (None, std::ptr::null_mut()),
-        };
-        let logger = Logger::new(callback, env, args.instance_name, args.logging_on);
+        let logger = Logger::new(args.logger, args.instance_name, args.logging_on);
         let fail = |msg: String| {
             logger.log(
                 Status::Error,

@@ -8,15 +8,22 @@
 //! packager uses to read the model description and documentation out of the very binary it
 //! ships, so XML and binary cannot drift.
 //!
-//! Everything that touches raw pointers lives here, in [`ffi`]; the generic instance logic in
-//! [`instance`] is safe Rust and is what the in-process tests drive. The state machine and the
-//! error policy are one table in [`machine`]. Every entry point runs inside a panic boundary:
-//! a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the instance.
+//! Everything that touches raw pointers lives in [`ffi`], the only module allowed `unsafe`
+//! code (the export macro included; every other module forbids it); the generic instance
+//! logic in [`instance`] is safe Rust and is what the in-process tests drive. The state
+//! machine and the error policy are one table in [`machine`]. Every entry point runs inside a
+//! panic boundary: a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the
+//! instance.
 //!
-//! There is no global mutable state: each instance owns its values, its model, its copy of the
-//! callbacks and its instance name, so any number of instances coexist in one process.
+//! There is no global mutable state (the GUID of each model is a write-once cache): each
+//! instance owns its values, its model, its copy of the callbacks and its instance name, so
+//! any number of instances coexist in one process.
+
+#![deny(unsafe_code)]
 
 pub mod describe;
+// The one module with `unsafe` code: the C boundary.
+#[allow(unsafe_code)]
 pub mod ffi;
 pub mod instance;
 pub mod logger;

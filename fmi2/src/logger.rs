@@ -15,11 +15,17 @@
 //! no categories switches all of them on or off, with a list it switches just those. The
 //! messages that explain an fmi2Error or fmi2Fatal are always passed on, whatever the
 //! settings: the standard requires the reason of an error to reach the importer.
+//!
+//! The call into the importer's C function is [`crate::ffi::LogCallback::call`]: this module
+//! decides what to say and when, and has no `unsafe` code.
 
-use std::ffi::{c_char, CString};
+#![forbid(unsafe_code)]
+
+use std::ffi::{CStr, CString};
 use std::fmt;
 
-use crate::types::{CallbackLogger, Fmi2ComponentEnvironment, Status};
+use crate::ffi::LogCallback;
+use crate::types::Status;
 
 /// A log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,31 +114,31 @@ pub fn escape_percent(message: &str) -> String {
 /// A copy of the importer's logger and the instance's category switches.
 #[derive(Debug, Clone)]
 pub struct Logger {
-    callback: Option<CallbackLogger>,
-    environment: Fmi2ComponentEnvironment,
+    callback: Option<LogCallback>,
     instance_name: CString,
     enabled: u32,
 }
 
-// SAFETY: the environment pointer is only handed back to the importer's own callback; the
-// FMI standard lets the importer call an instance from any thread, one call at a time.
-unsafe impl Send for Logger {}
-
 impl Logger {
-    /// A logger that calls `callback` (if any) with `environment` and the instance name.
-    pub fn new(
-        callback: Option<CallbackLogger>,
-        environment: Fmi2ComponentEnvironment,
-        instance_name: &str,
-        logging_on: bool,
-    ) -> Logger {
+    /// A logger that calls `callback` (if any) with the instance name.
+    pub fn new(callback: Option<LogCallback>, instance_name: &str, logging_on: bool) -> Logger {
         let instance_name = CString::new(instance_name.replace('\0', "")).unwrap_or_default();
         Logger {
             callback,
-            environment,
             instance_name,
             enabled: if logging_on { ALL_BITS } else { 0 },
         }
+    }
+
+    /// The importer's callback, if it gave one.
+    pub fn callback(&self) -> Option<LogCallback> {
+        self.callback
+    }
+
+    /// The instance name as the NUL-terminated string handed to the callback; it lives as long
+    /// as the logger (the instance header points to it).
+    pub fn instance_name_c(&self) -> &CStr {
+        &self.instance_name
     }
 
     /// The instance name as given to fmi2Instantiate.
@@ -202,18 +208,7 @@ impl Logger {
         let Some((category, text)) = self.render(category, message) else {
             return;
         };
-        // SAFETY: the callback is the importer's fmi2CallbackLogger copied at instantiation;
-        // every pointer is a NUL-terminated string that lives until the call returns, and the
-        // message contains no conversion (every '%' is doubled), so no variadic argument is read.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status as i32,
-                category.as_ptr(),
-                text.as_ptr() as *const c_char,
-            );
-        }
+        callback.call(&self.instance_name, status, &category, &text);
     }
 }
 
@@ -230,7 +225,7 @@ mod tests {
 
     #[test]
     fn categories_switch_as_documented() {
-        let mut l = Logger::new(None, std::ptr::null_mut(), "x", false);
+        let mut l = Logger::new(None, "x", false);
         assert!(!l.enabled(Category::Events));
         assert!(l.enabled(Category::StatusError), "errors always pass");
         l.set_debug_logging(true, ["logEvents"]).unwrap();
@@ -249,7 +244,7 @@ mod tests {
 
     #[test]
     fn messages_are_rendered_escaped_and_filtered() {
-        let mut l = Logger::new(None, std::ptr::null_mut(), "ctl", false);
+        let mut l = Logger::new(None, "ctl", false);
         assert!(l.render(Category::Events, format_args!("hidden")).is_none());
         let (cat, msg) = l
             .render(Category::StatusError, format_args!("bad {}%", 5))

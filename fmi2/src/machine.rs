@@ -40,6 +40,8 @@
 //! Get*Status are also legal in `error` (the standard leaves them out), so a master can always
 //! ask why a run ended.
 
+#![forbid(unsafe_code)]
+
 use crate::variable::{Causality, Variability, Variable};
 
 /// The states of a co-simulation slave.

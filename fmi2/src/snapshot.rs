@@ -18,6 +18,8 @@
 //! A buffer of the wrong length, from another model, of another version or with any flipped
 //! byte is refused with a message that says which check failed.
 
+#![forbid(unsafe_code)]
+
 use crate::instance::{Instance, LastStep};
 use crate::machine::State;
 use crate::types::Status;

@@ -6,6 +6,8 @@
 //! error the caller reports; our FMUs carry no resources, so that error is logged as a warning
 //! and instantiation goes on.
 
+#![forbid(unsafe_code)]
+
 use std::path::PathBuf;
 
 use percent_encoding::percent_decode_str;

@@ -6,6 +6,8 @@
 //! base types and a get/set of the wrong type is caught by a tag check instead of aliasing
 //! another variable.
 
+#![forbid(unsafe_code)]
+
 pub use model_description::{Causality, Variability};
 
 /// The type of a variable and its start (or pre-initialisation) value.

@@ -3,6 +3,8 @@
 //! output; an input of 1e300 makes its state overflow (fmi2Discard), `u = -1` with mode 2 is a
 //! model error, `u = -2` panics.
 
+#![forbid(unsafe_code)]
+
 use super::*;
 use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
 use crate::{
@@ -156,7 +158,7 @@ pub fn new_instance() -> Instance<TestModel> {
         guid: Some(&g),
         expected_guid: Ok(&g),
         resource_location: Some("file:///tmp/x%20y/"),
-        callbacks: None,
+        logger: None,
         visible: false,
         logging_on: false,
     })
@@ -186,7 +188,7 @@ fn instantiate_checks_guid_type_and_resources() {
         guid,
         expected_guid: Ok(g),
         resource_location: None,
-        callbacks: None,
+        logger: None,
         visible: false,
         logging_on: false,
     };
@@ -217,7 +219,7 @@ fn instantiate_compares_with_the_guid_it_is_given() {
         guid: Some(guid),
         expected_guid: expected,
         resource_location: None,
-        callbacks: None,
+        logger: None,
         visible: false,
         logging_on: false,
     };
@@ -253,7 +255,7 @@ fn instantiate_refuses_a_name_of_white_space_only() {
             guid: Some(g),
             expected_guid: Ok(g),
             resource_location: None,
-            callbacks: None,
+            logger: None,
             visible: false,
             logging_on: false,
         })

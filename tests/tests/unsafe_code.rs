@@ -1,0 +1,163 @@
+//! Where `unsafe` may be written. On the export side it is confined to `fmi2/src/ffi.rs` (the
+//! `export_fmi2!` macro included): every other module of `fmi2`, and `fmi2_types`, forbids it
+//! with a module-level `#![forbid(unsafe_code)]`, the crate root denies it and allows it for
+//! `ffi` alone, and every `unsafe` block or `unsafe impl` in `ffi.rs` says why it is sound in a
+//! `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own: their
+//! C functions come from the macro invocation.
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// Every `.rs` file under `dir`, recursively, sorted.
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    assert!(!out.is_empty(), "no Rust files in {}", dir.display());
+    out
+}
+
+/// The code of a line without its `//` comment (string literals holding `//` do not occur in
+/// the files checked).
+fn code(line: &str) -> &str {
+    line.find("//").map_or(line, |i| &line[..i])
+}
+
+/// Whether `text` holds the word `unsafe`.
+fn has_unsafe_word(text: &str) -> bool {
+    text.match_indices("unsafe").any(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let after = text[i + "unsafe".len()..].chars().next();
+        let ident = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+        !ident(before) && !ident(after)
+    })
+}
+
+/// Lines (1-based) whose code holds the word `unsafe`.
+fn unsafe_lines(source: &str) -> Vec<usize> {
+    source
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| has_unsafe_word(code(l)))
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+#[test]
+fn every_fmi2_module_but_ffi_forbids_unsafe_code() {
+    let src = root().join("fmi2/src");
+    let mut checked = 0;
+    for file in rust_files(&src) {
+        let name = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let text = std::fs::read_to_string(&file).unwrap();
+        match name.as_str() {
+            "ffi.rs" => continue,
+            "lib.rs" => {
+                assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
+                assert_eq!(
+                    text.matches("#[allow(unsafe_code)]").count(),
+                    1,
+                    "lib.rs allows unsafe code for one module"
+                );
+                assert!(
+                    text.contains("#[allow(unsafe_code)]\npub mod ffi;"),
+                    "lib.rs allows unsafe code for ffi only"
+                );
+            }
+            _ => assert!(
+                text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                "{name} lacks #![forbid(unsafe_code)]"
+            ),
+        }
+        assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
+        checked += 1;
+    }
+    assert!(checked >= 9, "only {checked} modules checked");
+    // fmi2_types names `unsafe extern "C" fn` types, and holds no unsafe code.
+    let types = std::fs::read_to_string(root().join("fmi2_types/src/lib.rs")).unwrap();
+    assert!(types.lines().any(|l| l == "#![forbid(unsafe_code)]"));
+}
+
+#[test]
+fn every_unsafe_block_in_ffi_has_a_safety_comment() {
+    let text = std::fs::read_to_string(root().join("fmi2/src/ffi.rs")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut blocks = 0;
+    for (i, line) in lines.iter().enumerate() {
+        let c = code(line);
+        let opens = c.contains("unsafe {") || c.contains("unsafe impl");
+        if !opens {
+            continue;
+        }
+        blocks += 1;
+        // The comment lines directly above; one of them starts the SAFETY comment.
+        let documented = lines[..i]
+            .iter()
+            .rev()
+            .take_while(|l| l.trim_start().starts_with("//"))
+            .any(|l| l.trim_start().starts_with("// SAFETY:"));
+        assert!(
+            documented,
+            "ffi.rs:{}: `{}` has no // SAFETY: comment above it",
+            i + 1,
+            line.trim()
+        );
+    }
+    assert!(
+        blocks > 50,
+        "only {blocks} unsafe blocks found: is the check broken?"
+    );
+}
+
+#[test]
+fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
+    for krate in ["fmu", "plant_fmu"] {
+        let src = root().join(krate).join("src");
+        let mut invocations = 0;
+        for file in rust_files(&src) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            assert_eq!(
+                unsafe_lines(&text),
+                Vec::<usize>::new(),
+                "unsafe in {}",
+                file.display()
+            );
+            invocations += text
+                .lines()
+                .filter(|l| code(l).trim_start().starts_with("fmi2::export_fmi2!("))
+                .count();
+        }
+        assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");
+    }
+}
+
+#[test]
+fn the_scanner_sees_unsafe() {
+    assert_eq!(
+        unsafe_lines("let x = 1;\nunsafe { f() }\n// unsafe\n"),
+        vec![2]
+    );
+    assert!(has_unsafe_word("pub unsafe fn f()"));
+    assert!(!has_unsafe_word("unsafe_code"));
+    assert!(!has_unsafe_word("not_unsafe"));
+}
