@@ -1,9 +1,39 @@
 //! The C boundary: every `extern "C"` fmi2 function of an FMU forwards to one generic function
 //! here (emitted by [`export_fmi2!`](crate::export_fmi2)), which
-//! 1. checks the component pointer (NULL, or not one of our live instances: fmi2Error),
+//! 1. reads the [`Header`] behind the component pointer with a raw, unaligned read before it
+//!    forms any reference, and refuses (fmi2Error) NULL, a pointer whose header is not one of
+//!    ours, and an instance or FMU state of another FMU built on this layer;
 //! 2. turns C arrays and strings into slices (`nvr > 0` with a NULL array: fmi2Error),
 //! 3. runs the safe [`Instance`] method inside a panic boundary: a panic becomes fmi2Error
 //!    (NULL from fmi2Instantiate), is logged, and poisons the instance.
+//!
+//! # The header
+//!
+//! Every instance and every FMU state that an FMU built on this layer hands out starts with a
+//! `#[repr(C)]` [`Header`]: a magic number common to all of them ([`HEADER_MAGIC`]), the
+//! layout version of the headers ([`HEADER_LAYOUT`]), what the object is (instance or FMU
+//! state) and a tag that differs per model (FNV-1a of the `modelIdentifier`, computed at
+//! compile time). An instance's header ([`InstanceHeader`]) goes on with the importer's
+//! logger callback, its `componentEnvironment` and the instance name (a NUL-terminated string
+//! owned by the instance), so that *either* library can log through it.
+//!
+//! So when an importer passes the controller's instance to the plant's fmi2DoStep (both
+//! libraries loaded in one process), the plant sees our magic and layout with another tag,
+//! returns fmi2Error, and logs why through the callbacks of the instance the header names. A
+//! pointer whose magic or layout version is not ours gets fmi2Error silently: there is nothing
+//! to log through. An FMU state of another FMU is refused and logged through the instance it
+//! was passed with.
+//!
+//! # What cannot be checked
+//!
+//! The header check needs a pointer to readable memory. A pointer to freed memory (an
+//! instance after fmi2FreeInstance, a state after fmi2FreeFMUstate) or to anything that is
+//! not an object of ours cannot be recognised: passing one is the caller's error, and what
+//! then happens is undefined. The FMI 2.0 standard makes the same demand of the importer.
+//!
+//! In the `# Safety` sections below, "`c` a live instance" means what [`instance_ptr`] asks:
+//! NULL, a live instance of any FMU built on this layer, or other readable memory of at least
+//! the size of a [`Header`]; a state likewise (as [`state_at`]).
 //!
 //! All of the export side's `unsafe` is in this module (the export macro included); every
 //! other module of the crate forbids it. Every `unsafe` block says why it is sound in a
@@ -11,16 +41,102 @@
 
 #![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
-use std::ffi::{c_char, c_int, c_void, CStr};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::marker::PhantomData;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
 
 use crate::describe::ModelGuid;
-use crate::instance::{Instance, InstantiateArgs, INSTANCE_MAGIC};
-use crate::logger::{Category, Logger};
+use crate::instance::{Instance, InstantiateArgs};
+use crate::logger::{escape_percent, Category, Logger};
 use crate::machine::Call;
-use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
+use crate::snapshot::{fnv1a, Snapshot};
 use crate::types::*;
 use crate::Model;
+
+/// The first eight bytes of every instance and FMU state of every FMU built on this layer.
+pub const HEADER_MAGIC: u64 = u64::from_le_bytes(*b"fmi2rsHd");
+/// The layout version of [`Header`] and [`InstanceHeader`]: a library with another layout is
+/// treated as foreign (nothing of its headers beyond the magic is read).
+pub const HEADER_LAYOUT: u32 = 1;
+
+/// What a header heads.
+const KIND_INSTANCE: u32 = 1;
+const KIND_STATE: u32 = 2;
+
+/// The per-model tag of the header: FNV-1a of the `modelIdentifier`, a compile-time constant.
+struct Tag<M>(PhantomData<M>);
+
+impl<M: Model> Tag<M> {
+    const VALUE: u64 = fnv1a(M::INFO.model_identifier.as_bytes());
+}
+
+/// The tag of the model `M` in its headers.
+pub fn model_tag<M: Model>() -> u64 {
+    Tag::<M>::VALUE
+}
+
+/// The common first field of every [`Instance`] and [`Snapshot`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Header {
+    magic: u64,
+    layout: u32,
+    kind: u32,
+    tag: u64,
+}
+
+impl Header {
+    fn new<M: Model>(kind: u32) -> Header {
+        Header {
+            magic: HEADER_MAGIC,
+            layout: HEADER_LAYOUT,
+            kind,
+            tag: model_tag::<M>(),
+        }
+    }
+
+    /// The header of an FMU state of `M`.
+    pub fn state<M: Model>() -> Header {
+        Header::new::<M>(KIND_STATE)
+    }
+
+    /// Whether the magic and layout version are ours, so that the rest can be read.
+    fn is_ours(&self) -> bool {
+        self.magic == HEADER_MAGIC && self.layout == HEADER_LAYOUT
+    }
+}
+
+/// The first field of every [`Instance`]: the common [`Header`], then what any library of
+/// ours needs to log through this instance's importer.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct InstanceHeader {
+    header: Header,
+    logger: Option<CallbackLogger>,
+    environment: Fmi2ComponentEnvironment,
+    /// Points to the NUL-terminated name owned by the instance's [`Logger`].
+    instance_name: *const c_char,
+}
+
+// SAFETY: the pointers are only read by `log_through_header` and handed back to the
+// importer's own callback; the FMI standard lets an importer call an instance from any
+// thread, one call at a time.
+unsafe impl Send for InstanceHeader {}
+
+impl InstanceHeader {
+    /// The header of an instance of `M` that logs through `logger`. The header points to the
+    /// logger's instance name, so the logger must live as long as the header.
+    pub fn new<M: Model>(logger: &Logger) -> InstanceHeader {
+        let callback = logger.callback();
+        InstanceHeader {
+            header: Header::new::<M>(KIND_INSTANCE),
+            logger: callback.map(|c| c.function),
+            environment: callback.map_or(ptr::null_mut(), |c| c.environment),
+            instance_name: logger.instance_name_c().as_ptr(),
+        }
+    }
+}
 
 /// The importer's `fmi2CallbackLogger` with its `componentEnvironment`: the one way the safe
 /// code of the layer calls into the importer ([`Logger`] holds one). Only this module makes
@@ -102,40 +218,97 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// Borrow the instance behind a component pointer, if it is one of ours.
+/// The common header behind a non-NULL component or FMU-state pointer, read without forming a
+/// reference (the pointer need not be aligned for it).
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet freed.
-unsafe fn instance<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Instance<M>> {
+/// `p` must point to at least `size_of::<Header>()` readable bytes.
+unsafe fn read_header(p: *const c_void) -> Header {
+    // SAFETY: per the contract; `Header` is plain old data, valid for any bit pattern.
+    unsafe { ptr::read_unaligned(p as *const Header) }
+}
+
+/// Log an fmi2Error through the callbacks that an instance header of another FMU names.
+///
+/// # Safety
+/// `h` must be the header of a live instance of one of our libraries (same magic and layout).
+unsafe fn log_through_header(h: &InstanceHeader, message: std::fmt::Arguments<'_>) {
+    let Some(function) = h.logger else {
+        return;
+    };
+    let callback = LogCallback {
+        function,
+        environment: h.environment,
+    };
+    let name = if h.instance_name.is_null() {
+        c""
+    } else {
+        // SAFETY: per the contract, the name is the NUL-terminated string the live instance
+        // owns.
+        unsafe { CStr::from_ptr(h.instance_name) }
+    };
+    let text = CString::new(escape_percent(&message.to_string())).unwrap_or_default();
+    let category = CString::new(Category::StatusError.name()).unwrap_or_default();
+    callback.call(name, Status::Error, &category, &text);
+}
+
+/// The instance of `M` behind a component pointer, without forming a reference. `None` for
+/// NULL, for a pointer whose header is not ours (silently) and for an instance of another
+/// FMU built on this layer (logged through that instance's callbacks).
+///
+/// # Safety
+/// `c` must be NULL or point to a live instance (of any FMU built on this layer) or to other
+/// readable memory of at least the size of a [`Header`]. A freed instance is the caller's
+/// error and cannot be detected.
+unsafe fn instance_ptr<M: Model>(c: Fmi2Component, function: &str) -> Option<*mut Instance<M>> {
     if c.is_null() {
         return None;
     }
-    // SAFETY: per the contract, a non-NULL `c` points to a live `Instance<M>`; the magic check
-    // is a second line of defence against an importer passing a stale or foreign pointer.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    (inst.magic == INSTANCE_MAGIC).then_some(inst)
+    // SAFETY: per the contract, `c` points to readable memory of at least a header.
+    let h = unsafe { read_header(c) };
+    if !h.is_ours() || h.kind != KIND_INSTANCE {
+        return None;
+    }
+    if h.tag == model_tag::<M>() {
+        return Some(c as *mut Instance<M>);
+    }
+    // SAFETY: magic, layout and kind say that `c` is an instance of one of our libraries, which
+    // starts with an `InstanceHeader` of this layout.
+    let ih = unsafe { ptr::read_unaligned(c as *const InstanceHeader) };
+    // SAFETY: `ih` is the header of that live instance.
+    unsafe {
+        log_through_header(
+            &ih,
+            format_args!(
+                "{function}: the component is an instance of another FMU, not of {}; the call is \
+                 refused (pass each instance only to the functions of the FMU that created it)",
+                M::INFO.model_identifier
+            ),
+        )
+    };
+    None
 }
 
 /// Run `body` on the instance behind `c` inside the panic boundary.
 ///
 /// # Safety
-/// As [`instance`].
+/// As [`instance_ptr`].
 unsafe fn guarded<M: Model, R>(
     c: Fmi2Component,
     function: &'static str,
     fail: R,
     body: impl FnOnce(&mut Instance<M>) -> R,
 ) -> R {
-    // SAFETY: forwarded contract of `instance`.
-    let Some(inst) = (unsafe { instance::<M>(c) }) else {
+    // SAFETY: forwarded contract of `instance_ptr`.
+    let Some(ptr) = (unsafe { instance_ptr::<M>(c, function) }) else {
         return fail;
     };
-    let ptr: *mut Instance<M> = inst;
-    // SAFETY: `ptr` is the live instance borrowed above; the closure holds the only borrow.
+    // SAFETY: `ptr` is a live instance of `M`; the importer makes one call at a time per
+    // instance, so the closure holds the only reference to it.
     match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *ptr }))) {
         Ok(r) => r,
         Err(payload) => {
-            // SAFETY: the borrow held by the closure ended with the unwind.
+            // SAFETY: the reference held by the closure ended with the unwind.
             unsafe { &mut *ptr }.poison(function, &panic_message(payload.as_ref()));
             fail
         }
@@ -257,26 +430,29 @@ pub unsafe fn instantiate<M: Model>(
         .ok()?;
         Some(Box::into_raw(Box::new(inst)) as Fmi2Component)
     }));
-    result.ok().flatten().unwrap_or(std::ptr::null_mut())
+    result.ok().flatten().unwrap_or(ptr::null_mut())
 }
 
 /// fmi2FreeInstance.
 ///
 /// # Safety
-/// `c` must be NULL or a live instance of `M`; it is invalid afterwards.
+/// `c` must be NULL or a live instance (as [`instance_ptr`]); it is invalid afterwards. A
+/// second fmi2FreeInstance of the same pointer is a use of freed memory, the caller's error.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
+    const F: &str = "fmi2FreeInstance";
     // SAFETY: forwarded contract.
-    let Some(inst) = (unsafe { instance::<M>(c) }) else {
+    let Some(ptr) = (unsafe { instance_ptr::<M>(c, F) }) else {
         return;
     };
-    if inst.check(Call::FreeInstance, "fmi2FreeInstance").is_err() {
+    // SAFETY: `ptr` is a live instance of `M`, the only reference to it.
+    let inst = unsafe { &mut *ptr };
+    if inst.check(Call::FreeInstance, F).is_err() {
         return;
     }
-    inst.event(format_args!("fmi2FreeInstance"));
-    inst.magic = 0;
-    // SAFETY: `c` came from Box::into_raw in `instantiate` and is freed exactly once (the magic
-    // was cleared, so a second call finds no instance).
-    let boxed = unsafe { Box::from_raw(c as *mut Instance<M>) };
+    inst.event(format_args!("{F}"));
+    // SAFETY: `ptr` came from Box::into_raw in `instantiate`; by the contract it is freed
+    // once, here, and not used afterwards.
+    let boxed = unsafe { Box::from_raw(ptr) };
     let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
 }
 
@@ -539,39 +715,85 @@ pub unsafe fn unsupported<M: Model>(
     }
 }
 
-/// Borrow a snapshot behind an `fmi2FMUstate`, if it is one of ours.
-///
-/// # Safety
-/// `s` NULL or a pointer from [`get_fmu_state`] / [`deserialize_fmu_state`] of the same `M`.
-unsafe fn snapshot<'a, M: Model>(s: Fmi2FmuState) -> Option<&'a mut Snapshot<M>> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: per the contract; the magic check guards against foreign pointers.
-    let snap = unsafe { &mut *(s as *mut Snapshot<M>) };
-    (snap.magic == SNAPSHOT_MAGIC).then_some(snap)
+/// What the header behind an `fmi2FMUstate` says.
+enum StateAt<'a, M: Model> {
+    Null,
+    /// A state of `M`.
+    Ours(&'a mut Snapshot<M>),
+    /// A state of another FMU built on this layer.
+    OtherFmu,
+    /// An instance (of any FMU built on this layer) passed as a state.
+    Instance,
+    /// Magic or layout version not ours.
+    Unknown,
 }
 
-/// fmi2GetFMUstate: a new state, or an update of the one `*state` points to.
+impl<M: Model> StateAt<'_, M> {
+    /// The refusal of anything but a state of `M`, logged through `inst`.
+    fn refuse(&self, inst: &Instance<M>, function: &str) -> Status {
+        let why = match self {
+            StateAt::Null => "is NULL".to_string(),
+            StateAt::Ours(_) => "is a state of this FMU".to_string(),
+            StateAt::OtherFmu => format!(
+                "is a state of another FMU, not of {}",
+                M::INFO.model_identifier
+            ),
+            StateAt::Instance => "is an instance (fmi2Component), not an FMU state".to_string(),
+            StateAt::Unknown => "is not an FMU state of this FMU".to_string(),
+        };
+        inst.usage(function, format_args!("FMUstate {why}"))
+    }
+}
+
+/// Look at the header behind an `fmi2FMUstate` before forming any reference.
 ///
 /// # Safety
-/// `c` a live instance; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+/// `s` must be NULL, a live state from [`get_fmu_state`] / [`deserialize_fmu_state`] of any
+/// FMU built on this layer, or other readable memory of at least the size of a [`Header`]. A
+/// freed state is the caller's error and cannot be detected.
+unsafe fn state_at<'a, M: Model>(s: Fmi2FmuState) -> StateAt<'a, M> {
+    if s.is_null() {
+        return StateAt::Null;
+    }
+    // SAFETY: per the contract, `s` points to readable memory of at least a header.
+    let h = unsafe { read_header(s) };
+    if !h.is_ours() {
+        return StateAt::Unknown;
+    }
+    match (h.kind, h.tag == model_tag::<M>()) {
+        // SAFETY: magic, layout, kind and tag say that `s` is a live `Snapshot<M>` boxed by
+        // this library; the importer makes one call at a time per instance and state.
+        (KIND_STATE, true) => StateAt::Ours(unsafe { &mut *(s as *mut Snapshot<M>) }),
+        (KIND_STATE, false) => StateAt::OtherFmu,
+        (KIND_INSTANCE, _) => StateAt::Instance,
+        _ => StateAt::Unknown,
+    }
+}
+
+/// fmi2GetFMUstate: a new state, or an update of the state of this FMU that `*state` points
+/// to (a state of another FMU there is refused).
+///
+/// # Safety
+/// `c` a live instance; `state` NULL or a valid pointer to an `fmi2FMUstate` (NULL or as
+/// [`state_at`]).
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    const F: &str = "fmi2GetFMUstate";
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2GetFMUstate", Status::Error, |inst| {
+        guarded::<M, _>(c, F, Status::Error, |inst| {
             if state.is_null() {
-                return null_array(inst, "fmi2GetFMUstate", "FMUstate", 1);
+                return null_array(inst, F, "FMUstate", 1);
             }
-            if let Some(existing) = snapshot::<M>(*state) {
-                return inst.update_fmu_state(existing);
-            }
-            match inst.get_fmu_state() {
-                Ok(snap) => {
-                    *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
-                    Status::Ok
-                }
-                Err(s) => s,
+            match state_at::<M>(*state) {
+                StateAt::Ours(existing) => inst.update_fmu_state(existing),
+                StateAt::Null | StateAt::Unknown => match inst.get_fmu_state() {
+                    Ok(snap) => {
+                        *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+                        Status::Ok
+                    }
+                    Err(s) => s,
+                },
+                other => other.refuse(inst, F),
             }
         })
     }
@@ -580,18 +802,14 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` NULL or one of our states.
+/// `c` a live instance; `state` as [`state_at`].
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+    const F: &str = "fmi2SetFMUstate";
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2SetFMUstate", Status::Error, |inst| {
-            match snapshot::<M>(state) {
-                Some(snap) => inst.set_fmu_state(snap),
-                None => inst.usage(
-                    "fmi2SetFMUstate",
-                    format_args!("FMUstate is NULL or not a state of this FMU"),
-                ),
-            }
+        guarded::<M, _>(c, F, Status::Error, |inst| match state_at::<M>(state) {
+            StateAt::Ours(snap) => inst.set_fmu_state(snap),
+            other => other.refuse(inst, F),
         })
     }
 }
@@ -599,28 +817,29 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> 
 /// fmi2FreeFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` NULL or a valid pointer to NULL or one of our states.
+/// `c` a live instance; `state` NULL or a valid pointer to NULL or a state (as [`state_at`]),
+/// which is invalid afterwards.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    const F: &str = "fmi2FreeFMUstate";
     // SAFETY: forwarded contract.
     unsafe {
-        guarded::<M, _>(c, "fmi2FreeFMUstate", Status::Error, |inst| {
-            if let Err(s) = inst.check(Call::FmuState, "fmi2FreeFMUstate") {
+        guarded::<M, _>(c, F, Status::Error, |inst| {
+            if let Err(s) = inst.check(Call::FmuState, F) {
                 return s;
             }
-            if state.is_null() || (*state).is_null() {
+            if state.is_null() {
                 return Status::Ok;
             }
-            match snapshot::<M>(*state) {
-                Some(snap) => {
-                    snap.magic = 0;
+            match state_at::<M>(*state) {
+                StateAt::Null => Status::Ok,
+                StateAt::Ours(snap) => {
+                    // SAFETY: the state was boxed by `get_fmu_state` / `deserialize_fmu_state`
+                    // of this library and, by the contract, is freed once.
                     drop(Box::from_raw(snap as *mut Snapshot<M>));
-                    *state = std::ptr::null_mut();
+                    *state = ptr::null_mut();
                     Status::Ok
                 }
-                None => inst.usage(
-                    "fmi2FreeFMUstate",
-                    format_args!("FMUstate is not a state of this FMU"),
-                ),
+                other => other.refuse(inst, F),
             }
         })
     }
@@ -629,7 +848,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// `c` a live instance; `state` one of our states; `size` NULL or writable.
+/// `c` a live instance; `state` as [`state_at`]; `size` NULL or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
@@ -645,15 +864,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             if size.is_null() {
                 return null_array(inst, F, "size", 1);
             }
-            match snapshot::<M>(state) {
-                Some(snap) => {
+            match state_at::<M>(state) {
+                StateAt::Ours(snap) => {
                     *size = snap.serialize().len();
                     Status::Ok
                 }
-                None => inst.usage(
-                    F,
-                    format_args!("FMUstate is NULL or not a state of this FMU"),
-                ),
+                other => other.refuse(inst, F),
             }
         })
     }
@@ -662,7 +878,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// fmi2SerializeFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` one of our states; `bytes` NULL or `size` writable bytes.
+/// `c` a live instance; `state` as [`state_at`]; `bytes` NULL or `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
@@ -676,11 +892,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
             if let Err(s) = inst.check(Call::FmuState, F) {
                 return s;
             }
-            let Some(snap) = snapshot::<M>(state) else {
-                return inst.usage(
-                    F,
-                    format_args!("FMUstate is NULL or not a state of this FMU"),
-                );
+            let snap = match state_at::<M>(state) {
+                StateAt::Ours(snap) => snap,
+                other => return other.refuse(inst, F),
             };
             let data = snap.serialize();
             if size < data.len() {
@@ -702,11 +916,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     }
 }
 
-/// fmi2DeSerializeFMUstate.
+/// fmi2DeSerializeFMUstate: into a new state, or into the state of this FMU that `*state`
+/// points to (a state of another FMU there is refused).
 ///
 /// # Safety
 /// `c` a live instance; `bytes` NULL or `size` readable bytes; `state` NULL or a valid pointer
-/// to NULL or one of our states.
+/// to NULL or a state (as [`state_at`]).
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: Fmi2Component,
     bytes: *const Fmi2Byte,
@@ -726,9 +941,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             let Some(data) = slice(bytes as *const u8, size) else {
                 return null_array(inst, F, "serializedState[]", size);
             };
+            let target = state_at::<M>(*state);
+            if matches!(target, StateAt::OtherFmu | StateAt::Instance) {
+                return target.refuse(inst, F);
+            }
             match Snapshot::<M>::deserialize(data) {
                 Ok(snap) => {
-                    if let Some(existing) = snapshot::<M>(*state) {
+                    if let StateAt::Ours(existing) = target {
                         *existing = snap;
                     } else {
                         *state = Box::into_raw(Box::new(snap)) as Fmi2FmuState;

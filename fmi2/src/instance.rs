@@ -5,23 +5,24 @@
 //! Every method checks the state table first ([`crate::machine::allowed`]); a refused call
 //! logs which call and which state and changes nothing. Set calls validate every value before
 //! storing any, so a refused array stores nothing.
+//!
+//! An [`Instance`] is `#[repr(C)]` and starts with the [`InstanceHeader`] of [`crate::ffi`]:
+//! the common magic, the layout version, the model's tag, and the importer's logger with the
+//! instance name, so that an instance handed to another FMU built on this layer is recognised,
+//! refused, and the refusal logged through this instance's own logger.
 
 #![forbid(unsafe_code)]
 
 use std::ffi::c_int;
 use std::path::PathBuf;
 
-use crate::ffi::LogCallback;
+use crate::ffi::{InstanceHeader, LogCallback};
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
 use crate::types::{self, Status};
 use crate::variable::{Causality, Kind, Value, Values, Variability, Variable};
 use crate::{Model, StepError, StepOutcome};
-
-/// A tag at the start of every instance, checked by [`crate::ffi`] before it trusts a
-/// component pointer (it catches a pointer to freed memory or to another FMU's instance).
-pub(crate) const INSTANCE_MAGIC: u64 = 0x4653_4943_464d_4932; // "FSICFMI2"
 
 /// Relative tolerance on communication points: `|t - t_fmu| <= TIME_TOLERANCE * max(1, |t|)`.
 /// Masters compute `t_k = t0 + k H` while the FMU stores `t_{k-1} + H`; the two differ by a
@@ -36,9 +37,13 @@ pub(crate) struct LastStep {
     pub terminated: bool,
 }
 
-/// One instance of the model `M`.
+/// One instance of the model `M`. `#[repr(C)]` with the header first: [`crate::ffi`] reads
+/// the header through the raw component pointer before it forms any reference.
+#[repr(C)]
 pub struct Instance<M: Model> {
-    pub(crate) magic: u64,
+    /// Built from `logger` and pointing into it (the instance name); the logger is never
+    /// replaced for the life of the instance.
+    header: InstanceHeader,
     pub(crate) logger: Logger,
     pub(crate) state: State,
     pub(crate) poisoned: bool,
@@ -135,7 +140,7 @@ impl<M: Model> Instance<M> {
         };
         let values = Values::start(M::VARIABLES);
         let inst = Instance {
-            magic: INSTANCE_MAGIC,
+            header: InstanceHeader::new::<M>(&logger),
             logger,
             state: State::Instantiated,
             poisoned: false,

@@ -13,7 +13,8 @@
 //! logic in [`instance`] is safe Rust and is what the in-process tests drive. The state
 //! machine and the error policy are one table in [`machine`]. Every entry point runs inside a
 //! panic boundary: a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the
-//! instance.
+//! instance. [`ffi`] also documents the C contract: the header that every instance and FMU
+//! state starts with, and what cannot be checked (a pointer to freed memory).
 //!
 //! There is no global mutable state (the GUID of each model is a write-once cache): each
 //! instance owns its values, its model, its copy of the callbacks and its instance name, so

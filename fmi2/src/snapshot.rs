@@ -17,9 +17,14 @@
 //!
 //! A buffer of the wrong length, from another model, of another version or with any flipped
 //! byte is refused with a message that says which check failed.
+//!
+//! In memory, a [`Snapshot`] handed out as an `fmi2FMUstate` starts with the `#[repr(C)]`
+//! [`Header`] of [`crate::ffi`] (common magic, layout version, kind, model tag), so that a
+//! state of another FMU built on this layer is recognised and refused.
 
 #![forbid(unsafe_code)]
 
+use crate::ffi::Header;
 use crate::instance::{Instance, LastStep};
 use crate::machine::State;
 use crate::types::Status;
@@ -30,13 +35,12 @@ use crate::Model;
 pub const MAGIC: [u8; 8] = *b"FSICFMIS";
 /// The current format version.
 pub const FORMAT_VERSION: u32 = 1;
-/// A tag at the start of every [`Snapshot`] handed out as an `fmi2FMUstate`.
-pub(crate) const SNAPSHOT_MAGIC: u64 = 0x534e_4150_464d_4932; // "SNAPFMI2"
-
-/// A captured FMU state.
+/// A captured FMU state. `#[repr(C)]` with the [`Header`] first: [`crate::ffi`] reads the
+/// header through the raw `fmi2FMUstate` pointer before it trusts the rest.
 #[derive(Clone)]
+#[repr(C)]
 pub struct Snapshot<M: Model> {
-    pub(crate) magic: u64,
+    header: Header,
     state: State,
     time: f64,
     start_time: f64,
@@ -50,7 +54,7 @@ pub struct Snapshot<M: Model> {
 impl<M: Model> Snapshot<M> {
     pub(crate) fn capture(inst: &Instance<M>) -> Self {
         Snapshot {
-            magic: SNAPSHOT_MAGIC,
+            header: Header::state::<M>(),
             state: inst.state,
             time: inst.time,
             start_time: inst.start_time,
@@ -220,7 +224,7 @@ impl<M: Model> Snapshot<M> {
             return Err("an uninitialised state must not carry model words".into());
         }
         Ok(Snapshot {
-            magic: SNAPSHOT_MAGIC,
+            header: Header::state::<M>(),
             state,
             time,
             start_time,
@@ -263,12 +267,15 @@ pub fn layout_hash<M: Model>() -> u64 {
     fnv1a(&bytes)
 }
 
-/// FNV-1a, 64 bit.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
+/// FNV-1a, 64 bit. A `const fn`, so that [`crate::ffi`] derives each model's header tag
+/// from its identifier at compile time.
+pub const fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= *b as u64;
+    let mut i = 0;
+    while i < bytes.len() {
+        h ^= bytes[i] as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        i += 1;
     }
     h
 }

@@ -1,8 +1,9 @@
 //! The C boundary as an importer sees it: the functions emitted by `export_fmi2!` for a small
 //! model, called through their `extern "C"` symbols in this test binary. Covers NULL
-//! component and arrays, the arguments fmi2Instantiate refuses, the panic boundary (fmi2Error,
-//! then only reset/free), the FMU-state functions through pointers, and the platform strings.
-//! The logger is the harness's C shim (the callback is C-variadic), feeding a [`Capture`].
+//! component and arrays, the arguments fmi2Instantiate refuses, the header check of component
+//! and state pointers, the panic boundary (fmi2Error, then only reset/free), the FMU-state
+//! functions through pointers, and the platform strings. The logger is the harness's C shim
+//! (the callback is C-variadic), feeding a [`Capture`].
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
@@ -181,6 +182,19 @@ fn instantiate_with(name: *const c_char, functions: *const CallbackFunctions) ->
     }
 }
 
+/// An initialised instance logging to `capture`.
+fn initialized(capture: &Capture) -> Fmi2Component {
+    let c = instantiate_with(c"i".as_ptr(), &capture.callbacks());
+    assert!(!c.is_null());
+    // SAFETY: `c` is a live instance.
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+    }
+    c
+}
+
 fn instantiate() -> Fmi2Component {
     let guid = guid();
     // SAFETY: valid strings and callbacks.
@@ -327,6 +341,54 @@ fn instantiate_refuses_a_missing_name_or_logger() {
     assert!(!c.is_null());
     // SAFETY: `c` is a live instance, freed once.
     unsafe { fmi2FreeInstance(c) };
+}
+
+/// The header check: an FMU state passed as a component, memory that is not one of our
+/// objects, and a component passed as an FMU state are refused with fmi2Error, without a
+/// crash; a foreign pointer as component is refused silently (there is no logger to use), a
+/// wrong state through the instance's own logger.
+#[test]
+fn pointers_that_are_not_ours_are_refused() {
+    let capture = Capture::new();
+    let c = initialized(&capture);
+    let zeros = [0u64; 16];
+    let garbage = zeros.as_ptr() as *mut c_void;
+    let vr = [vr::Y];
+    let mut y = [0.0];
+    // SAFETY: `c` is a live instance; `s` a live state of it; `garbage` points to 128
+    // readable bytes that no header starts; every array has the length passed.
+    unsafe {
+        let mut s: Fmi2FmuState = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), Status::Ok);
+        capture.take();
+        for not_an_instance in [s, garbage] {
+            assert_eq!(fmi2DoStep(not_an_instance, 0.0, 0.1, 1), Status::Error);
+            assert_eq!(
+                fmi2GetReal(not_an_instance, vr.as_ptr(), 1, y.as_mut_ptr()),
+                Status::Error
+            );
+            assert_eq!(fmi2SetFMUstate(not_an_instance, s), Status::Error);
+            fmi2FreeInstance(not_an_instance);
+        }
+        assert_eq!(capture.take(), Vec::<String>::new(), "no logger to use");
+        assert_eq!(zeros, [0; 16], "nothing was written");
+        // A component or other memory as a state, through the instance's own logger.
+        assert_eq!(fmi2SetFMUstate(c, c), Status::Error);
+        assert_eq!(fmi2SetFMUstate(c, garbage), Status::Error);
+        let mut as_state = c;
+        assert_eq!(fmi2FreeFMUstate(c, &mut as_state), Status::Error);
+        assert_eq!(as_state, c, "not freed");
+        let lines = capture.take();
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        assert!(lines[0].contains("fmi2SetFMUstate: FMUstate is an instance"));
+        assert!(lines[1].contains("fmi2SetFMUstate: FMUstate is not an FMU state"));
+        assert!(lines[2].contains("fmi2FreeFMUstate: FMUstate is an instance"));
+        // The instance and its state are unharmed.
+        assert_eq!(fmi2SetFMUstate(c, s), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
+        assert_eq!(fmi2FreeFMUstate(c, &mut s), Status::Ok);
+        fmi2FreeInstance(c);
+    }
 }
 
 /// fmi2Instantiate takes the GUID from the `static` that `export_fmi2!` emits: it is derived
