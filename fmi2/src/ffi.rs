@@ -289,7 +289,8 @@ unsafe fn instance_ptr<M: Model>(c: Fmi2Component, function: &str) -> Option<*mu
     None
 }
 
-/// Run `body` on the instance behind `c` inside the panic boundary.
+/// Run `body` on the instance behind `c` inside the panic boundary: the check of the pointer,
+/// the body and the poisoning after a panic all run inside it.
 ///
 /// # Safety
 /// As [`instance_ptr`].
@@ -299,17 +300,25 @@ unsafe fn guarded<M: Model, R>(
     fail: R,
     body: impl FnOnce(&mut Instance<M>) -> R,
 ) -> R {
-    // SAFETY: forwarded contract of `instance_ptr`.
-    let Some(ptr) = (unsafe { instance_ptr::<M>(c, function) }) else {
-        return fail;
-    };
-    // SAFETY: `ptr` is a live instance of `M`; the importer makes one call at a time per
-    // instance, so the closure holds the only reference to it.
-    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *ptr }))) {
-        Ok(r) => r,
+    let mut target: Option<*mut Instance<M>> = None;
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: forwarded contract of `instance_ptr`.
+        let ptr = unsafe { instance_ptr::<M>(c, function) }?;
+        target = Some(ptr);
+        // SAFETY: `ptr` is a live instance of `M`; the importer makes one call at a time per
+        // instance, so this is the only reference to it.
+        Some(body(unsafe { &mut *ptr }))
+    }));
+    match result {
+        Ok(Some(r)) => r,
+        Ok(None) => fail,
         Err(payload) => {
-            // SAFETY: the reference held by the closure ended with the unwind.
-            unsafe { &mut *ptr }.poison(function, &panic_message(payload.as_ref()));
+            if let Some(ptr) = target {
+                let _ = catch_unwind(AssertUnwindSafe(|| {
+                    // SAFETY: the reference held by the body ended with the unwind.
+                    unsafe { &mut *ptr }.poison(function, &panic_message(payload.as_ref()));
+                }));
+            }
             fail
         }
     }
@@ -433,27 +442,54 @@ pub unsafe fn instantiate<M: Model>(
     result.ok().flatten().unwrap_or(ptr::null_mut())
 }
 
-/// fmi2FreeInstance.
+/// fmi2FreeInstance, wholly inside the panic boundary: the check of the pointer, the state
+/// check, the log line and the drop of the instance (a panic in the model's `Drop` is caught
+/// and logged).
 ///
 /// # Safety
 /// `c` must be NULL or a live instance (as [`instance_ptr`]); it is invalid afterwards. A
 /// second fmi2FreeInstance of the same pointer is a use of freed memory, the caller's error.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     const F: &str = "fmi2FreeInstance";
-    // SAFETY: forwarded contract.
-    let Some(ptr) = (unsafe { instance_ptr::<M>(c, F) }) else {
-        return;
-    };
-    // SAFETY: `ptr` is a live instance of `M`, the only reference to it.
-    let inst = unsafe { &mut *ptr };
-    if inst.check(Call::FreeInstance, F).is_err() {
-        return;
+    // The live instance until its drop begins, then a copy of its logger.
+    let mut target: Option<*mut Instance<M>> = None;
+    let mut logger: Option<Logger> = None;
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: forwarded contract.
+        let Some(ptr) = (unsafe { instance_ptr::<M>(c, F) }) else {
+            return;
+        };
+        target = Some(ptr);
+        // SAFETY: `ptr` is a live instance of `M`, the only reference to it.
+        let inst = unsafe { &mut *ptr };
+        if inst.check(Call::FreeInstance, F).is_err() {
+            return;
+        }
+        inst.event(format_args!("{F}"));
+        logger = Some(inst.logger.clone());
+        target = None;
+        // SAFETY: `ptr` came from Box::into_raw in `instantiate`; by the contract it is freed
+        // once, here, and not used afterwards.
+        drop(unsafe { Box::from_raw(ptr) });
+    }));
+    if let Err(payload) = result {
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            let message = panic_message(payload.as_ref());
+            if let Some(ptr) = target {
+                // SAFETY: the drop had not begun, so the instance is alive; the reference
+                // held by the closure ended with the unwind.
+                unsafe { &mut *ptr }.poison(F, &message);
+            } else if let Some(logger) = &logger {
+                logger.log(
+                    Status::Error,
+                    Category::StatusError,
+                    format_args!(
+                        "{F}: internal error while freeing the instance (panic: {message})"
+                    ),
+                );
+            }
+        }));
     }
-    inst.event(format_args!("{F}"));
-    // SAFETY: `ptr` came from Box::into_raw in `instantiate`; by the contract it is freed
-    // once, here, and not used afterwards.
-    let boxed = unsafe { Box::from_raw(ptr) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
 }
 
 /// fmi2SetDebugLogging.

@@ -1,9 +1,9 @@
 //! The C boundary as an importer sees it: the functions emitted by `export_fmi2!` for a small
 //! model, called through their `extern "C"` symbols in this test binary. Covers NULL
 //! component and arrays, the arguments fmi2Instantiate refuses, the header check of component
-//! and state pointers, the panic boundary (fmi2Error, then only reset/free), the FMU-state
-//! functions through pointers, and the platform strings. The logger is the harness's C shim
-//! (the callback is C-variadic), feeding a [`Capture`].
+//! and state pointers, the panic boundary (fmi2Error, then only reset/free; fmi2FreeInstance
+//! included), the FMU-state functions through pointers, and the platform strings. The logger
+//! is the harness's C shim (the callback is C-variadic), feeding a [`Capture`].
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
@@ -72,6 +72,15 @@ impl Model for Summer {
                 Ok(())
             }
             _ => Err(format!("expected 1 word, got {}", w.len())),
+        }
+    }
+}
+
+/// A sum of 77 makes the model's `Drop` panic (fmi2FreeInstance must catch it).
+impl Drop for Summer {
+    fn drop(&mut self) {
+        if self.sum == 77.0 && !std::thread::panicking() {
+            panic!("a model that cannot be dropped");
         }
     }
 }
@@ -389,6 +398,31 @@ fn pointers_that_are_not_ours_are_refused() {
         assert_eq!(fmi2FreeFMUstate(c, &mut s), Status::Ok);
         fmi2FreeInstance(c);
     }
+}
+
+/// fmi2FreeInstance runs wholly inside the panic boundary: a model whose `Drop` panics is
+/// freed without unwinding into the importer, and the panic is logged.
+#[test]
+fn a_panic_while_freeing_is_caught_and_logged() {
+    let capture = Capture::new();
+    let c = initialized(&capture);
+    // SAFETY: `c` is a live instance, freed once; arrays of length 1.
+    unsafe {
+        assert_eq!(
+            fmi2SetReal(c, [vr::U].as_ptr(), 1, [77.0].as_ptr()),
+            Status::Ok
+        );
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
+        capture.take();
+        fmi2FreeInstance(c);
+    }
+    let lines = capture.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].contains("fmi2FreeInstance: internal error")
+            && lines[0].contains("a model that cannot be dropped"),
+        "{lines:?}"
+    );
 }
 
 /// fmi2Instantiate takes the GUID from the `static` that `export_fmi2!` emits: it is derived
