@@ -31,9 +31,9 @@
 //! not an object of ours cannot be recognised: passing one is the caller's error, and what
 //! then happens is undefined. The FMI 2.0 standard makes the same demand of the importer.
 //!
-//! In the `# Safety` sections below, "`c` a live instance" means what [`instance_ptr`] asks:
+//! In the `# Safety` sections below, "`c` a live instance" means what `instance_ptr` asks:
 //! NULL, a live instance of any FMU built on this layer, or other readable memory of at least
-//! the size of a [`Header`]; a state likewise (as [`state_at`]).
+//! the size of a [`Header`]; a state likewise (as `state_at`).
 //!
 //! All of the export side's `unsafe` is in this module (the export macro included); every
 //! other module of the crate forbids it. Every `unsafe` block says why it is sound in a
@@ -172,9 +172,9 @@ impl LogCallback {
     }
 
     /// Pass one message on. The message is the printf format and should have every `%`
-    /// doubled ([`escape_percent`](crate::logger::escape_percent)); one that still holds a
-    /// conversion is passed as the argument of a `"%s"` format instead, so no variadic
-    /// argument is ever read that was not passed.
+    /// doubled ([`escape_percent`]); one that still holds a conversion is passed as the
+    /// argument of a `"%s"` format instead, so no variadic argument is ever read that was
+    /// not passed.
     pub fn call(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr) {
         if has_conversion(message) {
             // SAFETY: the callback is the importer's fmi2CallbackLogger, valid (by the FMI
@@ -293,7 +293,7 @@ unsafe fn instance_ptr<M: Model>(c: Fmi2Component, function: &str) -> Option<*mu
 /// the body and the poisoning after a panic all run inside it.
 ///
 /// # Safety
-/// As [`instance_ptr`].
+/// As `instance_ptr`.
 unsafe fn guarded<M: Model, R>(
     c: Fmi2Component,
     function: &'static str,
@@ -447,7 +447,7 @@ pub unsafe fn instantiate<M: Model>(
 /// and logged).
 ///
 /// # Safety
-/// `c` must be NULL or a live instance (as [`instance_ptr`]); it is invalid afterwards. A
+/// `c` must be NULL or a live instance (as `instance_ptr`); it is invalid afterwards. A
 /// second fmi2FreeInstance of the same pointer is a use of freed memory, the caller's error.
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     const F: &str = "fmi2FreeInstance";
@@ -811,7 +811,7 @@ unsafe fn state_at<'a, M: Model>(s: Fmi2FmuState) -> StateAt<'a, M> {
 ///
 /// # Safety
 /// `c` a live instance; `state` NULL or a valid pointer to an `fmi2FMUstate` (NULL or as
-/// [`state_at`]).
+/// `state_at`).
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
     const F: &str = "fmi2GetFMUstate";
     // SAFETY: forwarded contract.
@@ -838,7 +838,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` as [`state_at`].
+/// `c` a live instance; `state` as `state_at`.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
     const F: &str = "fmi2SetFMUstate";
     // SAFETY: forwarded contract.
@@ -853,7 +853,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> 
 /// fmi2FreeFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` NULL or a valid pointer to NULL or a state (as [`state_at`]),
+/// `c` a live instance; `state` NULL or a valid pointer to NULL or a state (as `state_at`),
 /// which is invalid afterwards.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
     const F: &str = "fmi2FreeFMUstate";
@@ -884,7 +884,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// `c` a live instance; `state` as [`state_at`]; `size` NULL or writable.
+/// `c` a live instance; `state` as `state_at`; `size` NULL or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
@@ -914,7 +914,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// fmi2SerializeFMUstate.
 ///
 /// # Safety
-/// `c` a live instance; `state` as [`state_at`]; `bytes` NULL or `size` writable bytes.
+/// `c` a live instance; `state` as `state_at`; `bytes` NULL or `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: Fmi2Component,
     state: Fmi2FmuState,
@@ -957,7 +957,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ///
 /// # Safety
 /// `c` a live instance; `bytes` NULL or `size` readable bytes; `state` NULL or a valid pointer
-/// to NULL or a state (as [`state_at`]).
+/// to NULL or a state (as `state_at`).
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: Fmi2Component,
     bytes: *const Fmi2Byte,
