@@ -5,20 +5,24 @@
 //! Every method checks the state table first ([`crate::machine::allowed`]); a refused call
 //! logs which call and which state and changes nothing. Set calls validate every value before
 //! storing any, so a refused array stores nothing.
+//!
+//! An [`Instance`] is `#[repr(C)]` and starts with the [`InstanceHeader`] of [`crate::ffi`]:
+//! the common magic, the layout version, the model's tag, and the importer's logger with the
+//! instance name, so that an instance handed to another FMU built on this layer is recognised,
+//! refused, and the refusal logged through this instance's own logger.
+
+#![forbid(unsafe_code)]
 
 use std::ffi::c_int;
 use std::path::PathBuf;
 
+use crate::ffi::{InstanceHeader, LogCallback};
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
-use crate::types::{self, CallbackFunctions, Status};
+use crate::types::{self, Status};
 use crate::variable::{Causality, Kind, Value, Values, Variability, Variable};
 use crate::{Model, StepError, StepOutcome};
-
-/// A tag at the start of every instance, checked by [`crate::ffi`] before it trusts a
-/// component pointer (it catches a pointer to freed memory or to another FMU's instance).
-pub(crate) const INSTANCE_MAGIC: u64 = 0x4653_4943_464d_4932; // "FSICFMI2"
 
 /// Relative tolerance on communication points: `|t - t_fmu| <= TIME_TOLERANCE * max(1, |t|)`.
 /// Masters compute `t_k = t0 + k H` while the FMU stores `t_{k-1} + H`; the two differ by a
@@ -33,9 +37,13 @@ pub(crate) struct LastStep {
     pub terminated: bool,
 }
 
-/// One instance of the model `M`.
+/// One instance of the model `M`. `#[repr(C)]` with the header first: [`crate::ffi`] reads
+/// the header through the raw component pointer before it forms any reference.
+#[repr(C)]
 pub struct Instance<M: Model> {
-    pub(crate) magic: u64,
+    /// Built from `logger` and pointing into it (the instance name); the logger is never
+    /// replaced for the life of the instance.
+    header: InstanceHeader,
     pub(crate) logger: Logger,
     pub(crate) state: State,
     pub(crate) poisoned: bool,
@@ -51,13 +59,18 @@ pub struct Instance<M: Model> {
     resources: Option<PathBuf>,
 }
 
-/// The arguments of fmi2Instantiate, already converted from C.
+/// The arguments of fmi2Instantiate, already converted from C. [`crate::ffi`] has refused a
+/// NULL `instanceName`, a NULL `functions` and a NULL `functions->logger` before; in process,
+/// `logger: None` makes an instance that logs nothing.
 pub struct InstantiateArgs<'a> {
     pub instance_name: &'a str,
     pub fmu_type: c_int,
     pub guid: Option<&'a str>,
+    /// The GUID of this binary ([`crate::describe::ModelGuid`]), or why it cannot be derived.
+    pub expected_guid: Result<&'a str, &'a str>,
     pub resource_location: Option<&'a str>,
-    pub callbacks: Option<CallbackFunctions>,
+    /// The importer's `functions->logger` and `componentEnvironment`.
+    pub logger: Option<LogCallback>,
     pub visible: bool,
     pub logging_on: bool,
 }
@@ -70,11 +83,7 @@ impl<M: Model> Instance<M> {
     /// fmi2Instantiate. On failure the reason has been logged through the importer's logger
     /// (when it gave one) and is returned.
     pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
-        let (callback, env) = match args.callbacks {
-            Some(cb) => (cb.logger, cb.component_environment),
-            None => (None, std::ptr::null_mut()),
-        };
-        let logger = Logger::new(callback, env, args.instance_name, args.logging_on);
+        let logger = Logger::new(args.logger, args.instance_name, args.logging_on);
         let fail = |msg: String| {
             logger.log(
                 Status::Error,
@@ -83,6 +92,13 @@ impl<M: Model> Instance<M> {
             );
             Err(msg)
         };
+        if args.instance_name.trim().is_empty() {
+            return fail(format!(
+                "instanceName \"{}\" has no character other than white space; FMI 2.0 requires \
+                 a non-empty name",
+                args.instance_name
+            ));
+        }
         if args.fmu_type != types::FMI2_CO_SIMULATION {
             let what = if args.fmu_type == types::FMI2_MODEL_EXCHANGE {
                 "fmi2ModelExchange".to_string()
@@ -94,8 +110,8 @@ impl<M: Model> Instance<M> {
                 M::INFO.model_identifier
             ));
         }
-        let expected = match crate::describe::<M>(None) {
-            Ok(md) => md.guid,
+        let expected = match args.expected_guid {
+            Ok(g) => g,
             Err(e) => return fail(format!("the model description cannot be built: {e}")),
         };
         match args.guid {
@@ -125,7 +141,7 @@ impl<M: Model> Instance<M> {
         };
         let values = Values::start(M::VARIABLES);
         let inst = Instance {
-            magic: INSTANCE_MAGIC,
+            header: InstanceHeader::new::<M>(&logger),
             logger,
             state: State::Instantiated,
             poisoned: false,

@@ -1,10 +1,15 @@
 //! The C boundary as an importer sees it: the functions emitted by `export_fmi2!` for a small
 //! model, called through their `extern "C"` symbols in this test binary. Covers NULL
-//! component and arrays, the panic boundary (fmi2Error, then only reset/free), the FMU-state
-//! functions through pointers, and the platform strings.
+//! component and arrays, the arguments fmi2Instantiate refuses, the header check of component
+//! and state pointers, the panic boundary (fmi2Error, then only reset/free; fmi2FreeInstance
+//! included), the FMU-state functions through pointers, and the platform strings. The logger
+//! is the harness's C shim (the callback is C-variadic), feeding a [`Capture`].
 
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+use harness::loader::ffi::{harness_fmi2_logger, ShimEnv};
 
 use fmi2::types::*;
 use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
@@ -71,19 +76,144 @@ impl Model for Summer {
     }
 }
 
+/// A sum of 77 makes the model's `Drop` panic (fmi2FreeInstance must catch it).
+impl Drop for Summer {
+    fn drop(&mut self) {
+        if self.sum == 77.0 && !std::thread::panicking() {
+            panic!("a model that cannot be dropped");
+        }
+    }
+}
+
 fmi2::export_fmi2!(Summer);
 use fmi2_exports::*;
 
+/// Log lines received through the harness's C logger shim, as `[instance] status category:
+/// message`. Boxed, since the FMU keeps a pointer to its `env`.
+struct Capture {
+    env: ShimEnv,
+    lines: Mutex<Vec<String>>,
+}
+
+fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        return "(NULL)".into();
+    }
+    // SAFETY: the shim passes NUL-terminated strings alive for the call.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+unsafe extern "C" fn sink(
+    context: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: `context` is the boxed Capture that registered this sink; it outlives the
+        // instances that log to it.
+        let capture = unsafe { &*(context as *const Capture) };
+        let status = Status::from_c(status).map_or("?", Status::name);
+        let line = format!(
+            "[{}] {status} {}: {}",
+            text(instance_name),
+            text(category),
+            text(message)
+        );
+        capture.lines.lock().unwrap().push(line);
+    }));
+}
+
+impl Capture {
+    fn new() -> Box<Capture> {
+        let mut c = Box::new(Capture {
+            env: ShimEnv {
+                sink: Some(sink),
+                context: null_mut(),
+            },
+            lines: Mutex::new(Vec::new()),
+        });
+        c.env.context = &*c as *const Capture as *mut c_void;
+        c
+    }
+
+    /// The callbacks an importer passes: the C shim as logger, this capture as environment.
+    fn callbacks(&self) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(harness_fmi2_logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: &self.env as *const ShimEnv as *mut c_void,
+        }
+    }
+
+    fn lines(&self) -> Vec<String> {
+        self.lines.lock().unwrap().clone()
+    }
+
+    fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.lines.lock().unwrap())
+    }
+}
+
+/// Callbacks whose logger drops every message (the shim with no environment).
+fn quiet() -> CallbackFunctions {
+    CallbackFunctions {
+        logger: Some(harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    }
+}
+
+fn guid() -> CString {
+    CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap()
+}
+
+/// fmi2Instantiate with these callbacks and a valid GUID.
+fn instantiate_with(name: *const c_char, functions: *const CallbackFunctions) -> Fmi2Component {
+    let guid = guid();
+    // SAFETY: `name` is NULL or NUL-terminated (the callers' literals); `functions` NULL or a
+    // struct alive for the call.
+    unsafe {
+        fmi2Instantiate(
+            name,
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            c"file:///tmp".as_ptr(),
+            functions,
+            0,
+            0,
+        )
+    }
+}
+
+/// An initialised instance logging to `capture`.
+fn initialized(capture: &Capture) -> Fmi2Component {
+    let c = instantiate_with(c"i".as_ptr(), &capture.callbacks());
+    assert!(!c.is_null());
+    // SAFETY: `c` is a live instance.
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+    }
+    c
+}
+
 fn instantiate() -> Fmi2Component {
-    let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
-    // SAFETY: valid strings, NULL callbacks (no logger).
+    let guid = guid();
+    // SAFETY: valid strings and callbacks.
     let c = unsafe {
         fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             c"file:///tmp".as_ptr(),
-            null(),
+            &quiet(),
             0,
             0,
         )
@@ -145,30 +275,171 @@ fn null_component_and_null_arrays_are_errors() {
 
 #[test]
 fn wrong_guid_and_model_exchange_give_null() {
-    // SAFETY: valid strings, NULL callbacks.
+    let capture = Capture::new();
+    // SAFETY: valid strings and callbacks.
     unsafe {
         let c = fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_CO_SIMULATION,
             c"{0}".as_ptr(),
             null(),
-            null(),
+            &capture.callbacks(),
             0,
             0,
         );
         assert!(c.is_null());
-        let guid = CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap();
+        let lines = capture.take();
+        assert!(
+            lines.len() == 1 && lines[0].contains("{0}") && lines[0].contains("does not match"),
+            "{lines:?}"
+        );
+        let guid = guid();
         let c = fmi2Instantiate(
             c"i".as_ptr(),
             FMI2_MODEL_EXCHANGE,
             guid.as_ptr(),
             null(),
-            null(),
+            &capture.callbacks(),
             0,
             0,
         );
         assert!(c.is_null());
+        let lines = capture.take();
+        assert!(
+            lines.len() == 1 && lines[0].contains("fmi2ModelExchange"),
+            "{lines:?}"
+        );
     }
+}
+
+/// FMI 2.0, section 2.1.5: instanceName must be non-NULL with a character that is not white
+/// space, `functions` and `functions->logger` non-NULL. Each is refused with NULL, and the
+/// reason is logged when there is a logger.
+#[test]
+fn instantiate_refuses_a_missing_name_or_logger() {
+    let capture = Capture::new();
+    let callbacks = capture.callbacks();
+    // A NULL name and names with nothing but white space.
+    assert!(instantiate_with(null(), &callbacks).is_null());
+    let lines = capture.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].contains("fmi2Error logStatusError: fmi2Instantiate: instanceName is NULL"),
+        "{lines:?}"
+    );
+    for blank in [c"", c" ", c" \t\r\n "] {
+        assert!(instantiate_with(blank.as_ptr(), &callbacks).is_null());
+        let lines = capture.take();
+        assert_eq!(lines.len(), 1, "{blank:?}: {lines:?}");
+        assert!(
+            lines[0].contains("fmi2Instantiate: instanceName") && lines[0].contains("white space"),
+            "{lines:?}"
+        );
+    }
+    // No callbacks, or callbacks without a logger: NULL, and nothing to log through.
+    assert!(instantiate_with(c"i".as_ptr(), null()).is_null());
+    let no_logger = CallbackFunctions {
+        logger: None,
+        ..capture.callbacks()
+    };
+    assert!(instantiate_with(c"i".as_ptr(), &no_logger).is_null());
+    assert!(instantiate_with(null(), &no_logger).is_null());
+    assert_eq!(capture.lines(), Vec::<String>::new());
+    // A name with one visible character, spaces around it, is fine.
+    let c = instantiate_with(c" x ".as_ptr(), &callbacks);
+    assert!(!c.is_null());
+    // SAFETY: `c` is a live instance, freed once.
+    unsafe { fmi2FreeInstance(c) };
+}
+
+/// The header check: an FMU state passed as a component, memory that is not one of our
+/// objects, and a component passed as an FMU state are refused with fmi2Error, without a
+/// crash; a foreign pointer as component is refused silently (there is no logger to use), a
+/// wrong state through the instance's own logger.
+#[test]
+fn pointers_that_are_not_ours_are_refused() {
+    let capture = Capture::new();
+    let c = initialized(&capture);
+    let zeros = [0u64; 16];
+    let garbage = zeros.as_ptr() as *mut c_void;
+    let vr = [vr::Y.get()];
+    let mut y = [0.0];
+    // SAFETY: `c` is a live instance; `s` a live state of it; `garbage` points to 128
+    // readable bytes that no header starts; every array has the length passed.
+    unsafe {
+        let mut s: Fmi2FmuState = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), Status::Ok);
+        capture.take();
+        for not_an_instance in [s, garbage] {
+            assert_eq!(fmi2DoStep(not_an_instance, 0.0, 0.1, 1), Status::Error);
+            assert_eq!(
+                fmi2GetReal(not_an_instance, vr.as_ptr(), 1, y.as_mut_ptr()),
+                Status::Error
+            );
+            assert_eq!(fmi2SetFMUstate(not_an_instance, s), Status::Error);
+            fmi2FreeInstance(not_an_instance);
+        }
+        assert_eq!(capture.take(), Vec::<String>::new(), "no logger to use");
+        assert_eq!(zeros, [0; 16], "nothing was written");
+        // A component or other memory as a state, through the instance's own logger.
+        assert_eq!(fmi2SetFMUstate(c, c), Status::Error);
+        assert_eq!(fmi2SetFMUstate(c, garbage), Status::Error);
+        let mut as_state = c;
+        assert_eq!(fmi2FreeFMUstate(c, &mut as_state), Status::Error);
+        assert_eq!(as_state, c, "not freed");
+        let lines = capture.take();
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        assert!(lines[0].contains("fmi2SetFMUstate: FMUstate is an instance"));
+        assert!(lines[1].contains("fmi2SetFMUstate: FMUstate is not an FMU state"));
+        assert!(lines[2].contains("fmi2FreeFMUstate: FMUstate is an instance"));
+        // The instance and its state are unharmed.
+        assert_eq!(fmi2SetFMUstate(c, s), Status::Ok);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
+        assert_eq!(fmi2FreeFMUstate(c, &mut s), Status::Ok);
+        fmi2FreeInstance(c);
+    }
+}
+
+/// fmi2FreeInstance runs wholly inside the panic boundary: a model whose `Drop` panics is
+/// freed without unwinding into the importer, and the panic is logged.
+#[test]
+fn a_panic_while_freeing_is_caught_and_logged() {
+    let capture = Capture::new();
+    let c = initialized(&capture);
+    // SAFETY: `c` is a live instance, freed once; arrays of length 1.
+    unsafe {
+        assert_eq!(
+            fmi2SetReal(c, [vr::U.get()].as_ptr(), 1, [77.0].as_ptr()),
+            Status::Ok
+        );
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Status::Ok);
+        capture.take();
+        fmi2FreeInstance(c);
+    }
+    let lines = capture.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].contains("fmi2FreeInstance: internal error")
+            && lines[0].contains("a model that cannot be dropped"),
+        "{lines:?}"
+    );
+}
+
+/// fmi2Instantiate takes the GUID from the `static` that `export_fmi2!` emits: it is derived
+/// from the model description once, however many instances are created.
+#[test]
+fn the_guid_is_derived_once_per_process() {
+    let instances: Vec<Fmi2Component> = (0..4).map(|_| instantiate()).collect();
+    assert_eq!(FMI2_GUID.derivations(), 1);
+    assert_eq!(
+        FMI2_GUID.get(),
+        Ok(fmi2::describe::<Summer>(None).unwrap().guid.as_str())
+    );
+    for c in instances {
+        // SAFETY: `c` is a live instance, freed once.
+        unsafe { fmi2FreeInstance(c) };
+    }
+    assert_eq!(FMI2_GUID.derivations(), 1);
 }
 
 #[test]

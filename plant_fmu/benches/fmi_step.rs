@@ -26,6 +26,18 @@ fn input(k: u64) -> (f64, f64) {
     (tau, tau_ext)
 }
 
+/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
+/// fmi2Instantiate requires a logger.
+fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
+    fmi2::types::CallbackFunctions {
+        logger: Some(harness::loader::ffi::harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
     fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
@@ -47,7 +59,7 @@ fn ns_per_fmi2_step(model: i32) -> f64 {
     ];
     let mut out = [0.0; 7];
     let mut best = f64::INFINITY;
-    // SAFETY: valid strings, NULL callbacks, arrays of the lengths passed; the instance is
+    // SAFETY: valid strings and callbacks, arrays of the lengths passed; the instance is
     // freed before the pointer goes out of scope.
     unsafe {
         for _ in 0..RUNS {
@@ -56,10 +68,11 @@ fn ns_per_fmi2_step(model: i32) -> f64 {
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
                 std::ptr::null(),
-                std::ptr::null(),
+                &quiet_callbacks(),
                 0,
                 0,
             );
+            assert!(!c.is_null());
             assert_eq!(
                 fmi2SetInteger(c, [pvr("model")].as_ptr(), 1, [model].as_ptr()),
                 Status::Ok
