@@ -226,3 +226,49 @@ fn every_plant_parameter_is_fixed() {
         fmi2FreeInstance(c);
     }
 }
+
+/// Inside initialisation mode the outputs are computed from the current start values, as the
+/// InitialUnknowns declare: an engine that copies outputs only there starts the controller
+/// from the right angle. With the encoder, `theta` is `theta0` quantised to 2 pi/counts.
+#[test]
+fn outputs_in_initialisation_mode_follow_theta0() {
+    let get = |c: Fmi2Component, r: u32| {
+        let mut x = [f64::NAN];
+        // SAFETY: `c` is a live instance; arrays of length 1.
+        assert_eq!(
+            unsafe { fmi2GetReal(c, [r].as_ptr(), 1, x.as_mut_ptr()) },
+            Status::Ok
+        );
+        x[0]
+    };
+    for (model, counts) in [(0, 0), (1, 0), (1, 1000)] {
+        let c = instance(
+            &[(pvr("theta0"), 0.05), (pvr("omega0"), 0.25)],
+            &[(pvr("model"), model), (pvr("counts"), counts)],
+        );
+        let quantum = 2.0 * std::f64::consts::PI / 1000.0;
+        let theta = if counts == 0 {
+            0.05
+        } else {
+            (0.05 / quantum).round() * quantum
+        };
+        let (th, omega) = (get(c, vr::THETA.get()), get(c, vr::OMEGA.get()));
+        assert!((th - theta).abs() < 1e-15, "model {model}, counts {counts}: {th}");
+        assert_eq!(omega, 0.25, "model {model}");
+        assert_eq!(get(c, vr::THETA_LINK.get()), 0.05, "model {model}");
+        // A Set inside initialisation mode is seen by the next Get.
+        // SAFETY: `c` is a live instance; arrays of length 1.
+        unsafe {
+            assert_eq!(
+                fmi2SetReal(c, [pvr("theta0")].as_ptr(), 1, [-0.02].as_ptr()),
+                Status::Ok
+            );
+        }
+        assert!((get(c, vr::THETA_LINK.get()) + 0.02).abs() < 1e-15);
+        // SAFETY: `c` is a live instance.
+        unsafe {
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            fmi2FreeInstance(c);
+        }
+    }
+}
