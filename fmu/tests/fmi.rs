@@ -16,18 +16,6 @@ fn pvr(name: &str) -> u32 {
     fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
 }
 
-/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
-/// fmi2Instantiate requires a logger.
-fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
-    fmi2::types::CallbackFunctions {
-        logger: Some(harness::loader::ffi::harness_fmi2_logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
-}
-
 fn instance(reals: &[(u32, f64)]) -> Fmi2Component {
     let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
     // SAFETY: valid strings and callbacks; arrays of the lengths passed.
@@ -37,7 +25,7 @@ fn instance(reals: &[(u32, f64)]) -> Fmi2Component {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &quiet_callbacks(),
+            &harness::loader::ffi::silent_callbacks(),
             0,
             0,
         );

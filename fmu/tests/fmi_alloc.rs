@@ -18,18 +18,6 @@ fn pvr(name: &str) -> u32 {
     fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
 }
 
-/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
-/// fmi2Instantiate requires a logger.
-fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
-    fmi2::types::CallbackFunctions {
-        logger: Some(harness::loader::ffi::harness_fmi2_logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
-}
-
 struct Counting;
 
 static COUNTING: AtomicBool = AtomicBool::new(false);
@@ -70,7 +58,7 @@ fn step_get_and_set_allocate_nothing() {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &quiet_callbacks(),
+            &harness::loader::ffi::silent_callbacks(),
             0,
             0,
         );

@@ -26,18 +26,6 @@ fn input(k: u64) -> (f64, f64) {
     (tau, tau_ext)
 }
 
-/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
-/// fmi2Instantiate requires a logger.
-fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
-    fmi2::types::CallbackFunctions {
-        logger: Some(harness::loader::ffi::harness_fmi2_logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
-}
-
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
     fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
@@ -68,7 +56,7 @@ fn ns_per_fmi2_step(model: i32) -> f64 {
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
                 std::ptr::null(),
-                &quiet_callbacks(),
+                &harness::loader::ffi::silent_callbacks(),
                 0,
                 0,
             );

@@ -16,18 +16,6 @@ fn pvr(name: &str) -> u32 {
     fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
 }
 
-/// Callbacks whose logger (the harness's C shim, with no environment) drops every message:
-/// fmi2Instantiate requires a logger.
-fn quiet_callbacks() -> fmi2::types::CallbackFunctions {
-    fmi2::types::CallbackFunctions {
-        logger: Some(harness::loader::ffi::harness_fmi2_logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    }
-}
-
 /// An instance in initialisation mode with the given Real and Integer parameters set.
 fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
     let guid = CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
@@ -38,7 +26,7 @@ fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &quiet_callbacks(),
+            &harness::loader::ffi::silent_callbacks(),
             0,
             0,
         );
@@ -253,7 +241,10 @@ fn outputs_in_initialisation_mode_follow_theta0() {
             (0.05 / quantum).round() * quantum
         };
         let (th, omega) = (get(c, vr::THETA.get()), get(c, vr::OMEGA.get()));
-        assert!((th - theta).abs() < 1e-15, "model {model}, counts {counts}: {th}");
+        assert!(
+            (th - theta).abs() < 1e-15,
+            "model {model}, counts {counts}: {th}"
+        );
         assert_eq!(omega, 0.25, "model {model}");
         assert_eq!(get(c, vr::THETA_LINK.get()), 0.05, "model {model}");
         // A Set inside initialisation mode is seen by the next Get.

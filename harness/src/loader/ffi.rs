@@ -62,6 +62,18 @@ extern "C" {
     pub fn harness_fmi2_free_memory(pointer: *mut c_void);
 }
 
+/// Callbacks whose logger is the C shim with no environment, so that it drops every message:
+/// for callers (tests, benches) that must pass a logger to fmi2Instantiate and want no log.
+pub fn silent_callbacks() -> CallbackFunctions {
+    CallbackFunctions {
+        logger: Some(harness_fmi2_logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
 macro_rules! function_table {
     (
         required { $($rname:ident : $rsym:literal : fn($($rarg:ty),*) $(-> $rret:ty)?;)* }
