@@ -235,7 +235,8 @@ impl ModelDescription {
                 if !b.factor.is_finite() || b.factor == 0.0 {
                     r.error(format!(
                         "Unit \"{}\": BaseUnit factor {} is not a finite nonzero number",
-                        unit.name, b.factor
+                        unit.name,
+                        b.factor.shown()
                     ));
                 }
                 if !b.offset.is_finite() {
@@ -312,14 +313,16 @@ impl ModelDescription {
         if let (Some(start), Some(stop)) = (de.start_time, de.stop_time) {
             if stop < start {
                 r.error(format!(
-                    "{what}: stopTime {stop} is before startTime {start}"
+                    "{what}: stopTime {} is before startTime {}",
+                    stop.shown(),
+                    start.shown()
                 ));
             }
         }
         for (name, value) in [("tolerance", de.tolerance), ("stepSize", de.step_size)] {
             if let Some(x) = value {
                 if x <= 0.0 {
-                    r.error(format!("{what}: {name} {x} is not positive"));
+                    r.error(format!("{what}: {name} {} is not positive", x.shown()));
                 }
             }
         }
@@ -681,14 +684,17 @@ fn check_finite(r: &mut Report, what: &str, values: &[(&str, Option<f64>)]) {
     for &(name, value) in values {
         if let Some(x) = value {
             if !x.is_finite() {
-                r.error(format!("{what}: {name} is {x}, not a finite number"));
+                r.error(format!(
+                    "{what}: {name} is {}, not a finite number",
+                    x.shown()
+                ));
             }
         }
     }
 }
 
 /// min <= max, and min <= start <= max where given.
-fn check_range<T: PartialOrd + fmt::Display + Copy>(
+fn check_range<T: PartialOrd + Shown + Copy>(
     r: &mut Report,
     what: &str,
     min: Option<T>,
@@ -697,14 +703,46 @@ fn check_range<T: PartialOrd + fmt::Display + Copy>(
 ) {
     if let (Some(lo), Some(hi)) = (min, max) {
         if lo > hi {
-            r.error(format!("{what}: min {lo} is greater than max {hi}"));
+            r.error(format!(
+                "{what}: min {} is greater than max {}",
+                lo.shown(),
+                hi.shown()
+            ));
         }
     }
     if let Some(s) = start {
         if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
-            let lo = min.map_or("-".to_owned(), |x| x.to_string());
-            let hi = max.map_or("-".to_owned(), |x| x.to_string());
-            r.error(format!("{what}: start {s} is outside [{lo}, {hi}]"));
+            let lo = min.map_or("-".to_owned(), Shown::shown);
+            let hi = max.map_or("-".to_owned(), Shown::shown);
+            r.error(format!(
+                "{what}: start {} is outside [{lo}, {hi}]",
+                s.shown()
+            ));
+        }
+    }
+}
+
+/// A number as messages show it: integers in full, floats in their shortest round-trip form
+/// with an exponent for very large and very small magnitudes (`1e300`, `5e-324`, never
+/// hundreds of digits) and without a trailing `.0` (`2`, `0.5`, `-0`, `NaN`, `inf`).
+pub(crate) trait Shown {
+    fn shown(self) -> String;
+}
+
+impl Shown for i32 {
+    fn shown(self) -> String {
+        self.to_string()
+    }
+}
+
+impl Shown for f64 {
+    fn shown(self) -> String {
+        // `Debug` is the shortest round-trip form and switches to an exponent outside
+        // 1e-5..1e16; `Display` writes every digit of 1e300 or 5e-324.
+        let text = format!("{self:?}");
+        match text.strip_suffix(".0") {
+            Some(whole) => whole.to_owned(),
+            None => text,
         }
     }
 }
@@ -1395,6 +1433,44 @@ mod tests {
         let mut md = rich_model();
         md.default_experiment.as_mut().unwrap().stop_time = Some(-1.0);
         assert_single(&md, Severity::Error, &["stopTime -1 is before startTime 0"]);
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(1e300.shown(), "1e300");
+        assert_eq!(5e-324.shown(), "5e-324");
+        assert_eq!((-1e300).shown(), "-1e300");
+        assert_eq!(2e6.shown(), "2000000");
+        assert_eq!(0.5.shown(), "0.5");
+        assert_eq!((-0.0).shown(), "-0");
+        assert_eq!(f64::NAN.shown(), "NaN");
+        assert_eq!(f64::INFINITY.shown(), "inf");
+        assert_eq!(0.1.shown().parse::<f64>().unwrap(), 0.1);
+
+        let mut md = rich_model();
+        if let VariableType::Real { min, max, .. } = &mut md.model_variables[1].ty {
+            *min = Some(1e300);
+            *max = Some(5e-324);
+        }
+        set_real_start(&mut md.model_variables[1], None);
+        let e = errors(&md);
+        assert!(
+            e.iter()
+                .any(|m| m.contains("min 1e300 is greater than max 5e-324")),
+            "{e:?}"
+        );
+        assert!(e.iter().all(|m| m.len() < 200), "{e:?}");
+
+        let mut md = rich_model();
+        let de = md.default_experiment.as_mut().unwrap();
+        de.start_time = Some(1e300);
+        de.stop_time = Some(-1e300);
+        let e = errors(&md);
+        assert!(
+            e.iter()
+                .any(|m| m.contains("stopTime -1e300 is before startTime 1e300")),
+            "{e:?}"
+        );
     }
 
     #[test]
