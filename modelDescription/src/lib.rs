@@ -24,6 +24,7 @@
 
 mod guid;
 mod read;
+mod shape;
 mod structure;
 mod validate;
 mod write;
@@ -31,7 +32,7 @@ mod write;
 #[cfg(test)]
 mod test_support;
 
-pub use read::ReadError;
+pub use read::{ReadError, ReadWarning, MAX_DEPTH};
 pub use validate::{Problem, Severity};
 
 /// FMI 2.0 `causality`.

@@ -16,10 +16,20 @@
 //! names the element (with its line), the attribute and the offending text. Rules of the
 //! standard beyond the shape of the data are checked by
 //! [`ModelDescription::validate`](crate::ModelDescription::validate), not here.
+//!
+//! Hostile or broken input is refused with the line it is on: a character XML 1.0 forbids
+//! (NUL, most C0 controls), elements nested more than [`MAX_DEPTH`] deep, text or CDATA
+//! between elements (allowed only inside the content of a vendor `Tool`), and a second
+//! occurrence of an element the schema allows once (CoSimulation, ModelVariables,
+//! ModelStructure, DefaultExperiment, UnitDefinitions, Outputs, BaseUnit, ...). Entities a
+//! DOCTYPE declares are never expanded. Attributes and elements FMI 2.0 does not define
+//! where they appear (a misspelt `canHandleVariableCommunicationStepSize`) are ignored but
+//! reported by [`ModelDescription::from_xml_with_warnings`].
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 
+use crate::write::is_xml_char;
 use crate::{
     BaseUnit, Causality, CoSimulation, DefaultExperiment, EnumerationItem, Initial, LogCategory,
     ModelDescription, ModelExchange, ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind,
@@ -41,6 +51,33 @@ pub enum ReadError {
     /// The text is not well-formed XML (a structural defect found outside quick-xml).
     #[error("modelDescription.xml line {line}: not well-formed XML: {message}")]
     Malformed { line: usize, message: String },
+    /// A character XML 1.0 does not allow anywhere in a document (NUL, the C0 controls but
+    /// tab, line feed and carriage return, U+FFFE, U+FFFF).
+    #[error("modelDescription.xml line {line}: character U+{code:04X} is not allowed in XML")]
+    ForbiddenCharacter { line: usize, code: u32 },
+    /// Elements nest deeper than [`MAX_DEPTH`].
+    #[error("modelDescription.xml line {line}: elements nest more than {limit} deep")]
+    TooDeep { line: usize, limit: usize },
+    /// Character data where FMI 2.0 allows only elements (everywhere but inside the
+    /// content of a vendor `Tool` element).
+    #[error(
+        "modelDescription.xml line {line}: text {text:?} {place}, where only elements are allowed"
+    )]
+    Text {
+        line: usize,
+        /// The text (its first characters for a long one).
+        text: String,
+        /// `inside <Parent>` or `outside the root element`.
+        place: String,
+    },
+    /// A second occurrence of an element FMI 2.0 allows once in its parent.
+    #[error("modelDescription.xml line {line}: a second <{element}> in <{parent}> (the first is on line {first_line}); FMI 2.0 allows one")]
+    Repeated {
+        line: usize,
+        element: String,
+        parent: String,
+        first_line: usize,
+    },
     /// The root element is not `fmiModelDescription`.
     #[error("modelDescription.xml line {line}: the root element is <{found}>, expected <fmiModelDescription>")]
     WrongRoot { line: usize, found: String },
@@ -75,21 +112,98 @@ pub enum ReadError {
     },
 }
 
-impl ModelDescription {
-    /// Reads a modelDescription.xml of FMI 2.0 (see the module documentation for what is
-    /// tolerated and what is an error).
-    pub fn from_xml(xml: &str) -> Result<Self, ReadError> {
-        let root = parse_tree(xml)?;
-        model_description(&root)
+/// Elements nested deeper than this are refused ([`ReadError::TooDeep`]). A model
+/// description needs 7 levels (fmiModelDescription, TypeDefinitions, SimpleType,
+/// Enumeration, Item; or ModelVariables, ScalarVariable, Annotations, Tool and vendor
+/// content); the bound leaves vendor annotations room and keeps a hostile file from
+/// exhausting the stack or memory with nesting.
+pub const MAX_DEPTH: usize = 64;
+
+/// Something the reader tolerated but an author probably did not mean: an attribute or an
+/// element that FMI 2.0 does not define where it appears (a misspelling falls back to the
+/// default). Attributes with a namespace prefix (`xmlns:*`, `xsi:*`) and the content of
+/// vendor `Tool` elements are never warned about.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReadWarning {
+    pub line: usize,
+    pub message: String,
+}
+
+impl std::fmt::Display for ReadWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "modelDescription.xml line {}: {}",
+            self.line, self.message
+        )
     }
 }
 
-/// One element of the document, with attribute values unescaped and normalised.
-struct Element {
-    name: String,
-    attributes: Vec<(String, String)>,
-    children: Vec<Element>,
-    line: usize,
+impl ModelDescription {
+    /// Reads a modelDescription.xml of FMI 2.0 (see the module documentation for what is
+    /// tolerated and what is an error), dropping the warnings of
+    /// [`ModelDescription::from_xml_with_warnings`].
+    pub fn from_xml(xml: &str) -> Result<Self, ReadError> {
+        Self::from_xml_with_warnings(xml).map(|(md, _)| md)
+    }
+
+    /// Reads a modelDescription.xml and lists the attributes and elements FMI 2.0 does not
+    /// define where they appear, which the reader ignored.
+    pub fn from_xml_with_warnings(xml: &str) -> Result<(Self, Vec<ReadWarning>), ReadError> {
+        check_characters(xml)?;
+        let root = parse_tree(xml)?;
+        let mut warnings = Vec::new();
+        crate::shape::check(&root, &mut warnings)?;
+        let md = model_description(&root)?;
+        if warnings.len() > MAX_WARNINGS {
+            let more = warnings.len() - MAX_WARNINGS;
+            let line = warnings[MAX_WARNINGS].line;
+            warnings.truncate(MAX_WARNINGS);
+            warnings.push(ReadWarning {
+                line,
+                message: format!("{more} more warnings from this line on are not listed"),
+            });
+        }
+        Ok((md, warnings))
+    }
+}
+
+/// At most this many [`ReadWarning`]s are listed, then one that counts the rest: a file
+/// full of unknown attributes must not flood the output.
+const MAX_WARNINGS: usize = 50;
+
+/// The first character XML 1.0 does not allow ([`ReadError::ForbiddenCharacter`]).
+fn check_characters(xml: &str) -> Result<(), ReadError> {
+    match xml.char_indices().find(|&(_, c)| !is_xml_char(c)) {
+        None => Ok(()),
+        Some((offset, c)) => Err(ReadError::ForbiddenCharacter {
+            line: 1 + xml.as_bytes()[..offset]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count(),
+            code: u32::from(c),
+        }),
+    }
+}
+
+/// At most this many characters of an offending text are quoted in a message.
+const QUOTED_CHARS: usize = 40;
+
+/// `text`, cut to [`QUOTED_CHARS`] characters with `...` when longer.
+pub(crate) fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => text.to_owned(),
+        Some((cut, _)) => format!("{}...", &text[..cut]),
+    }
+}
+
+/// One element of the document, with attribute values unescaped and normalised. Its depth
+/// is bounded by [`MAX_DEPTH`], so the recursive drop cannot exhaust the stack.
+pub(crate) struct Element {
+    pub(crate) name: String,
+    pub(crate) attributes: Vec<(String, String)>,
+    pub(crate) children: Vec<Element>,
+    pub(crate) line: usize,
 }
 
 impl Element {
@@ -165,10 +279,22 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
             }
             Event::Start(e) => {
                 let line = lines.line_at(start);
+                if stack.len() >= MAX_DEPTH {
+                    return Err(ReadError::TooDeep {
+                        line,
+                        limit: MAX_DEPTH,
+                    });
+                }
                 stack.push(element(&e, line)?);
             }
             Event::Empty(e) => {
                 let line = lines.line_at(start);
+                if stack.len() >= MAX_DEPTH {
+                    return Err(ReadError::TooDeep {
+                        line,
+                        limit: MAX_DEPTH,
+                    });
+                }
                 let el = element(&e, line)?;
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(el),
@@ -185,9 +311,16 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
                 }
             }
             Event::Eof => break,
-            // Text, CDATA, comments, processing instructions, the declaration, DOCTYPE and
-            // entity references carry nothing a model description stores.
-            _ => {}
+            Event::Text(t) => check_text(&stack, &t, &mut lines, start)?,
+            // The text of a CDATA section starts after `<![CDATA[`.
+            Event::CData(t) => check_text(&stack, &t, &mut lines, start + 9)?,
+            Event::GeneralRef(r) => {
+                check_text(&stack, &format!("&{};", &*r), &mut lines, start)?;
+            }
+            // Comments, processing instructions, the declaration and DOCTYPE carry nothing a
+            // model description stores. quick-xml does not expand the entities a DOCTYPE
+            // declares: a reference to one in an attribute is an error, not an expansion.
+            Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
         }
     }
     if let Some(open) = stack.last() {
@@ -203,6 +336,46 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
     root.ok_or(ReadError::Malformed {
         line: lines.line_at(xml.len() as u64),
         message: "there is no root element".to_owned(),
+    })
+}
+
+/// Refuses character data other than whitespace, except inside the content of a vendor
+/// `Tool` element (below `VendorAnnotations` or a variable's `Annotations`), which the
+/// standard leaves to the tool.
+fn check_text(
+    stack: &[Element],
+    text: &str,
+    lines: &mut LineCounter<'_>,
+    start: u64,
+) -> Result<(), ReadError> {
+    let blank = text.chars().all(|c| matches!(c, ' ' | '\t' | '\r' | '\n'));
+    if blank || inside_tool_content(stack) {
+        return Ok(());
+    }
+    let skipped = text.len() - text.trim_start().len();
+    let line = lines.line_at(start + skipped as u64);
+    Err(ReadError::Text {
+        line,
+        text: excerpt(text.trim()),
+        place: match stack.last() {
+            Some(parent) => format!("inside <{}>", parent.name),
+            None => "outside the root element".to_owned(),
+        },
+    })
+}
+
+/// Whether the innermost open element is a descendant of a `Tool` element.
+fn inside_tool_content(stack: &[Element]) -> bool {
+    let Some((_, ancestors)) = stack.split_last() else {
+        return false;
+    };
+    ancestors.iter().enumerate().any(|(i, el)| {
+        el.name == "Tool"
+            && i > 0
+            && matches!(
+                stack[i - 1].name.as_str(),
+                "VendorAnnotations" | "Annotations"
+            )
     })
 }
 
@@ -272,7 +445,7 @@ impl<'a> Ctx<'a> {
                 .ok_or_else(|| ReadError::InvalidValue {
                     element: self.what.clone(),
                     attribute: key,
-                    value: text.to_owned(),
+                    value: excerpt(text),
                     expected,
                 }),
         }
@@ -1167,11 +1340,275 @@ mod tests {
 
     #[test]
     fn byte_order_mark_doctype_and_processing_instructions_are_skipped() {
-        let xml = "\u{feff}<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!DOCTYPE fmiModelDescription>\n<?tool hint?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"><![CDATA[ignored]]>text</fmiModelDescription>";
+        let xml = "\u{feff}<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!DOCTYPE fmiModelDescription>\n<?tool hint?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"> <!-- c --> \n</fmiModelDescription>";
         let md = ModelDescription::from_xml(xml).unwrap();
         assert_eq!(md.model_name, "m");
         assert!(md.model_variables.is_empty());
         assert_eq!(md.model_structure, ModelStructure::default());
+    }
+
+    /// A valid document with these children of the root, each on its own line from line 2.
+    fn with_children(children: &[&str]) -> String {
+        format!(
+            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n{}\n</fmiModelDescription>",
+            children.join("\n")
+        )
+    }
+
+    /// `depth` nested elements as the only child of the root.
+    fn nested(depth: usize) -> String {
+        let mut xml =
+            String::from("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\n");
+        for _ in 1..depth {
+            xml.push_str("<a>");
+        }
+        for _ in 1..depth {
+            xml.push_str("</a>");
+        }
+        xml.push_str("\n</fmiModelDescription>");
+        xml
+    }
+
+    #[test]
+    fn nesting_deeper_than_the_limit_is_refused_with_its_line() {
+        // 140 000 levels overflowed the stack in the recursive drop of the element tree.
+        let m = read_err(&nested(140_000));
+        assert_contains_all(&m, &["line 2", "nest more than 64 deep"]);
+        let m = read_err(&nested(MAX_DEPTH + 1));
+        assert_contains_all(&m, &["line 2", "more than 64"]);
+        // Empty elements count as a level too.
+        let mut xml = nested(MAX_DEPTH);
+        xml.insert_str(xml.find("</a>").unwrap(), "<b/>");
+        assert_contains_all(&read_err(&xml), &["more than 64"]);
+        // At the limit, the document reads (the unknown element only warns).
+        let (_, warnings) = ModelDescription::from_xml_with_warnings(&nested(MAX_DEPTH)).unwrap();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+    }
+
+    #[test]
+    fn a_second_singleton_element_is_refused_with_both_lines() {
+        for name in [
+            "CoSimulation modelIdentifier=\"m\"",
+            "ModelExchange modelIdentifier=\"m\"",
+            "UnitDefinitions",
+            "TypeDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "VendorAnnotations",
+            "ModelVariables",
+            "ModelStructure",
+        ] {
+            let element = format!("<{name}/>");
+            let m = read_err(&with_children(&[&element, "<!-- between -->", &element]));
+            let tag = name.split(' ').next().unwrap();
+            assert_contains_all(
+                &m,
+                &[
+                    "line 4",
+                    &format!("second <{tag}> in <fmiModelDescription>"),
+                    "first is on line 2",
+                ],
+            );
+        }
+        let m = read_err(&with_children(&[
+            "<ModelStructure><Outputs/><InitialUnknowns/>",
+            "<Outputs/></ModelStructure>",
+        ]));
+        assert_contains_all(&m, &["line 3", "second <Outputs> in <ModelStructure>"]);
+        let m = read_err(&with_children(&[
+            "<UnitDefinitions><Unit name=\"N\"><BaseUnit kg=\"1\"/>",
+            "<BaseUnit m=\"1\"/></Unit></UnitDefinitions>",
+        ]));
+        assert_contains_all(&m, &["line 3", "second <BaseUnit> in <Unit>"]);
+        let m = read_err(&with_variable(
+            "<ScalarVariable name=\"s\" valueReference=\"1\"><Real/><Annotations/><Annotations/></ScalarVariable>",
+        ));
+        assert_contains_all(&m, &["second <Annotations> in <ScalarVariable>"]);
+        // Repeatable elements stay repeatable.
+        let md = ModelDescription::from_xml(&with_children(&[
+            "<LogCategories><Category name=\"a\"/><Category name=\"b\"/></LogCategories>",
+            "<VendorAnnotations><Tool name=\"x\"/><Tool name=\"y\"/></VendorAnnotations>",
+        ]))
+        .unwrap();
+        assert_eq!(md.log_categories.len(), 2);
+    }
+
+    #[test]
+    fn text_between_elements_is_refused_with_its_line() {
+        let m = read_err(&with_children(&[
+            "<ModelVariables>",
+            "oops",
+            "</ModelVariables>",
+        ]));
+        assert_contains_all(&m, &["line 3", "\"oops\"", "inside <ModelVariables>"]);
+        let m = read_err(&with_children(&["<![CDATA[data]]>"]));
+        assert_contains_all(&m, &["line 2", "\"data\"", "inside <fmiModelDescription>"]);
+        let m = read_err(&with_children(&["&amp;"]));
+        assert_contains_all(&m, &["line 2", "&amp;"]);
+        let m = read_err(&format!("{}\ntrailing", with_children(&[])));
+        assert_contains_all(&m, &["line 4", "trailing", "outside the root element"]);
+        let long = "x".repeat(10_000);
+        let m = read_err(&with_children(&[&long]));
+        assert!(m.len() < 200, "{m}");
+        // Text inside the content of a vendor Tool is the tool's business.
+        let md = ModelDescription::from_xml(&with_children(&[
+            "<VendorAnnotations><Tool name=\"t\"><Note>free &amp; text<![CDATA[<x>]]></Note></Tool></VendorAnnotations>",
+            "<ModelVariables><ScalarVariable name=\"s\" valueReference=\"1\"><Real/>",
+            "<Annotations><Tool name=\"t\"><n>1</n></Tool></Annotations></ScalarVariable></ModelVariables>",
+        ]))
+        .unwrap();
+        assert_eq!(md.model_variables.len(), 1);
+        // But not directly in Tool, nor in an element merely named Tool elsewhere.
+        let m = read_err(&with_children(&[
+            "<VendorAnnotations><Tool name=\"t\">text</Tool></VendorAnnotations>",
+        ]));
+        assert_contains_all(&m, &["\"text\"", "inside <Tool>"]);
+        let m = read_err(&with_children(&["<Tool><x>text</x></Tool>"]));
+        assert_contains_all(&m, &["\"text\"", "inside <x>"]);
+    }
+
+    #[test]
+    fn nul_and_other_forbidden_characters_are_refused_with_their_line() {
+        let m = read_err(&with_children(&["<ModelVariables/>", "\0"]));
+        assert_contains_all(&m, &["line 3", "U+0000", "not allowed"]);
+        let m = read_err(&with_children(&["<ModelVariables/>\u{1}"]));
+        assert_contains_all(&m, &["line 2", "U+0001"]);
+        let m = read_err("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"a\0b\" guid=\"g\"/>");
+        assert_contains_all(&m, &["line 1", "U+0000"]);
+        let m = read_err(&with_children(&["<!-- \u{ffff} -->"]));
+        assert_contains_all(&m, &["line 2", "U+FFFF"]);
+    }
+
+    #[test]
+    fn long_offending_values_are_quoted_in_part() {
+        let digits = "9".repeat(100_000);
+        let m = read_err(&with_variable(&format!(
+            "<ScalarVariable name=\"n\" valueReference=\"{digits}\"><Integer/></ScalarVariable>"
+        )));
+        assert_contains_all(&m, &["valueReference=\"9999", "...\"", "unsigned"]);
+        assert!(m.len() < 300, "{m}");
+    }
+
+    fn read_warnings(xml: &str) -> Vec<String> {
+        let (_, warnings) = ModelDescription::from_xml_with_warnings(xml).unwrap();
+        warnings.iter().map(ToString::to_string).collect()
+    }
+
+    #[test]
+    fn misspelt_attributes_warn_with_element_line_and_suggestion() {
+        let xml = with_children(&[
+            "<CoSimulation modelIdentifier=\"m\"",
+            "  canHandleVariableCommunicationStepSise=\"true\"/>",
+        ]);
+        let (md, warnings) = ModelDescription::from_xml_with_warnings(&xml).unwrap();
+        assert!(
+            !md.co_simulation
+                .unwrap()
+                .can_handle_variable_communication_step_size
+        );
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert_eq!(warnings[0].line, 2);
+        assert_contains_all(
+            &warnings[0].to_string(),
+            &[
+                "line 2",
+                "<CoSimulation>",
+                "canHandleVariableCommunicationStepSise",
+                "did you mean canHandleVariableCommunicationStepSize?",
+            ],
+        );
+        let w = read_warnings(&with_variable(
+            "<ScalarVariable name=\"s\" valueReference=\"1\" causalty=\"output\"><Real strat=\"1\"/></ScalarVariable>",
+        ));
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert_contains_all(
+            &w[0],
+            &["line 5", "ScalarVariable \"s\"", "causalty", "causality?"],
+        );
+        assert_contains_all(
+            &w[1],
+            &["<Real> of ScalarVariable \"s\"", "strat", "start?"],
+        );
+        let w = read_warnings(&with_children(&["<DefaultExperiment stoptime=\"1\"/>"]));
+        assert_contains_all(&w[0], &["<DefaultExperiment>", "stoptime", "stopTime?"]);
+        // A misspelt element is warned about too.
+        let w = read_warnings(&with_children(&["<ModelVariable/>"]));
+        assert_contains_all(
+            &w[0],
+            &[
+                "line 2",
+                "<ModelVariable>",
+                "<fmiModelDescription>",
+                "<ModelVariables>?",
+            ],
+        );
+    }
+
+    #[test]
+    fn attributes_the_standard_defines_and_vendor_content_do_not_warn() {
+        let xml = r#"<fmiModelDescription xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+    xsi:noNamespaceSchemaLocation="fmi2ModelDescription.xsd" fmiVersion="2.0" modelName="m"
+    guid="g" description="d" author="a" version="1" copyright="c" license="l"
+    generationTool="t" generationDateAndTime="2020-01-01T00:00:00Z"
+    variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="m" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
+      canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"
+      canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false">
+    <SourceFiles><File name="a.c"/></SourceFiles>
+  </ModelExchange>
+  <CoSimulation modelIdentifier="m" needsExecutionTool="false"
+      canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false"
+      maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
+      canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"
+      canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad"><BaseUnit kg="0" m="0" s="0" A="0" K="0" mol="0" cd="0" rad="1" factor="1" offset="0"/>
+      <DisplayUnit name="deg" factor="57.29577951308232" offset="0"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="A" description="d"><Real quantity="q" unit="rad" displayUnit="deg"
+        relativeQuantity="false" min="0" max="1" nominal="1" unbounded="false"/></SimpleType>
+    <SimpleType name="I"><Integer quantity="q" min="0" max="1"/></SimpleType>
+    <SimpleType name="B"><Boolean/></SimpleType>
+    <SimpleType name="S"><String/></SimpleType>
+    <SimpleType name="E"><Enumeration quantity="q"><Item name="a" value="1" description="d"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <LogCategories><Category name="c" description="d"/></LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" tolerance="1e-6" stepSize="0.1"/>
+  <VendorAnnotations myFlag="1">
+    <Tool name="t" version="3"><Anything at="all"><Deep/></Anything></Tool>
+  </VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="r" valueReference="0" description="d" causality="local"
+        variability="continuous" initial="exact" canHandleMultipleSetPerTimeInstant="false">
+      <Real declaredType="A" quantity="q" unit="rad" displayUnit="deg" relativeQuantity="false"
+          min="0" max="1" nominal="1" unbounded="false" start="0" derivative="1" reinit="false"/>
+      <Annotations><Tool name="t" x="y"><z w="v"/></Tool></Annotations>
+    </ScalarVariable>
+    <ScalarVariable name="i" valueReference="1"><Integer declaredType="I" quantity="q" min="0" max="1" start="0"/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="2"><Boolean declaredType="B" start="true"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="3"><String declaredType="S" start="x"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="4"><Enumeration declaredType="E" quantity="q" min="1" max="1" start="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs/>
+    <Derivatives><Unknown index="1" dependencies="" dependenciesKind=""/></Derivatives>
+    <InitialUnknowns/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+        assert_eq!(read_warnings(xml), Vec::<String>::new());
+        assert_eq!(read_warnings(THIRD_PARTY).len(), 1);
+        assert_eq!(read_warnings(&rich_model().to_xml()), Vec::<String>::new());
+    }
+
+    #[test]
+    fn a_flood_of_warnings_is_cut_short() {
+        let attributes: String = (0..500).map(|i| format!(" x{i}=\"1\"")).collect();
+        let w = read_warnings(&with_children(&[&format!(
+            "<DefaultExperiment{attributes}/>"
+        )]));
+        assert_eq!(w.len(), 51, "{w:?}");
+        assert_contains_all(&w[50], &["450 more warnings"]);
     }
 
     #[test]
