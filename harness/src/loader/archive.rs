@@ -6,6 +6,11 @@
 //! sizes the archive declares (cheap, before decompressing) and against the bytes actually
 //! produced (a lying header cannot get past [`Limits`]), and an entry that decompresses to
 //! more than [`Limits::max_ratio`] times its compressed size is refused as a zip bomb.
+//!
+//! Two entries may not unpack to the same file: neither two entries with exactly the same
+//! name (the zip reader indexes entries by name and would silently keep only the last, so
+//! the central directory is walked to find them) nor two names for one path (`a/x` and
+//! `a/./x`, found when the second file is created).
 
 use std::fs;
 use std::io::{self, Read, Write};
@@ -72,6 +77,10 @@ pub enum ArchiveError {
     Encrypted { file: String, entry: String },
     #[error("{file}: entry \"{entry}\" appears twice")]
     Duplicate { file: String, entry: String },
+    /// The zip reader saw a name twice, but the central directory could not be walked again
+    /// to say which.
+    #[error("{file}: the central directory lists an entry name twice")]
+    DuplicateNames { file: String },
     #[error("{file}: entry \"{entry}\" unpacks to more than {limit} bytes (limit per entry)")]
     EntryTooLarge {
         file: String,
@@ -143,6 +152,14 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
             count: zip.len(),
             limit: limits.max_entries,
         });
+    }
+    if zip.has_duplicate_names() {
+        return Err(
+            match first_repeated_name(archive, zip.central_directory_start()) {
+                Some(entry) => ArchiveError::Duplicate { file, entry },
+                None => ArchiveError::DuplicateNames { file },
+            },
+        );
     }
 
     // First pass: names, kinds and declared sizes, before anything is written.
@@ -243,6 +260,34 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
         total += written;
     }
     Ok(())
+}
+
+/// The first entry name the central directory at `start` lists a second time. The zip
+/// reader has already parsed this directory; `None` if it cannot be read again.
+fn first_repeated_name(archive: &Path, start: u64) -> Option<String> {
+    use std::collections::HashSet;
+    use std::io::{Seek, SeekFrom};
+    const SIGNATURE: [u8; 4] = [0x50, 0x4b, 0x01, 0x02];
+    let mut reader = io::BufReader::new(fs::File::open(archive).ok()?);
+    reader.seek(SeekFrom::Start(start)).ok()?;
+    let mut seen: HashSet<Vec<u8>> = HashSet::new();
+    loop {
+        // A central file header: signature, 24 bytes, name, extra and comment lengths, 12
+        // bytes, then the name, the extra field and the comment.
+        let mut header = [0u8; 46];
+        reader.read_exact(&mut header).ok()?;
+        if header[..4] != SIGNATURE {
+            return None;
+        }
+        let length = |at: usize| usize::from(u16::from_le_bytes([header[at], header[at + 1]]));
+        let mut name = vec![0u8; length(28)];
+        reader.read_exact(&mut name).ok()?;
+        let skip = length(30) + length(32);
+        reader.seek_relative(i64::try_from(skip).ok()?).ok()?;
+        if !seen.insert(name.clone()) {
+            return Some(String::from_utf8_lossy(&name).into_owned());
+        }
+    }
 }
 
 fn check_ratio(
@@ -437,6 +482,41 @@ mod tests {
         assert!(
             matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "a/./x"),
             "{err}"
+        );
+    }
+
+    #[test]
+    fn entries_with_exactly_the_same_name_are_refused() {
+        // The zip writer refuses a name twice, so the second name is patched into the first
+        // in the local headers and the central directory (names of the same length).
+        let (d, path) = make(&[
+            ("modelDescription.xml", b"<x/>"),
+            ("resources/one", b"first"),
+            ("resources/two", b"second"),
+        ]);
+        let bytes = fs::read(&path).unwrap();
+        let mut patched = Vec::with_capacity(bytes.len());
+        let mut rest = &bytes[..];
+        while let Some(at) = rest.windows(13).position(|w| w == b"resources/two") {
+            patched.extend_from_slice(&rest[..at]);
+            patched.extend_from_slice(b"resources/one");
+            rest = &rest[at + 13..];
+        }
+        patched.extend_from_slice(rest);
+        assert_ne!(patched, bytes);
+        fs::write(&path, &patched).unwrap();
+
+        let dest = d.path().join("dest");
+        fs::create_dir(&dest).unwrap();
+        let err = unpack(&path, &dest, &Limits::default()).unwrap_err();
+        assert!(
+            matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "resources/one"),
+            "{err}"
+        );
+        assert!(err.to_string().contains("appears twice"), "{err}");
+        assert!(
+            fs::read_dir(&dest).unwrap().next().is_none(),
+            "nothing is written"
         );
     }
 
