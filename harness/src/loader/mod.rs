@@ -13,8 +13,10 @@
 //!   `CoSimulation` element, no `binaries/linux64/<modelIdentifier>.so`, a binary that does
 //!   not load, a missing required function, or a missing optional function whose
 //!   capability the model description claims ([`ffi`] has the table);
-//! - warned about: validation warnings (known defects of other exporters, such as an
-//!   InitialUnknowns list that omits outputs), missing optional functions for capabilities
+//! - warned about: attributes and elements FMI 2.0 does not define where they appear
+//!   (a misspelt optional attribute, which would otherwise silently take its default),
+//!   validation warnings (known defects of other exporters, such as an InitialUnknowns list
+//!   that omits outputs), missing optional functions for capabilities
 //!   not claimed, an fmi2GetVersion other than 2.0, an fmi2GetTypesPlatform other than
 //!   "default".
 //!
@@ -243,12 +245,15 @@ impl Unpacked {
             file: file.clone(),
             source,
         })?;
-        let model_description =
-            ModelDescription::from_xml(&xml).map_err(|source| LoadError::ModelDescription {
+        let (model_description, read_warnings) = ModelDescription::from_xml_with_warnings(&xml)
+            .map_err(|source| LoadError::ModelDescription {
                 file: file.clone(),
                 source,
             })?;
-        let mut warnings = Vec::new();
+        let mut warnings: Vec<String> = read_warnings
+            .iter()
+            .map(|w| format!("{file}: {w}"))
+            .collect();
         let mut errors = Vec::new();
         for problem in model_description.validate() {
             match problem.severity {
