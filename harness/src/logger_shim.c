@@ -3,39 +3,42 @@
  *   void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2Status status,
  *               fmi2String category, fmi2String message, ...);
  * Stable Rust cannot define such a function, so this shim formats the message with vsnprintf
- * and hands the finished text to a plain (non-variadic) Rust callback. `env` is the
- * componentEnvironment the importer registered: it points to a harness_log_env whose `sink`
- * and `context` were filled in by Rust, so the shim needs no global state and several
- * instances (of one or several FMUs) can log concurrently.
+ * and hands the finished text, with `env` untouched, to the dispatcher the Rust side
+ * installed once (harness_set_log_dispatch). The shim never reads through `env`: an FMU may
+ * pass back a pointer that is not the one it was given, and only the Rust side can tell
+ * (it keeps the environments it handed out in a registry).
  */
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*harness_log_sink)(void *context, const char *instance_name, int status,
-                                 const char *category, const char *message);
+typedef void (*harness_log_dispatch_fn)(void *env, const char *instance_name, int status,
+                                        const char *category, const char *message);
 
-typedef struct {
-    harness_log_sink sink;
-    void *context;
-} harness_log_env;
+/* Set once, before the first FMU is instantiated; read on every message. */
+static _Atomic(harness_log_dispatch_fn) harness_dispatch = NULL;
+
+void harness_set_log_dispatch(harness_log_dispatch_fn dispatch) {
+    atomic_store(&harness_dispatch, dispatch);
+}
 
 /* Messages up to this length are formatted on the stack; longer ones use one heap buffer. */
 #define HARNESS_LOG_STACK_BUFFER 1024
 
 void harness_fmi2_logger(void *env, const char *instance_name, int status, const char *category,
                          const char *message, ...) {
-    harness_log_env *log_env = (harness_log_env *)env;
+    harness_log_dispatch_fn dispatch = atomic_load(&harness_dispatch);
     char stack_buffer[HARNESS_LOG_STACK_BUFFER];
     char *text = stack_buffer;
     va_list args;
     int needed;
 
-    if (log_env == NULL || log_env->sink == NULL) {
+    if (dispatch == NULL) {
         return;
     }
     if (message == NULL) {
-        log_env->sink(log_env->context, instance_name, status, category, "");
+        dispatch(env, instance_name, status, category, "");
         return;
     }
 
@@ -45,7 +48,7 @@ void harness_fmi2_logger(void *env, const char *instance_name, int status, const
 
     if (needed < 0) {
         /* An encoding error in the format: pass the raw format string rather than nothing. */
-        log_env->sink(log_env->context, instance_name, status, category, message);
+        dispatch(env, instance_name, status, category, message);
         return;
     }
     if ((size_t)needed >= sizeof stack_buffer) {
@@ -59,11 +62,21 @@ void harness_fmi2_logger(void *env, const char *instance_name, int status, const
         /* On allocation failure the truncated stack text is still delivered. */
     }
 
-    log_env->sink(log_env->context, instance_name, status, category, text);
+    dispatch(env, instance_name, status, category, text);
 
     if (text != stack_buffer) {
         free(text);
     }
+}
+
+/* A logger that drops every message, for callers that must pass one and want no log. */
+void harness_fmi2_silent_logger(void *env, const char *instance_name, int status,
+                                const char *category, const char *message, ...) {
+    (void)env;
+    (void)instance_name;
+    (void)status;
+    (void)category;
+    (void)message;
 }
 
 /* The memory callbacks of fmi2CallbackFunctions, exported from here so the Rust side can take

@@ -569,3 +569,27 @@ fn info_lists_model_capabilities_and_variables() {
         stderr(&o)
     );
 }
+
+/// An FMU that logs with another `componentEnvironment` than the one it was given (here its
+/// own component pointer, as an old cppfmu does) gets its message printed as unattributed,
+/// naming the FMU whose call was in progress; the pointer is never read as the importer's.
+#[test]
+fn a_bogus_component_environment_is_reported_as_unattributed() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = support::compile(dir.path(), "bogus_env_bin", &["LOG_ENV_IS_COMPONENT"]);
+    let fmu = dir.path().join("bogus_env.fmu");
+    support::pack(&fmu, &support::xml(support::GUID, "fake"), Some(&so), "fake", &[]);
+    let o = harness(
+        &["simulate", fmu.to_str().unwrap(), "--output", "b.csv"],
+        dir.path(),
+        &[],
+    );
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("unattributed log message from FMU ")
+            && err.contains("bogus_env.fmu (its componentEnvironment 0x")
+            && err.contains("FMI function not supported: fmi2GetBooleanStatus"),
+        "{err}"
+    );
+}

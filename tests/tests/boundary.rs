@@ -9,17 +9,16 @@
 //! The FMUs are looked up in `$FSIC_FMU_DIR` (set by `cargo xtask test`), else in
 //! `target/fmu/` of the workspace.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_int, c_void, CStr, CString};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use harness::loader::ffi::{
-    harness_fmi2_logger, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions, ShimEnv,
-    FMI2_CO_SIMULATION,
+    CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions, FMI2_CO_SIMULATION,
 };
-use harness::loader::Status;
+use harness::loader::{LogLine, LogTap};
 use libloading::Library;
 use model_description::ModelDescription;
 
@@ -67,63 +66,32 @@ fn load(id: &str, dir: &Path) -> Loaded {
     }
 }
 
-/// Log lines received through the harness's C logger shim. Boxed: the FMU keeps `env`.
+/// Log lines received through the harness's logger, as `[instance] status category:
+/// message`. The tap is the `componentEnvironment` the FMU keeps: it must outlive the
+/// instances that log to it.
 struct Capture {
-    env: ShimEnv,
-    lines: Mutex<Vec<String>>,
-}
-
-fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        return "(NULL)".into();
-    }
-    // SAFETY: the shim passes NUL-terminated strings alive for the call.
-    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-}
-
-unsafe extern "C" fn sink(
-    context: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        // SAFETY: `context` is the boxed Capture that registered this sink; it outlives the
-        // instances that log to it.
-        let capture = unsafe { &*(context as *const Capture) };
-        let status = Status::from_c(status).map_or("?", Status::name);
-        let line = format!(
-            "[{}] {status} {}: {}",
-            text(instance_name),
-            text(category),
-            text(message)
-        );
-        capture.lines.lock().unwrap().push(line);
-    }));
+    tap: LogTap,
+    lines: Arc<Mutex<Vec<String>>>,
 }
 
 impl Capture {
     fn new() -> Box<Capture> {
-        let mut c = Box::new(Capture {
-            env: ShimEnv {
-                sink: Some(sink),
-                context: null_mut(),
-            },
-            lines: Mutex::new(Vec::new()),
-        });
-        c.env.context = &*c as *const Capture as *mut c_void;
-        c
+        let lines: Arc<Mutex<Vec<String>>> = Arc::default();
+        let sink = lines.clone();
+        Box::new(Capture {
+            tap: LogTap::new(
+                0,
+                Some(Arc::new(move |l: &LogLine| {
+                    sink.lock().unwrap().push(l.to_string())
+                })),
+            ),
+            lines,
+        })
     }
 
+    /// The callbacks an importer passes: the C shim as logger, this capture as environment.
     fn callbacks(&self) -> CallbackFunctions {
-        CallbackFunctions {
-            logger: Some(harness_fmi2_logger),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: &self.env as *const ShimEnv as *mut c_void,
-        }
+        self.tap.callbacks()
     }
 
     fn take(&self) -> Vec<String> {

@@ -32,24 +32,18 @@ pub use fmi2_types::{
     FMI2_PENDING_STATUS, FMI2_TERMINATED, FMI2_TRUE,
 };
 
-/// The sink the C logger shim calls with the formatted message.
-pub type LogSinkFn = unsafe extern "C" fn(
-    context: *mut c_void,
+/// The dispatcher the C logger shim calls with the formatted message and the
+/// `componentEnvironment` the FMU passed (see [`super::log`]).
+pub type LogDispatchFn = unsafe extern "C" fn(
+    env: *mut c_void,
     instance_name: *const c_char,
     status: c_int,
     category: *const c_char,
     message: *const c_char,
 );
 
-/// `harness_log_env` of `logger_shim.c`: what `componentEnvironment` points to.
-#[repr(C)]
-pub struct ShimEnv {
-    pub sink: Option<LogSinkFn>,
-    pub context: *mut c_void,
-}
-
 extern "C" {
-    /// The variadic logger of `logger_shim.c`.
+    /// The variadic logger of `logger_shim.c`: formats, then calls the installed dispatcher.
     pub fn harness_fmi2_logger(
         env: *mut c_void,
         instance_name: *const c_char,
@@ -58,15 +52,26 @@ extern "C" {
         message: *const c_char,
         ...
     );
+    /// A variadic logger that drops every message.
+    pub fn harness_fmi2_silent_logger(
+        env: *mut c_void,
+        instance_name: *const c_char,
+        status: Fmi2StatusC,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+    /// Installs the dispatcher of [`harness_fmi2_logger`].
+    pub fn harness_set_log_dispatch(dispatch: Option<LogDispatchFn>);
     pub fn harness_fmi2_allocate_memory(count: usize, size: usize) -> *mut c_void;
     pub fn harness_fmi2_free_memory(pointer: *mut c_void);
 }
 
-/// Callbacks whose logger is the C shim with no environment, so that it drops every message:
-/// for callers (tests, benches) that must pass a logger to fmi2Instantiate and want no log.
+/// Callbacks whose logger drops every message: for callers (tests, benches) that must pass a
+/// logger to fmi2Instantiate and want no log.
 pub fn silent_callbacks() -> CallbackFunctions {
     CallbackFunctions {
-        logger: Some(harness_fmi2_logger),
+        logger: Some(harness_fmi2_silent_logger),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,

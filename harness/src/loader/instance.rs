@@ -7,45 +7,17 @@
 //! `Drop` no longer calls fmi2FreeInstance (the standard allows no call at all after
 //! fmi2Fatal). [`Instance::mark_fatal`] sets the same flag by hand.
 
-use std::collections::VecDeque;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::fmt;
+use std::ffi::{c_char, c_int, c_void, CString};
 use std::ptr::NonNull;
 use std::sync::atomic::Ordering;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
-use super::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions, ShimEnv};
+use super::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions};
+use super::log::{decode_status, text, Calling, OwnedContext};
 use super::Shared;
 
+pub use super::log::{LineHandler, LogLine};
 pub use fmi2_types::Status;
-
-/// Maps a status the FMU returned or logged; a value outside the standard's enumeration is
-/// taken as fmi2Error.
-fn decode_status(raw: c_int) -> Status {
-    Status::from_c(raw).unwrap_or(Status::Error)
-}
-
-/// One message the FMU logged.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct LogLine {
-    pub instance: String,
-    pub status: Status,
-    pub category: String,
-    pub message: String,
-}
-
-impl fmt::Display for LogLine {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "[{}] {} {}: {}",
-            self.instance, self.status, self.category, self.message
-        )
-    }
-}
-
-/// Called for every log line as it arrives (for example to print it).
-pub type LineHandler = Arc<dyn Fn(&LogLine) + Send + Sync>;
 
 /// How an instance is created.
 #[derive(Clone)]
@@ -127,66 +99,6 @@ pub struct FmuState {
     ptr: Fmi2FmuState,
 }
 
-struct LogBook {
-    lines: VecDeque<LogLine>,
-    keep: usize,
-}
-
-/// What `componentEnvironment` points to. `shim` comes first so that the C shim, which reads
-/// a `harness_log_env`, finds its two fields at the start.
-#[repr(C)]
-struct LogContext {
-    shim: ShimEnv,
-    book: Mutex<LogBook>,
-    on_line: Option<LineHandler>,
-}
-
-fn text(ptr: *const c_char) -> String {
-    if ptr.is_null() {
-        return String::new();
-    }
-    // SAFETY: the FMU passes NUL-terminated strings valid for the duration of the call.
-    unsafe { CStr::from_ptr(ptr) }
-        .to_string_lossy()
-        .into_owned()
-}
-
-/// The Rust end of the logger: the shim calls it with the formatted message.
-unsafe extern "C" fn log_sink(
-    context: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    // A panic must not unwind into C; a lost log line is the lesser harm.
-    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        if context.is_null() {
-            return;
-        }
-        // SAFETY: `context` is the LogContext this instance registered; it is boxed and
-        // outlives the FMU instance (freed only after fmi2FreeInstance returned).
-        let log = unsafe { &*(context as *const LogContext) };
-        let line = LogLine {
-            instance: text(instance_name),
-            status: decode_status(status),
-            category: text(category),
-            message: text(message),
-        };
-        if let Some(handler) = &log.on_line {
-            handler(&line);
-        }
-        if let Ok(mut book) = log.book.lock() {
-            if book.keep > 0 {
-                if book.lines.len() == book.keep {
-                    book.lines.pop_front();
-                }
-                book.lines.push_back(line);
-            }
-        }
-    }));
-}
-
 /// One FMU instance.
 pub struct Instance {
     component: NonNull<c_void>,
@@ -194,7 +106,8 @@ pub struct Instance {
     // The FMU may keep these pointers until fmi2FreeInstance: boxed for stable addresses,
     // dropped only after Drop::drop has freed the instance.
     _callbacks: Box<CallbackFunctions>,
-    log: Box<LogContext>,
+    /// The registered `componentEnvironment`, freed after fmi2FreeInstance.
+    log: OwnedContext,
     name: String,
     states: Vec<Fmi2FmuState>,
     bool_scratch: Vec<c_int>,
@@ -227,26 +140,19 @@ impl Instance {
                 function: "fmi2Instantiate",
             });
         }
-        let mut log = Box::new(LogContext {
-            shim: ShimEnv {
-                sink: Some(log_sink),
-                context: std::ptr::null_mut(),
-            },
-            book: Mutex::new(LogBook {
-                lines: VecDeque::with_capacity(options.keep_lines),
-                keep: options.keep_lines,
-            }),
-            on_line: options.on_line.clone(),
-        });
-        let log_ptr: *mut LogContext = &mut *log;
-        log.shim.context = log_ptr as *mut c_void;
+        let log = OwnedContext::new(
+            shared.label.clone(),
+            options.keep_lines,
+            options.on_line.clone(),
+        );
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(ffi::harness_fmi2_logger),
             allocate_memory: Some(ffi::harness_fmi2_allocate_memory),
             free_memory: Some(ffi::harness_fmi2_free_memory),
             step_finished: None,
-            component_environment: log_ptr as *mut c_void,
+            component_environment: log.environment(),
         });
+        let calling = Calling::new(&log);
         // SAFETY: every pointer argument is a NUL-terminated string or the boxed callback
         // struct, all alive for the call; the callbacks and the log context stay alive (and
         // in place) until after fmi2FreeInstance.
@@ -261,6 +167,7 @@ impl Instance {
                 fmi2_bool(options.logging_on),
             )
         };
+        drop(calling);
         match NonNull::new(component) {
             Some(component) => Ok(Instance {
                 component,
@@ -272,18 +179,11 @@ impl Instance {
                 bool_scratch: Vec::new(),
                 string_scratch: Vec::new(),
             }),
-            None => {
-                let lines = log
-                    .book
-                    .lock()
-                    .map(|b| b.lines.iter().cloned().collect())
-                    .unwrap_or_default();
-                Err(InstanceError::Instantiate {
-                    instance: name.to_string(),
-                    guid: guid.to_string(),
-                    log: lines,
-                })
-            }
+            None => Err(InstanceError::Instantiate {
+                instance: name.to_string(),
+                guid: guid.to_string(),
+                log: log.recent(),
+            }),
         }
     }
 
@@ -294,11 +194,7 @@ impl Instance {
 
     /// The most recent log lines, oldest first.
     pub fn recent_log(&self) -> Vec<LogLine> {
-        self.log
-            .book
-            .lock()
-            .map(|b| b.lines.iter().cloned().collect())
-            .unwrap_or_default()
+        self.log.recent()
     }
 
     /// Marks every instance of this FMU as dead after fmi2Fatal: no further call reaches the
@@ -324,7 +220,10 @@ impl Instance {
                 function,
             });
         }
-        let status = decode_status(f(&self.shared.functions, self.component.as_ptr()));
+        let status = {
+            let _calling = Calling::new(&self.log);
+            decode_status(f(&self.shared.functions, self.component.as_ptr()))
+        };
         match status {
             Status::Ok | Status::Warning | Status::Pending => Ok(status),
             Status::Fatal => {
@@ -766,6 +665,7 @@ impl Drop for Instance {
             // The standard allows no call after fmi2Fatal, not even fmi2FreeInstance.
             return;
         }
+        let _calling = Calling::new(&self.log);
         if let Some(free_state) = self.shared.functions.free_fmu_state {
             for mut state in std::mem::take(&mut self.states) {
                 // SAFETY: each pointer is a live state of this instance, freed once.
@@ -783,83 +683,5 @@ fn fmi2_bool(v: bool) -> ffi::Fmi2Boolean {
         ffi::FMI2_TRUE
     } else {
         ffi::FMI2_FALSE
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn statuses_map_from_c_values() {
-        assert_eq!(decode_status(0), Status::Ok);
-        assert_eq!(decode_status(1), Status::Warning);
-        assert_eq!(decode_status(2), Status::Discard);
-        assert_eq!(decode_status(3), Status::Error);
-        assert_eq!(decode_status(4), Status::Fatal);
-        assert_eq!(decode_status(5), Status::Pending);
-        assert_eq!(decode_status(17), Status::Error);
-        assert_eq!(Status::Discard.to_string(), "fmi2Discard");
-    }
-
-    #[test]
-    fn the_shim_formats_printf_arguments_and_keeps_the_last_lines() {
-        let seen: Arc<Mutex<Vec<String>>> = Arc::default();
-        let sink = seen.clone();
-        let mut log = Box::new(LogContext {
-            shim: ShimEnv {
-                sink: Some(log_sink),
-                context: std::ptr::null_mut(),
-            },
-            book: Mutex::new(LogBook {
-                lines: VecDeque::new(),
-                keep: 2,
-            }),
-            on_line: Some(Arc::new(move |l: &LogLine| {
-                sink.lock().unwrap().push(l.to_string())
-            })),
-        });
-        let env: *mut LogContext = &mut *log;
-        log.shim.context = env as *mut c_void;
-        let long = "y".repeat(3000);
-        let c_long = CString::new(long.clone()).unwrap();
-        for i in 0..3 {
-            // SAFETY: the format matches its arguments; every string is NUL-terminated.
-            unsafe {
-                ffi::harness_fmi2_logger(
-                    env as *mut c_void,
-                    c"inst".as_ptr(),
-                    1,
-                    c"logStatusWarning".as_ptr(),
-                    c"step %d of %s: %.3f%%".as_ptr(),
-                    i as c_int,
-                    c"three".as_ptr(),
-                    12.5f64,
-                );
-            }
-        }
-        // SAFETY: as above; a message longer than the shim's stack buffer.
-        unsafe {
-            ffi::harness_fmi2_logger(
-                env as *mut c_void,
-                c"inst".as_ptr(),
-                3,
-                c"logError".as_ptr(),
-                c"%s".as_ptr(),
-                c_long.as_ptr(),
-            );
-        }
-        let printed = seen.lock().unwrap().clone();
-        assert_eq!(printed.len(), 4);
-        assert_eq!(
-            printed[0],
-            "[inst] fmi2Warning logStatusWarning: step 0 of three: 12.500%"
-        );
-        let book = log.book.lock().unwrap();
-        assert_eq!(book.lines.len(), 2, "only the last two lines are kept");
-        assert_eq!(book.lines[0].message, "step 2 of three: 12.500%");
-        assert_eq!(book.lines[1].message, long);
-        assert_eq!(book.lines[1].status, Status::Error);
-        assert_eq!(book.lines[1].category, "logError");
     }
 }

@@ -26,6 +26,7 @@
 pub mod archive;
 pub mod ffi;
 mod instance;
+mod log;
 
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
@@ -39,6 +40,7 @@ pub use archive::{ArchiveError, Limits};
 pub use instance::{
     CallResult, FmuState, Instance, InstanceError, InstanceOptions, LineHandler, LogLine, Status,
 };
+pub use log::LogTap;
 
 /// The platform directory under `binaries/`.
 pub const PLATFORM: &str = "linux64";
@@ -47,6 +49,8 @@ pub const PLATFORM: &str = "linux64";
 /// library is closed before the directory is removed.
 struct Shared {
     functions: ffi::Functions,
+    /// The FMU's file name, naming it in unattributed log messages.
+    label: Arc<str>,
     _library: Library,
     /// Set once any instance returned fmi2Fatal: no call may follow on any instance.
     fatal: AtomicBool,
@@ -380,6 +384,7 @@ impl Unpacked {
         Ok(Fmu {
             shared: Arc::new(Shared {
                 functions,
+                label: Arc::from(file.as_str()),
                 _library: library,
                 fatal: AtomicBool::new(false),
                 _dir: dir,

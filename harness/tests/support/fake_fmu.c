@@ -17,7 +17,9 @@
  *
  * With HARNESS_FAKE_TRACE set to a file name, every call is appended to that file as
  * "<instance> <function> [arguments]", so a test can check which calls a master made.
- * Compiled with -DONLY_A_FEW, the binary exports just three functions.
+ * Compiled with -DONLY_A_FEW, the binary exports just three functions. Compiled with
+ * -DLOG_ENV_IS_COMPONENT it logs, from fmi2EnterInitializationMode on, with its own component
+ * pointer as componentEnvironment, as FMUs built with an old cppfmu do.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -197,6 +199,14 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2R
 
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     trace((Instance *)c, "fmi2EnterInitializationMode", NULL);
+#ifdef LOG_ENV_IS_COMPONENT
+    {
+        Instance *inst = (Instance *)c;
+        inst->cb.componentEnvironment = inst;
+        inst->cb.logger(inst->cb.componentEnvironment, inst->name, fmi2Error, "logStatusError",
+                        "FMI function not supported: %s", "fmi2GetBooleanStatus");
+    }
+#endif
     return fmi2OK;
 }
 
