@@ -6,7 +6,9 @@
 //!   mode and write `target/fmu/<modelIdentifier>.fmu`. The modelDescription.xml and the
 //!   documentation are read out of the freshly built library itself (its exported
 //!   `fmi2rs_model_description` / `fmi2rs_documentation`), so XML and binary cannot drift;
-//!   the XML is validated before it is zipped.
+//!   the XML is validated before it is zipped. Then `target/fmu/fsic_joint.ssp`: the closed
+//!   loop of the two FMUs as an SSP 1.0 archive, one SSD per controller mode and plant model
+//!   (see `ssp_export`).
 //! - `test`: `package`, then every test: `cargo test --workspace`, then the Python tests
 //!   (fmpy, libcosim, ecos, PythonFMU) in a virtual environment `.venv/` inside the repository,
 //!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
@@ -16,6 +18,7 @@
 
 mod package;
 mod python;
+mod ssp_export;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -32,7 +35,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Build the FMU cdylibs in release mode and write target/fmu/<modelIdentifier>.fmu.
+    /// Build the FMU cdylibs in release mode and write target/fmu/<modelIdentifier>.fmu and
+    /// target/fmu/fsic_joint.ssp.
     Package,
     /// Package the FMUs, then run every test: cargo tests, then the Python tests with fmpy.
     Test {

@@ -1,4 +1,5 @@
-//! `cargo xtask package`: release build, model description read from the binary, `.fmu` zip.
+//! `cargo xtask package`: release build, model description read from the binary, `.fmu` zip,
+//! then the SSP archive of the closed loop (`ssp_export`).
 
 use std::ffi::c_char;
 use std::fs;
@@ -101,17 +102,21 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
     run(&mut build)?;
     let out_dir = target_dir.join("fmu");
     fs::create_dir_all(&out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
-    let mut written = Vec::new();
+    let mut packaged = Vec::new();
     for c in &crates {
         let so = target_dir
             .join("release")
             .join(format!("lib{}.so", c.lib_name));
-        written.push(package_one(&so, &out_dir)?);
+        packaged.push(package_one(&so, &out_dir)?);
     }
+    let archive = crate::ssp_export::export(&out_dir, &packaged)?;
+    let mut written: Vec<PathBuf> = packaged.into_iter().map(|(path, _)| path).collect();
+    written.push(archive);
     Ok(written)
 }
 
-fn package_one(so: &Path, out_dir: &Path) -> Result<PathBuf> {
+/// Packages one FMU; returns the `.fmu` path and its model description.
+fn package_one(so: &Path, out_dir: &Path) -> Result<(PathBuf, ModelDescription)> {
     // SAFETY: loading our own freshly built FMU library runs no code but its (empty) static
     // initialisers; it is linked with -z nodelete, so unloading is a no-op.
     let lib = unsafe { libloading::Library::new(so) }
@@ -179,5 +184,5 @@ fn package_one(so: &Path, out_dir: &Path) -> Result<PathBuf> {
         md.model_variables.len(),
         md.guid
     );
-    Ok(path)
+    Ok((path, md))
 }
