@@ -2,9 +2,12 @@
 //! two FMUs as an SSP 1.0 archive that libcosim and ecos run as it stands.
 //!
 //! The loop is `controller.tau -> plant.tau` and `plant.theta -> controller.theta`; the
-//! controller's `theta_ref` and the plant's `tau_ext` stay unconnected (at their start values,
-//! 0). SSP carries no stimuli, so every parameter set excites the loop through the plant's start
-//! angle `theta0 = 0.05` rad.
+//! controller's `theta_ref` and the plant's `tau_ext` stay unconnected (at their start values).
+//! SSP carries no stimuli, so every parameter set excites the loop through the plant's start
+//! angle `theta0 = 0.05` rad, and gives the unconnected `tau_ext` the start value -0.1 N m, a
+//! constant push it keeps through the run: the disturbance that tells the controller modes
+//! apart (on the rigid plant, which is the controller's nominal model, the observer of every
+//! mode has nothing else to estimate).
 //!
 //! There is one SSD per configuration, a controller mode (`q_mode`) and a plant model
 //! (`model`): `SystemStructure.ssd` holds the FMUs' defaults (FSIC on the rigid plant), each
@@ -41,6 +44,11 @@ const Q_MODES: [&str; 4] = ["none", "conventional", "fsic", "fspac"];
 const MODELS: [&str; 2] = ["rigid", "two_inertia"];
 /// The plant's start angle in every set, rad.
 const THETA0: f64 = 0.05;
+/// The constant external torque on the plant in every set, N m: the start value of the
+/// unconnected input `tau_ext`, which it keeps through the run. Without a disturbance the
+/// observer of every controller mode has nothing to estimate on the rigid plant (the nominal
+/// model), and the four modes would run within 6e-5 rad of each other.
+const TAU_EXT: f64 = -0.1;
 /// The experiment's stop time, s.
 const STOP_TIME: f64 = 10.0;
 
@@ -104,7 +112,8 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
             name: c.name.clone(),
             description: Some(format!(
                 "FSIC controller (q_mode = {} {}) on the joint (model = {} {}), started at \
-                 theta0 = {THETA0} rad; theta_ref and tau_ext unconnected",
+                 theta0 = {THETA0} rad, under a constant tau_ext = {TAU_EXT} N.m; theta_ref \
+                 (0) and tau_ext unconnected",
                 c.q_mode, Q_MODES[c.q_mode as usize], c.model, MODELS[c.model as usize]
             )),
             components: vec![
@@ -135,6 +144,7 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
                             vec![
                                 Parameter::integer("model", c.model),
                                 Parameter::real("theta0", THETA0),
+                                Parameter::real("tau_ext", TAU_EXT),
                             ],
                         ),
                     }],
