@@ -1,0 +1,293 @@
+"""The SSP archive `fsic_joint.ssp` that `cargo xtask package` writes beside the FMUs, run as it
+stands by libcosim (libcosimpy 0.0.6) and ecos (ecospy 0.7.2), 10 s with H = 1 ms.
+
+The archive holds one SSD per configuration, a controller mode (`q_mode`) and a plant model
+(`model`): `SystemStructure.ssd` is FSIC on the rigid plant, the FMUs' defaults, and every other
+configuration is `<mode>-<model>.ssd` beside it, with one parameter set per component named after
+the configuration. SSP carries no stimuli, so every set starts the plant at `theta0 = 0.05` rad and
+gives its unconnected input `tau_ext` the start value -0.1 N m, a constant push it keeps through
+the run (the controller's `theta_ref` stays at 0). The push is what tells the controller modes
+apart: on the rigid plant, the controllers' nominal model, the observer of every mode has nothing
+else to estimate, and the four modes ran within 6e-5 rad of each other from theta0 alone.
+
+- libcosim opens the `.ssp` itself (its `SystemStructure.ssd`) and, from the extracted archive,
+  the path of every other `.ssd`; the step comes from the SSD's OSP annotation, not from the
+  caller. It applies the first (here the only) parameter set of each component.
+- ecos reads only a `SystemStructure.ssd` (of an archive or a directory), and applies a parameter
+  set only when it is named: the `.ssp` itself for the default, for every other configuration a
+  directory with that SSD as its `SystemStructure.ssd` beside the archive's `resources/`;
+  `init(parameter_set=<configuration>)`, then `step(10000)` (`step_until(10)` would run 10001
+  steps, since ecos sums the step into its time).
+
+For every configuration: the engine really set the modes, theta0 and tau_ext (read back from the
+running FMUs), the loop moves (`max |theta - theta0| > 0.01` rad), libcosim's log has no warning,
+libcosim and ecos agree to 1e-12 rad at every step, and both agree to 1e-12 rad with `harness run
+--algorithm jacobi` of an equivalent scenario (the same modes, theta0 and tau_ext, controller
+first); the
+configurations differ from each other by more than 1e-3 rad.
+
+fmpy 0.3.32 validates every SSD against the SSP 1.0 schema and reads its parameter sets; its
+`simulate_ssp` does not run the archive (see the last tests).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+ARCHIVE = "fsic_joint.ssp"
+H = 1e-3
+STOP = 10.0
+STEPS = 10000
+THETA0 = 0.05
+TAU_EXT = -0.1
+TOLERANCE = 1e-12  # rad, at every step
+Q_MODES = {"none": 0, "conventional": 1, "fsic": 2, "fspac": 3}
+MODELS = {"rigid": 0, "two_inertia": 1}
+CONFIGURATIONS = [f"{q}-{m}" for q in Q_MODES for m in MODELS]
+DEFAULT = "fsic-rigid"
+BAD_LEVEL = re.compile(r"\[(warning|error|fatal|critical)\]", re.IGNORECASE)
+
+SCENARIO = """\
+[experiment]
+start = 0.0
+stop = {stop}
+step = {step}
+algorithm = "jacobi"
+order = ["controller", "plant"]
+
+[[fmu]]
+name = "controller"
+path = {controller}
+[fmu.parameters]
+q_mode = {q_mode}
+
+[[fmu]]
+name = "plant"
+path = {plant}
+[fmu.parameters]
+model = {model}
+theta0 = {theta0}
+tau_ext = {tau_ext}
+
+[[connection]]
+from = "controller.tau"
+to = "plant.tau"
+
+[[connection]]
+from = "plant.theta"
+to = "controller.theta"
+
+[record]
+variables = ["plant.theta", "controller.tau"]
+"""
+
+
+def modes_of(configuration: str) -> dict:
+    q, m = configuration.split("-")
+    return {"controller.q_mode": Q_MODES[q], "plant.model": MODELS[m]}
+
+
+def ssd_entry(configuration: str) -> str:
+    return "SystemStructure.ssd" if configuration == DEFAULT else f"{configuration}.ssd"
+
+
+@pytest.fixture(scope="session")
+def ssp_archive(controller_fmu) -> pathlib.Path:
+    """The exported archive, beside the FMUs in FSIC_FMU_DIR."""
+    path = controller_fmu.parent / ARCHIVE
+    if not path.is_file():
+        pytest.fail(f"{controller_fmu.parent} has no {ARCHIVE} (run `cargo xtask package`)", pytrace=False)
+    return path
+
+
+@pytest.fixture(scope="session")
+def ssp_dir(ssp_archive, tmp_path_factory) -> pathlib.Path:
+    """The archive extracted once."""
+    target = tmp_path_factory.mktemp("fsic_joint")
+    with zipfile.ZipFile(ssp_archive) as z:
+        z.extractall(target)
+    return target
+
+
+def engine_path(engine: str, configuration: str, ssp_archive, ssp_dir, tmp_path_factory) -> str:
+    """What each engine is given to load a configuration (see the module documentation)."""
+    if configuration == DEFAULT:
+        return str(ssp_archive)
+    if engine == "libcosim":
+        return str(ssp_dir / ssd_entry(configuration))
+    directory = tmp_path_factory.mktemp(f"ecos_{configuration}")
+    shutil.copy(ssp_dir / ssd_entry(configuration), directory / "SystemStructure.ssd")
+    os.symlink(ssp_dir / "resources", directory / "resources")
+    return str(directory)
+
+
+@pytest.fixture(scope="session")
+def ssp_runs(ssp_archive, ssp_dir, tmp_path_factory):
+    """(result, log) of each engine and configuration, each run once in a child process."""
+    runs = {}
+
+    def get(engine: str, configuration: str):
+        if (engine, configuration) not in runs:
+            directory = tmp_path_factory.mktemp(f"run_{engine}_{configuration}")
+            spec = {"path": engine_path(engine, configuration, ssp_archive, ssp_dir, tmp_path_factory),
+                    "steps": STEPS, "step": H, "parameter_set": configuration}
+            spec_file, result_file = directory / "spec.json", directory / "result.json"
+            spec_file.write_text(json.dumps(spec))
+            script = pathlib.Path(__file__).with_name("ssp_run.py")
+            run = subprocess.run([sys.executable, str(script), engine, str(spec_file), str(result_file)],
+                                 capture_output=True, text=True, timeout=300)
+            log = run.stdout + run.stderr
+            assert run.returncode == 0, f"{engine} on {spec['path']} failed ({run.returncode}):\n{log[-4000:]}"
+            runs[engine, configuration] = json.loads(result_file.read_text()), log
+        return runs[engine, configuration]
+
+    return get
+
+
+@pytest.fixture(scope="session")
+def harness_runs(harness_bin, controller_fmu, plant_fmu, tmp_path_factory):
+    """`harness run --algorithm jacobi` of the scenario equivalent to each configuration: rows
+    k = 0..STEPS of (t, theta, tau)."""
+    directory = tmp_path_factory.mktemp("ssp_harness")
+    rows = {}
+
+    def get(configuration: str):
+        if configuration not in rows:
+            modes = modes_of(configuration)
+            scenario = directory / f"{configuration}.toml"
+            scenario.write_text(SCENARIO.format(
+                stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
+                q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0,
+                tau_ext=TAU_EXT))
+            output = directory / f"{configuration}.csv"
+            run = subprocess.run([str(harness_bin), "run", str(scenario), "--algorithm", "jacobi",
+                                  "--output", str(output)], capture_output=True, text=True, timeout=300)
+            assert run.returncode == 0, f"harness failed ({run.returncode}):\n{run.stderr}"
+            with output.open() as f:
+                table = list(csv.reader(f))
+            assert table[0] == ["time", "plant.theta", "controller.tau"], table[0]
+            data = np.array([[float(x) for x in row] for row in table[1:]])
+            assert data.shape == (STEPS + 1, 3), data.shape
+            rows[configuration] = data
+        return rows[configuration]
+
+    return get
+
+
+def test_archive_holds_one_ssd_per_configuration_and_both_fmus(ssp_archive, controller_fmu, plant_fmu):
+    with zipfile.ZipFile(ssp_archive) as z:
+        names = set(z.namelist())
+        assert names == {ssd_entry(c) for c in CONFIGURATIONS} | {
+            "resources/fsic_controller.fmu", "resources/joint_plant.fmu"}, sorted(names)
+        assert z.read("resources/fsic_controller.fmu") == controller_fmu.read_bytes()
+        assert z.read("resources/joint_plant.fmu") == plant_fmu.read_bytes()
+        for configuration in CONFIGURATIONS:
+            ssd = z.read(ssd_entry(configuration)).decode()
+            # What libcosim's and ecos's literal-prefix parsers need.
+            prefixes = set(re.findall(r"</?([A-Za-z_][\w.-]*):", ssd))
+            assert prefixes == {"ssd", "ssc", "ssv", "osp"}, prefixes
+            assert f'<ssd:System name="{configuration}"' in ssd
+            assert ssd.count('<ssv:ParameterSet version="1.0" name="') == 2
+            assert ssd.count("<ssd:ParameterBinding>") == 2
+            assert ssd.count(f'<ssv:ParameterSet version="1.0" name="{configuration}">') == 2
+            assert '<osp:FixedStepAlgorithm baseStepSize="0.001"/>' in ssd
+            assert '<ssd:DefaultExperiment startTime="0.0" stopTime="10.0">' in ssd
+            assert "Enumeration" not in ssd
+
+
+@pytest.mark.parametrize("configuration", CONFIGURATIONS)
+@pytest.mark.parametrize("engine", ["libcosim", "ecos"])
+def test_engine_runs_the_configuration_from_the_ssp(engine, configuration, ssp_runs):
+    result, log = ssp_runs(engine, configuration)
+    assert result["error_code"] == 0
+    assert result["modes"] == modes_of(configuration), f"{engine} did not apply the set: {result['modes']}"
+    assert (result["theta0"], result["tau_ext"]) == (THETA0, TAU_EXT)
+    first = 1 if engine == "libcosim" else 0
+    assert result["steps"] == list(range(first, STEPS + 1)), f"{engine} missed steps"
+    # libcosim's step is the SSD's OSP annotation: its clock stands at k H (in nanoseconds).
+    times = np.asarray(result["times"])
+    assert np.max(np.abs(times - np.asarray(result["steps"]) * H)) < 1e-9
+    assert result["current_time"] == pytest.approx(STOP, abs=1e-9)
+    swing = float(np.max(np.abs(np.asarray(result["theta"]) - THETA0)))
+    assert swing > 0.01, f"{engine}/{configuration}: max |theta - theta0| = {swing} rad"
+    if engine == "libcosim":
+        assert log.count("fmi2ExitInitializationMode: initialised") == 2, log[:3000]
+        problems = [line for line in log.splitlines()
+                    if BAD_LEVEL.search(line) or "FMI status=warning" in line or "FMI status=error" in line]
+        assert problems == [], "libcosim reported:\n" + "\n".join(problems)
+    else:
+        assert f"Parameterset '{configuration}' applied to 2 instances" in log, log[:3000]
+        problems = [line for line in log.splitlines() if BAD_LEVEL.search(line)]
+        assert problems == [], "ecos reported:\n" + "\n".join(problems)
+
+
+@pytest.mark.parametrize("configuration", CONFIGURATIONS)
+def test_libcosim_and_ecos_agree_step_by_step(configuration, ssp_runs, harness_runs):
+    lc, _ = ssp_runs("libcosim", configuration)
+    ec, _ = ssp_runs("ecos", configuration)
+    rows = harness_runs(configuration)
+    theta_lc = np.asarray(lc["theta"])
+    theta_ec = np.asarray(ec["theta"])[1:]  # ecos adds the sample of step 0
+    assert ec["steps"][1:] == lc["steps"]
+    d_engines = float(np.max(np.abs(theta_lc - theta_ec)))
+    d_lc = float(np.max(np.abs(theta_lc - rows[1:, 1])))
+    d_ec = float(np.max(np.abs(np.asarray(ec["theta"]) - rows[:, 1])))
+    print(f"{configuration}: max |theta| libcosim - ecos {d_engines:.3e}, libcosim - harness {d_lc:.3e}, "
+          f"ecos - harness {d_ec:.3e} rad over {STEPS} steps")
+    assert d_engines <= TOLERANCE
+    assert d_lc <= TOLERANCE
+    assert d_ec <= TOLERANCE
+
+
+def test_configurations_differ_from_each_other(ssp_runs):
+    theta = {c: np.asarray(ssp_runs("libcosim", c)[0]["theta"]) for c in CONFIGURATIONS}
+    for i, a in enumerate(CONFIGURATIONS):
+        for b in CONFIGURATIONS[i + 1:]:
+            d = float(np.max(np.abs(theta[a] - theta[b])))
+            assert d > 1e-3, f"{a} and {b} differ by only {d:.3e} rad"
+
+
+def test_fmpy_validates_and_reads_every_ssd(ssp_dir):
+    """fmpy's SSP reader validates each SSD against the SSP 1.0 schema (SystemStructureDescription.xsd
+    and the schemas it imports) and reads the configuration's parameters."""
+    from fmpy.ssp.ssd import read_ssd
+
+    for configuration in CONFIGURATIONS:
+        # fmpy reads the SystemStructure.ssd of an archive only: one archive per SSD.
+        archive = ssp_dir.parent / f"fmpy_{configuration}.ssp"
+        with zipfile.ZipFile(archive, "w") as z:
+            z.write(ssp_dir / ssd_entry(configuration), "SystemStructure.ssd")
+        ssd = read_ssd(str(archive), validate=True)
+        assert ssd.version == "1.0" and ssd.system.name == configuration
+        values = {}
+        for component in ssd.system.elements:
+            (binding,) = component.parameterBindings
+            (parameter_set,) = binding.parameterValues
+            assert parameter_set.name == configuration
+            values.update({f"{component.name}.{p.name}": p.value for p in parameter_set.parameters})
+        modes = modes_of(configuration)
+        assert values == {"controller.q_mode": str(modes["controller.q_mode"]),
+                          "plant.model": str(modes["plant.model"]), "plant.theta0": repr(THETA0),
+                          "plant.tau_ext": repr(TAU_EXT)}, values
+
+
+def test_fmpy_simulate_ssp_stops_at_an_unconnected_input(ssp_archive):
+    """fmpy 0.3.32's `simulate_ssp` looks up a connection for every declared input connector and
+    fails on the controller's `theta_ref` and the plant's `tau_ext`, which the closed loop leaves
+    unconnected on purpose (it also ignores the SSD's parameter bindings, applying only a set its
+    caller passes). This pins the failure, so that a fixed fmpy is noticed."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    with pytest.raises(UnboundLocalError, match="start_p"):
+        simulate_ssp(str(ssp_archive), stop_time=0.01, step_size=H)
