@@ -131,6 +131,10 @@ pub enum SspError {
     /// `SystemStructure.ssd`; or the archive has no such entry.
     #[error("{path}: {message}")]
     NotFound { path: String, message: String },
+    /// An archive cannot be written as asked (two different entries of one name, a binding
+    /// source that leaves the archive).
+    #[error("{path}: {message}")]
+    Archive { path: String, message: String },
     /// The text is not well-formed XML, or a prefix is not bound.
     #[error("{file} line {line}: not well-formed XML: {message}")]
     Xml {

@@ -746,3 +746,26 @@ fn precedence_survives_the_file() {
         vec![Parameter::real("theta0", 0.05)]
     );
 }
+
+#[test]
+fn an_archive_refuses_two_different_entries_of_one_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let archive = dir.path().join("twice.ssp");
+    let ssd = sample();
+    let mut other = sample();
+    other.system.components[0].parameter_bindings[1]
+        .parameter_set
+        .parameters
+        .clear();
+    // Both SSDs bind sets/slow.ssv, with different sets.
+    let e = write_archive(&archive, &[(DEFAULT_SSD, &ssd), ("b.ssd", &other)], &[]).unwrap_err();
+    assert!(matches!(e, SspError::Archive { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .ends_with("two different entries are named sets/slow.ssv"),
+        "{e}"
+    );
+    // The same set twice is one entry.
+    write_archive(&archive, &[(DEFAULT_SSD, &ssd), ("b.ssd", &ssd)], &[]).unwrap();
+    assert_eq!(open_in_archive(&archive, "b.ssd").unwrap().ssd, ssd);
+}

@@ -323,7 +323,7 @@ pub fn write_archive(
 ) -> Result<(), SspError> {
     let label = path.display().to_string();
     let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
-    let invalid = |message: String| SspError::NotFound {
+    let invalid = |message: String| SspError::Archive {
         path: label.clone(),
         message,
     };
