@@ -578,7 +578,13 @@ fn a_bogus_component_environment_is_reported_as_unattributed() {
     let dir = tempfile::tempdir().unwrap();
     let so = support::compile(dir.path(), "bogus_env_bin", &["LOG_ENV_IS_COMPONENT"]);
     let fmu = dir.path().join("bogus_env.fmu");
-    support::pack(&fmu, &support::xml(support::GUID, "fake"), Some(&so), "fake", &[]);
+    support::pack(
+        &fmu,
+        &support::xml(support::GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
     let o = harness(
         &["simulate", fmu.to_str().unwrap(), "--output", "b.csv"],
         dir.path(),
