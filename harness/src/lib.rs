@@ -6,15 +6,24 @@
 //! - [`loader`] unpacks an .fmu, reads and checks its model description, dlopens the binary
 //!   and wraps instances in a safe type. All `unsafe` code of the crate is there; the other
 //!   modules forbid it.
-//! - [`master`] runs fixed-step Gauss-Seidel or Jacobi over a small [`master::Slave`] trait,
-//!   with the FMI 2.0 failure policy; it knows nothing of FMUs, files or names.
-//! - [`scenario`] reads TOML scenario files and resolves `instance.variable` names against
-//!   model descriptions.
-//! - [`signal`] evaluates stimuli and CSV tables; [`recorder`] streams CSV results.
+//! - [`system`] is the one resolved description of a co-simulation: instances, ports (value
+//!   references and types), connections, start values, stimuli, records, experiment. It is
+//!   checked in one place, [`system::System::validate`].
+//! - [`scenario`] is the TOML front-end: it reads system files (serde, both ways), resolves
+//!   `instance.variable` names against model descriptions into a [`system::System`], and
+//!   writes a system back as a file that runs identically.
+//! - [`master`] runs a [`system::System`] with fixed-step Gauss-Seidel or Jacobi over a small
+//!   [`master::Slave`] trait, with the FMI 2.0 failure policy, limits and cancellation; it
+//!   knows nothing of FMUs or files.
+//! - [`sink`] receives the rows: [`sink::CsvSink`] streams CSV ([`recorder`] formats it),
+//!   [`sink::MemorySink`] keeps a preallocated [`sink::Recording`].
+//! - [`runtime`] is the in-memory run API: FMUs loaded once ([`runtime::FmuCache`]),
+//!   instantiated per run ([`runtime::Simulation`]), rows to a sink.
+//! - [`signal`] evaluates stimuli and CSV tables.
 //! - [`metrics`] computes typed measurements (compliance, extremes, stability, RMS) from a
 //!   run's recorded values.
-//! - [`app`] joins them into the commands of the `harness` binary, whose `main` only parses
-//!   the command line and maps errors to exit codes.
+//! - [`app`] is the commands of the `harness` binary (`run`, `simulate`, `info`), whose
+//!   `main` only parses the command line and maps errors to exit codes.
 //!
 //! Only linux64 binaries are supported: it is the one platform this project can build and
 //! test.
@@ -29,6 +38,12 @@ pub mod metrics;
 #[forbid(unsafe_code)]
 pub mod recorder;
 #[forbid(unsafe_code)]
+pub mod runtime;
+#[forbid(unsafe_code)]
 pub mod scenario;
 #[forbid(unsafe_code)]
 pub mod signal;
+#[forbid(unsafe_code)]
+pub mod sink;
+#[forbid(unsafe_code)]
+pub mod system;

@@ -7,7 +7,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use harness::app::{self, LogOptions, RunOptions, SimulateOptions};
-use harness::scenario::{Algorithm, Overrides};
+use harness::runtime::Limits;
+use harness::scenario::Overrides;
+use harness::system::Algorithm;
 
 #[derive(Parser)]
 #[command(name = "harness", version, about = "FMI 2.0 co-simulation master")]
@@ -20,6 +22,28 @@ struct Cli {
 enum AlgorithmArg {
     GaussSeidel,
     Jacobi,
+}
+
+/// The limits of a run, refused before it starts when it would exceed one.
+#[derive(clap::Args)]
+struct LimitArgs {
+    /// Refuse a run of more steps.
+    #[arg(long, default_value_t = harness::master::DEFAULT_MAX_STEPS)]
+    max_steps: u64,
+    /// Refuse a run whose CSV output could exceed this many bytes (estimated from rows x
+    /// columns x 25 bytes, the longest text of one value).
+    #[arg(long, default_value_t = harness::sink::DEFAULT_MAX_CSV_BYTES)]
+    max_output_bytes: u64,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Limits {
+        Limits {
+            max_steps: self.max_steps,
+            max_csv_bytes: self.max_output_bytes,
+            ..Limits::default()
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -45,6 +69,11 @@ enum Command {
         /// Turn the FMUs' debug logging on and echo every log line.
         #[arg(long)]
         debug_logging: bool,
+        /// Record every N-th step (the first and the last row always).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        record_every: u64,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Simulate one FMU the way `fmpy simulate` does.
     Simulate {
@@ -67,6 +96,8 @@ enum Command {
         output: Option<PathBuf>,
         #[arg(long)]
         debug_logging: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
 }
 
@@ -85,8 +116,12 @@ fn main() -> ExitCode {
             algorithm,
             output,
             debug_logging,
+            record_every,
+            limits,
         } => {
             let options = RunOptions {
+                record_every,
+                limits: limits.limits(),
                 overrides: Overrides {
                     sets,
                     stop: stop_time,
@@ -112,8 +147,10 @@ fn main() -> ExitCode {
             step,
             output,
             debug_logging,
+            limits,
         } => {
             let options = SimulateOptions {
+                limits: limits.limits(),
                 input_file,
                 start_values,
                 start_time,

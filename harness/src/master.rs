@@ -1,9 +1,9 @@
 //! The co-simulation master: fixed-step Gauss-Seidel and Jacobi over a small [`Slave`] trait.
 //!
-//! The master knows nothing about archives, XML, scenario files or CSV: it gets slaves, a
-//! [`Setup`] of value references and signals, and an [`Observer`] for the rows. That keeps it
-//! testable with in-memory fakes, which is where the ordering, the time grid and the failure
-//! policy are pinned down.
+//! The master knows nothing about archives, XML, system files or CSV: it gets slaves, a
+//! resolved [`System`] (value references, types, signals), a [`Grid`] and a [`Sink`] for the
+//! rows. That keeps it testable with in-memory fakes, which is where the ordering, the time
+//! grid and the failure policy are pinned down.
 //!
 //! Time grid. Communication points come from an integer step counter, `t_k = t_0 + k H`,
 //! never from a running sum (which drifts by `k` roundings), and every step is called with the
@@ -20,6 +20,14 @@
 //! - Jacobi: all connected outputs are read at `t_k` first, then every slave steps: each
 //!   coupling is delayed by one step.
 //!
+//! Recording. The row at `t_0`, then the row after every `record_every`-th step, and always
+//! the row at the last communication point of a run that reaches its end.
+//!
+//! Before anything is called, [`prepare`] validates the system, looks for an algebraic loop,
+//! counts steps and rows and refuses a run beyond [`Control::max_steps`] or beyond the sink's
+//! own limit. Between two steps the master looks at [`Control::cancel`]: a cancelled run
+//! terminates its slaves and returns with [`End::Cancelled`], its rows so far recorded.
+//!
 //! Failures, as FMI 2.0 allows a master to react:
 //! - fmi2Discard: if the slave reports `fmi2Terminated = true`, the run ends cleanly at its
 //!   `fmi2LastSuccessfulTime` (results up to there, a warning, success); otherwise it fails.
@@ -28,52 +36,17 @@
 //! - fmi2Fatal: nothing more is called on any instance of the same FMU, not even
 //!   fmi2FreeInstance; the others are terminated and freed.
 //!
-//! In every case rows already given to the observer stay written, and the error names the
-//! slave, the call, the time and the slave's last log lines.
+//! In every case rows already given to the sink stay there, and the error names the slave,
+//! the call, the time and the slave's last log lines.
 
-use std::collections::HashMap;
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The base type of a port, as the fmi2Get/Set functions see it (Enumeration is Integer).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ValueType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
+use crate::sink::{LimitExceeded, Sink, SinkError};
+use crate::system::{Algorithm, Dependencies, Phase, Port, System, SystemError, Value, ValueType};
 
-/// A value of one port.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-impl Value {
-    /// The type of this value.
-    pub fn value_type(&self) -> ValueType {
-        match self {
-            Value::Real(_) => ValueType::Real,
-            Value::Integer(_) => ValueType::Integer,
-            Value::Boolean(_) => ValueType::Boolean,
-            Value::String(_) => ValueType::String,
-        }
-    }
-}
-
-impl fmt::Display for ValueType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ValueType::Real => "Real",
-            ValueType::Integer => "Integer",
-            ValueType::Boolean => "Boolean",
-            ValueType::String => "String",
-        })
-    }
-}
+/// The default limit of steps of one run.
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000_000;
 
 /// How a slave call failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -138,72 +111,6 @@ pub trait Slave {
     fn recent_log(&self) -> Vec<String>;
 }
 
-/// One variable of one slave.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Port {
-    /// Index into the slave slice.
-    pub slave: usize,
-    pub vr: u32,
-    pub ty: ValueType,
-    /// `instance.variable`, for messages.
-    pub name: String,
-}
-
-/// An output driving an input.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Connection {
-    pub from: Port,
-    pub to: Port,
-}
-
-/// When a start value is set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    /// After fmi2SetupExperiment, before fmi2EnterInitializationMode.
-    Instantiated,
-    /// Inside initialisation mode (variables settable only there).
-    Initialization,
-}
-
-/// A value set once, before the first step.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StartValue {
-    pub port: Port,
-    pub value: Value,
-    pub phase: Phase,
-}
-
-/// An input driven by a signal of time, set at `t_0` before fmi2ExitInitializationMode and at
-/// each `t_k` before the step from `t_k`. The signal's value is converted to the port's type:
-/// Integer truncates toward zero (as numpy's cast does), Boolean is `value != 0`.
-pub struct Drive {
-    pub port: Port,
-    pub signal: Box<dyn Fn(f64) -> f64>,
-}
-
-/// The inputs an output depends on directly (ModelStructure `dependencies`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Dependencies {
-    /// Attribute omitted: the output may depend on every input.
-    All,
-    /// Value references of the inputs it depends on (empty: no direct feedthrough).
-    Inputs(Vec<u32>),
-}
-
-/// Direct feedthrough of one output of a slave.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Feedthrough {
-    pub output: u32,
-    pub dependencies: Dependencies,
-}
-
-/// The master algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Algorithm {
-    GaussSeidel,
-    Jacobi,
-}
-
 /// The communication points.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Grid {
@@ -221,32 +128,25 @@ pub enum Grid {
     },
 }
 
-/// Everything the master needs besides the slaves.
-pub struct Setup {
-    pub start: f64,
-    /// Passed to fmi2SetupExperiment as the stop time.
-    pub stop: f64,
-    pub tolerance: Option<f64>,
-    pub grid: Grid,
-    pub algorithm: Algorithm,
-    /// Execution order: a permutation of the slave indices.
-    pub order: Vec<usize>,
-    /// For each slave, the FMU it was instantiated from: after fmi2Fatal nothing more is
-    /// called on any slave of the same group.
-    pub groups: Vec<usize>,
-    pub start_values: Vec<StartValue>,
-    pub connections: Vec<Connection>,
-    pub drives: Vec<Drive>,
-    pub records: Vec<Port>,
-    /// For each slave, the direct feedthrough of its outputs; an output not listed is taken
-    /// to depend on every input.
-    pub feedthrough: Vec<Vec<Feedthrough>>,
+/// How a run is driven, besides the system.
+#[derive(Debug, Clone, Copy)]
+pub struct Control<'c> {
+    /// Record the row after every this many steps (at least 1).
+    pub record_every: u64,
+    /// Refuse a run of more steps.
+    pub max_steps: u64,
+    /// Checked between steps: when it is set the run stops.
+    pub cancel: Option<&'c AtomicBool>,
 }
 
-/// Receives one row per communication point.
-pub trait Observer {
-    /// `values` are the record ports' values, in the order of [`Setup::records`].
-    fn observe(&mut self, time: f64, values: &[Value]) -> Result<(), String>;
+impl Default for Control<'_> {
+    fn default() -> Self {
+        Control {
+            record_every: 1,
+            max_steps: DEFAULT_MAX_STEPS,
+            cancel: None,
+        }
+    }
 }
 
 /// A run that ended early because a slave discarded a step and asked to terminate.
@@ -260,13 +160,27 @@ pub struct EarlyEnd {
     pub log: Vec<String>,
 }
 
-/// A run that went to its end (possibly early, see [`EarlyEnd`]).
+/// How a run that did not fail ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// At the end of its grid.
+    Completed,
+    /// Early, because a slave discarded a step and asked to terminate.
+    Discarded(EarlyEnd),
+    /// Early, because the cancel flag was set; `time` is the communication point reached.
+    Cancelled { time: f64 },
+}
+
+/// A run that went to its end (possibly early, see [`End`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
+    /// Steps completed.
     pub steps: u64,
+    /// Rows given to the sink.
+    pub rows: u64,
     /// Time of the last recorded row.
     pub end_time: f64,
-    pub early_end: Option<EarlyEnd>,
+    pub end: End,
     /// Problems met while terminating and freeing.
     pub warnings: Vec<String>,
 }
@@ -305,14 +219,24 @@ impl fmt::Display for FailureReport {
 /// Why a run did not complete.
 #[derive(Debug, thiserror::Error)]
 pub enum MasterError {
-    #[error("invalid setup: {0}")]
+    #[error("invalid system: {0}")]
+    System(#[from] SystemError),
+    #[error("{0}")]
     Setup(String),
-    #[error("algebraic loop under Gauss-Seidel: {cycle}; these outputs declare direct feedthrough (ModelStructure dependencies, an omitted attribute means all inputs): use the Jacobi algorithm or break the loop")]
+    #[error("algebraic loop under Gauss-Seidel: {cycle}; these outputs declare direct feedthrough (ModelStructure dependencies, an omitted attribute means all inputs): use the Jacobi algorithm, break the loop, or list the outputs that depend on no input within a step in the [[fmu]] key no_feedthrough")]
     AlgebraicLoop { cycle: String },
+    #[error(transparent)]
+    Limit(#[from] LimitExceeded),
     #[error("{0}")]
     Slave(Box<FailureReport>),
-    #[error("writing results at t = {time}: {message}")]
-    Observer { time: f64, message: String },
+    #[error("recording at t = {time}: {source}")]
+    Sink {
+        time: f64,
+        #[source]
+        source: SinkError,
+    },
+    #[error("before the run: {0}")]
+    SinkCheck(SinkError),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -324,129 +248,153 @@ enum Life {
     Abandoned,
 }
 
-/// Runs the co-simulation to the end of the grid.
-pub fn run(
-    slaves: &mut [Box<dyn Slave + '_>],
-    setup: &Setup,
-    observer: &mut dyn Observer,
-) -> Result<Outcome, MasterError> {
-    check(slaves.len(), setup)?;
-    if setup.algorithm == Algorithm::GaussSeidel {
-        if let Some(cycle) = find_algebraic_loop(setup) {
+/// A run that passed every check, with its size known: what [`prepare`] returns.
+pub struct Prepared<'a> {
+    system: &'a System,
+    grid: &'a Grid,
+    control: Control<'a>,
+    steps: u64,
+    rows: u64,
+}
+
+impl Prepared<'_> {
+    /// Steps the run will make (for the fmpy grid, an upper bound).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Rows the run will record at most.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Runs the co-simulation on `slaves` (one per instance of the system, instantiated).
+    pub fn run(
+        &self,
+        slaves: &mut [Box<dyn Slave + '_>],
+        sink: &mut dyn Sink,
+    ) -> Result<Outcome, MasterError> {
+        if slaves.len() != self.system.instances.len() {
+            return Err(MasterError::Setup(format!(
+                "{} slaves for {} instances",
+                slaves.len(),
+                self.system.instances.len()
+            )));
+        }
+        sink.begin(&self.system.records, self.rows)
+            .map_err(|source| MasterError::Sink {
+                time: self.system.experiment.start,
+                source,
+            })?;
+        let mut master = Master {
+            life: vec![Life::Instantiated; slaves.len()],
+            slaves,
+            system: self.system,
+            grid: self.grid,
+            control: self.control,
+            values: self
+                .system
+                .records
+                .iter()
+                .map(|p| Value::zero(p.ty))
+                .collect(),
+            last_recorded: None,
+            steps: 0,
+            rows: 0,
+        };
+        master.execute(sink)
+    }
+}
+
+/// Checks everything that can be checked before a slave is called: the system
+/// ([`System::validate`]), the grid, an algebraic loop under Gauss-Seidel, the number of steps
+/// against [`Control::max_steps`], and the rows against the sink's limit ([`Sink::check`]).
+pub fn prepare<'a>(
+    system: &'a System,
+    grid: &'a Grid,
+    control: Control<'a>,
+    sink: &dyn Sink,
+) -> Result<Prepared<'a>, MasterError> {
+    system.validate()?;
+    if control.record_every == 0 {
+        return Err(MasterError::Setup(
+            "record every 0 steps: it must be at least 1".into(),
+        ));
+    }
+    let steps = match grid {
+        Grid::Fixed { step, steps } => {
+            if !(step.is_finite() && *step > 0.0) {
+                return Err(MasterError::Setup(format!(
+                    "step {step} must be finite and > 0"
+                )));
+            }
+            *steps
+        }
+        Grid::Fmpy {
+            interval,
+            stop,
+            events,
+            ..
+        } => {
+            if !(interval.is_finite() && *interval > 0.0) {
+                return Err(MasterError::Setup(format!(
+                    "output interval {interval} must be finite and > 0"
+                )));
+            }
+            let regular = ((stop - system.experiment.start) / interval)
+                .ceil()
+                .max(0.0);
+            // `as` saturates: an absurd count is refused by the limit below.
+            (regular as u64).saturating_add(events.len() as u64)
+        }
+    };
+    if steps > control.max_steps {
+        return Err(LimitExceeded {
+            quantity: "steps".into(),
+            needed: steps,
+            limit: control.max_steps,
+            option: "--max-steps",
+            field: "Limits::max_steps",
+        }
+        .into());
+    }
+    if system.algorithm == Algorithm::GaussSeidel {
+        if let Some(cycle) = find_algebraic_loop(system) {
             return Err(MasterError::AlgebraicLoop { cycle });
         }
     }
-    let mut master = Master {
-        slaves,
-        setup,
-        life: Vec::new(),
-        values: setup.records.iter().map(|p| zero_value(p.ty)).collect(),
-        last_recorded: None,
-        steps: 0,
-    };
-    master.life = vec![Life::Instantiated; master.slaves.len()];
-    master.execute(observer)
+    // The row at t_0, every record_every-th step, the last point, and (fmpy grid) the row at
+    // the last successful time of a terminating discard.
+    let rows = (steps / control.record_every).saturating_add(3);
+    sink.check(&system.records, rows)
+        .map_err(MasterError::SinkCheck)?;
+    Ok(Prepared {
+        system,
+        grid,
+        control,
+        steps,
+        rows,
+    })
 }
 
-/// Checks indices, types and that no input is driven twice.
-fn check(n: usize, setup: &Setup) -> Result<(), MasterError> {
-    let bad = |m: String| Err(MasterError::Setup(m));
-    let mut seen = vec![false; n];
-    for &i in &setup.order {
-        if i >= n || seen[i] {
-            return bad(format!(
-                "order {:?} is not a permutation of 0..{n}",
-                setup.order
-            ));
-        }
-        seen[i] = true;
-    }
-    if setup.order.len() != n {
-        return bad(format!(
-            "order {:?} is not a permutation of 0..{n}",
-            setup.order
-        ));
-    }
-    if setup.groups.len() != n || setup.feedthrough.len() != n {
-        return bad(format!(
-            "groups and feedthrough need one entry per slave ({n})"
-        ));
-    }
-    let ports = setup
-        .connections
-        .iter()
-        .flat_map(|c| [&c.from, &c.to])
-        .chain(setup.drives.iter().map(|d| &d.port))
-        .chain(setup.records.iter())
-        .chain(setup.start_values.iter().map(|s| &s.port));
-    for p in ports {
-        if p.slave >= n {
-            return bad(format!("{} refers to slave {} of {n}", p.name, p.slave));
-        }
-    }
-    for c in &setup.connections {
-        if c.from.ty != c.to.ty {
-            return bad(format!(
-                "{} ({}) cannot drive {} ({})",
-                c.from.name, c.from.ty, c.to.name, c.to.ty
-            ));
-        }
-    }
-    for d in &setup.drives {
-        if d.port.ty == ValueType::String {
-            return bad(format!(
-                "{}: a String input cannot follow a signal",
-                d.port.name
-            ));
-        }
-    }
-    for s in &setup.start_values {
-        if s.value.value_type() != s.port.ty {
-            return bad(format!(
-                "{}: a {} value for a {} variable",
-                s.port.name,
-                s.value.value_type(),
-                s.port.ty
-            ));
-        }
-    }
-    let mut driven: HashMap<(usize, u32), &str> = HashMap::new();
-    let targets = setup
-        .connections
-        .iter()
-        .map(|c| (&c.to, c.from.name.as_str()))
-        .chain(setup.drives.iter().map(|d| (&d.port, "a stimulus")));
-    for (port, by) in targets {
-        if let Some(first) = driven.insert((port.slave, port.vr), by) {
-            return bad(format!(
-                "{} is driven twice (by {first} and by {by})",
-                port.name
-            ));
-        }
-    }
-    if !(setup.start.is_finite() && setup.stop.is_finite()) {
-        return bad(format!(
-            "start {} and stop {} must be finite",
-            setup.start, setup.stop
-        ));
-    }
-    match &setup.grid {
-        Grid::Fixed { step, .. } if !(step.is_finite() && *step > 0.0) => {
-            bad(format!("step {step} must be finite and > 0"))
-        }
-        Grid::Fmpy { interval, .. } if !(interval.is_finite() && *interval > 0.0) => {
-            bad(format!("output interval {interval} must be finite and > 0"))
-        }
-        _ => Ok(()),
-    }
+/// Checks ([`prepare`]) and runs the co-simulation to the end of the grid.
+pub fn run(
+    slaves: &mut [Box<dyn Slave + '_>],
+    system: &System,
+    grid: &Grid,
+    control: Control<'_>,
+    sink: &mut dyn Sink,
+) -> Result<Outcome, MasterError> {
+    prepare(system, grid, control, sink)?.run(slaves, sink)
 }
 
 /// Looks for a cycle of connections through outputs with direct feedthrough. Nodes are the
 /// connected outputs; an edge `a -> b` means `a` drives an input of `b`'s slave that `b`
 /// depends on directly. Returns the cycle as text, e.g. `a.y -> b.u, b.z -> a.u`.
-pub fn find_algebraic_loop(setup: &Setup) -> Option<String> {
+pub fn find_algebraic_loop(system: &System) -> Option<String> {
     let depends = |slave: usize, output: u32, input: u32| -> bool {
-        match setup.feedthrough[slave]
+        match system.instances[slave]
+            .feedthrough
             .iter()
             .find(|f| f.output == output)
             .map(|f| &f.dependencies)
@@ -455,7 +403,7 @@ pub fn find_algebraic_loop(setup: &Setup) -> Option<String> {
             Some(Dependencies::Inputs(inputs)) => inputs.contains(&input),
         }
     };
-    let conns = &setup.connections;
+    let conns = &system.connections;
     // edges[i]: the connections j whose source output depends on the input that i drives.
     let edges: Vec<Vec<usize>> = conns
         .iter()
@@ -464,7 +412,8 @@ pub fn find_algebraic_loop(setup: &Setup) -> Option<String> {
                 .iter()
                 .enumerate()
                 .filter(|(_, cj)| {
-                    cj.from.slave == ci.to.slave && depends(cj.from.slave, cj.from.vr, ci.to.vr)
+                    cj.from.instance == ci.to.instance
+                        && depends(cj.from.instance, cj.from.vr, ci.to.vr)
                 })
                 .map(|(j, _)| j)
                 .collect()
@@ -518,15 +467,6 @@ fn join_message(first: &str, second: &str) -> String {
         second.trim().to_string()
     } else {
         format!("{first}; {}", second.trim())
-    }
-}
-
-fn zero_value(ty: ValueType) -> Value {
-    match ty {
-        ValueType::Real => Value::Real(0.0),
-        ValueType::Integer => Value::Integer(0),
-        ValueType::Boolean => Value::Boolean(false),
-        ValueType::String => Value::String(String::new()),
     }
 }
 
@@ -650,90 +590,113 @@ impl Steps<'_> {
 
 struct Master<'s, 'a> {
     slaves: &'s mut [Box<dyn Slave + 'a>],
-    setup: &'s Setup,
+    system: &'s System,
+    grid: &'s Grid,
+    control: Control<'s>,
     life: Vec<Life>,
     values: Vec<Value>,
     last_recorded: Option<f64>,
     steps: u64,
+    rows: u64,
 }
 
 impl Master<'_, '_> {
-    fn execute(&mut self, observer: &mut dyn Observer) -> Result<Outcome, MasterError> {
-        let setup = self.setup;
-        let t0 = setup.start;
-        for &i in &setup.order {
-            let r = self.slaves[i].setup_experiment(setup.tolerance, t0, Some(setup.stop));
+    fn execute(&mut self, sink: &mut dyn Sink) -> Result<Outcome, MasterError> {
+        let system = self.system;
+        let experiment = &system.experiment;
+        let t0 = experiment.start;
+        for &i in &system.order {
+            let r =
+                self.slaves[i].setup_experiment(experiment.tolerance, t0, Some(experiment.stop));
             self.check_call(i, "fmi2SetupExperiment", t0, r)?;
         }
         self.apply_start_values(Phase::Instantiated)?;
-        for &i in &setup.order {
+        for &i in &system.order {
             let r = self.slaves[i].enter_initialization_mode();
             self.check_call(i, "fmi2EnterInitializationMode", t0, r)?;
             self.life[i] = Life::Initializing;
         }
         self.apply_start_values(Phase::Initialization)?;
         self.initial_exchange(t0)?;
-        for &i in &setup.order {
+        for &i in &system.order {
             let r = self.slaves[i].exit_initialization_mode();
             self.check_call(i, "fmi2ExitInitializationMode", t0, r)?;
             self.life[i] = Life::Stepping;
         }
-        self.record(t0, observer)?;
+        self.record(t0, sink)?;
 
+        let every = self.control.record_every;
         let mut steps = Steps {
-            grid: &setup.grid,
+            grid: self.grid,
             start: t0,
             k: 0,
             time: t0,
             regular: 0,
         };
-        let mut jacobi_buffer: Vec<Value> = setup
+        let mut jacobi_buffer: Vec<Value> = system
             .connections
             .iter()
-            .map(|c| zero_value(c.from.ty))
+            .map(|c| Value::zero(c.from.ty))
             .collect();
         while let Some((t, h, next)) = steps.next_step() {
-            if setup.algorithm == Algorithm::Jacobi {
-                for (c, slot) in setup.connections.iter().zip(jacobi_buffer.iter_mut()) {
-                    let r = get(&mut *self.slaves[c.from.slave], &c.from, slot);
-                    self.check_call(c.from.slave, "fmi2Get", t, r)?;
+            if self
+                .control
+                .cancel
+                .is_some_and(|flag| flag.load(Ordering::Relaxed))
+            {
+                let warnings = self.shutdown();
+                return Ok(Outcome {
+                    steps: self.steps,
+                    rows: self.rows,
+                    end_time: self.last_recorded.unwrap_or(t0),
+                    end: End::Cancelled { time: t },
+                    warnings,
+                });
+            }
+            if system.algorithm == Algorithm::Jacobi {
+                for (c, slot) in system.connections.iter().zip(jacobi_buffer.iter_mut()) {
+                    let r = get(&mut *self.slaves[c.from.instance], &c.from, slot);
+                    self.check_call(c.from.instance, "fmi2Get", t, r)?;
                 }
-                for (c, value) in setup.connections.iter().zip(&jacobi_buffer) {
-                    let r = set(&mut *self.slaves[c.to.slave], &c.to, value);
-                    self.check_call(c.to.slave, "fmi2Set", t, r)?;
+                for (c, value) in system.connections.iter().zip(&jacobi_buffer) {
+                    let r = set(&mut *self.slaves[c.to.instance], &c.to, value);
+                    self.check_call(c.to.instance, "fmi2Set", t, r)?;
                 }
             }
-            for &i in &setup.order {
-                if setup.algorithm == Algorithm::GaussSeidel {
+            for &i in &system.order {
+                if system.algorithm == Algorithm::GaussSeidel {
                     self.exchange_into(i, t)?;
                 }
                 self.drive(i, t)?;
                 match self.slaves[i].do_step(t, h) {
                     Ok(()) => {}
                     Err(f) if f.kind == FailureKind::Discard => {
-                        return self.discarded(i, t, f, observer);
+                        return self.discarded(i, t, f, sink);
                     }
                     Err(f) => return Err(self.fail(i, "fmi2DoStep", t, f)),
                 }
             }
             steps.advance(next);
             self.steps = steps.k;
-            self.record(next, observer)?;
+            if steps.k.is_multiple_of(every) || steps.next_step().is_none() {
+                self.record(next, sink)?;
+            }
         }
         let warnings = self.shutdown();
         Ok(Outcome {
             steps: self.steps,
+            rows: self.rows,
             end_time: self.last_recorded.unwrap_or(t0),
-            early_end: None,
+            end: End::Completed,
             warnings,
         })
     }
 
     fn apply_start_values(&mut self, phase: Phase) -> Result<(), MasterError> {
-        let t0 = self.setup.start;
-        for s in self.setup.start_values.iter().filter(|s| s.phase == phase) {
-            let r = set(&mut *self.slaves[s.port.slave], &s.port, &s.value);
-            self.check_call(s.port.slave, "fmi2Set (start value)", t0, r)?;
+        let t0 = self.system.experiment.start;
+        for s in self.system.start_values.iter().filter(|s| s.phase == phase) {
+            let r = set(&mut *self.slaves[s.port.instance], &s.port, &s.value);
+            self.check_call(s.port.instance, "fmi2Set (start value)", t0, r)?;
         }
         Ok(())
     }
@@ -742,19 +705,19 @@ impl Master<'_, '_> {
     /// nothing changes (at most one pass per slave plus one): inside initialisation mode an
     /// output may depend on inputs, so one pass in execution order could leave a stale value.
     fn initial_exchange(&mut self, t0: f64) -> Result<(), MasterError> {
-        for &i in &self.setup.order {
+        for &i in &self.system.order {
             self.drive(i, t0)?;
         }
-        let mut last: Vec<Option<Value>> = vec![None; self.setup.connections.len()];
+        let mut last: Vec<Option<Value>> = vec![None; self.system.connections.len()];
         for _ in 0..=self.slaves.len() {
             let mut changed = false;
-            for (c, previous) in self.setup.connections.iter().zip(last.iter_mut()) {
-                let mut v = zero_value(c.from.ty);
-                let r = get(&mut *self.slaves[c.from.slave], &c.from, &mut v);
-                self.check_call(c.from.slave, "fmi2Get (initial output)", t0, r)?;
+            for (c, previous) in self.system.connections.iter().zip(last.iter_mut()) {
+                let mut v = Value::zero(c.from.ty);
+                let r = get(&mut *self.slaves[c.from.instance], &c.from, &mut v);
+                self.check_call(c.from.instance, "fmi2Get (initial output)", t0, r)?;
                 if previous.as_ref() != Some(&v) {
-                    let r = set(&mut *self.slaves[c.to.slave], &c.to, &v);
-                    self.check_call(c.to.slave, "fmi2Set (initial input)", t0, r)?;
+                    let r = set(&mut *self.slaves[c.to.instance], &c.to, &v);
+                    self.check_call(c.to.instance, "fmi2Set (initial input)", t0, r)?;
                     *previous = Some(v);
                     changed = true;
                 }
@@ -768,10 +731,15 @@ impl Master<'_, '_> {
 
     /// Gauss-Seidel: sets the connected inputs of slave `i` from the sources' current outputs.
     fn exchange_into(&mut self, i: usize, t: f64) -> Result<(), MasterError> {
-        for c in self.setup.connections.iter().filter(|c| c.to.slave == i) {
-            let mut v = zero_value(c.from.ty);
-            let r = get(&mut *self.slaves[c.from.slave], &c.from, &mut v);
-            self.check_call(c.from.slave, "fmi2Get", t, r)?;
+        for c in self
+            .system
+            .connections
+            .iter()
+            .filter(|c| c.to.instance == i)
+        {
+            let mut v = Value::zero(c.from.ty);
+            let r = get(&mut *self.slaves[c.from.instance], &c.from, &mut v);
+            self.check_call(c.from.instance, "fmi2Get", t, r)?;
             let r = set(&mut *self.slaves[i], &c.to, &v);
             self.check_call(i, "fmi2Set", t, r)?;
         }
@@ -780,24 +748,25 @@ impl Master<'_, '_> {
 
     /// Sets the signal-driven inputs of slave `i` at time `t`.
     fn drive(&mut self, i: usize, t: f64) -> Result<(), MasterError> {
-        for d in self.setup.drives.iter().filter(|d| d.port.slave == i) {
-            let v = signal_value(d.port.ty, (d.signal)(t));
+        for d in self.system.stimuli.iter().filter(|d| d.port.instance == i) {
+            let v = signal_value(d.port.ty, d.signal.value(t));
             let r = set(&mut *self.slaves[i], &d.port, &v);
             self.check_call(i, "fmi2Set (stimulus)", t, r)?;
         }
         Ok(())
     }
 
-    fn record(&mut self, t: f64, observer: &mut dyn Observer) -> Result<(), MasterError> {
-        for (p, slot) in self.setup.records.iter().zip(self.values.iter_mut()) {
-            if let Err(f) = get(&mut *self.slaves[p.slave], p, slot) {
-                return Err(self.fail(p.slave, "fmi2Get (record)", t, f));
+    fn record(&mut self, t: f64, sink: &mut dyn Sink) -> Result<(), MasterError> {
+        for (p, slot) in self.system.records.iter().zip(self.values.iter_mut()) {
+            if let Err(f) = get(&mut *self.slaves[p.instance], p, slot) {
+                return Err(self.fail(p.instance, "fmi2Get (record)", t, f));
             }
         }
-        if let Err(message) = observer.observe(t, &self.values) {
+        if let Err(source) = sink.row(t, &self.values) {
             let _ = self.shutdown();
-            return Err(MasterError::Observer { time: t, message });
+            return Err(MasterError::Sink { time: t, source });
         }
+        self.rows += 1;
         self.last_recorded = Some(t);
         Ok(())
     }
@@ -818,7 +787,7 @@ impl Master<'_, '_> {
         i: usize,
         t: f64,
         f: Failure,
-        observer: &mut dyn Observer,
+        sink: &mut dyn Sink,
     ) -> Result<Outcome, MasterError> {
         let terminated = self.slaves[i].terminated();
         match terminated {
@@ -829,13 +798,14 @@ impl Master<'_, '_> {
                 // so it is recorded as fmpy does; with several, the others may already be at
                 // t_{k+1} and the last consistent row is the one at t_k.
                 if self.slaves.len() == 1 && time > t {
-                    self.record(time, observer)?;
+                    self.record(time, sink)?;
                 }
                 let warnings = self.shutdown();
                 Ok(Outcome {
                     steps: self.steps,
+                    rows: self.rows,
                     end_time: self.last_recorded.unwrap_or(t),
-                    early_end: Some(EarlyEnd {
+                    end: End::Discarded(EarlyEnd {
                         slave: self.slaves[i].name().to_string(),
                         time,
                         step_start: t,
@@ -877,9 +847,9 @@ impl Master<'_, '_> {
         let slave = self.slaves[i].name().to_string();
         match f.kind {
             FailureKind::Fatal => {
-                let group = self.setup.groups[i];
+                let group = self.system.instances[i].fmu;
                 for j in 0..self.slaves.len() {
-                    if self.setup.groups[j] == group && self.life[j] != Life::Freed {
+                    if self.system.instances[j].fmu == group && self.life[j] != Life::Freed {
                         self.slaves[j].abandon();
                         self.life[j] = Life::Abandoned;
                     }
@@ -908,7 +878,7 @@ impl Master<'_, '_> {
     /// abandoned. Returns the problems met.
     fn shutdown(&mut self) -> Vec<String> {
         let mut warnings = Vec::new();
-        for &i in &self.setup.order {
+        for &i in &self.system.order {
             if self.life[i] == Life::Stepping {
                 if let Err(f) = self.slaves[i].terminate() {
                     warnings.push(format!(
@@ -918,9 +888,10 @@ impl Master<'_, '_> {
                         f.message
                     ));
                     if f.kind == FailureKind::Fatal {
-                        let group = self.setup.groups[i];
+                        let group = self.system.instances[i].fmu;
                         for j in 0..self.slaves.len() {
-                            if self.setup.groups[j] == group && self.life[j] != Life::Freed {
+                            if self.system.instances[j].fmu == group && self.life[j] != Life::Freed
+                            {
                                 self.slaves[j].abandon();
                                 self.life[j] = Life::Abandoned;
                             }
@@ -929,7 +900,7 @@ impl Master<'_, '_> {
                 }
             }
         }
-        for &i in &self.setup.order {
+        for &i in &self.system.order {
             if matches!(
                 self.life[i],
                 Life::Instantiated | Life::Initializing | Life::Stepping

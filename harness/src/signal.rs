@@ -9,51 +9,104 @@
 //! `harness simulate` must agree with `fmpy simulate` on the same input file.
 
 use std::f64::consts::PI;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
 
 /// An input stimulus, a function of time only.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// This one type is both the resolved signal and its serde form in a system file: it is
+/// tagged by `kind` (`constant`, `step`, `ramp`, `sine`, `chirp`, `table`), the keys are the
+/// field names, and a key marked "default" may be left out. A table names its CSV file; the
+/// samples are read when the system is resolved ([`TableSource`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Signal {
     /// `v(t) = value`.
     Constant { value: f64 },
-    /// `v(t) = before` for `t < time`, `after` from `time` on (see [`reached`]).
-    Step { time: f64, before: f64, after: f64 },
+    /// `v(t) = before` (default 0) for `t < time`, `after` from `time` on (see [`reached`]).
+    Step {
+        time: f64,
+        #[serde(default)]
+        before: f64,
+        after: f64,
+    },
     /// `v(t) = offset + height * clamp((t - start_time)/duration, 0, 1)`; a zero duration is a
-    /// step of `height` at `start_time`.
+    /// step of `height` at `start_time`. `start_time` and `offset` default to 0.
     Ramp {
+        #[serde(default)]
         start_time: f64,
         duration: f64,
         height: f64,
+        #[serde(default)]
         offset: f64,
     },
     /// `v(t) = offset + amplitude * sin(2 pi f (t - start_time) + phase)` from `start_time` on,
-    /// `offset` before.
+    /// `offset` before. `phase`, `offset` and `start_time` default to 0.
     Sine {
         amplitude: f64,
         frequency: f64,
+        #[serde(default)]
         phase: f64,
+        #[serde(default)]
         offset: f64,
+        #[serde(default)]
         start_time: f64,
     },
     /// Linear chirp: with `tau = t - start_time` and `k = (f1 - f0)/duration`,
     /// `phi(tau) = 2 pi (f0 tau + k tau^2 / 2)` for `tau <= duration`, then continued at `f1`
     /// (`phi(duration) + 2 pi f1 (tau - duration)`) so the phase stays continuous;
     /// `v(t) = offset + amplitude * sin(phi(tau) + phase)`, `offset` before `start_time`.
+    /// `phase`, `offset` and `start_time` default to 0.
     Chirp {
         amplitude: f64,
         f0: f64,
         f1: f64,
         duration: f64,
+        #[serde(default)]
         phase: f64,
+        #[serde(default)]
         offset: f64,
+        #[serde(default)]
         start_time: f64,
     },
-    /// A sampled table.
-    Table(Table),
+    /// A sampled table read from a CSV file.
+    Table(TableSource),
+}
+
+/// A table stimulus: where its samples come from, and (once read) the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableSource {
+    /// CSV with a first column `time`; relative to the system file in a file, absolute once
+    /// resolved.
+    pub file: PathBuf,
+    /// The column; default: the input's variable name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub column: Option<String>,
+    /// Default: linear for continuous Real inputs, hold otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interpolation: Option<Interpolation>,
+    /// The samples, read at resolution (never written to a file).
+    #[serde(skip)]
+    pub samples: Option<Table>,
+}
+
+impl TableSource {
+    /// A table already read: `file` and `column` say where it came from.
+    pub fn read(file: PathBuf, column: String, table: Table) -> TableSource {
+        TableSource {
+            file,
+            column: Some(column),
+            interpolation: Some(table.interpolation),
+            samples: Some(table),
+        }
+    }
 }
 
 /// How a [`Table`] is read between its samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Interpolation {
     /// Linear between samples (continuous Real inputs).
     Linear,
@@ -224,7 +277,13 @@ impl Signal {
                 }
                 Ok(())
             }
-            Signal::Table(table) => {
+            Signal::Table(source) => {
+                let Some(table) = &source.samples else {
+                    return bad(format!(
+                        "the table {} has not been read",
+                        source.file.display()
+                    ));
+                };
                 if table.times.is_empty() || table.times.len() != table.values.len() {
                     return bad(format!(
                         "a table needs as many values as times, and at least one ({} times, {} values)",
@@ -246,6 +305,45 @@ impl Signal {
                 Ok(())
             }
         }
+    }
+
+    /// Checks the parameters ([`Signal::validate`]) and that the signal stays finite over the
+    /// run `[t0, tn]`: a sine of frequency `1e308` has finite parameters but an infinite phase,
+    /// and would send NaN to the FMU. Each closed form is bounded by its parameters
+    /// (`|offset| + |amplitude|`, `offset + height`), and its phase grows monotonically with
+    /// time, so the values at `t0` and `tn` and the bound decide it.
+    pub fn validate_over(&self, what: &str, t0: f64, tn: f64) -> Result<(), SignalError> {
+        self.validate(what)?;
+        let bad = |reason: String| {
+            Err(SignalError::Invalid {
+                what: what.to_string(),
+                reason,
+            })
+        };
+        let bound = match self {
+            Signal::Ramp { height, offset, .. } => offset.abs() + height.abs(),
+            Signal::Sine {
+                amplitude, offset, ..
+            }
+            | Signal::Chirp {
+                amplitude, offset, ..
+            } => offset.abs() + amplitude.abs(),
+            _ => 0.0,
+        };
+        if !bound.is_finite() {
+            return bad(format!(
+                "its value is not finite (offset and amplitude or height add up to {bound})"
+            ));
+        }
+        for t in [t0, tn] {
+            let v = self.value(t);
+            if !v.is_finite() {
+                return bad(format!(
+                    "its value at t = {t} is {v}, not finite over the run [{t0}, {tn}]"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The value at time `t`.
@@ -312,7 +410,11 @@ impl Signal {
                 };
                 offset + amplitude * (phi + phase).sin()
             }
-            Signal::Table(table) => table.value(t),
+            // A table that was never read gives NaN, which validation refuses.
+            Signal::Table(source) => source
+                .samples
+                .as_ref()
+                .map_or(f64::NAN, |table| table.value(t)),
         }
     }
 }
@@ -579,7 +681,11 @@ mod tests {
             "{err}"
         );
         assert!(Signal::Constant { value: f64::NAN }.validate("x").is_err());
-        let decreasing = Signal::Table(table(&[0.0, 2.0, 1.0], &[0.0; 3], Interpolation::Linear));
+        let decreasing = Signal::Table(TableSource::read(
+            "x.csv".into(),
+            "x".into(),
+            table(&[0.0, 2.0, 1.0], &[0.0; 3], Interpolation::Linear),
+        ));
         assert!(decreasing.validate("x").is_err());
     }
 

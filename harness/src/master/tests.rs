@@ -2,7 +2,12 @@
 //! tests can check the order of calls and which calls a failure policy makes or omits.
 
 use super::*;
+use crate::signal::Signal;
+use crate::sink::SinkError;
+use crate::system::{Connection, Experiment, Feedthrough, Instance, StartValue, Stimulus};
 use std::cell::RefCell;
+use std::collections::HashMap;
+use std::path::PathBuf;
 use std::rc::Rc;
 
 type Journal = Rc<RefCell<Vec<String>>>;
@@ -140,37 +145,89 @@ impl Slave for Fake {
 #[derive(Default)]
 struct Rows(Vec<(f64, Vec<Value>)>);
 
-impl Observer for Rows {
-    fn observe(&mut self, time: f64, values: &[Value]) -> Result<(), String> {
+impl Sink for Rows {
+    fn check(&self, _: &[Port], _: u64) -> Result<(), SinkError> {
+        Ok(())
+    }
+    fn begin(&mut self, _: &[Port], _: u64) -> Result<(), SinkError> {
+        Ok(())
+    }
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
         self.0.push((time, values.to_vec()));
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
         Ok(())
     }
 }
 
-fn real(slave: usize, vr: u32, name: &str) -> Port {
+fn real(instance: usize, vr: u32, name: &str) -> Port {
     Port {
-        slave,
+        instance,
         vr,
         ty: ValueType::Real,
         name: name.to_string(),
     }
 }
 
+/// A system and its grid, as the tests build them.
+struct Setup {
+    system: System,
+    grid: Grid,
+    control: Control<'static>,
+}
+
+impl std::ops::Deref for Setup {
+    type Target = System;
+    fn deref(&self) -> &System {
+        &self.system
+    }
+}
+
+impl std::ops::DerefMut for Setup {
+    fn deref_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+}
+
 fn setup(n: usize, grid: Grid, algorithm: Algorithm) -> Setup {
     Setup {
-        start: 0.0,
-        stop: 10.0,
-        tolerance: None,
+        system: System {
+            fmus: (0..n)
+                .map(|i| PathBuf::from(format!("/f{i}.fmu")))
+                .collect(),
+            instances: (0..n)
+                .map(|i| Instance {
+                    name: format!("s{i}"),
+                    fmu: i,
+                    feedthrough: Vec::new(),
+                    no_feedthrough: Vec::new(),
+                })
+                .collect(),
+            experiment: Experiment {
+                start: 0.0,
+                stop: 10.0,
+                step: 1.0,
+                tolerance: None,
+            },
+            algorithm,
+            order: (0..n).collect(),
+            start_values: Vec::new(),
+            connections: Vec::new(),
+            stimuli: Vec::new(),
+            records: Vec::new(),
+        },
         grid,
-        algorithm,
-        order: (0..n).collect(),
-        groups: (0..n).collect(),
-        start_values: Vec::new(),
-        connections: Vec::new(),
-        drives: Vec::new(),
-        records: Vec::new(),
-        feedthrough: vec![Vec::new(); n],
+        control: Control::default(),
     }
+}
+
+fn go(
+    slaves: &mut [Box<dyn Slave + '_>],
+    s: &Setup,
+    sink: &mut dyn Sink,
+) -> Result<Outcome, MasterError> {
+    run(slaves, &s.system, &s.grid, s.control, sink)
 }
 
 /// A slave whose output vr 0 counts its steps.
@@ -223,7 +280,7 @@ fn counter_to_sampler(algorithm: Algorithm, order: Vec<usize>) -> Vec<(f64, f64)
     });
     s.records.push(real(1, 1, "b.z"));
     let mut rows = Rows::default();
-    run(&mut slaves, &s, &mut rows).unwrap();
+    go(&mut slaves, &s, &mut rows).unwrap();
     reals(&rows)
 }
 
@@ -247,7 +304,7 @@ fn jacobi_reads_every_output_before_any_slave_steps() {
         from: real(0, 0, "a.y"),
         to: real(1, 0, "b.u"),
     });
-    run(&mut slaves, &s, &mut Rows::default()).unwrap();
+    go(&mut slaves, &s, &mut Rows::default()).unwrap();
     let j = journal.borrow();
     let set = j.iter().position(|e| e == "b:set 0=0").unwrap();
     let step_a = j.iter().position(|e| e == "a:step 0").unwrap();
@@ -276,14 +333,23 @@ fn communication_points_come_from_an_integer_counter() {
     let s = setup(1, fixed(h, n), Algorithm::GaussSeidel);
     let mut last = Rows::default();
     struct LastOnly<'a>(&'a mut Rows);
-    impl Observer for LastOnly<'_> {
-        fn observe(&mut self, time: f64, values: &[Value]) -> Result<(), String> {
+    impl Sink for LastOnly<'_> {
+        fn check(&self, _: &[Port], _: u64) -> Result<(), SinkError> {
+            Ok(())
+        }
+        fn begin(&mut self, _: &[Port], _: u64) -> Result<(), SinkError> {
+            Ok(())
+        }
+        fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
             self.0 .0.clear();
             self.0 .0.push((time, values.to_vec()));
             Ok(())
         }
+        fn finish(&mut self) -> Result<(), SinkError> {
+            Ok(())
+        }
     }
-    let outcome = run(&mut slaves, &s, &mut LastOnly(&mut last)).unwrap();
+    let outcome = go(&mut slaves, &s, &mut LastOnly(&mut last)).unwrap();
     assert_eq!(outcome.steps, n);
     assert_eq!(outcome.end_time, 100_000.0);
     assert_eq!(last.0[0].0, 100_000.0);
@@ -317,7 +383,7 @@ fn fmpy_grid_passes_point_differences_clips_and_inserts_events() {
     };
     let s = setup(1, grid, Algorithm::GaussSeidel);
     let mut rows = Rows::default();
-    run(&mut slaves, &s, &mut rows).unwrap();
+    go(&mut slaves, &s, &mut rows).unwrap();
     let times: Vec<f64> = rows.0.iter().map(|r| r.0).collect();
     assert_eq!(times, vec![0.0, 0.1, 0.15, 0.2, 0.30000000000000004, 0.35]);
     let steps = seen.borrow();
@@ -337,7 +403,7 @@ fn fmpy_grid_passes_point_differences_clips_and_inserts_events() {
         variable_step: false,
     };
     let mut rows = Rows::default();
-    run(
+    go(
         &mut slaves,
         &setup(1, grid, Algorithm::GaussSeidel),
         &mut rows,
@@ -368,7 +434,7 @@ fn initialisation_sets_start_values_then_propagates_initial_outputs() {
         value: Value::Real(-1.0),
         phase: Phase::Initialization,
     });
-    run(&mut slaves, &s, &mut Rows::default()).unwrap();
+    go(&mut slaves, &s, &mut Rows::default()).unwrap();
     let j = journal.borrow().clone();
     let at = |e: &str| {
         j.iter()
@@ -387,13 +453,20 @@ fn drives_are_applied_at_each_communication_point() {
     let journal = Journal::default();
     let mut slaves: Vec<Box<dyn Slave>> = vec![sampler("b", &journal)];
     let mut s = setup(1, fixed(0.5, 2), Algorithm::GaussSeidel);
-    s.drives.push(Drive {
+    // 10 t + 1 over the run.
+    s.stimuli.push(Stimulus {
         port: real(0, 0, "b.u"),
-        signal: Box::new(|t| 10.0 * t + 1.0),
+        signal: Signal::Ramp {
+            start_time: 0.0,
+            duration: 1.0,
+            height: 10.0,
+            offset: 1.0,
+        },
+        label: "stimulus #1 on b.u".into(),
     });
     s.records.push(real(0, 1, "b.z"));
     let mut rows = Rows::default();
-    run(&mut slaves, &s, &mut rows).unwrap();
+    go(&mut slaves, &s, &mut rows).unwrap();
     // z(t_{k+1}) is u(t_k): the signal at the start of each step.
     assert_eq!(reals(&rows), vec![(0.0, 0.0), (0.5, 1.0), (1.0, 6.0)]);
     let j = journal.borrow();
@@ -443,8 +516,10 @@ fn discard_with_terminated_ends_cleanly_at_the_last_successful_time() {
     let mut s = setup(1, fixed(1.0, 5), Algorithm::GaussSeidel);
     s.records.push(real(0, 1, "a.n"));
     let mut rows = Rows::default();
-    let outcome = run(&mut slaves, &s, &mut rows).unwrap();
-    let early = outcome.early_end.expect("early end");
+    let outcome = go(&mut slaves, &s, &mut rows).unwrap();
+    let End::Discarded(early) = outcome.end else {
+        panic!("not an early end: {:?}", outcome.end)
+    };
     assert_eq!(early.slave, "a");
     assert_eq!(early.time, 2.5);
     assert_eq!(early.step_start, 2.0);
@@ -469,7 +544,7 @@ fn discard_with_terminated_among_several_slaves_keeps_the_last_full_row() {
     let mut s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
     s.records.push(real(0, 0, "a.y"));
     let mut rows = Rows::default();
-    let outcome = run(&mut slaves, &s, &mut rows).unwrap();
+    let outcome = go(&mut slaves, &s, &mut rows).unwrap();
     assert_eq!(outcome.end_time, 2.0);
     assert_eq!(rows.0.last().unwrap().0, 2.0);
     assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
@@ -483,7 +558,7 @@ fn discard_without_terminated_fails_and_terminates_everyone() {
         counter("b", &journal),
     ];
     let s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
-    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     let MasterError::Slave(report) = err else {
         panic!("{err}")
     };
@@ -506,7 +581,7 @@ fn error_frees_only_that_instance_and_terminates_the_others() {
     let mut s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
     s.records.push(real(0, 0, "a.y"));
     let mut rows = Rows::default();
-    let err = run(&mut slaves, &s, &mut rows).unwrap_err();
+    let err = go(&mut slaves, &s, &mut rows).unwrap_err();
     let MasterError::Slave(report) = err else {
         panic!("{err}")
     };
@@ -536,8 +611,10 @@ fn fatal_abandons_every_instance_of_that_fmu_and_no_call_follows() {
     ];
     let mut s = setup(3, fixed(1.0, 5), Algorithm::Jacobi);
     // a and b come from the same FMU.
-    s.groups = vec![0, 0, 1];
-    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    s.instances[1].fmu = 0;
+    s.instances[2].fmu = 1;
+    s.fmus.truncate(2);
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     let MasterError::Slave(report) = err else {
         panic!("{err}")
     };
@@ -625,7 +702,7 @@ fn failure_during_initialisation_frees_without_terminate() {
         Box::new(Refuses(counter("b", &journal))),
     ];
     let s = setup(2, fixed(1.0, 5), Algorithm::GaussSeidel);
-    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     assert!(
         err.to_string().contains("fmi2ExitInitializationMode"),
         "{err}"
@@ -647,15 +724,15 @@ fn looped(dependencies_of_y: Dependencies, algorithm: Algorithm) -> Result<Outco
         from: real(1, 1, "b.z"),
         to: real(0, 0, "a.v"),
     });
-    s.feedthrough[0].push(Feedthrough {
+    s.instances[0].feedthrough.push(Feedthrough {
         output: 1,
         dependencies: dependencies_of_y,
     });
-    s.feedthrough[1].push(Feedthrough {
+    s.instances[1].feedthrough.push(Feedthrough {
         output: 1,
         dependencies: Dependencies::Inputs(vec![0]),
     });
-    run(&mut slaves, &s, &mut Rows::default())
+    go(&mut slaves, &s, &mut Rows::default())
 }
 
 #[test]
@@ -685,39 +762,52 @@ fn setup_refuses_an_input_driven_twice_and_type_mismatches() {
         from: real(0, 0, "a.y"),
         to: real(1, 0, "b.u"),
     });
-    s.drives.push(Drive {
+    s.stimuli.push(Stimulus {
         port: real(1, 0, "b.u"),
-        signal: Box::new(|_| 0.0),
+        signal: Signal::Constant { value: 0.0 },
+        label: "stimulus #1 on b.u".into(),
     });
-    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
     assert!(err.to_string().contains("b.u is driven twice"), "{err}");
     assert!(
         journal.borrow().is_empty(),
         "nothing is called on a bad setup"
     );
 
-    s.drives.clear();
+    s.stimuli.clear();
     s.connections[0].to.ty = ValueType::Integer;
-    let err = run(&mut slaves, &s, &mut Rows::default()).unwrap_err();
-    assert!(err.to_string().contains("(Real) cannot drive"), "{err}");
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    assert!(
+        err.to_string().contains("a Real output cannot drive"),
+        "{err}"
+    );
 }
 
 #[test]
-fn an_observer_failure_stops_and_cleans_up() {
+fn a_sink_failure_stops_and_cleans_up() {
     struct Full;
-    impl Observer for Full {
-        fn observe(&mut self, time: f64, _: &[Value]) -> Result<(), String> {
+    impl Sink for Full {
+        fn check(&self, _: &[Port], _: u64) -> Result<(), SinkError> {
+            Ok(())
+        }
+        fn begin(&mut self, _: &[Port], _: u64) -> Result<(), SinkError> {
+            Ok(())
+        }
+        fn row(&mut self, time: f64, _: &[Value]) -> Result<(), SinkError> {
             if time > 0.5 {
-                Err("disk full".into())
+                Err(SinkError::Other("disk full".into()))
             } else {
                 Ok(())
             }
+        }
+        fn finish(&mut self) -> Result<(), SinkError> {
+            Ok(())
         }
     }
     let journal = Journal::default();
     let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal)];
     let s = setup(1, fixed(1.0, 3), Algorithm::GaussSeidel);
-    let err = run(&mut slaves, &s, &mut Full).unwrap_err();
+    let err = go(&mut slaves, &s, &mut Full).unwrap_err();
     assert!(err.to_string().contains("disk full"), "{err}");
     assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
 }
@@ -728,4 +818,105 @@ fn signal_values_are_converted_to_the_port_type() {
     assert_eq!(signal_value(ValueType::Integer, -2.9), Value::Integer(-2));
     assert_eq!(signal_value(ValueType::Boolean, 0.0), Value::Boolean(false));
     assert_eq!(signal_value(ValueType::Boolean, 0.2), Value::Boolean(true));
+}
+
+#[test]
+fn record_every_keeps_every_nth_row_and_the_last() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal)];
+    let mut s = setup(1, fixed(1.0, 7), Algorithm::GaussSeidel);
+    s.records.push(real(0, 0, "a.y"));
+    s.control.record_every = 3;
+    let mut rows = Rows::default();
+    let outcome = go(&mut slaves, &s, &mut rows).unwrap();
+    // Rows at t_0, t_3, t_6 and the last point t_7; the values are those of every step.
+    assert_eq!(
+        reals(&rows),
+        vec![(0.0, 0.0), (3.0, 3.0), (6.0, 6.0), (7.0, 7.0)]
+    );
+    assert_eq!(outcome.rows, 4);
+    assert_eq!(outcome.steps, 7);
+    assert_eq!(outcome.end, End::Completed);
+    s.control.record_every = 0;
+    assert!(go(&mut slaves, &s, &mut Rows::default()).is_err());
+}
+
+#[test]
+fn a_cancelled_run_stops_between_steps_and_keeps_its_rows() {
+    static CANCEL: AtomicBool = AtomicBool::new(false);
+    let journal = Journal::default();
+    let canceller = Fake::new(
+        "a",
+        &journal,
+        Box::new(|r, t, _| {
+            *r.entry(0).or_insert(0.0) += 1.0;
+            if t >= 2.0 {
+                // Another thread would set the flag; here the step after t = 2 does.
+                CANCEL.store(true, Ordering::SeqCst);
+            }
+            Ok(())
+        }),
+    );
+    let mut slaves: Vec<Box<dyn Slave>> = vec![canceller];
+    let mut s = setup(1, fixed(1.0, 100), Algorithm::GaussSeidel);
+    s.records.push(real(0, 0, "a.y"));
+    s.control.cancel = Some(&CANCEL);
+    let mut rows = Rows::default();
+    let outcome = go(&mut slaves, &s, &mut rows).unwrap();
+    assert_eq!(outcome.end, End::Cancelled { time: 3.0 });
+    assert_eq!(outcome.steps, 3);
+    assert_eq!(outcome.end_time, 3.0);
+    assert_eq!(
+        reals(&rows),
+        vec![(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]
+    );
+    // The slave is terminated and freed as after a normal end.
+    assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
+}
+
+#[test]
+fn a_run_beyond_the_step_limit_is_refused_before_any_call() {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal)];
+    let mut s = setup(1, fixed(1e-12, 1_000_000_000_000), Algorithm::GaussSeidel);
+    let err = go(&mut slaves, &s, &mut Rows::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("1000000000000 steps")
+            && text.contains("limit of 1000000000")
+            && text.contains("--max-steps"),
+        "{text}"
+    );
+    assert!(journal.borrow().is_empty());
+    // The fmpy grid counts its regular points and events.
+    s.grid = Grid::Fmpy {
+        interval: 1e-12,
+        stop: 1.0,
+        events: Vec::new(),
+        variable_step: false,
+    };
+    assert!(matches!(
+        go(&mut slaves, &s, &mut Rows::default()),
+        Err(MasterError::Limit(_))
+    ));
+    s.control.max_steps = u64::MAX;
+    // A sink's own limit is asked before anything runs too.
+    struct Small;
+    impl Sink for Small {
+        fn check(&self, _: &[Port], rows: u64) -> Result<(), SinkError> {
+            Err(SinkError::Other(format!("{rows} rows do not fit")))
+        }
+        fn begin(&mut self, _: &[Port], _: u64) -> Result<(), SinkError> {
+            unreachable!("begin after a refused check")
+        }
+        fn row(&mut self, _: f64, _: &[Value]) -> Result<(), SinkError> {
+            unreachable!()
+        }
+        fn finish(&mut self) -> Result<(), SinkError> {
+            Ok(())
+        }
+    }
+    let err = go(&mut slaves, &s, &mut Small).unwrap_err();
+    assert!(matches!(err, MasterError::SinkCheck(_)), "{err}");
+    assert!(journal.borrow().is_empty());
 }

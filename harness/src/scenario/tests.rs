@@ -1,7 +1,13 @@
 //! Scenario resolution against model descriptions built in code.
 
 use super::*;
-use model_description::{CoSimulation, EnumerationItem, SimpleType};
+use crate::signal::Signal;
+use crate::system::{grid_steps, Phase, Value, ValueType};
+use model_description::{
+    Causality, CoSimulation, EnumerationItem, ModelDescription, ScalarVariable, SimpleType,
+    SimpleTypeKind, Variability, VariableType,
+};
+use std::path::{Path, PathBuf};
 
 fn var(
     name: &str,
@@ -188,11 +194,29 @@ fn parse(text: &str) -> Result<Scenario, ScenarioError> {
     Scenario::parse(text, "s.toml", Path::new("/work/scenarios"))
 }
 
+/// The resolved system with its warnings, as the old tests read it.
+#[derive(Debug)]
+struct Plan {
+    system: System,
+    warnings: Vec<String>,
+}
+
+impl std::ops::Deref for Plan {
+    type Target = System;
+    fn deref(&self) -> &System {
+        &self.system
+    }
+}
+
 fn resolve(text: &str, overrides: &Overrides) -> Result<Plan, String> {
     let (c, p) = (controller(), plant());
     parse(text)
         .map_err(|e| e.to_string())?
         .resolve(&[&c, &p], overrides)
+        .map(|r| Plan {
+            system: r.system,
+            warnings: r.warnings,
+        })
         .map_err(|e| e.to_string())
 }
 
@@ -203,28 +227,29 @@ fn err(text: &str) -> String {
 #[test]
 fn the_base_scenario_resolves() {
     let plan = resolve(BASE, &Overrides::default()).unwrap();
-    assert_eq!(plan.steps, 1000);
+    assert_eq!(plan.experiment.steps().unwrap(), 1000);
     assert_eq!(plan.algorithm, Algorithm::GaussSeidel);
     assert_eq!(plan.order, vec![0, 1]);
     assert_eq!(
-        plan.instances[1].path,
+        plan.fmus[plan.instances[1].fmu],
         PathBuf::from("/work/scenarios/../target/fmu/joint_plant.fmu")
     );
+    assert_eq!(plan.fmus.len(), 2);
     assert_eq!(plan.connections.len(), 2);
-    assert_eq!(plan.connections[0].0.name, "controller.tau");
-    assert_eq!(plan.connections[0].1.vr, 0);
-    assert_eq!(plan.connections[0].1.instance, 1);
+    assert_eq!(plan.connections[0].from.name, "controller.tau");
+    assert_eq!(plan.connections[0].to.vr, 0);
+    assert_eq!(plan.connections[0].to.instance, 1);
     let q = plan
-        .fixed
+        .start_values
         .iter()
-        .find(|f| f.var.name == "controller.q_mode")
+        .find(|f| f.port.name == "controller.q_mode")
         .unwrap();
     assert_eq!(q.value, Value::Integer(2));
-    assert_eq!(q.phase, SetPhase::Instantiated);
+    assert_eq!(q.phase, Phase::Instantiated);
     let kp = plan
-        .fixed
+        .start_values
         .iter()
-        .find(|f| f.var.name == "controller.K_p")
+        .find(|f| f.port.name == "controller.K_p")
         .unwrap();
     assert_eq!(
         kp.value,
@@ -255,7 +280,7 @@ fn the_base_scenario_resolves() {
             "plant.contact"
         ]
     );
-    assert_eq!(plan.records[2].kind, Kind::Boolean);
+    assert_eq!(plan.records[2].ty, ValueType::Boolean);
     assert!(plan.warnings.is_empty());
 }
 
@@ -272,12 +297,12 @@ fn overrides_replace_the_file() {
         algorithm: Some(Algorithm::Jacobi),
     };
     let plan = resolve(BASE, &overrides).unwrap();
-    assert_eq!(plan.steps, 200);
+    assert_eq!(plan.experiment.steps().unwrap(), 200);
     assert_eq!(plan.algorithm, Algorithm::Jacobi);
     let value = |n: &str| {
-        plan.fixed
+        plan.start_values
             .iter()
-            .find(|f| f.var.name == n)
+            .find(|f| f.port.name == n)
             .map(|f| f.value.clone())
             .unwrap()
     };
@@ -285,9 +310,9 @@ fn overrides_replace_the_file() {
     assert_eq!(value("controller.K_p"), Value::Real(5.5));
     assert_eq!(value("plant.model"), Value::Integer(0));
     assert_eq!(
-        plan.fixed
+        plan.start_values
             .iter()
-            .filter(|f| f.var.name == "controller.q_mode")
+            .filter(|f| f.port.name == "controller.q_mode")
             .count(),
         1
     );
@@ -300,9 +325,9 @@ fn overrides_replace_the_file() {
     )
     .unwrap();
     assert!(plan
-        .fixed
+        .start_values
         .iter()
-        .any(|f| f.var.name == "controller.q_mode" && f.value == Value::Integer(3)));
+        .any(|f| f.port.name == "controller.q_mode" && f.value == Value::Integer(3)));
 }
 
 #[test]
@@ -443,7 +468,7 @@ fn order_and_grid_are_checked() {
         &Overrides::default(),
     )
     .unwrap();
-    assert_eq!(plan.steps, 1000);
+    assert_eq!(plan.experiment.steps().unwrap(), 1000);
     assert!(
         plan.warnings[0].contains("not on the grid"),
         "{:?}",
@@ -469,8 +494,17 @@ fn table_stimuli_read_csv_relative_to_the_scenario() {
     );
     let (c, p) = (controller(), plant());
     let scenario = Scenario::parse(&text, "s.toml", dir.path()).unwrap();
-    let plan = scenario.resolve(&[&c, &p], &Overrides::default()).unwrap();
+    let plan = scenario
+        .resolve(&[&c, &p], &Overrides::default())
+        .unwrap()
+        .system;
     assert_eq!(plan.stimuli[1].signal.value(0.5), 1.0);
+    let Signal::Table(source) = &plan.stimuli[1].signal else {
+        panic!("not a table")
+    };
+    // Resolved: the column and interpolation explicit, the path absolute.
+    assert_eq!(source.column.as_deref(), Some("tau_ext"));
+    assert!(source.file.is_absolute());
     let scenario = Scenario::parse(
         &text.replace(
             "file = \"in.csv\"",
@@ -503,7 +537,7 @@ fn records_can_be_chosen_and_are_checked() {
     let e = err(&format!(
         "{BASE}\n[record]\nvariables = [\"plant.theta\", \"plant.theta\"]\n"
     ));
-    assert!(e.contains("names plant.theta twice"), "{e}");
+    assert!(e.contains("plant.theta is recorded twice"), "{e}");
 }
 
 #[test]
@@ -546,11 +580,11 @@ fn settability_follows_the_fmi_rules() {
     let p = plant();
     assert_eq!(
         settable(c.variable("K_p").unwrap()),
-        Ok(SetPhase::Instantiated)
+        Ok(Phase::Instantiated)
     );
     assert_eq!(
         settable(p.variable("tau").unwrap()),
-        Ok(SetPhase::Instantiated)
+        Ok(Phase::Instantiated)
     );
     assert!(settable(c.variable("tau").unwrap()).is_err());
     let mut tunable_local = var(
@@ -560,7 +594,7 @@ fn settability_follows_the_fmi_rules() {
         Variability::Tunable,
         real_ty(None),
     );
-    assert_eq!(settable(&tunable_local), Ok(SetPhase::Initialization));
+    assert_eq!(settable(&tunable_local), Ok(Phase::Initialization));
     tunable_local.variability = Variability::Fixed;
     assert!(settable(&tunable_local).is_err());
 }

@@ -1,0 +1,139 @@
+//! The commands of the `harness` binary, written as library functions so that tests can call
+//! them: `info` ([`info`]), `run` (a system file, [`run()`]) and `simulate` (one FMU, like
+//! `fmpy simulate`, [`simulate()`]).
+//!
+//! The commands are thin: they read their inputs, build a [`crate::system::System`] (through
+//! the TOML front-end, or for `simulate` from the one FMU), and run it with the in-memory run
+//! API of [`crate::runtime`] into a CSV sink. Each error keeps its cause;
+//! [`AppError::exit_code`] maps it to the process exit code.
+
+mod info;
+mod run;
+mod simulate;
+
+use std::path::PathBuf;
+
+pub use crate::runtime::LogOptions;
+pub use info::info;
+pub use run::{run, RunOptions};
+pub use simulate::{auto_interval, simulate, SimulateOptions};
+
+use crate::loader::{self, InstanceError};
+use crate::master::{self, MasterError};
+use crate::runtime::RunError;
+use crate::scenario;
+use crate::signal;
+use crate::sink::SinkError;
+use crate::system::SystemError;
+
+/// Exit codes of the binary.
+pub mod exit {
+    /// Bad command line, system file, input file or value, or a run beyond a limit (clap
+    /// also uses 2).
+    pub const USAGE: u8 = 2;
+    /// The FMU cannot be loaded or instantiated.
+    pub const LOAD: u8 = 3;
+    /// An FMU failed during the simulation (fmi2Error, fmi2Fatal, or fmi2Discard without
+    /// fmi2Terminated).
+    pub const SIMULATION: u8 = 4;
+    /// The results could not be written.
+    pub const OUTPUT: u8 = 5;
+}
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    #[error("{0}")]
+    Usage(String),
+    #[error(transparent)]
+    Scenario(#[from] scenario::ScenarioError),
+    #[error(transparent)]
+    System(#[from] SystemError),
+    #[error(transparent)]
+    Signal(#[from] signal::SignalError),
+    #[error(transparent)]
+    Load(#[from] loader::LoadError),
+    #[error(transparent)]
+    Instantiate(#[from] InstanceError),
+    #[error(transparent)]
+    Master(#[from] master::MasterError),
+    #[error(transparent)]
+    Record(#[from] SinkError),
+}
+
+impl From<RunError> for AppError {
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Scenario(e) => AppError::Scenario(e),
+            RunError::System(e) => AppError::System(e),
+            RunError::Load(e) => AppError::Load(e),
+            RunError::Instantiate(e) => AppError::Instantiate(e),
+            RunError::Master(e) => AppError::Master(e),
+            RunError::Sink(e) => AppError::Record(e),
+        }
+    }
+}
+
+impl AppError {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            AppError::Usage(_)
+            | AppError::Scenario(_)
+            | AppError::System(_)
+            | AppError::Signal(_) => exit::USAGE,
+            AppError::Load(_) | AppError::Instantiate(_) => exit::LOAD,
+            AppError::Master(
+                MasterError::System(_)
+                | MasterError::Setup(_)
+                | MasterError::AlgebraicLoop { .. }
+                | MasterError::Limit(_)
+                | MasterError::SinkCheck(_),
+            ) => exit::USAGE,
+            AppError::Master(MasterError::Slave(_)) => exit::SIMULATION,
+            AppError::Record(SinkError::Limit(_)) => exit::USAGE,
+            AppError::Master(MasterError::Sink { .. }) | AppError::Record(_) => exit::OUTPUT,
+        }
+    }
+
+    /// Further lines for the report: the failing FMU's last log lines.
+    pub fn details(&self) -> Vec<String> {
+        match self {
+            AppError::Master(MasterError::Slave(report)) => {
+                let mut lines: Vec<String> =
+                    report.log.iter().map(|l| format!("log: {l}")).collect();
+                lines.extend(report.cleanup_warnings.iter().cloned());
+                lines
+            }
+            AppError::Instantiate(InstanceError::Instantiate { log, .. }) => {
+                log.iter().map(|l| format!("log: {l}")).collect()
+            }
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// What a successful `run` or `simulate` did.
+#[derive(Debug, Clone)]
+pub struct Report {
+    pub output: PathBuf,
+    pub rows: u64,
+    pub end_time: f64,
+    pub warnings: Vec<String>,
+}
+
+/// The report of a run written to `output`, with the warnings of its end.
+fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) -> Report {
+    match &outcome.end {
+        master::End::Completed => {}
+        master::End::Discarded(early) => warnings.push(crate::runtime::early_end_warning(early)),
+        master::End::Cancelled { time } => warnings.push(format!("cancelled at t = {time}")),
+    }
+    warnings.extend(outcome.warnings.iter().cloned());
+    Report {
+        output,
+        rows: outcome.rows,
+        end_time: outcome.end_time,
+        warnings,
+    }
+}

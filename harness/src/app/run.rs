@@ -1,0 +1,54 @@
+//! `harness run`: a system file.
+
+use std::path::{Path, PathBuf};
+
+use crate::runtime::{self, FmuCache, Limits, LogOptions, Simulation};
+use crate::scenario::Overrides;
+
+use super::{report, AppError, Report};
+
+/// Options of `harness run`.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub overrides: Overrides,
+    /// Default: `<system file stem>.csv` in the current directory.
+    pub output: Option<PathBuf>,
+    pub log: LogOptions,
+    /// Record every N-th step (`--record-every`, default 1).
+    pub record_every: u64,
+    pub limits: Limits,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            overrides: Overrides::default(),
+            output: None,
+            log: LogOptions::default(),
+            record_every: 1,
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// `harness run`: resolves the file, then runs it into a CSV file.
+pub fn run(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
+    let cache = FmuCache::new();
+    let (system, warnings) = runtime::load_system_file(path, &options.overrides, &cache)?;
+    let output = options.output.clone().unwrap_or_else(|| {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "results".into());
+        PathBuf::from(format!("{stem}.csv"))
+    });
+    let simulation = Simulation::new(system, &cache)?;
+    let run_options = runtime::RunOptions {
+        record_every: options.record_every,
+        limits: options.limits,
+        log: options.log,
+        ..runtime::RunOptions::default()
+    };
+    let outcome = simulation.run_to_csv(&run_options, &output)?;
+    Ok(report(output, outcome, warnings))
+}

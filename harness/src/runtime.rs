@@ -1,0 +1,479 @@
+//! The in-memory run API: load each FMU once, instantiate per run, send the rows to a sink.
+//!
+//! The command line, the paper and (later) a Python package all run systems through this
+//! module:
+//!
+//! - [`FmuCache`] unpacks and loads each FMU file once (by canonical path) and hands out
+//!   shared [`Fmu`]s; [`FmuCache::loads`] counts the loads, so a caller can check that many
+//!   runs unpacked each FMU once. An FMU that claims `canBeInstantiatedOnlyOncePerProcess` is
+//!   loaded afresh for each run instead.
+//! - [`Simulation`] is a resolved [`System`] with its FMUs loaded. [`Simulation::run`] sends
+//!   the rows to any [`Sink`] (a [`CsvSink`] streams them to a file);
+//!   [`Simulation::run_in_memory`] returns a [`Recording`] that the metrics read.
+//! - [`RunOptions`] holds the [`Limits`] (steps, CSV bytes, memory), `record_every`, and the
+//!   cancel flag, an `Arc<AtomicBool>` checked between steps: a cancelled run returns what it
+//!   has recorded, with [`RunStatus::Cancelled`].
+//!
+//! A run is refused before any FMU is instantiated when it would exceed a limit
+//! ([`crate::sink::LimitExceeded`] names the limit and the option that raises it).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use crate::loader::{self, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
+use crate::master::{
+    self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
+};
+use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::sink::{
+    CsvSink, MemorySink, Recording, RunStatus, Sink, SinkError, DEFAULT_MAX_CSV_BYTES,
+    DEFAULT_MAX_MEMORY_BYTES,
+};
+use crate::system::{System, SystemError};
+
+/// Why a run could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    System(#[from] SystemError),
+    #[error(transparent)]
+    Load(#[from] loader::LoadError),
+    #[error(transparent)]
+    Instantiate(#[from] InstanceError),
+    #[error(transparent)]
+    Master(#[from] MasterError),
+    #[error(transparent)]
+    Sink(#[from] SinkError),
+}
+
+/// The documented limits of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Steps of the run (default 1e9; `--max-steps`).
+    pub max_steps: u64,
+    /// Estimated bytes of CSV output: rows x (columns + 1) x
+    /// [`crate::sink::CSV_BYTES_PER_VALUE`] plus the header (default 10 GiB;
+    /// `--max-output-bytes`).
+    pub max_csv_bytes: u64,
+    /// Bytes of in-memory values: rows x (columns + 1) x 8 (default 2 GiB).
+    pub max_memory_bytes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_steps: master::DEFAULT_MAX_STEPS,
+            max_csv_bytes: DEFAULT_MAX_CSV_BYTES,
+            max_memory_bytes: DEFAULT_MAX_MEMORY_BYTES,
+        }
+    }
+}
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Record the row after every this many steps (the row at `t_0` and at the end always).
+    pub record_every: u64,
+    pub limits: Limits,
+    /// Set it (from any thread) to stop the run between two steps.
+    pub cancel: Option<Arc<AtomicBool>>,
+    pub log: LogOptions,
+    /// The communication points; default the fixed grid of the system's experiment.
+    pub grid: Option<Grid>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            record_every: 1,
+            limits: Limits::default(),
+            cancel: None,
+            log: LogOptions::default(),
+            grid: None,
+        }
+    }
+}
+
+/// Loaded FMUs by canonical path, each unpacked and loaded once.
+#[derive(Default)]
+pub struct FmuCache {
+    fmus: Mutex<HashMap<PathBuf, Arc<Fmu>>>,
+    loads: AtomicUsize,
+}
+
+impl FmuCache {
+    pub fn new() -> FmuCache {
+        FmuCache::default()
+    }
+
+    /// The FMU at `path`, loaded on first use.
+    pub fn get(&self, path: &Path) -> Result<Arc<Fmu>, loader::LoadError> {
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        // The lock is held while loading, so two threads asking for the same file load it
+        // once.
+        let mut fmus = self
+            .fmus
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some(fmu) = fmus.get(&key) {
+            return Ok(fmu.clone());
+        }
+        let fmu = Arc::new(Fmu::load(path)?);
+        self.loads.fetch_add(1, Ordering::SeqCst);
+        let once = fmu
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process);
+        if !once {
+            fmus.insert(key, fmu.clone());
+        }
+        Ok(fmu)
+    }
+
+    /// How many times an FMU was unpacked and loaded.
+    pub fn loads(&self) -> usize {
+        self.loads.load(Ordering::SeqCst)
+    }
+}
+
+/// Reads a system file, loads its FMUs through `cache` and resolves it. Returns the system
+/// and the warnings of loading and resolution.
+pub fn load_system_file(
+    path: &Path,
+    overrides: &Overrides,
+    cache: &FmuCache,
+) -> Result<(System, Vec<String>), RunError> {
+    resolve_scenario(&Scenario::read(path)?, overrides, cache)
+}
+
+/// Loads the FMUs of a parsed system file through `cache` and resolves it.
+pub fn resolve_scenario(
+    scenario: &Scenario,
+    overrides: &Overrides,
+    cache: &FmuCache,
+) -> Result<(System, Vec<String>), RunError> {
+    let mut fmus = Vec::new();
+    for spec in scenario.instances() {
+        fmus.push(cache.get(&spec.path)?);
+    }
+    let descriptions: Vec<&model_description::ModelDescription> =
+        fmus.iter().map(|f| f.model_description()).collect();
+    let resolved = scenario.resolve(&descriptions, overrides)?;
+    let mut warnings: Vec<String> = Vec::new();
+    let mut seen: Vec<&Path> = Vec::new();
+    for f in &fmus {
+        if !seen.contains(&f.source()) {
+            seen.push(f.source());
+            warnings.extend(f.warnings().iter().cloned());
+        }
+    }
+    warnings.extend(resolved.warnings);
+    Ok((resolved.system, warnings))
+}
+
+/// A resolved system with its FMUs loaded: instantiated afresh for every run.
+pub struct Simulation {
+    system: System,
+    fmus: Vec<Arc<Fmu>>,
+}
+
+impl Simulation {
+    /// Loads (through `cache`) the FMUs of `system`, after validating it.
+    pub fn new(system: System, cache: &FmuCache) -> Result<Simulation, RunError> {
+        system.validate()?;
+        let fmus = system
+            .fmus
+            .iter()
+            .map(|p| cache.get(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Simulation { system, fmus })
+    }
+
+    /// A system over FMUs already loaded, one per [`System::fmus`].
+    pub fn with_fmus(system: System, fmus: Vec<Arc<Fmu>>) -> Result<Simulation, RunError> {
+        system.validate()?;
+        if fmus.len() != system.fmus.len() {
+            return Err(SystemError::Invalid(format!(
+                "{} loaded FMUs for {} FMU files",
+                fmus.len(),
+                system.fmus.len()
+            ))
+            .into());
+        }
+        Ok(Simulation { system, fmus })
+    }
+
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The loaded FMU of each of [`System::fmus`].
+    pub fn fmus(&self) -> &[Arc<Fmu>] {
+        &self.fmus
+    }
+
+    /// Runs once, sending the rows to `sink` (its `finish` is called whatever the outcome).
+    /// A run beyond a limit is refused before any instance is made.
+    pub fn run(&self, options: &RunOptions, sink: &mut dyn Sink) -> Result<Outcome, RunError> {
+        let grid = match &options.grid {
+            Some(g) => g.clone(),
+            None => Grid::Fixed {
+                step: self.system.experiment.step,
+                steps: self.system.experiment.steps().unwrap_or(0),
+            },
+        };
+        let control = Control {
+            record_every: options.record_every,
+            max_steps: options.limits.max_steps,
+            cancel: options.cancel.as_deref(),
+        };
+        let prepared = master::prepare(&self.system, &grid, control, sink)?;
+        let instance_options = instance_options(options.log);
+        let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(self.system.instances.len());
+        for inst in &self.system.instances {
+            let instance = self.fmus[inst.fmu].instantiate(&inst.name, &instance_options)?;
+            slaves.push(Box::new(InstanceSlave::new(instance)));
+        }
+        let result = prepared.run(&mut slaves, sink);
+        let finished = sink.finish();
+        let outcome = result?;
+        finished?;
+        Ok(outcome)
+    }
+
+    /// Runs once into memory. A run that an FMU fails part-way is not an error here: the
+    /// recording keeps the rows before the failure and says so ([`RunStatus::Failed`]), as do
+    /// an early end and a cancelled run. Errors are what prevents a run from starting.
+    pub fn run_in_memory(&self, options: &RunOptions) -> Result<Recording, RunError> {
+        let mut sink = MemorySink::new(options.limits.max_memory_bytes);
+        match self.run(options, &mut sink) {
+            Ok(outcome) => {
+                let mut warnings = Vec::new();
+                let status = match outcome.end {
+                    End::Completed => RunStatus::Completed,
+                    End::Discarded(early) => {
+                        warnings.push(early_end_warning(&early));
+                        RunStatus::Discarded(early)
+                    }
+                    End::Cancelled { time } => RunStatus::Cancelled { time },
+                };
+                warnings.extend(outcome.warnings);
+                Ok(sink.into_recording(status, warnings))
+            }
+            Err(RunError::Master(MasterError::Slave(report))) => {
+                let warnings = report.cleanup_warnings.clone();
+                Ok(sink.into_recording(RunStatus::Failed(report), warnings))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Runs once into a CSV file.
+    pub fn run_to_csv(&self, options: &RunOptions, path: &Path) -> Result<Outcome, RunError> {
+        let mut sink = CsvSink::new(path, options.limits.max_csv_bytes);
+        self.run(options, &mut sink)
+    }
+}
+
+/// The warning for a run that an FMU ended early with fmi2Discard and fmi2Terminated.
+pub fn early_end_warning(early: &master::EarlyEnd) -> String {
+    format!(
+        "{}: fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true; the \
+         simulation ended at its last successful time t = {}",
+        early.slave, early.step_start, early.time
+    )
+}
+
+/// Logging of the FMU instances.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LogOptions {
+    /// fmi2Instantiate(loggingOn = true) and every log line echoed to stderr; otherwise only
+    /// lines with status fmi2Warning or worse are echoed.
+    pub debug: bool,
+}
+
+/// The instance options for `log`: keep 32 lines, echo to stderr.
+pub fn instance_options(log: LogOptions) -> InstanceOptions {
+    let debug = log.debug;
+    InstanceOptions {
+        visible: false,
+        logging_on: debug,
+        keep_lines: 32,
+        on_line: Some(Arc::new(move |line: &LogLine| {
+            if debug || !matches!(line.status, Status::Ok | Status::Pending) {
+                eprintln!("log: {line}");
+            }
+        })),
+    }
+}
+
+/// An FMU instance as a master slave.
+pub struct InstanceSlave {
+    name: String,
+    instance: Option<Instance>,
+    /// The log lines, kept when the instance goes away.
+    last_log: Vec<String>,
+}
+
+impl InstanceSlave {
+    /// Wraps an instance.
+    pub fn new(instance: Instance) -> InstanceSlave {
+        InstanceSlave {
+            name: instance.name().to_string(),
+            instance: Some(instance),
+            last_log: Vec::new(),
+        }
+    }
+
+    fn with<T>(
+        &mut self,
+        f: impl FnOnce(&mut Instance) -> Result<T, InstanceError>,
+    ) -> SlaveResult<T> {
+        let instance = self.instance.as_mut().ok_or_else(|| Failure {
+            kind: FailureKind::Error,
+            message: "the instance was already freed".into(),
+        })?;
+        f(instance).map_err(failure)
+    }
+
+    fn keep_log(&mut self) {
+        if let Some(instance) = &self.instance {
+            self.last_log = instance
+                .recent_log()
+                .iter()
+                .map(|l| l.to_string())
+                .collect();
+        }
+    }
+}
+
+pub(crate) fn failure(e: InstanceError) -> Failure {
+    let kind = match &e {
+        InstanceError::Call { status, .. } => match status {
+            Status::Discard => FailureKind::Discard,
+            Status::Fatal => FailureKind::Fatal,
+            _ => FailureKind::Error,
+        },
+        InstanceError::AfterFatal { .. } => FailureKind::Fatal,
+        _ => FailureKind::Error,
+    };
+    let message = match &e {
+        InstanceError::Call { .. } => String::new(),
+        other => other.to_string(),
+    };
+    Failure { kind, message }
+}
+
+pub(crate) fn ok(status: Status) -> SlaveResult {
+    match status {
+        Status::Pending => Err(Failure {
+            kind: FailureKind::Error,
+            message: "fmi2Pending: asynchronous steps are not supported".into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+impl Slave for InstanceSlave {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> SlaveResult {
+        self.with(|i| i.setup_experiment(tolerance, start, stop))
+            .and_then(ok)
+    }
+    fn enter_initialization_mode(&mut self) -> SlaveResult {
+        self.with(|i| i.enter_initialization_mode()).and_then(ok)
+    }
+    fn exit_initialization_mode(&mut self) -> SlaveResult {
+        self.with(|i| i.exit_initialization_mode()).and_then(ok)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult {
+        self.with(|i| i.set_real(vrs, values)).and_then(ok)
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult {
+        self.with(|i| i.get_real(vrs, values)).and_then(ok)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult {
+        self.with(|i| i.set_integer(vrs, values)).and_then(ok)
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult {
+        self.with(|i| i.get_integer(vrs, values)).and_then(ok)
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult {
+        self.with(|i| i.set_boolean(vrs, values)).and_then(ok)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult {
+        self.with(|i| i.get_boolean(vrs, values)).and_then(ok)
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> SlaveResult {
+        self.with(|i| i.set_string(vrs, values)).and_then(ok)
+    }
+    fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> SlaveResult {
+        self.with(|i| i.get_string(vrs, values)).and_then(ok)
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> SlaveResult {
+        self.with(|i| i.do_step(t, h, true)).and_then(ok)
+    }
+    fn last_successful_time(&mut self) -> SlaveResult<f64> {
+        self.with(|i| i.last_successful_time())
+    }
+    fn terminated(&mut self) -> SlaveResult<bool> {
+        self.with(|i| i.terminated())
+    }
+    fn terminate(&mut self) -> SlaveResult {
+        self.with(|i| i.terminate()).and_then(ok)
+    }
+    fn free_instance(&mut self) {
+        self.keep_log();
+        // Dropping the instance calls fmi2FreeInstance (unless the FMU went fatal).
+        self.instance = None;
+    }
+    fn abandon(&mut self) {
+        self.keep_log();
+        if let Some(instance) = self.instance.take() {
+            instance.mark_fatal();
+            drop(instance);
+        }
+    }
+    fn recent_log(&self) -> Vec<String> {
+        match &self.instance {
+            Some(i) => i.recent_log().iter().map(|l| l.to_string()).collect(),
+            None => self.last_log.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failures_map_to_master_kinds() {
+        let call = |status| InstanceError::Call {
+            instance: "i".into(),
+            function: "fmi2DoStep",
+            status,
+        };
+        assert_eq!(failure(call(Status::Discard)).kind, FailureKind::Discard);
+        assert_eq!(failure(call(Status::Error)).kind, FailureKind::Error);
+        assert_eq!(failure(call(Status::Fatal)).kind, FailureKind::Fatal);
+        let after = InstanceError::AfterFatal {
+            instance: "i".into(),
+            function: "fmi2GetReal",
+        };
+        assert_eq!(failure(after).kind, FailureKind::Fatal);
+        assert!(ok(Status::Pending).is_err());
+        assert!(ok(Status::Warning).is_ok());
+    }
+}

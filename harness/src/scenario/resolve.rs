@@ -1,0 +1,489 @@
+//! Name resolution: a parsed system file and the model descriptions of its instances become a
+//! [`System`]; and back, a [`System`] becomes a [`SystemFile`].
+
+use std::path::PathBuf;
+
+use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+
+use crate::signal::{CsvColumns, Interpolation, Signal, TableSource};
+use crate::system::{
+    Algorithm, Connection, Dependencies, Experiment, Feedthrough, Instance, Port, StartValue,
+    Stimulus, System,
+};
+
+use super::file::{
+    ConnectionEntry, ExperimentEntry, FmuEntry, RecordEntry, StimulusEntry, SystemFile,
+};
+use super::values::{
+    causality_text, compatible, default_interpolation, settable, suggest, text_value, to_toml,
+    toml_value, type_text, value_type,
+};
+use super::{Overrides, Scenario, ScenarioError};
+
+/// A resolved system file: the system, and what resolution warned about (a stop time off the
+/// grid, a `no_feedthrough` entry the model description overrides).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resolved {
+    pub system: System,
+    pub warnings: Vec<String>,
+}
+
+fn port(instance: usize, instance_name: &str, sv: &ScalarVariable) -> Port {
+    Port {
+        instance,
+        vr: sv.value_reference,
+        ty: value_type(sv),
+        name: format!("{instance_name}.{}", sv.name),
+    }
+}
+
+struct Lookup<'a> {
+    names: &'a [&'a str],
+    descriptions: &'a [&'a ModelDescription],
+}
+
+impl<'a> Lookup<'a> {
+    fn instance(&self, name: &str) -> Result<usize, String> {
+        self.names.iter().position(|n| *n == name).ok_or_else(|| {
+            format!(
+                "unknown instance \"{name}\"{}",
+                suggest(name, self.names.iter().copied())
+            )
+        })
+    }
+
+    fn variable(&self, full: &str) -> Result<(Port, &'a ScalarVariable), String> {
+        let (inst, var) = full
+            .split_once('.')
+            .ok_or_else(|| format!("\"{full}\" is not of the form instance.variable"))?;
+        let i = self.instance(inst)?;
+        let md = self.descriptions[i];
+        match md.variable(var) {
+            Some(sv) => Ok((port(i, inst, sv), sv)),
+            None => Err(format!(
+                "{inst} has no variable \"{var}\"{}",
+                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
+            )),
+        }
+    }
+}
+
+/// The direct feedthrough of every output, from ModelStructure/Outputs (`dependencies` lists
+/// 1-based ModelVariables indices; only the inputs among them matter to the master), with the
+/// outputs of `no_feedthrough` declared independent of every input where the model
+/// description says nothing. Where it does declare `dependencies`, it wins: the entry is
+/// ignored with a warning that names the FMU (`what`), the output and the declared
+/// dependencies.
+pub fn feedthrough(
+    md: &ModelDescription,
+    no_feedthrough: &[String],
+    what: &str,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Feedthrough>, String> {
+    let mut list: Vec<Feedthrough> = md
+        .model_structure
+        .outputs
+        .iter()
+        .filter_map(|unknown| {
+            let output = md.variable_at(unknown.index)?;
+            let dependencies = match &unknown.dependencies {
+                None => Dependencies::All,
+                Some(indices) => Dependencies::Inputs(
+                    indices
+                        .iter()
+                        .filter_map(|&i| md.variable_at(i))
+                        .filter(|v| v.causality == Causality::Input)
+                        .map(|v| v.value_reference)
+                        .collect(),
+                ),
+            };
+            Some(Feedthrough {
+                output: output.value_reference,
+                dependencies,
+            })
+        })
+        .collect();
+    for name in no_feedthrough {
+        let sv = md.variable(name).ok_or_else(|| {
+            format!(
+                "no_feedthrough: no variable \"{name}\"{}",
+                suggest(
+                    name,
+                    md.model_variables
+                        .iter()
+                        .filter(|v| v.causality == Causality::Output)
+                        .map(|v| v.name.as_str())
+                )
+            )
+        })?;
+        if sv.causality != Causality::Output {
+            return Err(format!(
+                "no_feedthrough: {name} is {}, not an output",
+                causality_text(sv.causality)
+            ));
+        }
+        let declared = md
+            .model_structure
+            .outputs
+            .iter()
+            .find(|u| {
+                md.variable_at(u.index).map(|v| v.value_reference) == Some(sv.value_reference)
+            })
+            .and_then(|u| u.dependencies.as_ref());
+        if let Some(indices) = declared {
+            let names: Vec<&str> = indices
+                .iter()
+                .filter_map(|&i| md.variable_at(i))
+                .map(|v| v.name.as_str())
+                .collect();
+            warnings.push(format!(
+                "{what}: no_feedthrough lists output \"{name}\", but its model description \
+                 declares dependencies=\"{}\" ({}); the model description wins and the entry is \
+                 ignored",
+                indices
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                if names.is_empty() {
+                    "no direct feedthrough".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ));
+            continue;
+        }
+        let entry = Feedthrough {
+            output: sv.value_reference,
+            dependencies: Dependencies::Inputs(Vec::new()),
+        };
+        match list.iter_mut().find(|f| f.output == sv.value_reference) {
+            Some(slot) => *slot = entry,
+            None => list.push(entry),
+        }
+    }
+    Ok(list)
+}
+
+/// The key under which two instance paths are the same FMU.
+fn fmu_key(path: &std::path::Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+pub(super) fn resolve(
+    scenario: &Scenario,
+    descriptions: &[&ModelDescription],
+    overrides: &Overrides,
+) -> Result<Resolved, ScenarioError> {
+    let content = &scenario.content;
+    let instances = scenario.instances();
+    if descriptions.len() != instances.len() {
+        return Err(scenario.invalid(format!(
+            "{} model descriptions for {} instances",
+            descriptions.len(),
+            instances.len()
+        )));
+    }
+    let names: Vec<&str> = instances.iter().map(|i| i.name.as_str()).collect();
+    let lookup = Lookup {
+        names: &names,
+        descriptions,
+    };
+    let e = &content.experiment;
+    let mut warnings = Vec::new();
+
+    let start = e.start;
+    let stop = overrides.stop.unwrap_or(e.stop);
+    let step = overrides.step.unwrap_or(e.step);
+    let experiment = Experiment {
+        start,
+        stop,
+        step,
+        tolerance: e.tolerance,
+    };
+    if [start, stop, step].iter().all(|v| v.is_finite()) && step > 0.0 {
+        let steps = experiment.steps().ok_or_else(|| {
+            scenario.invalid(format!(
+                "experiment stop = {stop} must be at least one step ({step}) after start = {start}"
+            ))
+        })?;
+        let end = start + steps as f64 * step;
+        if !crate::signal::isclose(end, stop) {
+            warnings.push(format!(
+                "{}: stop = {stop} is not on the grid start + k step; the run ends at t = {end}",
+                scenario.name
+            ));
+        }
+    }
+    let algorithm = overrides
+        .algorithm
+        .or(e.algorithm)
+        .unwrap_or(Algorithm::GaussSeidel);
+
+    let order = match &e.order {
+        None => (0..instances.len()).collect(),
+        Some(list) => {
+            let mut order = Vec::new();
+            for name in list {
+                let i = lookup
+                    .instance(name)
+                    .map_err(|m| scenario.invalid(format!("experiment order: {m}")))?;
+                if order.contains(&i) {
+                    return Err(
+                        scenario.invalid(format!("experiment order names \"{name}\" twice"))
+                    );
+                }
+                order.push(i);
+            }
+            let missing: Vec<&str> = (0..instances.len())
+                .filter(|i| !order.contains(i))
+                .map(|i| names[i])
+                .collect();
+            if !missing.is_empty() {
+                return Err(scenario.invalid(format!(
+                    "experiment order must list every instance; missing: {}",
+                    missing.join(", ")
+                )));
+            }
+            order
+        }
+    };
+
+    let mut fmus: Vec<PathBuf> = Vec::new();
+    let mut keys: Vec<PathBuf> = Vec::new();
+    let mut system_instances = Vec::new();
+    for ((spec, entry), md) in instances.iter().zip(&content.fmu).zip(descriptions) {
+        let key = fmu_key(&spec.path);
+        let fmu = match keys.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                keys.push(key.clone());
+                fmus.push(key);
+                fmus.len() - 1
+            }
+        };
+        let what = format!("{} ({})", spec.name, spec.path.display());
+        let feedthrough = feedthrough(md, &entry.no_feedthrough, &what, &mut warnings)
+            .map_err(|m| scenario.invalid(format!("[[fmu]] {}: {m}", spec.name)))?;
+        system_instances.push(Instance {
+            name: spec.name.clone(),
+            fmu,
+            feedthrough,
+            no_feedthrough: entry.no_feedthrough.clone(),
+        });
+    }
+
+    let mut connections = Vec::new();
+    for c in &content.connection {
+        let what = format!("connection {} -> {}", c.from, c.to);
+        let (from, from_var) = lookup
+            .variable(&c.from)
+            .map_err(|m| scenario.invalid(format!("{what}: {m}")))?;
+        let (to, to_var) = lookup
+            .variable(&c.to)
+            .map_err(|m| scenario.invalid(format!("{what}: {m}")))?;
+        if from_var.causality != Causality::Output {
+            return Err(scenario.invalid(format!(
+                "{what}: {} is {}, a connection must start at an output",
+                c.from,
+                causality_text(from_var.causality)
+            )));
+        }
+        if to_var.causality != Causality::Input {
+            return Err(scenario.invalid(format!(
+                "{what}: {} is {}, a connection must end at an input",
+                c.to,
+                causality_text(to_var.causality)
+            )));
+        }
+        if !compatible(&from_var.ty, &to_var.ty) {
+            return Err(scenario.invalid(format!(
+                "{what}: type mismatch, {} is {} but {} is {}",
+                c.from,
+                type_text(&from_var.ty),
+                c.to,
+                type_text(&to_var.ty)
+            )));
+        }
+        connections.push(Connection { from, to });
+    }
+
+    let mut stimuli = Vec::new();
+    for (n, entry) in content.stimulus.iter().enumerate() {
+        stimuli.push(stimulus(scenario, n, entry, &lookup)?);
+    }
+
+    // Fixed values: the file's parameters, then --set (a later value for the same variable
+    // replaces an earlier one).
+    let mut start_values: Vec<StartValue> = Vec::new();
+    let mut put = |value: StartValue| match start_values.iter_mut().find(|f| f.port == value.port) {
+        Some(slot) => *slot = value,
+        None => start_values.push(value),
+    };
+    for (entry, f) in content.fmu.iter().enumerate() {
+        for (key, value) in &f.parameters {
+            let full = format!("{}.{key}", f.name);
+            let (port, sv) = lookup
+                .variable(&full)
+                .map_err(|m| scenario.invalid(format!("[fmu.parameters] of {}: {m}", f.name)))?;
+            let value = toml_value(descriptions[entry], sv, value)
+                .map_err(|m| scenario.invalid(format!("{full}: {m}")))?;
+            let phase = settable(sv).map_err(|m| scenario.invalid(format!("{full}: {m}")))?;
+            put(StartValue { port, value, phase });
+        }
+    }
+    for set in &overrides.sets {
+        let (name, text) = set.split_once('=').ok_or_else(|| {
+            scenario.invalid(format!("--set {set}: expected instance.variable=value"))
+        })?;
+        let (port, sv) = lookup
+            .variable(name.trim())
+            .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        let value = text_value(descriptions[port.instance], sv, text.trim())
+            .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        let phase = settable(sv).map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        put(StartValue { port, value, phase });
+    }
+
+    let records = match &content.record.variables {
+        Some(list) => list
+            .iter()
+            .map(|name| {
+                lookup
+                    .variable(name)
+                    .map(|(v, _)| v)
+                    .map_err(|m| scenario.invalid(format!("[record] variables: {m}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?,
+        None => {
+            let mut all = Vec::new();
+            for (i, md) in descriptions.iter().enumerate() {
+                for sv in md
+                    .model_variables
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output)
+                {
+                    all.push(port(i, names[i], sv));
+                }
+            }
+            all
+        }
+    };
+
+    let system = System {
+        fmus,
+        instances: system_instances,
+        experiment,
+        algorithm,
+        order,
+        start_values,
+        connections,
+        stimuli,
+        records,
+    };
+    system
+        .validate()
+        .map_err(|e| scenario.invalid(e.to_string()))?;
+    Ok(Resolved { system, warnings })
+}
+
+fn stimulus(
+    scenario: &Scenario,
+    n: usize,
+    entry: &StimulusEntry,
+    lookup: &Lookup<'_>,
+) -> Result<Stimulus, ScenarioError> {
+    let input = &entry.input;
+    let label = format!("stimulus #{} on {input}", n + 1);
+    let (port, sv) = lookup
+        .variable(input)
+        .map_err(|m| scenario.invalid(format!("{label}: {m}")))?;
+    if sv.causality != Causality::Input {
+        return Err(scenario.invalid(format!(
+            "{label}: {input} is {}, a stimulus drives an input",
+            causality_text(sv.causality)
+        )));
+    }
+    if matches!(sv.ty, VariableType::String { .. }) {
+        return Err(scenario.invalid(format!("{label}: {input} is a String input")));
+    }
+    let signal = match &entry.signal {
+        Signal::Table(source) => {
+            let path = scenario.path(&source.file);
+            let columns =
+                CsvColumns::read(&path).map_err(|e| scenario.invalid(format!("{label}: {e}")))?;
+            let column = source.column.clone().unwrap_or_else(|| sv.name.clone());
+            let interpolation: Interpolation = source
+                .interpolation
+                .unwrap_or_else(|| default_interpolation(sv));
+            let table = columns.table(&column, interpolation).ok_or_else(|| {
+                scenario.invalid(format!(
+                    "{label}: {} has no column \"{column}\"{}",
+                    path.display(),
+                    suggest(&column, columns.columns.iter().map(|c| c.0.as_str()))
+                ))
+            })?;
+            let absolute = std::path::absolute(&path).unwrap_or(path);
+            Signal::Table(TableSource::read(absolute, column, table))
+        }
+        other => other.clone(),
+    };
+    Ok(Stimulus {
+        port,
+        signal,
+        label,
+    })
+}
+
+/// A resolved system as a file: absolute FMU and table paths, the algorithm, the order, every
+/// start value under its instance's parameters, and the record list, all explicit. Reading it
+/// back resolves to the same system.
+pub fn to_file(system: &System) -> SystemFile {
+    let e = &system.experiment;
+    let name = |i: usize| system.instances[i].name.clone();
+    SystemFile {
+        experiment: ExperimentEntry {
+            start: e.start,
+            stop: e.stop,
+            step: e.step,
+            algorithm: Some(system.algorithm),
+            order: Some(system.order.iter().map(|&i| name(i)).collect()),
+            tolerance: e.tolerance,
+        },
+        fmu: system
+            .instances
+            .iter()
+            .enumerate()
+            .map(|(i, inst)| FmuEntry {
+                name: inst.name.clone(),
+                path: system.fmus[inst.fmu].clone(),
+                no_feedthrough: inst.no_feedthrough.clone(),
+                parameters: system
+                    .start_values
+                    .iter()
+                    .filter(|s| s.port.instance == i)
+                    .map(|s| (s.port.variable().to_string(), to_toml(&s.value)))
+                    .collect(),
+            })
+            .collect(),
+        connection: system
+            .connections
+            .iter()
+            .map(|c| ConnectionEntry {
+                from: c.from.name.clone(),
+                to: c.to.name.clone(),
+            })
+            .collect(),
+        stimulus: system
+            .stimuli
+            .iter()
+            .map(|s| StimulusEntry {
+                input: s.port.name.clone(),
+                signal: s.signal.clone(),
+            })
+            .collect(),
+        record: RecordEntry {
+            variables: Some(system.records.iter().map(|p| p.name.clone()).collect()),
+        },
+    }
+}

@@ -1,0 +1,279 @@
+//! Values of variables: the FMI 2.0 rules for what can be set and when, TOML and command-line
+//! values checked against a variable's type (Enumerations by item name or integer), type
+//! compatibility of connections, and the "did you mean" suggestions of every message.
+
+use model_description::{
+    BaseType, Causality, Initial, ModelDescription, ScalarVariable, SimpleTypeKind, Variability,
+    VariableType,
+};
+
+use crate::signal::Interpolation;
+use crate::system::{Phase, Value, ValueType};
+
+pub fn default_interpolation(sv: &ScalarVariable) -> Interpolation {
+    match (&sv.ty, sv.variability) {
+        (VariableType::Real { .. }, Variability::Continuous) => Interpolation::Linear,
+        _ => Interpolation::Hold,
+    }
+}
+
+/// When a variable can be given a value before the first step (the rules fmpy applies:
+/// settable in the instantiated state, else in initialisation mode, else not at all).
+pub fn settable(sv: &ScalarVariable) -> Result<Phase, String> {
+    let initial = sv.effective_initial();
+    let non_constant = sv.variability != Variability::Constant;
+    if sv.causality == Causality::Input
+        || (non_constant && matches!(initial, Some(Initial::Exact | Initial::Approx)))
+    {
+        return Ok(Phase::Instantiated);
+    }
+    if (sv.causality != Causality::Parameter && sv.variability == Variability::Tunable)
+        || (non_constant && initial == Some(Initial::Exact))
+    {
+        return Ok(Phase::Initialization);
+    }
+    Err(format!(
+        "cannot be set: it is {} with variability {}{}",
+        causality_text(sv.causality),
+        variability_text(sv.variability),
+        match initial {
+            Some(Initial::Calculated) => " and initial=\"calculated\"",
+            _ => "",
+        }
+    ))
+}
+
+pub fn causality_text(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "a parameter",
+        Causality::CalculatedParameter => "a calculated parameter",
+        Causality::Input => "an input",
+        Causality::Output => "an output",
+        Causality::Local => "a local variable",
+        Causality::Independent => "the independent variable",
+    }
+}
+
+fn variability_text(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+pub fn type_text(ty: &VariableType) -> String {
+    match ty {
+        VariableType::Real { .. } => "Real".into(),
+        VariableType::Integer { .. } => "Integer".into(),
+        VariableType::Boolean { .. } => "Boolean".into(),
+        VariableType::String { .. } => "String".into(),
+        VariableType::Enumeration { declared_type, .. } => {
+            format!("Enumeration {declared_type}")
+        }
+    }
+}
+
+/// Whether an output of type `from` may drive an input of type `to`: the same base type;
+/// Integer and Enumeration mix (both go through fmi2Get/SetInteger), two Enumerations only
+/// of the same declared type.
+pub fn compatible(from: &VariableType, to: &VariableType) -> bool {
+    use VariableType as T;
+    match (from, to) {
+        (T::Real { .. }, T::Real { .. })
+        | (T::Boolean { .. }, T::Boolean { .. })
+        | (T::String { .. }, T::String { .. })
+        | (T::Integer { .. }, T::Integer { .. })
+        | (T::Integer { .. }, T::Enumeration { .. })
+        | (T::Enumeration { .. }, T::Integer { .. }) => true,
+        (
+            T::Enumeration {
+                declared_type: a, ..
+            },
+            T::Enumeration {
+                declared_type: b, ..
+            },
+        ) => a == b,
+        _ => false,
+    }
+}
+
+/// The type the fmi2Get/Set functions use for a variable (Enumeration is Integer).
+pub fn value_type(sv: &ScalarVariable) -> ValueType {
+    match sv.ty.base_type() {
+        BaseType::Real => ValueType::Real,
+        BaseType::Integer | BaseType::Enumeration => ValueType::Integer,
+        BaseType::Boolean => ValueType::Boolean,
+        BaseType::String => ValueType::String,
+    }
+}
+
+pub fn suggest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> String {
+    let limit = (name.chars().count() / 3).max(2);
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| format!("; did you mean \"{c}\"?"))
+        .unwrap_or_default()
+}
+
+/// Levenshtein distance over characters.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    let mut current = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        current[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = previous[j] + usize::from(ca != *cb);
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+        }
+        std::mem::swap(&mut previous, &mut current);
+    }
+    previous[b.len()]
+}
+
+/// The items of the Enumeration type of `sv`, if it is one.
+fn enumeration_items<'m>(
+    md: &'m ModelDescription,
+    sv: &ScalarVariable,
+) -> Option<&'m [model_description::EnumerationItem]> {
+    let VariableType::Enumeration { declared_type, .. } = &sv.ty else {
+        return None;
+    };
+    match md.simple_type(declared_type).map(|t| &t.kind) {
+        Some(SimpleTypeKind::Enumeration { items, .. }) => Some(items),
+        _ => None,
+    }
+}
+
+fn enumeration_value(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    item: &str,
+) -> Result<Value, String> {
+    let items = enumeration_items(md, sv).unwrap_or(&[]);
+    items
+        .iter()
+        .find(|i| i.name == item)
+        .map(|i| Value::Integer(i.value))
+        .ok_or_else(|| {
+            format!(
+                "\"{item}\" is not an item of {}{}{}",
+                type_text(&sv.ty),
+                suggest(item, items.iter().map(|i| i.name.as_str())),
+                if items.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (items: {})",
+                        items
+                            .iter()
+                            .map(|i| format!("{}={}", i.name, i.value))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
+            )
+        })
+}
+
+/// Checks an Enumeration integer against the items of its type.
+fn enumeration_integer(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    v: i64,
+) -> Result<Value, String> {
+    let items = enumeration_items(md, sv).unwrap_or(&[]);
+    let v = i32::try_from(v).map_err(|_| format!("{v} is out of the Integer range"))?;
+    if !items.is_empty() && !items.iter().any(|i| i.value == v) {
+        return Err(format!(
+            "{v} is not a value of {} (items: {})",
+            type_text(&sv.ty),
+            items
+                .iter()
+                .map(|i| format!("{}={}", i.name, i.value))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    Ok(Value::Integer(v))
+}
+
+/// A TOML value for a variable, checked against its type.
+pub fn toml_value(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    value: &toml::Value,
+) -> Result<Value, String> {
+    use toml::Value as T;
+    let wrong = |expected: &str| {
+        Err(format!(
+            "expected {expected} for a {} variable, found {}",
+            type_text(&sv.ty),
+            value.type_str()
+        ))
+    };
+    match (&sv.ty, value) {
+        (VariableType::Real { .. }, T::Float(f)) => finite(*f),
+        (VariableType::Real { .. }, T::Integer(i)) => finite(*i as f64),
+        (VariableType::Real { .. }, _) => wrong("a number"),
+        (VariableType::Integer { .. }, T::Integer(i)) => i32::try_from(*i)
+            .map(Value::Integer)
+            .map_err(|_| format!("{i} is out of the Integer range")),
+        (VariableType::Integer { .. }, _) => wrong("an integer"),
+        (VariableType::Enumeration { .. }, T::Integer(i)) => enumeration_integer(md, sv, *i),
+        (VariableType::Enumeration { .. }, T::String(s)) => enumeration_value(md, sv, s),
+        (VariableType::Enumeration { .. }, _) => wrong("an item name or an integer"),
+        (VariableType::Boolean { .. }, T::Boolean(b)) => Ok(Value::Boolean(*b)),
+        (VariableType::Boolean { .. }, _) => wrong("true or false"),
+        (VariableType::String { .. }, T::String(s)) => Ok(Value::String(s.clone())),
+        (VariableType::String { .. }, _) => wrong("a string"),
+    }
+}
+
+fn finite(v: f64) -> Result<Value, String> {
+    if v.is_finite() {
+        Ok(Value::Real(v))
+    } else {
+        Err(format!("{v} is not finite"))
+    }
+}
+
+/// A command-line value for a variable (`--set`, `--start-values`), checked against its type.
+pub fn text_value(md: &ModelDescription, sv: &ScalarVariable, text: &str) -> Result<Value, String> {
+    match &sv.ty {
+        VariableType::Real { .. } => text
+            .parse::<f64>()
+            .map_err(|_| format!("\"{text}\" is not a number"))
+            .and_then(finite),
+        VariableType::Integer { .. } => text
+            .parse::<i32>()
+            .map(Value::Integer)
+            .map_err(|_| format!("\"{text}\" is not an Integer")),
+        VariableType::Enumeration { .. } => match text.parse::<i64>() {
+            Ok(i) => enumeration_integer(md, sv, i),
+            Err(_) => enumeration_value(md, sv, text),
+        },
+        VariableType::Boolean { .. } => match text {
+            "true" | "True" | "1" => Ok(Value::Boolean(true)),
+            "false" | "False" | "0" => Ok(Value::Boolean(false)),
+            _ => Err(format!("\"{text}\" is not a Boolean (true/false)")),
+        },
+        VariableType::String { .. } => Ok(Value::String(text.to_string())),
+    }
+}
+
+/// A value as the system file writes it (an Enumeration as its integer).
+pub fn to_toml(value: &Value) -> toml::Value {
+    match value {
+        Value::Real(v) => toml::Value::Float(*v),
+        Value::Integer(v) => toml::Value::Integer(i64::from(*v)),
+        Value::Boolean(v) => toml::Value::Boolean(*v),
+        Value::String(v) => toml::Value::String(v.clone()),
+    }
+}

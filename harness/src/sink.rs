@@ -1,0 +1,532 @@
+//! Where recorded values go: a [`Sink`] receives the rows of a run step by step.
+//!
+//! - [`CsvSink`] streams every row to a CSV file ([`crate::recorder`]) and keeps nothing.
+//! - [`MemorySink`] keeps the rows in columns, preallocated for the number of rows the run
+//!   will give (with `try_reserve`, so an allocation that cannot be made is an error, not an
+//!   abort), and yields a [`Recording`], which the metrics read ([`crate::metrics::Recorded`]).
+//!
+//! Before a run starts the master asks the sink whether its rows fit ([`Sink::check`]): each
+//! sink has a documented limit, and a run that would exceed it is refused with an error that
+//! names the limit and the option that raises it ([`LimitExceeded`]).
+
+use std::path::{Path, PathBuf};
+
+use crate::master::{EarlyEnd, FailureReport};
+use crate::metrics::{Recorded, RunEnd};
+use crate::recorder::{self, Cell, CsvRecorder};
+use crate::system::{Port, Value, ValueType};
+
+/// The default limit of CSV output, bytes (10 GiB).
+pub const DEFAULT_MAX_CSV_BYTES: u64 = 10 << 30;
+/// The default limit of in-memory results, bytes of values (2 GiB).
+pub const DEFAULT_MAX_MEMORY_BYTES: u64 = 2 << 30;
+/// The most bytes one value takes in a CSV file, separator included: the longest shortest
+/// round-trip text of an f64 in Python's layout is 24 characters (`-2.2250738585072014e-308`),
+/// an Integer at most 11, a Boolean 1. Strings are counted at this bound too, though a longer
+/// string takes more.
+pub const CSV_BYTES_PER_VALUE: u64 = 25;
+/// Bytes per value in memory: an f64 (a String column keeps a `String` per row, counted at
+/// the size of its header).
+pub const MEMORY_BYTES_PER_VALUE: u64 = 8;
+
+/// A run that would exceed a limit.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the run needs {needed} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)")]
+pub struct LimitExceeded {
+    /// What is counted, e.g. `steps` or `bytes of CSV output`.
+    pub quantity: String,
+    pub needed: u64,
+    pub limit: u64,
+    /// The command-line option that raises it, e.g. `--max-steps`.
+    pub option: &'static str,
+    /// The library field, e.g. `Limits::max_steps`.
+    pub field: &'static str,
+}
+
+/// Why a sink failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    #[error(transparent)]
+    Limit(#[from] LimitExceeded),
+    #[error(transparent)]
+    Csv(#[from] recorder::RecordError),
+    #[error("cannot reserve memory for {rows} rows of {columns} columns: {message} (record fewer variables or use --record-every)")]
+    Memory {
+        rows: u64,
+        columns: usize,
+        message: String,
+    },
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Receives the recorded values of a run.
+pub trait Sink {
+    /// Before anything runs: refuses `rows` rows of `columns` (besides time) when they would
+    /// exceed the sink's limit.
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError>;
+    /// Before the first row, with at most `rows` rows to come.
+    fn begin(&mut self, columns: &[Port], rows: u64) -> Result<(), SinkError>;
+    /// One row: the time and one value per column.
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError>;
+    /// After the last row, whatever the outcome: flush.
+    fn finish(&mut self) -> Result<(), SinkError>;
+}
+
+/// Streams rows to a CSV file; nothing is kept in memory. The file is created by
+/// [`Sink::begin`], so a run refused by its checks leaves no file.
+pub struct CsvSink {
+    path: PathBuf,
+    /// Column names; `None` for the `instance.variable` names of the ports.
+    names: Option<Vec<String>>,
+    max_bytes: u64,
+    recorder: Option<CsvRecorder<std::fs::File>>,
+    cells: Vec<Cell<'static>>,
+    rows: u64,
+}
+
+impl CsvSink {
+    /// A sink writing `path`, refusing runs that need more than `max_bytes`.
+    pub fn new(path: &Path, max_bytes: u64) -> CsvSink {
+        CsvSink {
+            path: path.to_path_buf(),
+            names: None,
+            max_bytes,
+            recorder: None,
+            cells: Vec::new(),
+            rows: 0,
+        }
+    }
+
+    /// Header names other than the ports' `instance.variable` (`simulate` writes the bare
+    /// variable names, as fmpy does).
+    pub fn with_names(mut self, names: Vec<String>) -> CsvSink {
+        self.names = Some(names);
+        self
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn header(&self, columns: &[Port]) -> Vec<String> {
+        self.names
+            .clone()
+            .unwrap_or_else(|| columns.iter().map(|p| p.name.clone()).collect())
+    }
+
+    /// The estimated size of the file: the header, then `rows` rows of time and the columns
+    /// at [`CSV_BYTES_PER_VALUE`] each.
+    pub fn estimate(&self, columns: &[Port], rows: u64) -> u64 {
+        let header: u64 = self
+            .header(columns)
+            .iter()
+            .map(|n| n.len() as u64 + 3)
+            .sum::<u64>()
+            + 7;
+        let per_row = (columns.len() as u64 + 1).saturating_mul(CSV_BYTES_PER_VALUE);
+        header.saturating_add(rows.saturating_mul(per_row))
+    }
+}
+
+impl Sink for CsvSink {
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        let needed = self.estimate(columns, rows);
+        if needed > self.max_bytes {
+            return Err(LimitExceeded {
+                quantity: format!(
+                    "bytes of CSV output ({rows} rows of {} values at up to {CSV_BYTES_PER_VALUE} bytes)",
+                    columns.len() + 1
+                ),
+                needed,
+                limit: self.max_bytes,
+                option: "--max-output-bytes",
+                field: "Limits::max_csv_bytes",
+            }
+            .into());
+        }
+        Ok(())
+    }
+
+    fn begin(&mut self, columns: &[Port], _rows: u64) -> Result<(), SinkError> {
+        let names = self.header(columns);
+        self.recorder = Some(CsvRecorder::create(&self.path, &names)?);
+        self.cells = Vec::with_capacity(columns.len());
+        Ok(())
+    }
+
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
+        let recorder = self
+            .recorder
+            .as_mut()
+            .ok_or_else(|| SinkError::Other("a row before the header".into()))?;
+        let has_text = values.iter().any(|v| matches!(v, Value::String(_)));
+        if has_text {
+            let cells: Vec<Cell<'_>> = values.iter().map(cell).collect();
+            recorder.write_row(time, &cells)?;
+        } else {
+            self.cells.clear();
+            self.cells.extend(values.iter().map(|v| match v {
+                Value::Real(x) => Cell::Real(*x),
+                Value::Integer(x) => Cell::Integer(*x),
+                Value::Boolean(x) => Cell::Boolean(*x),
+                Value::String(_) => Cell::Text(""),
+            }));
+            recorder.write_row(time, &self.cells)?;
+        }
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), SinkError> {
+        match &mut self.recorder {
+            Some(r) => Ok(r.flush()?),
+            None => Ok(()),
+        }
+    }
+}
+
+fn cell(v: &Value) -> Cell<'_> {
+    match v {
+        Value::Real(x) => Cell::Real(*x),
+        Value::Integer(x) => Cell::Integer(*x),
+        Value::Boolean(x) => Cell::Boolean(*x),
+        Value::String(s) => Cell::Text(s),
+    }
+}
+
+/// The values of one recorded column.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnData {
+    /// Reals, Integers and Booleans (as 0 and 1).
+    Numbers(Vec<f64>),
+    /// Strings.
+    Text(Vec<String>),
+}
+
+/// One recorded column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// `instance.variable`.
+    pub name: String,
+    pub ty: ValueType,
+    pub data: ColumnData,
+}
+
+/// How a recorded run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// It reached the end of its grid.
+    Completed,
+    /// An FMU discarded a step and asked to terminate: it ended early without an error.
+    Discarded(EarlyEnd),
+    /// The cancel flag was set; it stopped between two steps.
+    Cancelled {
+        /// The communication point it stopped at.
+        time: f64,
+    },
+    /// An FMU failed; the rows before the failure are kept.
+    Failed(Box<FailureReport>),
+}
+
+/// A run's recorded values in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// Row times, s.
+    pub time: Vec<f64>,
+    pub columns: Vec<Column>,
+    pub status: RunStatus,
+    /// Warnings of the run (an early end is one).
+    pub warnings: Vec<String>,
+    /// The status in words, for [`Recorded::end`].
+    end_text: String,
+}
+
+impl Recording {
+    /// Builds a recording (the status text is derived from `status`).
+    pub fn new(
+        time: Vec<f64>,
+        columns: Vec<Column>,
+        status: RunStatus,
+        warnings: Vec<String>,
+    ) -> Recording {
+        let end_text = match &status {
+            RunStatus::Completed => String::new(),
+            RunStatus::Discarded(e) => format!(
+                "{} discarded the step from t = {} and asked to terminate",
+                e.slave, e.step_start
+            ),
+            RunStatus::Cancelled { time } => format!("cancelled at t = {time}"),
+            RunStatus::Failed(report) => report.to_string(),
+        };
+        Recording {
+            time,
+            columns,
+            status,
+            warnings,
+            end_text,
+        }
+    }
+
+    /// A numeric column by `instance.variable`.
+    pub fn values(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| match &c.data {
+                ColumnData::Numbers(v) => Some(v.as_slice()),
+                ColumnData::Text(_) => None,
+            })
+    }
+
+    /// A String column by `instance.variable`.
+    pub fn text(&self, name: &str) -> Option<&[String]> {
+        self.columns
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| match &c.data {
+                ColumnData::Text(v) => Some(v.as_slice()),
+                ColumnData::Numbers(_) => None,
+            })
+    }
+
+    /// The time of the last row.
+    pub fn end_time(&self) -> Option<f64> {
+        self.time.last().copied()
+    }
+}
+
+impl Recorded for Recording {
+    fn time(&self) -> &[f64] {
+        &self.time
+    }
+    fn column(&self, name: &str) -> Option<&[f64]> {
+        self.values(name)
+    }
+    fn end(&self) -> RunEnd<'_> {
+        match &self.status {
+            RunStatus::Completed => RunEnd::Completed,
+            RunStatus::Discarded(_) | RunStatus::Cancelled { .. } => RunEnd::Early {
+                reason: &self.end_text,
+            },
+            RunStatus::Failed(_) => RunEnd::Failed {
+                message: &self.end_text,
+            },
+        }
+    }
+}
+
+/// Keeps the rows in memory, preallocated; refuses runs whose values would take more than
+/// `max_bytes`.
+pub struct MemorySink {
+    max_bytes: u64,
+    time: Vec<f64>,
+    columns: Vec<Column>,
+}
+
+impl MemorySink {
+    pub fn new(max_bytes: u64) -> MemorySink {
+        MemorySink {
+            max_bytes,
+            time: Vec::new(),
+            columns: Vec::new(),
+        }
+    }
+
+    /// The bytes `rows` rows of time and `columns` take.
+    pub fn estimate(columns: &[Port], rows: u64) -> u64 {
+        rows.saturating_mul(columns.len() as u64 + 1)
+            .saturating_mul(MEMORY_BYTES_PER_VALUE)
+    }
+
+    /// The recording, with how the run ended.
+    pub fn into_recording(self, status: RunStatus, warnings: Vec<String>) -> Recording {
+        Recording::new(self.time, self.columns, status, warnings)
+    }
+
+    /// Rows kept so far.
+    pub fn rows(&self) -> usize {
+        self.time.len()
+    }
+}
+
+impl Sink for MemorySink {
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        let needed = MemorySink::estimate(columns, rows);
+        if needed > self.max_bytes {
+            return Err(LimitExceeded {
+                quantity: format!(
+                    "bytes of in-memory results ({rows} rows of {} values at {MEMORY_BYTES_PER_VALUE} bytes)",
+                    columns.len() + 1
+                ),
+                needed,
+                limit: self.max_bytes,
+                option: "a larger memory limit",
+                field: "Limits::max_memory_bytes",
+            }
+            .into());
+        }
+        Ok(())
+    }
+
+    fn begin(&mut self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        let n = usize::try_from(rows).unwrap_or(usize::MAX);
+        let fail = |e: std::collections::TryReserveError| SinkError::Memory {
+            rows,
+            columns: columns.len(),
+            message: e.to_string(),
+        };
+        self.time = Vec::new();
+        self.time.try_reserve_exact(n).map_err(fail)?;
+        self.columns = Vec::with_capacity(columns.len());
+        for p in columns {
+            let data = if p.ty == ValueType::String {
+                let mut v = Vec::new();
+                v.try_reserve_exact(n).map_err(fail)?;
+                ColumnData::Text(v)
+            } else {
+                let mut v = Vec::new();
+                v.try_reserve_exact(n).map_err(fail)?;
+                ColumnData::Numbers(v)
+            };
+            self.columns.push(Column {
+                name: p.name.clone(),
+                ty: p.ty,
+                data,
+            });
+        }
+        Ok(())
+    }
+
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
+        if values.len() != self.columns.len() {
+            return Err(SinkError::Other(format!(
+                "a row of {} values for {} columns",
+                values.len(),
+                self.columns.len()
+            )));
+        }
+        self.time.push(time);
+        for (column, value) in self.columns.iter_mut().zip(values) {
+            match (&mut column.data, value) {
+                (ColumnData::Numbers(v), Value::Real(x)) => v.push(*x),
+                (ColumnData::Numbers(v), Value::Integer(x)) => v.push(f64::from(*x)),
+                (ColumnData::Numbers(v), Value::Boolean(x)) => v.push(f64::from(u8::from(*x))),
+                (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
+                (ColumnData::Numbers(v), Value::String(_)) => v.push(f64::NAN),
+                (ColumnData::Text(v), other) => v.push(other.to_string()),
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), SinkError> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn port(name: &str, ty: ValueType) -> Port {
+        Port {
+            instance: 0,
+            vr: 0,
+            ty,
+            name: name.into(),
+        }
+    }
+
+    #[test]
+    fn the_memory_sink_preallocates_and_keeps_typed_columns() {
+        let columns = [
+            port("a.x", ValueType::Real),
+            port("a.n", ValueType::Integer),
+            port("a.b", ValueType::Boolean),
+            port("a.s", ValueType::String),
+        ];
+        let mut sink = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        sink.check(&columns, 3).unwrap();
+        sink.begin(&columns, 3).unwrap();
+        assert!(sink.time.capacity() >= 3);
+        for k in 0..3 {
+            sink.row(
+                k as f64,
+                &[
+                    Value::Real(0.5 * k as f64),
+                    Value::Integer(k),
+                    Value::Boolean(k == 1),
+                    Value::String(format!("s{k}")),
+                ],
+            )
+            .unwrap();
+        }
+        let r = sink.into_recording(RunStatus::Completed, Vec::new());
+        assert_eq!(r.time, vec![0.0, 1.0, 2.0]);
+        assert_eq!(r.values("a.x"), Some(&[0.0, 0.5, 1.0][..]));
+        assert_eq!(r.values("a.n"), Some(&[0.0, 1.0, 2.0][..]));
+        assert_eq!(r.values("a.b"), Some(&[0.0, 1.0, 0.0][..]));
+        assert_eq!(r.text("a.s").unwrap()[2], "s2");
+        assert_eq!(r.end(), RunEnd::Completed);
+        assert_eq!(Recorded::column(&r, "a.s"), None);
+    }
+
+    #[test]
+    fn limits_are_named_with_their_option() {
+        let columns = [port("a.x", ValueType::Real)];
+        let memory = MemorySink::new(1000);
+        let e = memory.check(&columns, 1000).unwrap_err().to_string();
+        assert!(
+            e.contains("16000 bytes of in-memory results")
+                && e.contains("Limits::max_memory_bytes"),
+            "{e}"
+        );
+        memory.check(&columns, 62).unwrap();
+        let csv = CsvSink::new(Path::new("/nonexistent/x.csv"), 1 << 20);
+        let e = csv.check(&columns, 1 << 20).unwrap_err().to_string();
+        assert!(
+            e.contains("bytes of CSV output") && e.contains("--max-output-bytes"),
+            "{e}"
+        );
+        // A refused run never creates its file.
+        assert!(!Path::new("/nonexistent/x.csv").exists());
+        // The estimate bounds what is written: the longest value texts, row after row.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.csv");
+        let mut sink = CsvSink::new(&path, u64::MAX);
+        let worst = [
+            port("a.x", ValueType::Real),
+            port("a.n", ValueType::Integer),
+        ];
+        sink.begin(&worst, 100).unwrap();
+        for _ in 0..100 {
+            sink.row(
+                -2.2250738585072014e-308,
+                &[
+                    Value::Real(-2.2250738585072014e-308),
+                    Value::Integer(i32::MIN),
+                ],
+            )
+            .unwrap();
+        }
+        sink.finish().unwrap();
+        let size = std::fs::metadata(&path).unwrap().len();
+        assert!(size <= sink.estimate(&worst, 100), "{size}");
+        assert_eq!(sink.rows(), 100);
+    }
+
+    #[test]
+    fn a_failed_allocation_is_an_error() {
+        let columns = [port("a.x", ValueType::Real)];
+        let mut sink = MemorySink::new(u64::MAX);
+        let e = sink.begin(&columns, u64::MAX / 4).unwrap_err();
+        assert!(matches!(e, SinkError::Memory { .. }), "{e}");
+    }
+}

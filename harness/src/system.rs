@@ -1,0 +1,592 @@
+//! The resolved system: which FMUs, which instances of them, how they are connected, what
+//! drives the free inputs, what is recorded, and the experiment. Every name is resolved to a
+//! value reference and a type.
+//!
+//! This is the one description of a co-simulation in the crate. The front-ends produce it
+//! (the TOML system file, [`crate::scenario`]; an SSP reader would be another), the master
+//! ([`crate::master`]) runs it over its slave trait, and [`crate::scenario::to_file`] writes
+//! it back out as a file that runs identically. It knows no file format and no FMU: ports are
+//! indices and value references, and [`System::validate`] is the one place where the
+//! structure is checked (indices, types, an input driven twice, the experiment, stimuli that
+//! stay finite over the run).
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::signal::{Signal, SignalError};
+
+/// The base type of a port, as the fmi2Get/Set functions see it (Enumeration is Integer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ValueType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl fmt::Display for ValueType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ValueType::Real => "Real",
+            ValueType::Integer => "Integer",
+            ValueType::Boolean => "Boolean",
+            ValueType::String => "String",
+        })
+    }
+}
+
+/// A value of one port.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    /// The type of this value.
+    pub fn value_type(&self) -> ValueType {
+        match self {
+            Value::Real(_) => ValueType::Real,
+            Value::Integer(_) => ValueType::Integer,
+            Value::Boolean(_) => ValueType::Boolean,
+            Value::String(_) => ValueType::String,
+        }
+    }
+
+    /// The zero of a type: 0, false or the empty string.
+    pub fn zero(ty: ValueType) -> Value {
+        match ty {
+            ValueType::Real => Value::Real(0.0),
+            ValueType::Integer => Value::Integer(0),
+            ValueType::Boolean => Value::Boolean(false),
+            ValueType::String => Value::String(String::new()),
+        }
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(v) => write!(f, "{v}"),
+            Value::Integer(v) => write!(f, "{v}"),
+            Value::Boolean(v) => write!(f, "{v}"),
+            Value::String(v) => write!(f, "\"{v}\""),
+        }
+    }
+}
+
+/// One variable of one instance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Port {
+    /// Index into [`System::instances`].
+    pub instance: usize,
+    pub vr: u32,
+    pub ty: ValueType,
+    /// `instance.variable`, for messages and column names.
+    pub name: String,
+}
+
+impl Port {
+    /// The variable's name without the instance: `theta` of `plant.theta`.
+    pub fn variable(&self) -> &str {
+        self.name
+            .split_once('.')
+            .map_or(self.name.as_str(), |(_, v)| v)
+    }
+}
+
+/// The master algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    GaussSeidel,
+    Jacobi,
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "gauss-seidel" => Ok(Algorithm::GaussSeidel),
+            "jacobi" => Ok(Algorithm::Jacobi),
+            other => Err(format!(
+                "unknown algorithm \"{other}\"{}",
+                crate::scenario::suggest(other, ["gauss-seidel", "jacobi"])
+            )),
+        }
+    }
+}
+
+/// When a start value is set: the FMI 2.0 rules fmpy applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// After fmi2SetupExperiment, before fmi2EnterInitializationMode: inputs, and
+    /// non-constant variables with `initial` exact or approx.
+    Instantiated,
+    /// Inside initialisation mode only: non-parameter tunable variables.
+    Initialization,
+}
+
+/// A value set once, before the first step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartValue {
+    pub port: Port,
+    pub value: Value,
+    pub phase: Phase,
+}
+
+/// An output driving an input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connection {
+    pub from: Port,
+    pub to: Port,
+}
+
+/// An input driven by a signal of time, set at `t_0` before fmi2ExitInitializationMode and at
+/// each `t_k` before the step from `t_k`. The signal's value is converted to the port's type:
+/// Integer truncates toward zero (as numpy's cast does), Boolean is `value != 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stimulus {
+    pub port: Port,
+    pub signal: Signal,
+    /// How messages name it, e.g. `stimulus #1 on plant.tau_ext`.
+    pub label: String,
+}
+
+/// The inputs an output depends on directly (ModelStructure `dependencies`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dependencies {
+    /// Attribute omitted: the output may depend on every input.
+    All,
+    /// Value references of the inputs it depends on (empty: no direct feedthrough).
+    Inputs(Vec<u32>),
+}
+
+/// Direct feedthrough of one output of an instance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedthrough {
+    pub output: u32,
+    pub dependencies: Dependencies,
+}
+
+/// One instance of an FMU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instance {
+    /// The instance name (non-empty, no `.`).
+    pub name: String,
+    /// Index into [`System::fmus`]: instances of the same FMU share one loaded binary, and
+    /// after fmi2Fatal nothing more is called on any of them.
+    pub fmu: usize,
+    /// The direct feedthrough of its outputs; an output not listed depends on every input.
+    pub feedthrough: Vec<Feedthrough>,
+    /// Outputs the system file declared without direct feedthrough (`no_feedthrough`), as
+    /// written there; already applied to `feedthrough`.
+    pub no_feedthrough: Vec<String>,
+}
+
+/// Start, stop, step and tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Experiment {
+    pub start: f64,
+    /// Passed to fmi2SetupExperiment as the stop time.
+    pub stop: f64,
+    /// The communication step `H`.
+    pub step: f64,
+    /// Passed to fmi2SetupExperiment.
+    pub tolerance: Option<f64>,
+}
+
+impl Experiment {
+    /// The number of steps of the grid `start + k step` up to `stop` ([`grid_steps`]).
+    pub fn steps(&self) -> Option<u64> {
+        grid_steps(self.start, self.stop, self.step)
+    }
+
+    /// The last communication point, `start + n step`, or `stop` when no step fits.
+    pub fn end(&self) -> f64 {
+        match self.steps() {
+            Some(n) => self.start + n as f64 * self.step,
+            None => self.stop,
+        }
+    }
+}
+
+/// A co-simulation with every name resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    /// The distinct FMU files, absolute.
+    pub fmus: Vec<PathBuf>,
+    pub instances: Vec<Instance>,
+    pub experiment: Experiment,
+    pub algorithm: Algorithm,
+    /// Instance indices in execution order.
+    pub order: Vec<usize>,
+    pub start_values: Vec<StartValue>,
+    pub connections: Vec<Connection>,
+    pub stimuli: Vec<Stimulus>,
+    /// The recorded columns, in order.
+    pub records: Vec<Port>,
+}
+
+/// Why a system is not valid.
+#[derive(Debug, thiserror::Error)]
+pub enum SystemError {
+    #[error("{0}")]
+    Invalid(String),
+    #[error(transparent)]
+    Stimulus(#[from] SignalError),
+}
+
+impl System {
+    /// Checks the structure: instance names and indices, the execution order, the types of
+    /// connections and start values, that no input is driven twice (two connections, a
+    /// connection and a stimulus, or either and a start value), the experiment, and that every
+    /// stimulus is finite over `[start, end of the grid]`.
+    pub fn validate(&self) -> Result<(), SystemError> {
+        let bad = |m: String| Err(SystemError::Invalid(m));
+        let n = self.instances.len();
+        if n == 0 {
+            return bad("the system has no instance".into());
+        }
+        let mut names = std::collections::HashSet::new();
+        for inst in &self.instances {
+            if inst.name.is_empty() || inst.name.contains('.') {
+                return bad(format!(
+                    "instance name \"{}\" must be non-empty and contain no '.'",
+                    inst.name
+                ));
+            }
+            if !names.insert(inst.name.as_str()) {
+                return bad(format!("two instances are named \"{}\"", inst.name));
+            }
+            if inst.fmu >= self.fmus.len() {
+                return bad(format!(
+                    "instance {} refers to FMU {} of {}",
+                    inst.name,
+                    inst.fmu,
+                    self.fmus.len()
+                ));
+            }
+        }
+        let mut seen = vec![false; n];
+        for &i in &self.order {
+            if i >= n || seen[i] {
+                return bad(format!(
+                    "order {:?} is not a permutation of 0..{n}",
+                    self.order
+                ));
+            }
+            seen[i] = true;
+        }
+        if self.order.len() != n {
+            return bad(format!(
+                "order {:?} is not a permutation of 0..{n}",
+                self.order
+            ));
+        }
+        let ports = self
+            .connections
+            .iter()
+            .flat_map(|c| [&c.from, &c.to])
+            .chain(self.stimuli.iter().map(|s| &s.port))
+            .chain(self.records.iter())
+            .chain(self.start_values.iter().map(|s| &s.port));
+        for p in ports {
+            if p.instance >= n {
+                return bad(format!(
+                    "{} refers to instance {} of {n}",
+                    p.name, p.instance
+                ));
+            }
+        }
+        for c in &self.connections {
+            if c.from.ty != c.to.ty {
+                return bad(format!(
+                    "connection {} -> {}: a {} output cannot drive a {} input",
+                    c.from.name, c.to.name, c.from.ty, c.to.ty
+                ));
+            }
+        }
+        for s in &self.stimuli {
+            if s.port.ty == ValueType::String {
+                return bad(format!("{}: {} is a String input", s.label, s.port.name));
+            }
+        }
+        for s in &self.start_values {
+            if s.value.value_type() != s.port.ty {
+                return bad(format!(
+                    "{}: a {} value for a {} variable",
+                    s.port.name,
+                    s.value.value_type(),
+                    s.port.ty
+                ));
+            }
+        }
+        let mut driven: HashMap<(usize, u32), String> = HashMap::new();
+        let targets = self
+            .connections
+            .iter()
+            .map(|c| (&c.to, format!("the connection from {}", c.from.name)))
+            .chain(self.stimuli.iter().map(|s| (&s.port, s.label.clone())));
+        for (port, by) in targets {
+            if let Some(first) = driven.get(&(port.instance, port.vr)) {
+                return bad(format!(
+                    "input {} is driven twice: by {first} and by {by}",
+                    port.name
+                ));
+            }
+            driven.insert((port.instance, port.vr), by);
+        }
+        let mut fixed = std::collections::HashSet::new();
+        for s in &self.start_values {
+            let key = (s.port.instance, s.port.vr, s.port.ty);
+            if !fixed.insert(key) {
+                return bad(format!("{} has two start values", s.port.name));
+            }
+            // Connections and stimuli end at inputs, so a start value on one of their targets
+            // is a start value on a driven input.
+            if let Some(first) = driven.get(&(s.port.instance, s.port.vr)) {
+                return bad(format!(
+                    "input {} is driven twice: by {first} and by a fixed value",
+                    s.port.name
+                ));
+            }
+        }
+        let mut recorded = std::collections::HashSet::new();
+        for r in &self.records {
+            if !recorded.insert(r.name.as_str()) {
+                return bad(format!("{} is recorded twice", r.name));
+            }
+        }
+        let e = &self.experiment;
+        for (what, v) in [("start", e.start), ("stop", e.stop), ("step", e.step)] {
+            if !v.is_finite() {
+                return bad(format!("experiment {what} = {v} is not finite"));
+            }
+        }
+        if e.step <= 0.0 {
+            return bad(format!("experiment step = {} must be > 0", e.step));
+        }
+        if let Some(tol) = e.tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return bad(format!("experiment tolerance = {tol} must be > 0"));
+            }
+        }
+        let end = e.end().max(e.stop);
+        for s in &self.stimuli {
+            s.signal.validate_over(&s.label, e.start, end)?;
+        }
+        Ok(())
+    }
+
+    /// The port recorded as `name` (`instance.variable`).
+    pub fn record(&self, name: &str) -> Option<&Port> {
+        self.records.iter().find(|p| p.name == name)
+    }
+}
+
+/// The number of steps of the grid `start + k step` up to `stop`: `stop` within 1e-9
+/// relative of a grid point counts as on it. `None` when not even one step fits; a count
+/// beyond `u64` saturates (the step limit refuses it).
+pub fn grid_steps(start: f64, stop: f64, step: f64) -> Option<u64> {
+    let n = (stop - start) / step;
+    if n.is_nan() || n < 0.0 {
+        return None;
+    }
+    let rounded = n.round();
+    let steps = if (n - rounded).abs() <= 1e-9 * rounded.max(1.0) {
+        rounded
+    } else {
+        n.floor()
+    };
+    if steps < 1.0 {
+        None
+    } else {
+        // `as` saturates at u64::MAX (and for an infinite count).
+        Some(steps as u64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn real(instance: usize, vr: u32, name: &str) -> Port {
+        Port {
+            instance,
+            vr,
+            ty: ValueType::Real,
+            name: name.into(),
+        }
+    }
+
+    fn two() -> System {
+        System {
+            fmus: vec![PathBuf::from("/a.fmu")],
+            instances: ["a", "b"]
+                .iter()
+                .map(|n| Instance {
+                    name: n.to_string(),
+                    fmu: 0,
+                    feedthrough: Vec::new(),
+                    no_feedthrough: Vec::new(),
+                })
+                .collect(),
+            experiment: Experiment {
+                start: 0.0,
+                stop: 1.0,
+                step: 0.1,
+                tolerance: None,
+            },
+            algorithm: Algorithm::GaussSeidel,
+            order: vec![0, 1],
+            start_values: Vec::new(),
+            connections: vec![Connection {
+                from: real(0, 1, "a.y"),
+                to: real(1, 0, "b.u"),
+            }],
+            stimuli: Vec::new(),
+            records: vec![real(1, 1, "b.y")],
+        }
+    }
+
+    fn sine(frequency: f64) -> Stimulus {
+        Stimulus {
+            port: real(0, 0, "a.u"),
+            signal: Signal::Sine {
+                amplitude: 1.0,
+                frequency,
+                phase: 0.0,
+                offset: 0.0,
+                start_time: 0.0,
+            },
+            label: "stimulus #1 on a.u".into(),
+        }
+    }
+
+    #[test]
+    fn a_valid_system_passes() {
+        two().validate().unwrap();
+        let mut s = two();
+        s.stimuli.push(sine(0.4));
+        s.validate().unwrap();
+    }
+
+    #[test]
+    fn a_stimulus_that_is_not_finite_over_the_run_is_refused_by_name() {
+        let mut s = two();
+        s.stimuli.push(sine(1e308));
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("stimulus #1 on a.u") && e.contains("not finite"),
+            "{e}"
+        );
+        // A chirp whose phase overflows only late in the run.
+        let mut s = two();
+        s.experiment.stop = 1e300;
+        s.experiment.step = 1e299;
+        s.stimuli.push(Stimulus {
+            signal: Signal::Chirp {
+                amplitude: 1.0,
+                f0: 0.0,
+                f1: 1e10,
+                duration: 1.0,
+                phase: 0.0,
+                offset: 0.0,
+                start_time: 0.0,
+            },
+            ..sine(1.0)
+        });
+        assert!(s.validate().is_err());
+        // An offset and an amplitude that add up past f64::MAX.
+        let mut s = two();
+        s.stimuli.push(Stimulus {
+            signal: Signal::Sine {
+                amplitude: 1.5e308,
+                frequency: 1.0,
+                phase: 0.0,
+                offset: 1.5e308,
+                start_time: 0.0,
+            },
+            ..sine(1.0)
+        });
+        assert!(s.validate().is_err());
+    }
+
+    #[test]
+    fn structural_problems_are_named() {
+        let mut s = two();
+        s.stimuli.push(Stimulus {
+            port: real(1, 0, "b.u"),
+            ..sine(1.0)
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("b.u is driven twice: by the connection from a.y and by stimulus #1"),
+            "{e}"
+        );
+        let mut s = two();
+        s.start_values.push(StartValue {
+            port: real(1, 0, "b.u"),
+            value: Value::Real(1.0),
+            phase: Phase::Instantiated,
+        });
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("fixed value"));
+        let mut s = two();
+        s.order = vec![0, 0];
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("permutation"));
+        let mut s = two();
+        s.connections[0].to.ty = ValueType::Integer;
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("cannot drive"));
+        let mut s = two();
+        s.start_values.push(StartValue {
+            port: real(0, 5, "a.k"),
+            value: Value::Integer(1),
+            phase: Phase::Instantiated,
+        });
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("Integer value"));
+        let mut s = two();
+        s.experiment.step = 0.0;
+        assert!(s.validate().unwrap_err().to_string().contains("step"));
+        let mut s = two();
+        s.instances[1].name = "a".into();
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("two instances"));
+        let mut s = two();
+        s.records.push(real(1, 1, "b.y"));
+        assert!(s.validate().unwrap_err().to_string().contains("twice"));
+    }
+
+    #[test]
+    fn grid_steps_round_near_grid_points_and_saturate() {
+        assert_eq!(grid_steps(0.0, 1.0, 0.1), Some(10));
+        assert_eq!(grid_steps(0.0, 1.05, 0.1), Some(10));
+        assert_eq!(grid_steps(0.0, 0.05, 0.1), None);
+        assert_eq!(grid_steps(0.0, 1.0, 1e-300), Some(u64::MAX));
+        assert_eq!(grid_steps(1.0, 0.0, 0.1), None);
+    }
+}
