@@ -180,7 +180,11 @@ mod tests {
         // libcosim's steps: differences of nanosecond times converted to seconds.
         for k in [0u64, 1, 1136, 4999, 1_000_000] {
             let h = (k + 1) as f64 * 1e6 / 1e9 - k as f64 * 1e6 / 1e9;
-            assert_eq!(integration_step(h).to_bits(), 1e-3f64.to_bits(), "k = {k}: {h:e}");
+            assert_eq!(
+                integration_step(h).to_bits(),
+                1e-3f64.to_bits(),
+                "k = {k}: {h:e}"
+            );
         }
         assert_eq!(integration_step(1e-3).to_bits(), 1e-3f64.to_bits());
         assert_eq!(integration_step(2.5e-4), 2.5e-4);
