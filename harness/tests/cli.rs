@@ -569,3 +569,212 @@ fn info_lists_model_capabilities_and_variables() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_stimulus_not_finite_over_the_run_is_refused_naming_it() {
+    let huge = TWO.replace(
+        "kind = \"constant\"\nvalue = 1.0",
+        "kind = \"sine\"\namplitude = 1.0\nfrequency = 1e308",
+    );
+    let dir = setup(&huge);
+    let trace_file = dir.path().join("trace.txt");
+    let o = harness(
+        &["run", "s.toml", "--output", "x.csv"],
+        dir.path(),
+        &[("HARNESS_FAKE_TRACE", &trace_file)],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("stimulus #1 on a.u") && err.contains("not finite"),
+        "{err}"
+    );
+    // Refused before anything ran: no FMU call, no result file.
+    assert!(trace(&trace_file).is_empty());
+    assert!(!dir.path().join("x.csv").exists());
+}
+
+#[test]
+fn runs_beyond_a_limit_are_refused_before_they_start() {
+    let dir = setup(TWO);
+    let trace_file = dir.path().join("trace.txt");
+    let env = [("HARNESS_FAKE_TRACE", trace_file.as_path())];
+    // simulate --step 1e-12 would write until the disk is full.
+    let o = harness(
+        &[
+            "simulate",
+            "a.fmu",
+            "--step",
+            "1e-12",
+            "--stop-time",
+            "1",
+            "--output",
+            "sim.csv",
+        ],
+        dir.path(),
+        &env,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("1000000000000 steps")
+            && err.contains("limit of 1000000000")
+            && err.contains("--max-steps"),
+        "{err}"
+    );
+    assert!(!dir.path().join("sim.csv").exists());
+    // The same run is refused by its CSV size once the steps are allowed.
+    let o = harness(
+        &[
+            "simulate",
+            "a.fmu",
+            "--step",
+            "1e-12",
+            "--stop-time",
+            "1",
+            "--max-steps",
+            "10000000000000",
+            "--output",
+            "sim.csv",
+        ],
+        dir.path(),
+        &env,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--max-output-bytes"), "{}", stderr(&o));
+    // run: 10 steps against --max-steps 5, then 11 rows against a 100-byte file.
+    let o = harness(
+        &["run", "s.toml", "--max-steps", "5", "--output", "x.csv"],
+        dir.path(),
+        &env,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("10 steps"), "{}", stderr(&o));
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--max-output-bytes",
+            "100",
+            "--output",
+            "x.csv",
+        ],
+        dir.path(),
+        &env,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("bytes of CSV output") && err.contains("limit of 100 "),
+        "{err}"
+    );
+    assert!(!dir.path().join("x.csv").exists());
+    assert!(
+        trace(&trace_file).is_empty(),
+        "no FMU was instantiated: {:?}",
+        trace(&trace_file)
+    );
+    // The default limits let the run through.
+    let o = harness(&["run", "s.toml", "--output", "x.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn record_every_writes_every_nth_row_and_the_last() {
+    let dir = setup(TWO);
+    let o = harness(&["run", "s.toml", "--output", "all.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--record-every",
+            "3",
+            "--output",
+            "some.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("wrote some.csv: 5 rows up to t = 1"),
+        "{}",
+        stderr(&o)
+    );
+    let (_, all) = read_csv(&dir.path().join("all.csv"));
+    let (_, some) = read_csv(&dir.path().join("some.csv"));
+    // Rows 0, 3, 6, 9 and the last, 10, each the same as in the full recording.
+    let expected: Vec<Vec<f64>> = [0, 3, 6, 9, 10].iter().map(|&i| all[i].clone()).collect();
+    assert_eq!(some, expected);
+    let o = harness(&["run", "s.toml", "--record-every", "0"], dir.path(), &[]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Two FMUs whose model descriptions omit `dependencies`, coupled both ways through `x`
+/// (which changes only in fmi2DoStep).
+const PAIR: &str = r#"
+[experiment]
+stop = 0.5
+step = 0.1
+
+[[fmu]]
+name = "a"
+path = "a.fmu"
+NO_FEEDTHROUGH
+
+[[fmu]]
+name = "b"
+path = "b.fmu"
+NO_FEEDTHROUGH
+
+[[connection]]
+from = "a.x"
+to = "b.u"
+
+[[connection]]
+from = "b.x"
+to = "a.u"
+
+[record]
+variables = ["a.x", "b.x"]
+"#;
+
+#[test]
+fn no_feedthrough_lets_gauss_seidel_run_fmus_that_omit_dependencies() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu_without_dependencies(dir.path(), "a");
+    support::fake_fmu_without_dependencies(dir.path(), "b");
+    // Without the key every output seems to depend on every input: an algebraic loop, and
+    // the error names the key.
+    std::fs::write(
+        dir.path().join("s.toml"),
+        PAIR.replace("NO_FEEDTHROUGH", ""),
+    )
+    .unwrap();
+    let (code, first) = run_error(dir.path());
+    assert_eq!(code, Some(2));
+    assert!(
+        first.contains("algebraic loop") && first.contains("no_feedthrough"),
+        "{first}"
+    );
+    std::fs::write(
+        dir.path().join("s.toml"),
+        PAIR.replace("NO_FEEDTHROUGH", "no_feedthrough = [\"x\"]"),
+    )
+    .unwrap();
+    let o = harness(&["run", "s.toml", "--output", "gs.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&dir.path().join("gs.csv"));
+    assert_eq!(header, ["time", "a.x", "b.x"]);
+    // Gauss-Seidel, a first: a steps with b.x(t_k), then b with the new a.x(t_{k+1});
+    // x += k u h with k = 1, both starting at 1.
+    let (mut ax, mut bx) = (1.0f64, 1.0f64);
+    let mut expected = vec![vec![0.0, ax, bx]];
+    for k in 1..=5 {
+        ax += 1.0 * bx * 0.1;
+        bx += 1.0 * ax * 0.1;
+        expected.push(vec![k as f64 * 0.1, ax, bx]);
+    }
+    assert_eq!(rows, expected);
+}

@@ -598,3 +598,41 @@ fn settability_follows_the_fmi_rules() {
     tunable_local.variability = Variability::Fixed;
     assert!(settable(&tunable_local).is_err());
 }
+
+#[test]
+fn a_stimulus_that_is_not_finite_over_the_run_is_refused_when_the_system_is_built() {
+    let e = err(&BASE.replace("frequency = 0.4", "frequency = 1e308"));
+    assert!(
+        e.contains("stimulus #2 on plant.tau_ext") && e.contains("not finite"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_resolved_system_writes_back_to_a_file_that_resolves_to_it() {
+    let plan = resolve(
+        &BASE.replace(
+            "[[fmu]]\nname = \"plant\"",
+            "[[fmu]]\nname = \"plant\"\nno_feedthrough = [\"theta\"]",
+        ),
+        &Overrides {
+            sets: vec!["plant.model=0".into()],
+            ..Overrides::default()
+        },
+    )
+    .unwrap();
+    let text = write(&plan.system).unwrap();
+    let file: SystemFile = toml::from_str(&text).unwrap();
+    assert_eq!(file, to_file(&plan.system));
+    assert_eq!(file.fmu[1].no_feedthrough, ["theta"]);
+    assert_eq!(file.experiment.algorithm, Some(Algorithm::GaussSeidel));
+    // The Enumeration item "fsic" is written as its integer.
+    assert_eq!(file.fmu[0].parameters["q_mode"].as_integer(), Some(2));
+    let (c, p) = (controller(), plant());
+    let again = Scenario::new(file, "written.toml", Path::new("/"))
+        .unwrap()
+        .resolve(&[&c, &p], &Overrides::default())
+        .unwrap()
+        .system;
+    assert_eq!(again, plan.system);
+}

@@ -15,6 +15,8 @@
  *   8 discard_terminates  parameter, fixed, Boolean: fmi2Terminated after a discard
  *   9 label        parameter, fixed, String
  *
+ * Compiled with -DX_START=<value>, x starts at that value instead of 0.
+ *
  * With HARNESS_FAKE_TRACE set to a file name, every call is appended to that file as
  * "<instance> <function> [arguments]", so a test can check which calls a master made.
  * Compiled with -DONLY_A_FEW, the binary exports just three functions.
@@ -23,6 +25,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#ifndef X_START
+#define X_START 0.0
+#endif
 
 #ifndef FAKE_GUID
 #define FAKE_GUID "{fake-0000-guid}"
@@ -128,6 +134,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     strcpy(inst->label, "a");
     inst->cb = *cb;
     inst->m.k = 1.0;
+    inst->m.x = X_START;
     inst->m.mode = 1;
     inst->m.fail_at = 1e300;
     inst->m.fail_status = fmi2Error;

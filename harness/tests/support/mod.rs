@@ -104,6 +104,33 @@ pub fn fake_fmu(dir: &Path, name: &str) -> PathBuf {
     path
 }
 
+/// The model description without any `dependencies` attribute, as OSP's quarter truck and
+/// the 20-sim crane ship theirs: every output then seems to depend on every input.
+pub fn xml_without_dependencies(guid: &str, model_identifier: &str) -> String {
+    let mut text = xml(guid, model_identifier);
+    while let Some(start) = text.find(" dependencies=\"") {
+        let rest = &text[start + " dependencies=\"".len()..];
+        let end = rest.find('"').expect("a closing quote");
+        text.replace_range(start..start + " dependencies=\"".len() + end + 1, "");
+    }
+    text
+}
+
+/// The test FMU as `dir/<name>.fmu` with no `dependencies` in its model description and `x`
+/// starting at 1.
+pub fn fake_fmu_without_dependencies(dir: &Path, name: &str) -> PathBuf {
+    let so = compile(dir, &format!("{name}_bin"), &["X_START=1.0"]);
+    let path = dir.join(format!("{name}.fmu"));
+    pack(
+        &path,
+        &xml_without_dependencies(GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
+    path
+}
+
 /// Runs the harness binary.
 pub fn harness(args: &[&str], cwd: &Path, env: &[(&str, &Path)]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_harness"));
