@@ -168,6 +168,9 @@ pub struct ComplianceValue {
     pub amplitude: f64,
     /// Phase of the output against the input, rad, in `(-pi, pi]`.
     pub phase: f64,
+    /// The same phase in degrees, in `(-180, 180]` (computed in degrees, not converted back
+    /// from `phase`).
+    pub phase_deg: f64,
     /// The fit of the output.
     pub output: SineFit,
     /// The fit of the input (at the shifted times).
@@ -231,10 +234,11 @@ impl Compliance {
             fit(&time[..n - 1], &u[1..n], &self.input)?
         };
         let dphi = output.phase - input.phase;
-        let phase = wrap_deg(dphi.to_degrees()).to_radians();
+        let phase_deg = wrap_deg(dphi.to_degrees());
         Ok(ComplianceValue {
             amplitude: output.amplitude / input.amplitude,
-            phase,
+            phase: phase_deg.to_radians(),
+            phase_deg,
             output,
             input,
             window: w,
@@ -603,6 +607,7 @@ mod tests {
             v.phase
         );
         assert_eq!(v.window, (5.0, 15.0));
+        assert!((v.phase_deg - expected.to_degrees()).abs() < 1e-8);
         assert!((v.input.amplitude - 0.5).abs() < 1e-12);
         assert!((v.output.offset - 0.01).abs() < 1e-12);
         // Without the one-row shift the phase would be off by 2 pi f H.

@@ -2,24 +2,32 @@
 //!
 //! A [`Case`] is one run of the controller FMU against the plant FMU: the master algorithm,
 //! the stop time, the parameters of each instance and the two stimuli (`theta_ref`,
-//! `tau_ext`). It is written as an ordinary scenario file (the format of `scenarios/*.toml`,
-//! with absolute paths to the .fmu files, so a user can rerun any case with
-//! `harness run <file>`) and run by [`harness::app::run`], the same code path as the `harness`
-//! binary; the result CSV is read back into a [`Trace`]. Nothing is simulated in process.
+//! `tau_ext`). It becomes a system file ([`harness::scenario::SystemFile`], built in code),
+//! which the harness resolves against the FMUs of one [`FmuCache`] (each FMU is unpacked and
+//! loaded once for all runs) and runs in memory ([`harness::runtime::Simulation`]): the
+//! numbers are read from the [`Recording`], never from a file. The resolved system is also
+//! written back as a file (absolute paths to the .fmu files, every default explicit), the
+//! artefact that reruns the case with `harness run <file>`.
 //!
 //! [`run_parallel`] spreads independent jobs over a fixed number of scoped threads that pull
 //! the next job index from an atomic counter (the longest jobs should come first, so that the
 //! two workers finish together), and returns the results in job order.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fsic::analysis::LoopDelay;
-use harness::app::{self, RunOptions};
+use harness::runtime::{self, FmuCache, RunOptions, Simulation};
+use harness::scenario::{
+    ConnectionEntry, ExperimentEntry, FmuEntry, Overrides, RecordEntry, Scenario, StimulusEntry,
+    SystemFile,
+};
+use harness::signal::Signal;
+use harness::sink::Recording;
+use harness::system::{Algorithm, System};
 use indicatif::ProgressBar;
 
-use crate::cases::{algorithm_name, Fmus};
+use crate::cases::Fmus;
 use crate::error::PaperError;
 
 /// The communication step and controller sample period, s.
@@ -103,40 +111,28 @@ fn comment(s: &str) -> String {
     s.replace(['\n', '\r'], " ")
 }
 
-/// A TOML string literal (quoted and escaped by the toml crate).
-fn quoted(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
-}
-
-fn stimulus_text(out: &mut String, input: &str, s: &Stimulus) {
-    let _ = writeln!(out, "\n[[stimulus]]\ninput = {}", quoted(input));
-    match *s {
-        Stimulus::Constant(v) => {
-            let _ = writeln!(
-                out,
-                "kind = \"constant\"\nvalue = {}",
-                toml::Value::Float(v)
-            );
-        }
-        Stimulus::Sine {
-            amplitude,
-            frequency,
-        } => {
-            let _ = writeln!(
-                out,
-                "kind = \"sine\"\namplitude = {}\nfrequency = {}",
-                toml::Value::Float(amplitude),
-                toml::Value::Float(frequency)
-            );
+impl Stimulus {
+    /// The harness signal.
+    pub fn signal(&self) -> Signal {
+        match *self {
+            Stimulus::Constant(value) => Signal::Constant { value },
+            Stimulus::Sine {
+                amplitude,
+                frequency,
+            } => Signal::Sine {
+                amplitude,
+                frequency,
+                phase: 0.0,
+                offset: 0.0,
+                start_time: 0.0,
+            },
         }
     }
 }
 
 impl Case {
-    /// The scenario file text, in the section order of `scenarios/*.toml`. Keys are plain
-    /// identifiers; every value is written by the toml crate, so paths and names are quoted
-    /// and escaped correctly.
-    pub fn scenario(&self, fmus: &Fmus) -> Result<String, PaperError> {
+    /// The system file of the case, in the section order of `scenarios/*.toml`.
+    pub fn system_file(&self, fmus: &Fmus) -> Result<SystemFile, PaperError> {
         for (key, _) in self.controller.iter().chain(&self.plant) {
             if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
                 return Err(PaperError::Scenario {
@@ -145,189 +141,144 @@ impl Case {
                 });
             }
         }
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
+        let mut controller_params = vec![("Ts", Param::Real(STEP))];
+        controller_params.extend(self.controller.iter().cloned());
+        let entry = |name: &str, path: &Path, params: &[(&'static str, Param)]| FmuEntry {
+            name: name.to_string(),
+            path: path.to_path_buf(),
+            no_feedthrough: Vec::new(),
+            parameters: params
+                .iter()
+                .map(|(k, v)| (k.to_string(), param_value(v)))
+                .collect(),
+        };
+        Ok(SystemFile {
+            experiment: ExperimentEntry {
+                start: 0.0,
+                stop: self.stop,
+                step: STEP,
+                algorithm: Some(match self.algorithm {
+                    LoopDelay::GaussSeidel => Algorithm::GaussSeidel,
+                    LoopDelay::Jacobi => Algorithm::Jacobi,
+                }),
+                order: Some(vec!["controller".into(), "plant".into()]),
+                tolerance: None,
+            },
+            fmu: vec![
+                entry("controller", &fmus.controller, &controller_params),
+                entry("plant", &fmus.plant, &self.plant),
+            ],
+            connection: [
+                ("controller.tau", "plant.tau"),
+                ("plant.theta", "controller.theta"),
+            ]
+            .iter()
+            .map(|(from, to)| ConnectionEntry {
+                from: from.to_string(),
+                to: to.to_string(),
+            })
+            .collect(),
+            stimulus: vec![
+                StimulusEntry {
+                    input: "controller.theta_ref".into(),
+                    signal: self.theta_ref.signal(),
+                },
+                StimulusEntry {
+                    input: "plant.tau_ext".into(),
+                    signal: self.tau_ext.signal(),
+                },
+            ],
+            record: RecordEntry {
+                variables: Some(self.record.iter().map(|v| v.to_string()).collect()),
+            },
+        })
+    }
+
+    /// The comment heading the case's system file: how to rerun it, and what the Integer
+    /// modes select.
+    pub fn header(&self) -> String {
+        let mut out = format!(
             "# Generated by the paper pipeline; rerun with `harness run {}.toml`.\n",
             self.id
         );
-        let _ = writeln!(
-            out,
-            "[experiment]\nstart = 0.0\nstop = {}\nstep = {}\nalgorithm = {}\norder = [\"controller\", \"plant\"]",
-            toml::Value::Float(self.stop),
-            toml::Value::Float(STEP),
-            quoted(algorithm_name(self.algorithm))
-        );
-        let mut controller_params = vec![("Ts", Param::Real(STEP))];
-        controller_params.extend(self.controller.iter().cloned());
-        for (name, path, params) in [
-            ("controller", &fmus.controller, &controller_params),
-            ("plant", &fmus.plant, &self.plant),
-        ] {
-            let _ = writeln!(
-                out,
-                "\n[[fmu]]\nname = {}\npath = {}\n[fmu.parameters]",
-                quoted(name),
-                quoted(&path.display().to_string())
-            );
+        for (instance, params) in [("controller", &self.controller), ("plant", &self.plant)] {
             for (k, v) in params.iter() {
-                match v {
-                    Param::Mode { name, .. } => {
-                        let _ = writeln!(out, "{k} = {}  # {}", param_value(v), comment(name));
-                    }
-                    _ => {
-                        let _ = writeln!(out, "{k} = {}", param_value(v));
-                    }
+                if let Param::Mode { value, name } = v {
+                    out.push_str(&format!("# {instance}.{k} = {value}: {}\n", comment(name)));
                 }
             }
         }
-        for (from, to) in [
-            ("controller.tau", "plant.tau"),
-            ("plant.theta", "controller.theta"),
-        ] {
-            let _ = writeln!(
-                out,
-                "\n[[connection]]\nfrom = {}\nto = {}",
-                quoted(from),
-                quoted(to)
-            );
-        }
-        stimulus_text(&mut out, "controller.theta_ref", &self.theta_ref);
-        stimulus_text(&mut out, "plant.tau_ext", &self.tau_ext);
-        let vars: Vec<String> = self.record.iter().map(|v| quoted(v)).collect();
-        let _ = writeln!(out, "\n[record]\nvariables = [{}]", vars.join(", "));
-        Ok(out)
+        out.push('\n');
+        out
+    }
+
+    /// Resolves the case against the FMUs of `cache`.
+    pub fn resolve(&self, fmus: &Fmus, cache: &FmuCache) -> Result<System, PaperError> {
+        let harness_error = |e: runtime::RunError| {
+            let e = harness::app::AppError::from(e);
+            PaperError::Harness {
+                case: self.id.clone(),
+                details: e.details(),
+                source: Box::new(e),
+            }
+        };
+        let scenario = Scenario::new(
+            self.system_file(fmus)?,
+            &format!("{}.toml", self.id),
+            Path::new("/"),
+        )
+        .map_err(|e| harness_error(e.into()))?;
+        let (system, _) = runtime::resolve_scenario(&scenario, &Overrides::default(), cache)
+            .map_err(harness_error)?;
+        Ok(system)
     }
 }
 
-/// The recorded signals of one run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trace {
-    /// Row times, s.
-    pub time: Vec<f64>,
-    /// `(name, values)` in header order.
-    pub columns: Vec<(String, Vec<f64>)>,
-    /// Last recorded time.
-    pub end_time: f64,
-    /// Warnings of the run (an early end is one).
-    pub warnings: Vec<String>,
-}
-
-impl Trace {
-    /// A recorded column by `instance.variable`.
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.columns
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_slice())
-    }
-}
-
-/// How a run ended.
-#[derive(Debug)]
-pub enum RunOutcome {
-    /// The run reached its stop time or ended early with fmi2Terminated.
-    Finished(Trace),
-    /// An FMU failed during the simulation (an fmi2Error or fmi2Fatal in a step); the rows
-    /// written before the failure are kept.
-    Failed {
-        /// The rows before the failure.
-        trace: Trace,
-        /// The harness's message.
-        message: String,
-    },
-}
-
-/// Where the scenario and result files of the runs go.
+/// Where the artefacts of the runs go.
 #[derive(Debug, Clone)]
 pub struct RunDirs {
-    /// Scenario files (kept).
+    /// System files (kept): one per case, which reruns it.
     pub scenarios: PathBuf,
-    /// Raw result CSVs.
-    pub results: PathBuf,
+    /// With `--keep-runs`, the CSV result of every case, as `harness run` writes it.
+    pub results: Option<PathBuf>,
 }
 
-/// Named columns of a result file, in header order.
-pub type Columns = Vec<(String, Vec<f64>)>;
-
-/// Reads a harness result file: the times and the other columns.
-pub fn read_csv(path: &Path) -> Result<(Vec<f64>, Columns), PaperError> {
-    let mut reader = csv::Reader::from_path(path).map_err(|e| PaperError::csv(path, e))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| PaperError::csv(path, e))?
-        .clone();
-    if headers.get(0) != Some("time") {
-        return Err(PaperError::ResultFile {
-            path: path.to_path_buf(),
-            message: "the first column is not \"time\"".into(),
-        });
-    }
-    let mut time = Vec::new();
-    let mut columns: Vec<(String, Vec<f64>)> = headers
-        .iter()
-        .skip(1)
-        .map(|h| (h.to_string(), Vec::new()))
-        .collect();
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| PaperError::csv(path, e))?;
-        for (i, field) in record.iter().enumerate() {
-            let v: f64 = field.parse().map_err(|_| PaperError::ResultFile {
-                path: path.to_path_buf(),
-                message: format!(
-                    "row {}, column {}: \"{field}\" is not a number",
-                    row + 1,
-                    headers.get(i).unwrap_or("?")
-                ),
-            })?;
-            if i == 0 {
-                time.push(v);
-            } else if let Some(c) = columns.get_mut(i - 1) {
-                c.1.push(v);
-            }
-        }
-    }
-    Ok((time, columns))
-}
-
-/// Writes the scenario of `case`, runs it through the harness and reads the result.
-pub fn run_case(case: &Case, fmus: &Fmus, dirs: &RunDirs) -> Result<RunOutcome, PaperError> {
-    let scenario = dirs.scenarios.join(format!("{}.toml", case.id));
-    std::fs::write(&scenario, case.scenario(fmus)?).map_err(|e| PaperError::io(&scenario, e))?;
-    let output = dirs.results.join(format!("{}.csv", case.id));
-    let options = RunOptions {
-        output: Some(output.clone()),
-        ..RunOptions::default()
-    };
-    match app::run(&scenario, &options) {
-        Ok(report) => {
-            let (time, columns) = read_csv(&output)?;
-            Ok(RunOutcome::Finished(Trace {
-                time,
-                columns,
-                end_time: report.end_time,
-                warnings: report.warnings,
-            }))
-        }
-        Err(e @ app::AppError::Master(harness::master::MasterError::Slave(_))) => {
-            let (time, columns) = read_csv(&output)?;
-            let end_time = time.last().copied().unwrap_or(0.0);
-            Ok(RunOutcome::Failed {
-                trace: Trace {
-                    time,
-                    columns,
-                    end_time,
-                    warnings: Vec::new(),
-                },
-                message: e.to_string(),
-            })
-        }
-        Err(source) => Err(PaperError::Harness {
+/// Resolves `case`, writes its system file, and runs it in memory through the harness. An
+/// FMU that fails part-way is not an error here: the recording says so, and keeps the rows
+/// before the failure.
+pub fn run_case(
+    case: &Case,
+    fmus: &Fmus,
+    cache: &FmuCache,
+    dirs: &RunDirs,
+) -> Result<Recording, PaperError> {
+    let harness_error = |e: runtime::RunError| {
+        let e = harness::app::AppError::from(e);
+        PaperError::Harness {
             case: case.id.clone(),
-            details: source.details(),
-            source: Box::new(source),
-        }),
+            details: e.details(),
+            source: Box::new(e),
+        }
+    };
+    let system = case.resolve(fmus, cache)?;
+    let text = harness::scenario::write(&system).map_err(|e| PaperError::Scenario {
+        case: case.id.clone(),
+        message: e.to_string(),
+    })?;
+    let path = dirs.scenarios.join(format!("{}.toml", case.id));
+    std::fs::write(&path, format!("{}{text}", case.header()))
+        .map_err(|e| PaperError::io(&path, e))?;
+    let simulation = Simulation::new(system, cache).map_err(harness_error)?;
+    let options = RunOptions::default();
+    let recording = simulation.run_in_memory(&options).map_err(harness_error)?;
+    if let Some(dir) = &dirs.results {
+        let csv = dir.join(format!("{}.csv", case.id));
+        match simulation.run_to_csv(&options, &csv) {
+            Ok(_) | Err(runtime::RunError::Master(harness::master::MasterError::Slave(_))) => {}
+            Err(e) => return Err(harness_error(e)),
+        }
     }
+    Ok(recording)
 }
 
 /// Runs `job` on every item of `jobs` with `workers` threads; results in job order. The bar
@@ -379,7 +330,7 @@ mod tests {
     }
 
     #[test]
-    fn scenario_text_is_a_harness_scenario() {
+    fn the_system_file_is_a_harness_system_file() {
         let case = Case {
             id: "c1".into(),
             algorithm: LoopDelay::Jacobi,
@@ -411,11 +362,10 @@ mod tests {
             },
             record: vec!["plant.theta", "controller.saturated"],
         };
-        let text = case.scenario(&fmus()).unwrap();
-        assert!(text.starts_with("# Generated"));
+        let text = case.system_file(&fmus()).unwrap().to_toml().unwrap();
         let dir = tempfile::tempdir().unwrap();
         // The harness's own reader accepts it and finds both instances at the given paths.
-        let parsed = harness::scenario::Scenario::parse(&text, "c1.toml", dir.path()).unwrap();
+        let parsed = Scenario::parse(&text, "c1.toml", dir.path()).unwrap();
         let instances = parsed.instances();
         assert_eq!(instances.len(), 2);
         assert_eq!(instances[1].path, PathBuf::from("/x/joint plant.fmu"));
@@ -429,15 +379,21 @@ mod tests {
             value["fmu"][0]["parameters"]["feedforward"].as_bool(),
             Some(false)
         );
-        // The modes are Integers, each with a comment naming it.
+        // The modes are Integers; the header names them.
         assert_eq!(
             value["fmu"][0]["parameters"]["q_mode"].as_integer(),
             Some(2)
         );
         assert_eq!(value["fmu"][1]["parameters"]["model"].as_integer(), Some(0));
-        assert!(text.contains("\nq_mode = 2  # FSIC\n"), "{text}");
-        assert!(text.contains("\nmodel = 0  # rigid\n"), "{text}");
+        let header = case.header();
+        assert!(header.starts_with("# Generated"));
+        assert!(
+            header.contains("# controller.q_mode = 2: FSIC\n"),
+            "{header}"
+        );
+        assert!(header.contains("# plant.model = 0: rigid\n"), "{header}");
         assert_eq!(value["stimulus"][1]["kind"].as_str(), Some("sine"));
+        assert_eq!(value["stimulus"][1]["frequency"].as_float(), Some(0.4));
         assert_eq!(
             value["record"]["variables"][1].as_str(),
             Some("controller.saturated")
@@ -447,42 +403,23 @@ mod tests {
             plant: vec![("J x", Param::Real(1.0))],
             ..case
         };
-        let e = bad.scenario(&fmus()).unwrap_err().to_string();
+        let e = bad.system_file(&fmus()).unwrap_err().to_string();
         assert!(e.contains("\"J x\""), "{e}");
     }
 
     #[test]
-    fn stimulus_values() {
+    fn stimulus_values_and_signals() {
         let s = Stimulus::Sine {
             amplitude: 2.0,
             frequency: 0.25,
         };
         assert!((s.value(1.0) - 2.0).abs() < 1e-15);
         assert_eq!(Stimulus::Constant(3.0).value(7.0), 3.0);
-    }
-
-    #[test]
-    fn result_files_are_read_and_bad_ones_named() {
-        let dir = tempfile::tempdir().unwrap();
-        let good = dir.path().join("good.csv");
-        std::fs::write(
-            &good,
-            "\"time\",\"plant.theta\",\"controller.saturated\"\n0,0.5,0\n0.001,1e-05,1\n",
-        )
-        .unwrap();
-        let (t, cols) = read_csv(&good).unwrap();
-        assert_eq!(t, vec![0.0, 0.001]);
-        assert_eq!(cols[0], ("plant.theta".to_string(), vec![0.5, 1e-5]));
-        assert_eq!(cols[1].1, vec![0.0, 1.0]);
-
-        let bad = dir.path().join("bad.csv");
-        std::fs::write(&bad, "\"time\",\"plant.theta\"\n0,abc\n").unwrap();
-        let e = read_csv(&bad).unwrap_err().to_string();
-        assert!(e.contains("plant.theta") && e.contains("abc"), "{e}");
-        let no_time = dir.path().join("no_time.csv");
-        std::fs::write(&no_time, "\"t\",\"x\"\n0,1\n").unwrap();
-        assert!(read_csv(&no_time).unwrap_err().to_string().contains("time"));
-        assert!(read_csv(&dir.path().join("absent.csv")).is_err());
+        // The harness evaluates the same formula.
+        for t in [0.0, 0.3, 1.7, 12.345] {
+            assert_eq!(s.signal().value(t).to_bits(), s.value(t).to_bits());
+        }
+        assert_eq!(Stimulus::Constant(3.0).signal().value(1.0), 3.0);
     }
 
     #[test]

@@ -13,16 +13,27 @@
 //!   an unstable lower boundary: the clamp turns the growing mode into a bounded limit cycle
 //!   within a fraction of a second.
 //!
-//! Reference and external torque are evaluated from their formulas at the row times, because a
-//! row at `t_k` holds `theta_k` while the controller's input columns still hold the samples
-//! of the step before; the sampled-loop analysis relates exactly these sequences.
+//! Everything is measured with `harness::metrics` on the in-memory recording: the amplitude
+//! ratio and phase with [`Compliance`] (which fits the recorded input column too, shifted by
+//! one row, so the cases record `plant.tau_ext` and `controller.theta_ref`), the tracking
+//! error with [`RmsError`] over a derived column, and the verdict with [`Stability`].
+//!
+//! The tracking error is `theta_ref(t) - theta(t)` with the reference evaluated from its
+//! formula at the row times, because a row at `t_k` holds `theta_k` while the controller's
+//! input columns still hold the samples of the step before; the sampled-loop analysis relates
+//! exactly these sequences.
 
 use fsic::analysis::LoopDelay;
+use harness::metrics::{
+    self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
+};
 
 use crate::cases::{algorithm_name, Config, Controller};
-use crate::cosim::{Case, Param, RunOutcome, Stimulus, Trace, STEP};
+use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
-use crate::fit::{fit_sine, rms, SineFit};
+use crate::fit::SineFit;
+
+pub use harness::metrics::Verdict;
 
 /// Rows kept for the plots: one every this many steps (10 ms).
 pub const DECIMATE: usize = 10;
@@ -166,53 +177,62 @@ impl Series {
     }
 }
 
-fn column<'t>(trace: &'t Trace, case: &str, name: &str) -> Result<&'t [f64], PaperError> {
-    trace.column(name).ok_or_else(|| PaperError::Fit {
+fn column<'r>(run: &'r dyn Recorded, case: &str, name: &str) -> Result<&'r [f64], PaperError> {
+    run.column(name).ok_or_else(|| PaperError::Fit {
         case: case.to_string(),
         signal: name.to_string(),
         message: "not recorded".into(),
     })
 }
 
-fn finished<'o>(outcome: &'o RunOutcome, case: &Case) -> Result<&'o Trace, PaperError> {
-    match outcome {
-        RunOutcome::Finished(trace) if trace.end_time >= case.stop - 0.5 * STEP => Ok(trace),
-        RunOutcome::Finished(trace) => Err(PaperError::Fit {
-            case: case.id.clone(),
-            signal: "plant.theta".into(),
-            message: format!(
-                "the run ended early at t = {} ({})",
-                trace.end_time,
-                trace.warnings.join("; ")
-            ),
-        }),
-        RunOutcome::Failed { message, .. } => Err(PaperError::Fit {
-            case: case.id.clone(),
-            signal: "plant.theta".into(),
-            message: format!("the run failed: {message}"),
-        }),
+fn metric_error(case: &Case, signal: &str, e: MetricError) -> PaperError {
+    PaperError::Fit {
+        case: case.id.clone(),
+        signal: signal.to_string(),
+        message: e.to_string(),
     }
 }
 
-fn fit(
-    trace: &Trace,
-    case: &Case,
-    name: &str,
-    f: f64,
-    w: (f64, f64),
-) -> Result<SineFit, PaperError> {
-    let y = column(trace, &case.id, name)?;
-    fit_sine(&trace.time, y, f, w.0, w.1).map_err(|e| PaperError::Fit {
+/// A completed run, or the error that names how it ended.
+fn finished(run: &dyn Recorded, case: &Case) -> Result<(), PaperError> {
+    let message = match run.end() {
+        RunEnd::Completed => return Ok(()),
+        RunEnd::Early { reason } => format!(
+            "the run ended early at t = {} ({reason})",
+            run.time().last().copied().unwrap_or(0.0)
+        ),
+        RunEnd::Failed { message } => format!("the run failed: {message}"),
+    };
+    Err(PaperError::Fit {
         case: case.id.clone(),
-        signal: name.to_string(),
-        message: e.to_string(),
+        signal: "plant.theta".into(),
+        message,
     })
 }
 
-fn any_saturated(trace: &Trace, case: &Case) -> Result<Option<f64>, PaperError> {
-    let s = column(trace, &case.id, "controller.saturated")?;
-    Ok(trace
-        .time
+/// The steady-state response of `output` to the sine `input` at `f`.
+fn compliance(
+    run: &dyn Recorded,
+    case: &Case,
+    output: &str,
+    input: &str,
+    f: f64,
+    settle: f64,
+) -> Result<metrics::ComplianceValue, PaperError> {
+    Compliance {
+        output: output.into(),
+        input: input.into(),
+        f,
+        settle,
+    }
+    .evaluate(run)
+    .map_err(|e| metric_error(case, output, e))
+}
+
+fn any_saturated(run: &dyn Recorded, case: &Case) -> Result<Option<f64>, PaperError> {
+    let s = column(run, &case.id, "controller.saturated")?;
+    Ok(run
+        .time()
         .iter()
         .zip(s)
         .find(|(_, &v)| v != 0.0)
@@ -272,6 +292,7 @@ pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
         record: vec![
             "plant.theta",
             "plant.theta_link",
+            "plant.tau_ext",
             "controller.tau",
             "controller.d_hat",
             "controller.saturated",
@@ -279,39 +300,48 @@ pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
     }
 }
 
-/// Measures a compliance run.
+/// Measures a compliance run: [`Compliance`] of `theta` and of `theta_link` against the
+/// recorded `tau_ext`.
 pub fn measure_compliance(
     config: &Config,
     spec: &ComplianceSpec,
     case: &Case,
-    outcome: &RunOutcome,
+    run: &dyn Recorded,
 ) -> Result<ComplianceRun, PaperError> {
-    let trace = finished(outcome, case)?;
-    let w = window(config, spec.freq);
-    let theta = fit(trace, case, "plant.theta", spec.freq, w)?;
-    let theta_link = fit(trace, case, "plant.theta_link", spec.freq, w)?;
-    let tau_ext: Vec<f64> = trace.time.iter().map(|&t| case.tau_ext.value(t)).collect();
+    finished(run, case)?;
+    let (settle, _) = window(config, spec.freq);
+    let theta = compliance(run, case, "plant.theta", "plant.tau_ext", spec.freq, settle)?;
+    let theta_link = compliance(
+        run,
+        case,
+        "plant.theta_link",
+        "plant.tau_ext",
+        spec.freq,
+        settle,
+    )?;
+    let time = run.time();
+    let tau_ext: Vec<f64> = time.iter().map(|&t| case.tau_ext.value(t)).collect();
     let series = Series::of(
-        &trace.time,
+        time,
         vec![
             (
                 "theta".into(),
-                column(trace, &case.id, "plant.theta")?.to_vec(),
+                column(run, &case.id, "plant.theta")?.to_vec(),
             ),
             (
                 "theta_link".into(),
-                column(trace, &case.id, "plant.theta_link")?.to_vec(),
+                column(run, &case.id, "plant.theta_link")?.to_vec(),
             ),
             ("tau_ext".into(), tau_ext),
         ],
     );
     Ok(ComplianceRun {
         spec: spec.clone(),
-        compliance: theta.amplitude / config.compliance_amplitude,
-        compliance_link: theta_link.amplitude / config.compliance_amplitude,
-        theta,
-        theta_link,
-        saturated_at: any_saturated(trace, case)?,
+        compliance: theta.amplitude,
+        compliance_link: theta_link.amplitude,
+        theta: theta.output,
+        theta_link: theta_link.output,
+        saturated_at: any_saturated(run, case)?,
         series,
     })
 }
@@ -375,6 +405,7 @@ pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
         tau_ext: Stimulus::Constant(0.0),
         record: vec![
             "plant.theta",
+            "controller.theta_ref",
             "controller.tau",
             "controller.u_ff",
             "controller.saturated",
@@ -382,30 +413,50 @@ pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
     }
 }
 
-/// Measures a tracking run.
+/// Measures a tracking run: [`Compliance`] of `theta` against the recorded `theta_ref`, and
+/// [`RmsError`] of `e = theta_ref(t) - theta(t)` at the row times over the fit window.
 pub fn measure_tracking(
     config: &Config,
     spec: &TrackingSpec,
     case: &Case,
-    outcome: &RunOutcome,
+    run: &dyn Recorded,
 ) -> Result<TrackingRun, PaperError> {
-    let trace = finished(outcome, case)?;
+    finished(run, case)?;
     let w = window(config, spec.freq);
-    let theta = fit(trace, case, "plant.theta", spec.freq, w)?;
-    let th = column(trace, &case.id, "plant.theta")?;
-    let reference: Vec<f64> = trace
-        .time
-        .iter()
-        .map(|&t| case.theta_ref.value(t))
-        .collect();
+    let response = compliance(
+        run,
+        case,
+        "plant.theta",
+        "controller.theta_ref",
+        spec.freq,
+        w.0,
+    )?;
+    let th = column(run, &case.id, "plant.theta")?;
+    let time = run.time();
+    let reference: Vec<f64> = time.iter().map(|&t| case.theta_ref.value(t)).collect();
     let error: Vec<f64> = reference.iter().zip(th).map(|(r, y)| r - y).collect();
-    let rms_error = rms(&trace.time, &error, w.0, w.1).ok_or_else(|| PaperError::Fit {
-        case: case.id.clone(),
-        signal: "error".into(),
-        message: "no samples in the window".into(),
-    })?;
+    let derived = Rows {
+        time: time.to_vec(),
+        columns: vec![("error".into(), error)],
+        ended: None,
+    };
+    let rms_error = RmsError {
+        variable: "error".into(),
+        window: Window {
+            start: w.0,
+            end: Some(w.1),
+        },
+    }
+    .evaluate(&derived)
+    .map_err(|e| metric_error(case, "error", e))?;
+    let Rows { columns, .. } = derived;
+    let error = columns
+        .into_iter()
+        .next()
+        .map(|(_, v)| v)
+        .unwrap_or_default();
     let series = Series::of(
-        &trace.time,
+        time,
         vec![
             ("theta_ref".into(), reference),
             ("theta".into(), th.to_vec()),
@@ -414,11 +465,11 @@ pub fn measure_tracking(
     );
     Ok(TrackingRun {
         spec: spec.clone(),
-        ratio: theta.amplitude / config.tracking_amplitude,
-        phase_deg: theta.phase.to_degrees(),
-        theta,
+        ratio: response.amplitude,
+        phase_deg: response.phase_deg,
+        theta: response.output,
         rms_error,
-        saturated_at: any_saturated(trace, case)?,
+        saturated_at: any_saturated(run, case)?,
         series,
     })
 }
@@ -452,28 +503,6 @@ pub struct StabilitySpec {
     pub role: StabilityRole,
     /// The sampled-loop analysis says stable.
     pub expected_stable: bool,
-}
-
-/// The verdict of the FSIC-MATH section 6 criterion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    /// The tail envelope fell below 0.1x the offset.
-    Stable,
-    /// Exceeded 10x the offset, saturated, ended early or failed.
-    Unstable,
-    /// Neither.
-    Undecided,
-}
-
-impl Verdict {
-    /// Word in the tables.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Stable => "stable",
-            Verdict::Unstable => "unstable",
-            Verdict::Undecided => "undecided",
-        }
-    }
 }
 
 /// What a stability run showed.
@@ -538,95 +567,37 @@ pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
     }
 }
 
+/// The criterion of FSIC-MATH section 6 as the harness's [`Stability`] metric: `plant.theta`
+/// from the offset, 10x the offset unstable, a tail envelope over the last 5 s below 0.1x the
+/// offset stable, `controller.saturated` unstable, an early end or a failure unstable.
+pub fn stability_metric(config: &Config) -> Stability {
+    Stability {
+        variable: "plant.theta".into(),
+        offset: config.stability_offset,
+        window: 5.0,
+        thresholds: Thresholds::default(),
+        saturation: Some("controller.saturated".into()),
+    }
+}
+
 /// Applies the criterion to a stability run.
 pub fn judge_stability(
     config: &Config,
     spec: &StabilitySpec,
     case: &Case,
-    outcome: &RunOutcome,
+    run: &dyn Recorded,
 ) -> Result<StabilityRun, PaperError> {
-    let (trace, failure) = match outcome {
-        RunOutcome::Finished(t) => (t, None),
-        RunOutcome::Failed { trace, message } => (trace, Some(message.as_str())),
-    };
-    let offset = config.stability_offset;
-    let theta = column(trace, &case.id, "plant.theta")?;
-    let saturated_at = any_saturated(trace, case)?;
-    let max_abs = theta.iter().fold(0.0f64, |m, v| {
-        if v.is_finite() {
-            m.max(v.abs())
-        } else {
-            f64::INFINITY
-        }
-    });
-    let exceeded_at = trace
-        .time
-        .iter()
-        .zip(theta)
-        .find(|(_, v)| v.is_nan() || v.abs() > 10.0 * offset)
-        .map(|(&t, _)| t);
-    let tail_start = case.stop - 5.0;
-    let tail_envelope = trace
-        .time
-        .iter()
-        .zip(theta)
-        .filter(|(&t, _)| t >= tail_start - 1e-9)
-        .fold(0.0f64, |m, (_, v)| {
-            if v.is_finite() {
-                m.max(v.abs())
-            } else {
-                f64::INFINITY
-            }
-        });
-    let early = trace.end_time < case.stop - 0.5 * STEP;
-    // The earliest decisive event names the reason.
-    let mut events: Vec<(f64, String)> = Vec::new();
-    if let Some(t) = saturated_at {
-        events.push((t, format!("saturated at t = {t:.3} s")));
-    }
-    if let Some(t) = exceeded_at {
-        events.push((t, format!("|theta| > 10x offset at t = {t:.3} s")));
-    }
-    if let Some(m) = failure {
-        events.push((
-            trace.end_time,
-            format!("run failed at t = {:.3} s: {m}", trace.end_time),
-        ));
-    } else if early {
-        events.push((
-            trace.end_time,
-            format!("run ended early at t = {:.3} s", trace.end_time),
-        ));
-    }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (verdict, reason) = if let Some((_, why)) = events.into_iter().next() {
-        (Verdict::Unstable, why)
-    } else if tail_envelope < 0.1 * offset {
-        (
-            Verdict::Stable,
-            format!(
-                "envelope of the last 5 s = {:.2e} x offset",
-                tail_envelope / offset
-            ),
-        )
-    } else {
-        (
-            Verdict::Undecided,
-            format!(
-                "envelope of the last 5 s = {:.3} x offset, max |theta| = {:.3} x offset",
-                tail_envelope / offset,
-                max_abs / offset
-            ),
-        )
-    };
+    let v = stability_metric(config)
+        .evaluate(run)
+        .map_err(|e| metric_error(case, "plant.theta", e))?;
     Ok(StabilityRun {
         spec: spec.clone(),
-        verdict,
-        reason,
-        max_abs,
-        tail_envelope,
-        saturated_at,
-        end_time: trace.end_time,
+        verdict: v.verdict,
+        reason: v.reason,
+        max_abs: v.max_abs,
+        tail_envelope: v.envelope,
+        saturated_at: v.saturated_at,
+        end_time: v.end_time,
     })
 }
 
@@ -634,7 +605,7 @@ pub fn judge_stability(
 mod tests {
     use super::*;
 
-    fn trace(stop: f64, theta: impl Fn(f64) -> f64, saturated_from: Option<f64>) -> Trace {
+    fn trace(stop: f64, theta: impl Fn(f64) -> f64, saturated_from: Option<f64>) -> Rows {
         let n = (stop / STEP).round() as usize;
         let time: Vec<f64> = (0..=n).map(|k| k as f64 * STEP).collect();
         let th = time.iter().map(|&t| theta(t)).collect();
@@ -642,14 +613,13 @@ mod tests {
             .iter()
             .map(|&t| f64::from(u8::from(saturated_from.is_some_and(|s| t >= s))))
             .collect();
-        Trace {
-            end_time: *time.last().unwrap(),
+        Rows {
             time,
             columns: vec![
                 ("plant.theta".into(), th),
                 ("controller.saturated".into(), sat),
             ],
-            warnings: Vec::new(),
+            ended: None,
         }
     }
 
@@ -671,9 +641,7 @@ mod tests {
         };
         let case = stability_case(&config, &spec(true));
         assert_eq!(case.stop, 20.0);
-        let judge = |t: Trace| {
-            judge_stability(&config, &spec(true), &case, &RunOutcome::Finished(t)).unwrap()
-        };
+        let judge = |t: Rows| judge_stability(&config, &spec(true), &case, &t).unwrap();
         // Decaying from the offset: stable.
         let r = judge(trace(20.0, |t| 0.01 * (-t).exp(), None));
         assert_eq!(r.verdict, Verdict::Stable, "{r:?}");
@@ -690,15 +658,15 @@ mod tests {
         let r = judge(trace(20.0, |t| 0.01 * (0.2 * t).exp(), None));
         assert_eq!(r.verdict, Verdict::Unstable);
         assert!(r.reason.contains("10x"), "{}", r.reason);
-        // An early end.
-        let r = judge(trace(12.0, |_| 0.0, None));
+        // An early end (an FMU discarded a step and asked to terminate).
+        let mut early = trace(12.0, |_| 0.0, None);
+        early.ended = Some(Ok("plant discarded the step from t = 12".into()));
+        let r = judge(early);
         assert_eq!(r.verdict, Verdict::Unstable);
         assert!(r.reason.contains("ended early"), "{}", r.reason);
         // A failed run.
-        let failed = RunOutcome::Failed {
-            trace: trace(3.0, |_| 0.0, None),
-            message: "plant: fmi2DoStep failed".into(),
-        };
+        let mut failed = trace(3.0, |_| 0.0, None);
+        failed.ended = Some(Err("plant: fmi2DoStep failed".into()));
         let r = judge_stability(&config, &spec(false), &case, &failed).unwrap();
         assert_eq!(r.verdict, Verdict::Unstable);
         assert!(

@@ -22,7 +22,8 @@ struct Cli {
     /// Co-simulations run in parallel.
     #[arg(long, default_value_t = 2)]
     workers: usize,
-    /// Keep every raw harness result file under <out>/runs/ (about 200 MB).
+    /// Also write the CSV result of every run under <out>/runs/ (about 200 MB; each run is
+    /// made a second time into its file).
     #[arg(long)]
     keep_runs: bool,
     /// No progress bars.

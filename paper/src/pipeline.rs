@@ -22,6 +22,7 @@ use crate::experiments::{
     tracking_case, ComplianceRun, ComplianceSpec, PlantKind, StabilityRole, StabilityRun,
     StabilitySpec, TrackingRun, TrackingSpec,
 };
+use harness::runtime::FmuCache;
 
 /// Frequencies of the Bode plots, Hz.
 pub const BODE_RANGE: (f64, f64) = (0.01, 100.0);
@@ -145,6 +146,8 @@ pub struct Timings {
     pub output: Duration,
     /// Number of co-simulation runs.
     pub runs: usize,
+    /// How many times an FMU was unpacked and loaded for them (once per FMU).
+    pub fmu_loads: usize,
     /// Simulated seconds over all runs.
     pub simulated: f64,
 }
@@ -370,27 +373,21 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     std::fs::create_dir_all(out).map_err(|e| PaperError::io(out, e))?;
     let scenarios = out.join("scenarios");
     std::fs::create_dir_all(&scenarios).map_err(|e| PaperError::io(&scenarios, e))?;
-    // Raw result files are large (60 s at 1 kHz per stability run); they are kept only on
-    // request, otherwise they live in a directory removed at the end.
-    let scratch = if config.keep_runs {
-        None
+    // Raw result files are large (60 s at 1 kHz per stability run): the numbers come from
+    // the in-memory recordings, and a CSV of each run is written only on request.
+    let results_dir = if config.keep_runs {
+        let dir = out.join("runs");
+        std::fs::create_dir_all(&dir).map_err(|e| PaperError::io(&dir, e))?;
+        Some(dir)
     } else {
-        Some(
-            tempfile::Builder::new()
-                .prefix("paper-runs-")
-                .tempdir()
-                .map_err(|e| PaperError::io(std::env::temp_dir(), e))?,
-        )
+        None
     };
-    let results_dir = match &scratch {
-        Some(d) => d.path().to_path_buf(),
-        None => out.join("runs"),
-    };
-    std::fs::create_dir_all(&results_dir).map_err(|e| PaperError::io(&results_dir, e))?;
     let dirs = RunDirs {
         scenarios,
         results: results_dir,
     };
+    // Each FMU is unpacked and loaded once for all the runs.
+    let cache = FmuCache::new();
 
     // --- analysis ---
     let t0 = Instant::now();
@@ -465,7 +462,7 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         config.workers,
         &cosim_bar,
         |job| -> Result<Done, PaperError> {
-            let outcome = run_case(job.case(), &fmus, &dirs)?;
+            let outcome = run_case(job.case(), &fmus, &cache, &dirs)?;
             Ok(match job {
                 Job::Compliance(spec, case) => {
                     Done::Compliance(Box::new(measure_compliance(config, spec, case, &outcome)?))
@@ -597,6 +594,7 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
             cosim: cosim_time,
             output: Duration::ZERO,
             runs,
+            fmu_loads: cache.loads(),
             simulated,
         },
         files: Vec::new(),
@@ -608,6 +606,5 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     results.timings.output = t2.elapsed();
     files.push(crate::report::write_report(config, &results, &files, out)?);
     results.files = files;
-    drop(scratch);
     Ok(results)
 }

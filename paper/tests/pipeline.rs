@@ -214,6 +214,50 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
         .unwrap()
         .count();
     assert_eq!(scenarios, results.timings.runs);
+    // Each FMU was unpacked and loaded once for all of them.
+    assert!(results.timings.runs > 2);
+    assert_eq!(results.timings.fmu_loads, 2);
+
+    // The numbers are the harness metrics' on the in-memory recordings, unchanged from the
+    // earlier measurements up to rounding: the compliance was the fitted output over the
+    // stimulus's known amplitude (the metric fits the recorded input instead), the phase the
+    // fitted phase of theta.
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    for r in &results.compliance {
+        let before = r.linear.theta.amplitude / config.compliance_amplitude;
+        assert!(rel(r.linear.compliance, before) < 1e-12, "{r:?}");
+        let n = r.nonlinear.as_ref().unwrap();
+        let before = n.theta_link.amplitude / config.compliance_amplitude;
+        assert!(rel(n.compliance_link, before) < 1e-12, "{n:?}");
+    }
+    for r in &results.tracking {
+        let before = r.run.theta.amplitude / config.tracking_amplitude;
+        assert!(rel(r.run.ratio, before) < 1e-12, "{r:?}");
+        assert!(
+            (r.run.phase_deg - r.run.theta.phase.to_degrees()).abs() < 1e-9,
+            "{r:?}"
+        );
+    }
+
+    // A system file of scenarios/ reruns its case: the same recording, the same verdict.
+    let run = &results.map_runs[0];
+    let case = paper::experiments::stability_case(&config, &run.spec);
+    let file = out
+        .path()
+        .join("scenarios")
+        .join(format!("{}.toml", case.id));
+    let cache = harness::runtime::FmuCache::new();
+    let (system, _) =
+        harness::runtime::load_system_file(&file, &harness::scenario::Overrides::default(), &cache)
+            .unwrap();
+    let recording = harness::runtime::Simulation::new(system, &cache)
+        .unwrap()
+        .run_in_memory(&harness::runtime::RunOptions::default())
+        .unwrap();
+    let again = paper::experiments::judge_stability(&config, &run.spec, &case, &recording).unwrap();
+    assert_eq!(again.verdict, run.verdict);
+    assert_eq!(again.max_abs.to_bits(), run.max_abs.to_bits());
+    assert_eq!(again.tail_envelope.to_bits(), run.tail_envelope.to_bits());
 }
 
 #[test]
