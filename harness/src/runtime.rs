@@ -183,9 +183,9 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Loads (through `cache`) the FMUs of `system`, after validating it.
+    /// Loads (through `cache`) the FMUs of `system`. The system is validated before each run
+    /// ([`master::prepare`]), before any instance is made.
     pub fn new(system: System, cache: &FmuCache) -> Result<Simulation, RunError> {
-        system.validate()?;
         let fmus = system
             .fmus
             .iter()
@@ -196,7 +196,6 @@ impl Simulation {
 
     /// A system over FMUs already loaded, one per [`System::fmus`].
     pub fn with_fmus(system: System, fmus: Vec<Arc<Fmu>>) -> Result<Simulation, RunError> {
-        system.validate()?;
         if fmus.len() != system.fmus.len() {
             return Err(SystemError::Invalid(format!(
                 "{} loaded FMUs for {} FMU files",
