@@ -11,7 +11,10 @@
 //! - [`params`]: the parameter set, declared once (a const table with defaults, units, ranges
 //!   and documentation), and the rules that make it physical;
 //! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step;
-//! - `nonlinear`: the two-inertia equations and their substepped RK4 integration;
+//! - `nonlinear`: the two-inertia equations and their fixed-step RK4 integration (the
+//!   reference);
+//! - `adaptive`: their adaptive Dormand-Prince integration, the step capped by the stability
+//!   bound and the belt contacts located as events (the default);
 //! - [`plant`]: the step / output / state-vector interface over both models.
 //!
 //! All torques and angles are referred to the link side. Inputs are held over each step; the
@@ -23,11 +26,13 @@ pub mod params;
 pub mod plant;
 pub mod rigid;
 
+mod adaptive;
 mod nonlinear;
 
 pub use param_table::ParamSet;
 pub use params::{
-    ModelError, ParamError, PlantModel, PlantParams, DEFAULT_H_MAX, RK4_STABLE_RADIUS,
+    Integrator, IntegratorError, ModelError, ParamError, PlantModel, PlantParams, DEFAULT_H_MAX,
+    DEFAULT_TOL, RK4_STABLE_RADIUS,
 };
 pub use plant::{
     Plant, PlantOutputs, StateError, StepError, StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS,

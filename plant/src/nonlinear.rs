@@ -19,20 +19,23 @@
 //! Integration. The command is held over the communication step, so the current lag is a
 //! linear ODE with a constant input and is solved exactly,
 //! `tau_i(s) = u + (tau_i(0) - u) e^{-s/tau_cur}`; the mechanical four-state system sees the
-//! motor torque as a known function of time and is integrated with classic RK4 in `n` equal
-//! substeps. Solving the lag exactly removes `tau_cur` from the stability limit (a tiny current
-//! time constant would otherwise force tiny substeps) and costs two exponentials per
-//! communication step. The substep is the largest `H/n` not above
-//! `min(h_max, 2.5 / rate_bound)`, where `rate_bound` bounds every eigenvalue of the linearised
-//! mechanics ([`crate::PlantParams::rate_bound`]) and 2.5 keeps `h lambda` inside the RK4
-//! stability region in every direction of the left half-plane. An adaptive or implicit method
-//! would step over the belt contacts and the friction sign changes more cheaply, but RK4 with
-//! fixed substeps needs no allocation, takes the same work every step (which a real-time
-//! co-simulation wants) and makes `n` a pure function of `H`.
+//! motor torque as a known function of time. Solving the lag exactly removes `tau_cur` from
+//! the stability limit (a tiny current time constant would otherwise force tiny substeps).
+//! Two integrators advance the mechanics (the `integrator` parameter):
+//!
+//! - the adaptive Dormand-Prince 5(4) pair with the belt switches located as events (the
+//!   default, in `crate::adaptive`);
+//! - classic RK4 in `n` equal substeps (here), the reference: the substep is the largest `H/n`
+//!   not above `min(h_max, 2.5 / rate_bound)`, where `rate_bound` bounds every eigenvalue of
+//!   the linearised mechanics ([`crate::PlantParams::rate_bound`]) and 2.5 keeps `h lambda`
+//!   inside the RK4 stability region in every direction of the left half-plane. It takes the
+//!   same work every step and makes `n` a pure function of `H`, but needs 10 us substeps for
+//!   1e-6 rad, because the belt contacts while friction holds the link cost it its order.
 
 use std::f64::consts::TAU;
 
-use crate::params::{PlantParams, RK4_STABLE_RADIUS};
+use crate::adaptive::Adaptive;
+use crate::params::{Integrator, PlantParams, RK4_STABLE_RADIUS};
 
 /// Mechanical state `(theta_m, omega_m, theta_l, omega_l)`.
 pub(crate) type Mech = [f64; 4];
@@ -40,25 +43,33 @@ pub(crate) type Mech = [f64; 4];
 /// Parameters of the two-inertia model in the form the right-hand side uses.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Coeffs {
-    j_m: f64,
-    j_l: f64,
     b_m: f64,
     b_l: f64,
-    k: f64,
-    c: f64,
-    half_gap: f64,
+    pub(crate) k: f64,
+    pub(crate) c: f64,
+    pub(crate) half_gap: f64,
     fc_m: f64,
     fs_m: f64,
+    /// `(v/v_s)^2` beyond which the Stribeck term `(F_s - F_c) exp(-(v/v_s)^2)` of the motor
+    /// side is below half an ulp of `F_c` and so cannot change the friction (see
+    /// [`stribeck_cut`]).
+    cut_m: f64,
     fc_l: f64,
     fs_l: f64,
-    v_s: f64,
-    eps: f64,
+    /// The same for the link side.
+    cut_l: f64,
+    /// `1/v_s` and `1/eps`, so that no division sits on the dependency chain of an evaluation.
+    inv_v_s: f64,
+    inv_eps: f64,
+    /// `1/J_m` and `1/J_l`.
+    inv_j_m: f64,
+    inv_j_l: f64,
     pub(crate) tau_sat: f64,
     droop: f64,
     pub(crate) tau_cur: f64,
     /// Quantisation step `2 pi/counts`, 0 for no quantisation.
     q: f64,
-    /// `min(h_max, 2.5/rate_bound)`: the largest substep allowed.
+    /// `min(h_max, 2.5/rate_bound)`: the largest substep of the fixed-step RK4.
     pub(crate) h_sub: f64,
 }
 
@@ -66,8 +77,6 @@ impl Coeffs {
     pub(crate) fn new(p: &PlantParams) -> Self {
         let (rate, _, _) = p.rate_bound();
         Self {
-            j_m: p.j_m,
-            j_l: p.j_l,
             b_m: p.b_m,
             b_l: p.b_l,
             k: p.k_belt,
@@ -75,10 +84,14 @@ impl Coeffs {
             half_gap: 0.5 * p.backlash,
             fc_m: p.fc_m,
             fs_m: p.fs_ratio * p.fc_m,
+            cut_m: stribeck_cut(p.fc_m, p.fs_ratio * p.fc_m),
             fc_l: p.fc_l,
             fs_l: p.fs_ratio * p.fc_l,
-            v_s: p.v_s,
-            eps: p.eps,
+            cut_l: stribeck_cut(p.fc_l, p.fs_ratio * p.fc_l),
+            inv_v_s: 1.0 / p.v_s,
+            inv_eps: 1.0 / p.eps,
+            inv_j_m: 1.0 / p.j_m,
+            inv_j_l: 1.0 / p.j_l,
             tau_sat: p.tau_sat,
             droop: p.droop,
             tau_cur: p.tau_cur,
@@ -115,19 +128,29 @@ impl Coeffs {
     }
 
     /// Stribeck friction `f(v) = (F_c + (F_s - F_c) exp(-(v/v_s)^2)) tanh(v/eps)`.
-    fn stribeck(&self, fc: f64, fs: f64, v: f64) -> f64 {
-        let r = v / self.v_s;
-        (fc + (fs - fc) * (-(r * r)).exp()) * (v / self.eps).tanh()
+    ///
+    /// Beyond `cut` the exponential is not evaluated: the sum it would enter rounds to `F_c`
+    /// anyway, so the value is the same to the bit and the cost of a sliding evaluation drops
+    /// by the exponential.
+    fn stribeck(&self, fc: f64, fs: f64, cut: f64, v: f64) -> f64 {
+        let r = v * self.inv_v_s;
+        let r2 = r * r;
+        let level = if r2 > cut {
+            fc
+        } else {
+            fc + (fs - fc) * (-r2).exp()
+        };
+        level * (v * self.inv_eps).tanh()
     }
 
     /// Motor-side friction torque, viscous plus Stribeck.
     pub(crate) fn friction_m(&self, v: f64) -> f64 {
-        self.b_m * v + self.stribeck(self.fc_m, self.fs_m, v)
+        self.b_m * v + self.stribeck(self.fc_m, self.fs_m, self.cut_m, v)
     }
 
     /// Link-side friction torque, viscous plus Stribeck.
     pub(crate) fn friction_l(&self, v: f64) -> f64 {
-        self.b_l * v + self.stribeck(self.fc_l, self.fs_l, v)
+        self.b_l * v + self.stribeck(self.fc_l, self.fs_l, self.cut_l, v)
     }
 
     /// Motor torque from the current-loop state: `tau_i (1 - a (tau_i/tau_sat)^2)`.
@@ -157,11 +180,11 @@ impl Coeffs {
     }
 
     /// Time derivative of the mechanical state for motor torque `tau_m`.
-    fn rhs(&self, x: &Mech, tau_m: f64, tau_ext: f64) -> Mech {
+    pub(crate) fn rhs(&self, x: &Mech, tau_m: f64, tau_ext: f64) -> Mech {
         let [theta_m, omega_m, theta_l, omega_l] = *x;
         let tau_s = self.belt(theta_m - theta_l, omega_m - omega_l);
-        let acc_m = (tau_m - tau_s - self.friction_m(omega_m)) / self.j_m;
-        let acc_l = (tau_s - self.friction_l(omega_l) + tau_ext) / self.j_l;
+        let acc_m = (tau_m - tau_s - self.friction_m(omega_m)) * self.inv_j_m;
+        let acc_l = (tau_s - self.friction_l(omega_l) + tau_ext) * self.inv_j_l;
         [omega_m, acc_m, omega_l, acc_l]
     }
 
@@ -189,6 +212,23 @@ impl Coeffs {
     }
 }
 
+/// The `(v/v_s)^2` beyond which `F_c + (F_s - F_c) exp(-(v/v_s)^2)` rounds to `F_c`.
+///
+/// A term below half an ulp of `F_c` leaves the sum at `F_c` (round to nearest), and
+/// `ulp(F_c) >= 2^-52 F_c`, so `|F_s - F_c| e^{-r2} < 2^-54 F_c`, that is
+/// `r2 > ln(|F_s - F_c|/F_c) + 54 ln 2`, is enough. With `F_c = 0` the term itself must vanish:
+/// `exp` is exactly 0 beyond 746. With `F_s = F_c` it is 0 everywhere.
+fn stribeck_cut(fc: f64, fs: f64) -> f64 {
+    let d = (fs - fc).abs();
+    if d == 0.0 {
+        0.0
+    } else if fc == 0.0 {
+        746.0
+    } else {
+        ((d / fc).ln() + 54.0 * std::f64::consts::LN_2).min(746.0)
+    }
+}
+
 /// State of the two-inertia model.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TwoInertia {
@@ -197,6 +237,11 @@ pub(crate) struct TwoInertia {
     pub(crate) x: Mech,
     /// Current-loop state `tau_i` (N m) (torque before droop).
     pub(crate) tau_i: f64,
+    /// The adaptive integrator, `None` for the fixed-step RK4.
+    pub(crate) adaptive: Option<Adaptive>,
+    /// Step size proposed for the next step by the adaptive integrator (s); 0 (or any value
+    /// not above 0) when there is none yet. Part of the saved state.
+    pub(crate) h_next: f64,
 }
 
 /// How far a two-inertia step got.
@@ -214,6 +259,11 @@ impl TwoInertia {
             co: Coeffs::new(p),
             x: [p.theta0, p.omega0, p.theta0 - p.delta0, p.omega0],
             tau_i: 0.0,
+            adaptive: match p.integrator {
+                Integrator::FixedRk4 => None,
+                Integrator::Adaptive => Some(Adaptive::new(p)),
+            },
+            h_next: 0.0,
         }
     }
 
@@ -300,6 +350,39 @@ mod tests {
                 assert!(
                     co.belt(-delta, v).abs() <= bound,
                     "v = {v}, delta = -{delta}"
+                );
+            }
+        }
+    }
+
+    /// The cut of the Stribeck exponential changes no friction value, to the bit, whatever the
+    /// ratio of static to Coulomb friction.
+    #[test]
+    fn stribeck_cut_is_exact() {
+        for (fc, ratio) in [
+            (0.08, 1.5),
+            (0.02, 0.3),
+            (0.0, 1.0),
+            (1e-3, 100.0),
+            (0.5, 1.0),
+        ] {
+            let p = PlantParams {
+                fc_l: fc,
+                fs_ratio: ratio,
+                ..PlantParams::default()
+            };
+            let co = Coeffs::new(&p);
+            let fs = ratio * fc;
+            for i in 0..20_000 {
+                let v = 1e-4 * f64::from(i) * (1.0 + 1e-3 * f64::from(i % 7));
+                // The plant multiplies by the reciprocals of v_s and eps.
+                let r = v * (1.0 / p.v_s);
+                let full =
+                    p.b_l * v + (fc + (fs - fc) * (-(r * r)).exp()) * (v * (1.0 / p.eps)).tanh();
+                assert_eq!(
+                    co.friction_l(v).to_bits(),
+                    full.to_bits(),
+                    "fc {fc}, ratio {ratio}, v {v}"
                 );
             }
         }

@@ -20,6 +20,47 @@ pub enum PlantModel {
     TwoInertia = 1,
 }
 
+/// How the two-inertia mechanics are integrated (the FMU's `integrator` enumeration
+/// parameter; model 0 is always exact).
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Classic RK4 in `n = ceil(H/h_max - 1e-9)` equal substeps per communication step: the
+    /// reference integrator (at a small `h_max` it converges to the exact solution, and its
+    /// work per step is a pure function of `H`).
+    FixedRk4 = 0,
+    /// The Dormand-Prince 5(4) pair with error control at the tolerance `tol`, its step capped
+    /// by the stability bound of the parameters (107 us with the defaults), and the switches of
+    /// the belt law (gap edges, spring-limited damping, no pulling) located as events. With the
+    /// defaults it is about five times cheaper than the fixed-step RK4 at 10 us, and about 300
+    /// times more accurate (see [`DEFAULT_TOL`]).
+    #[default]
+    Adaptive = 1,
+}
+
+/// An integer that is not an [`Integrator`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("integrator {0} is not an integrator (0 fixed-step RK4, 1 adaptive)")]
+pub struct IntegratorError(pub i32);
+
+impl TryFrom<i32> for Integrator {
+    type Error = IntegratorError;
+
+    fn try_from(value: i32) -> Result<Self, Self::Error> {
+        match value {
+            0 => Ok(Self::FixedRk4),
+            1 => Ok(Self::Adaptive),
+            other => Err(IntegratorError(other)),
+        }
+    }
+}
+
+impl From<Integrator> for i32 {
+    fn from(integrator: Integrator) -> Self {
+        integrator as i32
+    }
+}
+
 /// An integer that is not a [`PlantModel`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[error("model {0} is not a plant model (0 rigid linear, 1 two-inertia)")]
@@ -76,7 +117,7 @@ impl ParamError {
     }
 }
 
-/// Default `h_max`, chosen on the accuracy test (chirp command with a link-side torque pulse,
+/// Default `h_max` of the fixed-step RK4 (`integrator = 0`), chosen on the accuracy test (chirp command with a link-side torque pulse,
 /// 3 s, repeated backlash contacts under stick-slip; `theta_link` must stay within 1e-6 rad of
 /// a converged reference). Largest `theta_link` error of this integrator against a reference of
 /// 1/64 the substep: 5 us 5.6e-8 rad, 10 us 3.0e-7, 12.5 us 4.1e-7, 20 us 5.1e-7, 25 us 9.9e-7,
@@ -85,6 +126,16 @@ impl ParamError {
 /// per millisecond. The error comes almost entirely from backlash contacts while friction
 /// holds the link (without backlash or without friction it is below 6e-9 rad at 10 us).
 pub const DEFAULT_H_MAX: f64 = 1e-5;
+
+/// Default `tol` of the adaptive integrator (`integrator = 1`): the largest local error of a
+/// step, in rad on the angles and rad/s on the velocities. On the accuracy test (the chirp of
+/// `DEFAULT_H_MAX` above), the largest `theta_link` error against the reference (RK4 at
+/// 625 ns, itself converged to 1e-9) is 1.0e-9 rad at `tol` = 1e-9, 3.1e-9 at 1e-8 and 1.3e-7
+/// at 1e-7; at the 16 corners of `J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x it
+/// is at most 1e-8 rad at 1e-9. The step is mostly held at the stability cap, so a tighter
+/// tolerance costs little: 1e-9 costs 7 % more than 1e-8 and buys a margin of 1000 on the
+/// 1e-6 rad target.
+pub const DEFAULT_TOL: f64 = 1e-9;
 
 param_table::params! {
     /// All plant parameters, in link-side SI units (angles in rad, torques in N m), one line
@@ -139,7 +190,11 @@ param_table::params! {
         delta0: real = 0.0, "delta0", "rad", Range::ANY, fixed,
             "Start value of motor minus link angle";
         h_max: real = DEFAULT_H_MAX, "h_max", "s", Range::POSITIVE, fixed,
-            "Largest internal integration substep of model 1";
+            "Substep of the fixed-step RK4 of model 1 (integrator = 0; the adaptive integrator ignores it)";
+        integrator: mode(Integrator) = Integrator::Adaptive, "integrator", "", Range::between(0, 1), fixed,
+            "Integrator of model 1: 0 = fixed-step RK4 in substeps of h_max (the reference), 1 = adaptive Dormand-Prince 5(4) with error control at tol, the step capped by the stability bound of the parameters and the belt contacts located as events";
+        tol: real = DEFAULT_TOL, "tol", "rad", Range::POSITIVE, fixed,
+            "Local error tolerance of the adaptive integrator of model 1 (integrator = 1), in rad on the angles and rad/s on the velocities";
     }
 }
 

@@ -8,15 +8,18 @@
 
 use thiserror::Error;
 
+use crate::adaptive::{AdaptiveAdvance, Work};
 use crate::nonlinear::{Advance, TwoInertia};
 use crate::params::{ParamError, PlantModel, PlantParams};
 use crate::rigid::Rigid;
 
-/// Most substeps one step may take; a step needing more is refused.
+/// Most substeps one step may take; a step needing more is refused. The adaptive integrator
+/// also stops (as [`StepOutcome::Diverged`], at the time reached) after this many attempted
+/// steps within one step, which no physical parameter set comes near.
 pub const MAX_SUBSTEPS: u64 = 10_000_000;
 
 /// Longest state vector of any model ([`Plant::state_len`] of the two-inertia model).
-pub const MAX_STATE_LEN: usize = 5;
+pub const MAX_STATE_LEN: usize = 6;
 
 /// Plant outputs at the end of the last step (no direct feedthrough: none depends on the
 /// inputs of the step to come).
@@ -48,8 +51,9 @@ pub enum StepOutcome {
     /// The plant advanced by the whole step.
     Completed,
     /// The state stopped being finite inside the step. The plant stays at the last finite
-    /// substep, `advanced` seconds (a whole number of substeps, possibly 0) after the start of
-    /// the step.
+    /// substep, `advanced` seconds after the start of the step (a whole number of substeps of
+    /// the fixed-step RK4, the end of the last accepted step of the adaptive integrator;
+    /// possibly 0).
     Diverged {
         /// Time actually integrated (s).
         advanced: f64,
@@ -124,9 +128,16 @@ impl Core {
 
 /// Names of the state values of the rigid model, in [`Plant::save_state`] order.
 pub const RIGID_STATE_NAMES: [&str; 3] = ["theta", "omega", "tau_motor"];
-/// Names of the state values of the two-inertia model, in [`Plant::save_state`] order.
-pub const TWO_INERTIA_STATE_NAMES: [&str; 5] =
-    ["theta_m", "omega_m", "theta_link", "omega_link", "tau_i"];
+/// Names of the state values of the two-inertia model, in [`Plant::save_state`] order
+/// (`h_next`: the adaptive integrator's proposed step, s; a value not above 0 means none).
+pub const TWO_INERTIA_STATE_NAMES: [&str; 6] = [
+    "theta_m",
+    "omega_m",
+    "theta_link",
+    "omega_link",
+    "tau_i",
+    "h_next",
+];
 
 /// The joint plant.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,26 +168,30 @@ impl Plant {
         self.core = Core::new(&self.params);
     }
 
-    /// Largest substep the plant takes (s): `min(h_max, 2.5/rate_bound)` in model 1, infinite
-    /// in model 0 (exact for any step).
+    /// Largest substep the plant takes (s): in model 1 `min(h_max, 2.5/rate_bound)` with the
+    /// fixed-step RK4 and the stability cap `min(0.95/spring, 3.2/damped)` of the adaptive
+    /// integrator (see [`crate::Integrator::Adaptive`]); infinite in model 0 (exact for any
+    /// step).
     pub fn max_substep(&self) -> f64 {
         match &self.core {
             Core::Rigid(_) => f64::INFINITY,
-            Core::TwoInertia(m) => m.co.h_sub,
+            Core::TwoInertia(m) => m.adaptive.map_or(m.co.h_sub, |a| a.h_cap),
         }
     }
 
-    /// Number of equal substeps a step of `h` seconds takes:
+    /// Number of equal substeps a step of `h` seconds takes with the fixed-step RK4:
     /// `n = max(1, ceil(h/max_substep - 1e-9))` (the `1e-9` keeps the last bits of `h` from
-    /// changing `n`), always 1 in model 0.
+    /// changing `n`); the same formula gives the least number of steps the adaptive
+    /// integrator takes (it takes more near contacts and where the error test asks for it);
+    /// always 1 in model 0. A step for which this exceeds [`MAX_SUBSTEPS`] is refused.
     pub fn substeps_for(&self, h: f64) -> Result<u64, StepError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(StepError::InvalidStepSize { h });
         }
         match &self.core {
             Core::Rigid(_) => Ok(1),
-            Core::TwoInertia(m) => {
-                let needed = (h / m.co.h_sub - 1e-9).ceil().max(1.0);
+            Core::TwoInertia(_) => {
+                let needed = (h / self.max_substep() - 1e-9).ceil().max(1.0);
                 // `as` saturates, so an astronomically long step reports u64::MAX.
                 if needed > MAX_SUBSTEPS as f64 {
                     Err(StepError::TooManySubsteps {
@@ -212,6 +227,20 @@ impl Plant {
                 }
             }
             Core::TwoInertia(m) => {
+                if let Some(adaptive) = m.adaptive {
+                    let work = Work {
+                        co: &m.co,
+                        x: &mut m.x,
+                        tau_i: &mut m.tau_i,
+                        h_next: &mut m.h_next,
+                    };
+                    return Ok(match adaptive.advance(work, h, tau, tau_ext) {
+                        AdaptiveAdvance::Completed => StepOutcome::Completed,
+                        AdaptiveAdvance::Diverged { advanced } => {
+                            StepOutcome::Diverged { advanced }
+                        }
+                    });
+                }
                 let hs = h / n as f64;
                 Ok(match m.advance(n, hs, tau, tau_ext) {
                     Advance::Completed => StepOutcome::Completed,
@@ -247,9 +276,11 @@ impl Plant {
         }
     }
 
-    /// Length of the state vector: 3 in model 0 (`theta, omega, tau_motor`), 5 in model 1
-    /// (`theta_m, omega_m, theta_link, omega_link, tau_i`). The outputs are functions of these
-    /// values, so saving them saves the outputs too.
+    /// Length of the state vector: 3 in model 0 (`theta, omega, tau_motor`), 6 in model 1
+    /// (`theta_m, omega_m, theta_link, omega_link, tau_i, h_next`, the last the step the
+    /// adaptive integrator proposes for its next step, 0 before the first step and under the
+    /// fixed-step RK4). The outputs are functions of these values, so saving them saves the
+    /// outputs too, and with `h_next` a restored plant continues bit-identically.
     pub fn state_len(&self) -> usize {
         self.state_names().len()
     }
@@ -270,6 +301,7 @@ impl Plant {
             Core::TwoInertia(m) => {
                 out[..4].copy_from_slice(&m.x);
                 out[4] = m.tau_i;
+                out[5] = m.h_next;
             }
         }
         Ok(())
@@ -297,6 +329,7 @@ impl Plant {
             Core::TwoInertia(m) => {
                 m.x.copy_from_slice(&s[..4]);
                 m.tau_i = s[4];
+                m.h_next = s[5];
             }
         }
         Ok(())

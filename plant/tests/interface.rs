@@ -1,13 +1,14 @@
 //! The step / state interface: parameter refusals naming the parameter, the substep count,
 //! refusals that change nothing, divergence at the last good substep, bit-identical save and
-//! restore, reset, and the stiffness bound on the substep.
+//! restore, reset, and the stiffness bound on the substep, for both integrators of model 1
+//! (the adaptive default, and the fixed-step RK4 where a test is about its substeps).
 
 mod common;
 
 use common::{chirp, pulse, H};
 use joint::{
-    ParamError, ParamSet, Plant, PlantModel, PlantParams, StateError, StepError, StepOutcome,
-    MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
+    Integrator, ParamError, ParamSet, Plant, PlantModel, PlantParams, StateError, StepError,
+    StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
 };
 use param_table::ParamValue;
 
@@ -16,6 +17,27 @@ fn two_inertia() -> PlantParams {
         model: PlantModel::TwoInertia,
         ..PlantParams::default()
     }
+}
+
+/// Model 1 on the fixed-step RK4.
+fn rk4() -> PlantParams {
+    PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..two_inertia()
+    }
+}
+
+/// The adaptive integrator's step cap: `min(0.95/spring, 3.2/damped)`, the two halves of the
+/// rate bound (recomputed here from the documented formula).
+fn adaptive_cap(p: &PlantParams) -> f64 {
+    let inv_jr = 1.0 / p.j_m + 1.0 / p.j_l;
+    let spring = (2.0 * p.k_belt * inv_jr).sqrt();
+    let side = |fc: f64, b: f64, j: f64| {
+        let fs = p.fs_ratio * fc;
+        (b + fs.max(fc) / p.eps + (fs - fc).abs() * (2.0 / std::f64::consts::E).sqrt() / p.v_s) / j
+    };
+    let damped = p.c_belt * inv_jr + side(p.fc_m, p.b_m, p.j_m).max(side(p.fc_l, p.b_l, p.j_l));
+    (0.95 / spring).min(3.2 / damped)
 }
 
 fn saved(plant: &Plant) -> Vec<f64> {
@@ -77,6 +99,8 @@ fn refusals_name_the_parameter() {
         ("tau_cur", |p| p.tau_cur = 0.0),
         ("counts", |p| p.counts = -1),
         ("h_max", |p| p.h_max = 0.0),
+        ("tol", |p| p.tol = 0.0),
+        ("tol", |p| p.tol = -1e-9),
         // A rate bound that overflows: no substep can integrate it.
         ("k_belt", |p| {
             p.k_belt = 1e300;
@@ -102,7 +126,7 @@ fn non_finite_parameters_are_refused_by_name() {
         .iter()
         .filter(|p| matches!(p.field, param_table::Field::Real { .. }))
         .collect();
-    assert_eq!(reals.len(), 21);
+    assert_eq!(reals.len(), 22);
     for model in [PlantModel::RigidLinear, PlantModel::TwoInertia] {
         for param in &reals {
             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
@@ -184,12 +208,32 @@ fn model_numbers_convert_both_ways() {
     assert_eq!(refused.name, "model");
     assert_eq!(p, PlantParams::default(), "a refused value changes nothing");
     assert_eq!(i32::from(PlantModel::TwoInertia), 1);
+
+    assert_eq!(Integrator::try_from(0), Ok(Integrator::FixedRk4));
+    assert_eq!(Integrator::try_from(1), Ok(Integrator::Adaptive));
+    assert_eq!(Integrator::try_from(2), Err(joint::IntegratorError(2)));
+    assert_eq!(i32::from(Integrator::Adaptive), 1);
+    assert_eq!(PlantParams::default().integrator, Integrator::Adaptive);
+    let integrator = PlantParams::param("integrator").unwrap();
+    let refused = integrator.set(&mut p, ParamValue::Integer(-1)).unwrap_err();
+    assert_eq!(refused.name, "integrator");
+    assert_eq!(p, PlantParams::default(), "a refused value changes nothing");
 }
 
-/// `n = ceil(H/h_max - 1e-9)`: the last bits of `H` do not change `n`.
+/// `n = ceil(H/h_max - 1e-9)`: the last bits of `H` do not change `n` (fixed-step RK4). The
+/// adaptive integrator's largest step is its stability cap, and the count it reports is the
+/// least number of steps a communication step takes.
 #[test]
 fn substep_count_ignores_the_last_bits_of_the_step() {
-    let plant = Plant::new(&two_inertia()).unwrap();
+    let adaptive = Plant::new(&two_inertia()).unwrap();
+    let cap = adaptive_cap(&two_inertia());
+    assert!((adaptive.max_substep() / cap - 1.0).abs() < 1e-12, "{cap}");
+    assert!((1.0e-4..1.1e-4).contains(&cap), "{cap}");
+    assert_eq!(
+        adaptive.substeps_for(1e-3).unwrap(),
+        (1e-3 / adaptive.max_substep()).ceil() as u64
+    );
+    let plant = Plant::new(&rk4()).unwrap();
     assert_eq!(plant.max_substep(), 1e-5);
     assert_eq!(plant.substeps_for(1e-3).unwrap(), 100);
     assert_eq!(plant.substeps_for(1e-3 * (1.0 + 1e-12)).unwrap(), 100);
@@ -203,7 +247,7 @@ fn substep_count_ignores_the_last_bits_of_the_step() {
 /// Refused steps change nothing.
 #[test]
 fn refused_steps_change_nothing() {
-    for p in [PlantParams::default(), two_inertia()] {
+    for p in [PlantParams::default(), two_inertia(), rk4()] {
         let mut plant = Plant::new(&p).unwrap();
         for k in 0..50 {
             plant.step(H, chirp(k as f64 * H), 0.1).unwrap();
@@ -221,7 +265,21 @@ fn refused_steps_change_nothing() {
                 other => panic!("{other:?}"),
             }
         }
-        if p.model == PlantModel::TwoInertia {
+        if p.model == PlantModel::TwoInertia && p.integrator == Integrator::Adaptive {
+            // At least h/h_cap steps: 10^4 s needs more than 10^7.
+            match plant.step(1e4, 0.1, 0.0) {
+                Err(StepError::TooManySubsteps { needed, limit }) => {
+                    assert_eq!(needed, (1e4 / plant.max_substep()).ceil() as u64);
+                    assert_eq!(limit, MAX_SUBSTEPS);
+                }
+                other => panic!("{other:?}"),
+            }
+            match plant.step(1e300, 0.1, 0.0) {
+                Err(StepError::TooManySubsteps { needed, .. }) => assert_eq!(needed, u64::MAX),
+                other => panic!("{other:?}"),
+            }
+        }
+        if p.model == PlantModel::TwoInertia && p.integrator == Integrator::FixedRk4 {
             let err = plant.step(101.0, 0.1, 0.0).unwrap_err();
             assert_eq!(
                 err,
@@ -246,6 +304,7 @@ fn refused_steps_change_nothing() {
 fn overflow_in_the_first_substep_advances_nothing() {
     for (p, tau, tau_ext) in [
         (two_inertia(), 0.0, 1e308),
+        (rk4(), 0.0, 1e308),
         (PlantParams::default(), f64::MAX, f64::MAX),
     ] {
         let mut plant = Plant::new(&p).unwrap();
@@ -262,16 +321,16 @@ fn overflow_in_the_first_substep_advances_nothing() {
 }
 
 /// A state that runs past the largest double inside a step: the plant stops after the last
-/// finite substep and reports exactly the time integrated.
+/// finite substep and reports exactly the time integrated (fixed-step RK4).
 #[test]
 fn divergence_stops_at_the_last_good_substep() {
-    let mut plant = Plant::new(&two_inertia()).unwrap();
+    let mut plant = Plant::new(&rk4()).unwrap();
     // Both inertias at 1e300 rad/s, 2.5 substeps' travel below the largest double: substeps 1
     // and 2 stay finite, substep 3 overflows the angle.
     let omega = 1e300;
     let theta = f64::MAX - 2.5 * 1e-5 * omega;
     plant
-        .load_state(&[theta, omega, theta, omega, 0.0])
+        .load_state(&[theta, omega, theta, omega, 0.0, 0.0])
         .unwrap();
     let hs = H / 100.0;
     assert_eq!(
@@ -290,11 +349,34 @@ fn divergence_stops_at_the_last_good_substep() {
     );
 }
 
+/// The same state under the adaptive integrator: it shrinks its step as the angle nears the
+/// largest double until an increment no longer changes it (the angle saturates at `f64::MAX`
+/// in floating point), and whatever the outcome the state it keeps is finite.
+#[test]
+fn adaptive_integrator_keeps_the_state_finite_at_the_overflow() {
+    let mut plant = Plant::new(&two_inertia()).unwrap();
+    let omega = 1e300;
+    let theta = f64::MAX - 2.5 * 1e-5 * omega;
+    plant
+        .load_state(&[theta, omega, theta, omega, 0.0, 0.0])
+        .unwrap();
+    for _ in 0..3 {
+        match plant.step(H, 0.0, 0.0).unwrap() {
+            StepOutcome::Completed => {}
+            StepOutcome::Diverged { advanced } => assert!((0.0..H).contains(&advanced)),
+        }
+        let s = saved(&plant);
+        assert!(s.iter().all(|v| v.is_finite()), "{s:?}");
+        assert!(s[0] > theta && s[2] > theta);
+        assert!(plant.outputs().theta.is_finite());
+    }
+}
+
 /// Save, run on, restore (into the same plant and into a fresh one): the continuation is
 /// bit-identical, outputs included.
 #[test]
 fn restored_state_continues_bit_identically() {
-    for p in [PlantParams::default(), two_inertia()] {
+    for p in [PlantParams::default(), two_inertia(), rk4()] {
         let mut plant = Plant::new(&p).unwrap();
         let drive = |plant: &mut Plant, from: u64, to: u64| {
             let mut trace = Vec::new();
@@ -327,12 +409,12 @@ fn bad_state_vectors_are_refused_and_change_nothing() {
     assert_eq!(
         plant.load_state(&[0.0; 3]).unwrap_err(),
         StateError::Length {
-            expected: 5,
+            expected: 6,
             got: 3
         }
     );
     let err = plant
-        .load_state(&[0.0, 0.0, 0.0, f64::NAN, 0.0])
+        .load_state(&[0.0, 0.0, 0.0, f64::NAN, 0.0, 1e-4])
         .unwrap_err();
     assert!(matches!(
         err,
@@ -344,12 +426,23 @@ fn bad_state_vectors_are_refused_and_change_nothing() {
     ));
     assert!(err.to_string().contains("omega_link"));
     assert_eq!(
-        plant.save_state(&mut [0.0; 6]).unwrap_err(),
+        plant.save_state(&mut [0.0; 7]).unwrap_err(),
         StateError::Length {
-            expected: 5,
-            got: 6
+            expected: 6,
+            got: 7
         }
     );
+    let err = plant
+        .load_state(&[0.0, 0.0, 0.0, 0.0, 0.0, f64::INFINITY])
+        .unwrap_err();
+    assert!(matches!(
+        err,
+        StateError::NotFinite {
+            index: 5,
+            name: "h_next",
+            ..
+        }
+    ));
     assert_eq!(bits(&plant), before);
 
     let rigid = Plant::new(&PlantParams::default()).unwrap();
@@ -368,7 +461,7 @@ fn start_state_and_reset() {
         ..two_inertia()
     };
     let mut plant = Plant::new(&p).unwrap();
-    assert_eq!(saved(&plant), [0.3, -0.5, 0.3 - 2e-3, -0.5, 0.0]);
+    assert_eq!(saved(&plant), [0.3, -0.5, 0.3 - 2e-3, -0.5, 0.0, 0.0]);
     let o = plant.outputs();
     assert_eq!((o.theta, o.theta_link, o.tau_motor), (0.3, 0.3 - 2e-3, 0.0));
     let start = bits(&plant);
@@ -399,11 +492,19 @@ fn start_state_and_reset() {
 }
 
 /// A lossless belt far stiffer than the default with `h_max` = 1 ms: the substep falls to
-/// `2.5/rate_bound`, and the energy never grows (RK4 inside its stability region only damps an
-/// undamped mode). A substep of `h_max` here would put `h lambda` near 200 and explode.
+/// `2.5/rate_bound` (RK4) or to the cap `0.95/spring` (adaptive), and the energy never grows
+/// (either method inside its stability region only damps an undamped mode). A substep of
+/// `h_max` here would put `h lambda` near 200 and explode.
 #[test]
 fn stiff_belt_lowers_the_substep_and_stays_stable() {
+    for integrator in [Integrator::FixedRk4, Integrator::Adaptive] {
+        stiff_belt_case(integrator);
+    }
+}
+
+fn stiff_belt_case(integrator: Integrator) {
     let p = PlantParams {
+        integrator,
         k_belt: 1e8,
         c_belt: 0.0,
         b_m: 0.0,
@@ -418,7 +519,11 @@ fn stiff_belt_lowers_the_substep_and_stays_stable() {
     let (rate, name, _) = p.rate_bound();
     assert_eq!(name, "k_belt");
     let mut plant = Plant::new(&p).unwrap();
-    assert_eq!(plant.max_substep(), RK4_STABLE_RADIUS / rate);
+    if integrator == Integrator::FixedRk4 {
+        assert_eq!(plant.max_substep(), RK4_STABLE_RADIUS / rate);
+    } else {
+        assert!((plant.max_substep() / adaptive_cap(&p) - 1.0).abs() < 1e-12);
+    }
     assert!(plant.substeps_for(H).unwrap() > 1);
     let energy = |s: &[f64]| {
         let d = s[0] - s[2];
@@ -430,24 +535,39 @@ fn stiff_belt_lowers_the_substep_and_stays_stable() {
         let e = energy(&saved(&plant));
         assert!(
             e.is_finite() && e <= e0 * (1.0 + 1e-12),
-            "energy {e} > {e0}"
+            "{integrator:?}: energy {e} > {e0}"
         );
     }
 }
 
 /// The same stiff belt with the default losses, backlash and the accuracy input: every step
-/// completes and the motion agrees with a ten times finer substep to 1e-4 of its size.
+/// completes and the motion agrees with an RK4 at a tenth of its stability substep to 1e-4 of
+/// its size, under both integrators.
 #[test]
 fn stiff_belt_with_the_default_losses_tracks_a_finer_substep() {
-    let p = PlantParams {
+    let base = PlantParams {
         k_belt: 1e8,
         c_belt: 1.0,
         h_max: 1e-3,
-        ..two_inertia()
+        ..rk4()
     };
+    for integrator in [Integrator::FixedRk4, Integrator::Adaptive] {
+        stiff_lossy_case(&PlantParams { integrator, ..base });
+    }
+}
+
+fn stiff_lossy_case(p: &PlantParams) {
+    let p = *p;
     let mut plant = Plant::new(&p).unwrap();
+    let rk4_sub = Plant::new(&PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..p
+    })
+    .unwrap()
+    .max_substep();
     let mut fine = Plant::new(&PlantParams {
-        h_max: plant.max_substep() / 10.0,
+        integrator: Integrator::FixedRk4,
+        h_max: rk4_sub / 10.0,
         ..p
     })
     .unwrap();
@@ -460,7 +580,10 @@ fn stiff_belt_with_the_default_losses_tracks_a_finer_substep() {
         worst = worst.max((x - fine.outputs().theta_link).abs());
         travel = travel.max(x.abs());
     }
-    println!("stiff belt: deviation {worst:.3e} rad over {travel:.3e} rad of travel");
+    println!(
+        "stiff belt, {:?}: deviation {worst:.3e} rad over {travel:.3e} rad of travel",
+        p.integrator
+    );
     assert!(travel > 1e-2, "the joint must move: {travel}");
     assert!(worst < 1e-4 * travel, "deviation {worst:e} rad");
 }
@@ -475,8 +598,15 @@ fn fast_current_loop_costs_nothing() {
         droop: 0.0,
         ..two_inertia()
     };
+    let fixed = Plant::new(&PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..p
+    })
+    .unwrap();
+    assert_eq!(fixed.max_substep(), p.h_max);
     let mut plant = Plant::new(&p).unwrap();
-    assert_eq!(plant.max_substep(), p.h_max);
+    let default_cap = Plant::new(&two_inertia()).unwrap().max_substep();
+    assert_eq!(plant.max_substep(), default_cap);
     plant.step(H, 0.7, 0.0).unwrap();
     assert_eq!(plant.outputs().tau_motor, 0.7);
 }
@@ -490,9 +620,24 @@ fn steep_friction_lowers_the_substep() {
     };
     let (rate, name, _) = p.rate_bound();
     assert_eq!(name, "Fc_l");
-    let plant = Plant::new(&p).unwrap();
+    let plant = Plant::new(&PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..p
+    })
+    .unwrap();
     assert_eq!(plant.max_substep(), RK4_STABLE_RADIUS / rate);
-    let half = Plant::new(&PlantParams { eps: 0.5e-7, ..p }).unwrap();
+    let half = Plant::new(&PlantParams {
+        integrator: Integrator::FixedRk4,
+        eps: 0.5e-7,
+        ..p
+    })
+    .unwrap();
     let ratio = plant.max_substep() / half.max_substep();
+    assert!((ratio - 2.0).abs() < 1e-3, "{ratio}");
+    // The adaptive cap is set by the same slope: 3.2/rate there.
+    let adaptive = Plant::new(&p).unwrap();
+    assert!((adaptive.max_substep() * rate / 3.2 - 1.0).abs() < 1e-3);
+    let half = Plant::new(&PlantParams { eps: 0.5e-7, ..p }).unwrap();
+    let ratio = adaptive.max_substep() / half.max_substep();
     assert!((ratio - 2.0).abs() < 1e-3, "{ratio}");
 }

@@ -6,7 +6,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use joint::{Plant, PlantModel, PlantParams, StepOutcome, MAX_STATE_LEN};
+mod common;
+
+use common::{chirp, pulse, H};
+use joint::{Integrator, Plant, PlantModel, PlantParams, StepOutcome, MAX_STATE_LEN};
 
 struct Counting;
 
@@ -65,9 +68,14 @@ fn step_outputs_and_state_io_do_not_allocate() {
     // The counter itself works.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
 
-    for model in [PlantModel::RigidLinear, PlantModel::TwoInertia] {
+    for (model, integrator) in [
+        (PlantModel::RigidLinear, Integrator::Adaptive),
+        (PlantModel::TwoInertia, Integrator::Adaptive),
+        (PlantModel::TwoInertia, Integrator::FixedRk4),
+    ] {
         let mut plant = Plant::new(&PlantParams {
             model,
+            integrator,
             ..PlantParams::default()
         })
         .unwrap();
@@ -75,9 +83,10 @@ fn step_outputs_and_state_io_do_not_allocate() {
         let n = plant.state_len();
         let mut sum = 0.0;
         let count = allocations_in(|| {
-            for k in 0..200 {
-                let tau = 0.5 * (k as f64 * 0.01).sin();
-                let outcome = plant.step(1e-3, tau, 0.05).unwrap();
+            // The accuracy chirp through the link-torque pulse: backlash contacts (events of the
+            // adaptive integrator), stick-slip and rejected steps.
+            for k in 0..1400 {
+                let outcome = plant.step(H, chirp(k as f64 * H), pulse(k)).unwrap();
                 assert_eq!(outcome, StepOutcome::Completed);
                 sum += plant.outputs().theta;
                 plant.save_state(&mut buf[..n]).unwrap();
@@ -91,6 +100,6 @@ fn step_outputs_and_state_io_do_not_allocate() {
             plant.reset();
         });
         assert!(sum.is_finite());
-        assert_eq!(count, 0, "{model:?}: {count} allocations");
+        assert_eq!(count, 0, "{model:?} {integrator:?}: {count} allocations");
     }
 }

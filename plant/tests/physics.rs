@@ -23,17 +23,29 @@ fn run(plant: &mut Plant, steps: u64, input: impl Fn(u64) -> (f64, f64)) {
     }
 }
 
-fn state(plant: &Plant) -> [f64; 5] {
-    let mut s = [0.0; 5];
+fn state(plant: &Plant) -> [f64; 6] {
+    let mut s = [0.0; 6];
     plant.save_state(&mut s).unwrap();
     s
 }
 
 /// Lossless belt (no friction, damping or backlash), released with the belt stretched:
-/// `J_m w_m^2/2 + J_l w_l^2/2 + k delta^2/2` stays constant to 1e-8 relative over 10 s.
+/// `J_m w_m^2/2 + J_l w_l^2/2 + k delta^2/2` stays constant over 10 s (1500 periods of the
+/// belt mode) to 1e-8 relative under the fixed-step RK4 at 5 us, and to 3e-5 under the
+/// adaptive integrator at its default tolerance (1.1e-5 measured): the Dormand-Prince pair
+/// damps an undamped mode slightly, by about 1e-8 of the energy per period at the steps it
+/// takes here (without friction its stability cap does not bind and `tol` sets the step).
 #[test]
 fn lossless_belt_conserves_energy() {
+    use joint::Integrator;
+    for (integrator, bound) in [(Integrator::FixedRk4, 1e-8), (Integrator::Adaptive, 3e-5)] {
+        lossless_case(integrator, bound);
+    }
+}
+
+fn lossless_case(integrator: joint::Integrator, bound: f64) {
     let p = PlantParams {
+        integrator,
         b_m: 0.0,
         b_l: 0.0,
         c_belt: 0.0,
@@ -44,7 +56,7 @@ fn lossless_belt_conserves_energy() {
         h_max: 5e-6,
         ..two_inertia()
     };
-    let energy = |s: &[f64; 5]| {
+    let energy = |s: &[f64; 6]| {
         let delta = s[0] - s[2];
         0.5 * p.j_m * s[1] * s[1] + 0.5 * p.j_l * s[3] * s[3] + 0.5 * p.k_belt * delta * delta
     };
@@ -58,10 +70,10 @@ fn lossless_belt_conserves_energy() {
         drift = drift.max(((energy(&s) - e0) / e0).abs());
         max_rate = max_rate.max(s[1].abs());
     }
-    println!("energy drift over 10 s: {drift:.3e} relative");
+    println!("{integrator:?}: energy drift over 10 s: {drift:.3e} relative");
     // The belt really oscillates: the energy moves between spring and inertias.
     assert!(max_rate > 0.5, "max |omega_m| = {max_rate}");
-    assert!(drift < 1e-8, "energy drift {drift:e}");
+    assert!(drift < bound, "{integrator:?}: energy drift {drift:e}");
 }
 
 /// Inside the backlash gap the link feels no belt torque: with the motor moving by less than

@@ -112,10 +112,14 @@ held over the last step and tau_friction the viscous torque B omega.\n\n\
 model = 1 (two-inertia): motor and link inertias coupled by a belt with backlash (no torque in the \
 gap, no pulling, damping limited by the spring part so the belt torque is continuous at contact), \
 Stribeck friction with a tanh regularisation on both sides, a first-order current loop, torque \
-saturation and droop, and an encoder on the motor quantised to 2 pi/counts. Each step is split into \
-n = ceil(H/h_max - 1e-9) equal RK4 substeps, never longer than the stability bound of the fastest \
-mode of the parameters; a step needing more than 10^7 substeps is refused. If the state stops \
-being finite the step returns fmi2Discard at the last good substep with fmi2Terminated = true.",
+saturation and droop, and an encoder on the motor quantised to 2 pi/counts. The current lag is \
+solved exactly; the mechanics are integrated by (integrator = 1, the default) the adaptive \
+Dormand-Prince 5(4) pair with error control at tol, its step capped by the stability bound of the \
+fastest mode of the parameters and the switches of the belt law located as events, or \
+(integrator = 0) n = ceil(H/h_max - 1e-9) equal RK4 substeps, never longer than that stability \
+bound. The adaptive integrator's proposed next step is part of the FMU state. A step needing more \
+than 10^7 substeps is refused. If the state stops being finite the step returns fmi2Discard at \
+the last good substep with fmi2Terminated = true.",
     };
     const VARIABLES: &'static [Variable] = &VARIABLES;
     /// Every plant parameter is fixed: nothing can change between steps.

@@ -104,7 +104,11 @@ fn a_state_that_stops_being_finite_is_discarded_and_terminated() {
 
 #[test]
 fn too_many_substeps_are_refused_without_change() {
-    let c = instance(&[(pvr("h_max"), 1e-8)], &[(pvr("model"), 1)]);
+    // The fixed-step RK4 (integrator = 0) at h_max = 10 ns.
+    let c = instance(
+        &[(pvr("h_max"), 1e-8)],
+        &[(pvr("model"), 1), (pvr("integrator"), 0)],
+    );
     // SAFETY: `c` is a live instance; out-pointers are valid.
     unsafe {
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
@@ -209,16 +213,19 @@ fn every_plant_parameter_is_fixed() {
             pvr("theta0"),
             pvr("k_belt"),
             pvr("h_max"),
+            pvr("tol"),
         ] {
             assert_eq!(
                 fmi2SetReal(c, [r].as_ptr(), 1, [1.0].as_ptr()),
                 Status::Error
             );
         }
-        assert_eq!(
-            fmi2SetInteger(c, [pvr("model")].as_ptr(), 1, [1].as_ptr()),
-            Status::Error
-        );
+        for r in [pvr("model"), pvr("integrator")] {
+            assert_eq!(
+                fmi2SetInteger(c, [r].as_ptr(), 1, [1].as_ptr()),
+                Status::Error
+            );
+        }
         assert_eq!(
             fmi2SetReal(c, [vr::TAU_EXT.get()].as_ptr(), 1, [0.1].as_ptr()),
             Status::Ok
@@ -253,7 +260,10 @@ fn outputs_in_initialisation_mode_follow_theta0() {
             (0.05 / quantum).round() * quantum
         };
         let (th, omega) = (get(c, vr::THETA.get()), get(c, vr::OMEGA.get()));
-        assert!((th - theta).abs() < 1e-15, "model {model}, counts {counts}: {th}");
+        assert!(
+            (th - theta).abs() < 1e-15,
+            "model {model}, counts {counts}: {th}"
+        );
         assert_eq!(omega, 0.25, "model {model}");
         assert_eq!(get(c, vr::THETA_LINK.get()), 0.05, "model {model}");
         // A Set inside initialisation mode is seen by the next Get.
