@@ -180,6 +180,9 @@ impl Coeffs {
     }
 
     /// Time derivative of the mechanical state for motor torque `tau_m`.
+    // Inlined into the integrators: a call per evaluation, with the state returned through
+    // memory, cost a fifth of the adaptive integrator's time.
+    #[inline(always)]
     pub(crate) fn rhs(&self, x: &Mech, tau_m: f64, tau_ext: f64) -> Mech {
         let [theta_m, omega_m, theta_l, omega_l] = *x;
         let tau_s = self.belt(theta_m - theta_l, omega_m - omega_l);
