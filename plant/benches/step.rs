@@ -3,14 +3,15 @@
 //! Plain `std::time` (no bench framework): each configuration runs the chirp input of the
 //! accuracy test for 3 s of simulated time several times and reports the fastest run, which is
 //! the least disturbed by other load on the machine. The second table repeats the `h_max`
-//! sweep behind the default: the largest `theta_link` error against the same plant at 1/64 of
-//! the default substep.
+//! sweep behind the default of the fixed-step RK4 (`integrator = 0`): the largest
+//! `theta_link` error against the same plant at 1/64 of the default substep. The error and
+//! cost of the adaptive integrator over its tolerance is the `integrators` bench.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
 
-use joint::{Plant, PlantModel, PlantParams, DEFAULT_H_MAX};
+use joint::{Integrator, Plant, PlantModel, PlantParams, DEFAULT_H_MAX};
 
 const H: f64 = 1e-3;
 const STEPS: u64 = 3000;
@@ -66,11 +67,22 @@ fn main() {
         "{:<34} {:>9} {:>12} {:>12}",
         "configuration", "substeps", "ns/step", "ns/substep"
     );
+    let rk4 = PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..two
+    };
     let configs = [
         ("model 0 (rigid, exact)", rigid),
-        ("model 1 defaults (h_max 10 us)", two),
-        ("model 1, h_max 20 us", PlantParams { h_max: 2e-5, ..two }),
-        ("model 1, h_max 5 us", PlantParams { h_max: 5e-6, ..two }),
+        ("model 1 defaults (adaptive)", two),
+        ("model 1, RK4 h_max 10 us", rk4),
+        (
+            "model 1, RK4 h_max 20 us",
+            PlantParams { h_max: 2e-5, ..rk4 },
+        ),
+        (
+            "model 1, RK4 h_max 5 us",
+            PlantParams { h_max: 5e-6, ..rk4 },
+        ),
     ];
     for (name, p) in configs {
         let n = Plant::new(&p)
@@ -81,14 +93,14 @@ fn main() {
         println!("{name:<34} {n:>9} {ns:>12.0} {:>12.1}", ns / n as f64);
     }
     println!();
-    println!("h_max sweep: largest |theta_link error| over 3 s against h_max = 10 us / 64");
+    println!("RK4 h_max sweep: largest |theta_link error| over 3 s against h_max = 10 us / 64");
     println!("{:>10} {:>14} {:>8}", "h_max [us]", "error [rad]", "1e-6?");
     let reference = trajectory(&PlantParams {
         h_max: DEFAULT_H_MAX / 64.0,
-        ..two
+        ..rk4
     });
     for h_max in [5e-6, 1e-5, 1.25e-5, 2e-5, 2.5e-5, 3.125e-5, 4e-5, 5e-5] {
-        let err = trajectory(&PlantParams { h_max, ..two })
+        let err = trajectory(&PlantParams { h_max, ..rk4 })
             .iter()
             .zip(&reference)
             .map(|(a, b)| (a - b).abs())
