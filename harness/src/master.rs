@@ -20,6 +20,9 @@
 //! - Jacobi: all connected outputs are read at `t_k` first, then every slave steps: each
 //!   coupling is delayed by one step.
 //!
+//! A connection with a [`crate::system::Transform`] passes `factor * output + offset` instead
+//! of the output, in the initial exchange and in every exchange of either algorithm.
+//!
 //! Recording. The row at `t_0`, then the row after every `record_every`-th step, and always
 //! the row at the last communication point of a run that reaches its end.
 //!
@@ -659,7 +662,7 @@ impl Master<'_, '_> {
                     self.check_call(c.from.instance, "fmi2Get", t, r)?;
                 }
                 for (c, value) in system.connections.iter().zip(&jacobi_buffer) {
-                    let r = set(&mut *self.slaves[c.to.instance], &c.to, value);
+                    let r = set(&mut *self.slaves[c.to.instance], &c.to, &c.carry(value));
                     self.check_call(c.to.instance, "fmi2Set", t, r)?;
                 }
             }
@@ -716,7 +719,7 @@ impl Master<'_, '_> {
                 let r = get(&mut *self.slaves[c.from.instance], &c.from, &mut v);
                 self.check_call(c.from.instance, "fmi2Get (initial output)", t0, r)?;
                 if previous.as_ref() != Some(&v) {
-                    let r = set(&mut *self.slaves[c.to.instance], &c.to, &v);
+                    let r = set(&mut *self.slaves[c.to.instance], &c.to, &c.carry(&v));
                     self.check_call(c.to.instance, "fmi2Set (initial input)", t0, r)?;
                     *previous = Some(v);
                     changed = true;
@@ -740,7 +743,7 @@ impl Master<'_, '_> {
             let mut v = Value::zero(c.from.ty);
             let r = get(&mut *self.slaves[c.from.instance], &c.from, &mut v);
             self.check_call(c.from.instance, "fmi2Get", t, r)?;
-            let r = set(&mut *self.slaves[i], &c.to, &v);
+            let r = set(&mut *self.slaves[i], &c.to, &c.carry(&v));
             self.check_call(i, "fmi2Set", t, r)?;
         }
         Ok(())

@@ -145,6 +145,43 @@ pub struct StartValue {
 pub struct Connection {
     pub from: Port,
     pub to: Port,
+    /// A linear transformation of the value on its way (SSP's `ssc:LinearTransformation`);
+    /// Real connections only. `None` passes the value unchanged.
+    pub transform: Option<Transform>,
+}
+
+/// `input = factor * output + offset`, applied wherever the master passes a connected value:
+/// the initial exchange and every Gauss-Seidel or Jacobi exchange.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl Transform {
+    /// The input value for an output value.
+    pub fn apply(&self, output: f64) -> f64 {
+        self.factor * output + self.offset
+    }
+}
+
+impl Connection {
+    /// An untransformed connection.
+    pub fn new(from: Port, to: Port) -> Connection {
+        Connection {
+            from,
+            to,
+            transform: None,
+        }
+    }
+
+    /// The value the input takes for the output's value `v`.
+    pub fn carry(&self, v: &Value) -> Value {
+        match (self.transform, v) {
+            (Some(t), Value::Real(x)) => Value::Real(t.apply(*x)),
+            _ => v.clone(),
+        }
+    }
 }
 
 /// An input driven by a signal of time, set at `t_0` before fmi2ExitInitializationMode and at
@@ -311,6 +348,20 @@ impl System {
                     c.from.name, c.to.name, c.from.ty, c.to.ty
                 ));
             }
+            if let Some(t) = c.transform {
+                if c.from.ty != ValueType::Real {
+                    return bad(format!(
+                        "connection {} -> {}: a linear transformation needs Real ends, not {}",
+                        c.from.name, c.to.name, c.from.ty
+                    ));
+                }
+                if !(t.factor.is_finite() && t.offset.is_finite()) {
+                    return bad(format!(
+                        "connection {} -> {}: factor = {} and offset = {} must be finite",
+                        c.from.name, c.to.name, t.factor, t.offset
+                    ));
+                }
+            }
         }
         for s in &self.stimuli {
             if s.port.ty == ValueType::String {
@@ -446,10 +497,7 @@ mod tests {
             algorithm: Algorithm::GaussSeidel,
             order: vec![0, 1],
             start_values: Vec::new(),
-            connections: vec![Connection {
-                from: real(0, 1, "a.y"),
-                to: real(1, 0, "b.u"),
-            }],
+            connections: vec![Connection::new(real(0, 1, "a.y"), real(1, 0, "b.u"))],
             stimuli: Vec::new(),
             records: vec![real(1, 1, "b.y")],
         }
@@ -579,6 +627,20 @@ mod tests {
         let mut s = two();
         s.records.push(real(1, 1, "b.y"));
         assert!(s.validate().unwrap_err().to_string().contains("twice"));
+        let mut s = two();
+        s.connections[0].transform = Some(Transform {
+            factor: 2.0,
+            offset: f64::NAN,
+        });
+        assert!(s.validate().unwrap_err().to_string().contains("finite"));
+        let mut s = two();
+        s.connections[0].from.ty = ValueType::Integer;
+        s.connections[0].to.ty = ValueType::Integer;
+        s.connections[0].transform = Some(Transform {
+            factor: 2.0,
+            offset: 0.0,
+        });
+        assert!(s.validate().unwrap_err().to_string().contains("Real ends"));
     }
 
     #[test]

@@ -176,6 +176,8 @@ impl Case {
             .map(|(from, to)| ConnectionEntry {
                 from: from.to_string(),
                 to: to.to_string(),
+                factor: None,
+                offset: None,
             })
             .collect(),
             stimulus: vec![

@@ -274,10 +274,8 @@ fn counter_to_sampler(algorithm: Algorithm, order: Vec<usize>) -> Vec<(f64, f64)
     let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
     let mut s = setup(2, fixed(1.0, 3), algorithm);
     s.order = order;
-    s.connections.push(Connection {
-        from: real(0, 0, "a.y"),
-        to: real(1, 0, "b.u"),
-    });
+    s.connections
+        .push(Connection::new(real(0, 0, "a.y"), real(1, 0, "b.u")));
     s.records.push(real(1, 1, "b.z"));
     let mut rows = Rows::default();
     go(&mut slaves, &s, &mut rows).unwrap();
@@ -295,15 +293,49 @@ fn gauss_seidel_passes_the_new_output_and_jacobi_is_one_step_late() {
     assert_eq!(reversed, jacobi);
 }
 
+fn transformed_counter_to_sampler(algorithm: Algorithm) -> (Vec<(f64, f64)>, Vec<String>) {
+    let journal = Journal::default();
+    let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
+    let mut s = setup(2, fixed(1.0, 3), algorithm);
+    let mut c = Connection::new(real(0, 0, "a.y"), real(1, 0, "b.u"));
+    c.transform = Some(crate::system::Transform {
+        factor: 2.5,
+        offset: -0.5,
+    });
+    s.connections.push(c);
+    s.records.push(real(1, 1, "b.z"));
+    let mut rows = Rows::default();
+    go(&mut slaves, &s, &mut rows).unwrap();
+    let sets = journal
+        .borrow()
+        .iter()
+        .filter(|e| e.starts_with("b:set 0="))
+        .cloned()
+        .collect();
+    (reals(&rows), sets)
+}
+
+#[test]
+fn a_linear_transformation_applies_in_every_exchange() {
+    // b.u = 2.5 a.y - 0.5 in the initial exchange (a.y = 0) and at every step.
+    let (gs, sets) = transformed_counter_to_sampler(Algorithm::GaussSeidel);
+    assert_eq!(gs, vec![(0.0, 0.0), (1.0, 2.0), (2.0, 4.5), (3.0, 7.0)]);
+    assert_eq!(sets[0], "b:set 0=-0.5", "{sets:?}");
+    let (jacobi, sets) = transformed_counter_to_sampler(Algorithm::Jacobi);
+    assert_eq!(
+        jacobi,
+        vec![(0.0, 0.0), (1.0, -0.5), (2.0, 2.0), (3.0, 4.5)]
+    );
+    assert_eq!(sets[0], "b:set 0=-0.5", "{sets:?}");
+}
+
 #[test]
 fn jacobi_reads_every_output_before_any_slave_steps() {
     let journal = Journal::default();
     let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
     let mut s = setup(2, fixed(1.0, 1), Algorithm::Jacobi);
-    s.connections.push(Connection {
-        from: real(0, 0, "a.y"),
-        to: real(1, 0, "b.u"),
-    });
+    s.connections
+        .push(Connection::new(real(0, 0, "a.y"), real(1, 0, "b.u")));
     go(&mut slaves, &s, &mut Rows::default()).unwrap();
     let j = journal.borrow();
     let set = j.iter().position(|e| e == "b:set 0=0").unwrap();
@@ -420,10 +452,8 @@ fn initialisation_sets_start_values_then_propagates_initial_outputs() {
     a.reals.insert(0, 7.0);
     let mut slaves: Vec<Box<dyn Slave>> = vec![a, sampler("b", &journal)];
     let mut s = setup(2, fixed(1.0, 1), Algorithm::GaussSeidel);
-    s.connections.push(Connection {
-        from: real(0, 0, "a.y"),
-        to: real(1, 0, "b.u"),
-    });
+    s.connections
+        .push(Connection::new(real(0, 0, "a.y"), real(1, 0, "b.u")));
     s.start_values.push(StartValue {
         port: real(0, 5, "a.p"),
         value: Value::Real(2.5),
@@ -716,14 +746,10 @@ fn looped(dependencies_of_y: Dependencies, algorithm: Algorithm) -> Result<Outco
     let journal = Journal::default();
     let mut slaves: Vec<Box<dyn Slave>> = vec![sampler("a", &journal), sampler("b", &journal)];
     let mut s = setup(2, fixed(1.0, 2), algorithm);
-    s.connections.push(Connection {
-        from: real(0, 1, "a.y"),
-        to: real(1, 0, "b.u"),
-    });
-    s.connections.push(Connection {
-        from: real(1, 1, "b.z"),
-        to: real(0, 0, "a.v"),
-    });
+    s.connections
+        .push(Connection::new(real(0, 1, "a.y"), real(1, 0, "b.u")));
+    s.connections
+        .push(Connection::new(real(1, 1, "b.z"), real(0, 0, "a.v")));
     s.instances[0].feedthrough.push(Feedthrough {
         output: 1,
         dependencies: dependencies_of_y,
@@ -758,10 +784,8 @@ fn setup_refuses_an_input_driven_twice_and_type_mismatches() {
     let journal = Journal::default();
     let mut slaves: Vec<Box<dyn Slave>> = vec![counter("a", &journal), sampler("b", &journal)];
     let mut s = setup(2, fixed(1.0, 2), Algorithm::Jacobi);
-    s.connections.push(Connection {
-        from: real(0, 0, "a.y"),
-        to: real(1, 0, "b.u"),
-    });
+    s.connections
+        .push(Connection::new(real(0, 0, "a.y"), real(1, 0, "b.u")));
     s.stimuli.push(Stimulus {
         port: real(1, 0, "b.u"),
         signal: Signal::Constant { value: 0.0 },

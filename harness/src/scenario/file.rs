@@ -64,6 +64,12 @@ pub struct ConnectionEntry {
     pub from: String,
     /// An input.
     pub to: String,
+    /// The input takes `factor * output + offset` (Real connections only); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub factor: Option<f64>,
+    /// Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
 }
 
 /// `[[stimulus]]`: `input = "instance.variable"` and the keys of a [`Signal`] (tagged by

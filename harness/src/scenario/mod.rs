@@ -35,6 +35,8 @@
 //! [[connection]]
 //! from = "controller.tau"   # an output
 //! to = "plant.tau"          # an input
+//! # factor = 1.0            # optional: the input takes factor * output + offset (Real only)
+//! # offset = 0.0
 //!
 //! [[stimulus]]
 //! input = "plant.tau_ext"

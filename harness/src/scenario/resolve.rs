@@ -305,7 +305,27 @@ pub(super) fn resolve(
                 type_text(&to_var.ty)
             )));
         }
-        connections.push(Connection { from, to });
+        let transform = match (c.factor, c.offset) {
+            (None, None) => None,
+            (factor, offset) => {
+                if from.ty != crate::system::ValueType::Real {
+                    return Err(scenario.invalid(format!(
+                        "{what}: factor and offset apply to Real connections only, {} is {}",
+                        c.from,
+                        type_text(&from_var.ty)
+                    )));
+                }
+                Some(crate::system::Transform {
+                    factor: factor.unwrap_or(1.0),
+                    offset: offset.unwrap_or(0.0),
+                })
+            }
+        };
+        connections.push(Connection {
+            from,
+            to,
+            transform,
+        });
     }
 
     let mut stimuli = Vec::new();
@@ -472,6 +492,8 @@ pub fn to_file(system: &System) -> SystemFile {
             .map(|c| ConnectionEntry {
                 from: c.from.name.clone(),
                 to: c.to.name.clone(),
+                factor: c.transform.map(|t| t.factor),
+                offset: c.transform.map(|t| t.offset),
             })
             .collect(),
         stimulus: system

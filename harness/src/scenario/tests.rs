@@ -636,3 +636,43 @@ fn a_resolved_system_writes_back_to_a_file_that_resolves_to_it() {
         .system;
     assert_eq!(again, plan.system);
 }
+
+#[test]
+fn a_connection_factor_and_offset_resolve_to_a_transform_and_write_back() {
+    let text = BASE.replace(
+        "from = \"controller.tau\"\nto = \"plant.tau\"\n",
+        "from = \"controller.tau\"\nto = \"plant.tau\"\nfactor = 2.0\noffset = -0.25\n",
+    );
+    let plan = resolve(&text, &Overrides::default()).unwrap();
+    assert_eq!(
+        plan.connections[0].transform,
+        Some(crate::system::Transform {
+            factor: 2.0,
+            offset: -0.25
+        })
+    );
+    assert_eq!(plan.connections[1].transform, None);
+    let file: SystemFile = toml::from_str(&write(&plan.system).unwrap()).unwrap();
+    assert_eq!(file.connection[0].factor, Some(2.0));
+    assert_eq!(file.connection[1].factor, None);
+    let (c, p) = (controller(), plant());
+    let again = Scenario::new(file, "written.toml", Path::new("/"))
+        .unwrap()
+        .resolve(&[&c, &p], &Overrides::default())
+        .unwrap()
+        .system;
+    assert_eq!(again, plan.system);
+    // Only offset: the factor defaults to 1.
+    let text = BASE.replace(
+        "from = \"plant.theta\"\nto = \"controller.theta\"\n",
+        "from = \"plant.theta\"\nto = \"controller.theta\"\noffset = 0.5\n",
+    );
+    let plan = resolve(&text, &Overrides::default()).unwrap();
+    assert_eq!(
+        plan.connections[1].transform,
+        Some(crate::system::Transform {
+            factor: 1.0,
+            offset: 0.5
+        })
+    );
+}
