@@ -47,12 +47,66 @@ pub enum Origin {
     Archive { archive: PathBuf, entry: String },
 }
 
-/// An SSD as read: the system, what was left aside, and where it came from.
+/// An SSD as read: the system, what was left aside, where it came from, and where each part
+/// of the system is in its files.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loaded {
     pub ssd: SystemStructureDescription,
     pub ignored: Vec<Ignored>,
     pub origin: Origin,
+    pub locations: Locations,
+}
+
+/// Where the reader found each part of the system (file, line, element), index by index with
+/// the typed model, so that a caller checking the system against its FMUs (a connector or a
+/// parameter that names no variable, a source that is not there) can point at the element.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Locations {
+    /// The root element.
+    pub root: Option<Location>,
+    /// One per component (`ssd:Component`).
+    pub components: Vec<Location>,
+    /// Per component, one per connector (`ssd:Connector`).
+    pub connectors: Vec<Vec<Location>>,
+    /// Per component, one per parameter binding (`ssd:ParameterBinding`).
+    pub bindings: Vec<Vec<Location>>,
+    /// Per component, per binding, one per parameter (`ssv:Parameter`, in the `.ssv` file of a
+    /// `source` binding).
+    pub parameters: Vec<Vec<Vec<Location>>>,
+    /// One per connection (`ssd:Connection`).
+    pub connections: Vec<Location>,
+    /// The `ssd:DefaultExperiment`.
+    pub default_experiment: Option<Location>,
+}
+
+impl Locations {
+    /// The component `c`, or the root when it is not known.
+    pub fn component(&self, c: usize) -> Option<&Location> {
+        self.components.get(c).or(self.root.as_ref())
+    }
+
+    /// Connector `k` of component `c`, else the component.
+    pub fn connector(&self, c: usize, k: usize) -> Option<&Location> {
+        self.connectors
+            .get(c)
+            .and_then(|l| l.get(k))
+            .or_else(|| self.component(c))
+    }
+
+    /// Parameter `p` of binding `b` of component `c`, else the binding, else the component.
+    pub fn parameter(&self, c: usize, b: usize, p: usize) -> Option<&Location> {
+        self.parameters
+            .get(c)
+            .and_then(|l| l.get(b))
+            .and_then(|l| l.get(p))
+            .or_else(|| self.bindings.get(c).and_then(|l| l.get(b)))
+            .or_else(|| self.component(c))
+    }
+
+    /// Connection `i`, else the root.
+    pub fn connection(&self, i: usize) -> Option<&Location> {
+        self.connections.get(i).or(self.root.as_ref())
+    }
 }
 
 impl Origin {
@@ -128,11 +182,13 @@ pub fn open_in_archive(archive: &Path, entry: &str) -> Result<Loaded, SspError> 
         Ok((label.clone(), utf8(bytes, &label)?))
     };
     let mut ignored = Vec::new();
-    let ssd = read_ssd(&xml, &label, &mut load_ssv, &mut ignored)?;
+    let mut locations = Locations::default();
+    let ssd = read_ssd(&xml, &label, &mut load_ssv, &mut ignored, &mut locations)?;
     Ok(Loaded {
         ssd,
         ignored,
         origin,
+        locations,
     })
 }
 
@@ -153,11 +209,13 @@ fn open_file(path: &Path) -> Result<Loaded, SspError> {
         Ok((label.clone(), utf8(bytes, &label)?))
     };
     let mut ignored = Vec::new();
-    let ssd = read_ssd(&xml, &label, &mut load_ssv, &mut ignored)?;
+    let mut locations = Locations::default();
+    let ssd = read_ssd(&xml, &label, &mut load_ssv, &mut ignored, &mut locations)?;
     Ok(Loaded {
         ssd,
         ignored,
         origin: Origin::File(path.to_path_buf()),
+        locations,
     })
 }
 
@@ -467,6 +525,7 @@ type SsvLoader<'a> = dyn FnMut(&str) -> Result<(String, String), SspError> + 'a;
 struct Doc<'a> {
     file: String,
     ignored: &'a mut Vec<Ignored>,
+    locations: &'a mut Locations,
 }
 
 impl Doc<'_> {
@@ -584,12 +643,15 @@ fn read_ssd(
     file: &str,
     load_ssv: &mut SsvLoader<'_>,
     ignored: &mut Vec<Ignored>,
+    locations: &mut Locations,
 ) -> Result<SystemStructureDescription, SspError> {
     let root = parse_tree(xml, file)?;
     let mut doc = Doc {
         file: file.to_owned(),
         ignored,
+        locations,
     };
+    doc.locations.root = Some(doc.location(&root));
     if !root.is(Ns::Ssd, "SystemStructureDescription") {
         return doc.invalid(
             &root,
@@ -606,6 +668,7 @@ fn read_ssd(
                 system = Some(read_system(&mut doc, child, load_ssv)?)
             }
             (Ns::Ssd, "DefaultExperiment") if default_experiment.is_none() => {
+                doc.locations.default_experiment = Some(doc.location(child));
                 default_experiment = Some(read_default_experiment(&mut doc, child)?)
             }
             (Ns::Ssd, "Units") => doc.ignore(
@@ -734,6 +797,8 @@ fn read_system(
                         return doc.unexpected(child, c);
                     }
                     system.connections.push(read_connection(doc, c)?);
+                    let at = doc.location(c);
+                    doc.locations.connections.push(at);
                 }
             }
             (Ns::Ssd, "ElementGeometry") | (Ns::Ssd, "SystemGeometry") => {
@@ -782,6 +847,11 @@ fn read_component(
         connectors: Vec::new(),
         parameter_bindings: Vec::new(),
     };
+    let at = doc.location(el);
+    doc.locations.components.push(at);
+    doc.locations.connectors.push(Vec::new());
+    doc.locations.bindings.push(Vec::new());
+    doc.locations.parameters.push(Vec::new());
     for child in &el.children {
         match (child.ns, child.local.as_str()) {
             (Ns::Ssd, "Connectors") => {
@@ -795,12 +865,23 @@ fn read_component(
                             .invalid(c, format!("a second connector named {:?}", connector.name));
                     }
                     component.connectors.push(connector);
+                    let at = doc.location(c);
+                    if let Some(list) = doc.locations.connectors.last_mut() {
+                        list.push(at);
+                    }
                 }
             }
             (Ns::Ssd, "ParameterBindings") => {
                 for b in &child.children {
                     if !b.is(Ns::Ssd, "ParameterBinding") {
                         return doc.unexpected(child, b);
+                    }
+                    let at = doc.location(b);
+                    if let Some(list) = doc.locations.bindings.last_mut() {
+                        list.push(at);
+                    }
+                    if let Some(list) = doc.locations.parameters.last_mut() {
+                        list.push(Vec::new());
                     }
                     let binding = read_binding(doc, b, load_ssv)?;
                     component.parameter_bindings.push(binding);
@@ -918,6 +999,7 @@ fn read_binding(
             let mut ssv = Doc {
                 file,
                 ignored: &mut *doc.ignored,
+                locations: &mut *doc.locations,
             };
             if !root.is(Ns::Ssv, "ParameterSet") {
                 return ssv.invalid(
@@ -969,6 +1051,15 @@ fn read_parameter_set(doc: &mut Doc<'_>, el: &El) -> Result<ParameterSet, SspErr
 
 fn read_parameter(doc: &mut Doc<'_>, el: &El) -> Result<Parameter, SspError> {
     let name = doc.req(el, "name")?.to_owned();
+    let at = doc.location(el);
+    if let Some(list) = doc
+        .locations
+        .parameters
+        .last_mut()
+        .and_then(|bindings| bindings.last_mut())
+    {
+        list.push(at);
+    }
     let mut value = None;
     for child in &el.children {
         let v = match (child.ns, child.local.as_str()) {

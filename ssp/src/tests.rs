@@ -195,6 +195,31 @@ fn round_trip_through_files_and_a_directory() {
     assert_eq!(from_dir.ssd, ssd);
     let from_file = open(&dir.path().join(DEFAULT_SSD)).unwrap();
     assert_eq!(from_file.ssd, ssd);
+    // Every part has its location, index by index; a parameter of a source binding is in
+    // the .ssv file.
+    let at = &from_file.locations;
+    let ssd_file = dir.path().join(DEFAULT_SSD).display().to_string();
+    assert_eq!(at.components.len(), ssd.system.components.len());
+    assert_eq!(at.connections.len(), ssd.system.connections.len());
+    assert_eq!(at.components[1].element, "ssd:Component");
+    assert_eq!(at.components[1].file, ssd_file);
+    assert!(at.components[1].line > at.components[0].line);
+    assert_eq!(
+        at.connectors[0].len(),
+        ssd.system.components[0].connectors.len()
+    );
+    assert_eq!(at.connector(0, 1).unwrap().element, "ssd:Connector");
+    assert_eq!(at.bindings[0].len(), 2);
+    assert_eq!(at.parameters[0][0].len(), 4);
+    let in_ssv = at.parameter(0, 1, 0).unwrap();
+    assert_eq!(in_ssv.element, "ssv:Parameter");
+    assert!(in_ssv.file.ends_with("slow.ssv"), "{in_ssv}");
+    assert_eq!(at.parameter(0, 0, 3).unwrap().file, ssd_file);
+    assert_eq!(at.connection(0).unwrap().element, "ssd:Connection");
+    assert_eq!(
+        at.default_experiment.as_ref().unwrap().element,
+        "ssd:DefaultExperiment"
+    );
     assert_eq!(from_file.origin, Origin::File(dir.path().join(DEFAULT_SSD)));
     let empty = tempfile::tempdir().unwrap();
     let e = open(empty.path()).unwrap_err().to_string();
