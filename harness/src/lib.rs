@@ -19,6 +19,8 @@
 //!   [`sink::MemorySink`] keeps a preallocated [`sink::Recording`].
 //! - [`runtime`] is the in-memory run API: FMUs loaded once ([`runtime::FmuCache`]),
 //!   instantiated per run ([`runtime::Simulation`]), rows to a sink.
+//! - [`ssp_front`] is the SSP 1.0 front-end: an `.ssp` archive, an `.ssd` or a directory
+//!   resolved into a [`system::System`], and a system exported as an `.ssp` archive.
 //! - [`signal`] evaluates stimuli and CSV tables.
 //! - [`metrics`] computes typed measurements (compliance, extremes, stability, RMS) from a
 //!   run's recorded values.
@@ -45,5 +47,7 @@ pub mod scenario;
 pub mod signal;
 #[forbid(unsafe_code)]
 pub mod sink;
+#[forbid(unsafe_code)]
+pub mod ssp_front;
 #[forbid(unsafe_code)]
 pub mod system;

@@ -1,0 +1,304 @@
+//! A resolved [`System`] written as an SSP 1.0 archive (`harness export-ssp`).
+//!
+//! One `SystemStructure.ssd` with a component per instance (in execution order), the FMUs under
+//! `resources/`, the connectors of every input, output and parameter of each FMU (typed, without
+//! units: the system's connections pass values unconverted, and units on both ends would ask an
+//! SSP importer to convert), the connections with their linear transformations, one inline
+//! parameter set per component holding the system's start values, the start and stop time, and
+//! the step as the Open Simulation Platform annotation that libcosim reads.
+//!
+//! SSP cannot hold stimuli: they are refused, by name, unless [`ExportOptions::drop_stimuli`]
+//! drops them (the inputs they drove then keep their start values). What SSP cannot hold but
+//! does not change the values is warned about: Gauss-Seidel and its order (SSP importers run
+//! Jacobi; the components are written in execution order, so `harness run --algorithm
+//! gauss-seidel` runs the same system), the record list, the tolerance, `no_feedthrough`.
+
+use std::path::{Path, PathBuf};
+
+use model_description::{Causality, ModelDescription, VariableType};
+use ssp::{
+    Component, Connection, Connector, ConnectorKind, ConnectorType, DefaultExperiment,
+    Implementation, LinearTransformation, Parameter, ParameterBinding, ParameterSet, SspError,
+    SystemStructureDescription, DEFAULT_SSD, FMU_TYPE, SSP_VERSION,
+};
+
+use crate::system::{Algorithm, System, Value};
+
+/// How to export.
+#[derive(Debug, Clone, Default)]
+pub struct ExportOptions {
+    /// Drop the stimuli (with a warning) instead of refusing them.
+    pub drop_stimuli: bool,
+    /// The name of the SSD, the system and every component's parameter set.
+    pub name: String,
+    /// The system file declared an explicit record list (`[record] variables`).
+    pub explicit_records: bool,
+}
+
+/// What an export wrote.
+#[derive(Debug, Clone)]
+pub struct Exported {
+    pub ssd: SystemStructureDescription,
+    /// The archive entries of the FMUs, with the files they came from.
+    pub resources: Vec<(String, PathBuf)>,
+    pub warnings: Vec<String>,
+}
+
+/// Why a system cannot be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error(
+        "SSP 1.0 cannot hold stimuli, and the system has {}: {}; pass --drop-stimuli to export \
+         without them (the inputs then keep their start values)",
+        .0.len(), .0.join(", ")
+    )]
+    Stimuli(Vec<String>),
+    #[error("{0}")]
+    Unsupported(String),
+    #[error(transparent)]
+    Ssp(#[from] SspError),
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The SSD of a system: `descriptions` holds the model description of each of
+/// [`System::fmus`].
+pub fn to_ssd(
+    system: &System,
+    descriptions: &[&ModelDescription],
+    options: &ExportOptions,
+) -> Result<Exported, ExportError> {
+    let mut warnings = Vec::new();
+    if !system.stimuli.is_empty() {
+        let labels: Vec<String> = system.stimuli.iter().map(|s| s.label.clone()).collect();
+        if !options.drop_stimuli {
+            return Err(ExportError::Stimuli(labels));
+        }
+        warnings.push(format!(
+            "dropped {} (SSP 1.0 holds no stimuli; the inputs keep their start values)",
+            labels.join(", ")
+        ));
+    }
+    if system.algorithm == Algorithm::GaussSeidel {
+        let order: Vec<&str> = system
+            .order
+            .iter()
+            .map(|&i| system.instances[i].name.as_str())
+            .collect();
+        warnings.push(format!(
+            "the system runs Gauss-Seidel in the order {order:?}; SSP 1.0 holds no algorithm or \
+             order, and libcosim, ecos and `harness run` run the archive with Jacobi (the \
+             components are written in execution order: `harness run --algorithm gauss-seidel` \
+             runs it as before)"
+        ));
+    }
+    if options.explicit_records {
+        warnings.push(
+            "the record list is not carried (SSP 1.0 holds none): `harness run` of the archive \
+             records every output"
+                .into(),
+        );
+    }
+    if let Some(tol) = system.experiment.tolerance {
+        warnings.push(format!(
+            "the tolerance {tol} is not carried (SSP 1.0 has none)"
+        ));
+    }
+    for inst in system
+        .instances
+        .iter()
+        .filter(|i| !i.no_feedthrough.is_empty())
+    {
+        warnings.push(format!(
+            "{}: no_feedthrough {:?} is not carried (SSP 1.0 has no such declaration)",
+            inst.name, inst.no_feedthrough
+        ));
+    }
+
+    // One entry per FMU file, `resources/<file name>`, numbered when two share a name.
+    let mut resources: Vec<(String, PathBuf)> = Vec::new();
+    for (i, path) in system.fmus.iter().enumerate() {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| format!("fmu{i}.fmu"));
+        let mut entry = format!("resources/{name}");
+        if resources.iter().any(|(e, _)| *e == entry) {
+            entry = format!("resources/{i}_{name}");
+        }
+        resources.push((entry, path.clone()));
+    }
+    if descriptions.len() != system.fmus.len() {
+        return Err(ExportError::Unsupported(format!(
+            "{} model descriptions for {} FMUs",
+            descriptions.len(),
+            system.fmus.len()
+        )));
+    }
+
+    let mut components = Vec::new();
+    for &i in &system.order {
+        let inst = &system.instances[i];
+        let md = descriptions[inst.fmu];
+        let parameters: Vec<Parameter> = system
+            .start_values
+            .iter()
+            .filter(|s| s.port.instance == i)
+            .map(|s| {
+                let name = s.port.variable().to_owned();
+                match &s.value {
+                    Value::Real(v) => Parameter::real(name, *v),
+                    Value::Integer(v) => Parameter::integer(name, *v),
+                    Value::Boolean(v) => Parameter::boolean(name, *v),
+                    Value::String(v) => Parameter::string(name, v.clone()),
+                }
+            })
+            .collect();
+        for p in &parameters {
+            if matches!(
+                md.variable(&p.name).map(|v| &v.ty),
+                Some(VariableType::Enumeration { .. })
+            ) {
+                warnings.push(format!(
+                    "{}.{} is an Enumeration, written as an ssv:Integer (libcosim ignores \
+                     Enumeration variables)",
+                    inst.name, p.name
+                ));
+            }
+        }
+        components.push(Component {
+            name: inst.name.clone(),
+            source: resources[inst.fmu].0.clone(),
+            component_type: FMU_TYPE.to_owned(),
+            implementation: Some(Implementation::CoSimulation),
+            connectors: connectors(md, system, i)?,
+            parameter_bindings: if parameters.is_empty() {
+                Vec::new()
+            } else {
+                vec![ParameterBinding {
+                    source: None,
+                    parameter_set: ParameterSet::new(options.name.clone(), parameters),
+                }]
+            },
+        });
+    }
+    let connections = system
+        .connections
+        .iter()
+        .map(|c| Connection {
+            start_element: system.instances[c.from.instance].name.clone(),
+            start_connector: c.from.variable().to_owned(),
+            end_element: system.instances[c.to.instance].name.clone(),
+            end_connector: c.to.variable().to_owned(),
+            transformation: c.transform.map(|t| LinearTransformation {
+                factor: t.factor,
+                offset: t.offset,
+            }),
+        })
+        .collect();
+    let e = &system.experiment;
+    let ssd = SystemStructureDescription {
+        name: options.name.clone(),
+        version: SSP_VERSION.to_owned(),
+        system: ssp::System {
+            name: options.name.clone(),
+            description: None,
+            components,
+            connections,
+        },
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(e.start),
+            stop_time: Some(e.stop),
+            base_step_size: Some(e.step),
+        }),
+    };
+    Ok(Exported {
+        ssd,
+        resources,
+        warnings,
+    })
+}
+
+/// The connectors of instance `i`: every input, output, parameter and calculated parameter
+/// of its FMU, Enumerations left out unless the system connects them (then refused: SSP
+/// importers refuse or ignore Enumeration connectors).
+fn connectors(
+    md: &ModelDescription,
+    system: &System,
+    i: usize,
+) -> Result<Vec<Connector>, ExportError> {
+    let inst = &system.instances[i];
+    let mut out = Vec::new();
+    for v in &md.model_variables {
+        let kind = match v.causality {
+            Causality::Input => ConnectorKind::Input,
+            Causality::Output => ConnectorKind::Output,
+            Causality::Parameter => ConnectorKind::Parameter,
+            Causality::CalculatedParameter => ConnectorKind::CalculatedParameter,
+            _ => continue,
+        };
+        let connector_type = match &v.ty {
+            VariableType::Real { .. } => ConnectorType::Real { unit: None },
+            VariableType::Integer { .. } => ConnectorType::Integer,
+            VariableType::Boolean { .. } => ConnectorType::Boolean,
+            VariableType::String { .. } => ConnectorType::String,
+            VariableType::Enumeration { .. } => {
+                let connected = system.connections.iter().any(|c| {
+                    (c.from.instance == i && c.from.vr == v.value_reference)
+                        || (c.to.instance == i && c.to.vr == v.value_reference)
+                });
+                if connected {
+                    return Err(ExportError::Unsupported(format!(
+                        "{}.{} is an Enumeration in a connection; SSP importers refuse or \
+                         ignore Enumeration connectors (declare it as an Integer in the FMU)",
+                        inst.name, v.name
+                    )));
+                }
+                continue;
+            }
+        };
+        out.push(Connector {
+            name: v.name.clone(),
+            kind,
+            connector_type: Some(connector_type),
+        });
+    }
+    Ok(out)
+}
+
+/// Exports a system to the archive `out` ([`to_ssd`], then [`ssp::write_archive`]), and reads
+/// the archive back to check that it holds what was written.
+pub fn export(
+    system: &System,
+    descriptions: &[&ModelDescription],
+    options: &ExportOptions,
+    out: &Path,
+) -> Result<Exported, ExportError> {
+    let exported = to_ssd(system, descriptions, options)?;
+    let mut bytes = Vec::new();
+    for (_, path) in &exported.resources {
+        bytes.push(std::fs::read(path).map_err(|source| ExportError::Io {
+            path: path.display().to_string(),
+            source,
+        })?);
+    }
+    let files: Vec<(&str, &[u8])> = exported
+        .resources
+        .iter()
+        .zip(&bytes)
+        .map(|((entry, _), b)| (entry.as_str(), b.as_slice()))
+        .collect();
+    ssp::write_archive(out, &[(DEFAULT_SSD, &exported.ssd)], &files)?;
+    let back = ssp::open(out)?;
+    if back.ssd != exported.ssd {
+        return Err(ExportError::Unsupported(format!(
+            "{}: the archive reads back differently from what was written",
+            out.display()
+        )));
+    }
+    Ok(exported)
+}

@@ -1,0 +1,616 @@
+//! An SSD, read by the `ssp` crate, resolved against the model descriptions of its FMUs into a
+//! [`System`].
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+use ssp::{
+    ConnectorKind, ConnectorType, Loaded, Location, Origin, ParameterValue, SspError,
+    SystemStructureDescription,
+};
+
+use crate::loader::{Fmu, LoadError};
+use crate::runtime::FmuCache;
+use crate::scenario::resolve::feedthrough;
+use crate::scenario::values::{causality_text, compatible, type_text, value_type};
+use crate::scenario::{settable, suggest, text_value, Overrides};
+use crate::system::{
+    Algorithm, Connection, Experiment, Instance, Port, StartValue, System, Transform, Value,
+};
+
+/// How to read an SSP: the command-line overrides and the parameter set.
+#[derive(Debug, Clone, Default)]
+pub struct SspOptions {
+    /// `--set` (wins over every parameter binding), `--stop-time`, `--step` (win over the
+    /// SSD's stopTime and the OSP annotation's baseStepSize), `--algorithm` (default Jacobi).
+    pub overrides: Overrides,
+    /// `--parameter-set NAME`: apply only the sets of that name.
+    pub parameter_set: Option<String>,
+}
+
+/// A resolved SSP: the system, the warnings, what the reader left aside, and the FMUs
+/// unpacked from an archive (removed when this is dropped, so it must outlive the runs).
+#[derive(Debug)]
+pub struct SspInput {
+    pub system: System,
+    pub warnings: Vec<String>,
+    /// What the reader ignored, one line each (`file line N: <element>: ignored: ...`).
+    pub ignored: Vec<String>,
+    /// The SSD as read.
+    pub loaded: Loaded,
+    resources: Option<tempfile::TempDir>,
+}
+
+impl SspInput {
+    /// The directory the FMUs of an archive were unpacked into, if any.
+    pub fn resource_dir(&self) -> Option<&Path> {
+        self.resources.as_ref().map(|d| d.path())
+    }
+}
+
+/// Why an SSP was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum SspInputError {
+    /// The reader refused the files (with file, line and element where it applies).
+    #[error(transparent)]
+    Ssp(#[from] SspError),
+    /// The system does not fit its FMUs: a connector or a parameter that names no variable,
+    /// a type mismatch, a missing FMU. Located at the element.
+    #[error("{at}: {message}")]
+    Located { at: Box<Location>, message: String },
+    /// The run cannot be set up as asked: no step, no stop time, a bad `--set`, an invalid
+    /// system.
+    #[error("{file}: {message}")]
+    Usage { file: String, message: String },
+    /// An FMU was found but cannot be loaded.
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    /// An FMU of an archive cannot be unpacked.
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Reads an SSP ([`ssp::open`]) and resolves it ([`resolve`]).
+pub fn load(
+    path: &Path,
+    options: &SspOptions,
+    cache: &FmuCache,
+) -> Result<SspInput, SspInputError> {
+    resolve(ssp::open(path)?, options, cache)
+}
+
+/// The FMU of each component: a path on disk (unpacked from an archive into `resources`),
+/// deduplicated so that components of one source share one FMU.
+struct Sources {
+    paths: Vec<PathBuf>,
+    keys: Vec<String>,
+}
+
+/// Resolves an SSD against its FMUs (loaded through `cache`).
+pub fn resolve(
+    loaded: Loaded,
+    options: &SspOptions,
+    cache: &FmuCache,
+) -> Result<SspInput, SspInputError> {
+    let file = loaded.origin.label();
+    let ssd = &loaded.ssd;
+    let at = |l: Option<&Location>| {
+        Box::new(l.cloned().unwrap_or_else(|| Location {
+            file: file.clone(),
+            line: 1,
+            element: "ssd:SystemStructureDescription".into(),
+        }))
+    };
+    let located =
+        |l: Option<&Location>, message: String| SspInputError::Located { at: at(l), message };
+    let usage = |message: String| SspInputError::Usage {
+        file: file.clone(),
+        message,
+    };
+    let locations = &loaded.locations;
+    let components = &ssd.system.components;
+    let mut warnings = Vec::new();
+
+    let set = options.parameter_set.as_deref();
+    if let Some(name) = set {
+        let names = ssd.set_names();
+        if !names.contains(&name) {
+            return Err(SspError::UnknownParameterSet {
+                name: name.to_owned(),
+                available: names.into_iter().map(str::to_owned).collect(),
+            }
+            .into());
+        }
+    } else {
+        for mixed in ssd.mixed_set_names() {
+            warnings.push(format!(
+                "{file}: component {} has parameter sets of different names {:?}, and all of \
+                 them apply in document order (later values win); pass --parameter-set NAME to \
+                 apply one (libcosim applies the first by default, ecos none unless one is named)",
+                mixed.component, mixed.names
+            ));
+        }
+    }
+
+    // The FMUs.
+    let resources = match &loaded.origin {
+        Origin::Archive { .. } => {
+            Some(tempfile::tempdir().map_err(|source| SspInputError::Io {
+                path: std::env::temp_dir().display().to_string(),
+                source,
+            })?)
+        }
+        Origin::File(_) => None,
+    };
+    let mut sources = Sources {
+        paths: Vec::new(),
+        keys: Vec::new(),
+    };
+    let mut instance_fmu = Vec::new();
+    let mut fmus: Vec<Arc<Fmu>> = Vec::new();
+    for (ci, c) in components.iter().enumerate() {
+        let here = locations.component(ci);
+        let (key, path) = fmu_file(&loaded, &c.source, resources.as_ref(), sources.paths.len())
+            .map_err(|e| match e {
+                FmuFile::Missing(message) => located(
+                    here,
+                    format!("component {}: source {:?}: {message}", c.name, c.source),
+                ),
+                FmuFile::Other(e) => e,
+            })?;
+        let index = match sources.keys.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                let fmu = cache.get(&path)?;
+                for w in fmu.warnings() {
+                    warnings.push(w.clone());
+                }
+                fmus.push(fmu);
+                sources.keys.push(key);
+                sources.paths.push(path);
+                sources.paths.len() - 1
+            }
+        };
+        instance_fmu.push(index);
+    }
+    let descriptions: Vec<&ModelDescription> = instance_fmu
+        .iter()
+        .map(|&i| fmus[i].model_description())
+        .collect();
+
+    // Connectors against the variables.
+    for (ci, c) in components.iter().enumerate() {
+        let md = descriptions[ci];
+        for (k, connector) in c.connectors.iter().enumerate() {
+            let here = locations.connector(ci, k);
+            let Some(sv) = md.variable(&connector.name) else {
+                return Err(located(
+                    here,
+                    format!(
+                        "component {}: the FMU {} has no variable {:?}{}",
+                        c.name,
+                        sources.paths[instance_fmu[ci]].display(),
+                        connector.name,
+                        suggest(
+                            &connector.name,
+                            md.model_variables.iter().map(|v| v.name.as_str())
+                        )
+                    ),
+                ));
+            };
+            if let Some(ty) = &connector.connector_type {
+                if !same_type(ty, &sv.ty) {
+                    return Err(located(
+                        here,
+                        format!(
+                            "component {}: connector {} is {}, but the FMU's variable is {}",
+                            c.name,
+                            connector.name,
+                            connector_type_text(ty),
+                            type_text(&sv.ty)
+                        ),
+                    ));
+                }
+            }
+            if !kind_matches(connector.kind, sv.causality) {
+                let l = at(here);
+                warnings.push(format!(
+                    "{l}: component {}: connector {} is of kind {}, but the FMU's variable is {}",
+                    c.name,
+                    connector.name,
+                    connector.kind.as_str(),
+                    causality_text(sv.causality)
+                ));
+            }
+        }
+    }
+
+    let port = |ci: usize, sv: &ScalarVariable| Port {
+        instance: ci,
+        vr: sv.value_reference,
+        ty: value_type(sv),
+        name: format!("{}.{}", components[ci].name, sv.name),
+    };
+    let index_of = |name: &str| components.iter().position(|c| c.name == name);
+
+    // Connections. The reader has checked that both ends are declared connectors.
+    let mut connections = Vec::new();
+    for (i, c) in ssd.system.connections.iter().enumerate() {
+        let here = locations.connection(i);
+        let what = format!(
+            "connection {}.{} -> {}.{}",
+            c.start_element, c.start_connector, c.end_element, c.end_connector
+        );
+        let ends = [
+            (&c.start_element, &c.start_connector),
+            (&c.end_element, &c.end_connector),
+        ];
+        let mut vars = Vec::new();
+        for (element, connector) in ends {
+            let ci = index_of(element)
+                .ok_or_else(|| located(here, format!("{what}: no component {element:?}")))?;
+            let sv = descriptions[ci]
+                .variable(connector)
+                .ok_or_else(|| located(here, format!("{what}: no variable {connector:?}")))?;
+            vars.push((ci, sv));
+        }
+        let ((from_i, from_var), (to_i, to_var)) = (vars[0], vars[1]);
+        if from_var.causality != Causality::Output {
+            return Err(located(
+                here,
+                format!(
+                    "{what}: {}.{} is {} of the FMU; a connection starts at an output",
+                    c.start_element,
+                    c.start_connector,
+                    causality_text(from_var.causality)
+                ),
+            ));
+        }
+        if to_var.causality != Causality::Input {
+            return Err(located(
+                here,
+                format!(
+                    "{what}: {}.{} is {} of the FMU; a connection ends at an input",
+                    c.end_element,
+                    c.end_connector,
+                    causality_text(to_var.causality)
+                ),
+            ));
+        }
+        if !compatible(&from_var.ty, &to_var.ty) {
+            return Err(located(
+                here,
+                format!(
+                    "{what}: a {} output cannot drive a {} input",
+                    type_text(&from_var.ty),
+                    type_text(&to_var.ty)
+                ),
+            ));
+        }
+        let transform = match c.transformation {
+            None => None,
+            Some(t) => {
+                if !matches!(from_var.ty, VariableType::Real { .. }) {
+                    return Err(located(
+                        here,
+                        format!(
+                            "{what}: ssc:LinearTransformation applies to Real connections, not {}",
+                            type_text(&from_var.ty)
+                        ),
+                    ));
+                }
+                if !(t.factor.is_finite() && t.offset.is_finite()) {
+                    return Err(located(
+                        here,
+                        format!(
+                            "{what}: factor = {} and offset = {} must be finite",
+                            t.factor, t.offset
+                        ),
+                    ));
+                }
+                Some(Transform {
+                    factor: t.factor,
+                    offset: t.offset,
+                })
+            }
+        };
+        connections.push(Connection {
+            from: port(from_i, from_var),
+            to: port(to_i, to_var),
+            transform,
+        });
+    }
+
+    // Parameters: the bindings in document order (only the chosen set's), later values
+    // winning; then --set.
+    let mut start_values: Vec<StartValue> = Vec::new();
+    let mut put = |value: StartValue| match start_values.iter_mut().find(|f| f.port == value.port) {
+        Some(slot) => *slot = value,
+        None => start_values.push(value),
+    };
+    for (ci, c) in components.iter().enumerate() {
+        let md = descriptions[ci];
+        for (bi, binding) in c.parameter_bindings.iter().enumerate() {
+            if set.is_some_and(|name| binding.parameter_set.name != name) {
+                continue;
+            }
+            for (pi, p) in binding.parameter_set.parameters.iter().enumerate() {
+                let here = locations.parameter(ci, bi, pi);
+                let what = format!(
+                    "component {}: parameter {:?} of set {:?}",
+                    c.name, p.name, binding.parameter_set.name
+                );
+                let Some(sv) = md.variable(&p.name) else {
+                    return Err(located(
+                        here,
+                        format!(
+                            "{what}: the FMU {} has no variable of that name{}",
+                            sources.paths[instance_fmu[ci]].display(),
+                            suggest(&p.name, md.model_variables.iter().map(|v| v.name.as_str()))
+                        ),
+                    ));
+                };
+                let value = parameter_value(&p.value, sv).map_err(|m| {
+                    located(
+                        here,
+                        format!("{what}: {m} (the variable is {})", type_text(&sv.ty)),
+                    )
+                })?;
+                let phase = settable(sv).map_err(|m| located(here, format!("{what}: {m}")))?;
+                put(StartValue {
+                    port: port(ci, sv),
+                    value,
+                    phase,
+                });
+            }
+        }
+    }
+    for text in &options.overrides.sets {
+        let bad = |m: String| usage(format!("--set {text}: {m}"));
+        let (name, value) = text
+            .split_once('=')
+            .ok_or_else(|| bad("expected instance.variable=value".into()))?;
+        let (inst, var) = name
+            .trim()
+            .split_once('.')
+            .ok_or_else(|| bad(format!("{name:?} is not of the form instance.variable")))?;
+        let ci = index_of(inst).ok_or_else(|| {
+            bad(format!(
+                "unknown instance {inst:?}{}",
+                suggest(inst, components.iter().map(|c| c.name.as_str()))
+            ))
+        })?;
+        let md = descriptions[ci];
+        let sv = md.variable(var).ok_or_else(|| {
+            bad(format!(
+                "{inst} has no variable {var:?}{}",
+                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
+            ))
+        })?;
+        let value = text_value(md, sv, value.trim()).map_err(bad)?;
+        let phase = settable(sv).map_err(bad)?;
+        put(StartValue {
+            port: port(ci, sv),
+            value,
+            phase,
+        });
+    }
+
+    let experiment = experiment(ssd, &options.overrides, &file, &mut warnings)?;
+
+    let mut instances = Vec::new();
+    for (ci, c) in components.iter().enumerate() {
+        let what = format!("{} ({})", c.name, sources.paths[instance_fmu[ci]].display());
+        let feedthrough = feedthrough(descriptions[ci], &[], &what, &mut warnings)
+            .map_err(|m| usage(format!("component {}: {m}", c.name)))?;
+        instances.push(Instance {
+            name: c.name.clone(),
+            fmu: instance_fmu[ci],
+            feedthrough,
+            no_feedthrough: Vec::new(),
+        });
+    }
+    let records = descriptions
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, md)| {
+            md.model_variables
+                .iter()
+                .filter(|v| v.causality == Causality::Output)
+                .map(move |sv| port(ci, sv))
+        })
+        .collect();
+    let system = System {
+        fmus: sources.paths,
+        instances,
+        experiment,
+        algorithm: options.overrides.algorithm.unwrap_or(Algorithm::Jacobi),
+        order: (0..components.len()).collect(),
+        start_values,
+        connections,
+        stimuli: Vec::new(),
+        records,
+    };
+    system.validate().map_err(|e| usage(e.to_string()))?;
+    let ignored = loaded.ignored.iter().map(|i| i.to_string()).collect();
+    Ok(SspInput {
+        system,
+        warnings,
+        ignored,
+        loaded,
+        resources,
+    })
+}
+
+/// Start, stop and step: `--stop-time` over stopTime, `--step` over the OSP annotation's
+/// baseStepSize; neither is optional.
+fn experiment(
+    ssd: &SystemStructureDescription,
+    overrides: &Overrides,
+    file: &str,
+    warnings: &mut Vec<String>,
+) -> Result<Experiment, SspInputError> {
+    let usage = |message: String| SspInputError::Usage {
+        file: file.to_owned(),
+        message,
+    };
+    let de = ssd.default_experiment.unwrap_or_default();
+    let start = de.start_time.unwrap_or(0.0);
+    let stop = overrides.stop.or(de.stop_time).ok_or_else(|| {
+        usage(
+            "the SSD gives no stop time (ssd:DefaultExperiment stopTime): pass --stop-time".into(),
+        )
+    })?;
+    let step = overrides.step.or(de.base_step_size).ok_or_else(|| {
+        usage(
+            "the SSD gives no communication step (SSP 1.0 has none; the Open Simulation \
+             Platform annotation osp:FixedStepAlgorithm baseStepSize is absent): pass --step"
+                .into(),
+        )
+    })?;
+    for (what, v) in [("start", start), ("stop", stop), ("step", step)] {
+        if !v.is_finite() {
+            return Err(usage(format!("experiment {what} = {v} is not finite")));
+        }
+    }
+    if step <= 0.0 {
+        return Err(usage(format!("the step {step} must be > 0")));
+    }
+    let experiment = Experiment {
+        start,
+        stop,
+        step,
+        tolerance: None,
+    };
+    let steps = experiment.steps().ok_or_else(|| {
+        usage(format!(
+            "stop = {stop} must be at least one step ({step}) after start = {start}"
+        ))
+    })?;
+    let end = start + steps as f64 * step;
+    if !crate::signal::isclose(end, stop) {
+        warnings.push(format!(
+            "{file}: stop = {stop} is not on the grid start + k step; the run ends at t = {end}"
+        ));
+    }
+    Ok(experiment)
+}
+
+enum FmuFile {
+    /// The source names no file: located at the component by the caller.
+    Missing(String),
+    Other(SspInputError),
+}
+
+/// The FMU a `source` names, as (deduplication key, path on disk). From an archive it is
+/// unpacked into `resources` as `<n>_<file name>`.
+fn fmu_file(
+    loaded: &Loaded,
+    source: &str,
+    resources: Option<&tempfile::TempDir>,
+    n: usize,
+) -> Result<(String, PathBuf), FmuFile> {
+    if source.contains("://") || source.starts_with("file:") {
+        return Err(FmuFile::Missing(
+            "only a path relative to the SSD (or to the archive's root) is supported".into(),
+        ));
+    }
+    match (&loaded.origin, resources) {
+        (Origin::Archive { .. }, Some(dir)) => {
+            let bytes = loaded.read_resource(source).map_err(|e| match e {
+                SspError::NotFound { message, .. } => FmuFile::Missing(message),
+                other => FmuFile::Other(other.into()),
+            })?;
+            let key = source.trim_start_matches("./").to_owned();
+            let name = Path::new(&key)
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "component.fmu".into());
+            let path = dir.path().join(format!("{n}_{name}"));
+            std::fs::write(&path, bytes).map_err(|source| {
+                FmuFile::Other(SspInputError::Io {
+                    path: path.display().to_string(),
+                    source,
+                })
+            })?;
+            Ok((key, path))
+        }
+        (Origin::File(ssd), _) | (Origin::Archive { archive: ssd, .. }, None) => {
+            let relative = source.strip_prefix("./").unwrap_or(source);
+            let path = ssd.parent().unwrap_or(Path::new(".")).join(relative);
+            if !path.is_file() {
+                return Err(FmuFile::Missing(format!(
+                    "{} is not a file",
+                    path.display()
+                )));
+            }
+            let path = std::path::absolute(&path).unwrap_or(path);
+            let key = std::fs::canonicalize(&path)
+                .unwrap_or_else(|_| path.clone())
+                .display()
+                .to_string();
+            Ok((key, path))
+        }
+    }
+}
+
+/// Whether a connector's type is the variable's (Integer also names an Enumeration variable:
+/// both go through fmi2Get/SetInteger).
+fn same_type(connector: &ConnectorType, ty: &VariableType) -> bool {
+    matches!(
+        (connector, ty),
+        (ConnectorType::Real { .. }, VariableType::Real { .. })
+            | (ConnectorType::Integer, VariableType::Integer { .. })
+            | (ConnectorType::Integer, VariableType::Enumeration { .. })
+            | (ConnectorType::Boolean, VariableType::Boolean { .. })
+            | (ConnectorType::String, VariableType::String { .. })
+    )
+}
+
+fn connector_type_text(ty: &ConnectorType) -> &'static str {
+    match ty {
+        ConnectorType::Real { .. } => "ssc:Real",
+        ConnectorType::Integer => "ssc:Integer",
+        ConnectorType::Boolean => "ssc:Boolean",
+        ConnectorType::String => "ssc:String",
+    }
+}
+
+fn kind_matches(kind: ConnectorKind, causality: Causality) -> bool {
+    matches!(
+        (kind, causality),
+        (ConnectorKind::Input, Causality::Input)
+            | (ConnectorKind::Output, Causality::Output)
+            | (ConnectorKind::Parameter, Causality::Parameter)
+            | (
+                ConnectorKind::CalculatedParameter,
+                Causality::CalculatedParameter
+            )
+    )
+}
+
+/// The value of a parameter for its variable: the same base type (an `ssv:Integer` also sets
+/// an Enumeration), finite when Real.
+fn parameter_value(value: &ParameterValue, sv: &ScalarVariable) -> Result<Value, String> {
+    use VariableType as T;
+    match (value, &sv.ty) {
+        (ParameterValue::Real { value, .. }, T::Real { .. }) => {
+            if value.is_finite() {
+                Ok(Value::Real(*value))
+            } else {
+                Err(format!("the value {value} is not finite"))
+            }
+        }
+        (ParameterValue::Integer(v), T::Integer { .. } | T::Enumeration { .. }) => {
+            Ok(Value::Integer(*v))
+        }
+        (ParameterValue::Boolean(v), T::Boolean { .. }) => Ok(Value::Boolean(*v)),
+        (ParameterValue::String(v), T::String { .. }) => Ok(Value::String(v.clone())),
+        (v, _) => Err(format!("an ssv:{} value", v.type_name())),
+    }
+}
