@@ -50,7 +50,8 @@ impl LimitArgs {
 enum Command {
     /// Show an FMU's model, capabilities and variables.
     Info { fmu: PathBuf },
-    /// Run a scenario file.
+    /// Run a scenario file, or an SSP: an .ssp archive, a .ssd, or a directory holding a
+    /// SystemStructure.ssd.
     Run {
         scenario: PathBuf,
         /// Set a variable: instance.variable=value (Enumerations by item name or integer).
@@ -72,8 +73,35 @@ enum Command {
         /// Record every N-th step (the first and the last row always).
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         record_every: u64,
+        /// SSP input: apply only the parameter sets of this name.
+        #[arg(long, value_name = "NAME")]
+        parameter_set: Option<String>,
+        /// SSP input: list what the reader ignored (annotations of other tools, geometry,
+        /// units that need no conversion).
+        #[arg(long)]
+        verbose: bool,
         #[command(flatten)]
         limits: LimitArgs,
+    },
+    /// Convert a scenario file to an SSP 1.0 archive.
+    ExportSsp {
+        scenario: PathBuf,
+        /// The .ssp archive to write.
+        output: PathBuf,
+        /// Drop the stimuli (SSP holds none) instead of refusing them.
+        #[arg(long)]
+        drop_stimuli: bool,
+        /// The name of the SSD, its system and its parameter sets (default: the scenario
+        /// file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// Set a variable before the export: instance.variable=value.
+        #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
+        sets: Vec<String>,
+        #[arg(long)]
+        stop_time: Option<f64>,
+        #[arg(long)]
+        step: Option<f64>,
     },
     /// Simulate one FMU the way `fmpy simulate` does.
     Simulate {
@@ -117,9 +145,13 @@ fn main() -> ExitCode {
             output,
             debug_logging,
             record_every,
+            parameter_set,
+            verbose,
             limits,
         } => {
             let options = RunOptions {
+                parameter_set,
+                verbose,
                 record_every,
                 limits: limits.limits(),
                 overrides: Overrides {
@@ -137,6 +169,38 @@ fn main() -> ExitCode {
                 },
             };
             app::run(&scenario, &options).map(Some)
+        }
+        Command::ExportSsp {
+            scenario,
+            output,
+            drop_stimuli,
+            name,
+            sets,
+            stop_time,
+            step,
+        } => {
+            let options = app::ExportSspOptions {
+                overrides: Overrides {
+                    sets,
+                    stop: stop_time,
+                    step,
+                    algorithm: None,
+                },
+                drop_stimuli,
+                name,
+            };
+            app::export_ssp(&scenario, &output, &options).map(|r| {
+                for w in &r.warnings {
+                    eprintln!("warning: {w}");
+                }
+                eprintln!(
+                    "wrote {}: {} components, {} connections",
+                    r.output.display(),
+                    r.components,
+                    r.connections
+                );
+                None
+            })
         }
         Command::Simulate {
             fmu,
@@ -167,6 +231,9 @@ fn main() -> ExitCode {
     match result {
         Ok(report) => {
             if let Some(report) = report {
+                for n in &report.notes {
+                    eprintln!("{n}");
+                }
                 for w in &report.warnings {
                     eprintln!("warning: {w}");
                 }

@@ -1,6 +1,7 @@
 //! The commands of the `harness` binary, written as library functions so that tests can call
-//! them: `info` ([`info`]), `run` (a system file, [`run()`]) and `simulate` (one FMU, like
-//! `fmpy simulate`, [`simulate()`]).
+//! them: `info` ([`info`]), `run` (a system file, [`run()`], or an SSP, [`run_ssp`]),
+//! `simulate` (one FMU, like `fmpy simulate`, [`simulate()`]) and `export-ssp` (a system file
+//! as an `.ssp` archive, [`export_ssp`]).
 //!
 //! The commands are thin: they read their inputs, build a [`crate::system::System`] (through
 //! the TOML front-end, or for `simulate` from the one FMU), and run it with the in-memory run
@@ -10,6 +11,7 @@
 mod info;
 mod run;
 mod simulate;
+mod ssp;
 
 use std::path::PathBuf;
 
@@ -17,6 +19,7 @@ pub use crate::runtime::LogOptions;
 pub use info::info;
 pub use run::{run, RunOptions};
 pub use simulate::{auto_interval, simulate, SimulateOptions};
+pub use ssp::{export_ssp, run_ssp, ExportReport, ExportSspOptions};
 
 use crate::loader::{self, InstanceError};
 use crate::master::{self, MasterError};
@@ -24,6 +27,7 @@ use crate::runtime::RunError;
 use crate::scenario;
 use crate::signal;
 use crate::sink::SinkError;
+use crate::ssp_front::{ExportError, SspInputError};
 use crate::system::SystemError;
 
 /// Exit codes of the binary.
@@ -59,6 +63,10 @@ pub enum AppError {
     Master(#[from] master::MasterError),
     #[error(transparent)]
     Record(#[from] SinkError),
+    #[error(transparent)]
+    SspInput(#[from] SspInputError),
+    #[error(transparent)]
+    SspExport(#[from] ExportError),
 }
 
 impl From<RunError> for AppError {
@@ -83,6 +91,13 @@ impl AppError {
             | AppError::System(_)
             | AppError::Signal(_) => exit::USAGE,
             AppError::Load(_) | AppError::Instantiate(_) => exit::LOAD,
+            AppError::SspInput(SspInputError::Load(_)) => exit::LOAD,
+            AppError::SspInput(_) => exit::USAGE,
+            AppError::SspExport(ExportError::Io { .. }) => exit::OUTPUT,
+            AppError::SspExport(ExportError::Ssp(
+                ::ssp::SspError::Io { .. } | ::ssp::SspError::Zip { .. },
+            )) => exit::OUTPUT,
+            AppError::SspExport(_) => exit::USAGE,
             AppError::Master(
                 MasterError::System(_)
                 | MasterError::Setup(_)
@@ -120,6 +135,8 @@ pub struct Report {
     pub rows: u64,
     pub end_time: f64,
     pub warnings: Vec<String>,
+    /// What `--verbose` lists (for SSP input, what the reader ignored).
+    pub notes: Vec<String>,
 }
 
 /// The report of a run written to `output`, with the warnings of its end.
@@ -135,5 +152,6 @@ fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) 
         rows: outcome.rows,
         end_time: outcome.end_time,
         warnings,
+        notes: Vec::new(),
     }
 }

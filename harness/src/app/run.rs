@@ -1,4 +1,4 @@
-//! `harness run`: a system file.
+//! `harness run`: a system file, or an SSP ([`super::run_ssp`]).
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +17,10 @@ pub struct RunOptions {
     /// Record every N-th step (`--record-every`, default 1).
     pub record_every: u64,
     pub limits: Limits,
+    /// `--parameter-set NAME` (SSP input only): apply only the parameter sets of that name.
+    pub parameter_set: Option<String>,
+    /// `--verbose`: list what the SSP reader ignored.
+    pub verbose: bool,
 }
 
 impl Default for RunOptions {
@@ -27,12 +31,24 @@ impl Default for RunOptions {
             log: LogOptions::default(),
             record_every: 1,
             limits: Limits::default(),
+            parameter_set: None,
+            verbose: false,
         }
     }
 }
 
-/// `harness run`: resolves the file, then runs it into a CSV file.
+/// `harness run`: resolves the file, then runs it into a CSV file. An `.ssp`, an `.ssd` or a
+/// directory is SSP input ([`super::run_ssp`]).
 pub fn run(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
+    if crate::ssp_front::is_ssp_input(path) {
+        return super::run_ssp(path, options);
+    }
+    if options.parameter_set.is_some() {
+        return Err(AppError::Usage(format!(
+            "{}: --parameter-set applies to SSP input (.ssp, .ssd or a directory)",
+            path.display()
+        )));
+    }
     let cache = FmuCache::new();
     let (system, warnings) = runtime::load_system_file(path, &options.overrides, &cache)?;
     let output = options.output.clone().unwrap_or_else(|| {
