@@ -19,12 +19,17 @@ else to estimate, and the four modes ran within 6e-5 rad of each other from thet
   `init(parameter_set=<configuration>)`, then `step(10000)` (`step_until(10)` would run 10001
   steps, since ecos sums the step into its time).
 
+- `harness run` reads the SSP itself: the `.ssp` for the default, every other configuration's
+  `.ssd` from the extracted archive, each with `--parameter-set <configuration>`; it runs Jacobi
+  (the default for SSP input) with the step of the OSP annotation and the stop time of the SSD.
+
 For every configuration: the engine really set the modes, theta0 and tau_ext (read back from the
-running FMUs), the loop moves (`max |theta - theta0| > 0.01` rad), libcosim's log has no warning,
-libcosim and ecos agree to 1e-12 rad at every step, and both agree to 1e-12 rad with `harness run
---algorithm jacobi` of an equivalent scenario (the same modes, theta0 and tau_ext, controller
-first); the
-configurations differ from each other by more than 1e-3 rad.
+running FMUs), the loop moves (`max |theta - theta0| > 0.01` rad after t0) in every engine,
+libcosim's log has no warning, libcosim agrees with the harness to 1e-12 rad at every recorded
+step, ecos agrees with the harness in theta to 1e-12 rad step index by step index (and with
+libcosim), and the configurations differ from each other by more than 1e-3 rad in every engine.
+The harness's run of the SSP is also bit for bit its run of the equivalent TOML scenario (the same
+modes, theta0 and tau_ext, controller first, Jacobi).
 
 fmpy 0.3.32 validates every SSD against the SSP 1.0 schema and reads its parameter sets; its
 `simulate_ssp` does not run the archive (see the last tests).
@@ -155,31 +160,37 @@ def ssp_runs(ssp_archive, ssp_dir, tmp_path_factory):
     return get
 
 
+def read_rows(output: pathlib.Path) -> np.ndarray:
+    """Rows k = 0..STEPS of (t, theta, tau) of a harness CSV."""
+    with output.open() as f:
+        table = list(csv.reader(f))
+    header = table[0]
+    columns = [header.index(name) for name in ("time", "plant.theta", "controller.tau")]
+    data = np.array([[float(row[i]) for i in columns] for row in table[1:]])
+    assert data.shape == (STEPS + 1, 3), data.shape
+    return data
+
+
+def harness_input(configuration: str, ssp_archive, ssp_dir) -> pathlib.Path:
+    """What `harness run` is given: the archive for the default, else the extracted `.ssd`."""
+    return ssp_archive if configuration == DEFAULT else ssp_dir / ssd_entry(configuration)
+
+
 @pytest.fixture(scope="session")
-def harness_runs(harness_bin, controller_fmu, plant_fmu, tmp_path_factory):
-    """`harness run --algorithm jacobi` of the scenario equivalent to each configuration: rows
-    k = 0..STEPS of (t, theta, tau)."""
+def harness_runs(harness_bin, ssp_archive, ssp_dir, tmp_path_factory):
+    """`harness run <archive or .ssd> --parameter-set <configuration>`: rows k = 0..STEPS of
+    (t, theta, tau), and the harness's stderr."""
     directory = tmp_path_factory.mktemp("ssp_harness")
     rows = {}
 
     def get(configuration: str):
         if configuration not in rows:
-            modes = modes_of(configuration)
-            scenario = directory / f"{configuration}.toml"
-            scenario.write_text(SCENARIO.format(
-                stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
-                q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0,
-                tau_ext=TAU_EXT))
             output = directory / f"{configuration}.csv"
-            run = subprocess.run([str(harness_bin), "run", str(scenario), "--algorithm", "jacobi",
-                                  "--output", str(output)], capture_output=True, text=True, timeout=300)
+            run = subprocess.run([str(harness_bin), "run", str(harness_input(configuration, ssp_archive, ssp_dir)),
+                                  "--parameter-set", configuration, "--output", str(output)],
+                                 capture_output=True, text=True, timeout=300)
             assert run.returncode == 0, f"harness failed ({run.returncode}):\n{run.stderr}"
-            with output.open() as f:
-                table = list(csv.reader(f))
-            assert table[0] == ["time", "plant.theta", "controller.tau"], table[0]
-            data = np.array([[float(x) for x in row] for row in table[1:]])
-            assert data.shape == (STEPS + 1, 3), data.shape
-            rows[configuration] = data
+            rows[configuration] = read_rows(output), run.stderr
         return rows[configuration]
 
     return get
@@ -233,29 +244,67 @@ def test_engine_runs_the_configuration_from_the_ssp(engine, configuration, ssp_r
 
 
 @pytest.mark.parametrize("configuration", CONFIGURATIONS)
+def test_harness_runs_the_configuration_from_the_ssp(configuration, harness_runs):
+    rows, stderr = harness_runs(configuration)
+    assert "warning" not in stderr, stderr
+    times = rows[:, 0]
+    assert np.max(np.abs(times - np.arange(STEPS + 1) * H)) < 1e-12
+    swing = float(np.max(np.abs(rows[1:, 1] - THETA0)))
+    assert swing > 0.01, f"harness/{configuration}: max |theta - theta0| = {swing} rad"
+
+
+@pytest.mark.parametrize("configuration", CONFIGURATIONS)
+def test_harness_runs_the_ssp_as_the_equivalent_scenario(configuration, harness_runs, harness_bin,
+                                                          controller_fmu, plant_fmu, tmp_path):
+    """`harness run` of the SSP and of the equivalent TOML scenario, bit for bit."""
+    modes = modes_of(configuration)
+    scenario = tmp_path / f"{configuration}.toml"
+    scenario.write_text(SCENARIO.format(
+        stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
+        q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0, tau_ext=TAU_EXT))
+    output = tmp_path / "toml.csv"
+    run = subprocess.run([str(harness_bin), "run", str(scenario), "--output", str(output)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, f"harness failed ({run.returncode}):\n{run.stderr}"
+    from_ssp, _ = harness_runs(configuration)
+    assert np.array_equal(read_rows(output), from_ssp)
+
+
+@pytest.mark.parametrize("configuration", CONFIGURATIONS)
 def test_libcosim_and_ecos_agree_step_by_step(configuration, ssp_runs, harness_runs):
     lc, _ = ssp_runs("libcosim", configuration)
     ec, _ = ssp_runs("ecos", configuration)
-    rows = harness_runs(configuration)
+    rows, _ = harness_runs(configuration)
     theta_lc = np.asarray(lc["theta"])
     theta_ec = np.asarray(ec["theta"])[1:]  # ecos adds the sample of step 0
     assert ec["steps"][1:] == lc["steps"]
     d_engines = float(np.max(np.abs(theta_lc - theta_ec)))
+    assert lc["steps"] == list(range(1, STEPS + 1))
+    assert ec["steps"] == list(range(0, STEPS + 1))
     d_lc = float(np.max(np.abs(theta_lc - rows[1:, 1])))
+    d_lc_tau = float(np.max(np.abs(np.asarray(lc["tau"]) - rows[1:, 2])))
     d_ec = float(np.max(np.abs(np.asarray(ec["theta"]) - rows[:, 1])))
     print(f"{configuration}: max |theta| libcosim - ecos {d_engines:.3e}, libcosim - harness {d_lc:.3e}, "
-          f"ecos - harness {d_ec:.3e} rad over {STEPS} steps")
+          f"ecos - harness {d_ec:.3e} rad over {STEPS} steps; max |tau| libcosim - harness {d_lc_tau:.3e}")
     assert d_engines <= TOLERANCE
     assert d_lc <= TOLERANCE
+    assert d_lc_tau <= TOLERANCE
     assert d_ec <= TOLERANCE
 
 
-def test_configurations_differ_from_each_other(ssp_runs):
-    theta = {c: np.asarray(ssp_runs("libcosim", c)[0]["theta"]) for c in CONFIGURATIONS}
+@pytest.mark.parametrize("engine", ["libcosim", "ecos", "harness"])
+def test_configurations_differ_from_each_other(engine, ssp_runs, harness_runs):
+    if engine == "harness":
+        theta = {c: harness_runs(c)[0][:, 1] for c in CONFIGURATIONS}
+    else:
+        theta = {c: np.asarray(ssp_runs(engine, c)[0]["theta"]) for c in CONFIGURATIONS}
+    smallest = min(float(np.max(np.abs(theta[a] - theta[b])))
+                   for i, a in enumerate(CONFIGURATIONS) for b in CONFIGURATIONS[i + 1:])
+    print(f"{engine}: the closest two configurations differ by {smallest:.3e} rad")
     for i, a in enumerate(CONFIGURATIONS):
         for b in CONFIGURATIONS[i + 1:]:
             d = float(np.max(np.abs(theta[a] - theta[b])))
-            assert d > 1e-3, f"{a} and {b} differ by only {d:.3e} rad"
+            assert d > 1e-3, f"{engine}: {a} and {b} differ by only {d:.3e} rad"
 
 
 def test_fmpy_validates_and_reads_every_ssd(ssp_dir):
