@@ -29,7 +29,8 @@ libcosim's log has no warning, libcosim agrees with the harness to 1e-12 rad at 
 step, ecos agrees with the harness in theta to 1e-12 rad step index by step index (and with
 libcosim), and the configurations differ from each other by more than 1e-3 rad in every engine.
 The harness's run of the SSP is also bit for bit its run of the equivalent TOML scenario (the same
-modes, theta0 and tau_ext, controller first, Jacobi).
+modes, theta0 and tau_ext, controller first, Jacobi), and `harness export-ssp` of that scenario
+runs in libcosim, without a warning, as in the harness.
 
 fmpy 0.3.32 validates every SSD against the SSP 1.0 schema and reads its parameter sets; its
 `simulate_ssp` does not run the archive (see the last tests).
@@ -340,3 +341,40 @@ def test_fmpy_simulate_ssp_stops_at_an_unconnected_input(ssp_archive):
 
     with pytest.raises(UnboundLocalError, match="start_p"):
         simulate_ssp(str(ssp_archive), stop_time=0.01, step_size=H)
+
+
+def test_an_exported_scenario_runs_in_libcosim_as_in_the_harness(harness_bin, controller_fmu, plant_fmu,
+                                                                 tmp_path):
+    """`harness export-ssp` of the equivalent scenario of a configuration, run by libcosim and
+    by `harness run`: the same theta at every step, and no warning from libcosim."""
+    configuration = "conventional-two_inertia"
+    modes = modes_of(configuration)
+    scenario = tmp_path / f"{configuration}.toml"
+    scenario.write_text(SCENARIO.format(
+        stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
+        q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0, tau_ext=TAU_EXT))
+    archive = tmp_path / "exported.ssp"
+    run = subprocess.run([str(harness_bin), "export-ssp", str(scenario), str(archive)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "record list is not carried" in run.stderr, run.stderr
+    output = tmp_path / "harness.csv"
+    run = subprocess.run([str(harness_bin), "run", str(archive), "--output", str(output)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    rows = read_rows(output)
+    spec_file, result_file = tmp_path / "spec.json", tmp_path / "result.json"
+    spec_file.write_text(json.dumps({"path": str(archive), "steps": STEPS, "variables": ["plant.theta"]}))
+    script = pathlib.Path(__file__).with_name("ssp_pair_run.py")
+    run = subprocess.run([sys.executable, str(script), str(spec_file), str(result_file)],
+                         capture_output=True, text=True, timeout=300)
+    log = run.stdout + run.stderr
+    assert run.returncode == 0, log[-4000:]
+    problems = [line for line in log.splitlines()
+                if BAD_LEVEL.search(line) or "FMI status=warning" in line or "FMI status=error" in line]
+    assert problems == [], "libcosim reported:\n" + "\n".join(problems)
+    theta = np.asarray(json.loads(result_file.read_text())["values"]["plant.theta"])
+    d = float(np.max(np.abs(theta - rows[1:, 1])))
+    print(f"exported {configuration}: max |theta| libcosim - harness {d:.3e} rad over {STEPS} steps")
+    assert d <= TOLERANCE
+    assert float(np.max(np.abs(rows[1:, 1] - THETA0))) > 0.01
