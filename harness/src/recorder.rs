@@ -139,11 +139,12 @@ impl<W: Write> CsvRecorder<W> {
     }
 }
 
-/// Appends the shortest decimal text that parses back to `v`, laid out as Python's
-/// `repr(float)`: positional when the decimal exponent is in `-4..16`, otherwise scientific
-/// with a sign and at least two exponent digits; `inf`, `-inf`, `nan` for the others.
+/// Appends the shortest decimal text that parses back to `v`, laid out exactly as Python's
+/// `repr(float)`: the digits are the shortest that round-trip, and of several such the one
+/// nearest `v` (an exact tie goes to the even digit, as Python's `dtoa` does); positional
+/// when the decimal exponent is in `-4..16`, otherwise scientific with a sign and at least
+/// two exponent digits (`1e-05`, `1e+16`); `inf`, `-inf`, `nan` for the others.
 pub fn format_real(v: f64, out: &mut String) {
-    use std::fmt::Write as _;
     if v.is_nan() {
         out.push_str("nan");
         return;
@@ -152,36 +153,66 @@ pub fn format_real(v: f64, out: &mut String) {
         out.push_str(if v > 0.0 { "inf" } else { "-inf" });
         return;
     }
-    // Rust's `{:e}` prints the shortest round-trip digits: "d.ddde[-]x", at most 24 bytes
-    // for an f64, formatted on the stack.
-    let mut stack = StackText::default();
-    let _ = write!(stack, "{v:e}");
-    let sci = stack.as_str();
-    let (mantissa, exponent) = match sci.split_once('e') {
-        Some(parts) => parts,
-        None => {
-            out.push_str(sci);
-            return;
-        }
-    };
-    let exponent: i32 = exponent.parse().unwrap_or(0);
-    let (negative, mantissa) = match mantissa.strip_prefix('-') {
-        Some(m) => (true, m),
-        None => (false, mantissa),
-    };
-    let mut digit_buffer = [0u8; 32];
-    let mut n_digits = 0;
-    for b in mantissa.bytes().filter(|b| *b != b'.') {
-        if n_digits < digit_buffer.len() {
-            digit_buffer[n_digits] = b;
-            n_digits += 1;
-        }
-    }
-    // Only ASCII digits were copied, so this is valid UTF-8.
-    let digits = std::str::from_utf8(&digit_buffer[..n_digits]).unwrap_or("0");
-    if negative {
+    if v.is_sign_negative() {
         out.push('-');
     }
+    if v == 0.0 {
+        out.push_str("0.0");
+        return;
+    }
+    // ryu gives the shortest round-trip digits (ties to even), in a layout of its own
+    // ("1e16", "1.5e-7", "0.001", "123.0"); only its digits and exponent are used.
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(v.abs());
+    let (digits, exponent) = Decimal::parse(text);
+    lay_out(digits.as_str(), exponent, out);
+}
+
+/// The significant digits of a decimal text (no leading or trailing zeros) and the decimal
+/// exponent of the first one.
+struct Decimal {
+    bytes: [u8; 32],
+    len: usize,
+}
+
+impl Decimal {
+    fn parse(text: &str) -> (Decimal, i32) {
+        let (mantissa, exp) = match text.split_once(['e', 'E']) {
+            Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+            None => (text, 0),
+        };
+        let (integer, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+        let mut d = Decimal {
+            bytes: [0; 32],
+            len: 0,
+        };
+        let mut leading = 0i32;
+        for b in integer.bytes().chain(fraction.bytes()) {
+            if d.len == 0 && b == b'0' {
+                leading += 1;
+                continue;
+            }
+            if d.len < d.bytes.len() {
+                d.bytes[d.len] = b;
+                d.len += 1;
+            }
+        }
+        while d.len > 1 && d.bytes[d.len - 1] == b'0' {
+            d.len -= 1;
+        }
+        let exponent = integer.len() as i32 - 1 - leading + exp;
+        (d, exponent)
+    }
+
+    fn as_str(&self) -> &str {
+        // Only ASCII digits are stored.
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("0")
+    }
+}
+
+/// Python's `float_repr_style = 'short'` layout of `digits` x 10^(`exponent` - digits + 1).
+fn lay_out(digits: &str, exponent: i32, out: &mut String) {
+    use std::fmt::Write as _;
     if (-4..16).contains(&exponent) {
         if exponent < 0 {
             out.push_str("0.");
@@ -209,6 +240,7 @@ pub fn format_real(v: f64, out: &mut String) {
             out.push('.');
             out.push_str(&digits[1..]);
         }
+        // Writing to a String cannot fail.
         let _ = write!(
             out,
             "e{}{:02}",
@@ -218,29 +250,21 @@ pub fn format_real(v: f64, out: &mut String) {
     }
 }
 
-/// A fixed-size text buffer for formatting one number without touching the heap.
-#[derive(Default)]
-struct StackText {
-    bytes: [u8; 32],
-    len: usize,
+/// `v` as Python's `repr` writes it ([`format_real`]): the form every number in a message of
+/// the harness takes, so that `1e-300` is not printed with 300 digits.
+pub fn repr(v: f64) -> String {
+    let mut s = String::with_capacity(24);
+    format_real(v, &mut s);
+    s
 }
 
-impl StackText {
-    fn as_str(&self) -> &str {
-        // Only `write_str` fills the buffer, with whole `&str`s.
-        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
-    }
-}
+/// Displays an `f64` as [`repr`] does: `format!("t = {}", Num(t))`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
 
-impl std::fmt::Write for StackText {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        let end = self.len + s.len();
-        if end > self.bytes.len() {
-            return Err(std::fmt::Error);
-        }
-        self.bytes[self.len..end].copy_from_slice(s.as_bytes());
-        self.len = end;
-        Ok(())
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&repr(self.0))
     }
 }
 
@@ -276,6 +300,17 @@ mod tests {
             (f64::INFINITY, "inf"),
             (f64::NEG_INFINITY, "-inf"),
             (f64::NAN, "nan"),
+            (1e-300, "1e-300"),
+            (123456789012345680.0, "1.2345678901234568e+17"),
+            (9999999999999998.0, "9999999999999998.0"),
+            (1e-4, "0.0001"),
+            (0.00012345, "0.00012345"),
+            (-1.5e-5, "-1.5e-05"),
+            (f64::MAX, "1.7976931348623157e+308"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+            // Exact ties between two 17-digit candidates: Python keeps the even digit.
+            (-22776896235.0390625, "-22776896235.039062"),
+            (22776896235.0390625 + 2.0 / 128.0, "22776896235.054688"),
         ];
         for (v, expected) in cases {
             assert_eq!(fmt(v), expected, "formatting {v:e}");
