@@ -172,6 +172,14 @@ pub enum SignalError {
     },
     #[error("{file}: no data rows")]
     Empty { file: String },
+    #[error("{file}: column \"{column}\" appears twice in the header (columns {first} and {second}); each column must have its own name")]
+    RepeatedColumn {
+        file: String,
+        column: String,
+        /// 1-based positions of the first two copies.
+        first: usize,
+        second: usize,
+    },
     #[error("{what}: {reason}")]
     Invalid { what: String, reason: String },
 }
@@ -517,6 +525,16 @@ impl CsvColumns {
                 found: names[0].clone(),
             });
         }
+        for (j, name) in names.iter().enumerate() {
+            if let Some(first) = names[..j].iter().position(|n| n == name) {
+                return Err(SignalError::RepeatedColumn {
+                    file,
+                    column: name.clone(),
+                    first: first + 1,
+                    second: j + 1,
+                });
+            }
+        }
         let mut times = Vec::new();
         let mut columns: Vec<(String, Vec<f64>)> =
             names[1..].iter().map(|n| (n.clone(), Vec::new())).collect();
@@ -753,6 +771,16 @@ mod tests {
             CsvColumns::read(&bad),
             Err(SignalError::NoTimeColumn { .. })
         ));
+
+        std::fs::write(&bad, "time,u,v,u\n0,1,2,3\n").unwrap();
+        let err = CsvColumns::read(&bad).unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                SignalError::RepeatedColumn { column, first: 2, second: 4, .. } if column == "u"
+            ),
+            "{err}"
+        );
 
         std::fs::write(&bad, "time,u\n1,1\n0,1\n").unwrap();
         assert!(matches!(
