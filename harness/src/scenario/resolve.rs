@@ -332,6 +332,7 @@ pub(super) fn resolve(
             put(StartValue { port, value, phase });
         }
     }
+    let mut set_before: Vec<(String, &str)> = Vec::new();
     for set in &overrides.sets {
         let (name, text) = set.split_once('=').ok_or_else(|| {
             scenario.invalid(format!("--set {set}: expected instance.variable=value"))
@@ -339,6 +340,13 @@ pub(super) fn resolve(
         let (port, sv) = lookup
             .variable(name.trim())
             .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        if let Some((_, earlier)) = set_before.iter().find(|(n, _)| *n == port.name) {
+            return Err(scenario.invalid(format!(
+                "--set {set}: {} is already set by --set {earlier}; give each variable once",
+                port.name
+            )));
+        }
+        set_before.push((port.name.clone(), set.as_str()));
         let value = text_value(descriptions[port.instance], sv, text.trim())
             .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
         let phase = settable(sv).map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;

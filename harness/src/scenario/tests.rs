@@ -636,3 +636,26 @@ fn a_resolved_system_writes_back_to_a_file_that_resolves_to_it() {
         .system;
     assert_eq!(again, plan.system);
 }
+
+#[test]
+fn the_same_variable_set_twice_is_refused_naming_it() {
+    let e = resolve(
+        BASE,
+        &Overrides {
+            sets: vec![
+                "controller.K_p=5.5".into(),
+                "plant.model=0".into(),
+                " controller.K_p = 6".into(),
+            ],
+            ..Overrides::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(
+            "--set  controller.K_p = 6: controller.K_p is already set by --set controller.K_p=5.5"
+        ),
+        "{e}"
+    );
+}
