@@ -161,7 +161,14 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         let columns = CsvColumns::read(input_file)?;
         let mut used: HashSet<String> = HashSet::new();
         for (name, _) in &columns.columns {
-            let sv = variable(name)?;
+            let sv = md.variable(name).ok_or_else(|| {
+                AppError::Usage(format!(
+                    "{}: column \"{name}\" names no variable of {}{}",
+                    input_file.display(),
+                    fmu_path.display(),
+                    scenario::suggest(name, md.model_variables.iter().map(|v| v.name.as_str()))
+                ))
+            })?;
             if sv.causality != Causality::Input && sv.variability != Variability::Tunable {
                 return Err(AppError::Usage(format!(
                     "{}: column \"{name}\" is not an input (nor a tunable variable) of {}",
