@@ -348,6 +348,11 @@ pub fn prepare<'a>(
             (regular as u64).saturating_add(events.len() as u64)
         }
     };
+    let (step, end) = match grid {
+        Grid::Fixed { step, steps } => (*step, system.experiment.start + *steps as f64 * step),
+        Grid::Fmpy { interval, stop, .. } => (*interval, *stop),
+    };
+    check_resolution(system.experiment.start, end, step)?;
     if steps > control.max_steps {
         return Err(LimitExceeded {
             quantity: "steps".into(),
@@ -375,6 +380,42 @@ pub fn prepare<'a>(
         steps,
         rows,
     })
+}
+
+/// The grid resolution: a step must span at least this many units in the last place of the
+/// largest time of the grid, or its points cannot be told apart (nor steps made of equal
+/// length) in floating point.
+pub const MIN_STEP_ULPS: f64 = 256.0;
+
+/// The distance from `x` (finite, >= 0) to the next larger `f64`.
+pub fn ulp(x: f64) -> f64 {
+    let x = x.abs();
+    f64::from_bits(x.to_bits() + 1) - x
+}
+
+/// Refuses a grid from `start` to `end` whose `step` is below [`MIN_STEP_ULPS`] ULP of
+/// `max(|start|, |end|)`.
+pub fn check_resolution(start: f64, end: f64, step: f64) -> Result<(), MasterError> {
+    let largest = start.abs().max(end.abs());
+    if !largest.is_finite() {
+        return Ok(());
+    }
+    let least = MIN_STEP_ULPS * ulp(largest);
+    if step < least {
+        return Err(MasterError::Setup(format!(
+            "the time grid from t = {} to t = {} cannot be represented with step {}: the \
+             times near {} are {} apart in floating point, and a step must span at least {} \
+             of them ({}); use a larger step or a start time nearer 0",
+            Num(start),
+            Num(end),
+            Num(step),
+            Num(largest),
+            Num(ulp(largest)),
+            MIN_STEP_ULPS,
+            Num(least)
+        )));
+    }
+    Ok(())
 }
 
 /// Checks ([`prepare`]) and runs the co-simulation to the end of the grid.

@@ -593,7 +593,7 @@ fn error_frees_only_that_instance_and_terminates_the_others() {
     assert_eq!(report.last_recorded, Some(2.0));
     let text = report.to_string();
     assert!(
-        text.contains("b: fmi2DoStep returned fmi2Error at t = 2: singular matrix"),
+        text.contains("b: fmi2DoStep returned fmi2Error at t = 2.0: singular matrix"),
         "{text}"
     );
     assert_eq!(calls_of(&journal, "b")[3..], ["free"]);
@@ -919,4 +919,44 @@ fn a_run_beyond_the_step_limit_is_refused_before_any_call() {
     let err = go(&mut slaves, &s, &mut Small).unwrap_err();
     assert!(matches!(err, MasterError::SinkCheck(_)), "{err}");
     assert!(journal.borrow().is_empty());
+}
+
+#[test]
+fn a_grid_finer_than_256_ulp_of_its_times_is_refused() {
+    // Near 1e15 doubles are 0.125 apart: the least step is 256 x 0.125 = 32.
+    assert_eq!(ulp(1e15), 0.125);
+    let check = |start: f64, step: f64, fmpy: bool| {
+        let grid = if fmpy {
+            Grid::Fmpy {
+                interval: step,
+                stop: start + 10.0 * step,
+                events: Vec::new(),
+                variable_step: false,
+            }
+        } else {
+            fixed(step, 10)
+        };
+        let mut s = setup(1, grid, Algorithm::GaussSeidel);
+        s.experiment.start = start;
+        s.experiment.stop = start + 10.0 * step;
+        s.experiment.step = step;
+        let sink = crate::sink::MemorySink::new(1 << 20);
+        prepare(&s.system, &s.grid, s.control, &sink).map(|_| ())
+    };
+    let below = f64::from_bits(32f64.to_bits() - 1);
+    for fmpy in [false, true] {
+        check(1e15, 32.0, fmpy).unwrap();
+        let e = check(1e15, below, fmpy).unwrap_err().to_string();
+        assert!(
+            e.contains("cannot be represented with step 31.999999999999996")
+                && e.contains("0.125 apart")
+                && e.contains("at least 256 of them (32.0)"),
+            "{e}"
+        );
+        // The brief's case: 1e-3 from 1e15.
+        assert!(check(1e15, 1e-3, fmpy).is_err());
+        // Ordinary grids pass.
+        check(0.0, 1e-3, fmpy).unwrap();
+        check(0.0, 1e-300, fmpy).unwrap();
+    }
 }
