@@ -174,7 +174,7 @@ fn main() -> ExitCode {
                     "wrote {}: {} rows up to t = {}",
                     report.output.display(),
                     report.rows,
-                    report.end_time
+                    harness::recorder::Num(report.end_time)
                 );
             }
             ExitCode::SUCCESS

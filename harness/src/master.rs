@@ -42,6 +42,7 @@
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::recorder::Num;
 use crate::sink::{LimitExceeded, Sink, SinkError};
 use crate::system::{Algorithm, Dependencies, Phase, Port, System, SystemError, Value, ValueType};
 
@@ -204,13 +205,16 @@ impl fmt::Display for FailureReport {
         write!(
             f,
             "{}: {} returned {} at t = {}",
-            self.slave, self.call, self.kind, self.time
+            self.slave,
+            self.call,
+            self.kind,
+            Num(self.time)
         )?;
         if !self.message.is_empty() {
             write!(f, ": {}", self.message)?;
         }
         match self.last_recorded {
-            Some(t) => write!(f, " (results written up to t = {t})"),
+            Some(t) => write!(f, " (results written up to t = {})", Num(t)),
             None => write!(f, " (no results written)"),
         }
     }
@@ -229,7 +233,7 @@ pub enum MasterError {
     Limit(#[from] LimitExceeded),
     #[error("{0}")]
     Slave(Box<FailureReport>),
-    #[error("recording at t = {time}: {source}")]
+    #[error("recording at t = {}: {source}", Num(*.time))]
     Sink {
         time: f64,
         #[source]
@@ -325,7 +329,8 @@ pub fn prepare<'a>(
         Grid::Fixed { step, steps } => {
             if !(step.is_finite() && *step > 0.0) {
                 return Err(MasterError::Setup(format!(
-                    "step {step} must be finite and > 0"
+                    "step {} must be finite and > 0",
+                    Num(*step)
                 )));
             }
             *steps
@@ -338,7 +343,8 @@ pub fn prepare<'a>(
         } => {
             if !(interval.is_finite() && *interval > 0.0) {
                 return Err(MasterError::Setup(format!(
-                    "output interval {interval} must be finite and > 0"
+                    "output interval {} must be finite and > 0",
+                    Num(*interval)
                 )));
             }
             let regular = ((stop - system.experiment.start) / interval)

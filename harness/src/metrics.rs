@@ -19,6 +19,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+use crate::recorder::Num;
+
 pub use fit::{fit_sine, rms, wrap_deg, FitError, SineFit};
 
 /// How a run ended, as the metrics need it.
@@ -61,7 +63,7 @@ pub enum MetricError {
         column: String,
     },
     /// The run did not reach the end of the window the metric needs.
-    #[error("{metric}: the run ended at t = {end} s, before {needed} s ({reason})")]
+    #[error("{metric}: the run ended at t = {} s, before {} s ({reason})", Num(*.end), Num(*.needed))]
     TooShort {
         metric: &'static str,
         end: f64,
@@ -76,7 +78,7 @@ pub enum MetricError {
         source: FitError,
     },
     /// No sample falls into the window.
-    #[error("{metric}: no sample of {column} in [{start}, {end}) s")]
+    #[error("{metric}: no sample of {column} in [{}, {}) s", Num(*.start), Num(*.end))]
     EmptyWindow {
         metric: &'static str,
         column: String,

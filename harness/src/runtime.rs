@@ -26,6 +26,7 @@ use crate::loader::{self, Fmu, Instance, InstanceError, InstanceOptions, LogLine
 use crate::master::{
     self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
 };
+use crate::recorder::Num;
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sink::{
     CsvSink, MemorySink, Recording, RunStatus, Sink, SinkError, DEFAULT_MAX_CSV_BYTES,
@@ -284,7 +285,9 @@ pub fn early_end_warning(early: &master::EarlyEnd) -> String {
     format!(
         "{}: fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true; the \
          simulation ended at its last successful time t = {}",
-        early.slave, early.step_start, early.time
+        early.slave,
+        Num(early.step_start),
+        Num(early.time)
     )
 }
 

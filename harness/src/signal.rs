@@ -11,6 +11,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use crate::recorder::Num;
 use serde::{Deserialize, Serialize};
 
 /// An input stimulus, a function of time only.
@@ -149,7 +150,7 @@ pub enum SignalError {
         column: String,
         text: String,
     },
-    #[error("{file}: row {row}, column \"{column}\": {value} is not finite")]
+    #[error("{file}: row {row}, column \"{column}\": {} is not finite", Num(*.value))]
     NotFinite {
         file: String,
         row: usize,
@@ -163,7 +164,7 @@ pub enum SignalError {
         found: usize,
         expected: usize,
     },
-    #[error("{file}: time decreases at row {row} ({previous} then {time})")]
+    #[error("{file}: time decreases at row {row} ({} then {})", Num(*.previous), Num(*.time))]
     TimeDecreases {
         file: String,
         row: usize,
@@ -211,7 +212,7 @@ impl Signal {
             if v.is_finite() {
                 Ok(())
             } else {
-                bad(format!("{name} = {v} is not finite"))
+                bad(format!("{name} = {} is not finite", Num(v)))
             }
         };
         match self {
@@ -236,7 +237,7 @@ impl Signal {
                 finite("height", *height)?;
                 finite("offset", *offset)?;
                 if *duration < 0.0 {
-                    return bad(format!("duration = {duration} is negative"));
+                    return bad(format!("duration = {} is negative", Num(*duration)));
                 }
                 Ok(())
             }
@@ -253,7 +254,7 @@ impl Signal {
                 finite("offset", *offset)?;
                 finite("start_time", *start_time)?;
                 if *frequency < 0.0 {
-                    return bad(format!("frequency = {frequency} is negative"));
+                    return bad(format!("frequency = {} is negative", Num(*frequency)));
                 }
                 Ok(())
             }
@@ -278,10 +279,14 @@ impl Signal {
                     finite(n, *v)?;
                 }
                 if *f0 < 0.0 || *f1 < 0.0 {
-                    return bad(format!("frequencies f0 = {f0}, f1 = {f1} must be >= 0"));
+                    return bad(format!(
+                        "frequencies f0 = {}, f1 = {} must be >= 0",
+                        Num(*f0),
+                        Num(*f1)
+                    ));
                 }
                 if *duration <= 0.0 {
-                    return bad(format!("duration = {duration} must be > 0"));
+                    return bad(format!("duration = {} must be > 0", Num(*duration)));
                 }
                 Ok(())
             }
@@ -300,7 +305,11 @@ impl Signal {
                     ));
                 }
                 if let Some(w) = table.times.windows(2).find(|w| w[1] < w[0]) {
-                    return bad(format!("table time decreases ({} then {})", w[0], w[1]));
+                    return bad(format!(
+                        "table time decreases ({} then {})",
+                        Num(w[0]),
+                        Num(w[1])
+                    ));
                 }
                 if table
                     .times
@@ -340,14 +349,19 @@ impl Signal {
         };
         if !bound.is_finite() {
             return bad(format!(
-                "its value is not finite (offset and amplitude or height add up to {bound})"
+                "its value is not finite (offset and amplitude or height add up to {})",
+                Num(bound)
             ));
         }
         for t in [t0, tn] {
             let v = self.value(t);
             if !v.is_finite() {
                 return bad(format!(
-                    "its value at t = {t} is {v}, not finite over the run [{t0}, {tn}]"
+                    "its value at t = {} is {}, not finite over the run [{}, {}]",
+                    Num(t),
+                    Num(v),
+                    Num(t0),
+                    Num(tn)
                 ));
             }
         }

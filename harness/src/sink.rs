@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use crate::master::{EarlyEnd, FailureReport};
 use crate::metrics::{Recorded, RunEnd};
-use crate::recorder::{self, Cell, CsvRecorder};
+use crate::recorder::{self, Cell, CsvRecorder, Num};
 use crate::system::{Port, Value, ValueType};
 
 /// The default limit of CSV output, bytes (10 GiB).
@@ -31,7 +31,7 @@ pub const MEMORY_BYTES_PER_VALUE: u64 = 8;
 
 /// A run that would exceed a limit.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("the run needs {needed} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)")]
+#[error("the run needs {} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)", needed_text(*.needed))]
 pub struct LimitExceeded {
     /// What is counted, e.g. `steps` or `bytes of CSV output`.
     pub quantity: String,
@@ -41,6 +41,16 @@ pub struct LimitExceeded {
     pub option: &'static str,
     /// The library field, e.g. `Limits::max_steps`.
     pub field: &'static str,
+}
+
+/// A count, or "more than 10^19" for one that saturated at `u64::MAX` (a run of absurd size
+/// whose exact count is of no use).
+fn needed_text(needed: u64) -> String {
+    if needed == u64::MAX {
+        "more than 10^19".to_string()
+    } else {
+        needed.to_string()
+    }
 }
 
 /// Why a sink failed.
@@ -260,9 +270,10 @@ impl Recording {
             RunStatus::Completed => String::new(),
             RunStatus::Discarded(e) => format!(
                 "{} discarded the step from t = {} and asked to terminate",
-                e.slave, e.step_start
+                e.slave,
+                Num(e.step_start)
             ),
-            RunStatus::Cancelled { time } => format!("cancelled at t = {time}"),
+            RunStatus::Cancelled { time } => format!("cancelled at t = {}", Num(*time)),
             RunStatus::Failed(report) => report.to_string(),
         };
         Recording {
@@ -520,6 +531,23 @@ mod tests {
         let size = std::fs::metadata(&path).unwrap().len();
         assert!(size <= sink.estimate(&worst, 100), "{size}");
         assert_eq!(sink.rows(), 100);
+    }
+
+    #[test]
+    fn a_saturated_count_is_said_as_more_than() {
+        let e = LimitExceeded {
+            quantity: "steps".into(),
+            needed: u64::MAX,
+            limit: 1000,
+            option: "--max-steps",
+            field: "Limits::max_steps",
+        };
+        let text = e.to_string();
+        assert!(
+            text.starts_with("the run needs more than 10^19 steps, more than the limit of 1000"),
+            "{text}"
+        );
+        assert!(!text.contains("18446744073709551615"), "{text}");
     }
 
     #[test]

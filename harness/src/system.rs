@@ -16,6 +16,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::recorder::Num;
 use crate::signal::{Signal, SignalError};
 
 /// The base type of a port, as the fmi2Get/Set functions see it (Enumeration is Integer).
@@ -72,7 +73,7 @@ impl Value {
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Value::Real(v) => write!(f, "{v}"),
+            Value::Real(v) => write!(f, "{}", Num(*v)),
             Value::Integer(v) => write!(f, "{v}"),
             Value::Boolean(v) => write!(f, "{v}"),
             Value::String(v) => write!(f, "\"{v}\""),
@@ -366,7 +367,7 @@ impl System {
         let e = &self.experiment;
         for (what, v) in [("start", e.start), ("stop", e.stop), ("step", e.step)] {
             if !v.is_finite() {
-                return bad(format!("experiment {what} = {v} is not finite"));
+                return bad(format!("experiment {what} = {} is not finite", Num(v)));
             }
         }
         if e.step <= 0.0 {

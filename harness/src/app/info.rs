@@ -6,6 +6,7 @@ use std::path::Path;
 use model_description::{ModelDescription, ScalarVariable, VariableType};
 
 use crate::loader::Fmu;
+use crate::recorder::repr;
 
 use super::AppError;
 
@@ -96,7 +97,7 @@ pub fn info(fmu_path: &Path) -> Result<String, AppError> {
         );
     }
     if let Some(e) = &md.default_experiment {
-        let show = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());
+        let show = |v: Option<f64>| v.map(repr).unwrap_or_else(|| "-".into());
         let _ = writeln!(
             out,
             "Default experiment: start {}, stop {}, step {}, tolerance {}",
@@ -151,11 +152,9 @@ impl LowerFirst for String {
 fn describe_type(md: &ModelDescription, v: &ScalarVariable) -> (String, String, String) {
     let show = |x: Option<String>| x.unwrap_or_else(|| "-".into());
     match &v.ty {
-        VariableType::Real { start, unit, .. } => (
-            "Real".into(),
-            show(start.map(|s| s.to_string())),
-            show(unit.clone()),
-        ),
+        VariableType::Real { start, unit, .. } => {
+            ("Real".into(), show(start.map(repr)), show(unit.clone()))
+        }
         VariableType::Integer { start, .. } => (
             "Integer".into(),
             show(start.map(|s| s.to_string())),

@@ -127,7 +127,9 @@ fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) 
     match &outcome.end {
         master::End::Completed => {}
         master::End::Discarded(early) => warnings.push(crate::runtime::early_end_warning(early)),
-        master::End::Cancelled { time } => warnings.push(format!("cancelled at t = {time}")),
+        master::End::Cancelled { time } => {
+            warnings.push(format!("cancelled at t = {}", crate::recorder::Num(*time)))
+        }
     }
     warnings.extend(outcome.warnings.iter().cloned());
     Report {

@@ -8,6 +8,7 @@ use model_description::{Causality, ModelDescription, ScalarVariable, Variability
 
 use crate::loader::Fmu;
 use crate::master::Grid;
+use crate::recorder::Num;
 use crate::runtime::{self, Limits, LogOptions, Simulation};
 use crate::scenario::{self, resolve, values};
 use crate::signal::{CsvColumns, Signal, TableSource};
@@ -102,7 +103,9 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         .unwrap_or(start + 1.0);
     if !(start.is_finite() && stop.is_finite() && stop > start) {
         return Err(AppError::Usage(format!(
-            "stop time {stop} must be after start time {start}"
+            "stop time {} must be after start time {}",
+            Num(stop),
+            Num(start)
         )));
     }
     let interval = match options.step {
@@ -119,7 +122,8 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
     };
     if !(interval.is_finite() && interval > 0.0) {
         return Err(AppError::Usage(format!(
-            "step {interval} must be finite and > 0"
+            "step {} must be finite and > 0",
+            Num(interval)
         )));
     }
     let variable = |name: &str| -> Result<&ScalarVariable, AppError> {

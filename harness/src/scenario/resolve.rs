@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
 
+use crate::recorder::Num;
 use crate::signal::{CsvColumns, Interpolation, Signal, TableSource};
 use crate::system::{
     Algorithm, Connection, Dependencies, Experiment, Feedthrough, Instance, Port, StartValue,
@@ -204,14 +205,19 @@ pub(super) fn resolve(
     if [start, stop, step].iter().all(|v| v.is_finite()) && step > 0.0 {
         let steps = experiment.steps().ok_or_else(|| {
             scenario.invalid(format!(
-                "experiment stop = {stop} must be at least one step ({step}) after start = {start}"
+                "experiment stop = {} must be at least one step ({}) after start = {}",
+                Num(stop),
+                Num(step),
+                Num(start)
             ))
         })?;
         let end = start + steps as f64 * step;
         if !crate::signal::isclose(end, stop) {
             warnings.push(format!(
-                "{}: stop = {stop} is not on the grid start + k step; the run ends at t = {end}",
-                scenario.name
+                "{}: stop = {} is not on the grid start + k step; the run ends at t = {}",
+                scenario.name,
+                Num(stop),
+                Num(end)
             ));
         }
     }

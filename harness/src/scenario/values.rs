@@ -240,7 +240,7 @@ fn finite(v: f64) -> Result<Value, String> {
     if v.is_finite() {
         Ok(Value::Real(v))
     } else {
-        Err(format!("{v} is not finite"))
+        Err(format!("{} is not finite", crate::recorder::Num(v)))
     }
 }
 
