@@ -33,7 +33,7 @@ mod write;
 mod test_support;
 
 pub use read::{ReadError, ReadWarning, MAX_DEPTH};
-pub use validate::{Problem, Severity};
+pub use validate::{Problem, ProblemKind, Severity};
 
 /// FMI 2.0 `causality`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

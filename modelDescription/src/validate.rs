@@ -29,10 +29,22 @@ pub enum Severity {
     Error,
 }
 
+/// What a [`Problem`] is about, for an importer that reports some kinds apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ProblemKind {
+    /// Any rule but the ones below.
+    #[default]
+    General,
+    /// Two variables of one base type share a value reference: aliases, legal in FMI 2.0
+    /// and common (a 20-sim FMU has hundreds), reported so that a reader knows.
+    Alias,
+}
+
 /// One finding of [`ModelDescription::validate`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Problem {
     pub severity: Severity,
+    pub kind: ProblemKind,
     pub message: String,
 }
 
@@ -351,7 +363,7 @@ impl ModelDescription {
             }
             let base = v.ty.base_type();
             match references.get(&(v.value_reference, base)) {
-                Some(other) => r.warning(format!(
+                Some(other) => r.alias(format!(
                     "variables \"{other}\" and \"{}\" share valueReference {} of type {base:?} (aliases)",
                     v.name, v.value_reference
                 )),
@@ -621,6 +633,7 @@ impl Report {
     fn error(&mut self, message: String) {
         self.0.push(Problem {
             severity: Severity::Error,
+            kind: ProblemKind::General,
             message,
         });
     }
@@ -628,6 +641,15 @@ impl Report {
     fn warning(&mut self, message: String) {
         self.0.push(Problem {
             severity: Severity::Warning,
+            kind: ProblemKind::General,
+            message,
+        });
+    }
+
+    fn alias(&mut self, message: String) {
+        self.0.push(Problem {
+            severity: Severity::Warning,
+            kind: ProblemKind::Alias,
             message,
         });
     }
@@ -915,12 +937,14 @@ mod tests {
     fn problem_displays_its_severity() {
         let p = Problem {
             severity: Severity::Error,
+            kind: ProblemKind::General,
             message: "m".into(),
         };
         assert_eq!(p.to_string(), "error: m");
         assert!(p.is_error());
         let p = Problem {
             severity: Severity::Warning,
+            kind: ProblemKind::Alias,
             message: "w".into(),
         };
         assert_eq!(p.to_string(), "warning: w");
@@ -1020,6 +1044,7 @@ mod tests {
         let mut md = minimal_model();
         md.model_variables = vec![real_variable("a", 7), real_variable("b", 7)];
         assert_single(&md, Severity::Warning, &["\"a\"", "\"b\"", "7", "alias"]);
+        assert_eq!(md.validate()[0].kind, ProblemKind::Alias);
 
         // The same value reference with different base types is not an alias.
         let mut md = rich_model();

@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use libloading::Library;
-use model_description::{ModelDescription, ReadError, Severity};
+use model_description::{ModelDescription, ProblemKind, ReadError, Severity};
 
 pub use archive::{ArchiveError, Limits};
 pub use instance::{
@@ -125,6 +125,7 @@ pub struct Fmu {
     shared: Arc<Shared>,
     model_description: ModelDescription,
     warnings: Vec<String>,
+    aliases: Vec<String>,
     source: PathBuf,
     unpacked: PathBuf,
     resource_uri: String,
@@ -142,6 +143,7 @@ impl Fmu {
 
     /// Unpacks and reads the model description without loading the binary: the archive and
     /// XML checks of [`Fmu::load`], for showing an FMU whose binary cannot be loaded here.
+    /// The warnings hold one line for all aliases, as [`Fmu::warnings`] does.
     pub fn describe(path: &Path) -> Result<(ModelDescription, Vec<String>), LoadError> {
         let unpacked = Unpacked::open(path, &LoadOptions::default())?;
         Ok((unpacked.model_description, unpacked.warnings))
@@ -157,9 +159,16 @@ impl Fmu {
         &self.model_description
     }
 
-    /// Problems tolerated while loading.
+    /// Problems tolerated while loading. Aliases (value references shared by variables of
+    /// one type, legal in FMI 2.0) are one line with their count here; [`Fmu::aliases`] has
+    /// one line for each.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// One line per alias of the model description (see [`Fmu::warnings`]).
+    pub fn aliases(&self) -> &[String] {
+        &self.aliases
     }
 
     /// The .fmu file this was loaded from.
@@ -227,6 +236,20 @@ struct Unpacked {
     dir: tempfile::TempDir,
     model_description: ModelDescription,
     warnings: Vec<String>,
+    aliases: Vec<String>,
+}
+
+/// The one warning line for `count` aliases of an FMU.
+fn alias_summary(file: &str, count: usize) -> String {
+    let (n, verb) = if count == 1 {
+        ("1 variable".to_string(), "shares")
+    } else {
+        (format!("{count} variables"), "share")
+    };
+    format!(
+        "{file}: {n} {verb} the value reference of another variable of the same type \
+         (aliases, legal in FMI 2.0; --verbose lists them)"
+    )
 }
 
 impl Unpacked {
@@ -259,11 +282,18 @@ impl Unpacked {
             .map(|w| format!("{file}: {w}"))
             .collect();
         let mut errors = Vec::new();
+        let mut aliases = Vec::new();
         for problem in model_description.validate() {
-            match problem.severity {
-                Severity::Warning => warnings.push(format!("{file}: {}", problem.message)),
-                Severity::Error => errors.push(problem.message),
+            match (problem.severity, problem.kind) {
+                (Severity::Warning, ProblemKind::Alias) => {
+                    aliases.push(format!("{file}: {}", problem.message))
+                }
+                (Severity::Warning, _) => warnings.push(format!("{file}: {}", problem.message)),
+                (Severity::Error, _) => errors.push(problem.message),
             }
+        }
+        if !aliases.is_empty() {
+            warnings.push(alias_summary(&file, aliases.len()));
         }
         if !errors.is_empty() {
             return Err(LoadError::Invalid {
@@ -277,6 +307,7 @@ impl Unpacked {
             dir,
             model_description,
             warnings,
+            aliases,
         })
     }
 
@@ -287,6 +318,7 @@ impl Unpacked {
             dir,
             model_description,
             mut warnings,
+            aliases,
         } = self;
         let Some(cs) = model_description.co_simulation.clone() else {
             return Err(LoadError::NotCoSimulation { file });
@@ -391,6 +423,7 @@ impl Unpacked {
             }),
             model_description,
             warnings,
+            aliases,
             source,
             unpacked,
             resource_uri,
