@@ -138,6 +138,11 @@ pub struct Control<'c> {
     pub max_steps: u64,
     /// Checked between steps: when it is set the run stops.
     pub cancel: Option<&'c AtomicBool>,
+    /// Also set the stimuli's values at `t_0` before fmi2EnterInitializationMode (after the
+    /// start values of the instantiated phase), not only inside initialisation mode: an FMU
+    /// that solves its initialisation in fmi2EnterInitializationMode (OpenModelica's do)
+    /// sees them only then. fmpy does not, so `simulate` leaves it off.
+    pub inputs_before_initialization: bool,
 }
 
 impl Default for Control<'_> {
@@ -146,6 +151,7 @@ impl Default for Control<'_> {
             record_every: 1,
             max_steps: DEFAULT_MAX_STEPS,
             cancel: None,
+            inputs_before_initialization: false,
         }
     }
 }
@@ -658,6 +664,11 @@ impl Master<'_, '_> {
             self.check_call(i, "fmi2SetupExperiment", t0, r)?;
         }
         self.apply_start_values(Phase::Instantiated)?;
+        if self.control.inputs_before_initialization {
+            for &i in &system.order {
+                self.drive(i, t0)?;
+            }
+        }
         for &i in &system.order {
             let r = self.slaves[i].enter_initialization_mode();
             self.check_call(i, "fmi2EnterInitializationMode", t0, r)?;

@@ -85,6 +85,9 @@ pub struct RunOptions {
     pub log: LogOptions,
     /// The communication points; default the fixed grid of the system's experiment.
     pub grid: Option<Grid>,
+    /// Set the stimuli's values at `t_0` before fmi2EnterInitializationMode too (default
+    /// true; [`Control::inputs_before_initialization`]); `simulate` turns it off, as fmpy.
+    pub inputs_before_initialization: bool,
 }
 
 impl Default for RunOptions {
@@ -95,6 +98,7 @@ impl Default for RunOptions {
             cancel: None,
             log: LogOptions::default(),
             grid: None,
+            inputs_before_initialization: true,
         }
     }
 }
@@ -231,6 +235,7 @@ impl Simulation {
             record_every: options.record_every,
             max_steps: options.limits.max_steps,
             cancel: options.cancel.as_deref(),
+            inputs_before_initialization: options.inputs_before_initialization,
         };
         let prepared = master::prepare(&self.system, &grid, control, sink)?;
         let instance_options = instance_options(options.log);
