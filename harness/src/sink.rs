@@ -83,14 +83,21 @@ pub trait Sink {
     fn finish(&mut self) -> Result<(), SinkError>;
 }
 
-/// Streams rows to a CSV file; nothing is kept in memory. The file is created by
-/// [`Sink::begin`], so a run refused by its checks leaves no file.
+/// Streams rows to a CSV file; nothing is kept in memory.
+///
+/// [`Sink::begin`] writes the header to a temporary file in the same directory
+/// (`.<name>.<random>.part`), and the first row renames it into place; the later rows go on
+/// streaming into it. So a run refused by its checks, or one that fails before its first row
+/// (in initialisation), leaves an existing file at the path untouched and no temporary file
+/// behind; a run that fails later keeps the rows before its failure.
 pub struct CsvSink {
     path: PathBuf,
     /// Column names; `None` for the `instance.variable` names of the ports.
     names: Option<Vec<String>>,
     max_bytes: u64,
     recorder: Option<CsvRecorder<std::fs::File>>,
+    /// The temporary file until the first row renames it to `path`; dropping it removes it.
+    pending: Option<tempfile::TempPath>,
     cells: Vec<Cell<'static>>,
     rows: u64,
 }
@@ -103,6 +110,7 @@ impl CsvSink {
             names: None,
             max_bytes,
             recorder: None,
+            pending: None,
             cells: Vec::new(),
             rows: 0,
         }
@@ -165,8 +173,32 @@ impl Sink for CsvSink {
     }
 
     fn begin(&mut self, columns: &[Port], _rows: u64) -> Result<(), SinkError> {
+        use std::os::unix::fs::PermissionsExt;
         let names = self.header(columns);
-        self.recorder = Some(CsvRecorder::create(&self.path, &names)?);
+        let file = self.path.display().to_string();
+        let io = |source| recorder::RecordError::Io {
+            file: file.clone(),
+            source,
+        };
+        let dir = match self.path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = self
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "results".into());
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".part")
+            // The mode of a file created with File::create (the umask applies).
+            .permissions(std::fs::Permissions::from_mode(0o666))
+            .tempfile_in(dir)
+            .map_err(io)?;
+        let (handle, temp_path) = temp.into_parts();
+        self.recorder = Some(CsvRecorder::new(handle, file, &names)?);
+        self.pending = Some(temp_path);
         self.cells = Vec::with_capacity(columns.len());
         Ok(())
     }
@@ -191,6 +223,13 @@ impl Sink for CsvSink {
             recorder.write_row(time, &self.cells)?;
         }
         self.rows += 1;
+        if let Some(temp) = self.pending.take() {
+            temp.persist(&self.path)
+                .map_err(|e| recorder::RecordError::Io {
+                    file: self.path.display().to_string(),
+                    source: e.error,
+                })?;
+        }
         Ok(())
     }
 
