@@ -361,7 +361,11 @@ pub fn prepare<'a>(
         }
     };
     let (step, end) = match grid {
-        Grid::Fixed { step, steps } => (*step, system.experiment.start + *steps as f64 * step),
+        // A saturated count gives no end: the stop time bounds the grid then.
+        Grid::Fixed { step, steps } => (
+            *step,
+            (system.experiment.start + *steps as f64 * step).max(system.experiment.stop),
+        ),
         Grid::Fmpy { interval, stop, .. } => (*interval, *stop),
     };
     check_resolution(system.experiment.start, end, step)?;
