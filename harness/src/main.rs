@@ -1,12 +1,18 @@
-//! The `harness` command line: parses arguments, calls [`harness::app`], prints warnings and
-//! the one-line cause of a failure on stderr, and maps errors to exit codes
-//! ([`harness::app::exit`]).
+//! The `harness` command line: parses arguments, calls [`harness::app`], prints warnings on
+//! stderr as they arise, ends a failure's stderr with a block that begins with `error:`, and
+//! maps errors to exit codes ([`harness::app::exit`]; 128 + the signal's number after SIGINT
+//! or SIGTERM, see [`interrupt`]).
+
+mod interrupt;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
+use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use harness::app::{self, LogOptions, RunOptions, SimulateOptions};
+use harness::app::{self, LogOptions, RunOptions, SimulateOptions, Warn};
 use harness::runtime::Limits;
 use harness::scenario::Overrides;
 use harness::system::Algorithm;
@@ -48,7 +54,8 @@ impl LimitArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Show an FMU's model, capabilities and variables.
+    /// Show an FMU's model, capabilities and variables (warnings go to stderr; exit 0 also for
+    /// a model-exchange FMU, which is said to be one).
     Info { fmu: PathBuf },
     /// Run a scenario file.
     Run {
@@ -56,10 +63,10 @@ enum Command {
         /// Set a variable: instance.variable=value (Enumerations by item name or integer).
         #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
         sets: Vec<String>,
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop_time: Option<f64>,
         /// Communication step H.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         #[arg(long, value_enum)]
         algorithm: Option<AlgorithmArg>,
@@ -69,6 +76,9 @@ enum Command {
         /// Turn the FMUs' debug logging on and echo every log line.
         #[arg(long)]
         debug_logging: bool,
+        /// List every alias of an FMU, not only their count.
+        #[arg(long)]
+        verbose: bool,
         /// Record every N-th step (the first and the last row always).
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         record_every: u64,
@@ -84,18 +94,21 @@ enum Command {
         /// name=value pairs.
         #[arg(long, num_args = 1.., value_name = "NAME=VALUE")]
         start_values: Vec<String>,
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         start_time: Option<f64>,
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop_time: Option<f64>,
         /// Communication step (fmpy's --output-interval).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         /// Results CSV (default: <fmu stem>_out.csv).
         #[arg(long)]
         output: Option<PathBuf>,
         #[arg(long)]
         debug_logging: bool,
+        /// List every alias of the FMU, not only their count.
+        #[arg(long)]
+        verbose: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -103,9 +116,20 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let cancel = Arc::new(AtomicBool::new(false));
+    if let Err(e) = interrupt::install(cancel.clone())
+        .context("cannot install the handlers of SIGINT and SIGTERM")
+    {
+        eprintln!("error: {e:#}");
+        return ExitCode::FAILURE;
+    }
+    let warn = Warn::to(|w| eprintln!("warning: {w}"));
     let result = match cli.command {
-        Command::Info { fmu } => app::info(&fmu).map(|text| {
-            print!("{text}");
+        Command::Info { fmu } => app::info(&fmu).map(|info| {
+            for w in &info.warnings {
+                eprintln!("warning: {w}");
+            }
+            print!("{}", info.text);
             None
         }),
         Command::Run {
@@ -116,6 +140,7 @@ fn main() -> ExitCode {
             algorithm,
             output,
             debug_logging,
+            verbose,
             record_every,
             limits,
         } => {
@@ -135,6 +160,9 @@ fn main() -> ExitCode {
                 log: LogOptions {
                     debug: debug_logging,
                 },
+                warn: warn.clone(),
+                verbose,
+                cancel: Some(cancel.clone()),
             };
             app::run(&scenario, &options).map(Some)
         }
@@ -147,6 +175,7 @@ fn main() -> ExitCode {
             step,
             output,
             debug_logging,
+            verbose,
             limits,
         } => {
             let options = SimulateOptions {
@@ -160,6 +189,9 @@ fn main() -> ExitCode {
                 log: LogOptions {
                     debug: debug_logging,
                 },
+                warn,
+                verbose,
+                cancel: Some(cancel.clone()),
             };
             app::simulate(&fmu, &options).map(Some)
         }
@@ -169,6 +201,17 @@ fn main() -> ExitCode {
             if let Some(report) = report {
                 for w in &report.warnings {
                     eprintln!("warning: {w}");
+                }
+                if let Some(time) = report.cancelled_at {
+                    let (number, name) = interrupt::received().unwrap_or((2, "SIGINT"));
+                    eprintln!(
+                        "interrupted by {name} at t = {}: wrote {}: {} complete rows up to t = {}",
+                        harness::recorder::Num(time),
+                        report.output.display(),
+                        report.rows,
+                        harness::recorder::Num(report.end_time)
+                    );
+                    return ExitCode::from(128 + number as u8);
                 }
                 eprintln!(
                     "wrote {}: {} rows up to t = {}",

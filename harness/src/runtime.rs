@@ -162,23 +162,34 @@ pub fn resolve_scenario(
     overrides: &Overrides,
     cache: &FmuCache,
 ) -> Result<(System, Vec<String>), RunError> {
-    let mut fmus = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
+    let system = resolve_scenario_reporting(scenario, overrides, cache, &mut |fmu: &Fmu| {
+        warnings.extend(fmu.warnings().iter().cloned())
+    })?;
+    Ok((system.0, warnings.into_iter().chain(system.1).collect()))
+}
+
+/// [`resolve_scenario`], handing each distinct FMU to `loaded` as soon as it is loaded (so
+/// that its warnings can be shown before the rest is read, and also when the rest fails).
+/// Returns the system and the warnings of resolution.
+pub fn resolve_scenario_reporting(
+    scenario: &Scenario,
+    overrides: &Overrides,
+    cache: &FmuCache,
+    loaded: &mut dyn FnMut(&Fmu),
+) -> Result<(System, Vec<String>), RunError> {
+    let mut fmus: Vec<Arc<Fmu>> = Vec::new();
     for spec in scenario.instances() {
-        fmus.push(cache.get(&spec.path)?);
+        let fmu = cache.get(&spec.path)?;
+        if !fmus.iter().any(|f| f.source() == fmu.source()) {
+            loaded(&fmu);
+        }
+        fmus.push(fmu);
     }
     let descriptions: Vec<&model_description::ModelDescription> =
         fmus.iter().map(|f| f.model_description()).collect();
     let resolved = scenario.resolve(&descriptions, overrides)?;
-    let mut warnings: Vec<String> = Vec::new();
-    let mut seen: Vec<&Path> = Vec::new();
-    for f in &fmus {
-        if !seen.contains(&f.source()) {
-            seen.push(f.source());
-            warnings.extend(f.warnings().iter().cloned());
-        }
-    }
-    warnings.extend(resolved.warnings);
-    Ok((resolved.system, warnings))
+    Ok((resolved.system, resolved.warnings))
 }
 
 /// A resolved system with its FMUs loaded: instantiated afresh for every run.

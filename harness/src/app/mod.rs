@@ -11,10 +11,11 @@ mod info;
 mod run;
 mod simulate;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 pub use crate::runtime::LogOptions;
-pub use info::info;
+pub use info::{info, Info};
 pub use run::{run, RunOptions};
 pub use simulate::{auto_interval, simulate, SimulateOptions};
 
@@ -118,24 +119,104 @@ impl AppError {
 pub struct Report {
     pub output: PathBuf,
     pub rows: u64,
+    /// The time of the last row written.
     pub end_time: f64,
+    /// The communication point a cancelled run stopped at (the cancel flag was set).
+    pub cancelled_at: Option<f64>,
+    /// The warnings not yet handed to the options' [`Warn`] (all of them without one).
     pub warnings: Vec<String>,
 }
 
 /// The report of a run written to `output`, with the warnings of its end.
 fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) -> Report {
+    let mut cancelled_at = None;
     match &outcome.end {
         master::End::Completed => {}
         master::End::Discarded(early) => warnings.push(crate::runtime::early_end_warning(early)),
-        master::End::Cancelled { time } => {
-            warnings.push(format!("cancelled at t = {}", crate::recorder::Num(*time)))
-        }
+        master::End::Cancelled { time } => cancelled_at = Some(*time),
     }
     warnings.extend(outcome.warnings.iter().cloned());
     Report {
         output,
         rows: outcome.rows,
         end_time: outcome.end_time,
+        cancelled_at,
         warnings,
     }
+}
+
+/// Where the warnings of loading and resolving go as they arise: to a handler (the binary
+/// prints them on stderr at once, so that they are not lost when the run then fails or is
+/// interrupted), or, without one, into [`Report::warnings`].
+#[derive(Clone, Default)]
+pub struct Warn(Option<Arc<dyn Fn(&str) + Send + Sync>>);
+
+impl Warn {
+    /// Hands every warning to `handler` as it arises.
+    pub fn to(handler: impl Fn(&str) + Send + Sync + 'static) -> Warn {
+        Warn(Some(Arc::new(handler)))
+    }
+
+    /// Emits `warning`, or keeps it in `held` without a handler.
+    fn emit(&self, held: &mut Vec<String>, warning: String) {
+        match &self.0 {
+            Some(handler) => handler(&warning),
+            None => held.push(warning),
+        }
+    }
+
+    /// Emits the warnings of a loaded FMU, and with `verbose` one line per alias.
+    fn fmu(&self, held: &mut Vec<String>, fmu: &loader::Fmu, verbose: bool) {
+        for w in fmu.warnings() {
+            self.emit(held, w.clone());
+        }
+        if verbose {
+            for a in fmu.aliases() {
+                self.emit(held, a.clone());
+            }
+        }
+    }
+}
+
+impl std::fmt::Debug for Warn {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Warn(handler)"
+        } else {
+            "Warn(held)"
+        })
+    }
+}
+
+/// The path `path` names, for comparing two paths: canonical when it exists, else its
+/// canonical parent directory joined with its file name.
+fn identity(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match (std::fs::canonicalize(parent), path.file_name()) {
+        (Ok(dir), Some(name)) => dir.join(name),
+        _ => std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()),
+    }
+}
+
+/// Refuses an output file that is one of the run's inputs (`what`, path), which writing the
+/// results would overwrite.
+fn refuse_overwriting_inputs(output: &Path, inputs: &[(&str, &Path)]) -> Result<(), AppError> {
+    let out = identity(output);
+    for (what, input) in inputs {
+        if identity(input) == out {
+            return Err(AppError::Usage(format!(
+                "--output {} is the {what} {}: writing the results would overwrite it; choose \
+                 another output file",
+                output.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
 }

@@ -2,6 +2,7 @@
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableType};
@@ -15,7 +16,7 @@ use crate::signal::{CsvColumns, Signal, TableSource};
 use crate::sink::CsvSink;
 use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
 
-use super::{report, AppError, Report};
+use super::{refuse_overwriting_inputs, report, AppError, Report, Warn};
 
 /// Options of `harness simulate`.
 #[derive(Debug, Clone, Default)]
@@ -31,6 +32,12 @@ pub struct SimulateOptions {
     pub output: Option<PathBuf>,
     pub log: LogOptions,
     pub limits: Limits,
+    /// Where warnings go as they arise (default: into the report).
+    pub warn: Warn,
+    /// List every alias of the FMU, not only their count.
+    pub verbose: bool,
+    /// Set it to stop the run between two steps ([`Report::cancelled_at`]).
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 to 1000 steps.
@@ -89,7 +96,8 @@ fn default_records(md: &ModelDescription) -> Vec<&ScalarVariable> {
 pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, AppError> {
     let fmu = Arc::new(Fmu::load(fmu_path)?);
     let md = fmu.model_description();
-    let mut warnings = fmu.warnings().to_vec();
+    let mut warnings = Vec::new();
+    options.warn.fmu(&mut warnings, &fmu, options.verbose);
     let instance_name = md
         .co_simulation
         .as_ref()
@@ -208,11 +216,14 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             .filter(|v| v.causality == Causality::Input)
         {
             if !used.contains(&sv.name) {
-                warnings.push(format!(
-                    "{}: no column for input \"{}\"",
-                    input_file.display(),
-                    sv.name
-                ));
+                options.warn.emit(
+                    &mut warnings,
+                    format!(
+                        "{}: no column for input \"{}\"",
+                        input_file.display(),
+                        sv.name
+                    ),
+                );
             }
         }
         // A repeated time is an event at that time (fmpy's findEvents).
@@ -225,8 +236,12 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         .co_simulation
         .as_ref()
         .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
-    let feedthrough =
-        resolve::feedthrough(md, &[], &instance_name, &mut warnings).map_err(AppError::Usage)?;
+    let mut feedthrough_warnings = Vec::new();
+    let feedthrough = resolve::feedthrough(md, &[], &instance_name, &mut feedthrough_warnings)
+        .map_err(AppError::Usage)?;
+    for w in feedthrough_warnings {
+        options.warn.emit(&mut warnings, w);
+    }
     let system = System {
         fmus: vec![std::path::absolute(fmu_path).unwrap_or_else(|_| fmu_path.to_path_buf())],
         instances: vec![Instance {
@@ -255,6 +270,11 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             .unwrap_or_else(|| "fmu".into());
         PathBuf::from(format!("{stem}_out.csv"))
     });
+    let mut inputs: Vec<(&str, &Path)> = vec![("FMU", fmu_path)];
+    if let Some(input_file) = &options.input_file {
+        inputs.push(("input file", input_file));
+    }
+    refuse_overwriting_inputs(&output, &inputs)?;
     let names: Vec<String> = system.records.iter().map(|r| r.name.clone()).collect();
     let simulation = Simulation::with_fmus(system, vec![fmu.clone()])?;
     let run_options = runtime::RunOptions {
@@ -266,6 +286,9 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             events,
             variable_step,
         }),
+        cancel: options.cancel.clone(),
+        // fmpy sets the inputs at t_0 inside initialisation mode only.
+        inputs_before_initialization: false,
         ..runtime::RunOptions::default()
     };
     let mut sink = CsvSink::new(&output, options.limits.max_csv_bytes).with_names(names);

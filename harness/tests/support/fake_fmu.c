@@ -16,6 +16,10 @@
  *   9 label        parameter, fixed, String
  *
  * Compiled with -DX_START=<value>, x starts at that value instead of 0.
+ * Compiled with -DINIT_READS_INPUT, fmi2EnterInitializationMode solves the initialisation
+ * there, as OpenModelica's FMUs do: x takes the value u has at that moment.
+ * Compiled with -DSTEP_SLEEP_US=<microseconds>, every fmi2DoStep sleeps that long first.
+ * Compiled with -DFAIL_ENTER_INIT, fmi2EnterInitializationMode returns fmi2Error.
  *
  * With HARNESS_FAKE_TRACE set to a file name, every call is appended to that file as
  * "<instance> <function> [arguments]", so a test can check which calls a master made.
@@ -27,6 +31,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #ifndef X_START
 #define X_START 0.0
@@ -151,6 +156,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     Instance *inst = (Instance *)c;
     Model *m = &inst->m;
     (void)noSet;
+#ifdef STEP_SLEEP_US
+    usleep(STEP_SLEEP_US);
+#endif
     trace(inst, "fmi2DoStep", "%.17g %.17g", t, h);
     if (t + h > m->fail_at) {
         if (m->fail_status == fmi2Discard) {
@@ -206,6 +214,17 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2R
 
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     trace((Instance *)c, "fmi2EnterInitializationMode", NULL);
+#ifdef INIT_READS_INPUT
+    ((Instance *)c)->m.x = ((Instance *)c)->m.u;
+#endif
+#ifdef FAIL_ENTER_INIT
+    {
+        Instance *inst = (Instance *)c;
+        inst->cb.logger(inst->cb.componentEnvironment, inst->name, fmi2Error, "logStatusError",
+                        "initialisation failed");
+        return fmi2Error;
+    }
+#endif
 #ifdef LOG_ENV_IS_COMPONENT
     {
         Instance *inst = (Instance *)c;
