@@ -309,8 +309,8 @@ mod tests {
             (f64::MAX, "1.7976931348623157e+308"),
             (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
             // Exact ties between two 17-digit candidates: Python keeps the even digit.
-            (-22776896235.0390625, "-22776896235.039062"),
-            (22776896235.0390625 + 2.0 / 128.0, "22776896235.054688"),
+            (-(22776896235.0 + 5.0 / 128.0), "-22776896235.039062"),
+            (22776896235.0 + 7.0 / 128.0, "22776896235.054688"),
         ];
         for (v, expected) in cases {
             assert_eq!(fmt(v), expected, "formatting {v:e}");

@@ -70,12 +70,13 @@ fn exact_ties_are_rounded_to_even_like_python() {
     // N + k/128 in [2^34, 2^35) with k odd needs 18 digits, ending in 5; its two 17-digit
     // neighbours both parse back to it, and Python's repr keeps the even one.
     let mut rng = Rng(0x1234_5678_9abc_def1);
-    let mut values = vec![-22776896235.0390625];
+    // -22776896235.0390625, exactly.
+    let mut values = vec![-(22776896235.0 + 5.0 / 128.0)];
     for _ in 0..2000 {
         let n = (1u64 << 34) + rng.next() % (1u64 << 34);
         let k = (rng.next() % 64) * 2 + 1;
         let v = n as f64 + k as f64 / 128.0;
-        values.push(if rng.next() % 2 == 0 { v } else { -v });
+        values.push(if rng.next().is_multiple_of(2) { v } else { -v });
     }
     let expected = python_repr(&values);
     assert_eq!(expected[0], "-22776896235.039062");
@@ -92,7 +93,7 @@ fn random_doubles_of_every_magnitude_match_python_repr() {
         let bits = rng.next();
         // Half uniform over all bit patterns (every exponent, subnormals, NaN and inf), half
         // short decimals around the positional/scientific thresholds.
-        let v = if values.len() % 2 == 0 {
+        let v = if values.len().is_multiple_of(2) {
             f64::from_bits(bits)
         } else {
             let digits = (bits % 100_000) as f64;
@@ -107,7 +108,7 @@ fn random_doubles_of_every_magnitude_match_python_repr() {
         1e16,
         1e-5,
         1e-4,
-        9.999999999999999e15,
+        9999999999999998.0,
         5e-324,
         f64::MAX,
     ]);

@@ -149,7 +149,10 @@ fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) 
 /// prints them on stderr at once, so that they are not lost when the run then fails or is
 /// interrupted), or, without one, into [`Report::warnings`].
 #[derive(Clone, Default)]
-pub struct Warn(Option<Arc<dyn Fn(&str) + Send + Sync>>);
+pub struct Warn(Option<WarningHandler>);
+
+/// What [`Warn::to`] hands each warning to.
+pub type WarningHandler = Arc<dyn Fn(&str) + Send + Sync>;
 
 impl Warn {
     /// Hands every warning to `handler` as it arises.
