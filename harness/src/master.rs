@@ -45,6 +45,7 @@
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::recorder::Num;
 use crate::sink::{LimitExceeded, Sink, SinkError};
 use crate::system::{Algorithm, Dependencies, Phase, Port, System, SystemError, Value, ValueType};
 
@@ -140,6 +141,11 @@ pub struct Control<'c> {
     pub max_steps: u64,
     /// Checked between steps: when it is set the run stops.
     pub cancel: Option<&'c AtomicBool>,
+    /// Also set the stimuli's values at `t_0` before fmi2EnterInitializationMode (after the
+    /// start values of the instantiated phase), not only inside initialisation mode: an FMU
+    /// that solves its initialisation in fmi2EnterInitializationMode (OpenModelica's do)
+    /// sees them only then. fmpy does not, so `simulate` leaves it off.
+    pub inputs_before_initialization: bool,
 }
 
 impl Default for Control<'_> {
@@ -148,6 +154,7 @@ impl Default for Control<'_> {
             record_every: 1,
             max_steps: DEFAULT_MAX_STEPS,
             cancel: None,
+            inputs_before_initialization: false,
         }
     }
 }
@@ -207,13 +214,16 @@ impl fmt::Display for FailureReport {
         write!(
             f,
             "{}: {} returned {} at t = {}",
-            self.slave, self.call, self.kind, self.time
+            self.slave,
+            self.call,
+            self.kind,
+            Num(self.time)
         )?;
         if !self.message.is_empty() {
             write!(f, ": {}", self.message)?;
         }
         match self.last_recorded {
-            Some(t) => write!(f, " (results written up to t = {t})"),
+            Some(t) => write!(f, " (results written up to t = {})", Num(t)),
             None => write!(f, " (no results written)"),
         }
     }
@@ -232,7 +242,7 @@ pub enum MasterError {
     Limit(#[from] LimitExceeded),
     #[error("{0}")]
     Slave(Box<FailureReport>),
-    #[error("recording at t = {time}: {source}")]
+    #[error("recording at t = {}: {source}", Num(*.time))]
     Sink {
         time: f64,
         #[source]
@@ -328,7 +338,8 @@ pub fn prepare<'a>(
         Grid::Fixed { step, steps } => {
             if !(step.is_finite() && *step > 0.0) {
                 return Err(MasterError::Setup(format!(
-                    "step {step} must be finite and > 0"
+                    "step {} must be finite and > 0",
+                    Num(*step)
                 )));
             }
             *steps
@@ -341,7 +352,8 @@ pub fn prepare<'a>(
         } => {
             if !(interval.is_finite() && *interval > 0.0) {
                 return Err(MasterError::Setup(format!(
-                    "output interval {interval} must be finite and > 0"
+                    "output interval {} must be finite and > 0",
+                    Num(*interval)
                 )));
             }
             let regular = ((stop - system.experiment.start) / interval)
@@ -351,6 +363,15 @@ pub fn prepare<'a>(
             (regular as u64).saturating_add(events.len() as u64)
         }
     };
+    let (step, end) = match grid {
+        // A saturated count gives no end: the stop time bounds the grid then.
+        Grid::Fixed { step, steps } => (
+            *step,
+            (system.experiment.start + *steps as f64 * step).max(system.experiment.stop),
+        ),
+        Grid::Fmpy { interval, stop, .. } => (*interval, *stop),
+    };
+    check_resolution(system.experiment.start, end, step)?;
     if steps > control.max_steps {
         return Err(LimitExceeded {
             quantity: "steps".into(),
@@ -378,6 +399,42 @@ pub fn prepare<'a>(
         steps,
         rows,
     })
+}
+
+/// The grid resolution: a step must span at least this many units in the last place of the
+/// largest time of the grid, or its points cannot be told apart (nor steps made of equal
+/// length) in floating point.
+pub const MIN_STEP_ULPS: f64 = 256.0;
+
+/// The distance from `x` (finite, >= 0) to the next larger `f64`.
+pub fn ulp(x: f64) -> f64 {
+    let x = x.abs();
+    f64::from_bits(x.to_bits() + 1) - x
+}
+
+/// Refuses a grid from `start` to `end` whose `step` is below [`MIN_STEP_ULPS`] ULP of
+/// `max(|start|, |end|)`.
+pub fn check_resolution(start: f64, end: f64, step: f64) -> Result<(), MasterError> {
+    let largest = start.abs().max(end.abs());
+    if !largest.is_finite() {
+        return Ok(());
+    }
+    let least = MIN_STEP_ULPS * ulp(largest);
+    if step < least {
+        return Err(MasterError::Setup(format!(
+            "the time grid from t = {} to t = {} cannot be represented with step {}: the \
+             times near {} are {} apart in floating point, and a step must span at least {} \
+             of them ({}); use a larger step or a start time nearer 0",
+            Num(start),
+            Num(end),
+            Num(step),
+            Num(largest),
+            Num(ulp(largest)),
+            MIN_STEP_ULPS,
+            Num(least)
+        )));
+    }
+    Ok(())
 }
 
 /// Checks ([`prepare`]) and runs the co-simulation to the end of the grid.
@@ -614,6 +671,11 @@ impl Master<'_, '_> {
             self.check_call(i, "fmi2SetupExperiment", t0, r)?;
         }
         self.apply_start_values(Phase::Instantiated)?;
+        if self.control.inputs_before_initialization {
+            for &i in &system.order {
+                self.drive(i, t0)?;
+            }
+        }
         for &i in &system.order {
             let r = self.slaves[i].enter_initialization_mode();
             self.check_call(i, "fmi2EnterInitializationMode", t0, r)?;

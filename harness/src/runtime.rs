@@ -26,6 +26,7 @@ use crate::loader::{self, Fmu, Instance, InstanceError, InstanceOptions, LogLine
 use crate::master::{
     self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
 };
+use crate::recorder::Num;
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sink::{
     CsvSink, MemorySink, Recording, RunStatus, Sink, SinkError, DEFAULT_MAX_CSV_BYTES,
@@ -84,6 +85,9 @@ pub struct RunOptions {
     pub log: LogOptions,
     /// The communication points; default the fixed grid of the system's experiment.
     pub grid: Option<Grid>,
+    /// Set the stimuli's values at `t_0` before fmi2EnterInitializationMode too (default
+    /// true; [`Control::inputs_before_initialization`]); `simulate` turns it off, as fmpy.
+    pub inputs_before_initialization: bool,
 }
 
 impl Default for RunOptions {
@@ -94,6 +98,7 @@ impl Default for RunOptions {
             cancel: None,
             log: LogOptions::default(),
             grid: None,
+            inputs_before_initialization: true,
         }
     }
 }
@@ -157,23 +162,34 @@ pub fn resolve_scenario(
     overrides: &Overrides,
     cache: &FmuCache,
 ) -> Result<(System, Vec<String>), RunError> {
-    let mut fmus = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
+    let system = resolve_scenario_reporting(scenario, overrides, cache, &mut |fmu: &Fmu| {
+        warnings.extend(fmu.warnings().iter().cloned())
+    })?;
+    Ok((system.0, warnings.into_iter().chain(system.1).collect()))
+}
+
+/// [`resolve_scenario`], handing each distinct FMU to `loaded` as soon as it is loaded (so
+/// that its warnings can be shown before the rest is read, and also when the rest fails).
+/// Returns the system and the warnings of resolution.
+pub fn resolve_scenario_reporting(
+    scenario: &Scenario,
+    overrides: &Overrides,
+    cache: &FmuCache,
+    loaded: &mut dyn FnMut(&Fmu),
+) -> Result<(System, Vec<String>), RunError> {
+    let mut fmus: Vec<Arc<Fmu>> = Vec::new();
     for spec in scenario.instances() {
-        fmus.push(cache.get(&spec.path)?);
+        let fmu = cache.get(&spec.path)?;
+        if !fmus.iter().any(|f| f.source() == fmu.source()) {
+            loaded(&fmu);
+        }
+        fmus.push(fmu);
     }
     let descriptions: Vec<&model_description::ModelDescription> =
         fmus.iter().map(|f| f.model_description()).collect();
     let resolved = scenario.resolve(&descriptions, overrides)?;
-    let mut warnings: Vec<String> = Vec::new();
-    let mut seen: Vec<&Path> = Vec::new();
-    for f in &fmus {
-        if !seen.contains(&f.source()) {
-            seen.push(f.source());
-            warnings.extend(f.warnings().iter().cloned());
-        }
-    }
-    warnings.extend(resolved.warnings);
-    Ok((resolved.system, warnings))
+    Ok((resolved.system, resolved.warnings))
 }
 
 /// A resolved system with its FMUs loaded: instantiated afresh for every run.
@@ -230,6 +246,7 @@ impl Simulation {
             record_every: options.record_every,
             max_steps: options.limits.max_steps,
             cancel: options.cancel.as_deref(),
+            inputs_before_initialization: options.inputs_before_initialization,
         };
         let prepared = master::prepare(&self.system, &grid, control, sink)?;
         let instance_options = instance_options(options.log);
@@ -284,7 +301,9 @@ pub fn early_end_warning(early: &master::EarlyEnd) -> String {
     format!(
         "{}: fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true; the \
          simulation ended at its last successful time t = {}",
-        early.slave, early.step_start, early.time
+        early.slave,
+        Num(early.step_start),
+        Num(early.time)
     )
 }
 

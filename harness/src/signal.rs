@@ -11,6 +11,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use crate::recorder::Num;
 use serde::{Deserialize, Serialize};
 
 /// An input stimulus, a function of time only.
@@ -149,7 +150,7 @@ pub enum SignalError {
         column: String,
         text: String,
     },
-    #[error("{file}: row {row}, column \"{column}\": {value} is not finite")]
+    #[error("{file}: row {row}, column \"{column}\": {} is not finite", Num(*.value))]
     NotFinite {
         file: String,
         row: usize,
@@ -163,7 +164,7 @@ pub enum SignalError {
         found: usize,
         expected: usize,
     },
-    #[error("{file}: time decreases at row {row} ({previous} then {time})")]
+    #[error("{file}: time decreases at row {row} ({} then {})", Num(*.previous), Num(*.time))]
     TimeDecreases {
         file: String,
         row: usize,
@@ -172,6 +173,14 @@ pub enum SignalError {
     },
     #[error("{file}: no data rows")]
     Empty { file: String },
+    #[error("{file}: column \"{column}\" appears twice in the header (columns {first} and {second}); each column must have its own name")]
+    RepeatedColumn {
+        file: String,
+        column: String,
+        /// 1-based positions of the first two copies.
+        first: usize,
+        second: usize,
+    },
     #[error("{what}: {reason}")]
     Invalid { what: String, reason: String },
 }
@@ -203,7 +212,7 @@ impl Signal {
             if v.is_finite() {
                 Ok(())
             } else {
-                bad(format!("{name} = {v} is not finite"))
+                bad(format!("{name} = {} is not finite", Num(v)))
             }
         };
         match self {
@@ -228,7 +237,7 @@ impl Signal {
                 finite("height", *height)?;
                 finite("offset", *offset)?;
                 if *duration < 0.0 {
-                    return bad(format!("duration = {duration} is negative"));
+                    return bad(format!("duration = {} is negative", Num(*duration)));
                 }
                 Ok(())
             }
@@ -245,7 +254,7 @@ impl Signal {
                 finite("offset", *offset)?;
                 finite("start_time", *start_time)?;
                 if *frequency < 0.0 {
-                    return bad(format!("frequency = {frequency} is negative"));
+                    return bad(format!("frequency = {} is negative", Num(*frequency)));
                 }
                 Ok(())
             }
@@ -270,10 +279,14 @@ impl Signal {
                     finite(n, *v)?;
                 }
                 if *f0 < 0.0 || *f1 < 0.0 {
-                    return bad(format!("frequencies f0 = {f0}, f1 = {f1} must be >= 0"));
+                    return bad(format!(
+                        "frequencies f0 = {}, f1 = {} must be >= 0",
+                        Num(*f0),
+                        Num(*f1)
+                    ));
                 }
                 if *duration <= 0.0 {
-                    return bad(format!("duration = {duration} must be > 0"));
+                    return bad(format!("duration = {} must be > 0", Num(*duration)));
                 }
                 Ok(())
             }
@@ -292,7 +305,11 @@ impl Signal {
                     ));
                 }
                 if let Some(w) = table.times.windows(2).find(|w| w[1] < w[0]) {
-                    return bad(format!("table time decreases ({} then {})", w[0], w[1]));
+                    return bad(format!(
+                        "table time decreases ({} then {})",
+                        Num(w[0]),
+                        Num(w[1])
+                    ));
                 }
                 if table
                     .times
@@ -332,14 +349,19 @@ impl Signal {
         };
         if !bound.is_finite() {
             return bad(format!(
-                "its value is not finite (offset and amplitude or height add up to {bound})"
+                "its value is not finite (offset and amplitude or height add up to {})",
+                Num(bound)
             ));
         }
         for t in [t0, tn] {
             let v = self.value(t);
             if !v.is_finite() {
                 return bad(format!(
-                    "its value at t = {t} is {v}, not finite over the run [{t0}, {tn}]"
+                    "its value at t = {} is {}, not finite over the run [{}, {}]",
+                    Num(t),
+                    Num(v),
+                    Num(t0),
+                    Num(tn)
                 ));
             }
         }
@@ -516,6 +538,16 @@ impl CsvColumns {
                 file,
                 found: names[0].clone(),
             });
+        }
+        for (j, name) in names.iter().enumerate() {
+            if let Some(first) = names[..j].iter().position(|n| n == name) {
+                return Err(SignalError::RepeatedColumn {
+                    file,
+                    column: name.clone(),
+                    first: first + 1,
+                    second: j + 1,
+                });
+            }
         }
         let mut times = Vec::new();
         let mut columns: Vec<(String, Vec<f64>)> =
@@ -753,6 +785,16 @@ mod tests {
             CsvColumns::read(&bad),
             Err(SignalError::NoTimeColumn { .. })
         ));
+
+        std::fs::write(&bad, "time,u,v,u\n0,1,2,3\n").unwrap();
+        let err = CsvColumns::read(&bad).unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                SignalError::RepeatedColumn { column, first: 2, second: 4, .. } if column == "u"
+            ),
+            "{err}"
+        );
 
         std::fs::write(&bad, "time,u\n1,1\n0,1\n").unwrap();
         assert!(matches!(

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use crate::master::{EarlyEnd, FailureReport};
 use crate::metrics::{Recorded, RunEnd};
-use crate::recorder::{self, Cell, CsvRecorder};
+use crate::recorder::{self, Cell, CsvRecorder, Num};
 use crate::system::{Port, Value, ValueType};
 
 /// The default limit of CSV output, bytes (10 GiB).
@@ -31,7 +31,7 @@ pub const MEMORY_BYTES_PER_VALUE: u64 = 8;
 
 /// A run that would exceed a limit.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("the run needs {needed} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)")]
+#[error("the run needs {} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)", needed_text(*.needed))]
 pub struct LimitExceeded {
     /// What is counted, e.g. `steps` or `bytes of CSV output`.
     pub quantity: String,
@@ -41,6 +41,16 @@ pub struct LimitExceeded {
     pub option: &'static str,
     /// The library field, e.g. `Limits::max_steps`.
     pub field: &'static str,
+}
+
+/// A count, or "more than 10^19" for one that saturated at `u64::MAX` (a run of absurd size
+/// whose exact count is of no use).
+fn needed_text(needed: u64) -> String {
+    if needed == u64::MAX {
+        "more than 10^19".to_string()
+    } else {
+        needed.to_string()
+    }
 }
 
 /// Why a sink failed.
@@ -73,14 +83,21 @@ pub trait Sink {
     fn finish(&mut self) -> Result<(), SinkError>;
 }
 
-/// Streams rows to a CSV file; nothing is kept in memory. The file is created by
-/// [`Sink::begin`], so a run refused by its checks leaves no file.
+/// Streams rows to a CSV file; nothing is kept in memory.
+///
+/// [`Sink::begin`] writes the header to a temporary file in the same directory
+/// (`.<name>.<random>.part`), and the first row renames it into place; the later rows go on
+/// streaming into it. So a run refused by its checks, or one that fails before its first row
+/// (in initialisation), leaves an existing file at the path untouched and no temporary file
+/// behind; a run that fails later keeps the rows before its failure.
 pub struct CsvSink {
     path: PathBuf,
     /// Column names; `None` for the `instance.variable` names of the ports.
     names: Option<Vec<String>>,
     max_bytes: u64,
     recorder: Option<CsvRecorder<std::fs::File>>,
+    /// The temporary file until the first row renames it to `path`; dropping it removes it.
+    pending: Option<tempfile::TempPath>,
     cells: Vec<Cell<'static>>,
     rows: u64,
 }
@@ -93,6 +110,7 @@ impl CsvSink {
             names: None,
             max_bytes,
             recorder: None,
+            pending: None,
             cells: Vec::new(),
             rows: 0,
         }
@@ -155,8 +173,32 @@ impl Sink for CsvSink {
     }
 
     fn begin(&mut self, columns: &[Port], _rows: u64) -> Result<(), SinkError> {
+        use std::os::unix::fs::PermissionsExt;
         let names = self.header(columns);
-        self.recorder = Some(CsvRecorder::create(&self.path, &names)?);
+        let file = self.path.display().to_string();
+        let io = |source| recorder::RecordError::Io {
+            file: file.clone(),
+            source,
+        };
+        let dir = match self.path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = self
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "results".into());
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".part")
+            // The mode of a file created with File::create (the umask applies).
+            .permissions(std::fs::Permissions::from_mode(0o666))
+            .tempfile_in(dir)
+            .map_err(io)?;
+        let (handle, temp_path) = temp.into_parts();
+        self.recorder = Some(CsvRecorder::new(handle, file, &names)?);
+        self.pending = Some(temp_path);
         self.cells = Vec::with_capacity(columns.len());
         Ok(())
     }
@@ -181,6 +223,13 @@ impl Sink for CsvSink {
             recorder.write_row(time, &self.cells)?;
         }
         self.rows += 1;
+        if let Some(temp) = self.pending.take() {
+            temp.persist(&self.path)
+                .map_err(|e| recorder::RecordError::Io {
+                    file: self.path.display().to_string(),
+                    source: e.error,
+                })?;
+        }
         Ok(())
     }
 
@@ -260,9 +309,10 @@ impl Recording {
             RunStatus::Completed => String::new(),
             RunStatus::Discarded(e) => format!(
                 "{} discarded the step from t = {} and asked to terminate",
-                e.slave, e.step_start
+                e.slave,
+                Num(e.step_start)
             ),
-            RunStatus::Cancelled { time } => format!("cancelled at t = {time}"),
+            RunStatus::Cancelled { time } => format!("cancelled at t = {}", Num(*time)),
             RunStatus::Failed(report) => report.to_string(),
         };
         Recording {
@@ -520,6 +570,23 @@ mod tests {
         let size = std::fs::metadata(&path).unwrap().len();
         assert!(size <= sink.estimate(&worst, 100), "{size}");
         assert_eq!(sink.rows(), 100);
+    }
+
+    #[test]
+    fn a_saturated_count_is_said_as_more_than() {
+        let e = LimitExceeded {
+            quantity: "steps".into(),
+            needed: u64::MAX,
+            limit: 1000,
+            option: "--max-steps",
+            field: "Limits::max_steps",
+        };
+        let text = e.to_string();
+        assert!(
+            text.starts_with("the run needs more than 10^19 steps, more than the limit of 1000"),
+            "{text}"
+        );
+        assert!(!text.contains("18446744073709551615"), "{text}");
     }
 
     #[test]

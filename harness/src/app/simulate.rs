@@ -2,19 +2,21 @@
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableType};
 
 use crate::loader::Fmu;
 use crate::master::Grid;
+use crate::recorder::Num;
 use crate::runtime::{self, Limits, LogOptions, Simulation};
 use crate::scenario::{self, resolve, values};
 use crate::signal::{CsvColumns, Signal, TableSource};
 use crate::sink::CsvSink;
 use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
 
-use super::{report, AppError, Report};
+use super::{refuse_overwriting_inputs, report, AppError, Report, Warn};
 
 /// Options of `harness simulate`.
 #[derive(Debug, Clone, Default)]
@@ -30,6 +32,12 @@ pub struct SimulateOptions {
     pub output: Option<PathBuf>,
     pub log: LogOptions,
     pub limits: Limits,
+    /// Where warnings go as they arise (default: into the report).
+    pub warn: Warn,
+    /// List every alias of the FMU, not only their count.
+    pub verbose: bool,
+    /// Set it to stop the run between two steps ([`Report::cancelled_at`]).
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 /// fmpy's `auto_interval`: a round interval dividing `t` into 500 to 1000 steps.
@@ -88,7 +96,8 @@ fn default_records(md: &ModelDescription) -> Vec<&ScalarVariable> {
 pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, AppError> {
     let fmu = Arc::new(Fmu::load(fmu_path)?);
     let md = fmu.model_description();
-    let mut warnings = fmu.warnings().to_vec();
+    let mut warnings = Vec::new();
+    options.warn.fmu(&mut warnings, &fmu, options.verbose);
     let instance_name = md
         .co_simulation
         .as_ref()
@@ -102,7 +111,9 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         .unwrap_or(start + 1.0);
     if !(start.is_finite() && stop.is_finite() && stop > start) {
         return Err(AppError::Usage(format!(
-            "stop time {stop} must be after start time {start}"
+            "stop time {} must be after start time {}",
+            Num(stop),
+            Num(start)
         )));
     }
     let interval = match options.step {
@@ -119,7 +130,8 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
     };
     if !(interval.is_finite() && interval > 0.0) {
         return Err(AppError::Usage(format!(
-            "step {interval} must be finite and > 0"
+            "step {} must be finite and > 0",
+            Num(interval)
         )));
     }
     let variable = |name: &str| -> Result<&ScalarVariable, AppError> {
@@ -161,7 +173,14 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         let columns = CsvColumns::read(input_file)?;
         let mut used: HashSet<String> = HashSet::new();
         for (name, _) in &columns.columns {
-            let sv = variable(name)?;
+            let sv = md.variable(name).ok_or_else(|| {
+                AppError::Usage(format!(
+                    "{}: column \"{name}\" names no variable of {}{}",
+                    input_file.display(),
+                    fmu_path.display(),
+                    scenario::suggest(name, md.model_variables.iter().map(|v| v.name.as_str()))
+                ))
+            })?;
             if sv.causality != Causality::Input && sv.variability != Variability::Tunable {
                 return Err(AppError::Usage(format!(
                     "{}: column \"{name}\" is not an input (nor a tunable variable) of {}",
@@ -197,11 +216,14 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             .filter(|v| v.causality == Causality::Input)
         {
             if !used.contains(&sv.name) {
-                warnings.push(format!(
-                    "{}: no column for input \"{}\"",
-                    input_file.display(),
-                    sv.name
-                ));
+                options.warn.emit(
+                    &mut warnings,
+                    format!(
+                        "{}: no column for input \"{}\"",
+                        input_file.display(),
+                        sv.name
+                    ),
+                );
             }
         }
         // A repeated time is an event at that time (fmpy's findEvents).
@@ -214,8 +236,12 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         .co_simulation
         .as_ref()
         .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
-    let feedthrough =
-        resolve::feedthrough(md, &[], &instance_name, &mut warnings).map_err(AppError::Usage)?;
+    let mut feedthrough_warnings = Vec::new();
+    let feedthrough = resolve::feedthrough(md, &[], &instance_name, &mut feedthrough_warnings)
+        .map_err(AppError::Usage)?;
+    for w in feedthrough_warnings {
+        options.warn.emit(&mut warnings, w);
+    }
     let system = System {
         fmus: vec![std::path::absolute(fmu_path).unwrap_or_else(|_| fmu_path.to_path_buf())],
         instances: vec![Instance {
@@ -244,6 +270,11 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             .unwrap_or_else(|| "fmu".into());
         PathBuf::from(format!("{stem}_out.csv"))
     });
+    let mut inputs: Vec<(&str, &Path)> = vec![("FMU", fmu_path)];
+    if let Some(input_file) = &options.input_file {
+        inputs.push(("input file", input_file));
+    }
+    refuse_overwriting_inputs(&output, &inputs)?;
     let names: Vec<String> = system.records.iter().map(|r| r.name.clone()).collect();
     let simulation = Simulation::with_fmus(system, vec![fmu.clone()])?;
     let run_options = runtime::RunOptions {
@@ -255,6 +286,9 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
             events,
             variable_step,
         }),
+        cancel: options.cancel.clone(),
+        // fmpy sets the inputs at t_0 inside initialisation mode only.
+        inputs_before_initialization: false,
         ..runtime::RunOptions::default()
     };
     let mut sink = CsvSink::new(&output, options.limits.max_csv_bytes).with_names(names);

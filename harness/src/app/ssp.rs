@@ -7,7 +7,7 @@ use crate::runtime::{self, FmuCache, Simulation};
 use crate::scenario::{Overrides, Scenario};
 use crate::ssp_front::{self, ExportOptions, SspOptions};
 
-use super::{report, AppError, Report, RunOptions};
+use super::{refuse_overwriting_inputs, report, AppError, Report, RunOptions};
 
 /// `harness run` of an SSP: resolves it ([`ssp_front::load`]), then runs it into a CSV file.
 /// With `options.verbose`, the report's notes list what the reader ignored.
@@ -21,19 +21,29 @@ pub fn run_ssp(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
         },
         &cache,
     )?;
+    // Load-time warnings are printed as they arise, before the run (which may fail).
+    let mut warnings = Vec::new();
+    for w in &input.warnings {
+        options.warn.emit(&mut warnings, w.clone());
+    }
     let output = options
         .output
         .clone()
         .unwrap_or_else(|| default_output(path));
+    let mut inputs: Vec<(&str, &Path)> = vec![("system file", path)];
+    inputs.extend(input.system.fmus.iter().map(|f| ("FMU", f.as_path())));
+    refuse_overwriting_inputs(&output, &inputs)?;
     let simulation = Simulation::new(input.system.clone(), &cache)?;
     let run_options = runtime::RunOptions {
         record_every: options.record_every,
         limits: options.limits,
         log: options.log,
+        cancel: options.cancel.clone(),
+        inputs_before_initialization: true,
         ..runtime::RunOptions::default()
     };
     let outcome = simulation.run_to_csv(&run_options, &output)?;
-    let mut report = report(output, outcome, input.warnings.clone());
+    let mut report = report(output, outcome, warnings);
     if options.verbose {
         report.notes = input.ignored.clone();
     }
