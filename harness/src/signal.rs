@@ -1,5 +1,5 @@
 //! Time signals that drive FMU inputs: the closed-form stimuli of a scenario (constant, step,
-//! ramp, sine, chirp) and sampled tables read from CSV.
+//! ramp, sine, chirp, multisine) and sampled tables read from CSV.
 //!
 //! A signal is a pure function of time, evaluated by the master at each communication point
 //! `t_k` before the step from `t_k` to `t_{k+1}`; it keeps no state, so a rerun gives the same
@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 /// An input stimulus, a function of time only.
 ///
 /// This one type is both the resolved signal and its serde form in a system file: it is
-/// tagged by `kind` (`constant`, `step`, `ramp`, `sine`, `chirp`, `table`), the keys are the
+/// tagged by `kind` (`constant`, `step`, `ramp`, `sine`, `chirp`, `multisine`, `table`), the
+/// keys are the
 /// field names, and a key marked "default" may be left out. A table names its CSV file; the
 /// samples are read when the system is resolved ([`TableSource`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,6 +66,20 @@ pub enum Signal {
         duration: f64,
         #[serde(default)]
         phase: f64,
+        #[serde(default)]
+        offset: f64,
+        #[serde(default)]
+        start_time: f64,
+    },
+    /// A sum of sines with explicit lines, so that a designed excitation (for frequency
+    /// response identification) reproduces exactly from its file:
+    /// `v(t) = offset + sum_i amplitudes[i] * sin(2 pi frequencies[i] (t - start_time) + phases[i])`
+    /// from `start_time` on, `offset` before. The three lists have one entry per line, at least
+    /// one. `offset` and `start_time` default to 0.
+    Multisine {
+        frequencies: Vec<f64>,
+        amplitudes: Vec<f64>,
+        phases: Vec<f64>,
         #[serde(default)]
         offset: f64,
         #[serde(default)]
@@ -277,6 +292,41 @@ impl Signal {
                 }
                 Ok(())
             }
+            Signal::Multisine {
+                frequencies,
+                amplitudes,
+                phases,
+                offset,
+                start_time,
+            } => {
+                finite("offset", *offset)?;
+                finite("start_time", *start_time)?;
+                if frequencies.is_empty() {
+                    return bad("a multisine needs at least one line".to_string());
+                }
+                if amplitudes.len() != frequencies.len() || phases.len() != frequencies.len() {
+                    return bad(format!(
+                        "a multisine needs one amplitude and one phase per frequency ({} \
+                         frequencies, {} amplitudes, {} phases)",
+                        frequencies.len(),
+                        amplitudes.len(),
+                        phases.len()
+                    ));
+                }
+                for (name, list) in [
+                    ("frequencies", frequencies),
+                    ("amplitudes", amplitudes),
+                    ("phases", phases),
+                ] {
+                    if let Some((i, v)) = list.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        return bad(format!("{name}[{i}] = {v} is not finite"));
+                    }
+                }
+                if let Some((i, f)) = frequencies.iter().enumerate().find(|(_, f)| **f < 0.0) {
+                    return bad(format!("frequencies[{i}] = {f} is negative"));
+                }
+                Ok(())
+            }
             Signal::Table(source) => {
                 let Some(table) = &source.samples else {
                     return bad(format!(
@@ -328,6 +378,9 @@ impl Signal {
             | Signal::Chirp {
                 amplitude, offset, ..
             } => offset.abs() + amplitude.abs(),
+            Signal::Multisine {
+                amplitudes, offset, ..
+            } => offset.abs() + amplitudes.iter().map(|a| a.abs()).sum::<f64>(),
             _ => 0.0,
         };
         if !bound.is_finite() {
@@ -409,6 +462,23 @@ impl Signal {
                         + 2.0 * PI * f1 * (tau - duration)
                 };
                 offset + amplitude * (phi + phase).sin()
+            }
+            Signal::Multisine {
+                frequencies,
+                amplitudes,
+                phases,
+                offset,
+                start_time,
+            } => {
+                if !reached(t, *start_time) {
+                    return *offset;
+                }
+                let tau = t - start_time;
+                let mut sum = 0.0;
+                for ((f, a), p) in frequencies.iter().zip(amplitudes).zip(phases) {
+                    sum += a * (2.0 * PI * f * tau + p).sin();
+                }
+                offset + sum
             }
             // A table that was never read gives NaN, which validation refuses.
             Signal::Table(source) => source
@@ -660,6 +730,78 @@ mod tests {
         assert!((before - after).abs() < 1e-6, "{before} vs {after}");
         // After the sweep the period is 1/f1.
         assert!((s.value(2.5) - s.value(2.7)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn multisine_is_the_sum_of_its_lines_and_round_trips_through_toml() {
+        let s = Signal::Multisine {
+            frequencies: vec![0.05, 0.13],
+            amplitudes: vec![0.2, 0.1],
+            phases: vec![0.3, -1.2],
+            offset: 0.01,
+            start_time: 1.0,
+        };
+        assert_eq!(s.value(0.5), 0.01);
+        let t = 3.25_f64;
+        let expected = 0.01
+            + 0.2 * (2.0 * PI * 0.05 * (t - 1.0) + 0.3).sin()
+            + 0.1 * (2.0 * PI * 0.13 * (t - 1.0) - 1.2).sin();
+        assert_eq!(s.value(t), expected);
+        s.validate_over("plant.tau_ext", 0.0, 100.0).unwrap();
+        #[derive(Serialize, Deserialize)]
+        struct Holder {
+            stimulus: Signal,
+        }
+        let text = toml::to_string(&Holder {
+            stimulus: s.clone(),
+        })
+        .unwrap();
+        assert!(text.contains("kind = \"multisine\""), "{text}");
+        let back: Holder = toml::from_str(&text).unwrap();
+        assert_eq!(back.stimulus, s);
+        // Bit for bit: the shortest round-trip form of each number is written.
+        assert_eq!(back.stimulus.value(t).to_bits(), expected.to_bits());
+        let parsed: Holder = toml::from_str(
+            "[stimulus]\nkind = \"multisine\"\nfrequencies = [1.0]\namplitudes = [0.5]\nphases = [0.0]\n",
+        )
+        .unwrap();
+        assert_eq!(parsed.stimulus.value(0.25), 0.5);
+        // As a system file's [[stimulus]] entry, written and read back.
+        let entry = crate::scenario::StimulusEntry {
+            input: "plant.tau_ext".into(),
+            signal: s.clone(),
+        };
+        #[derive(Serialize, Deserialize)]
+        struct Entries {
+            stimulus: Vec<crate::scenario::StimulusEntry>,
+        }
+        let text = toml::to_string(&Entries {
+            stimulus: vec![entry.clone()],
+        })
+        .unwrap();
+        let back: Entries = toml::from_str(&text).unwrap();
+        assert_eq!(back.stimulus, vec![entry]);
+    }
+
+    #[test]
+    fn multisine_validation_names_the_bad_list() {
+        let ms = |f: Vec<f64>, a: Vec<f64>, p: Vec<f64>| Signal::Multisine {
+            frequencies: f,
+            amplitudes: a,
+            phases: p,
+            offset: 0.0,
+            start_time: 0.0,
+        };
+        let err = |s: Signal| s.validate("u").unwrap_err().to_string();
+        assert!(err(ms(vec![], vec![], vec![])).contains("at least one line"));
+        let e = err(ms(vec![1.0, 2.0], vec![1.0], vec![0.0, 0.0]));
+        assert!(e.contains("2 frequencies, 1 amplitudes, 2 phases"), "{e}");
+        let e = err(ms(vec![1.0], vec![f64::NAN], vec![0.0]));
+        assert!(e.contains("amplitudes[0]"), "{e}");
+        let e = err(ms(vec![1.0, -2.0], vec![1.0, 1.0], vec![0.0, 0.0]));
+        assert!(e.contains("frequencies[1] = -2 is negative"), "{e}");
+        let huge = ms(vec![1.0, 1.0], vec![f64::MAX, f64::MAX], vec![0.0, 0.0]);
+        assert!(huge.validate_over("u", 0.0, 1.0).is_err());
     }
 
     #[test]

@@ -16,7 +16,15 @@ use crate::system::Algorithm;
 use super::values::suggest;
 
 /// The stimulus kinds, as `kind` names them.
-pub const STIMULUS_KINDS: [&str; 6] = ["constant", "step", "ramp", "sine", "chirp", "table"];
+pub const STIMULUS_KINDS: [&str; 7] = [
+    "constant",
+    "step",
+    "ramp",
+    "sine",
+    "chirp",
+    "multisine",
+    "table",
+];
 
 /// `[experiment]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -38,7 +38,7 @@
 //!
 //! [[stimulus]]
 //! input = "plant.tau_ext"
-//! kind = "sine"             # constant | step | ramp | sine | chirp | table
+//! kind = "sine"             # constant | step | ramp | sine | chirp | multisine | table
 //! amplitude = 0.5
 //! frequency = 0.4
 //!
