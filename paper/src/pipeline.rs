@@ -310,8 +310,9 @@ impl Job {
         }
     }
 
-    /// Rough cost in rigid-plant steps (the two-inertia plant integrates 100 RK4 substeps per
-    /// step and costs about ten rigid steps).
+    /// Rough cost in rigid-plant steps (the two-inertia plant integrates each step adaptively,
+    /// with more substeps around belt contacts and stick-slip; on average a step costs about
+    /// ten rigid steps).
     fn cost(&self) -> f64 {
         let steps = self.case().stop / crate::cosim::STEP;
         match self {

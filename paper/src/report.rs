@@ -21,16 +21,27 @@ use crate::pipeline::{ComplianceRow, Results};
 /// The tolerance of the linear compliance: co-simulated within 2 % of the analytic value.
 pub const COMPLIANCE_TOLERANCE: f64 = 0.02;
 
-/// `x` with `n` significant digits.
+/// `x` rounded to `n` significant digits (at least 1): `sig(1234.4, 2)` is "1200", and a
+/// value that rounds up to the next power of ten keeps `n` digits (`sig(9.96, 2)` is "10").
 pub fn sig(x: f64, n: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
-    let digits = n as i32 - 1 - x.abs().log10().floor() as i32;
+    let n = n.max(1) as i32;
+    let exponent = |v: f64| v.abs().log10().floor() as i32;
+    let round_at = |digits: i32| {
+        let scale = 10f64.powi(digits);
+        (x * scale).round() / scale
+    };
+    let mut digits = n - 1 - exponent(x);
+    let rounded = round_at(digits);
+    if rounded != 0.0 && exponent(rounded) > exponent(x) {
+        digits -= 1;
+    }
     if digits >= 0 {
-        format!("{:.*}", digits as usize, x)
+        format!("{:.*}", digits as usize, round_at(digits))
     } else {
-        format!("{:.0}", x)
+        format!("{:.0}", round_at(digits))
     }
 }
 
@@ -1439,7 +1450,12 @@ mod tests {
     fn significant_digits() {
         assert_eq!(sig(0.010853, 4), "0.01085");
         assert_eq!(sig(56.18, 3), "56.2");
-        assert_eq!(sig(1234.4, 2), "1234");
+        assert_eq!(sig(1234.4, 2), "1200");
+        assert_eq!(sig(324.4, 2), "320");
+        assert_eq!(sig(-1250.0, 2), "-1300");
+        assert_eq!(sig(9.96, 2), "10");
+        assert_eq!(sig(0.0996, 2), "0.10");
+        assert_eq!(sig(99.5, 3), "99.5");
         assert_eq!(sig(0.0, 3), "0");
     }
 
