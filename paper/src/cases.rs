@@ -161,6 +161,8 @@ pub struct PlantDefaults {
     pub backlash: f64,
     /// Belt stiffness, N m/rad.
     pub k_belt: f64,
+    /// Velocity of the friction's `tanh` regularisation, rad/s.
+    pub eps: f64,
 }
 
 impl PlantDefaults {
@@ -187,7 +189,91 @@ impl PlantDefaults {
             v_s: start("v_s")?,
             backlash: start("backlash")?,
             k_belt: start("k_belt")?,
+            eps: start("eps")?,
         })
+    }
+}
+
+/// The start value of the Real variable `name` in the model description of `fmu`.
+fn real_start(
+    md: &model_description::ModelDescription,
+    fmu: &Path,
+    name: &str,
+) -> Result<f64, PaperError> {
+    match md.variable(name).map(|v| &v.ty) {
+        Some(model_description::VariableType::Real { start: Some(x), .. }) => Ok(*x),
+        _ => Err(PaperError::ResultFile {
+            path: fmu.to_path_buf(),
+            message: format!("no Real variable \"{name}\" with a start value"),
+        }),
+    }
+}
+
+/// The controller's parameters as the packaged controller FMU states them (the start values
+/// of its model description), which the report quotes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerDefaults {
+    /// The parameters read; `q_mode` and `feedforward` as the paper's defaults.
+    pub params: ControllerParams,
+}
+
+impl ControllerDefaults {
+    /// Reads the start values from `controller` (a `fsic_controller.fmu`).
+    pub fn read(controller: &Path) -> Result<ControllerDefaults, PaperError> {
+        let (md, _) =
+            harness::loader::Fmu::describe(controller).map_err(|e| PaperError::ResultFile {
+                path: controller.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        let r = |name: &str| real_start(&md, controller, name);
+        Ok(ControllerDefaults {
+            params: ControllerParams {
+                jn: r("Jn")?,
+                bn: r("Bn")?,
+                kp: r("Kp")?,
+                kd: r("Kd")?,
+                tau_q: r("tau_q")?,
+                tau_u: r("tau_u")?,
+                tau_l: r("tau_l")?,
+                tau_qi: r("tau_qi")?,
+                tau_qo: r("tau_qo")?,
+                fspac_a: r("fspac_A")?,
+                fspac_m: r("fspac_M")?,
+                fspac_d: r("fspac_D")?,
+                tau_f: r("tau_f")?,
+                tau_v: r("tau_v")?,
+                tau_max: r("tau_max")?,
+                ts: r("Ts")?,
+                ..ControllerParams::DEFAULT
+            },
+        })
+    }
+
+    /// The parameters whose FMU start value differs from the one the analysis uses
+    /// ([`ControllerParams::DEFAULT`]): `(name, FMU, analysis)`.
+    pub fn mismatches(&self) -> Vec<(&'static str, f64, f64)> {
+        let (a, d) = (&self.params, &ControllerParams::DEFAULT);
+        [
+            ("Jn", a.jn, d.jn),
+            ("Bn", a.bn, d.bn),
+            ("Kp", a.kp, d.kp),
+            ("Kd", a.kd, d.kd),
+            ("tau_q", a.tau_q, d.tau_q),
+            ("tau_u", a.tau_u, d.tau_u),
+            ("tau_l", a.tau_l, d.tau_l),
+            ("tau_qi", a.tau_qi, d.tau_qi),
+            ("tau_qo", a.tau_qo, d.tau_qo),
+            ("fspac_A", a.fspac_a, d.fspac_a),
+            ("fspac_M", a.fspac_m, d.fspac_m),
+            ("fspac_D", a.fspac_d, d.fspac_d),
+            ("tau_f", a.tau_f, d.tau_f),
+            ("tau_v", a.tau_v, d.tau_v),
+            ("tau_max", a.tau_max, d.tau_max),
+            ("Ts", a.ts, d.ts),
+        ]
+        .into_iter()
+        .filter(|(_, x, y)| x != y)
+        .collect()
     }
 }
 
@@ -204,9 +290,27 @@ pub struct MapGrid {
     pub b_cells: usize,
     /// `B/B_n` values at which the boundary lines are computed.
     pub b_lines: usize,
-    /// `J/J_n` values (at `B = B_n`) co-simulated for the map, besides the 0.9x/1.1x
-    /// confirmations of the boundaries.
+    /// `J/J_n` values co-simulated for the map, besides the 0.9x/1.1x confirmations of the
+    /// boundaries; each at every value of [`MapGrid::cosim_b_ratios`].
     pub cosim_ratios: Vec<f64>,
+    /// `B/B_n` values co-simulated for the map.
+    pub cosim_b_ratios: Vec<f64>,
+}
+
+/// The frequency-response identification by co-simulation with an odd multisine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineConfig {
+    /// The multisine (its RMS is that of a sine of `compliance_amplitude`).
+    pub spec: crate::multisine::MultisineSpec,
+    /// Settling before the fit, in the slowest closed-loop time constants (at least).
+    pub settle_time_constants: f64,
+    /// Whole periods fitted after settling.
+    pub periods: usize,
+    /// Bounds on the rigid plant at every line: relative magnitude and phase in degrees,
+    /// against the sampled-loop analysis.
+    pub tolerance: (f64, f64),
+    /// Also run it on the two-inertia plant (the best linear approximation).
+    pub two_inertia: bool,
 }
 
 /// Everything the pipeline runs.
@@ -244,6 +348,10 @@ pub struct Config {
     pub stability_offset: f64,
     /// Stability map.
     pub map: MapGrid,
+    /// Run the 0.9x/1.1x boundary confirmations (and the map's co-simulated points).
+    pub stability_runs: bool,
+    /// The frequency-response identification, if run.
+    pub multisine: Option<MultisineConfig>,
     /// Parallel co-simulation workers.
     pub workers: usize,
     /// Show progress bars.
@@ -278,8 +386,25 @@ impl Config {
                 b_range: (0.25, 4.0),
                 b_cells: 24,
                 b_lines: 13,
-                cosim_ratios: vec![0.02, 0.2, 1.0, 5.0, 20.0, 80.0],
+                cosim_ratios: log_space(0.02, 100.0, 6),
+                cosim_b_ratios: log_space(0.25, 4.0, 5),
             },
+            stability_runs: true,
+            multisine: Some(MultisineConfig {
+                spec: crate::multisine::MultisineSpec {
+                    period: 100.0,
+                    band: (0.05, 10.0),
+                    lines: 30,
+                    sine_amplitude: 0.5,
+                    crest_target: 3.0,
+                    design_samples: 20_000,
+                    iterations: 200,
+                },
+                settle_time_constants: 10.0,
+                periods: 1,
+                tolerance: (0.005, 0.5),
+                two_inertia: true,
+            }),
             workers: 2,
             progress: true,
             keep_runs: false,
@@ -309,8 +434,29 @@ impl Config {
             .tracking_inertia_ratios
             .iter()
             .chain(&self.map.cosim_ratios)
+            .chain(&self.map.cosim_b_ratios)
         {
-            positive("J/J_n", r)?;
+            positive("J/J_n and B/B_n", r)?;
+        }
+        if let Some(m) = &self.multisine {
+            let s = &m.spec;
+            positive("multisine period", s.period)?;
+            positive("multisine crest_target", s.crest_target)?;
+            if !(s.band.0 > 0.0 && s.band.1 > s.band.0 && s.band.1 < 50.0) {
+                return bad(format!(
+                    "multisine band {:?} must be increasing, positive and below 50 Hz",
+                    s.band
+                ));
+            }
+            if s.lines == 0 || m.periods == 0 || s.design_samples < 16 {
+                return bad("the multisine needs lines, periods and design samples".into());
+            }
+            if s.period * s.band.0 < 1.0 {
+                return bad(format!(
+                    "multisine band starts below the first line 1/T = {} Hz",
+                    1.0 / s.period
+                ));
+            }
         }
         positive("compliance_amplitude", self.compliance_amplitude)?;
         positive("tracking_amplitude", self.tracking_amplitude)?;

@@ -51,7 +51,7 @@ pub enum Param {
 }
 
 /// A stimulus of one input.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Stimulus {
     /// A constant.
     Constant(f64),
@@ -62,18 +62,27 @@ pub enum Stimulus {
         /// Hz.
         frequency: f64,
     },
+    /// A designed multisine, every line explicit.
+    Multisine(std::sync::Arc<crate::multisine::Multisine>),
 }
 
 impl Stimulus {
     /// The value at `t`, as the harness computes it.
     pub fn value(&self, t: f64) -> f64 {
-        match *self {
-            Stimulus::Constant(v) => v,
+        match self {
+            Stimulus::Constant(v) => *v,
             Stimulus::Sine {
                 amplitude,
                 frequency,
             } => amplitude * (2.0 * std::f64::consts::PI * frequency * t).sin(),
+            Stimulus::Multisine(_) => self.signal().value(t),
         }
+    }
+
+    /// The values at the times `t` (the signal built once).
+    pub fn values(&self, t: &[f64]) -> Vec<f64> {
+        let signal = self.signal();
+        t.iter().map(|&t| signal.value(t)).collect()
     }
 }
 
@@ -115,6 +124,7 @@ impl Stimulus {
     /// The harness signal.
     pub fn signal(&self) -> Signal {
         match *self {
+            Stimulus::Multisine(ref m) => m.signal(),
             Stimulus::Constant(value) => Signal::Constant { value },
             Stimulus::Sine {
                 amplitude,

@@ -28,7 +28,7 @@ use harness::metrics::{
     self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
 };
 
-use crate::cases::{algorithm_name, Config, Controller};
+use crate::cases::{algorithm_name, Config, Controller, PlantDefaults};
 use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
 use crate::fit::SineFit;
@@ -81,6 +81,15 @@ impl PlantKind {
             PlantKind::NoFriction => "two-inertia without friction",
             PlantKind::NoBacklash => "two-inertia without backlash",
             PlantKind::NoFrictionNoBacklash => "two-inertia without friction and backlash",
+        }
+    }
+
+    /// The link's static friction `Fs_ratio Fc_l` of this plant, N m (0 without friction and
+    /// on the rigid plant).
+    pub fn link_static_friction(self, d: &PlantDefaults) -> f64 {
+        match self {
+            PlantKind::Rigid | PlantKind::NoFriction | PlantKind::NoFrictionNoBacklash => 0.0,
+            PlantKind::TwoInertia | PlantKind::NoBacklash => d.fs_ratio * d.fc_l,
         }
     }
 
@@ -265,8 +274,22 @@ pub struct ComplianceRun {
     pub compliance_link: f64,
     /// First time `saturated` was true.
     pub saturated_at: Option<f64>,
+    /// On a two-inertia plant: the belt and the friction, measured over the fit window.
+    pub belt: Option<BeltMeasure>,
     /// Down-sampled `theta`, `theta_link`, `tau_ext`.
     pub series: Series,
+}
+
+/// What a two-inertia compliance run measured of the belt and of the link's friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeltMeasure {
+    /// Sine fit of the gap `theta - theta_link`, rad.
+    pub gap: SineFit,
+    /// Sine fit of the belt's stretch `tau_belt / k_belt`, rad.
+    pub stretch: SineFit,
+    /// Fraction of the fit window in which the link is stuck
+    /// ([`crate::findings::stuck_fraction`]).
+    pub stuck_fraction: f64,
 }
 
 /// The case of a compliance run.
@@ -289,24 +312,32 @@ pub fn compliance_case(config: &Config, spec: &ComplianceSpec) -> Case {
             amplitude: config.compliance_amplitude,
             frequency: spec.freq,
         },
-        record: vec![
-            "plant.theta",
-            "plant.theta_link",
-            "plant.tau_ext",
-            "controller.tau",
-            "controller.d_hat",
-            "controller.saturated",
-        ],
+        record: {
+            let mut r = vec![
+                "plant.theta",
+                "plant.theta_link",
+                "plant.tau_ext",
+                "controller.tau",
+                "controller.d_hat",
+                "controller.saturated",
+            ];
+            if spec.plant != PlantKind::Rigid {
+                r.extend(["plant.omega_link", "plant.tau_belt"]);
+            }
+            r
+        },
     }
 }
 
 /// Measures a compliance run: [`Compliance`] of `theta` and of `theta_link` against the
-/// recorded `tau_ext`.
+/// recorded `tau_ext`; on a two-inertia plant also the [`BeltMeasure`], with the plant's
+/// friction and belt parameters `plant`.
 pub fn measure_compliance(
     config: &Config,
     spec: &ComplianceSpec,
     case: &Case,
     run: &dyn Recorded,
+    plant: Option<&PlantDefaults>,
 ) -> Result<ComplianceRun, PaperError> {
     finished(run, case)?;
     let (settle, _) = window(config, spec.freq);
@@ -320,6 +351,10 @@ pub fn measure_compliance(
         settle,
     )?;
     let time = run.time();
+    let belt = match (spec.plant, plant) {
+        (PlantKind::Rigid, _) | (_, None) => None,
+        (kind, Some(d)) => Some(measure_belt(run, case, kind, d, spec.freq, settle)?),
+    };
     let tau_ext: Vec<f64> = time.iter().map(|&t| case.tau_ext.value(t)).collect();
     let series = Series::of(
         time,
@@ -342,7 +377,59 @@ pub fn measure_compliance(
         theta: theta.output,
         theta_link: theta_link.output,
         saturated_at: any_saturated(run, case)?,
+        belt,
         series,
+    })
+}
+
+/// The gap `theta - theta_link`, the belt's stretch `tau_belt/k` and the stuck fraction of
+/// the link over the fit window from `settle`.
+fn measure_belt(
+    run: &dyn Recorded,
+    case: &Case,
+    kind: PlantKind,
+    d: &PlantDefaults,
+    f: f64,
+    settle: f64,
+) -> Result<BeltMeasure, PaperError> {
+    let time = run.time();
+    let end = Compliance {
+        output: String::new(),
+        input: String::new(),
+        f,
+        settle,
+    }
+    .window(time.last().copied().unwrap_or(0.0))
+    .map_err(|e| metric_error(case, "plant.theta", e))?;
+    let theta = column(run, &case.id, "plant.theta")?;
+    let link = column(run, &case.id, "plant.theta_link")?;
+    let omega = column(run, &case.id, "plant.omega_link")?;
+    let belt = column(run, &case.id, "plant.tau_belt")?;
+    let tau_ext = column(run, &case.id, "plant.tau_ext")?;
+    let gap: Vec<f64> = theta.iter().zip(link).map(|(a, b)| a - b).collect();
+    let stretch: Vec<f64> = belt.iter().map(|t| t / d.k_belt).collect();
+    let fit = |v: &[f64], name: &str| {
+        crate::fit::fit_sine(time, v, f, end.0, end.1).map_err(|e| PaperError::Fit {
+            case: case.id.clone(),
+            signal: name.to_string(),
+            message: e.to_string(),
+        })
+    };
+    // Row i holds the state at t_i and the external torque applied over the step to t_i.
+    let inside: Vec<usize> = (0..time.len())
+        .filter(|&i| time[i] >= end.0 - 1e-9 && time[i] < end.1 - 1e-9)
+        .collect();
+    let w: Vec<f64> = inside.iter().map(|&i| omega[i]).collect();
+    let net: Vec<f64> = inside.iter().map(|&i| belt[i] + tau_ext[i]).collect();
+    Ok(BeltMeasure {
+        gap: fit(&gap, "theta - theta_link")?,
+        stretch: fit(&stretch, "tau_belt/k_belt")?,
+        stuck_fraction: crate::findings::stuck_fraction(
+            &w,
+            &net,
+            d.eps,
+            kind.link_static_friction(d),
+        ),
     })
 }
 
@@ -499,6 +586,8 @@ pub struct StabilitySpec {
     pub algorithm: LoopDelay,
     /// Plant inertia over `J_n`.
     pub j_ratio: f64,
+    /// Plant viscous friction over `B_n`.
+    pub b_ratio: f64,
     /// Why.
     pub role: StabilityRole,
     /// The sampled-loop analysis says stable.
@@ -544,9 +633,14 @@ pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
         }
         StabilityRole::Map => "map".to_string(),
     };
+    let b = if spec.b_ratio == 1.0 {
+        String::new()
+    } else {
+        format!("_b{}", tag((spec.b_ratio * 1e6).round() / 1e6))
+    };
     Case {
         id: format!(
-            "stability_{}_{}_{}_j{}",
+            "stability_{}_{}_{}_j{}{b}",
             algorithm_name(spec.algorithm),
             spec.controller.key(),
             role,
@@ -558,7 +652,7 @@ pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
         plant: vec![
             PlantKind::Rigid.model(),
             ("J", Param::Real(spec.j_ratio * p.jn)),
-            ("B", Param::Real(p.bn)),
+            ("B", Param::Real(spec.b_ratio * p.bn)),
             ("theta0", Param::Real(config.stability_offset)),
         ],
         theta_ref: Stimulus::Constant(0.0),
@@ -601,6 +695,74 @@ pub fn judge_stability(
     })
 }
 
+/// A frequency-response identification run: one controller on one plant under the multisine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineSpec {
+    /// Controller.
+    pub controller: Controller,
+    /// Plant (rigid or two-inertia).
+    pub plant: PlantKind,
+}
+
+/// What a multisine run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineRun {
+    /// What was run.
+    pub spec: MultisineSpec,
+    /// The response `theta/tau_ext` at each excited line and the distortion.
+    pub estimate: crate::multisine::Estimate,
+    /// First time `saturated` was true.
+    pub saturated_at: Option<f64>,
+}
+
+/// The case of a multisine run: `tau_ext` is the multisine, settled for `settle` s, then
+/// `periods` whole periods.
+pub fn multisine_case(
+    spec: &MultisineSpec,
+    ms: &std::sync::Arc<crate::multisine::Multisine>,
+    settle: f64,
+    periods: usize,
+) -> Case {
+    Case {
+        id: format!("multisine_{}_{}", spec.plant.key(), spec.controller.key()),
+        algorithm: LoopDelay::GaussSeidel,
+        stop: settle + periods as f64 * ms.period,
+        controller: vec![q_mode(spec.controller)],
+        plant: spec.plant.params(),
+        theta_ref: Stimulus::Constant(0.0),
+        tau_ext: Stimulus::Multisine(ms.clone()),
+        record: vec!["plant.theta", "controller.saturated"],
+    }
+}
+
+/// Measures a multisine run: the response of `theta` to `tau_ext` (evaluated at the row
+/// times: the samples the plant received) over the whole periods after `settle`.
+pub fn measure_multisine(
+    spec: &MultisineSpec,
+    case: &Case,
+    ms: &crate::multisine::Multisine,
+    settle: f64,
+    periods: usize,
+    run: &dyn Recorded,
+) -> Result<MultisineRun, PaperError> {
+    finished(run, case)?;
+    let time = run.time();
+    let theta = column(run, &case.id, "plant.theta")?;
+    let u = case.tau_ext.values(time);
+    let estimate = crate::multisine::estimate(ms, time, theta, &u, settle, STEP, periods).map_err(
+        |message| PaperError::Fit {
+            case: case.id.clone(),
+            signal: "plant.theta".into(),
+            message,
+        },
+    )?;
+    Ok(MultisineRun {
+        spec: spec.clone(),
+        estimate,
+        saturated_at: any_saturated(run, case)?,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -628,6 +790,7 @@ mod tests {
             controller: Controller::Fsic,
             algorithm: LoopDelay::GaussSeidel,
             j_ratio: 1.0,
+            b_ratio: 1.0,
             role: StabilityRole::Map,
             expected_stable,
         }
@@ -763,6 +926,14 @@ mod tests {
         let case = stability_case(&c, &s);
         assert_eq!(case.id, "stability_gauss-seidel_fsic_lower0p9_j0p04626");
         assert!(case.plant.contains(&("theta0", Param::Real(0.01))));
+        let s = StabilitySpec {
+            b_ratio: 0.25,
+            j_ratio: 0.02,
+            ..spec(true)
+        };
+        let case = stability_case(&c, &s);
+        assert_eq!(case.id, "stability_gauss-seidel_fsic_map_j0p02_b0p25");
+        assert!(case.plant.contains(&("B", Param::Real(0.25 * 0.0625))));
     }
 
     #[test]

@@ -12,6 +12,10 @@
 //! - [`fit`]: least-squares sine fits of the recorded signals (from `harness::metrics`);
 //! - [`experiments`]: the compliance, tracking and stability experiments as cases, and what
 //!   is measured from each run (including the stability criterion);
+//! - [`multisine`]: the odd multisine of the frequency-response identification and the
+//!   estimate of a response from one run with it;
+//! - [`findings`]: the findings the report states, as typed values, and the rules and checks
+//!   that compute them;
 //! - [`pipeline`]: runs all of it and collects [`Results`];
 //! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures.
 //!
@@ -24,7 +28,9 @@ pub mod cases;
 pub mod cosim;
 pub mod error;
 pub mod experiments;
+pub mod findings;
 pub use harness::metrics::fit;
+pub mod multisine;
 pub mod pipeline;
 pub mod plots;
 pub mod report;

@@ -49,7 +49,16 @@ fn main() -> ExitCode {
                 cli.out.display(),
                 start.elapsed().as_secs_f64()
             );
-            ExitCode::SUCCESS
+            let failed = paper::findings::failed(&results.checks);
+            if failed.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("paper: {} check(s) failed:", failed.len());
+                for name in failed {
+                    eprintln!("  - {name}");
+                }
+                ExitCode::FAILURE
+            }
         }
         Err(e) => {
             eprintln!("paper: error: {e}");

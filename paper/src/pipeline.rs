@@ -13,15 +13,20 @@ use std::time::{Duration, Instant};
 use fsic::analysis::{self, AnalysisError, Criterion, LoopDelay, StabilityRange};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use std::sync::Arc;
+
 use crate::analytic::{self, Bode, HinfRow, Pair, StabilityRanges, TrackingAnalytic};
-use crate::cases::{log_space, Config, Controller, Fmus, PlantDefaults};
+use crate::cases::{log_space, Config, Controller, ControllerDefaults, Fmus, PlantDefaults};
 use crate::cosim::{run_case, run_parallel, Case, RunDirs};
 use crate::error::PaperError;
 use crate::experiments::{
-    compliance_case, judge_stability, measure_compliance, measure_tracking, stability_case,
-    tracking_case, ComplianceRun, ComplianceSpec, PlantKind, StabilityRole, StabilityRun,
-    StabilitySpec, TrackingRun, TrackingSpec,
+    compliance_case, judge_stability, measure_compliance, measure_multisine, measure_tracking,
+    multisine_case, stability_case, tracking_case, ComplianceRun, ComplianceSpec, MultisineRun,
+    MultisineSpec, PlantKind, StabilityRole, StabilityRun, StabilitySpec, TrackingRun,
+    TrackingSpec, Verdict,
 };
+use crate::findings::{self, Attribution, Check, FeedforwardEffect, MapOutcome};
+use crate::multisine::Multisine;
 use harness::runtime::FmuCache;
 
 /// Frequencies of the Bode plots, Hz.
@@ -95,6 +100,9 @@ pub struct StabilityRow {
     pub lower_mode: Option<(f64, f64)>,
     /// The critical mode at the upper boundary.
     pub upper_mode: Option<(f64, f64)>,
+    /// Steps per e-fold of the critical mode at 0.9x and 1.1x of the upper boundary,
+    /// `1/|ln |z||`.
+    pub upper_efold_steps: Option<(f64, f64)>,
 }
 
 /// Table 4, one row.
@@ -135,6 +143,100 @@ pub struct MapPanel {
     pub lines: Vec<MapLine>,
 }
 
+/// A co-simulated point of the stability map, against the sampled-loop analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPoint {
+    /// The run.
+    pub run: StabilityRun,
+    /// `|J/J_boundary - 1|` to the nearest boundary of the sampled loop under the run's
+    /// master at the run's `B` (`None`: the analysis finds none).
+    pub boundary_distance: Option<f64>,
+    /// The comparison.
+    pub outcome: MapOutcome,
+}
+
+/// One controller on one plant under the multisine, with the analysis at its lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineRow {
+    /// The run.
+    pub run: MultisineRun,
+    /// The compliance `|Y/D|` at each line, continuous and sampled.
+    pub analytic: Vec<Pair>,
+}
+
+impl MultisineRow {
+    /// `(largest |mag/sampled - 1|, largest |phase - sampled| in degrees)` over the lines.
+    pub fn worst_vs_sampled(&self) -> (f64, f64) {
+        self.run.estimate.lines.iter().zip(&self.analytic).fold(
+            (0.0f64, 0.0f64),
+            |(m, p), (l, a)| {
+                (
+                    m.max((l.mag / a.discrete.mag - 1.0).abs()),
+                    p.max(crate::fit::wrap_deg(l.phase_deg - a.discrete.phase_deg).abs()),
+                )
+            },
+        )
+    }
+}
+
+/// The frequency-response identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultisineResults {
+    /// The multisine.
+    pub design: Multisine,
+    /// Its crest factor as the plant receives it (the 1 kHz samples of one period).
+    pub crest_sampled: f64,
+    /// The slowest closed-loop time constant of each controller on the nominal rigid plant
+    /// (sampled loop, Gauss-Seidel), s.
+    pub slowest: Vec<(Controller, f64)>,
+    /// Settling time before the fit, s.
+    pub settle: f64,
+    /// Whole periods fitted.
+    pub periods: usize,
+    /// One row per controller and plant.
+    pub rows: Vec<MultisineRow>,
+}
+
+/// The attribution of one two-inertia compliance value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttributionRow {
+    /// Controller.
+    pub controller: Controller,
+    /// Hz.
+    pub freq: f64,
+    /// The verdict and its numbers.
+    pub attribution: Attribution,
+}
+
+/// The stuck fraction of one two-inertia compliance run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StickRow {
+    /// Controller.
+    pub controller: Controller,
+    /// Hz.
+    pub freq: f64,
+    /// Fraction of the fit window with the link stuck.
+    pub stuck_fraction: f64,
+}
+
+impl StickRow {
+    /// Stick-slip holds ([`findings::STICK_THRESHOLD`]).
+    pub fn sticks(&self) -> bool {
+        findings::sticks(self.stuck_fraction)
+    }
+}
+
+/// The findings the report states, computed from the runs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Findings {
+    /// Friction or backlash, per two-inertia compliance value with all three variants run.
+    pub attribution: Vec<AttributionRow>,
+    /// Stick-slip, per two-inertia compliance run.
+    pub stick_slip: Vec<StickRow>,
+    /// The feedforward's effect at each tracking inertia.
+    pub feedforward: Vec<FeedforwardEffect>,
+}
+
 /// Wall-clock times of the phases.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Timings {
@@ -162,7 +264,7 @@ pub struct Results {
     /// Table 3.
     pub stability: Vec<StabilityRow>,
     /// The co-simulated map points (besides the confirmations).
-    pub map_runs: Vec<StabilityRun>,
+    pub map_runs: Vec<MapPoint>,
     /// The analytic map.
     pub map: Vec<MapPanel>,
     /// Table 4.
@@ -178,6 +280,14 @@ pub struct Results {
     /// The two-inertia plant's friction and backlash, from its model description (when the
     /// two-inertia plant was run).
     pub plant_defaults: Option<PlantDefaults>,
+    /// The controller's parameters, from the controller FMU's model description.
+    pub controller_defaults: ControllerDefaults,
+    /// The frequency-response identification, if run.
+    pub multisine: Option<MultisineResults>,
+    /// The findings.
+    pub findings: Findings,
+    /// The checks; the job fails when one fails.
+    pub checks: Vec<Check>,
     /// The phases' times.
     pub timings: Timings,
     /// Every file written, relative to the output directory.
@@ -301,12 +411,16 @@ enum Job {
     Compliance(ComplianceSpec, Case),
     Tracking(TrackingSpec, Case),
     Stability(StabilitySpec, Case),
+    Multisine(MultisineSpec, Case),
 }
 
 impl Job {
     fn case(&self) -> &Case {
         match self {
-            Job::Compliance(_, c) | Job::Tracking(_, c) | Job::Stability(_, c) => c,
+            Job::Compliance(_, c)
+            | Job::Tracking(_, c)
+            | Job::Stability(_, c)
+            | Job::Multisine(_, c) => c,
         }
     }
 
@@ -317,6 +431,7 @@ impl Job {
         let steps = self.case().stop / crate::cosim::STEP;
         match self {
             Job::Compliance(s, _) if s.plant != PlantKind::Rigid => 10.0 * steps,
+            Job::Multisine(s, _) if s.plant != PlantKind::Rigid => 10.0 * steps,
             _ => steps,
         }
     }
@@ -326,6 +441,7 @@ enum Done {
     Compliance(Box<ComplianceRun>),
     Tracking(Box<TrackingRun>),
     Stability(StabilityRun),
+    Multisine(Box<MultisineRun>),
 }
 
 fn stability_specs(
@@ -333,6 +449,9 @@ fn stability_specs(
     ranges: &[(Controller, StabilityRanges)],
 ) -> Result<Vec<StabilitySpec>, PaperError> {
     let mut specs = Vec::new();
+    if !config.stability_runs {
+        return Ok(specs);
+    }
     for &(c, r) in ranges {
         for &alg in &config.stability_algorithms {
             let range = r.discrete(alg);
@@ -344,6 +463,7 @@ fn stability_specs(
                         controller: c,
                         algorithm: alg,
                         j_ratio,
+                        b_ratio: 1.0,
                         role: StabilityRole::Boundary {
                             upper,
                             bound,
@@ -353,14 +473,17 @@ fn stability_specs(
                     });
                 }
             }
-            for &j_ratio in &config.map.cosim_ratios {
-                specs.push(StabilitySpec {
-                    controller: c,
-                    algorithm: alg,
-                    j_ratio,
-                    role: StabilityRole::Map,
-                    expected_stable: analytic::discrete_stable(c, j_ratio, 1.0, alg)?,
-                });
+            for &b_ratio in &config.map.cosim_b_ratios {
+                for &j_ratio in &config.map.cosim_ratios {
+                    specs.push(StabilitySpec {
+                        controller: c,
+                        algorithm: alg,
+                        j_ratio,
+                        b_ratio,
+                        role: StabilityRole::Map,
+                        expected_stable: analytic::discrete_stable(c, j_ratio, b_ratio, alg)?,
+                    });
+                }
             }
         }
     }
@@ -412,6 +535,13 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         .iter()
         .map(|&c| Ok((c, analytic::stability_ranges(c, c.params(true).bn)?)))
         .collect::<Result<_, PaperError>>()?;
+    let multisine_plan = multisine_plan(config)?;
+    let controller_defaults = ControllerDefaults::read(&fmus.controller)?;
+    let plant_defaults = if config.nonlinear {
+        Some(PlantDefaults::read(&fmus.plant)?)
+    } else {
+        None
+    };
     let analysis_time = t0.elapsed();
 
     // --- co-simulation ---
@@ -454,6 +584,15 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         let case = stability_case(config, &spec);
         jobs.push(Job::Stability(spec, case));
     }
+    if let Some(plan) = &multisine_plan {
+        for &plant in &plan.plants {
+            for &controller in &config.compliance_controllers {
+                let spec = MultisineSpec { controller, plant };
+                let case = multisine_case(&spec, &plan.design, plan.settle, plan.periods);
+                jobs.push(Job::Multisine(spec, case));
+            }
+        }
+    }
     // Longest first, so that the workers finish together.
     jobs.sort_by(|a, b| b.cost().total_cmp(&a.cost()));
     let simulated: f64 = jobs.iter().map(|j| j.case().stop).sum();
@@ -465,8 +604,25 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         |job| -> Result<Done, PaperError> {
             let outcome = run_case(job.case(), &fmus, &cache, &dirs)?;
             Ok(match job {
-                Job::Compliance(spec, case) => {
-                    Done::Compliance(Box::new(measure_compliance(config, spec, case, &outcome)?))
+                Job::Compliance(spec, case) => Done::Compliance(Box::new(measure_compliance(
+                    config,
+                    spec,
+                    case,
+                    &outcome,
+                    plant_defaults.as_ref(),
+                )?)),
+                Job::Multisine(spec, case) => {
+                    let plan = multisine_plan.as_ref().ok_or_else(|| {
+                        PaperError::Config("a multisine run without a multisine".into())
+                    })?;
+                    Done::Multisine(Box::new(measure_multisine(
+                        spec,
+                        case,
+                        &plan.design,
+                        plan.settle,
+                        plan.periods,
+                        &outcome,
+                    )?))
                 }
                 Job::Tracking(spec, case) => {
                     Done::Tracking(Box::new(measure_tracking(config, spec, case, &outcome)?))
@@ -481,11 +637,13 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     let mut compliance_runs = Vec::new();
     let mut tracking_runs = Vec::new();
     let mut stability_runs = Vec::new();
+    let mut multisine_runs = Vec::new();
     for d in done {
         match d? {
             Done::Compliance(r) => compliance_runs.push(*r),
             Done::Tracking(r) => tracking_runs.push(*r),
             Done::Stability(r) => stability_runs.push(r),
+            Done::Multisine(r) => multisine_runs.push(*r),
         }
     }
     let cosim_time = t1.elapsed();
@@ -561,6 +719,15 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
                 runs: rs,
                 lower_mode: mode(d.lower)?,
                 upper_mode: mode(d.upper)?,
+                upper_efold_steps: match d.upper {
+                    Some(u) => {
+                        let steps = |j: f64| {
+                            analytic::critical_mode(c, j, alg).map(|m| 1.0 / m.0.ln().abs())
+                        };
+                        Some((steps(0.9 * u)?, steps(1.1 * u)?))
+                    }
+                    None => None,
+                },
             });
         }
     }
@@ -571,8 +738,17 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     map_runs.sort_by(|a, b| {
         (a.spec.controller, a.spec.algorithm == LoopDelay::Jacobi)
             .cmp(&(b.spec.controller, b.spec.algorithm == LoopDelay::Jacobi))
+            .then(a.spec.b_ratio.total_cmp(&b.spec.b_ratio))
             .then(a.spec.j_ratio.total_cmp(&b.spec.j_ratio))
     });
+    let map_runs = map_runs
+        .into_iter()
+        .map(map_point)
+        .collect::<Result<Vec<_>, PaperError>>()?;
+    let multisine = match multisine_plan {
+        Some(plan) => Some(multisine_results(config, plan, multisine_runs)?),
+        None => None,
+    };
 
     let mut results = Results {
         compliance,
@@ -585,11 +761,11 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         sensitivities,
         complementary,
         compliance_curves,
-        plant_defaults: if config.nonlinear {
-            Some(PlantDefaults::read(&fmus.plant)?)
-        } else {
-            None
-        },
+        plant_defaults,
+        controller_defaults,
+        multisine,
+        findings: Findings::default(),
+        checks: Vec::new(),
         timings: Timings {
             analysis: analysis_time,
             cosim: cosim_time,
@@ -600,6 +776,8 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         },
         files: Vec::new(),
     };
+    results.findings = compute_findings(&results);
+    results.checks = checks(config, &results);
     let mut files = crate::report::write_tables(config, &results, out)?;
     if config.plots {
         files.extend(crate::plots::write_all(config, &results, out)?);
@@ -608,4 +786,369 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     files.push(crate::report::write_report(config, &results, &files, out)?);
     results.files = files;
     Ok(results)
+}
+
+/// What the multisine runs need: the design, the settling time and the plants.
+struct MultisinePlan {
+    design: Arc<Multisine>,
+    slowest: Vec<(Controller, f64)>,
+    settle: f64,
+    periods: usize,
+    plants: Vec<PlantKind>,
+}
+
+/// The slowest closed-loop time constant of `c` on the nominal rigid plant, s: `-Ts/ln|z|`
+/// of the sampled loop's mode of largest modulus (Gauss-Seidel).
+pub fn slowest_time_constant(c: Controller) -> Result<f64, PaperError> {
+    let p = c.params(true);
+    let plant = fsic::analysis::Plant::nominal(&p);
+    let dl = fsic::analysis::DiscreteLoop::new(&p, plant, LoopDelay::GaussSeidel)
+        .map_err(|e| PaperError::analysis(format!("{} sampled loop", c.label()), e))?;
+    let z = dl
+        .state_space()
+        .a
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0f64, f64::max);
+    if z.is_nan() || z >= 1.0 {
+        return Err(PaperError::Config(format!(
+            "the nominal loop of {} has a mode of modulus {z}: it does not settle",
+            c.label()
+        )));
+    }
+    Ok(-p.ts / z.ln())
+}
+
+fn multisine_plan(config: &Config) -> Result<Option<MultisinePlan>, PaperError> {
+    let Some(m) = &config.multisine else {
+        return Ok(None);
+    };
+    // The RMS is that of the compliance experiment's sine.
+    let spec = crate::multisine::MultisineSpec {
+        sine_amplitude: config.compliance_amplitude,
+        ..m.spec.clone()
+    };
+    let design = crate::multisine::design(&spec);
+    let slowest = config
+        .compliance_controllers
+        .iter()
+        .map(|&c| Ok((c, slowest_time_constant(c)?)))
+        .collect::<Result<Vec<_>, PaperError>>()?;
+    let tau = slowest.iter().map(|x| x.1).fold(0.0f64, f64::max);
+    // Whole seconds, so that the fit starts on the grid and the periods stay aligned.
+    let settle = (m.settle_time_constants * tau).ceil().max(1.0);
+    let mut plants = vec![PlantKind::Rigid];
+    if m.two_inertia && config.nonlinear {
+        plants.push(PlantKind::TwoInertia);
+    }
+    Ok(Some(MultisinePlan {
+        design: Arc::new(design),
+        slowest,
+        settle,
+        periods: m.periods,
+        plants,
+    }))
+}
+
+fn multisine_results(
+    config: &Config,
+    plan: MultisinePlan,
+    runs: Vec<MultisineRun>,
+) -> Result<MultisineResults, PaperError> {
+    let mut rows = Vec::new();
+    for &plant in &plan.plants {
+        for &c in &config.compliance_controllers {
+            let Some(run) = runs
+                .iter()
+                .find(|r| r.spec.controller == c && r.spec.plant == plant)
+                .cloned()
+            else {
+                return Err(PaperError::Config(format!(
+                    "no multisine run of {} on the {} plant",
+                    c.label(),
+                    plant.label()
+                )));
+            };
+            let analytic = run
+                .estimate
+                .lines
+                .iter()
+                .map(|l| analytic::compliance(c, l.freq))
+                .collect::<Result<Vec<_>, PaperError>>()?;
+            rows.push(MultisineRow { run, analytic });
+        }
+    }
+    Ok(MultisineResults {
+        crest_sampled: plan.design.crest_sampled(crate::cosim::STEP),
+        design: Arc::unwrap_or_clone(plan.design),
+        slowest: plan.slowest,
+        settle: plan.settle,
+        periods: plan.periods,
+        rows,
+    })
+}
+
+/// Places a map run against the boundaries of the sampled loop at its `B`.
+fn map_point(run: StabilityRun) -> Result<MapPoint, PaperError> {
+    let s = &run.spec;
+    let range = range_or_none(s.controller, s.b_ratio, Criterion::Discrete(s.algorithm))?;
+    let boundary_distance = range.and_then(|r| {
+        [r.lower, r.upper]
+            .into_iter()
+            .flatten()
+            .map(|b| (s.j_ratio / b - 1.0).abs())
+            .min_by(f64::total_cmp)
+    });
+    let decided = match run.verdict {
+        Verdict::Stable => Some(true),
+        Verdict::Unstable => Some(false),
+        Verdict::Undecided => None,
+    };
+    let outcome = findings::map_outcome(decided, s.expected_stable, boundary_distance);
+    Ok(MapPoint {
+        run,
+        boundary_distance,
+        outcome,
+    })
+}
+
+/// The findings of the runs in `results`.
+pub fn compute_findings(results: &Results) -> Findings {
+    let mut attribution = Vec::new();
+    let mut stick_slip = Vec::new();
+    for r in &results.compliance {
+        let Some(n) = &r.nonlinear else { continue };
+        if let Some(b) = &n.belt {
+            stick_slip.push(StickRow {
+                controller: r.controller,
+                freq: r.freq,
+                stuck_fraction: b.stuck_fraction,
+            });
+        }
+        let find = |k: PlantKind| {
+            r.attribution
+                .iter()
+                .find(|a| a.spec.plant == k)
+                .map(|a| a.compliance)
+        };
+        if let (Some(nf), Some(nb), Some(nfb)) = (
+            find(PlantKind::NoFriction),
+            find(PlantKind::NoBacklash),
+            find(PlantKind::NoFrictionNoBacklash),
+        ) {
+            attribution.push(AttributionRow {
+                controller: r.controller,
+                freq: r.freq,
+                attribution: findings::attribute(
+                    n.compliance,
+                    nf,
+                    nb,
+                    nfb,
+                    findings::ATTRIBUTION_THRESHOLD,
+                ),
+            });
+        }
+    }
+    let mut ratios: Vec<f64> = results
+        .tracking
+        .iter()
+        .map(|r| r.run.spec.j_ratio)
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios.dedup();
+    let feedforward = ratios
+        .into_iter()
+        .filter_map(|j_ratio| {
+            let mut points: Vec<(f64, f64, f64)> = results
+                .tracking
+                .iter()
+                .filter(|r| r.run.spec.j_ratio == j_ratio && r.run.spec.feedforward)
+                .filter_map(|ff| {
+                    results
+                        .tracking
+                        .iter()
+                        .find(|n| {
+                            n.run.spec.j_ratio == j_ratio
+                                && !n.run.spec.feedforward
+                                && n.run.spec.freq == ff.run.spec.freq
+                        })
+                        .map(|n| (ff.run.spec.freq, ff.run.rms_error, n.run.rms_error))
+                })
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (!points.is_empty()).then_some(FeedforwardEffect { j_ratio, points })
+        })
+        .collect();
+    Findings {
+        attribution,
+        stick_slip,
+        feedforward,
+    }
+}
+
+/// The relative tolerance of the rigid-plant compliance against the sampled-loop analysis.
+pub const SAMPLED_TOLERANCE: f64 = 1e-5;
+
+/// The checks of the job, by name.
+pub fn checks(config: &Config, results: &Results) -> Vec<Check> {
+    use crate::report::{sig, COMPLIANCE_TOLERANCE};
+    let mut out = Vec::new();
+    let mismatches = results.controller_defaults.mismatches();
+    out.push(Check::new(
+        "controller FMU parameters are the analysis's",
+        mismatches.is_empty(),
+        if mismatches.is_empty() {
+            "every start value equals the analysis's parameter".to_string()
+        } else {
+            mismatches
+                .iter()
+                .map(|(n, f, a)| format!("{n}: FMU {f}, analysis {a}"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        },
+    ));
+    let worst = |f: &dyn Fn(&ComplianceRow) -> f64| {
+        results
+            .compliance
+            .iter()
+            .map(|r| (f(r).abs(), r))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    if let Some((w, r)) = worst(&|r| r.rel_diff_continuous()) {
+        out.push(Check::new(
+            "rigid-plant compliance within 2 % of the continuous analysis",
+            w <= COMPLIANCE_TOLERANCE,
+            format!(
+                "largest |difference| {:.3} % ({} at {} Hz), limit {} %",
+                100.0 * w,
+                r.controller.label(),
+                r.freq,
+                100.0 * COMPLIANCE_TOLERANCE
+            ),
+        ));
+    }
+    if let Some((w, r)) = worst(&|r| r.rel_diff_discrete()) {
+        out.push(Check::new(
+            "rigid-plant compliance within 1e-5 of the sampled analysis",
+            w <= SAMPLED_TOLERANCE,
+            format!(
+                "largest |relative difference| {w:.1e} ({} at {} Hz), limit {SAMPLED_TOLERANCE:.0e}",
+                r.controller.label(),
+                r.freq
+            ),
+        ));
+    }
+    let confirmations: Vec<&StabilityRun> = results
+        .stability
+        .iter()
+        .flat_map(|r| r.runs.iter())
+        .collect();
+    if !confirmations.is_empty() {
+        let bad: Vec<String> = confirmations
+            .iter()
+            .filter(|r| !r.agrees())
+            .map(|r| {
+                format!(
+                    "{} {} J/J_n = {}: {}",
+                    r.spec.controller.label(),
+                    crate::cases::algorithm_name(r.spec.algorithm),
+                    sig(r.spec.j_ratio, 4),
+                    r.verdict.word()
+                )
+            })
+            .collect();
+        out.push(Check::new(
+            "every stability confirmation agrees with the analysis",
+            bad.is_empty(),
+            format!(
+                "{} of {} agree{}",
+                confirmations.len() - bad.len(),
+                confirmations.len(),
+                if bad.is_empty() {
+                    String::new()
+                } else {
+                    format!("; not: {}", bad.join(", "))
+                }
+            ),
+        ));
+    }
+    if !results.map_runs.is_empty() {
+        let count = |o: MapOutcome| results.map_runs.iter().filter(|p| p.outcome == o).count();
+        let bad: Vec<String> = results
+            .map_runs
+            .iter()
+            .filter(|p| matches!(p.outcome, MapOutcome::Disagrees | MapOutcome::UndecidedFar))
+            .map(|p| {
+                format!(
+                    "{} {} J/J_n = {}, B/B_n = {}: {}",
+                    p.run.spec.controller.label(),
+                    crate::cases::algorithm_name(p.run.spec.algorithm),
+                    sig(p.run.spec.j_ratio, 3),
+                    sig(p.run.spec.b_ratio, 3),
+                    p.run.verdict.word()
+                )
+            })
+            .collect();
+        out.push(Check::new(
+            "every decided point of the stability map agrees with the analysis",
+            bad.is_empty(),
+            format!(
+                "{} agree, {} disagree, {} undecided within {} % of a boundary, {} undecided \
+                 farther{}",
+                count(MapOutcome::Agrees),
+                count(MapOutcome::Disagrees),
+                count(MapOutcome::UndecidedNearBoundary),
+                100.0 * findings::MAP_MARGIN,
+                count(MapOutcome::UndecidedFar),
+                if bad.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {}", bad.join(", "))
+                }
+            ),
+        ));
+    }
+    if let (Some(m), Some(mc)) = (&results.multisine, &config.multisine) {
+        let target = mc.spec.crest_target;
+        out.push(Check::new(
+            "multisine crest factor at most its target",
+            m.crest_sampled <= target,
+            format!(
+                "{} as the plant receives it (Schroeder phases: {}), target {target}",
+                sig(m.crest_sampled, 3),
+                sig(m.design.crest_schroeder, 3)
+            ),
+        ));
+        let (tol_mag, tol_phase) = mc.tolerance;
+        for row in m
+            .rows
+            .iter()
+            .filter(|r| r.run.spec.plant == PlantKind::Rigid)
+        {
+            let (dm, dp) = row.worst_vs_sampled();
+            out.push(Check::new(
+                format!(
+                    "multisine identification of {} on the rigid plant",
+                    row.run.spec.controller.label()
+                ),
+                dm <= tol_mag && dp <= tol_phase && row.run.saturated_at.is_none(),
+                format!(
+                    "largest differences from the sampled analysis over {} lines: {:.1e} in \
+                     magnitude (limit {}), {:.1e} degrees in phase (limit {}){}",
+                    row.run.estimate.lines.len(),
+                    dm,
+                    tol_mag,
+                    dp,
+                    tol_phase,
+                    if row.run.saturated_at.is_some() {
+                        "; the command saturated"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+    }
+    out
 }

@@ -587,7 +587,7 @@ const MAP_CRITERIA: [(&str, RGBColor, bool, Pick, Pick); 3] = [
     ),
 ];
 
-/// Gauss-Seidel verdicts are drawn just above the line `B = B_n`, Jacobi just below.
+/// Gauss-Seidel verdicts are drawn just above the point's `B`, Jacobi just below.
 const MAP_OFFSET: f64 = 1.07;
 
 fn verdict_marker<DB: DrawingBackend>(
@@ -676,7 +676,7 @@ fn map_panel(
             .draw_series(
                 runs.iter()
                     .filter(|r| r.spec.algorithm == alg)
-                    .map(|r| verdict_marker((r.spec.j_ratio, y), r.verdict, c)),
+                    .map(|r| verdict_marker((r.spec.j_ratio, r.spec.b_ratio * y), r.verdict, c)),
             )
             .map_err(s)?;
     }
@@ -725,7 +725,7 @@ fn map_legend(area: &Area<'_>) -> Result<(), String> {
     let mut x = 20;
     for (name, c) in [
         (
-            "co-simulated at B = B_n, Gauss-Seidel (drawn above the line):",
+            "co-simulated, Gauss-Seidel (drawn just above its B):",
             BLACK,
         ),
         ("Jacobi (below):", VIOLET),
@@ -772,12 +772,126 @@ fn stability_map(config: &Config, results: &Results, path: &Path) -> Result<(), 
                 .stability
                 .iter()
                 .flat_map(|r| r.runs.iter())
-                .chain(results.map_runs.iter())
+                .chain(results.map_runs.iter().map(|p| &p.run))
                 .filter(|r| r.spec.controller == panel.controller)
                 .collect();
             map_panel(area, panel, &runs, config)?;
         }
         map_legend(&legend_area)
+    })
+}
+
+/// The two-inertia plant's best linear approximation from the multisine, its single-sine
+/// compliance, and the analytic curves, one panel per controller.
+fn multisine_figure(
+    config: &Config,
+    results: &Results,
+    m: &crate::pipeline::MultisineResults,
+    path: &Path,
+) -> Result<(), PaperError> {
+    let controllers: Vec<Controller> = config.compliance_controllers.clone();
+    let cols = 2usize;
+    let rows_n = controllers.len().div_ceil(cols).max(1);
+    svg(path, (1100, 420 * rows_n as u32 + 40), |root| {
+        let root = root
+            .titled(
+                "Two-inertia plant: multisine BLA (circles), single sines (triangles), analytic |Y/D| (lines)",
+                ("sans-serif", 18),
+            )
+            .map_err(s)?;
+        let areas = root.split_evenly((rows_n, cols));
+        for (&c, area) in controllers.iter().zip(&areas) {
+            let bla: Vec<(f64, f64)> = m
+                .rows
+                .iter()
+                .filter(|r| r.run.spec.controller == c && r.run.spec.plant == PlantKind::TwoInertia)
+                .flat_map(|r| r.run.estimate.lines.iter().map(|l| (l.freq, l.mag)))
+                .collect();
+            let sampled: Vec<(f64, f64)> = m
+                .rows
+                .iter()
+                .filter(|r| r.run.spec.controller == c && r.run.spec.plant == PlantKind::TwoInertia)
+                .flat_map(|r| {
+                    r.run
+                        .estimate
+                        .lines
+                        .iter()
+                        .zip(&r.analytic)
+                        .map(|(l, a)| (l.freq, a.discrete.mag))
+                })
+                .collect();
+            let continuous: Vec<(f64, f64)> = config
+                .compliance_controllers
+                .iter()
+                .zip(&results.compliance_curves)
+                .filter(|(k, _)| **k == c)
+                .flat_map(|(_, b)| {
+                    b.freq
+                        .iter()
+                        .zip(&b.mag)
+                        .filter(|(f, _)| **f >= 0.03 && **f <= 15.0)
+                        .map(|(f, v)| (*f, *v))
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let single: Vec<(f64, f64)> = results
+                .compliance
+                .iter()
+                .filter(|r| r.controller == c)
+                .filter_map(|r| r.nonlinear.as_ref().map(|n| (r.freq, n.compliance)))
+                .collect();
+            let all: Vec<f64> = bla
+                .iter()
+                .chain(&continuous)
+                .chain(&single)
+                .map(|p| p.1)
+                .filter(|v| *v > 0.0 && v.is_finite())
+                .collect();
+            let lo = all.iter().copied().fold(f64::INFINITY, f64::min) * 0.7;
+            let hi = all.iter().copied().fold(0.0, f64::max) * 1.4;
+            let mut chart = ChartBuilder::on(area)
+                .caption(c.label(), ("sans-serif", 16))
+                .margin(10)
+                .margin_right(25)
+                .x_label_area_size(40)
+                .y_label_area_size(65)
+                .build_cartesian_2d((0.03..15.0).log_scale(), (lo..hi).log_scale())
+                .map_err(s)?;
+            chart
+                .configure_mesh()
+                .x_desc("frequency [Hz]")
+                .y_desc("|theta/tau_ext| [rad/(N m)]")
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(s)?;
+            let lines = vec![
+                Line::new("analytic, continuous", GREY, continuous),
+                Line::new("analytic, sampled (at the lines)", colour(c), sampled).dashed(),
+            ];
+            draw_lines(&mut chart, &lines)?;
+            let col = colour(c);
+            chart
+                .draw_series(
+                    bla.iter()
+                        .map(|&p| Circle::new(p, 4, ShapeStyle::from(&col).filled())),
+                )
+                .map_err(s)?
+                .label("multisine BLA")
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&col).filled()));
+            chart
+                .draw_series(
+                    single.iter().map(|&p| {
+                        TriangleMarker::new(p, 7, ShapeStyle::from(&BLACK).stroke_width(2))
+                    }),
+                )
+                .map_err(s)?
+                .label("single sine")
+                .legend(|(x, y)| {
+                    TriangleMarker::new((x + 10, y), 7, ShapeStyle::from(&BLACK).stroke_width(2))
+                });
+            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+        }
+        Ok(())
     })
 }
 
@@ -814,5 +928,13 @@ pub fn write_all(
     fig10(config, results, &file("fig10_tracking_time.svg"), false)?;
     fig10(config, results, &file("fig10_tracking_error.svg"), true)?;
     stability_map(config, results, &file("stability_map.svg"))?;
+    if let Some(m) = &results.multisine {
+        if m.rows
+            .iter()
+            .any(|r| r.run.spec.plant == PlantKind::TwoInertia)
+        {
+            multisine_figure(config, results, m, &file("multisine_two_inertia.svg"))?;
+        }
+    }
     Ok(files)
 }

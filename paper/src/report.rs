@@ -16,6 +16,7 @@ use crate::cosim::STEP;
 use crate::error::PaperError;
 use crate::experiments::{window, StabilityRole, StabilityRun, Verdict};
 use crate::experiments::{ComplianceRun, PlantKind};
+use crate::findings::{self, Cause, MapOutcome};
 use crate::pipeline::{ComplianceRow, Results};
 
 /// The tolerance of the linear compliance: co-simulated within 2 % of the analytic value.
@@ -344,9 +345,73 @@ pub fn write_tables(
     }
     w.finish()?;
 
-    let mut w = Csv::create(out, &name("stability_map_runs.csv"), &STABILITY_RUN_HEADER)?;
-    for r in &results.map_runs {
-        w.row(stability_run_cells(r))?;
+    let mut header = STABILITY_RUN_HEADER.to_vec();
+    header.extend(["b_ratio", "boundary_distance", "outcome"]);
+    let mut w = Csv::create(out, &name("stability_map_runs.csv"), &header)?;
+    for p in &results.map_runs {
+        let mut cells = stability_run_cells(&p.run);
+        cells.push(p.run.spec.b_ratio.to_string());
+        cells.push(opt(p.boundary_distance));
+        cells.push(outcome_word(p.outcome).to_string());
+        w.row(cells)?;
+    }
+    w.finish()?;
+
+    if let Some(m) = &results.multisine {
+        let mut w = Csv::create(
+            out,
+            &name("multisine_lines.csv"),
+            &[
+                "plant",
+                "controller",
+                "freq_hz",
+                "cosim_mag",
+                "cosim_phase_deg",
+                "analytic_continuous_mag",
+                "analytic_continuous_phase_deg",
+                "analytic_discrete_mag",
+                "analytic_discrete_phase_deg",
+                "rel_diff_mag_vs_discrete",
+                "diff_phase_vs_discrete_deg",
+            ],
+        )?;
+        for row in &m.rows {
+            for (l, a) in row.run.estimate.lines.iter().zip(&row.analytic) {
+                w.row([
+                    row.run.spec.plant.key().to_string(),
+                    row.run.spec.controller.key().to_string(),
+                    l.freq.to_string(),
+                    l.mag.to_string(),
+                    l.phase_deg.to_string(),
+                    a.continuous.mag.to_string(),
+                    a.continuous.phase_deg.to_string(),
+                    a.discrete.mag.to_string(),
+                    a.discrete.phase_deg.to_string(),
+                    (l.mag / a.discrete.mag - 1.0).to_string(),
+                    crate::fit::wrap_deg(l.phase_deg - a.discrete.phase_deg).to_string(),
+                ])?;
+            }
+        }
+        w.finish()?;
+        let mut w = Csv::create(
+            out,
+            &name("multisine_design.csv"),
+            &["harmonic_k", "freq_hz", "amplitude", "phase_rad"],
+        )?;
+        for (k, phi) in m.design.harmonics.iter().zip(&m.design.phases) {
+            w.row([
+                k.to_string(),
+                (*k as f64 / m.design.period).to_string(),
+                m.design.amplitude.to_string(),
+                phi.to_string(),
+            ])?;
+        }
+        w.finish()?;
+    }
+
+    let mut w = Csv::create(out, &name("checks.csv"), &["check", "passed", "detail"])?;
+    for c in &results.checks {
+        w.row([c.name.clone(), c.passed.to_string(), c.detail.clone()])?;
     }
     w.finish()?;
 
@@ -576,42 +641,6 @@ fn max_dev(values: impl Iterator<Item = f64>) -> f64 {
     values.map(|x| (x - 1.0).abs()).fold(0.0, f64::max)
 }
 
-/// The attribution table: two-inertia `theta` with each nonlinearity taken out, over the
-/// rigid plant's.
-fn attribution_table(rows: &[ComplianceRow]) -> String {
-    let mut t = String::from(
-        "| controller | f [Hz] | rigid | two-inertia | without friction | without backlash | \
-         without both | theta_link/theta - 1, two-inertia | without both |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    for r in rows {
-        let Some(n) = &r.nonlinear else { continue };
-        let find = |k: PlantKind| r.attribution.iter().find(|a| a.spec.plant == k);
-        let cell = |k: PlantKind| {
-            find(k)
-                .map(|a| sig(a.compliance, 4))
-                .unwrap_or_else(|| "-".into())
-        };
-        let gap = |a: &ComplianceRun| 100.0 * (a.compliance_link / a.compliance - 1.0);
-        let _ = writeln!(
-            t,
-            "| {} | {} | {} | {} | {} | {} | {} | {:+.1} % | {} |",
-            r.controller.label(),
-            r.freq,
-            sig(r.linear.compliance, 4),
-            sig(n.compliance, 4),
-            cell(PlantKind::NoFriction),
-            cell(PlantKind::NoBacklash),
-            cell(PlantKind::NoFrictionNoBacklash),
-            gap(n),
-            find(PlantKind::NoFrictionNoBacklash)
-                .map(|a| format!("{:+.1} %", gap(a)))
-                .unwrap_or_else(|| "-".into()),
-        );
-    }
-    t
-}
-
 /// What is left of the departure with friction and backlash both taken out.
 fn rest_text(rows: &[&ComplianceRow]) -> String {
     let rest: Vec<f64> = rows
@@ -634,7 +663,25 @@ fn rest_text(rows: &[&ComplianceRow]) -> String {
     )
 }
 
-fn departures(results: &Results) -> String {
+fn outcome_word(o: MapOutcome) -> &'static str {
+    match o {
+        MapOutcome::Agrees => "agrees",
+        MapOutcome::Disagrees => "disagrees",
+        MapOutcome::UndecidedNearBoundary => "undecided near a boundary",
+        MapOutcome::UndecidedFar => "undecided far from a boundary",
+    }
+}
+
+/// `"a, b and c"`.
+fn list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+fn departures(config: &Config, results: &Results) -> String {
     let mut t = String::new();
     let rows: Vec<&ComplianceRow> = results
         .compliance
@@ -651,187 +698,365 @@ fn departures(results: &Results) -> String {
             .map(|n| n.compliance)
             .unwrap_or(f64::NAN)
     };
-    let variant = |r: &ComplianceRow, k: PlantKind| {
-        r.attribution
-            .iter()
-            .find(|a| a.spec.plant == k)
-            .map(|a| (a.compliance, a.compliance_link))
-    };
+    let ratios: Vec<f64> = rows.iter().map(|r| full(r) / r.linear.compliance).collect();
     let _ = writeln!(
         t,
-        "The two-inertia plant (`model = 1`) is a motor and a link coupled by a belt \
-         with {} mrad of backlash and stiffness {} N m/rad, with Coulomb friction {} N m on the \
-         motor and {} N m on the link ({} times that at rest, falling off above the Stribeck \
-         velocity {} rad/s), a current loop with saturation and torque droop, and an encoder on \
-         the motor. Its total inertia and viscous damping equal the nominal `J_n`, `B_n`, so \
-         the linear analysis would predict the rigid plant's numbers. Table 1 shows it does \
-         not: the ratio of the two-inertia `theta` to the rigid one ranges from {} to {}. To \
-         find out why, the same runs were repeated with the friction taken out (`Fc_m = Fc_l = \
-         0`), with the backlash taken out (`backlash = 0`), and with both:\n",
+        "The two-inertia plant (`model = 1`, its start values read from `joint_plant.fmu`): a \
+         motor and a link coupled by a belt with {} mrad of backlash and stiffness {} N m/rad, \
+         Coulomb friction {} N m on the motor and {} N m on the link ({} times that at rest, \
+         falling off above the Stribeck velocity {} rad/s), a current loop with saturation and \
+         torque droop, and an encoder on the motor. Its total inertia and viscous damping equal \
+         the nominal `J_n`, `B_n`. Under the {} N m sine of table 1 the ratio of its `theta` to \
+         the rigid plant's ranges from {} to {}; the sine fit leaves a residual of up to {} % \
+         of the amplitude.\n",
         sig(1e3 * d.backlash, 3),
         sig(d.k_belt, 4),
         d.fc_m,
         d.fc_l,
         d.fs_ratio,
         d.v_s,
+        config.compliance_amplitude,
+        sig(ratios.iter().copied().fold(f64::INFINITY, f64::min), 3),
+        sig(ratios.iter().copied().fold(0.0, f64::max), 3),
         sig(
-            rows.iter()
-                .map(|r| full(r) / r.linear.compliance)
-                .fold(f64::INFINITY, f64::min),
-            3
-        ),
-        sig(
-            rows.iter()
-                .map(|r| full(r) / r.linear.compliance)
-                .fold(0.0, f64::max),
-            3
+            100.0
+                * rows
+                    .iter()
+                    .filter_map(|r| r.nonlinear.as_ref())
+                    .map(|n| n.theta.residual_rms / n.theta.amplitude)
+                    .fold(0.0, f64::max),
+            2
         ),
     );
-    t.push_str(&attribution_table(&results.compliance));
-    t.push('\n');
-    let dev_full = max_dev(rows.iter().map(|r| full(r) / r.linear.compliance));
-    let nofric: Vec<f64> = rows
-        .iter()
-        .filter_map(|r| variant(r, PlantKind::NoFriction).map(|v| v.0 / r.linear.compliance))
-        .collect();
-    let nobl: Vec<f64> = rows
-        .iter()
-        .filter_map(|r| variant(r, PlantKind::NoBacklash).map(|v| v.0 / full(r)))
-        .collect();
-    if !nofric.is_empty() && !nobl.is_empty() {
-        let dev_nofric = max_dev(nofric.iter().copied());
-        let dev_nobl = max_dev(nobl.iter().copied());
-        let verdict = if dev_nofric < 0.2 * dev_full && dev_nobl < 0.2 * dev_full {
-            "Friction is what moves `theta` away from the linear analysis."
-        } else if dev_nofric < dev_full {
-            "Friction accounts for most of the departure of `theta`; the rest comes from the \
-             other nonlinearities."
+
+    // Attribution.
+    let f = &results.findings;
+    if !f.attribution.is_empty() {
+        let thr = 100.0 * findings::ATTRIBUTION_THRESHOLD;
+        let _ = writeln!(
+            t,
+            "### Friction or backlash\n\nEach two-inertia run was repeated with the friction \
+             taken out (`Fc_m = Fc_l = 0`: compliance `C_nf`), with the backlash taken out \
+             (`backlash = 0`: `C_nb`), and with both (`C_nfb`). With `C` the full plant's \
+             compliance, `e_f = |C - C_nf|/C`, `e_b = |C - C_nb|/C`, `e_fb = |C - C_nfb|/C`; a \
+             nonlinearity matters where its `e` exceeds {thr} %. The verdict is friction (only \
+             `e_f` exceeds it), backlash (only `e_b`), both, an interaction (neither alone, but \
+             `e_fb` does), or neither.\n"
+        );
+        t.push_str(
+            "| controller | f [Hz] | rigid | C | C_nf | C_nb | C_nfb | e_f | e_b | e_fb | verdict |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        );
+        for a in &f.attribution {
+            let Some(r) = rows
+                .iter()
+                .find(|r| r.controller == a.controller && r.freq == a.freq)
+            else {
+                continue;
+            };
+            let cell = |k: PlantKind| {
+                r.attribution
+                    .iter()
+                    .find(|x| x.spec.plant == k)
+                    .map(|x| sig(x.compliance, 4))
+                    .unwrap_or_default()
+            };
+            let x = &a.attribution;
+            let _ = writeln!(
+                t,
+                "| {} | {} | {} | {} | {} | {} | {} | {:.2} % | {:.2} % | {:.2} % | {} |",
+                a.controller.label(),
+                a.freq,
+                sig(r.linear.compliance, 4),
+                sig(full(r), 4),
+                cell(PlantKind::NoFriction),
+                cell(PlantKind::NoBacklash),
+                cell(PlantKind::NoFrictionNoBacklash),
+                100.0 * x.e_f,
+                100.0 * x.e_b,
+                100.0 * x.e_fb,
+                x.cause.word()
+            );
+        }
+        let n = f.attribution.len();
+        let counts: Vec<String> = Cause::ALL
+            .iter()
+            .filter_map(|&c| {
+                let k = f
+                    .attribution
+                    .iter()
+                    .filter(|a| a.attribution.cause == c)
+                    .count();
+                (k > 0).then(|| format!("{} in {k}", c.word()))
+            })
+            .collect();
+        let _ = writeln!(t, "\nOf the {n} values the verdict is {}.", list(&counts));
+        for c in [Cause::Backlash, Cause::Both, Cause::Interaction] {
+            let cases: Vec<String> = f
+                .attribution
+                .iter()
+                .filter(|a| a.attribution.cause == c)
+                .map(|a| format!("{} at {} Hz", a.controller.label(), a.freq))
+                .collect();
+            if !cases.is_empty() {
+                let _ = writeln!(t, "Verdict {}: {}.", c.word(), list(&cases));
+            }
+        }
+        t.push('\n');
+    }
+
+    // Stick-slip.
+    if !f.stick_slip.is_empty() {
+        let _ = writeln!(
+            t,
+            "### Stick-slip\n\nThe link counts as stuck while `|omega_link| < {} eps` ({} rad/s) \
+             and the net non-friction torque on it, `|tau_belt + tau_ext|`, is below its static \
+             friction `Fs_ratio Fc_l` = {} N m. Stick-slip holds in a run where the link is \
+             stuck for more than {} % of the fit window.\n",
+            findings::STUCK_VELOCITY_EPS,
+            sig(findings::STUCK_VELOCITY_EPS * d.eps, 2),
+            sig(d.fs_ratio * d.fc_l, 3),
+            100.0 * findings::STICK_THRESHOLD
+        );
+        t.push_str("| controller | f [Hz] | stuck | two-inertia / rigid |\n|---|---:|---:|---:|\n");
+        for s in &f.stick_slip {
+            let ratio = rows
+                .iter()
+                .find(|r| r.controller == s.controller && r.freq == s.freq)
+                .map(|r| sig(full(r) / r.linear.compliance, 3))
+                .unwrap_or_default();
+            let _ = writeln!(
+                t,
+                "| {} | {} | {:.1} % | {} |",
+                s.controller.label(),
+                s.freq,
+                100.0 * s.stuck_fraction,
+                ratio
+            );
+        }
+        let sticking: Vec<String> = f
+            .stick_slip
+            .iter()
+            .filter(|s| s.sticks())
+            .map(|s| format!("{} at {} Hz", s.controller.label(), s.freq))
+            .collect();
+        if sticking.is_empty() {
+            let _ = writeln!(
+                t,
+                "\nIn no run is the link stuck for more than {} % of the window: no stick-slip \
+                 by this measure.\n",
+                100.0 * findings::STICK_THRESHOLD
+            );
         } else {
-            "Friction alone does not account for the departure of `theta`."
+            let _ = writeln!(
+                t,
+                "\nStick-slip holds in {} of the {} runs: {}.\n",
+                sticking.len(),
+                f.stick_slip.len(),
+                list(&sticking)
+            );
+        }
+    }
+
+    // The gap between motor and link, and the belt's stretch.
+    let belt_rows: Vec<(&ComplianceRow, &ComplianceRun)> = rows
+        .iter()
+        .flat_map(|r| {
+            r.nonlinear
+                .iter()
+                .chain(&r.attribution)
+                .filter(|run| run.belt.is_some())
+                .map(move |run| (*r, run))
+        })
+        .collect();
+    if !belt_rows.is_empty() {
+        t.push_str(
+            "### Motor and link\n\nThe gap between `theta` (the motor encoder, what the \
+             controller sees) and `theta_link`, and the belt's stretch `tau_belt/k`, both as \
+             fitted amplitudes at the excitation frequency:\n\n",
+        );
+        let gap_of = |k: PlantKind| -> Option<(f64, f64, f64)> {
+            // Largest gap, largest stretch, largest |gap/stretch - 1| over the rows.
+            let v: Vec<(f64, f64)> = belt_rows
+                .iter()
+                .filter(|(_, run)| run.spec.plant == k)
+                .filter_map(|(_, run)| {
+                    run.belt.map(|b| {
+                        (
+                            b.gap.amplitude / run.theta.amplitude,
+                            b.stretch.amplitude / run.theta.amplitude,
+                        )
+                    })
+                })
+                .collect();
+            (!v.is_empty()).then(|| {
+                (
+                    v.iter().map(|x| x.0).fold(0.0, f64::max),
+                    v.iter().map(|x| x.1).fold(0.0, f64::max),
+                    v.iter()
+                        .map(|x| (x.0 / x.1 - 1.0).abs())
+                        .fold(0.0, f64::max),
+                )
+            })
+        };
+        t.push_str(
+            "| plant | largest gap / theta | largest stretch / theta | largest \\|gap/stretch - 1\\| |\n\
+             |---|---:|---:|---:|\n",
+        );
+        for k in [
+            PlantKind::TwoInertia,
+            PlantKind::NoFriction,
+            PlantKind::NoBacklash,
+            PlantKind::NoFrictionNoBacklash,
+        ] {
+            if let Some((g, st, dev)) = gap_of(k) {
+                let _ = writeln!(
+                    t,
+                    "| {} | {:.2} % | {:.2} % | {:.1} % |",
+                    k.label(),
+                    100.0 * g,
+                    100.0 * st,
+                    100.0 * dev
+                );
+            }
+        }
+        if let Some((_, _, dev)) = gap_of(PlantKind::NoBacklash) {
+            let with = gap_of(PlantKind::TwoInertia).map(|x| x.2).unwrap_or(0.0);
+            let _ = writeln!(
+                t,
+                "\nWithout backlash the gap is the belt's stretch `tau_belt/k` to {:.1e} \
+                 (relative, at every controller and frequency); with the backlash the gap \
+                 departs from the stretch by up to {:.0} %.",
+                dev,
+                100.0 * with
+            );
+        }
+        let by_amplitude = |r: &&ComplianceRow| r.linear.theta.amplitude;
+        let smallest = rows
+            .iter()
+            .min_by(|a, b| by_amplitude(a).total_cmp(&by_amplitude(b)));
+        let largest = rows
+            .iter()
+            .max_by(|a, b| by_amplitude(a).total_cmp(&by_amplitude(b)));
+        let share = |r: Option<&&ComplianceRow>| {
+            r.map(|r| {
+                format!(
+                    "{} % of the {} mrad amplitude of {} at {} Hz",
+                    sig(100.0 * d.backlash / r.linear.theta.amplitude, 2),
+                    sig(1e3 * r.linear.theta.amplitude, 2),
+                    r.controller.label(),
+                    r.freq
+                )
+            })
+            .unwrap_or_default()
         };
         let _ = writeln!(
             t,
-            "Without friction the two-inertia `theta` is within {:.2} % of the rigid plant's for \
-             every controller and frequency (with it: up to {:.0} %); without backlash it stays \
-             within {:.1} % of the full two-inertia value. {verdict}\n",
-            100.0 * dev_nofric,
-            100.0 * dev_full,
-            100.0 * dev_nobl
+            "\nThe {} mrad backlash is {} (the smallest motion on the rigid plant), and {} \
+             (the largest).{}\n",
+            sig(1e3 * d.backlash, 2),
+            share(smallest),
+            share(largest),
+            rest_text(&rows),
         );
     }
-    // Where the joint moves more, not less.
-    let larger: Vec<&&ComplianceRow> = rows
-        .iter()
-        .filter(|r| full(r) / r.linear.compliance > 1.05)
-        .collect();
-    let smaller = rows
-        .iter()
-        .filter(|r| full(r) / r.linear.compliance < 1.0)
-        .count();
-    let at_rest = d.fs_ratio * (d.fc_m + d.fc_l);
-    let _ = write!(
-        t,
-        "In {smaller} of the {} runs the joint moves less than on the rigid plant: friction \
-         absorbs part of the 0.5 N m push (up to {} N m at rest), and the motion is no longer a \
-         sine (flat tops where the joint sticks at its turning points, Fig. 9; the sine fit \
-         leaves a residual of up to {:.0} % of the amplitude).",
-        rows.len(),
-        sig(at_rest, 2),
-        100.0
-            * rows
-                .iter()
-                .filter_map(|r| r.nonlinear.as_ref())
-                .map(|n| n.theta.residual_rms / n.theta.amplitude)
-                .fold(0.0, f64::max)
+    t.push_str(
+        "None of this is in the linear analysis: on this plant the analytic columns of table 1 \
+         are a reference, not an oracle, and the rigid-plant column is the one held to 2 %.\n",
     );
-    if larger.is_empty() {
-        t.push_str("\n\n");
-    } else {
-        let cases: Vec<String> = larger
-            .iter()
-            .map(|r| {
-                let v = 2.0 * std::f64::consts::PI * r.freq * r.linear.theta.amplitude;
-                format!(
-                    "{} at {} Hz ({:+.0} %, peak velocity {} rad/s)",
-                    r.controller.label(),
-                    r.freq,
-                    100.0 * (full(r) / r.linear.compliance - 1.0),
-                    sig(v, 2)
-                )
-            })
-            .collect();
-        let slow = larger
-            .iter()
-            .all(|r| 2.0 * std::f64::consts::PI * r.freq * r.linear.theta.amplitude < d.v_s);
+    t
+}
+
+/// Q(0) of a controller from its parameters: 0 without an observer, 1 for the conventional
+/// and the impedance-shaping Q, `1 - A/D` for FSPAC.
+pub fn q_at_dc(c: Controller, p: &fsic::controller::ControllerParams) -> f64 {
+    match c {
+        Controller::Pd => 0.0,
+        Controller::Conventional | Controller::Fsic => 1.0,
+        Controller::Fspac => 1.0 - p.fspac_a / p.fspac_d,
+    }
+}
+
+/// Explanations of what the runs show that no run measures.
+fn interpretation(config: &Config, results: &Results) -> String {
+    let mut t = String::from(
+        "The mechanisms below are offered to explain the measured numbers above; they are \
+         not measured here.\n\n",
+    );
+    let p = &results.controller_defaults.params;
+    if let Some(d) = results.plant_defaults {
         let _ = writeln!(
             t,
-            " It moves more, by over 5 %, in: {}.{}\n",
-            cases.join("; "),
-            if slow {
-                format!(
-                    " These are the slowest motions of controllers with an observer, all below \
-                     the Stribeck velocity {} rad/s, where friction falls as speed rises: the \
-                     joint sticks, and while it is stuck the observer, which sees no motion but a \
-                     command, integrates (`1/(1 - Q)` has infinite gain at DC) and raises the \
-                     torque until the static friction breaks; the joint then jumps as the \
-                     friction drops to its Coulomb value and overshoots. That stick-slip is the \
-                     staircase of FSIC at 0.1 Hz in Fig. 9, and its fundamental is larger than the \
-                     linear response. PD only has no integrating action and just sticks.",
-                    d.v_s
-                )
-            } else {
-                String::new()
+            "- Where the two-inertia joint moves less than the rigid one, friction (up to {} N m \
+             at rest on both sides together) takes part of the {} N m push.",
+            sig(d.fs_ratio * (d.fc_m + d.fc_l), 2),
+            config.compliance_amplitude
+        );
+        let mut by_q: Vec<(String, f64)> = Vec::new();
+        for c in Controller::ALL {
+            if results
+                .findings
+                .stick_slip
+                .iter()
+                .any(|s| s.controller == c && s.sticks())
+            {
+                by_q.push((c.label().to_string(), q_at_dc(c, p)));
             }
+        }
+        let with = |q: f64| -> Vec<String> {
+            by_q.iter()
+                .filter(|x| x.1 == q)
+                .map(|x| x.0.clone())
+                .collect()
+        };
+        let (integrating, none) = (with(1.0), with(0.0));
+        let others: Vec<&(String, f64)> =
+            by_q.iter().filter(|x| x.1 != 1.0 && x.1 != 0.0).collect();
+        if !integrating.is_empty() {
+            let _ = writeln!(
+                t,
+                "- With stick-slip and `Q(0) = 1` ({}), a stuck link gives the observer a \
+                 command without motion; its loop `1/(1 - Q)` has infinite gain at DC, so it \
+                 integrates that disturbance estimate and raises the torque until static \
+                 friction breaks, and the joint then slips as friction falls to its Coulomb \
+                 value.",
+                list(&integrating)
+            );
+        }
+        for (name, q) in others {
+            let _ = writeln!(
+                t,
+                "- {name} sticks too, but its `Q(0) = {}` (from the FMU's start values) gives \
+                 `1/(1 - Q(0)) = {}`: a finite gain at DC, no integration.",
+                sig(*q, 2),
+                sig(1.0 / (1.0 - q), 2)
+            );
+        }
+        if !none.is_empty() {
+            let _ = writeln!(
+                t,
+                "- {} has no observer (`Q = 0`): its sticking is held by the PD feedback alone, \
+                 with nothing integrating.",
+                list(&none)
+            );
+        }
+    }
+    t.push_str(
+        "- Without feedforward the tracking error is the feedback's (`|e/r| = |S_fb|` on the \
+         nominal plant); with it the error is what the feedforward's nominal model gets wrong, \
+         so model mismatch is what makes the feedforward matter.\n",
+    );
+    t.push_str(
+        "- At a lower stability boundary the mode that leaves the unit circle is fast: a light \
+         joint against the derivative gain at 1 kHz.\n",
+    );
+    if results.multisine.is_some() && results.plant_defaults.is_some() {
+        t.push_str(
+            "- On the two-inertia plant the multisine's response is a best linear approximation: \
+             friction and backlash respond to the whole signal, so it depends on the excitation \
+             and differs from the single-sine values at the same RMS.\n",
         );
     }
-    let gaps = |k: Option<PlantKind>| -> f64 {
-        rows.iter()
-            .filter_map(|r| match k {
-                None => r
-                    .nonlinear
-                    .as_ref()
-                    .map(|n| (n.compliance, n.compliance_link)),
-                Some(k) => variant(r, k),
-            })
-            .map(|(th, tl)| (tl / th - 1.0).abs())
-            .fold(0.0, f64::max)
-    };
-    let by_amplitude = |r: &&&ComplianceRow| r.linear.theta.amplitude;
-    let smallest = rows
-        .iter()
-        .min_by(|a, b| by_amplitude(a).total_cmp(&by_amplitude(b)));
-    let largest = rows
-        .iter()
-        .max_by(|a, b| by_amplitude(a).total_cmp(&by_amplitude(b)));
-    let share = |r: Option<&&ComplianceRow>| {
-        r.map(|r| {
-            format!(
-                "{} % of the {} mrad of {} at {} Hz",
-                sig(100.0 * d.backlash / r.linear.theta.amplitude, 2),
-                sig(1e3 * r.linear.theta.amplitude, 2),
-                r.controller.label(),
-                r.freq
-            )
-        })
-        .unwrap_or_default()
-    };
-    let _ = writeln!(
-        t,
-        "The backlash and the belt show in the gap between `theta` (the motor encoder, what the \
-         controller sees) and `theta_link`: up to {:.1} % with the backlash, {:.1} % without it, \
-         and {:.1} % without friction and backlash, which is the belt's stretch `tau_s/k`. The \
-         gap matters where the motion is small: the {} mrad backlash is {}, the smallest motion, \
-         and {}, the largest.{} None of this is in the linear analysis: on this plant the \
-         analytic columns of table 1 are a reference, not an oracle, and the rigid-plant column \
-         is the one held to 2 %.\n",
-        100.0 * gaps(None),
-        100.0 * gaps(Some(PlantKind::NoBacklash)),
-        100.0 * gaps(Some(PlantKind::NoFrictionNoBacklash)),
-        sig(1e3 * d.backlash, 2),
-        share(smallest),
-        share(largest),
-        rest_text(&rows),
-    );
     t
 }
 
@@ -920,57 +1145,59 @@ fn hinf_table(results: &Results) -> String {
 
 fn tracking_text(results: &Results) -> String {
     let mut out = String::new();
-    let mut ratios: Vec<f64> = results
-        .tracking
-        .iter()
-        .map(|r| r.run.spec.j_ratio)
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    ratios.dedup();
-    for ratio in ratios {
-        let pairs: Vec<(f64, f64, f64)> = results
-            .tracking
-            .iter()
-            .filter(|r| r.run.spec.j_ratio == ratio && r.run.spec.feedforward)
-            .filter_map(|ff| {
-                results
-                    .tracking
-                    .iter()
-                    .find(|n| {
-                        n.run.spec.j_ratio == ratio
-                            && !n.run.spec.feedforward
-                            && n.run.spec.freq == ff.run.spec.freq
-                    })
-                    .map(|n| (ff.run.spec.freq, ff.run.rms_error, n.run.rms_error))
-            })
-            .collect();
-        if pairs.is_empty() {
-            continue;
-        }
-        let lo = pairs
-            .iter()
-            .map(|p| p.1 / p.2)
-            .fold(f64::INFINITY, f64::min);
-        let hi = pairs.iter().map(|p| p.1 / p.2).fold(0.0, f64::max);
-        let always = pairs.iter().all(|p| p.1 < p.2);
+    let ff = &results.findings.feedforward;
+    for e in ff {
+        let (lo, hi) = e.share_range();
         let _ = write!(
             out,
-            " At `J = {ratio} J_n` the feedforward leaves {} % .. {} % of the RMS error without it{}.",
+            " At `J = {} J_n` the feedforward leaves {} % .. {} % of the RMS error without it{}",
+            e.j_ratio,
             sig(100.0 * lo, 2),
             sig(100.0 * hi, 2),
-            if always {
-                " at every frequency"
+            if e.lowers_everywhere() {
+                " (lower at every frequency)"
             } else {
-                ", and at some frequency more than without it"
+                " (at some frequency more than without it)"
             }
         );
+        let _ = write!(
+            out,
+            "; with it the RMS error {} with frequency ({} .. {} mrad).",
+            if e.error_rises_with_frequency() {
+                "rises"
+            } else {
+                "does not rise steadily"
+            },
+            sig(
+                1e3 * e.points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min),
+                2
+            ),
+            sig(1e3 * e.points.iter().map(|p| p.1).fold(0.0, f64::max), 2),
+        );
     }
-    out.push_str(
-        " Without feedforward the error is the feedback's (`|e/r| = |S_fb|` on the nominal plant); \
-         with it the error is what the feedforward's nominal model gets wrong, which is nearly \
-         nothing on the nominal plant and grows with frequency when the inertia is twice the \
-         model's: model mismatch is what makes the feedforward matter.",
-    );
+    if let (Some(a), Some(b)) = (ff.first(), ff.last()) {
+        if a.j_ratio != b.j_ratio {
+            match crate::findings::share_larger_everywhere(a, b) {
+                Some(true) => {
+                    let _ = write!(
+                        out,
+                        " At every frequency the share left at `J = {} J_n` is larger than at \
+                         `J = {} J_n`.",
+                        b.j_ratio, a.j_ratio
+                    );
+                }
+                Some(false) => {
+                    let _ = write!(
+                        out,
+                        " The share left at `J = {} J_n` is not larger than at `J = {} J_n` at \
+                         every frequency.",
+                        b.j_ratio, a.j_ratio
+                    );
+                }
+                None => {}
+            }
+        }
+    }
     out
 }
 
@@ -992,20 +1219,54 @@ fn stability_text(results: &Results) -> String {
         let _ = write!(
             t,
             "At a lower boundary the mode that leaves the unit circle oscillates at {} .. {} Hz \
-             (Nyquist: 500 Hz): a light joint with the derivative gain at 1 kHz; just below it \
-             the command saturates within a fraction of a second and stays in a limit cycle. ",
+             (Nyquist: 500 Hz). ",
             sig(lo, 3),
             sig(hi, 3)
         );
+        let below: Vec<f64> = results
+            .stability
+            .iter()
+            .flat_map(|r| r.runs.iter())
+            .filter(|r| {
+                matches!(r.spec.role, StabilityRole::Boundary { upper: false, factor, .. } if factor < 1.0)
+            })
+            .filter_map(|r| r.saturated_at)
+            .collect();
+        if !below.is_empty() {
+            let _ = write!(
+                t,
+                "At 0.9x of a lower boundary the command saturated in {} of the runs, at \
+                 t = {} .. {} s. ",
+                below.len(),
+                sig(below.iter().copied().fold(f64::INFINITY, f64::min), 2),
+                sig(below.iter().copied().fold(0.0, f64::max), 2)
+            );
+        }
     }
     let (n, lo, hi) = modes(|r| r.upper_mode);
     if n > 0 {
+        let steps: Vec<f64> = results
+            .stability
+            .iter()
+            .filter_map(|r| r.upper_efold_steps)
+            .flat_map(|(a, b)| [a, b])
+            .collect();
         let _ = write!(
             t,
-            "At an upper boundary it is a slow oscillation at {} .. {} Hz that grows or decays by \
-             a factor e only over tens of thousands of steps, which is why the runs last 60 s. ",
+            "At an upper boundary it is an oscillation at {} .. {} Hz; at 0.9x and 1.1x of the \
+             boundary it decays or grows by a factor e every {} .. {} steps, which is why the \
+             runs last {} s. ",
             sig(lo, 3),
-            sig(hi, 3)
+            sig(hi, 3),
+            sig(steps.iter().copied().fold(f64::INFINITY, f64::min), 2),
+            sig(steps.iter().copied().fold(0.0, f64::max), 2),
+            results
+                .stability
+                .iter()
+                .flat_map(|r| r.runs.iter())
+                .map(|r| r.end_time)
+                .fold(0.0, f64::max)
+                .round()
         );
     }
     let mut narrower = Vec::new();
@@ -1122,12 +1383,25 @@ pub fn write_report(
          the master algorithm's delay).\n\n",
     );
     t.push_str("## What was run\n\n");
+    let cp = &results.controller_defaults.params;
+    let hz = |tau: f64| sig(1.0 / (2.0 * std::f64::consts::PI * tau), 4);
     let _ = writeln!(
         t,
-        "- Controller: the paper's parameters (`J_n = 0.00892`, `B_n = 0.0625`, `K_p = 3`, \
-         `K_d = 1`, `tau_q = 1/(2 pi 3)`, `tau_l = 1/(2 pi 0.7)`, `tau_u = 1/(2 pi 0.5)`, \
-         `Ts = {} s`); only `q_mode` and `feedforward` vary.",
-        STEP
+        "- Controller: the start values of `fsic_controller.fmu` (`J_n = {}`, `B_n = {}`, \
+         `K_p = {}`, `K_d = {}`, `tau_q = 1/(2 pi {})`, `tau_l = 1/(2 pi {})`, \
+         `tau_u = 1/(2 pi {})`, FSPAC `A = {}`, `M = {}`, `D = {}`, `Ts = {} s`); only \
+         `q_mode` and `feedforward` vary.",
+        cp.jn,
+        cp.bn,
+        cp.kp,
+        cp.kd,
+        hz(cp.tau_q),
+        hz(cp.tau_l),
+        hz(cp.tau_u),
+        cp.fspac_a,
+        cp.fspac_m,
+        cp.fspac_d,
+        cp.ts
     );
     let w0 = window(
         config,
@@ -1159,16 +1433,18 @@ pub fn write_report(
          error is `theta_ref(t_k) - theta(t_k)`.",
         config.tracking_amplitude, config.tracking_inertia_ratios
     );
-    let _ = writeln!(
+    let _ =
+        writeln!(
         t,
         "- Robust stability (table 3, stability map): {} s from `theta0 = {}` rad with nothing \
-         driving the loop, rigid plant `B = B_n`, at 0.9x and 1.1x of each analytic `J/J_n` \
-         boundary and at `J/J_n` in {:?}, under {}. Stable if `max |theta|` over the last 5 s \
-         is below 0.1x the offset; unstable if `|theta|` exceeds 10x the offset, `saturated` \
-         becomes true, or the run ends early or fails.",
+         driving the loop, rigid plant, at 0.9x and 1.1x of each analytic `J/J_n` boundary at \
+         `B = B_n`, and on the grid of `J/J_n` in {{{}}} by `B/B_n` in {{{}}}, under {}. Stable \
+         if `max |theta|` over the last 5 s is below 0.1x the offset; unstable if `|theta|` \
+         exceeds 10x the offset, `saturated` becomes true, or the run ends early or fails.",
         config.stability_stop,
         config.stability_offset,
-        config.map.cosim_ratios,
+        config.map.cosim_ratios.iter().map(|x| sig(*x, 3)).collect::<Vec<_>>().join(", "),
+        config.map.cosim_b_ratios.iter().map(|x| sig(*x, 3)).collect::<Vec<_>>().join(", "),
         config
             .stability_algorithms
             .iter()
@@ -1189,6 +1465,21 @@ pub fn write_report(
         tm.analysis.as_secs_f64(),
         tm.output.as_secs_f64()
     );
+
+    t.push_str(
+        "## Checks\n\n`cargo xtask paper` exits with an error, naming them, when any fails.\n\n",
+    );
+    t.push_str("| check | result | measured |\n|---|---|---|\n");
+    for c in &results.checks {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} |",
+            c.name,
+            if c.passed { "pass" } else { "**FAIL**" },
+            c.detail.replace('|', "\\|")
+        );
+    }
+    t.push('\n');
 
     // Table 1
     t.push_str("## Table 1: compliance |theta/tau_ext| [rad/(N m)]\n\n");
@@ -1364,22 +1655,25 @@ pub fn write_report(
         },
         stability_text(results)
     );
-    let map_agree = results.map_runs.iter().filter(|r| r.agrees()).count();
-    let _ = writeln!(
-        t,
-        "The stability map (`stability_map.svg`) also co-simulates {} further points at `B = B_n`; \
-         {} of them agree with the analysis.\n",
-        results.map_runs.len(),
-        map_agree
-    );
+    if !results.map_runs.is_empty() {
+        t.push_str(&map_text(config, results));
+    }
 
     // Table 4
     t.push_str("## Table 4: H-infinity norms on the nominal plant\n\n");
     t.push_str(&hinf_table(results));
     t.push('\n');
 
-    t.push_str("## Where the nonlinear plant departs from the linear analysis, and why\n\n");
-    t.push_str(&departures(results));
+    if let Some(m) = &results.multisine {
+        t.push_str(&multisine_text(config, results, m));
+    }
+
+    t.push_str("## Where the nonlinear plant departs from the linear analysis\n\n");
+    t.push_str(&departures(config, results));
+    t.push('\n');
+
+    t.push_str("## Interpretation\n\n");
+    t.push_str(&interpretation(config, results));
     t.push('\n');
 
     t.push_str("## Files\n\n");
@@ -1407,39 +1701,228 @@ pub fn write_report(
     Ok(name)
 }
 
-/// A few lines for the console: the checks of tables 1 and 3.
+/// A few lines for the console: every check, and the times.
 pub fn summary(results: &Results) -> String {
-    let worst = results
-        .compliance
-        .iter()
-        .map(|r| {
-            r.rel_diff_discrete()
-                .abs()
-                .max(r.rel_diff_continuous().abs())
-        })
-        .fold(0.0, f64::max);
-    let runs: Vec<&StabilityRun> = results
-        .stability
-        .iter()
-        .flat_map(|r| r.runs.iter())
-        .collect();
-    let agree = runs.iter().filter(|r| r.agrees()).count();
-    let map_agree = results.map_runs.iter().filter(|r| r.agrees()).count();
-    format!(
-        "table 1: rigid-plant compliance within {:.3} % of the analysis ({} points, limit {} %)\n\
-         table 3: {agree}/{} boundary confirmations agree; stability map {map_agree}/{} points \
-         agree\n\
-         {} co-simulations in {:.1} s, analysis {:.1} s, output {:.1} s",
-        100.0 * worst,
-        results.compliance.len(),
-        100.0 * COMPLIANCE_TOLERANCE,
-        runs.len(),
-        results.map_runs.len(),
+    let mut out = String::new();
+    for c in &results.checks {
+        let _ = writeln!(
+            out,
+            "{}: {} ({})",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name,
+            c.detail
+        );
+    }
+    let _ = write!(
+        out,
+        "{} co-simulations in {:.1} s, analysis {:.1} s, output {:.1} s",
         results.timings.runs,
         results.timings.cosim.as_secs_f64(),
         results.timings.analysis.as_secs_f64(),
         results.timings.output.as_secs_f64(),
-    )
+    );
+    out
+}
+
+/// The co-simulated stability map over `J/J_n` and `B/B_n`.
+fn map_text(config: &Config, results: &Results) -> String {
+    let mut t = String::from("## The stability map, co-simulated\n\n");
+    let m = &config.map;
+    let count = |o: MapOutcome| results.map_runs.iter().filter(|p| p.outcome == o).count();
+    let _ =
+        writeln!(
+        t,
+        "The rigid plant at every `J/J_n` in {{{}}} and `B/B_n` in {{{}}}, for {} under {}, by \
+         the criterion of table 3; each point is compared with the sampled-loop analysis at its \
+         `J` and `B`. A point within {} % of a boundary of the sampled loop (`|J/J_boundary - \
+         1| <= {}`) may stay undecided, and is counted as such. Of {} points {} agree, {} \
+         disagree, {} are undecided near a boundary and {} undecided farther from one \
+         (`stability_map_runs.csv`, `stability_map.svg`).\n",
+        m.cosim_ratios.iter().map(|x| sig(*x, 3)).collect::<Vec<_>>().join(", "),
+        m.cosim_b_ratios.iter().map(|x| sig(*x, 3)).collect::<Vec<_>>().join(", "),
+        list(
+            &config
+                .stability_controllers
+                .iter()
+                .map(|c| c.label().to_string())
+                .collect::<Vec<_>>()
+        ),
+        list(
+            &config
+                .stability_algorithms
+                .iter()
+                .map(|a| algorithm_name(*a).to_string())
+                .collect::<Vec<_>>()
+        ),
+        100.0 * findings::MAP_MARGIN,
+        findings::MAP_MARGIN,
+        results.map_runs.len(),
+        count(MapOutcome::Agrees),
+        count(MapOutcome::Disagrees),
+        count(MapOutcome::UndecidedNearBoundary),
+        count(MapOutcome::UndecidedFar),
+    );
+    let odd: Vec<&crate::pipeline::MapPoint> = results
+        .map_runs
+        .iter()
+        .filter(|p| p.outcome != MapOutcome::Agrees)
+        .collect();
+    if !odd.is_empty() {
+        t.push_str(
+            "| controller | master | J/J_n | B/B_n | analysis | co-simulation | distance to a boundary | outcome |\n\
+             |---|---|---:|---:|---|---|---:|---|\n",
+        );
+        for p in odd {
+            let r = &p.run;
+            let _ = writeln!(
+                t,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                r.spec.controller.label(),
+                algorithm_name(r.spec.algorithm),
+                sig(r.spec.j_ratio, 3),
+                sig(r.spec.b_ratio, 3),
+                if r.spec.expected_stable {
+                    "stable"
+                } else {
+                    "unstable"
+                },
+                r.verdict.word(),
+                p.boundary_distance
+                    .map(|d| format!("{:.1} %", 100.0 * d))
+                    .unwrap_or_else(|| "none".into()),
+                outcome_word(p.outcome)
+            );
+        }
+        t.push('\n');
+    }
+    t
+}
+
+/// Interpolates a response between the excited lines at `f`: magnitude on log-log axes,
+/// phase linearly in log f. `None` outside the lines.
+fn interpolate(lines: &[crate::multisine::Line], f: f64) -> Option<(f64, f64)> {
+    let i = lines
+        .windows(2)
+        .position(|w| w[0].freq <= f && f <= w[1].freq)?;
+    let (a, b) = (&lines[i], &lines[i + 1]);
+    let x = (f.ln() - a.freq.ln()) / (b.freq.ln() - a.freq.ln());
+    let mag = (a.mag.ln() + x * (b.mag.ln() - a.mag.ln())).exp();
+    let dphi = crate::fit::wrap_deg(b.phase_deg - a.phase_deg);
+    Some((mag, crate::fit::wrap_deg(a.phase_deg + x * dphi)))
+}
+
+/// The frequency-response identification section.
+fn multisine_text(
+    config: &Config,
+    results: &Results,
+    m: &crate::pipeline::MultisineResults,
+) -> String {
+    let d = &m.design;
+    let f = d.frequencies();
+    let mut t = String::from("## Frequency response by co-simulation: an odd multisine\n\n");
+    let slowest = m
+        .slowest
+        .iter()
+        .map(|(c, tau)| format!("{} {} s", c.label(), sig(*tau, 3)))
+        .collect::<Vec<_>>();
+    let _ =
+        writeln!(
+        t,
+        "One co-simulation per controller and plant, `tau_ext` a multisine of period `T = {} s`: \
+         {} lines at odd multiples of `1/T`, log-spread from {} Hz (k = {}) to {} Hz (k = {}); \
+         the even lines and the odd lines between the excited ones carry nothing, and measure \
+         distortion. Every line has amplitude {} N m, so that the RMS, {} N m, is that of the {} \
+         N m sine of table 1. Phases: Schroeder's (crest factor {}), then {} iterations of \
+         clipping, giving a crest factor of {} on the design grid and {} at the 1 kHz samples \
+         the plant receives (`multisine_design.csv`; the system files in `scenarios/` carry \
+         every line's frequency, amplitude and phase). The slowest closed-loop time constant of \
+         the sampled loop on the nominal plant is {}; the runs settle for {} s (at least {} of \
+         the slowest), then {} whole period{} of {} s are fitted: the response at each line is \
+         the ratio of the discrete Fourier coefficients of `theta` and `tau_ext`.\n",
+        d.period,
+        d.harmonics.len(),
+        sig(f[0], 3),
+        d.harmonics[0],
+        sig(*f.last().unwrap_or(&0.0), 4),
+        d.harmonics.last().copied().unwrap_or(0),
+        sig(d.amplitude, 4),
+        sig(d.rms(), 4),
+        config.compliance_amplitude,
+        sig(d.crest_schroeder, 3),
+        config.multisine.as_ref().map(|c| c.spec.iterations).unwrap_or(0),
+        sig(d.crest_design, 3),
+        sig(m.crest_sampled, 3),
+        list(&slowest),
+        m.settle,
+        config.multisine.as_ref().map(|c| c.settle_time_constants).unwrap_or(0.0),
+        m.periods,
+        if m.periods == 1 { "" } else { "s" },
+        d.period
+    );
+    t.push_str(
+        "On the rigid plant, against the sampled-loop analysis at every line:\n\n\
+         | controller | lines | largest \\|mag/sampled - 1\\| | largest \\|phase difference\\| [deg] | odd unexcited / excited | even unexcited / excited |\n\
+         |---|---:|---:|---:|---:|---:|\n",
+    );
+    for row in m
+        .rows
+        .iter()
+        .filter(|r| r.run.spec.plant == PlantKind::Rigid)
+    {
+        let (dm, dp) = row.worst_vs_sampled();
+        let e = &row.run.estimate;
+        let _ = writeln!(
+            t,
+            "| {} | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |",
+            row.run.spec.controller.label(),
+            e.lines.len(),
+            dm,
+            dp,
+            e.odd_distortion,
+            e.even_distortion
+        );
+    }
+    let two: Vec<&crate::pipeline::MultisineRow> = m
+        .rows
+        .iter()
+        .filter(|r| r.run.spec.plant == PlantKind::TwoInertia)
+        .collect();
+    if !two.is_empty() {
+        t.push_str(
+            "\nOn the two-inertia plant the same excitation gives a best linear approximation \
+             (BLA), which depends on the excitation; `multisine_two_inertia.svg` shows it with \
+             the single-sine values of table 1 and the analytic curves. At the single-sine \
+             frequencies (the BLA interpolated between its neighbouring lines):\n\n\
+             | controller | f [Hz] | single sine | BLA | analytic, sampled | BLA / single sine - 1 | BLA / analytic - 1 | odd unexcited / excited |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|\n",
+        );
+        for row in &two {
+            let c = row.run.spec.controller;
+            for r in results.compliance.iter().filter(|r| r.controller == c) {
+                let (Some(n), Some((bla, _))) = (
+                    r.nonlinear.as_ref(),
+                    interpolate(&row.run.estimate.lines, r.freq),
+                ) else {
+                    continue;
+                };
+                let _ = writeln!(
+                    t,
+                    "| {} | {} | {} | {} | {} | {:+.1} % | {:+.1} % | {:.1e} |",
+                    c.label(),
+                    r.freq,
+                    sig(n.compliance, 4),
+                    sig(bla, 4),
+                    sig(r.analytic.discrete.mag, 4),
+                    100.0 * (bla / n.compliance - 1.0),
+                    100.0 * (bla / r.analytic.discrete.mag - 1.0),
+                    row.run.estimate.odd_distortion
+                );
+            }
+        }
+        t.push_str("\nEvery line of every run is in `multisine_lines.csv`.\n");
+    }
+    t.push('\n');
+    t
 }
 
 #[cfg(test)]

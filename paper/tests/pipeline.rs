@@ -39,7 +39,14 @@ fn reduced() -> Config {
             b_cells: 2,
             b_lines: 2,
             cosim_ratios: vec![1.0],
+            cosim_b_ratios: vec![1.0],
         },
+        multisine: Config::paper()
+            .multisine
+            .map(|m| paper::cases::MultisineConfig {
+                two_inertia: false,
+                ..m
+            }),
         progress: false,
         ..Config::paper()
     }
@@ -165,9 +172,22 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
             assert_ne!(run.verdict, Verdict::Undecided);
         }
     }
-    for run in &results.map_runs {
-        assert!(run.agrees() && run.verdict == Verdict::Stable, "{run:?}");
+    for p in &results.map_runs {
+        assert!(p.run.agrees() && p.run.verdict == Verdict::Stable, "{p:?}");
     }
+
+    // The multisine identifies the rigid loop as the sampled analysis describes it, and
+    // every check passes.
+    let m = results.multisine.as_ref().expect("the multisine ran");
+    assert_eq!(m.rows.len(), 4);
+    for row in &m.rows {
+        let (dm, dp) = row.worst_vs_sampled();
+        assert!(dm < 1e-4 && dp < 0.01, "{:?}: {dm} {dp}", row.run.spec);
+    }
+    assert!(m.crest_sampled < m.design.crest_schroeder, "{:?}", m.design);
+    let failed = paper::findings::failed(&results.checks);
+    assert!(failed.is_empty(), "{failed:?}: {:?}", results.checks);
+    assert!(results.checks.len() >= 8, "{:?}", results.checks);
 
     // Table 2 on the reduced grid: co-simulated next to the sampled analysis.
     assert_eq!(results.tracking.len(), 4);
@@ -240,7 +260,7 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
     }
 
     // A system file of scenarios/ reruns its case: the same recording, the same verdict.
-    let run = &results.map_runs[0];
+    let run = &results.map_runs[0].run;
     let case = paper::experiments::stability_case(&config, &run.spec);
     let file = out
         .path()
@@ -265,7 +285,17 @@ fn plant_defaults_come_from_the_packaged_plant() {
     let d = PlantDefaults::read(&fmu_dir().join("joint_plant.fmu")).unwrap();
     // FSIC-MATH section 5.
     assert_eq!((d.fc_m, d.fc_l, d.fs_ratio, d.v_s), (0.02, 0.08, 1.5, 0.05));
-    assert_eq!((d.backlash, d.k_belt), (1e-3, 2000.0));
+    assert_eq!((d.backlash, d.k_belt, d.eps), (1e-3, 2000.0, 1e-3));
+}
+
+#[test]
+fn controller_defaults_come_from_the_packaged_controller() {
+    let d = paper::cases::ControllerDefaults::read(&fmu_dir().join("fsic_controller.fmu")).unwrap();
+    assert_eq!(
+        (d.params.jn, d.params.bn, d.params.kp, d.params.kd),
+        (0.00892, 0.0625, 3.0, 1.0)
+    );
+    assert!(d.mismatches().is_empty(), "{:?}", d.mismatches());
 }
 
 #[test]
