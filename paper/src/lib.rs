@@ -17,7 +17,8 @@
 //! - [`findings`]: the findings the report states, as typed values, and the rules and checks
 //!   that compute them;
 //! - [`pipeline`]: runs all of it and collects [`Results`];
-//! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures.
+//! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures;
+//! - [`readme`]: the README block the paper generates.
 //!
 //! The analysis comes from the controller crate's rlib; the plant crate is not linked (both
 //! rlibs export the `fmi2*` symbols), and it is not needed: the plant is only ever run as its
@@ -33,6 +34,7 @@ pub use harness::metrics::fit;
 pub mod multisine;
 pub mod pipeline;
 pub mod plots;
+pub mod readme;
 pub mod report;
 
 pub use cases::{Config, Controller};

@@ -29,6 +29,10 @@ struct Cli {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Rewrite the block between `<!-- paper:begin -->` and `<!-- paper:end -->` of this
+    /// README from the results, and copy compliance.svg, which it shows, to docs/ beside it.
+    #[arg(long)]
+    readme: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -49,6 +53,13 @@ fn main() -> ExitCode {
                 cli.out.display(),
                 start.elapsed().as_secs_f64()
             );
+            if let Some(readme) = &cli.readme {
+                if let Err(e) = write_readme(&config, &results, readme, &cli.out) {
+                    eprintln!("paper: error: {e}");
+                    return ExitCode::FAILURE;
+                }
+                println!("rewrote the generated block of {}", readme.display());
+            }
             let failed = paper::findings::failed(&results.checks);
             if failed.is_empty() {
                 ExitCode::SUCCESS
@@ -65,4 +76,33 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn write_readme(
+    config: &paper::Config,
+    results: &paper::Results,
+    readme: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<(), paper::PaperError> {
+    let io = |p: &std::path::Path| {
+        let p = p.to_path_buf();
+        move |source| paper::PaperError::Io { path: p, source }
+    };
+    let text = std::fs::read_to_string(readme).map_err(io(readme))?;
+    let block = paper::readme::block(config, results)?;
+    let new = paper::readme::rewrite(&text, &block)?;
+    if new != text {
+        std::fs::write(readme, new).map_err(io(readme))?;
+    }
+    if config.plots {
+        let docs = readme
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join("docs");
+        std::fs::create_dir_all(&docs).map_err(io(&docs))?;
+        let svg = out.join("compliance.svg");
+        let to = docs.join("compliance.svg");
+        std::fs::copy(&svg, &to).map_err(io(&to))?;
+    }
+    Ok(())
 }

@@ -14,7 +14,9 @@
 //!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
 //!   the pins changed.
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
-//!   paper's analysis and co-simulated experiments, written to `results/paper/`.
+//!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
+//!   the generated block of `README.md` (and `docs/compliance.svg`) and fails when one of the
+//!   paper's checks fails.
 
 mod package;
 mod python;
@@ -143,5 +145,7 @@ fn paper(paper_args: &[String]) -> Result<()> {
         .arg(fmu_dir)
         .arg("--out")
         .arg(&out)
+        .arg("--readme")
+        .arg(workspace_root().join("README.md"))
         .args(paper_args))
 }
