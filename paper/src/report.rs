@@ -960,9 +960,11 @@ fn departures(config: &Config, results: &Results) -> String {
             rest_text(&rows),
         );
     }
-    t.push_str(
+    let _ = writeln!(
+        t,
         "None of this is in the linear analysis: on this plant the analytic columns of table 1 \
-         are a reference, not an oracle, and the rigid-plant column is the one held to 2 %.\n",
+         are a reference, not an oracle, and the rigid-plant column is the one held to {} %.",
+        100.0 * COMPLIANCE_TOLERANCE
     );
     t
 }
@@ -1122,8 +1124,8 @@ fn hinf_table(results: &Results) -> String {
              {} Hz, {} the conventional DOB's {} at {} Hz.",
             sig(s_max, 4),
             if sampled_high {
-                "; every sampled loop's `|S|` peaks above 1 above 100 Hz, an effect of the \
-                 sampling, not of the Q filter"
+                "; every sampled loop's `|S|`, PD only's included, peaks above 1 above 100 Hz, \
+                 so that peak does not come from a Q filter"
             } else {
                 ""
             },
