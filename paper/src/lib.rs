@@ -12,8 +12,13 @@
 //! - [`fit`]: least-squares sine fits of the recorded signals (from `harness::metrics`);
 //! - [`experiments`]: the compliance, tracking and stability experiments as cases, and what
 //!   is measured from each run (including the stability criterion);
+//! - [`multisine`]: the odd multisine of the frequency-response identification and the
+//!   estimate of a response from one run with it;
+//! - [`findings`]: the findings the report states, as typed values, and the rules and checks
+//!   that compute them;
 //! - [`pipeline`]: runs all of it and collects [`Results`];
-//! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures.
+//! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures;
+//! - [`readme`]: the README block the paper generates.
 //!
 //! The analysis comes from the controller crate's rlib; the plant crate is not linked (both
 //! rlibs export the `fmi2*` symbols), and it is not needed: the plant is only ever run as its
@@ -24,9 +29,12 @@ pub mod cases;
 pub mod cosim;
 pub mod error;
 pub mod experiments;
+pub mod findings;
 pub use harness::metrics::fit;
+pub mod multisine;
 pub mod pipeline;
 pub mod plots;
+pub mod readme;
 pub mod report;
 
 pub use cases::{Config, Controller};
