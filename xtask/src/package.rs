@@ -20,7 +20,9 @@ struct FmuCrate {
     lib_name: String,
 }
 
-/// The workspace members with a `cdylib` library target, and the target directory.
+/// The workspace members with a `cdylib` library target, and the target directory. A member
+/// whose manifest says `[package.metadata.xtask] fmu = false` (the Python extension module) is
+/// a cdylib but no FMU.
 fn fmu_crates() -> Result<(Vec<FmuCrate>, PathBuf)> {
     let out = cargo()
         .args(["metadata", "--no-deps", "--format-version", "1"])
@@ -40,6 +42,9 @@ fn fmu_crates() -> Result<(Vec<FmuCrate>, PathBuf)> {
     );
     let mut crates = Vec::new();
     for pkg in meta["packages"].as_array().into_iter().flatten() {
+        if pkg["metadata"]["xtask"]["fmu"] == Value::Bool(false) {
+            continue;
+        }
         for t in pkg["targets"].as_array().into_iter().flatten() {
             let cdylib = t["crate_types"]
                 .as_array()

@@ -1,0 +1,76 @@
+"""The FSIC FMUs and the harness's FMI 2.0 master from Python.
+
+- :func:`load` reads a system file (TOML) and the files it names; :meth:`System.run` runs it
+  and returns a :class:`Result` of NumPy arrays (``result["plant.theta"]``, ``result.time``,
+  ``result.to_pandas()``).
+- :class:`Compliance`, :class:`MaxAbs`, :class:`Stability`, :class:`RmsError`: the harness's
+  metrics, evaluated on a result (``spec.evaluate(result)``) or by :meth:`System.measure`.
+- :mod:`fsic_cosim.analysis`: fsic's analysis (compliance, S, T, stability boundaries).
+- :func:`sweep`: many runs on Dask, one row per case.
+
+Errors are :class:`CosimError` subclasses named after the harness's classes of failure:
+:class:`UsageError`, :class:`FmuLoadError`, :class:`FmuFailure`, :class:`OutputError`
+(and :class:`MetricError` for a metric that cannot be computed).
+"""
+
+from __future__ import annotations
+
+import atexit as _atexit
+from typing import Any
+
+from . import analysis
+from ._native import (
+    BUILD_ID,
+    Compliance,
+    CosimError,
+    CosimWarning,
+    EarlyEndWarning,
+    FmuFailure,
+    FmuLoadError,
+    MaxAbs,
+    MetricError,
+    OutputError,
+    Result,
+    RmsError,
+    Stability,
+    System,
+    UsageError,
+    load,
+    run_count,
+    unpack_counts,
+)
+from ._native import _cleanup
+
+_atexit.register(_cleanup)
+
+
+def sweep(*args: Any, **kwargs: Any) -> Any:
+    """Runs many cases on Dask; see :func:`fsic_cosim.sweeps.sweep` (imported on first use,
+    as Dask takes a while to import)."""
+    from .sweeps import sweep as _sweep
+
+    return _sweep(*args, **kwargs)
+
+
+__all__ = [
+    "BUILD_ID",
+    "Compliance",
+    "CosimError",
+    "CosimWarning",
+    "EarlyEndWarning",
+    "FmuFailure",
+    "FmuLoadError",
+    "MaxAbs",
+    "MetricError",
+    "OutputError",
+    "Result",
+    "RmsError",
+    "Stability",
+    "System",
+    "UsageError",
+    "analysis",
+    "load",
+    "run_count",
+    "sweep",
+    "unpack_counts",
+]

@@ -1,0 +1,86 @@
+//! `fsic_cosim._native`: the harness's in-memory run API, its metrics and fsic's analysis as
+//! a Python extension module.
+//!
+//! - [`bundle`]: a system file and every file it names (FMUs, tables) as bytes, the form in
+//!   which a system is pickled and sent to machines that share no files; each process writes
+//!   an FMU out and loads it once, keyed by its SHA-256.
+//! - [`system`]: `load`, the `System` class and its runs (the GIL released, signals checked
+//!   every 10 ms), `Result` with its NumPy columns.
+//! - [`metrics`]: the typed metric specs `Compliance`, `MaxAbs`, `Stability`, `RmsError`.
+//! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis.
+//!
+//! The exception classes follow the harness's classes of failure (its exit codes): a usage
+//! error, an FMU that cannot be loaded, an FMU that fails during a run, an output that cannot
+//! be written.
+
+#![forbid(unsafe_code)]
+
+mod analysis;
+mod bundle;
+mod metrics;
+mod system;
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyUserWarning};
+use pyo3::prelude::*;
+
+create_exception!(
+    _native,
+    CosimError,
+    PyException,
+    "Base class of every error of fsic_cosim; the message is the harness's."
+);
+create_exception!(
+    _native,
+    UsageError,
+    CosimError,
+    "A system, option or value the harness refuses (the harness's exit code 2)."
+);
+create_exception!(
+    _native,
+    FmuLoadError,
+    CosimError,
+    "An FMU that cannot be unpacked, read, loaded or instantiated (exit code 3)."
+);
+create_exception!(
+    _native,
+    FmuFailure,
+    CosimError,
+    "An FMU failed during a run (exit code 4); `result` holds the rows recorded before."
+);
+create_exception!(
+    _native,
+    OutputError,
+    CosimError,
+    "The results could not be recorded (exit code 5)."
+);
+create_exception!(
+    _native,
+    CosimWarning,
+    PyUserWarning,
+    "A warning of the harness (a stop time off the grid, an FMU's model description)."
+);
+create_exception!(
+    _native,
+    EarlyEndWarning,
+    CosimWarning,
+    "A run that an FMU ended early with fmi2Discard and fmi2Terminated: its results are returned."
+);
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("CosimError", py.get_type::<CosimError>())?;
+    m.add("UsageError", py.get_type::<UsageError>())?;
+    m.add("FmuLoadError", py.get_type::<FmuLoadError>())?;
+    m.add("FmuFailure", py.get_type::<FmuFailure>())?;
+    m.add("OutputError", py.get_type::<OutputError>())?;
+    m.add("CosimWarning", py.get_type::<CosimWarning>())?;
+    m.add("EarlyEndWarning", py.get_type::<EarlyEndWarning>())?;
+    m.add("BUILD_ID", fsic::BUILD_ID)?;
+    system::register(m)?;
+    metrics::register(m)?;
+    analysis::register(m)?;
+    bundle::register(m)?;
+    Ok(())
+}
