@@ -218,8 +218,9 @@ pub struct Compliance {
 #[pymethods]
 impl Compliance {
     #[new]
-    #[pyo3(signature = (output, input, f, settle, *, name="compliance".to_string()))]
-    fn new(output: String, input: String, f: f64, settle: f64, name: String) -> Compliance {
+    #[pyo3(signature = (output, input, f, settle, *, name=None))]
+    fn new(output: String, input: String, f: f64, settle: f64, name: Option<String>) -> Compliance {
+        let name = name.unwrap_or_else(|| "compliance".into());
         Compliance {
             spec: metrics::Compliance {
                 output,
@@ -304,8 +305,9 @@ pub struct MaxAbs {
 #[pymethods]
 impl MaxAbs {
     #[new]
-    #[pyo3(signature = (variable, start=None, end=None, *, name="max_abs".to_string()))]
-    fn new(variable: String, start: Option<f64>, end: Option<f64>, name: String) -> MaxAbs {
+    #[pyo3(signature = (variable, start=None, end=None, *, name=None))]
+    fn new(variable: String, start: Option<f64>, end: Option<f64>, name: Option<String>) -> MaxAbs {
+        let name = name.unwrap_or_else(|| "max_abs".into());
         MaxAbs {
             spec: metrics::MaxAbs {
                 variable,
@@ -377,8 +379,14 @@ pub struct RmsError {
 #[pymethods]
 impl RmsError {
     #[new]
-    #[pyo3(signature = (variable, start=None, end=None, *, name="rms_error".to_string()))]
-    fn new(variable: String, start: Option<f64>, end: Option<f64>, name: String) -> RmsError {
+    #[pyo3(signature = (variable, start=None, end=None, *, name=None))]
+    fn new(
+        variable: String,
+        start: Option<f64>,
+        end: Option<f64>,
+        name: Option<String>,
+    ) -> RmsError {
+        let name = name.unwrap_or_else(|| "rms_error".into());
         RmsError {
             spec: metrics::RmsError {
                 variable,
@@ -453,7 +461,7 @@ pub struct Stability {
 #[pymethods]
 impl Stability {
     #[new]
-    #[pyo3(signature = (variable, offset, window, *, stable=0.1, unstable=10.0, saturation=None, name="stability".to_string()))]
+    #[pyo3(signature = (variable, offset, window, *, stable=0.1, unstable=10.0, saturation=None, name=None))]
     fn new(
         variable: String,
         offset: f64,
@@ -461,8 +469,9 @@ impl Stability {
         stable: f64,
         unstable: f64,
         saturation: Option<String>,
-        name: String,
+        name: Option<String>,
     ) -> Stability {
+        let name = name.unwrap_or_else(|| "stability".into());
         Stability {
             spec: metrics::Stability {
                 variable,
@@ -572,10 +581,11 @@ fn reduce_named<'py>(
 #[pyfunction]
 fn _metric<'py>(
     py: Python<'py>,
-    class: &str,
+    class_name: &str,
     kwargs: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let m = py.import("fsic_cosim._native")?;
+    let class = class_name;
     match class {
         "Compliance" | "MaxAbs" | "RmsError" | "Stability" => {
             m.getattr(class)?.call((), Some(kwargs))

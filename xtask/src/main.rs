@@ -11,8 +11,12 @@
 //!   (see `ssp_export`).
 //! - `test`: `package`, then every test: `cargo test --workspace`, then the Python tests
 //!   (fmpy, libcosim, ecos, PythonFMU) in a virtual environment `.venv/` inside the repository,
-//!   created with the pinned versions of `tests/python/requirements.txt` when missing or when
-//!   the pins changed.
+//!   created with the pinned versions of `tests/python/requirements.txt` and
+//!   `python/requirements.txt` when missing or when the pins changed; then the Python package
+//!   `fsic_cosim` (python/) is built with maturin into that environment, and its tests and
+//!   mypy's stubtest run. The time of each phase is printed at the end.
+//! - `bench-python`: `package`, the environment and the package as for `test`, then the
+//!   parallel-efficiency benchmark of sweeps on Dask (`python -m fsic_cosim.bench`).
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`.
 
@@ -22,6 +26,7 @@ mod ssp_export;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -43,6 +48,13 @@ enum Cmd {
         /// Extra arguments passed to pytest (for example `-k simulate`).
         #[arg(last = true)]
         pytest_args: Vec<String>,
+    },
+    /// Package the FMUs, build the Python package, then measure the parallel efficiency of a
+    /// 200-case sweep on Dask with 1 and 2 workers.
+    BenchPython {
+        /// Extra arguments passed to `python -m fsic_cosim.bench` (for example `--cases 50`).
+        #[arg(last = true)]
+        bench_args: Vec<String>,
     },
     /// Package the FMUs, then run the paper's analysis and experiments into results/paper/.
     Paper {
@@ -88,6 +100,7 @@ fn main() -> ExitCode {
             }
         }),
         Cmd::Test { pytest_args } => test(&pytest_args),
+        Cmd::BenchPython { bench_args } => bench_python(&bench_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
     };
     match result {
@@ -99,25 +112,86 @@ fn main() -> ExitCode {
     }
 }
 
+/// Times the phases of a command and prints them.
+struct Phases(Vec<(&'static str, f64)>);
+
+impl Phases {
+    fn time<T>(&mut self, name: &'static str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+        let start = Instant::now();
+        let result = f();
+        let seconds = start.elapsed().as_secs_f64();
+        eprintln!("xtask: phase {name}: {seconds:.1} s");
+        self.0.push((name, seconds));
+        result
+    }
+
+    fn print(&self) {
+        eprintln!("xtask: phases:");
+        for (name, seconds) in &self.0 {
+            eprintln!("xtask:   {name:<28} {seconds:>7.1} s");
+        }
+        let total: f64 = self.0.iter().map(|(_, s)| s).sum();
+        eprintln!("xtask:   {:<28} {total:>7.1} s", "total");
+    }
+}
+
+/// The target directory of the Python package's build.
+fn python_target(fmu_dir: &Path) -> Result<PathBuf> {
+    Ok(fmu_dir
+        .parent()
+        .context("the FMU directory has no parent")?
+        .join("python"))
+}
+
 fn test(pytest_args: &[String]) -> Result<()> {
-    let fmus = package::package_all()?;
+    let mut phases = Phases(Vec::new());
+    let result = test_phases(pytest_args, &mut phases);
+    phases.print();
+    result
+}
+
+fn test_phases(pytest_args: &[String], phases: &mut Phases) -> Result<()> {
+    let fmus = phases.time("package", package::package_all)?;
     let fmu_dir = fmus
         .first()
         .and_then(|p| p.parent())
         .context("no FMU was packaged")?;
     // The Rust integration tests drive fmpy and PythonFMU too, so the environment comes first.
-    let python = python::ensure_venv()?;
-    run(cargo()
-        .args(["test", "--workspace", "--release"])
-        .env("FSIC_FMU_DIR", fmu_dir)
-        .env("FSIC_PYTHON", &python))?;
+    let python = phases.time("python environment", python::ensure_venv)?;
+    phases.time("cargo test", || {
+        run(cargo()
+            .args(["test", "--workspace", "--release"])
+            .env("FSIC_FMU_DIR", fmu_dir)
+            .env("FSIC_PYTHON", &python))
+    })?;
     // `cargo test --workspace --release` has built the harness binary for its own CLI tests.
     let harness = fmu_dir
         .parent()
         .context("the FMU directory has no parent")?
         .join("release")
         .join("harness");
-    python::run_pytest(&python, fmu_dir, &harness, pytest_args)
+    phases.time("pytest tests/python", || {
+        python::run_pytest(&python, fmu_dir, &harness, pytest_args)
+    })?;
+    let target = python_target(fmu_dir)?;
+    phases.time("build fsic_cosim (maturin)", || {
+        python::build_package(&python, &target)
+    })?;
+    phases.time("pytest python/tests", || {
+        python::run_package_tests(&python, fmu_dir, pytest_args)
+    })?;
+    phases.time("stubtest", || python::run_stubtest(&python))
+}
+
+fn bench_python(bench_args: &[String]) -> Result<()> {
+    let fmus = package::package_all()?;
+    let fmu_dir = fmus
+        .first()
+        .and_then(|p| p.parent())
+        .context("no FMU was packaged")?;
+    let python = python::ensure_venv()?;
+    python::build_package(&python, &python_target(fmu_dir)?)?;
+    python::run_bench(&python, bench_args)
 }
 
 fn paper(paper_args: &[String]) -> Result<()> {

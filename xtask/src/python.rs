@@ -1,8 +1,10 @@
 //! The Python side of `cargo xtask test`: a virtual environment `.venv/` in the repository
-//! with the pinned versions of `tests/python/requirements.txt`, then pytest on `tests/python`.
+//! with the pinned versions of `tests/python/requirements.txt` and `python/requirements.txt`,
+//! the package `fsic_cosim` (python/) built with maturin and installed into it, then pytest on
+//! `tests/python` and `python/tests`, and mypy's stubtest on the package's type stubs.
 //!
-//! The environment is (re)built when it is missing or when the requirements file changed since
-//! it was built (its content is stored in `.venv/requirements.installed`), so the pins in the
+//! The environment is (re)built when it is missing or when a requirements file changed since
+//! it was built (their content is stored in `.venv/requirements.installed`), so the pins in the
 //! repository are always the versions the tests ran with.
 
 use std::fs;
@@ -18,8 +20,11 @@ pub fn ensure_venv() -> Result<PathBuf> {
     let root = workspace_root();
     let venv = root.join(".venv");
     let requirements = root.join("tests/python/requirements.txt");
-    let wanted = fs::read_to_string(&requirements)
-        .with_context(|| format!("cannot read {}", requirements.display()))?;
+    let package_requirements = root.join("python/requirements.txt");
+    let mut wanted = String::new();
+    for r in [&requirements, &package_requirements] {
+        wanted += &fs::read_to_string(r).with_context(|| format!("cannot read {}", r.display()))?;
+    }
     let stamp = venv.join("requirements.installed");
     let python = venv.join("bin/python");
     let current = fs::read_to_string(&stamp).ok();
@@ -40,7 +45,9 @@ pub fn ensure_venv() -> Result<PathBuf> {
             "--disable-pip-version-check",
             "-r",
         ])
-        .arg(&requirements))?;
+        .arg(&requirements)
+        .arg("-r")
+        .arg(&package_requirements))?;
     fs::write(&stamp, wanted).with_context(|| format!("cannot write {}", stamp.display()))?;
     Ok(python)
 }
@@ -64,4 +71,91 @@ pub fn run_pytest(python: &Path, fmu_dir: &Path, harness: &Path, extra: &[String
         .env("FSIC_PYTHON", python)
         .env("FSIC_HARNESS", harness);
     run(&mut cmd)
+}
+
+/// Builds the package `fsic_cosim` (python/) with the pinned maturin, in a target directory of
+/// its own (`target/python`: maturin builds pyo3 for the venv's interpreter with its own
+/// flags, which would otherwise rebuild the workspace's crates on every alternation), and
+/// installs the wheel into the environment.
+pub fn build_package(python: &Path, target: &Path) -> Result<()> {
+    let root = workspace_root();
+    let wheels = target.join("wheels");
+    let _ = fs::remove_dir_all(&wheels);
+    let venv = python
+        .parent()
+        .and_then(Path::parent)
+        .context("the interpreter is not inside a virtual environment")?;
+    run(Command::new(python)
+        .current_dir(root.join("python"))
+        .args([
+            "-m",
+            "maturin",
+            "build",
+            "--release",
+            "--quiet",
+            "--target-dir",
+        ])
+        .arg(target)
+        .arg("--out")
+        .arg(&wheels)
+        .arg("--interpreter")
+        .arg(python)
+        .env("VIRTUAL_ENV", venv))?;
+    let wheel = fs::read_dir(&wheels)
+        .with_context(|| format!("cannot read {}", wheels.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|e| e == "whl"))
+        .context("maturin built no wheel")?;
+    run(Command::new(python)
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "--no-deps",
+            "--force-reinstall",
+        ])
+        .arg(&wheel))
+}
+
+/// The package's tests (python/tests) against the packaged FMUs in `fmu_dir`, then mypy's
+/// stubtest on the extension module's stubs.
+pub fn run_package_tests(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()> {
+    let root = workspace_root();
+    let mut cmd = Command::new(python);
+    cmd.current_dir(&root)
+        .args([
+            "-m",
+            "pytest",
+            "python/tests",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+        ])
+        .args(extra)
+        .env("FSIC_FMU_DIR", fmu_dir)
+        .env("FSIC_SCENARIOS", root.join("scenarios"));
+    run(&mut cmd)
+}
+
+/// mypy's stubtest: the stubs of `fsic_cosim._native` against the built module.
+pub fn run_stubtest(python: &Path) -> Result<()> {
+    let root = workspace_root();
+    // Run from python/ would import the source tree; from the repository root the installed
+    // package is the one imported.
+    run(Command::new(python)
+        .current_dir(&root)
+        .args(["-m", "mypy.stubtest", "fsic_cosim._native"])
+        .env("MYPY_CACHE_DIR", root.join("target/python/mypy_cache")))
+}
+
+/// The parallel-efficiency benchmark (`python -m fsic_cosim.bench`).
+pub fn run_bench(python: &Path, extra: &[String]) -> Result<()> {
+    let root = workspace_root();
+    run(Command::new(python)
+        .current_dir(&root)
+        .args(["-m", "fsic_cosim.bench", "--system"])
+        .arg(root.join("scenarios/compliance.toml"))
+        .args(extra))
 }

@@ -1,0 +1,208 @@
+"""load, run, Result, errors, warnings, pickling, Ctrl-C, metrics on a result."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import sys
+import threading
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fsic_cosim as fc
+from conftest import write_system
+
+
+def test_run_returns_numpy_columns_with_time(system_file: Path) -> None:
+    system = fc.load(system_file)
+    assert system.instances == ["controller", "plant"]
+    assert [f[1] for f in system.files] == ["fmu", "fmu"]
+    r = system.run()
+    assert r.status == "completed" and r.message == "" and r.end_time is None
+    assert r.keys() == ["time", "plant.tau_ext", "plant.theta", "controller.tau", "controller.saturated"]
+    assert isinstance(r.time, np.ndarray) and r.time.dtype == np.float64
+    assert len(r.time) == 2001 and r.time[0] == 0.0 and r.time[-1] == pytest.approx(2.0)
+    theta = r["plant.theta"]
+    assert theta.shape == r.time.shape and np.all(np.isfinite(theta))
+    assert np.max(np.abs(theta)) > 0.05
+    assert set(r.to_dict()) == set(r.keys())
+    with pytest.raises(KeyError, match="not recorded"):
+        r["plant.omega"]
+
+
+def test_run_options(system_file: Path) -> None:
+    system = fc.load(system_file)
+    r = system.run(
+        set={"controller.q_mode": 1, "plant.J": 0.01},
+        stimuli={"plant.tau_ext": {"kind": "step", "time": 0.1, "after": 0.2}},
+        start=0.0,
+        stop=0.5,
+        algorithm="jacobi",
+        record=["plant.theta", "plant.tau_ext"],
+        record_every=10,
+    )
+    assert r.columns == ["plant.theta", "plant.tau_ext"]
+    assert len(r.time) == 51 and r.time[-1] == pytest.approx(0.5)
+    assert r["plant.tau_ext"][-1] == 0.2
+    # The same options give the same values, bit for bit; others differ.
+    again = system.run(
+        set={"controller.q_mode": 1, "plant.J": 0.01},
+        stimuli={"plant.tau_ext": {"kind": "step", "time": 0.1, "after": 0.2}},
+        stop=0.5,
+        algorithm="jacobi",
+        record=["plant.theta", "plant.tau_ext"],
+        record_every=10,
+    )
+    assert np.array_equal(r["plant.theta"], again["plant.theta"])
+    other = system.run(stop=0.5, record_every=10, record=["plant.theta"])
+    assert not np.array_equal(r["plant.theta"], other["plant.theta"])
+
+
+def test_to_pandas_and_without_pandas(system_file: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    r = fc.load(system_file).run(stop=0.1)
+    df = r.to_pandas()
+    assert list(df.columns) == r.keys() and len(df) == 101
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match="needs pandas"):
+        r.to_pandas()
+
+
+def test_errors_are_exceptions_of_the_harness_classes(tmp_path: Path, system_file: Path) -> None:
+    system = fc.load(system_file)
+    assert issubclass(fc.UsageError, fc.CosimError) and issubclass(fc.FmuFailure, fc.CosimError)
+    assert issubclass(fc.FmuLoadError, fc.CosimError) and issubclass(fc.OutputError, fc.CosimError)
+    with pytest.raises(fc.UsageError, match='plant has no variable "nope"'):
+        system.run(set={"plant.nope": 1.0})
+    with pytest.raises(fc.UsageError, match='unknown algorithm "gauss"'):
+        system.run(algorithm="gauss")
+    with pytest.raises(fc.UsageError, match="unknown kind"):
+        system.run(stimuli={"plant.tau_ext": {"kind": "sinus"}})
+    with pytest.raises(fc.UsageError, match="No such file"):
+        fc.load(tmp_path / "missing.toml")
+    # An FMU out of range fails at its start value: FmuFailure, with the rows (none) and log.
+    with pytest.raises(fc.FmuFailure, match="fmi2Error") as e:
+        system.run(set={"controller.Kp": -1.0})
+    assert e.value.result.status == "failed" and len(e.value.result.time) == 0
+    assert any("Kp" in line for line in e.value.log)
+    # An archive that is no FMU.
+    broken = tmp_path / "broken"
+    path = write_system(broken)
+    (broken / "fmus" / "joint_plant.fmu").write_bytes(b"not a zip archive")
+    with pytest.raises(fc.FmuLoadError, match="joint_plant.fmu"):
+        fc.load(path)
+
+
+def test_ssp_is_refused_clearly(tmp_path: Path, system_file: Path) -> None:
+    for name in ("loop.ssp", "SystemStructure.ssd"):
+        with pytest.raises(fc.UsageError, match="SSP"):
+            fc.load(tmp_path / name)
+    with pytest.raises(fc.UsageError, match="parameter set"):
+        fc.load(system_file, parameter_set="fsic-rigid")
+
+
+def test_an_early_end_returns_its_rows_and_warns(system_file: Path) -> None:
+    system = fc.load(system_file)
+    with pytest.warns(fc.EarlyEndWarning, match="fmi2Discard with fmi2Terminated"):
+        r = system.run(stimuli={"plant.tau_ext": {"kind": "step", "time": 0.05, "after": 1e308}}, stop=0.5)
+    assert r.status == "discarded" and r.end_time is not None
+    assert 0.0 < r.time[-1] < 0.5 and "discarded the step" in r.message
+    stability = fc.Stability("plant.theta", 0.05, 0.1).evaluate(r)
+    assert stability["verdict"] == "unstable"
+    with pytest.raises(fc.MetricError, match="compliance"):
+        fc.Compliance("plant.theta", "plant.tau_ext", 1.0, 0.1).evaluate(r)
+
+
+def test_pickling_carries_the_bytes(tmp_path: Path) -> None:
+    path = write_system(tmp_path / "a")
+    system = fc.load(path)
+    data = pickle.dumps(system)
+    for f in (tmp_path / "a" / "fmus").iterdir():
+        f.unlink()
+    copy = pickle.loads(data)
+    assert copy.sha256 == system.sha256 and copy.to_bytes() == system.to_bytes()
+    a, b = system.run(stop=0.3), copy.run(stop=0.3)
+    assert np.array_equal(a["plant.theta"], b["plant.theta"])
+    r = pickle.loads(pickle.dumps(a))
+    assert r.keys() == a.keys() and np.array_equal(r["plant.theta"], a["plant.theta"])
+    metrics = [
+        fc.Compliance("plant.theta", "plant.tau_ext", 1.0, 0.5, name="c"),
+        fc.MaxAbs("plant.theta", 0.1, None),
+        fc.RmsError("plant.theta", end=0.2),
+        fc.Stability("plant.theta", 0.05, 0.1, stable=0.2, saturation="controller.saturated"),
+    ]
+    assert pickle.loads(pickle.dumps(metrics)) == metrics
+    with pytest.raises(fc.UsageError, match="not a fsic_cosim system"):
+        fc.System.from_bytes(b"garbage")
+
+
+def test_each_fmu_is_unpacked_once_per_process(tmp_path: Path) -> None:
+    path = write_system(tmp_path)
+    system = fc.load(path)
+    for _ in range(3):
+        system.run(stop=0.01)
+        fc.load(path).run(stop=0.01)
+        pickle.loads(pickle.dumps(system)).run(stop=0.01)
+    counts = fc.unpack_counts()
+    for _, role, sha, _ in system.files:
+        assert counts[sha] == 1
+
+
+def test_metrics_on_a_result_equal_measure(system_file: Path) -> None:
+    system = fc.load(system_file)
+    metrics = [
+        fc.Compliance("plant.theta", "plant.tau_ext", 1.0, 0.5),
+        fc.MaxAbs("plant.theta"),
+        fc.RmsError("plant.theta", start=1.0),
+        fc.Stability("plant.theta", 0.05, 0.5),
+    ]
+    r = system.run(set={"controller.q_mode": 1})
+    on_result = {f"{m.name}.{k}": v for m in metrics for k, v in m.evaluate(r).items()}
+    measured = system.measure(metrics, set={"controller.q_mode": 1})
+    assert measured.pop("error") == ""
+    assert on_result.keys() == measured.keys()
+    for k, v in on_result.items():  # equal bit for bit; saturated_at is NaN for "never"
+        assert v == measured[k] or (v != v and measured[k] != measured[k]), k
+    assert on_result["compliance.amplitude"] > 0.0 and -np.pi < on_result["compliance.phase"] <= np.pi
+    with pytest.raises(fc.UsageError, match="two metrics are named"):
+        system.measure([fc.MaxAbs("plant.theta"), fc.MaxAbs("plant.tau_ext")])
+    failed = system.measure(metrics, set={"controller.Kp": -1.0})
+    assert failed["error"].startswith("FmuFailure") and np.isnan(failed["compliance.amplitude"])
+
+
+def test_the_gil_is_released_during_a_run(system_file: Path) -> None:
+    system = fc.load(system_file)
+    ticks = 0
+    done = threading.Event()
+
+    def count() -> None:
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    start = time.perf_counter()
+    system.run(stop=2.0, set={"plant.model": 1})
+    elapsed = time.perf_counter() - start
+    done.set()
+    t.join()
+    # A thread that held the GIL throughout would not let the counter run at all.
+    assert elapsed > 0.02 and ticks > 5
+
+
+def test_ctrl_c_cancels_a_run(tmp_path: Path) -> None:
+    system = fc.load(write_system(tmp_path, stop=1000.0))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        system.run(set={"plant.model": 1}, record=["plant.theta"], record_every=1000)
+    latency = time.perf_counter() - start - 0.3
+    timer.join()
+    assert latency < 2.0, f"the run stopped {latency:.3f} s after SIGINT"
