@@ -119,7 +119,7 @@ def _client(client: Any) -> Tuple[Any, List[Any]]:
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            dashboard_address="127.0.0.1:0",
         )
         c = Client(cluster)
         return c, [c, cluster]
@@ -155,7 +155,7 @@ def _sweep(
     if duplicates:
         raise UsageError(f"sweep: two metrics are named {duplicates[0]!r}: give one a name= of its own")
     defaults = {"start": start, "stop": stop, "step": step, "algorithm": algorithm, "record_every": record_every}
-    from dask.distributed import wait
+    from dask.distributed import as_completed
 
     c, close = _client(client)
     try:
@@ -166,14 +166,17 @@ def _sweep(
             c.submit(task, payload, case, defaults, metrics, key=f"fsic-case-{token}-{i}", pure=False)
             for i, case in enumerate(cases)
         ]
-        wait(futures)
-        rows: List[Mapping[str, Any]] = []
-        for f in futures:
-            if f.status == "finished":
-                rows.append(f.result())
-            else:
-                e = f.exception()
-                rows.append({"error": f"{type(e).__name__}: {e}"})
+        # Results are fetched as they complete, so that a worker that dies later cannot take
+        # them with it.
+        index = {f.key: i for i, f in enumerate(futures)}
+        found: Dict[int, Mapping[str, Any]] = {}
+        for f, value in as_completed(futures, with_results=True, raise_errors=False):
+            if not isinstance(value, dict):
+                # A failed task: (type, exception, traceback), e.g. KilledWorker.
+                e = value[1] if isinstance(value, tuple) and len(value) == 3 else value
+                value = {"error": f"{type(e).__name__}: {e}"}
+            found[index[f.key]] = value
+        rows: List[Mapping[str, Any]] = [found[i] for i in range(len(futures))]
         for f in futures:
             f.release()
         payload.release()
