@@ -3,8 +3,6 @@
 from os import PathLike
 from typing import Any, Iterator, Mapping, Optional, Sequence, Tuple, Union, final
 
-from typing_extensions import disjoint_base
-
 import numpy as np
 import numpy.typing as npt
 
@@ -47,7 +45,6 @@ _Scalar = Union[float, int, bool, str]
 _Stimulus = Optional[Mapping[str, Any]]
 
 @final
-@disjoint_base
 class Result:
     """The columns of one run: ``result["plant.theta"]``, ``result.time``, ``to_pandas()``."""
 
@@ -82,9 +79,9 @@ class Result:
     def keys(self) -> list[str]:
         """``time`` and the recorded variables."""
     def __len__(self) -> int: ...
-    def __contains__(self, name: str) -> bool: ...
+    def __contains__(self, key: str, /) -> bool: ...
     def __iter__(self) -> Iterator[str]: ...
-    def __getitem__(self, name: str) -> Any:
+    def __getitem__(self, key: str, /) -> Any:
         """A column: a float64 array, or a list of str for a String variable."""
     def to_dict(self) -> dict[str, Any]:
         """``{"time": array, "plant.theta": array, ...}``."""
@@ -92,7 +89,6 @@ class Result:
         """A pandas DataFrame (ImportError when pandas is not installed)."""
 
 @final
-@disjoint_base
 class System:
     """A system file and its files, loaded."""
 
@@ -154,7 +150,6 @@ def unpack_counts() -> dict[str, int]:
 def _cleanup() -> None: ...
 
 @final
-@disjoint_base
 class Compliance:
     """The compliance output/input at ``f`` Hz over whole periods from ``settle`` s."""
 
@@ -175,7 +170,6 @@ class Compliance:
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 @final
-@disjoint_base
 class MaxAbs:
     """``max |variable|`` over ``[start, end)``."""
 
@@ -194,7 +188,6 @@ class MaxAbs:
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 @final
-@disjoint_base
 class RmsError:
     """RMS of ``variable`` over ``[start, end)`` of a completed run."""
 
@@ -213,7 +206,6 @@ class RmsError:
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 @final
-@disjoint_base
 class Stability:
     """The stability criterion of a run started ``offset`` away from rest."""
 
