@@ -130,19 +130,13 @@ impl Bundle {
         }
     }
 
-    /// Reads a TOML system file and every file it names.
+    /// Reads a system file and every file it names. A TOML file is kept as it is. An SSP (an
+    /// `.ssp` archive, an `.ssd`, or a directory holding a `SystemStructure.ssd`) is resolved
+    /// by the harness's SSP front-end, with `parameter_set` applied, and kept as the resolved
+    /// system written back as TOML (which runs identically) with the FMUs it uses.
     pub fn read(path: &Path, parameter_set: Option<String>) -> PyResult<Bundle> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        if ext == "ssp" || ext == "ssd" {
-            return Err(usage(format!(
-                "{}: this version of the harness reads TOML system files only; its SSP \
-                 front-end (.ssp, .ssd) is not part of it yet",
-                path.display()
-            )));
+        if harness::ssp_front::is_ssp_input(path) {
+            return Self::read_ssp(path, parameter_set);
         }
         if let Some(set) = &parameter_set {
             return Err(usage(format!(
@@ -157,6 +151,38 @@ impl Bundle {
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
+        Self::from_text(name, text, &dir, None)
+    }
+
+    /// An SSP resolved into a system, written back as TOML, with the bytes of its FMUs (read
+    /// while the archive's unpacked FMUs still exist).
+    fn read_ssp(path: &Path, parameter_set: Option<String>) -> PyResult<Bundle> {
+        let name = path.display().to_string();
+        let cache = FmuCache::new();
+        let options = harness::ssp_front::SspOptions {
+            parameter_set: parameter_set.clone(),
+            ..Default::default()
+        };
+        let input = harness::ssp_front::load(path, &options, &cache).map_err(|e| match e {
+            harness::ssp_front::SspInputError::Load(e) => FmuLoadError::new_err(e.to_string()),
+            other => usage(other.to_string()),
+        })?;
+        let text =
+            harness::scenario::write(&input.system).map_err(|e| usage(format!("{name}: {e}")))?;
+        // The set is applied in the written system; it is kept only to be reported.
+        let bundle = Self::from_text(name, text, Path::new("/"), parameter_set)?;
+        drop(input);
+        Ok(bundle)
+    }
+
+    /// A TOML system file's text, with every file it names read relative to `dir`.
+    fn from_text(
+        name: String,
+        text: String,
+        dir: &Path,
+        parameter_set: Option<String>,
+    ) -> PyResult<Bundle> {
+        let dir = dir.to_path_buf();
         let scenario = Scenario::parse(&text, &name, &dir).map_err(|e| usage(e.to_string()))?;
         let content = scenario.content();
         let mut files: Vec<BundleFile> = Vec::new();

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fsic_cosim as fc
-from conftest import write_system
+from conftest import fmu_dir, write_system
 
 
 def test_run_returns_numpy_columns_with_time(system_file: Path) -> None:
@@ -97,9 +97,20 @@ def test_errors_are_exceptions_of_the_harness_classes(tmp_path: Path, system_fil
         fc.load(path)
 
 
-def test_ssp_is_refused_clearly(tmp_path: Path, system_file: Path) -> None:
-    for name in ("loop.ssp", "SystemStructure.ssd"):
-        with pytest.raises(fc.UsageError, match="SSP"):
+def test_an_ssp_loads_with_its_parameter_set(tmp_path: Path, system_file: Path) -> None:
+    archive = fmu_dir() / "fsic_joint.ssp"
+    system = fc.load(archive, parameter_set="fsic-rigid")
+    r = system.run(stop=1.0, record=["plant.theta", "controller.tau"])
+    theta = r["plant.theta"]
+    assert len(theta) == 1001 and theta[0] == 0.05, "theta0 of the set, from t0 on"
+    assert abs(theta[-1] - theta[0]) > 1e-3, "the set's tau_ext moves the joint"
+    # The SSP travels as bytes like a TOML system and runs to the same bits.
+    again = pickle.loads(pickle.dumps(system)).run(stop=1.0, record=["plant.theta", "controller.tau"])
+    assert np.array_equal(again["plant.theta"], theta)
+    with pytest.raises(fc.UsageError, match="nope"):
+        fc.load(archive, parameter_set="nope")
+    for name in ("missing.ssp", "SystemStructure.ssd"):
+        with pytest.raises(fc.UsageError, match=name):
             fc.load(tmp_path / name)
     with pytest.raises(fc.UsageError, match="parameter set"):
         fc.load(system_file, parameter_set="fsic-rigid")
