@@ -139,7 +139,8 @@ class System:
         """Runs once and evaluates ``metrics``: ``{"<name>.<field>": value, "error": str}``."""
 
 def load(path: Union[str, PathLike[str]], parameter_set: Optional[str] = None) -> System:
-    """Reads a system file (TOML) and every file it names, and loads its FMUs."""
+    """Reads a system file (TOML) and every file it names, and loads its FMUs. An SSP (``.ssp``,
+    ``.ssd`` or its directory) is resolved with ``parameter_set`` applied."""
 
 def run_count() -> int:
     """How many runs this process has made."""

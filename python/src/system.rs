@@ -575,10 +575,11 @@ impl System {
     }
 }
 
-/// Reads a system file (TOML) and every file it names, and loads its FMUs.
+/// Reads a system file (TOML) and every file it names, and loads its FMUs. An SSP (``.ssp``,
+/// ``.ssd`` or its directory) is resolved with ``parameter_set`` applied.
 ///
-/// `parameter_set` names a parameter set of an SSP file; this version reads TOML only and
-/// raises `UsageError` for `.ssp` and `.ssd` paths and for a parameter set.
+/// `parameter_set` selects the parameter sets of that name of an SSP; on a TOML file it is a
+/// `UsageError`.
 #[pyfunction]
 #[pyo3(signature = (path, parameter_set=None))]
 fn load(path: PathBuf, parameter_set: Option<String>) -> PyResult<System> {
