@@ -15,7 +15,11 @@
 //!   the pins changed.
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`.
+//! - `bench`: `package`, then the cost of one step of the closed loop in the harness, the
+//!   maths in process, a native C loop over the FMU binaries, fmpy, libcosim and ecos: one
+//!   table, also written as CSV (see `bench`).
 
+mod bench;
 mod package;
 mod python;
 mod ssp_export;
@@ -49,6 +53,17 @@ enum Cmd {
         /// Extra arguments passed to the paper binary (for example `--keep-runs`).
         #[arg(last = true)]
         paper_args: Vec<String>,
+    },
+    /// Package the FMUs, then measure the cost of one step in every engine: a table on
+    /// stdout, written as CSV to target/bench/bench.csv.
+    Bench(bench::BenchArgs),
+    /// One timed run of `bench` (in a child process of its own).
+    #[command(hide = true)]
+    BenchChild {
+        key: String,
+        model: i32,
+        steps: u64,
+        csv: PathBuf,
     },
 }
 
@@ -89,6 +104,13 @@ fn main() -> ExitCode {
         }),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
+        Cmd::Bench(args) => bench::bench(&args),
+        Cmd::BenchChild {
+            key,
+            model,
+            steps,
+            csv,
+        } => bench::child(&key, model, steps, &csv),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
