@@ -47,10 +47,11 @@ pub enum RecordError {
 
 /// A CSV result file being written.
 pub struct CsvRecorder<W: Write> {
-    writer: csv::Writer<BufWriter<W>>,
+    writer: BufWriter<W>,
     file: String,
     columns: usize,
-    text: String,
+    /// The row being laid out, written to `writer` in one call.
+    line: String,
 }
 
 impl CsvRecorder<File> {
@@ -68,30 +69,29 @@ impl CsvRecorder<File> {
 impl<W: Write> CsvRecorder<W> {
     /// Wraps `sink` (named `file` in errors) and writes the header.
     pub fn new(sink: W, file: String, names: &[String]) -> Result<Self, RecordError> {
-        let mut buffered = BufWriter::new(sink);
-        // The header is always quoted, as fmpy writes it; the csv writer below quotes data
-        // fields only when they need it, so numbers stay bare.
+        let mut writer = BufWriter::with_capacity(64 * 1024, sink);
+        // The header is always quoted, as fmpy writes it; data fields are quoted only when
+        // they need it (as the csv crate's `QuoteStyle::Necessary`), so numbers stay bare.
         let header: Vec<String> = std::iter::once("time")
             .chain(names.iter().map(String::as_str))
             .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
             .collect();
-        writeln!(buffered, "{}", header.join(",")).map_err(|source| RecordError::Io {
+        writeln!(writer, "{}", header.join(",")).map_err(|source| RecordError::Io {
             file: file.clone(),
             source,
         })?;
-        let writer = csv::WriterBuilder::new()
-            .has_headers(false)
-            .quote_style(csv::QuoteStyle::Necessary)
-            .from_writer(buffered);
         Ok(CsvRecorder {
             writer,
             file,
             columns: names.len(),
-            text: String::with_capacity(32),
+            line: String::with_capacity(32 * (names.len() + 1)),
         })
     }
 
     /// Appends one row: the time and one value per column.
+    ///
+    /// The row is laid out in a reused buffer and handed to the `BufWriter` whole: no
+    /// allocation once the buffer has grown to the longest row.
     pub fn write_row(&mut self, time: f64, values: &[Cell<'_>]) -> Result<(), RecordError> {
         if values.len() != self.columns {
             return Err(RecordError::RowLength {
@@ -100,34 +100,25 @@ impl<W: Write> CsvRecorder<W> {
                 expected: self.columns,
             });
         }
-        self.text.clear();
-        format_real(time, &mut self.text);
-        let file = &self.file;
-        let csv_err = |source| RecordError::Csv {
-            file: file.clone(),
-            source,
-        };
-        self.writer
-            .write_field(self.text.as_bytes())
-            .map_err(csv_err)?;
+        let line = &mut self.line;
+        line.clear();
+        format_real(time, line);
         for value in values {
-            self.text.clear();
+            line.push(',');
             match value {
-                Cell::Real(v) => format_real(*v, &mut self.text),
-                Cell::Integer(v) => {
-                    use std::fmt::Write as _;
-                    // Writing to a String cannot fail.
-                    let _ = write!(self.text, "{v}");
-                }
-                Cell::Boolean(v) => self.text.push(if *v { '1' } else { '0' }),
-                Cell::Text(s) => self.text.push_str(s),
+                Cell::Real(v) => format_real(*v, line),
+                Cell::Integer(v) => format_integer(*v, line),
+                Cell::Boolean(v) => line.push(if *v { '1' } else { '0' }),
+                Cell::Text(s) => push_text_field(s, line),
             }
-            self.writer
-                .write_field(self.text.as_bytes())
-                .map_err(csv_err)?;
         }
-        self.writer.write_record(None::<&[u8]>).map_err(csv_err)?;
-        Ok(())
+        line.push('\n');
+        self.writer
+            .write_all(line.as_bytes())
+            .map_err(|source| RecordError::Io {
+                file: self.file.clone(),
+                source,
+            })
     }
 
     /// Flushes everything written so far to the sink.
@@ -136,6 +127,44 @@ impl<W: Write> CsvRecorder<W> {
             file: self.file.clone(),
             source,
         })
+    }
+}
+
+/// Writes `v` in decimal, as `{v}` does.
+fn format_integer(v: i32, out: &mut String) {
+    let mut digits = [0u8; 10];
+    let mut n = v.unsigned_abs();
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    if v < 0 {
+        out.push('-');
+    }
+    for &d in &digits[i..] {
+        out.push(d as char);
+    }
+}
+
+/// A text field as the csv crate writes it with `QuoteStyle::Necessary`: in double quotes
+/// (doubled inside) when it holds a comma, a double quote, CR or LF; bare otherwise.
+fn push_text_field(s: &str, out: &mut String) {
+    if s.bytes().any(|b| matches!(b, b',' | b'"' | b'\r' | b'\n')) {
+        out.push('"');
+        for c in s.chars() {
+            if c == '"' {
+                out.push('"');
+            }
+            out.push(c);
+        }
+        out.push('"');
+    } else {
+        out.push_str(s);
     }
 }
 
@@ -164,6 +193,13 @@ pub fn format_real(v: f64, out: &mut String) {
     // ("1e16", "1.5e-7", "0.001", "123.0"); only its digits and exponent are used.
     let mut buffer = ryu::Buffer::new();
     let text = buffer.format_finite(v.abs());
+    // ryu's positional layout (decimal exponent -5..=15) is Python's (-4..=15) but for the
+    // exponent -5 ("0.0000123", which Python writes as "1.23e-05"): every other positional
+    // text is taken as it is, and the rest laid out from its digits.
+    if !text.as_bytes().contains(&b'e') && !text.starts_with("0.0000") {
+        out.push_str(text);
+        return;
+    }
     let (digits, exponent) = Decimal::parse(text);
     lay_out(digits.as_str(), exponent, out);
 }
