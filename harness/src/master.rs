@@ -311,6 +311,7 @@ impl Prepared<'_> {
                 .iter()
                 .map(|p| Value::zero(p.ty))
                 .collect(),
+            reads: RecordReads::new(&self.system.records),
             last_recorded: None,
             steps: 0,
             rows: 0,
@@ -530,6 +531,54 @@ fn join_message(first: &str, second: &str) -> String {
     }
 }
 
+/// The reads of the recorded columns: one fmi2Get call per instance and type (a String
+/// column alone), so that a row costs a few calls however many columns it has.
+struct RecordReads {
+    groups: Vec<ReadGroup>,
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+}
+
+/// Columns of one instance and one type, read in one call.
+struct ReadGroup {
+    instance: usize,
+    ty: ValueType,
+    vrs: Vec<u32>,
+    /// The column of each value reference.
+    slots: Vec<usize>,
+}
+
+impl RecordReads {
+    fn new(records: &[Port]) -> RecordReads {
+        let mut groups: Vec<ReadGroup> = Vec::new();
+        for (slot, p) in records.iter().enumerate() {
+            let existing = groups
+                .iter_mut()
+                .find(|g| g.ty != ValueType::String && g.instance == p.instance && g.ty == p.ty);
+            match existing {
+                Some(g) => {
+                    g.vrs.push(p.vr);
+                    g.slots.push(slot);
+                }
+                None => groups.push(ReadGroup {
+                    instance: p.instance,
+                    ty: p.ty,
+                    vrs: vec![p.vr],
+                    slots: vec![slot],
+                }),
+            }
+        }
+        let longest = groups.iter().map(|g| g.vrs.len()).max().unwrap_or(0);
+        RecordReads {
+            groups,
+            reals: vec![0.0; longest],
+            integers: vec![0; longest],
+            booleans: vec![false; longest],
+        }
+    }
+}
+
 /// Reads one port.
 fn get(slave: &mut dyn Slave, port: &Port, into: &mut Value) -> SlaveResult {
     let vr = [port.vr];
@@ -655,6 +704,7 @@ struct Master<'s, 'a> {
     control: Control<'s>,
     life: Vec<Life>,
     values: Vec<Value>,
+    reads: RecordReads,
     last_recorded: Option<f64>,
     steps: u64,
     rows: u64,
@@ -822,9 +872,32 @@ impl Master<'_, '_> {
     }
 
     fn record(&mut self, t: f64, sink: &mut dyn Sink) -> Result<(), MasterError> {
-        for (p, slot) in self.system.records.iter().zip(self.values.iter_mut()) {
-            if let Err(f) = get(&mut *self.slaves[p.instance], p, slot) {
-                return Err(self.fail(p.instance, "fmi2Get (record)", t, f));
+        let records = &self.system.records;
+        let reads = &mut self.reads;
+        for group in &reads.groups {
+            let slave = &mut *self.slaves[group.instance];
+            let n = group.vrs.len();
+            let r = match group.ty {
+                ValueType::Real => slave.get_real(&group.vrs, &mut reads.reals[..n]),
+                ValueType::Integer => slave.get_integer(&group.vrs, &mut reads.integers[..n]),
+                ValueType::Boolean => slave.get_boolean(&group.vrs, &mut reads.booleans[..n]),
+                ValueType::String => get(
+                    slave,
+                    &records[group.slots[0]],
+                    &mut self.values[group.slots[0]],
+                ),
+            };
+            if let Err(f) = r {
+                let instance = group.instance;
+                return Err(self.fail(instance, "fmi2Get (record)", t, f));
+            }
+            for (k, &slot) in group.slots.iter().enumerate() {
+                match group.ty {
+                    ValueType::Real => self.values[slot] = Value::Real(reads.reals[k]),
+                    ValueType::Integer => self.values[slot] = Value::Integer(reads.integers[k]),
+                    ValueType::Boolean => self.values[slot] = Value::Boolean(reads.booleans[k]),
+                    ValueType::String => {}
+                }
             }
         }
         if let Err(source) = sink.row(t, &self.values) {
