@@ -190,13 +190,14 @@ pub fn format_real(v: f64, out: &mut String) {
         return;
     }
     // ryu gives the shortest round-trip digits (ties to even), in a layout of its own
-    // ("1e16", "1.5e-7", "0.001", "123.0"); only its digits and exponent are used.
+    // ("1e16", "1.5e-7", "0.001", "123.0").
+    let a = v.abs();
     let mut buffer = ryu::Buffer::new();
-    let text = buffer.format_finite(v.abs());
-    // ryu's positional layout (decimal exponent -5..=15) is Python's (-4..=15) but for the
-    // exponent -5 ("0.0000123", which Python writes as "1.23e-05"): every other positional
-    // text is taken as it is, and the rest laid out from its digits.
-    if !text.as_bytes().contains(&b'e') && !text.starts_with("0.0000") {
+    let text = buffer.format_finite(a);
+    // In [1e-4, 1e16) the shortest digits have a decimal exponent in -4..=15, where ryu's
+    // positional layout (it is positional for -5..=15) is Python's: the text is taken as it
+    // is. Elsewhere it is laid out again from its digits.
+    if (1e-4..1e16).contains(&a) {
         out.push_str(text);
         return;
     }
@@ -312,6 +313,23 @@ mod tests {
         let mut s = String::new();
         format_real(v, &mut s);
         s
+    }
+
+    #[test]
+    fn the_edges_of_the_positional_range_are_pythons() {
+        let cases = [
+            (1e-4, "0.0001"),
+            (0.00012, "0.00012"),
+            (9.999999999999999e-05, "9.999999999999999e-05"),
+            (1.5e-5, "1.5e-05"),
+            (9999999999999998.0, "9999999999999998.0"),
+            (1e16, "1e+16"),
+            (-1e-4, "-0.0001"),
+            (123.0, "123.0"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(fmt(v), want, "{v:e}");
+        }
     }
 
     #[test]
