@@ -318,9 +318,12 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Unzips an FMU; returns its linux64 binary, the resources URI, the GUID and the value
+/// An unzipped FMU: its linux64 binary, the resources URI, the GUID and the value
 /// references by name.
-fn unpack(fmu: &Path, dir: &Path) -> Result<(PathBuf, String, String, Vec<(String, u32)>)> {
+type Unpacked = (PathBuf, String, String, Vec<(String, u32)>);
+
+/// Unzips an FMU.
+fn unpack(fmu: &Path, dir: &Path) -> Result<Unpacked> {
     if dir.exists() {
         fs::remove_dir_all(dir)?;
     }
