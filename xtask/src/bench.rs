@@ -232,6 +232,8 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             growth.push((model, key, short.maxrss_kb, long.maxrss_kb));
         }
     }
+    // The last CSV file of the harness rows is not needed (and large).
+    let _ = fs::remove_file(work.join("harness-csv.csv"));
     let load_after = load_average();
     let machine = machine();
     let mut csv = String::from(
