@@ -418,8 +418,9 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
 
 /// CPU time of this process, user plus system.
 fn cpu_seconds() -> f64 {
-    // SAFETY: getrusage writes the struct it is given.
+    // SAFETY: rusage is plain data, for which all zero bytes are a valid value.
     let mut r: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage only writes the struct it is given.
     unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut r) };
     let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
     tv(r.ru_utime) + tv(r.ru_stime)
