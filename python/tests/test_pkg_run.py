@@ -199,12 +199,16 @@ def test_the_gil_is_released_during_a_run(system_file: Path) -> None:
     t = threading.Thread(target=count)
     t.start()
     start = time.perf_counter()
-    system.run(stop=2.0, set={"plant.model": 1})
+    # Long enough (60000 steps of the two-inertia plant under a push, about 0.15 s) that a
+    # counter ticking every millisecond gets many turns if and only if the GIL is released.
+    push = {"plant.tau_ext": {"kind": "sine", "amplitude": 0.5, "frequency": 0.4}}
+    system.run(stop=60.0, set={"plant.model": 1}, stimuli=push, record=["plant.theta"])
     elapsed = time.perf_counter() - start
     done.set()
     t.join()
+    assert elapsed > 0.02, f"the run took only {elapsed} s: too short to tell"
     # A thread that held the GIL throughout would not let the counter run at all.
-    assert elapsed > 0.02 and ticks > 5
+    assert ticks > 5, f"{ticks} ticks in {elapsed} s"
 
 
 def test_ctrl_c_cancels_a_run(tmp_path: Path) -> None:

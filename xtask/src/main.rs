@@ -21,7 +21,11 @@
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
 //!   the generated block of `README.md` (and `docs/compliance.svg`) and fails when one of the
 //!   paper's checks fails.
+//! - `bench`: `package`, then the cost of one step of the closed loop in the harness, the
+//!   maths in process, a native C loop over the FMU binaries, fmpy, libcosim and ecos: one
+//!   table, also written as CSV (see `bench`).
 
+mod bench;
 mod package;
 mod python;
 mod ssp_export;
@@ -64,6 +68,17 @@ enum Cmd {
         #[arg(last = true)]
         paper_args: Vec<String>,
     },
+    /// Package the FMUs, then measure the cost of one step in every engine: a table on
+    /// stdout, written as CSV to target/bench/bench.csv.
+    Bench(bench::BenchArgs),
+    /// One timed run of `bench` (in a child process of its own).
+    #[command(hide = true)]
+    BenchChild {
+        key: String,
+        model: i32,
+        steps: u64,
+        csv: PathBuf,
+    },
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -104,6 +119,13 @@ fn main() -> ExitCode {
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::BenchPython { bench_args } => bench_python(&bench_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
+        Cmd::Bench(args) => bench::bench(&args),
+        Cmd::BenchChild {
+            key,
+            model,
+            steps,
+            csv,
+        } => bench::child(&key, model, steps, &csv),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
