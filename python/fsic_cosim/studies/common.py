@@ -1,0 +1,364 @@
+"""What both studies share: the system files over the packaged FMUs, the plant's defaults from
+its model description, the Dask client, the Clopper-Pearson interval, CSV, printed tables and
+figures drawn as plain SVG (no plotting library is needed)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+import fsic_cosim as fc
+
+#: The system of both studies: the controller first under Gauss-Seidel, H = Ts = 1 ms, the
+#: reference held at 0 and ``tau_ext`` either held at 0 (stability) or a sine (compliance).
+SYSTEM = """
+[experiment]
+start = 0.0
+stop = {stop}
+step = 0.001
+algorithm = "gauss-seidel"
+order = ["controller", "plant"]
+
+[[fmu]]
+name = "controller"
+path = "{controller}"
+[fmu.parameters]
+q_mode = 2
+
+[[fmu]]
+name = "plant"
+path = "{plant}"
+[fmu.parameters]
+model = 1
+
+[[connection]]
+from = "controller.tau"
+to = "plant.tau"
+
+[[connection]]
+from = "plant.theta"
+to = "controller.theta"
+
+[[stimulus]]
+input = "controller.theta_ref"
+kind = "constant"
+value = 0.0
+
+{tau_ext}
+
+[record]
+variables = ["plant.tau_ext", "plant.theta", "controller.saturated"]
+"""
+
+HELD = """[[stimulus]]
+input = "plant.tau_ext"
+kind = "constant"
+value = 0.0"""
+
+SINE = """[[stimulus]]
+input = "plant.tau_ext"
+kind = "sine"
+amplitude = {amplitude}
+frequency = {frequency}"""
+
+
+def fmu_dir(given: Optional[str] = None) -> Path:
+    """The packaged FMUs: ``given``, else ``FSIC_FMU_DIR``, else ``target/fmu``."""
+    d = Path(given or os.environ.get("FSIC_FMU_DIR", "target/fmu")).resolve()
+    if not (d / "fsic_controller.fmu").exists() or not (d / "joint_plant.fmu").exists():
+        raise SystemExit(f"no packaged FMUs in {d}: run `cargo xtask package` or set FSIC_FMU_DIR")
+    return d
+
+
+def load_system(fmus: Path, stop: float, frequency: Optional[float] = None, amplitude: float = 0.5) -> fc.System:
+    """The two-inertia system, ``tau_ext`` held at 0 or, with ``frequency``, a sine."""
+    tau_ext = HELD if frequency is None else SINE.format(amplitude=amplitude, frequency=frequency)
+    text = SYSTEM.format(
+        stop=stop,
+        controller=(fmus / "fsic_controller.fmu").as_posix(),
+        plant=(fmus / "joint_plant.fmu").as_posix(),
+        tau_ext=tau_ext,
+    )
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "system.toml"
+        path.write_text(text)
+        return fc.load(str(path))
+
+
+def start_values(fmu: Path, names: Iterable[str]) -> Dict[str, float]:
+    """The start values of ``names`` in an FMU's model description."""
+    with zipfile.ZipFile(fmu) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    wanted = set(names)
+    out: Dict[str, float] = {}
+    for v in root.iter("ScalarVariable"):
+        name = v.get("name")
+        if name in wanted:
+            for child in v:
+                if child.get("start") is not None:
+                    out[name] = float(child.get("start"))  # type: ignore[arg-type]
+    missing = wanted - set(out)
+    if missing:
+        raise SystemExit(f"{fmu}: no start value for {sorted(missing)}")
+    return out
+
+
+class Client:
+    """A Dask client for a study: the scheduler at ``address``, or a LocalCluster of one worker
+    process per core (closed at the end)."""
+
+    def __init__(self, address: Optional[str] = None, workers: Optional[int] = None) -> None:
+        from dask.distributed import Client as DaskClient, LocalCluster
+
+        self._close: List[Any] = []
+        if address:
+            self.client = DaskClient(address)
+        else:
+            n = workers or os.cpu_count() or 1
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0"
+            )
+            self._close.append(cluster)
+            self.client = DaskClient(cluster)
+        self._close.insert(0, self.client)
+
+    def __enter__(self) -> Any:
+        return self.client
+
+    def __exit__(self, *exc: Any) -> None:
+        for x in self._close:
+            x.close()
+
+
+# --- Clopper-Pearson -------------------------------------------------------------------------
+
+
+def _binom_cdf(k: int, n: int, p: float) -> float:
+    """P(X <= k) for X ~ Binomial(n, p), the exact sum in log space."""
+    if k < 0:
+        return 0.0
+    if k >= n:
+        return 1.0
+    if p <= 0.0:
+        return 1.0
+    if p >= 1.0:
+        return 0.0
+    lp, lq = math.log(p), math.log1p(-p)
+    logs = [math.lgamma(n + 1) - math.lgamma(i + 1) - math.lgamma(n - i + 1) + i * lp + (n - i) * lq for i in range(k + 1)]
+    m = max(logs)
+    return min(1.0, math.exp(m) * sum(math.exp(x - m) for x in logs))
+
+
+def _solve(f: Callable[[float], float], target: float, increasing: bool) -> float:
+    """The p in [0, 1] with f(p) = target, f monotonic, by bisection to 1e-12."""
+    lo, hi = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if (f(mid) < target) == increasing:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-12:
+            break
+    return 0.5 * (lo + hi)
+
+
+def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> Tuple[float, float]:
+    """The exact (Clopper-Pearson) interval of a binomial proportion ``k/n``: two-sided at
+    ``confidence``, one-sided (``[0, upper]`` at ``confidence``) when ``k == 0``."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    alpha = 1.0 - confidence
+    if k == 0:
+        # P(X <= 0) = (1 - p)^n = alpha.
+        return (0.0, 1.0 - alpha ** (1.0 / n))
+    lower = _solve(lambda p: 1.0 - _binom_cdf(k - 1, n, p), alpha / 2, increasing=True)
+    upper = 1.0 if k == n else _solve(lambda p: _binom_cdf(k, n, p), alpha / 2, increasing=False)
+    return (lower, upper)
+
+
+# --- Output ----------------------------------------------------------------------------------
+
+
+def write_csv(path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([fmt(r.get(c)) for c in columns])
+
+
+def fmt(v: Any) -> str:
+    """A value as it is printed and written: floats with 6 significant digits."""
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        return f"{v:.6g}"
+    try:
+        import numpy as np
+
+        if isinstance(v, np.floating):
+            return fmt(float(v))
+        if isinstance(v, np.integer):
+            return str(int(v))
+    except ImportError:
+        pass
+    return str(v)
+
+
+def table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:
+    """A plain text table."""
+    cells = [[fmt(r.get(c)) for c in columns] for r in rows]
+    widths = [max([len(c)] + [len(row[i]) for row in cells]) for i, c in enumerate(columns)]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(columns, widths))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(x.rjust(w) for x, w in zip(row, widths)) for row in cells]
+    return "\n".join(lines)
+
+
+_RAMP = [(0.267, 0.005, 0.329), (0.230, 0.322, 0.546), (0.128, 0.567, 0.551), (0.369, 0.789, 0.383), (0.993, 0.906, 0.144)]
+
+
+def colour(x: float) -> str:
+    """A colour for ``x`` in [0, 1] (a viridis-like ramp), grey for NaN."""
+    if x != x:
+        return "#bbbbbb"
+    x = min(1.0, max(0.0, x)) * (len(_RAMP) - 1)
+    i = min(int(x), len(_RAMP) - 2)
+    t = x - i
+    r, g, b = (a + (b_ - a) * t for a, b_ in zip(_RAMP[i], _RAMP[i + 1]))
+    return "#%02x%02x%02x" % (round(255 * r), round(255 * g), round(255 * b))
+
+
+def _esc(s: str) -> str:
+    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def svg_histogram(path: Path, title: str, xlabel: str, series: Mapping[str, Sequence[float]], bins: int = 30) -> None:
+    """Histograms of several series over common bins, side by side in one figure."""
+    values = [v for s in series.values() for v in s if v == v]
+    w, h, pad = 640, 380, 60
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+             f'<rect width="{w}" height="{h}" fill="white"/>',
+             f'<text x="{w / 2}" y="20" text-anchor="middle" font-size="14">{_esc(title)}</text>']
+    if values:
+        lo, hi = min(values), max(values)
+        if hi <= lo:
+            lo, hi = lo - 0.5 * abs(lo or 1) * 0.01, hi + 0.5 * abs(hi or 1) * 0.01
+        edges = [lo + (hi - lo) * i / bins for i in range(bins + 1)]
+        counts = {}
+        for name, s in series.items():
+            c = [0] * bins
+            for v in s:
+                if v == v:
+                    c[min(bins - 1, int((v - lo) / (hi - lo) * bins))] += 1
+            counts[name] = c
+        top = max(max(c) for c in counts.values()) or 1
+        pw, ph = w - 2 * pad, h - 2 * pad
+        bw = pw / bins / max(len(series), 1)
+        palette = ["#3b6fb6", "#d9822b", "#2a9d5c", "#b23a48"]
+        for j, (name, c) in enumerate(counts.items()):
+            for i, n in enumerate(c):
+                bh = ph * n / top
+                x = pad + pw * i / bins + j * bw
+                parts.append(f'<rect x="{x:.2f}" y="{pad + ph - bh:.2f}" width="{bw:.2f}" height="{bh:.2f}" fill="{palette[j % 4]}"/>')
+            parts.append(f'<rect x="{w - pad - 150}" y="{pad + 16 * j}" width="10" height="10" fill="{palette[j % 4]}"/>')
+            parts.append(f'<text x="{w - pad - 135}" y="{pad + 16 * j + 10}">{_esc(name)}</text>')
+        parts.append(f'<line x1="{pad}" y1="{pad + ph}" x2="{pad + pw}" y2="{pad + ph}" stroke="black"/>')
+        parts.append(f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{pad + ph}" stroke="black"/>')
+        for i in range(0, bins + 1, max(1, bins // 5)):
+            x = pad + pw * i / bins
+            parts.append(f'<text x="{x:.1f}" y="{pad + ph + 16}" text-anchor="middle">{edges[i]:.4g}</text>')
+        parts.append(f'<text x="{pad - 6}" y="{pad + 4}" text-anchor="end">{top}</text>')
+        parts.append(f'<text x="{pad - 6}" y="{pad + ph}" text-anchor="end">0</text>')
+    parts.append(f'<text x="{w / 2}" y="{h - 12}" text-anchor="middle">{_esc(xlabel)}</text>')
+    parts.append("</svg>")
+    path.write_text("\n".join(parts) + "\n")
+
+
+def svg_heatmap(
+    path: Path,
+    title: str,
+    xs: Sequence[float],
+    ys: Sequence[float],
+    z: Sequence[Sequence[float]],
+    xlabel: str,
+    ylabel: str,
+    mark: Tuple[float, float],
+    log: bool = False,
+    labels: Optional[Mapping[float, str]] = None,
+) -> None:
+    """A heat map of ``z[i][j]`` at ``(xs[i], ys[j])`` with ``mark`` circled. ``labels``: a
+    categorical map (value to name) instead of a colour ramp."""
+    w, h, left, top_, right, bottom = 620, 520, 70, 40, 150, 60
+    pw, ph = w - left - right, h - top_ - bottom
+    nx, ny = len(xs), len(ys)
+    finite = [v for row in z for v in row if v == v and (not log or v > 0)]
+    lo = min(finite) if finite else 0.0
+    hi = max(finite) if finite else 1.0
+    if log and finite:
+        lo, hi = math.log10(lo), math.log10(hi)
+
+    def norm(v: float) -> float:
+        if v != v or (log and v <= 0):
+            return math.nan
+        v = math.log10(v) if log else v
+        return 0.5 if hi <= lo else (v - lo) / (hi - lo)
+
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+             f'<rect width="{w}" height="{h}" fill="white"/>',
+             f'<text x="{left + pw / 2}" y="22" text-anchor="middle" font-size="14">{_esc(title)}</text>']
+    cw, ch = pw / nx, ph / ny
+    cats = sorted(labels) if labels else []
+    for i in range(nx):
+        for j in range(ny):
+            v = z[i][j]
+            if labels:
+                c = colour(cats.index(v) / max(len(cats) - 1, 1)) if v in labels else "#bbbbbb"
+            else:
+                c = colour(norm(v))
+            parts.append(f'<rect x="{left + i * cw:.2f}" y="{top_ + (ny - 1 - j) * ch:.2f}" width="{cw + 0.3:.2f}" height="{ch + 0.3:.2f}" fill="{c}"/>')
+    for i in range(nx):
+        if nx <= 5 or i % 2 == 0:
+            parts.append(f'<text x="{left + (i + 0.5) * cw:.1f}" y="{top_ + ph + 16}" text-anchor="middle">{xs[i]:.3g}</text>')
+    for j in range(ny):
+        if ny <= 5 or j % 2 == 0:
+            parts.append(f'<text x="{left - 6}" y="{top_ + (ny - 1 - j + 0.5) * ch + 4:.1f}" text-anchor="end">{ys[j]:.3g}</text>')
+    # The mark, placed by interpolation on the grid's (log x, linear y) axes.
+    def place(vals: Sequence[float], v: float, logscale: bool) -> float:
+        t = [math.log(a) if logscale else a for a in vals]
+        u = math.log(v) if logscale else v
+        if len(t) == 1 or t[-1] == t[0]:
+            return 0.5
+        return (u - t[0]) / (t[-1] - t[0]) * (len(t) - 1) + 0.5
+
+    mx = left + place(xs, mark[0], True) * cw
+    my = top_ + ph - place(ys, mark[1], False) * ch
+    parts.append(f'<circle cx="{mx:.1f}" cy="{my:.1f}" r="{min(cw, ch) * 0.35 + 3:.1f}" fill="none" stroke="red" stroke-width="2.5"/>')
+    parts.append(f'<text x="{left + pw / 2}" y="{h - 18}" text-anchor="middle">{_esc(xlabel)}</text>')
+    parts.append(f'<text x="16" y="{top_ + ph / 2}" text-anchor="middle" transform="rotate(-90 16 {top_ + ph / 2})">{_esc(ylabel)}</text>')
+    lx = left + pw + 20
+    if labels:
+        for k, v in enumerate(cats):
+            parts.append(f'<rect x="{lx}" y="{top_ + 20 * k}" width="14" height="14" fill="{colour(k / max(len(cats) - 1, 1))}"/>')
+            parts.append(f'<text x="{lx + 20}" y="{top_ + 20 * k + 12}">{_esc(labels[v])}</text>')
+    else:
+        for k in range(11):
+            parts.append(f'<rect x="{lx}" y="{top_ + ph * (1 - (k + 1) / 11):.1f}" width="16" height="{ph / 11 + 0.5:.1f}" fill="{colour(k / 10)}"/>')
+        fmtv = (lambda a: f"{10 ** a:.3g}") if log else (lambda a: f"{a:.3g}")
+        parts.append(f'<text x="{lx + 22}" y="{top_ + 10}">{fmtv(hi)}</text>')
+        parts.append(f'<text x="{lx + 22}" y="{top_ + ph}">{fmtv(lo)}</text>')
+    parts.append(f'<text x="{lx}" y="{h - 18}" fill="red">o paper ({mark[0]:g} Hz, {mark[1]:g})</text>')
+    parts.append("</svg>")
+    path.write_text("\n".join(parts) + "\n")

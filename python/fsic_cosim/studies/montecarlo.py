@@ -1,0 +1,171 @@
+"""Monte Carlo robustness: FSIC (``q_mode = 2``) against the conventional DOB (``q_mode = 1``)
+on the two-inertia plant (``plant.model = 1``), under Gauss-Seidel and Jacobi, H = 1 ms.
+
+``J_l``, ``k_belt``, ``Fc_m`` and ``backlash`` are drawn independently and uniformly within 0.5x
+to 1.5x of the plant FMU's start values, from ``numpy.random.default_rng(seed)``; the same
+draws serve every controller and algorithm. Each case runs the paper's stability experiment
+(``stability_stop`` s from ``plant.theta0 = 0.05`` rad with the reference and ``tau_ext`` held
+at 0; :class:`fsic_cosim.Stability` over the last 5 s with the command's saturation): stable,
+unstable or undecided; a run that fails counts as unstable. ``P(unstable)`` has a
+Clopper-Pearson 95 % interval (one-sided when no case is unstable). The worst case is the
+largest tail envelope among the stable cases. The stable cases are then run again under a
+0.5 N m sine of 0.4 Hz on ``plant.tau_ext``, and their compliance (:class:`fsic_cosim.Compliance`
+after ``settle`` s) is a histogram.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+import fsic_cosim as fc
+
+from .common import clopper_pearson, fmu_dir, load_system, start_values, svg_histogram, table, write_csv
+
+VARIED = ("J_l", "k_belt", "Fc_m", "backlash")
+CONTROLLERS = {1: "conventional", 2: "fsic"}
+ALGORITHMS = ("gauss-seidel", "jacobi")
+OFFSET = 0.05
+FREQUENCY = 0.4
+AMPLITUDE = 0.5
+
+
+@dataclass
+class Config:
+    cases: int = 1000
+    seed: int = 20260
+    stability_stop: float = 60.0
+    compliance_stop: float = 20.0
+    settle: float = 5.0
+    fmus: Optional[str] = None
+
+
+def draws(defaults: Dict[str, float], n: int, seed: int) -> List[Dict[str, float]]:
+    """``n`` parameter sets, each of ``VARIED`` uniform in [0.5, 1.5] times its default."""
+    rng = np.random.default_rng(seed)
+    u = rng.uniform(0.5, 1.5, size=(n, len(VARIED)))
+    return [{f"plant.{k}": float(defaults[k] * u[i, j]) for j, k in enumerate(VARIED)} for i in range(n)]
+
+
+def run(config: Config, client: Any) -> Dict[str, Any]:
+    """The study: every case's row, the summary per controller and algorithm, the defaults."""
+    fmus = fmu_dir(config.fmus)
+    defaults = start_values(fmus / "joint_plant.fmu", VARIED)
+    params = draws(defaults, config.cases, config.seed)
+    stability = fc.Stability("plant.theta", OFFSET, 5.0, saturation="controller.saturated")
+    compliance = fc.Compliance("plant.theta", "plant.tau_ext", f=FREQUENCY, settle=config.settle)
+
+    cases: List[Dict[str, Any]] = []
+    for q_mode in CONTROLLERS:
+        for algorithm in ALGORITHMS:
+            for i, p in enumerate(params):
+                cases.append({"case": i, "controller.q_mode": q_mode, "plant.model": 1, "plant.theta0": OFFSET, **p, "algorithm": algorithm})
+    held = load_system(fmus, config.stability_stop)
+    st = fc.sweep(held, [{k: v for k, v in c.items() if k != "case"} for c in cases], [stability], client, stop=config.stability_stop)
+
+    rows: List[Dict[str, Any]] = []
+    for i, c in enumerate(cases):
+        error = str(st["error"][i])
+        verdict = "unstable" if error else str(st["stability.verdict"][i])
+        rows.append({
+            "controller": CONTROLLERS[c["controller.q_mode"]],
+            "algorithm": c["algorithm"],
+            "case": c["case"],
+            **{k: c[f"plant.{k}"] for k in VARIED},
+            "verdict": verdict,
+            "envelope": float(st["stability.envelope"][i]),
+            "max_abs": float(st["stability.max_abs"][i]),
+            "reason": str(st["stability.reason"][i]),
+            "error": error,
+            "compliance": math.nan,
+            "compliance_error": "",
+        })
+
+    stable = [i for i, r in enumerate(rows) if r["verdict"] == "stable"]
+    if stable:
+        pushed = load_system(fmus, config.compliance_stop, frequency=FREQUENCY, amplitude=AMPLITUDE)
+        cc = [{k: v for k, v in cases[i].items() if k not in ("case", "plant.theta0")} for i in stable]
+        ct = fc.sweep(pushed, cc, [compliance], client, stop=config.compliance_stop)
+        for j, i in enumerate(stable):
+            rows[i]["compliance"] = float(ct["compliance.amplitude"][j])
+            rows[i]["compliance_error"] = str(ct["error"][j])
+
+    summary: List[Dict[str, Any]] = []
+    for q_mode, name in CONTROLLERS.items():
+        for algorithm in ALGORITHMS:
+            group = [r for r in rows if r["controller"] == name and r["algorithm"] == algorithm]
+            n = len(group)
+            count = {v: sum(r["verdict"] == v for r in group) for v in ("stable", "unstable", "undecided")}
+            failed = sum(bool(r["error"]) for r in group)
+            lo, hi = clopper_pearson(count["unstable"], n)
+            env = [r["envelope"] for r in group if r["verdict"] == "stable"]
+            worst = max(range(len(group)), key=lambda k: group[k]["envelope"] if group[k]["verdict"] == "stable" else -1.0) if env else None
+            comp = np.array([r["compliance"] for r in group if r["verdict"] == "stable" and not r["compliance_error"]], dtype=float)
+            summary.append({
+                "controller": name,
+                "algorithm": algorithm,
+                "cases": n,
+                "stable": count["stable"],
+                "unstable": count["unstable"],
+                "undecided": count["undecided"],
+                "failed": failed,
+                "p_unstable": count["unstable"] / n if n else math.nan,
+                "ci_low": lo,
+                "ci_high": hi,
+                "ci": "one-sided" if count["unstable"] == 0 else "two-sided",
+                "worst_envelope": max(env) if env else math.nan,
+                "worst_case": group[worst]["case"] if worst is not None else "",
+                "compliance_cases": len(comp),
+                "compliance_excluded": n - len(comp),
+                "compliance_min": float(comp.min()) if len(comp) else math.nan,
+                "compliance_median": float(np.median(comp)) if len(comp) else math.nan,
+                "compliance_max": float(comp.max()) if len(comp) else math.nan,
+            })
+    return {"rows": rows, "summary": summary, "defaults": defaults}
+
+
+ROW_COLUMNS = ["controller", "algorithm", "case", *VARIED, "verdict", "envelope", "max_abs", "reason", "error", "compliance", "compliance_error"]
+SUMMARY_COLUMNS = [
+    "controller", "algorithm", "cases", "stable", "unstable", "undecided", "failed", "p_unstable", "ci_low", "ci_high", "ci",
+    "worst_envelope", "worst_case", "compliance_cases", "compliance_excluded", "compliance_min", "compliance_median", "compliance_max",
+]
+PRINTED = ["controller", "algorithm", "cases", "stable", "unstable", "undecided", "failed", "p_unstable", "ci_low", "ci_high",
+           "worst_envelope", "compliance_excluded", "compliance_median"]
+
+
+def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
+    """The CSV files and the histogram; returns their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "montecarlo_cases.csv", out / "montecarlo_summary.csv", out / "montecarlo_compliance.svg"]
+    write_csv(files[0], result["rows"], ROW_COLUMNS)
+    write_csv(files[1], result["summary"], SUMMARY_COLUMNS)
+    series = {}
+    excluded = []
+    for s in result["summary"]:
+        key = f"{s['controller']} {s['algorithm']}"
+        series[key] = [r["compliance"] for r in result["rows"]
+                       if f"{r['controller']} {r['algorithm']}" == key and r["verdict"] == "stable" and not r["compliance_error"]]
+        excluded.append(f"{key} {s['compliance_excluded']}")
+    svg_histogram(
+        files[2],
+        f"Compliance at {FREQUENCY} Hz, stable cases of {config.cases} (excluded: {', '.join(excluded)})",
+        "|theta / tau_ext| (rad/(N m))",
+        series,
+    )
+    return files
+
+
+def report(result: Dict[str, Any], config: Config) -> str:
+    d = ", ".join(f"{k} = {v:g}" for k, v in result["defaults"].items())
+    return (
+        f"Monte Carlo robustness, two-inertia plant, {config.cases} cases per controller and algorithm, seed {config.seed}\n"
+        f"varied uniformly in 0.5x..1.5x of {d}\n"
+        f"stability: {config.stability_stop:g} s from theta0 = {OFFSET} rad; compliance: {AMPLITUDE} N m at {FREQUENCY} Hz, "
+        f"{config.compliance_stop:g} s, settle {config.settle:g} s; P(unstable) with a Clopper-Pearson 95 % interval "
+        f"(one-sided when 0 are unstable); a failed run counts as unstable\n\n"
+        + table(result["summary"], PRINTED)
+    )

@@ -1,0 +1,139 @@
+"""The studies (fsic_cosim.studies) at a reduced size: the shape of their tables and files, and
+determinism (two runs give identical tables). Never the full-size studies."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT, fmu_dir
+from fsic_cosim.studies import clopper_pearson, montecarlo, tuning
+from fsic_cosim.studies.common import Client, start_values
+
+MC = dict(cases=6, stability_stop=6.0, compliance_stop=10.0, settle=5.0)
+TUNING = dict(grid=3, stability_stop=6.0, compliance_stop=9.0, settle=5.0)
+
+
+@pytest.fixture(scope="module")
+def client():
+    with Client(None, workers=2) as c:
+        yield c
+
+
+def test_clopper_pearson_known_values():
+    # One-sided with no events: 1 - 0.05^(1/n); the "rule of three" for large n.
+    lo, hi = clopper_pearson(0, 1000)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.05 ** (1 / 1000), rel=1e-12)
+    assert hi == pytest.approx(3 / 1000, rel=0.01)
+    # Two-sided, k = 1 of 10: (0.002529, 0.445016) (the beta quantiles).
+    lo, hi = clopper_pearson(1, 10)
+    assert lo == pytest.approx(0.0025286, abs=1e-6) and hi == pytest.approx(0.4450161, abs=1e-6)
+    # k = n: the lower bound is (alpha/2)^(1/n).
+    lo, hi = clopper_pearson(10, 10)
+    assert hi == 1.0 and lo == pytest.approx(0.025 ** 0.1, rel=1e-9)
+    try:
+        from scipy.stats import beta
+    except ImportError:
+        return
+    for k, n in [(3, 50), (17, 1000), (499, 1000)]:
+        lo, hi = clopper_pearson(k, n)
+        assert lo == pytest.approx(beta.ppf(0.025, k, n - k + 1), abs=1e-9)
+        assert hi == pytest.approx(beta.ppf(0.975, k + 1, n - k), abs=1e-9)
+
+
+def test_draws_within_bounds_and_seeded():
+    defaults = start_values(fmu_dir() / "joint_plant.fmu", montecarlo.VARIED)
+    assert defaults["J_l"] == pytest.approx(0.00406) and defaults["k_belt"] == pytest.approx(2000.0)
+    a = montecarlo.draws(defaults, 50, 7)
+    assert a == montecarlo.draws(defaults, 50, 7) and a != montecarlo.draws(defaults, 50, 8)
+    for p in a:
+        for k in montecarlo.VARIED:
+            assert 0.5 * defaults[k] <= p[f"plant.{k}"] <= 1.5 * defaults[k]
+
+
+def test_tuning_axes():
+    onsets, gains = tuning.axes(15)
+    assert onsets[7] == pytest.approx(0.5) and onsets[0] == pytest.approx(0.2) and onsets[14] == pytest.approx(1.25)
+    assert gains[0] == 1.0 and gains[2] == pytest.approx(1.4) and gains[14] == pytest.approx(3.8)
+    assert all(b - a == pytest.approx(0.2) for a, b in zip(gains, gains[1:]))
+    onsets, gains = tuning.axes(3)
+    assert onsets == pytest.approx([0.2, 0.5, 1.25]) and gains == pytest.approx([1.0, 2.4, 3.8])
+
+
+def test_montecarlo_reduced(client, tmp_path: Path):
+    config = montecarlo.Config(**MC)
+    first = montecarlo.run(config, client)
+    second = montecarlo.run(config, client)
+    files_a = montecarlo.write(first, tmp_path / "a", config)
+    files_b = montecarlo.write(second, tmp_path / "b", config)
+    for a, b in zip(files_a, files_b):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    assert montecarlo.report(first, config) == montecarlo.report(second, config)
+
+    rows, summary = first["rows"], first["summary"]
+    assert len(rows) == 4 * MC["cases"] and len(summary) == 4
+    assert {(s["controller"], s["algorithm"]) for s in summary} == {
+        (c, a) for c in ("conventional", "fsic") for a in ("gauss-seidel", "jacobi")
+    }
+    for s in summary:
+        assert s["cases"] == MC["cases"]
+        assert s["stable"] + s["unstable"] + s["undecided"] == s["cases"]
+        assert 0.0 <= s["ci_low"] <= s["p_unstable"] <= s["ci_high"] <= 1.0
+        assert s["compliance_cases"] + s["compliance_excluded"] == s["cases"]
+    # The same draws serve every controller and algorithm.
+    for k in montecarlo.VARIED:
+        by_group = {}
+        for r in rows:
+            by_group.setdefault((r["controller"], r["algorithm"]), []).append(r[k])
+        assert len({tuple(v) for v in by_group.values()}) == 1
+    for r in rows:
+        assert r["verdict"] in ("stable", "unstable", "undecided")
+        if r["verdict"] == "stable":
+            assert not math.isnan(r["compliance"]) or r["compliance_error"]
+        else:
+            assert math.isnan(r["compliance"])
+    header = files_a[0].read_text().splitlines()[0].split(",")
+    assert header == montecarlo.ROW_COLUMNS
+    assert files_a[2].read_text().startswith("<svg")
+
+
+def test_tuning_reduced(client, tmp_path: Path):
+    config = tuning.Config(**TUNING)
+    first = tuning.run(config, client)
+    second = tuning.run(config, client)
+    files_a = tuning.write(first, tmp_path / "a", config)
+    files_b = tuning.write(second, tmp_path / "b", config)
+    for a, b in zip(files_a, files_b):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    points = first["points"]
+    assert len(points) == 9 and len(files_a) == 6
+    assert sorted((p["i"], p["j"]) for p in points) == [(i, j) for i in range(3) for j in range(3)]
+    for p in points:
+        assert p["tau_u"] / p["tau_l"] == pytest.approx(p["gain"])
+        assert 1 / (2 * math.pi * p["tau_u"]) == pytest.approx(p["onset_hz"])
+        assert p["analytic_c01"] > 0 and p["analytic_c05"] > 0
+        assert p["verdict_2jl"] in ("stable", "unstable", "undecided")
+        assert p["cosim_c05_error"] or p["cosim_c05"] > 0
+    # The paper's point on the grid (0.5 Hz, gain 1.4 is not on a 3 x 3 grid: check the
+    # analysis there against the default controller instead).
+    import fsic_cosim as fc
+
+    c = fc.analysis.compliance([0.1, 0.5], {"q_mode": 2}, loop="gauss-seidel")
+    mid = tuning._analytic({"q_mode": 2, "tau_u": 1 / (2 * math.pi * 0.5), "tau_l": 1 / (2 * math.pi * 0.5) / 1.4})
+    assert mid["analytic_c05"] == pytest.approx(abs(c[1]), rel=1e-12)
+    for f in files_a[1:]:
+        assert f.read_text().startswith("<svg") and "paper" in f.read_text()
+
+
+def test_command_line(tmp_path: Path):
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "fsic_cosim.studies", "montecarlo", "--cases", "2", "--stability-stop", "6",
+           "--compliance-stop", "10", "--workers", "1", "--out", str(out), "--fmu-dir", str(fmu_dir())]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "p_unstable" in p.stdout and "worst_envelope" in p.stdout
+    assert (out / "montecarlo_summary.csv").exists() and (out / "montecarlo_compliance.svg").exists()
