@@ -21,6 +21,9 @@
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
 //!   the generated block of `README.md` (and `docs/compliance.svg`) and fails when one of the
 //!   paper's checks fails.
+//! - `study montecarlo|tuning [ARGS]`: `package`, the environment and the package as for
+//!   `test`, then `python -m fsic_cosim.studies montecarlo|tuning ARGS` on the packaged FMUs
+//!   (output in `target/studies/` unless `--out` says otherwise).
 
 mod package;
 mod python;
@@ -57,6 +60,13 @@ enum Cmd {
         /// Extra arguments passed to `python -m fsic_cosim.bench` (for example `--cases 50`).
         #[arg(last = true)]
         bench_args: Vec<String>,
+    },
+    /// Package the FMUs, build the Python package, then run a study beyond the paper:
+    /// `cargo xtask study montecarlo --cases 20`, `cargo xtask study tuning --grid 3`.
+    Study {
+        /// `montecarlo` or `tuning`, then the arguments of `python -m fsic_cosim.studies`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
+        study_args: Vec<String>,
     },
     /// Package the FMUs, then run the paper's analysis and experiments into results/paper/.
     Paper {
@@ -103,6 +113,7 @@ fn main() -> ExitCode {
         }),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::BenchPython { bench_args } => bench_python(&bench_args),
+        Cmd::Study { study_args } => study(&study_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
     };
     match result {
@@ -194,6 +205,17 @@ fn bench_python(bench_args: &[String]) -> Result<()> {
     let python = python::ensure_venv()?;
     python::build_package(&python, &python_target(fmu_dir)?)?;
     python::run_bench(&python, bench_args)
+}
+
+fn study(study_args: &[String]) -> Result<()> {
+    let fmus = package::package_all()?;
+    let fmu_dir = fmus
+        .first()
+        .and_then(|p| p.parent())
+        .context("no FMU was packaged")?;
+    let python = python::ensure_venv()?;
+    python::build_package(&python, &python_target(fmu_dir)?)?;
+    python::run_study(&python, fmu_dir, study_args)
 }
 
 fn paper(paper_args: &[String]) -> Result<()> {

@@ -159,3 +159,12 @@ pub fn run_bench(python: &Path, extra: &[String]) -> Result<()> {
         .arg(root.join("scenarios/compliance.toml"))
         .args(extra))
 }
+
+/// `python -m fsic_cosim.studies ARGS` in the repository, on the packaged FMUs in `fmu_dir`.
+pub fn run_study(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()> {
+    run(Command::new(python)
+        .current_dir(workspace_root())
+        .args(["-m", "fsic_cosim.studies"])
+        .args(extra)
+        .env("FSIC_FMU_DIR", fmu_dir))
+}
