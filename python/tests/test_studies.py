@@ -137,3 +137,47 @@ def test_command_line(tmp_path: Path):
     assert p.returncode == 0, p.stderr
     assert "p_unstable" in p.stdout and "worst_envelope" in p.stdout
     assert (out / "montecarlo_summary.csv").exists() and (out / "montecarlo_compliance.svg").exists()
+
+
+def _dask(*args: str, cwd: Path) -> "subprocess.Popen[bytes]":
+    exe = Path(sys.executable).parent / "dask"
+    return subprocess.Popen([str(exe), *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def test_command_line_on_a_scheduler(client, tmp_path: Path):
+    """`--scheduler ADDRESS` on a `dask scheduler` with a `dask worker` gives the table of a
+    LocalCluster, byte for byte."""
+    import json
+    import os
+    import signal
+    import time
+
+    config = tuning.Config(**TUNING)
+    expected = tuning.write(tuning.run(config, client), tmp_path / "local", config)[0].read_bytes()
+    work = tmp_path / "work"
+    work.mkdir()
+    scheduler_file = tmp_path / "scheduler.json"
+    procs = [_dask("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1", "--port", "0", "--no-dashboard", cwd=work)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        procs.append(_dask("worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard", cwd=work))
+        address = json.loads(scheduler_file.read_text())["address"]
+        out = tmp_path / "out"
+        cmd = [sys.executable, "-m", "fsic_cosim.studies", "tuning", "--grid", "3", "--stability-stop", "6",
+               "--compliance-stop", "9", "--scheduler", address, "--out", str(out), "--fmu-dir", str(fmu_dir())]
+        p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        assert (out / "tuning.csv").read_bytes() == expected
+        assert "verdict_2jl" in p.stdout
+    finally:
+        for proc in reversed(procs):
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGTERM)
+        for proc in procs:
+            try:
+                proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
