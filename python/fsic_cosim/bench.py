@@ -3,7 +3,8 @@
 
 The same sweep of ``--cases`` cases (the 0.4 Hz compliance run of the system file on the
 two-inertia plant, ``plant.model = 1``, the link inertia varied by +-20 %) runs through Dask on a
-LocalCluster of 1 worker and of 2 (one thread each), the cluster started before the clock
+LocalCluster of 1 worker and of 2 (:func:`fsic_cosim.sweeps.local_cluster`: one thread and one
+case at a time each, as ``sweep`` starts it), the cluster started before the clock
 starts; each is timed ``--repeats`` times and the median kept. Printed: T1, T2, the parallel
 efficiency T1 / (2 T2), the time per case of a plain loop over ``System.run`` (plus the metric)
 and the per-case overhead of the Dask path against it (T1 / cases minus that), the latency of
@@ -28,10 +29,12 @@ def _cases(n: int) -> List[Dict[str, Any]]:
 
 
 def _sweep_time(system: fc.System, cases: List[Dict[str, Any]], metrics: List[Any], workers: int, repeats: int) -> List[float]:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
+
+    from .sweeps import local_cluster
 
     times = []
-    with LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
+    with local_cluster(workers) as cluster:
         with Client(cluster) as client:
             client.wait_for_workers(workers)
             for _ in range(repeats):

@@ -109,18 +109,26 @@ def _columns(cases: Sequence[Case], metrics: Sequence[Metric], rows: List[Mappin
     return out
 
 
+def local_cluster(workers: int) -> Any:
+    """A LocalCluster of ``workers`` single-threaded worker processes on 127.0.0.1, whose
+    scheduler hands each worker one case at a time (``worker-saturation`` 1.0; Dask's default
+    of 1.1 gives a one-thread worker two). A case that kills its worker then takes no other
+    case down with it: Dask counts a worker's death against every task it was processing, and
+    an innocent case that shared a dying worker too often would become a ``KilledWorker`` row."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address="127.0.0.1:0")
+
+
 def _client(client: Any) -> Tuple[Any, List[Any]]:
     """The client to use and what to close at the end."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if client is None:
-        cluster = LocalCluster(
-            n_workers=os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address="127.0.0.1:0",
-        )
+        cluster = local_cluster(os.cpu_count() or 1)
         c = Client(cluster)
         return c, [c, cluster]
     if isinstance(client, str):
@@ -141,6 +149,7 @@ def _sweep(
     algorithm: Optional[str] = None,
     record_every: int = 1,
     pandas: Optional[bool] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
     task: Callable[..., Dict[str, Any]] = run_case,
 ) -> Any:
     if not isinstance(system, System):
@@ -176,6 +185,8 @@ def _sweep(
                 e = value[1] if isinstance(value, tuple) and len(value) == 3 else value
                 value = {"error": f"{type(e).__name__}: {e}"}
             found[index[f.key]] = value
+            if progress is not None:
+                progress(len(found), len(futures))
         rows: List[Mapping[str, Any]] = [found[i] for i in range(len(futures))]
         for f in futures:
             f.release()
@@ -207,13 +218,16 @@ def sweep(
     algorithm: Optional[str] = None,
     record_every: int = 1,
     pandas: Optional[bool] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> Any:
     """Runs every case of ``cases`` on Dask and measures it with ``metrics``.
 
     ``client``: None starts a LocalCluster of one worker process per core on 127.0.0.1 and
     closes it at the end; a ``dask.distributed.Client``, or a scheduler address
     (``"tcp://host:8786"``). ``start``, ``stop``, ``step``, ``algorithm`` and
-    ``record_every`` apply to every case that does not set its own.
+    ``record_every`` apply to every case that does not set its own. ``progress``, when given,
+    is called on the caller's side as ``progress(done, total)`` each time a case's row arrives
+    (in the order the cases finish, ``done`` counting up to ``total``).
 
     Returns one row per case, in the order of ``cases``: a pandas DataFrame (a dict of NumPy
     arrays when pandas is not installed, or with ``pandas=False``). Columns: the cases'
@@ -236,7 +250,8 @@ def sweep(
         algorithm=algorithm,
         record_every=record_every,
         pandas=pandas,
+        progress=progress,
     )
 
 
-__all__ = ["RESERVED", "run_case", "sweep"]
+__all__ = ["RESERVED", "local_cluster", "run_case", "sweep"]

@@ -84,7 +84,11 @@ def test_local_cluster_equals_a_serial_loop(cluster: Client, system_file: Path) 
         assert {s: counts.get(s) for s in shas} == {s: 1 for s in shas}, worker
     # Without pandas, a dict of arrays; a case may carry its own experiment and stimuli.
     more = [{"controller.q_mode": 1, "stop": 0.5}, {"stimuli": {"plant.tau_ext": {"kind": "sine", "amplitude": 0.2, "frequency": 2.0}}}]
-    table = fc.sweep(system, more, [fc.MaxAbs("plant.theta")], cluster, stop=1.0, pandas=False)
+    calls: List[Any] = []
+    table = fc.sweep(system, more, [fc.MaxAbs("plant.theta")], cluster, stop=1.0, pandas=False,
+                     progress=lambda done, total: calls.append((done, total)))
+    # The progress callback hears of each row as it arrives.
+    assert calls == [(1, 2), (2, 2)]
     assert isinstance(table, dict) and isinstance(table["max_abs.value"], np.ndarray)
     assert list(table["stop"]) == [0.5, None]
     r0 = system.run(set={"controller.q_mode": 1}, stop=0.5)
@@ -130,8 +134,12 @@ def test_a_case_that_kills_its_workers_becomes_an_error_row(system_file: Path) -
         return sweeps.run_case(payload, case, defaults, metrics)
 
     cs = [{"controller.Kp": 3.0}, {"controller.Kp": 3.0, "die": True}, {"controller.Kp": 2.5}]
+    # Each worker death counts against every case its worker was processing. The sweeps'
+    # LocalCluster gives a worker one case at a time, so the innocent cases never share the
+    # dying worker: with one death allowed they survive whatever the timing. (Under Dask's
+    # default saturation a worker holds two cases and case 0 went down with case 1 under load.)
     with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as c:
+        with sweeps.local_cluster(2) as c:
             with Client(c) as client:
                 df = sweeps._sweep(system, cs, METRICS, client, stop=1.0, task=task)
     assert df["error"][0] == "" and df["error"][2] == ""

@@ -98,7 +98,58 @@ def test_montecarlo_reduced(client, tmp_path: Path):
             assert math.isnan(r["compliance"])
     header = files_a[0].read_text().splitlines()[0].split(",")
     assert header == montecarlo.ROW_COLUMNS
-    assert files_a[2].read_text().startswith("<svg")
+    assert [f.name for f in files_a] == ["montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_compliance.svg",
+                                         "montecarlo_bins.csv", "montecarlo_unstable.svg", "montecarlo_envelope.svg"]
+    histogram = files_a[2].read_text()
+    assert histogram.startswith("<svg")
+    for s in summary:
+        assert f"{s['controller']} {s['algorithm']}, {s['compliance_excluded']} of {MC['cases']} excluded" in histogram
+    bins = files_a[3].read_text().splitlines()
+    assert bins[0].split(",") == montecarlo.BIN_COLUMNS
+    assert len(bins) == 1 + 4 * len(montecarlo.VARIED) * montecarlo.BINS
+    for f in files_a[4:]:
+        text = f.read_text()
+        assert text.startswith("<svg") and all(f">{k} / " in text for k in montecarlo.VARIED), f.name
+
+
+def test_binned_counts_and_intervals():
+    """P(unstable) against a drawn parameter: the bins of the ratio to the default, the counts of
+    each verdict, the interval and the worst stable envelope, on rows made by hand."""
+    defaults = {k: 2.0 for k in montecarlo.VARIED}
+
+    def row(ratio: float, verdict: str, envelope: float) -> dict:
+        return {"controller": "fsic", "algorithm": "jacobi", **{k: 2.0 * ratio for k in montecarlo.VARIED},
+                "verdict": verdict, "envelope": envelope}
+
+    rows = [row(0.5, "unstable", 9.0), row(0.69, "stable", 1e-3), row(0.71, "stable", 2e-3), row(0.72, "undecided", 5.0),
+            row(1.0, "stable", 4e-4), row(1.5, "unstable", 7.0), row(1.45, "stable", 3e-4)]
+    bins = montecarlo.binned(rows, defaults, bins=5)
+    assert len(bins) == len(montecarlo.VARIED) * 5
+    j_l = [b for b in bins if b["parameter"] == "J_l"]
+    assert [b["ratio_low"] for b in j_l] == pytest.approx([0.5, 0.7, 0.9, 1.1, 1.3])
+    assert [b["ratio_high"] for b in j_l] == pytest.approx([0.7, 0.9, 1.1, 1.3, 1.5])
+    assert [b["cases"] for b in j_l] == [2, 2, 1, 0, 2]
+    assert [b["unstable"] for b in j_l] == [1, 0, 0, 0, 1]
+    assert [b["undecided"] for b in j_l] == [0, 1, 0, 0, 0]
+    assert j_l[0]["p_unstable"] == 0.5 and (j_l[0]["ci_low"], j_l[0]["ci_high"]) == clopper_pearson(1, 2)
+    assert j_l[1]["p_unstable"] == 0.0 and (j_l[1]["ci_low"], j_l[1]["ci_high"]) == clopper_pearson(0, 2)
+    # The worst case counts only the stable cases: the unstable and undecided envelopes are larger.
+    assert [b["worst_envelope"] for b in j_l[:3]] == [1e-3, 2e-3, 4e-4] and math.isnan(j_l[3]["worst_envelope"])
+    assert math.isnan(j_l[3]["p_unstable"]) and j_l[4]["worst_envelope"] == 3e-4
+
+
+def test_svg_panels_skip_what_cannot_be_drawn(tmp_path: Path):
+    from fsic_cosim.studies.common import svg_panels
+
+    pts = {"a": [(0.6, 1e-3, 1e-3, 1e-3), (0.8, math.nan, math.nan, math.nan), (1.0, 0.0, 0.0, 0.0)],
+           "b": [(0.6, 2e-3, 1e-3, 4e-3)]}
+    f = tmp_path / "p.svg"
+    svg_panels(f, "t", [("x", pts)], "y", log_y=True)
+    text = f.read_text()
+    # On the log axis the NaN and the zero are left out; b's point has an error bar.
+    assert text.count("<circle") == 2 and text.count("<line") == 1 and "nan" not in text
+    svg_panels(f, "t", [("x", pts)], "y")
+    assert f.read_text().count("<circle") == 3
 
 
 def test_tuning_reduced(client, tmp_path: Path):
@@ -136,7 +187,24 @@ def test_command_line(tmp_path: Path):
     p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     assert "p_unstable" in p.stdout and "worst_envelope" in p.stdout
+    # Progress on stderr, the last line of each sweep at its last run (2 cases x 2 controllers
+    # x 2 algorithms; the compliance sweep runs the stable ones).
+    assert "montecarlo stability runs: 8 of 8 runs" in p.stderr
     assert (out / "montecarlo_summary.csv").exists() and (out / "montecarlo_compliance.svg").exists()
+
+
+def test_progress_lines(capsys):
+    from fsic_cosim.studies.common import Progress
+
+    assert Progress.when(False, "x") is None
+    p = Progress.when(True, "study runs")
+    assert p is not None
+    p.every = 1e9  # only the first call and the last run print
+    for done in range(1, 6):
+        p(done, 5)
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and err[0].startswith("study runs: 1 of 5 runs,") and err[1].startswith("study runs: 5 of 5 runs,")
+    assert err[1].endswith("about 0 s left")
 
 
 def _dask(*args: str, cwd: Path) -> "subprocess.Popen[bytes]":

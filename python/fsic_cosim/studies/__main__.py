@@ -27,6 +27,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: one per core)")
     ap.add_argument("--fmu-dir", default=None, help="the packaged FMUs (default: FSIC_FMU_DIR, else target/fmu)")
     ap.add_argument("--out", default="target/studies", help="output directory (target/studies)")
+    ap.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     a = ap.parse_args(argv)
 
     module = montecarlo if a.study == "montecarlo" else tuning
@@ -34,13 +35,13 @@ def main(argv: Optional[List[str]] = None) -> int:
         config: object = montecarlo.Config(
             cases=a.cases, seed=a.seed, stability_stop=a.stability_stop,
             compliance_stop=a.compliance_stop if a.compliance_stop is not None else montecarlo.Config.compliance_stop,
-            settle=a.settle, fmus=a.fmu_dir,
+            settle=a.settle, fmus=a.fmu_dir, progress=not a.quiet,
         )
     else:
         config = tuning.Config(
             grid=a.grid, stability_stop=a.stability_stop,
             compliance_stop=a.compliance_stop if a.compliance_stop is not None else tuning.Config.compliance_stop,
-            settle=a.settle, fmus=a.fmu_dir,
+            settle=a.settle, fmus=a.fmu_dir, progress=not a.quiet,
         )
     start = time.perf_counter()
     with Client(a.scheduler, a.workers) as client:

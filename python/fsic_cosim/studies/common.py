@@ -110,20 +110,19 @@ def start_values(fmu: Path, names: Iterable[str]) -> Dict[str, float]:
 
 
 class Client:
-    """A Dask client for a study: the scheduler at ``address``, or a LocalCluster of one worker
-    process per core (closed at the end)."""
+    """A Dask client for a study: the scheduler at ``address``, or the sweeps' LocalCluster
+    (:func:`fsic_cosim.sweeps.local_cluster`) of one worker process per core, closed at the end."""
 
     def __init__(self, address: Optional[str] = None, workers: Optional[int] = None) -> None:
-        from dask.distributed import Client as DaskClient, LocalCluster
+        from dask.distributed import Client as DaskClient
+
+        from fsic_cosim.sweeps import local_cluster
 
         self._close: List[Any] = []
         if address:
             self.client = DaskClient(address)
         else:
-            n = workers or os.cpu_count() or 1
-            cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0"
-            )
+            cluster = local_cluster(workers or os.cpu_count() or 1)
             self._close.append(cluster)
             self.client = DaskClient(cluster)
         self._close.insert(0, self.client)
@@ -134,6 +133,36 @@ class Client:
     def __exit__(self, *exc: Any) -> None:
         for x in self._close:
             x.close()
+
+
+class Progress:
+    """A sweep's ``progress`` callback for a long study: a line on stderr at most every
+    ``every`` seconds, and at the last run, with the runs done, the time taken and the time
+    left at the rate so far."""
+
+    def __init__(self, label: str, every: float = 10.0) -> None:
+        import time
+
+        self._clock = time.monotonic
+        self.label, self.every = label, every
+        self.start = self._clock()
+        self.last = -math.inf
+
+    @classmethod
+    def when(cls, on: bool, label: str) -> Optional["Progress"]:
+        """A reporter when ``on``, else None (a sweep without progress lines)."""
+        return cls(label) if on else None
+
+    def __call__(self, done: int, total: int) -> None:
+        import sys
+
+        now = self._clock()
+        if done < total and now - self.last < self.every:
+            return
+        self.last = now
+        spent = now - self.start
+        left = spent / done * (total - done) if done else math.nan
+        print(f"{self.label}: {done} of {total} runs, {spent:.0f} s, about {left:.0f} s left", file=sys.stderr, flush=True)
 
 
 # --- Clopper-Pearson -------------------------------------------------------------------------
@@ -245,44 +274,129 @@ def _esc(s: str) -> str:
     return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def svg_histogram(path: Path, title: str, xlabel: str, series: Mapping[str, Sequence[float]], bins: int = 30) -> None:
-    """Histograms of several series over common bins, side by side in one figure."""
-    values = [v for s in series.values() for v in s if v == v]
-    w, h, pad = 640, 380, 60
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
-             f'<rect width="{w}" height="{h}" fill="white"/>',
-             f'<text x="{w / 2}" y="20" text-anchor="middle" font-size="14">{_esc(title)}</text>']
-    if values:
+PALETTE = ["#3b6fb6", "#d9822b", "#2a9d5c", "#b23a48"]
+
+
+def _svg_open(w: float, h: float, title: str) -> List[str]:
+    return [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+            f'<rect width="{w}" height="{h}" fill="white"/>',
+            f'<text x="{w / 2}" y="20" text-anchor="middle" font-size="14">{_esc(title)}</text>']
+
+
+def svg_histograms(path: Path, title: str, xlabel: str, series: Mapping[str, Sequence[float]], bins: int = 30) -> None:
+    """One histogram per series, stacked, each over its own range (the series may differ by an
+    order of magnitude, as FSIC's compliance and the conventional DOB's do). NaNs are left out;
+    a series with no value gets an empty panel that says so."""
+    w, left, right, ph, gap, top = 660, 60, 40, 110, 50, 40
+    pw = w - left - right
+    h = top + len(series) * (ph + gap)
+    parts = _svg_open(w, h, title)
+    for j, (name, s) in enumerate(series.items()):
+        y0 = top + j * (ph + gap)
+        values = [v for v in s if v == v]
+        parts.append(f'<text x="{left}" y="{y0 + 4}" fill="{PALETTE[j % 4]}">{_esc(name)}: {len(values)} cases</text>')
+        base = y0 + 10 + ph
+        parts.append(f'<line x1="{left}" y1="{base}" x2="{left + pw}" y2="{base}" stroke="black"/>')
+        parts.append(f'<line x1="{left}" y1="{y0 + 10}" x2="{left}" y2="{base}" stroke="black"/>')
+        if not values:
+            parts.append(f'<text x="{left + pw / 2}" y="{y0 + 10 + ph / 2}" text-anchor="middle">no case</text>')
+            continue
         lo, hi = min(values), max(values)
         if hi <= lo:
-            lo, hi = lo - 0.5 * abs(lo or 1) * 0.01, hi + 0.5 * abs(hi or 1) * 0.01
-        edges = [lo + (hi - lo) * i / bins for i in range(bins + 1)]
-        counts = {}
-        for name, s in series.items():
-            c = [0] * bins
-            for v in s:
-                if v == v:
-                    c[min(bins - 1, int((v - lo) / (hi - lo) * bins))] += 1
-            counts[name] = c
-        top = max(max(c) for c in counts.values()) or 1
-        pw, ph = w - 2 * pad, h - 2 * pad
-        bw = pw / bins / max(len(series), 1)
-        palette = ["#3b6fb6", "#d9822b", "#2a9d5c", "#b23a48"]
-        for j, (name, c) in enumerate(counts.items()):
-            for i, n in enumerate(c):
-                bh = ph * n / top
-                x = pad + pw * i / bins + j * bw
-                parts.append(f'<rect x="{x:.2f}" y="{pad + ph - bh:.2f}" width="{bw:.2f}" height="{bh:.2f}" fill="{palette[j % 4]}"/>')
-            parts.append(f'<rect x="{w - pad - 150}" y="{pad + 16 * j}" width="10" height="10" fill="{palette[j % 4]}"/>')
-            parts.append(f'<text x="{w - pad - 135}" y="{pad + 16 * j + 10}">{_esc(name)}</text>')
-        parts.append(f'<line x1="{pad}" y1="{pad + ph}" x2="{pad + pw}" y2="{pad + ph}" stroke="black"/>')
-        parts.append(f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{pad + ph}" stroke="black"/>')
+            lo, hi = lo - 0.005 * abs(lo or 1), hi + 0.005 * abs(hi or 1)
+        counts = [0] * bins
+        for v in values:
+            counts[min(bins - 1, int((v - lo) / (hi - lo) * bins))] += 1
+        most = max(counts)
+        for i, n in enumerate(counts):
+            bh = ph * n / most
+            parts.append(f'<rect x="{left + pw * i / bins:.2f}" y="{base - bh:.2f}" width="{pw / bins - 1:.2f}" height="{bh:.2f}" fill="{PALETTE[j % 4]}"/>')
         for i in range(0, bins + 1, max(1, bins // 5)):
-            x = pad + pw * i / bins
-            parts.append(f'<text x="{x:.1f}" y="{pad + ph + 16}" text-anchor="middle">{edges[i]:.4g}</text>')
-        parts.append(f'<text x="{pad - 6}" y="{pad + 4}" text-anchor="end">{top}</text>')
-        parts.append(f'<text x="{pad - 6}" y="{pad + ph}" text-anchor="end">0</text>')
-    parts.append(f'<text x="{w / 2}" y="{h - 12}" text-anchor="middle">{_esc(xlabel)}</text>')
+            parts.append(f'<text x="{left + pw * i / bins:.1f}" y="{base + 15}" text-anchor="middle">{lo + (hi - lo) * i / bins:.4g}</text>')
+        parts.append(f'<text x="{left - 6}" y="{y0 + 20}" text-anchor="end">{most}</text>')
+        parts.append(f'<text x="{left - 6}" y="{base}" text-anchor="end">0</text>')
+    parts.append(f'<text x="{w / 2}" y="{h - 10}" text-anchor="middle">{_esc(xlabel)}</text>')
+    parts.append("</svg>")
+    path.write_text("\n".join(parts) + "\n")
+
+
+#: A point of :func:`svg_panels`: x, y and the ends of its error bar (``y`` both when none).
+Point = Tuple[float, float, float, float]
+
+
+def svg_panels(path: Path, title: str, panels: Sequence[Tuple[str, Mapping[str, Sequence[Point]]]], ylabel: str,
+               log_y: bool = False, columns: int = 2) -> None:
+    """Small multiples: one panel per ``(title, {series: points})``, a common y axis (linear
+    from 0, or logarithmic), markers joined by lines with vertical error bars. Non-finite and,
+    on a log axis, non-positive values are left out; the series keep their colours across the
+    panels and are shifted a little apart so that coinciding points stay visible."""
+    rows_ = (len(panels) + columns - 1) // columns
+    pw, ph, left, gap_x, top, gap_y = 260, 170, 70, 40, 50, 55
+    w = left + columns * (pw + gap_x) + 10
+    names = list(dict.fromkeys(n for _, series in panels for n in series))
+    # The legend below the panels, wrapped to the figure's width: (x, line offset) per name.
+    legend: List[Tuple[float, float]] = []
+    x, dy = float(left), 0.0
+    for name in names:
+        width = 14 + 7.2 * len(name) + 20
+        if x + width > w and x > left:
+            x, dy = float(left), dy + 16
+        legend.append((x, dy))
+        x += width
+    legend_h = dy + 26
+    h = top + rows_ * (ph + gap_y) + legend_h
+    parts = _svg_open(w, h, title)
+    ys = [v for _, series in panels for pts in series.values() for p in pts for v in p[1:]
+          if math.isfinite(v) and (v > 0 or not log_y)]
+    if log_y:
+        lo = math.floor(math.log10(min(ys))) if ys else -1.0
+        hi = math.ceil(math.log10(max(ys))) if ys else 0.0
+        hi = max(hi, lo + 1)
+    else:
+        lo, hi = 0.0, (max(ys) if ys else 0.0)
+        if hi > 0:
+            # The axis ends at the first of 1, 2, 2.5, 5 or 10 times a power of ten above the data.
+            e = 10.0 ** math.floor(math.log10(hi))
+            hi = next(m * e for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * e >= hi)
+        else:
+            hi = 1.0
+
+    def fy(v: float) -> float:
+        t = math.log10(v) if log_y else v
+        return (t - lo) / (hi - lo)
+
+    for k, (sub, series) in enumerate(panels):
+        x0 = left + (k % columns) * (pw + gap_x)
+        y0 = top + (k // columns) * (ph + gap_y)
+        xs = [p[0] for pts in series.values() for p in pts if math.isfinite(p[0])]
+        xlo, xhi = (min(xs), max(xs)) if xs else (0.0, 1.0)
+        span = (xhi - xlo) or 1.0
+        xlo, xhi = xlo - 0.08 * span, xhi + 0.08 * span
+        parts.append(f'<text x="{x0 + pw / 2}" y="{y0 - 8}" text-anchor="middle">{_esc(sub)}</text>')
+        parts.append(f'<rect x="{x0}" y="{y0}" width="{pw}" height="{ph}" fill="none" stroke="black"/>')
+        for t in sorted({p[0] for pts in series.values() for p in pts}):
+            parts.append(f'<text x="{x0 + (t - xlo) / (xhi - xlo) * pw:.1f}" y="{y0 + ph + 15}" text-anchor="middle">{t:.3g}</text>')
+        if k % columns == 0:
+            ticks = range(int(lo), int(hi) + 1) if log_y else [lo + (hi - lo) * i / 4 for i in range(5)]
+            for t in ticks:
+                label = f"1e{int(t)}" if log_y else f"{t:.3g}"
+                parts.append(f'<text x="{x0 - 5}" y="{y0 + ph * (1 - (t - lo) / (hi - lo)) + 4:.1f}" text-anchor="end">{label}</text>')
+        for name, pts in series.items():
+            j = names.index(name)
+            shift = (j - (len(names) - 1) / 2) * 0.012 * (xhi - xlo)
+            keep = [p for p in pts if all(math.isfinite(v) for v in p) and (not log_y or p[1] > 0)]
+            xy = [(x0 + (p[0] + shift - xlo) / (xhi - xlo) * pw, y0 + ph * (1 - fy(p[1]))) for p in keep]
+            if len(xy) > 1:
+                d = " ".join(f"{a:.1f},{b:.1f}" for a, b in xy)
+                parts.append(f'<polyline points="{d}" fill="none" stroke="{PALETTE[j % 4]}" stroke-width="1.2"/>')
+            for p, (a, b) in zip(keep, xy):
+                if p[2] != p[3] and (not log_y or p[2] > 0):
+                    parts.append(f'<line x1="{a:.1f}" y1="{y0 + ph * (1 - fy(p[2])):.1f}" x2="{a:.1f}" y2="{y0 + ph * (1 - fy(p[3])):.1f}" stroke="{PALETTE[j % 4]}"/>')
+                parts.append(f'<circle cx="{a:.1f}" cy="{b:.1f}" r="2.5" fill="{PALETTE[j % 4]}"/>')
+    parts.append(f'<text x="16" y="{top + rows_ * (ph + gap_y) / 2}" text-anchor="middle" transform="rotate(-90 16 {top + rows_ * (ph + gap_y) / 2})">{_esc(ylabel)}</text>')
+    for j, ((x, dy), name) in enumerate(zip(legend, names)):
+        parts.append(f'<rect x="{x:.0f}" y="{h - legend_h + dy:.0f}" width="10" height="10" fill="{PALETTE[j % 4]}"/>')
+        parts.append(f'<text x="{x + 14:.0f}" y="{h - legend_h + dy + 10:.0f}">{_esc(name)}</text>')
     parts.append("</svg>")
     path.write_text("\n".join(parts) + "\n")
 

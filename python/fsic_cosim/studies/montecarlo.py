@@ -24,7 +24,7 @@ import numpy as np
 
 import fsic_cosim as fc
 
-from .common import clopper_pearson, fmu_dir, load_system, start_values, svg_histogram, table, write_csv
+from .common import Progress, clopper_pearson, fmu_dir, load_system, start_values, svg_histograms, svg_panels, table, write_csv
 
 VARIED = ("J_l", "k_belt", "Fc_m", "backlash")
 CONTROLLERS = {1: "conventional", 2: "fsic"}
@@ -32,6 +32,9 @@ ALGORITHMS = ("gauss-seidel", "jacobi")
 OFFSET = 0.05
 FREQUENCY = 0.4
 AMPLITUDE = 0.5
+#: Bins per drawn parameter in the P(unstable) figure: equal widths of the ratio to the
+#: default over the draw's range, 0.5 to 1.5 (200 cases a bin at full size).
+BINS = 5
 
 
 @dataclass
@@ -42,6 +45,8 @@ class Config:
     compliance_stop: float = 20.0
     settle: float = 5.0
     fmus: Optional[str] = None
+    #: Progress lines on stderr during the sweeps (the command line's default).
+    progress: bool = False
 
 
 def draws(defaults: Dict[str, float], n: int, seed: int) -> List[Dict[str, float]]:
@@ -65,7 +70,8 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
             for i, p in enumerate(params):
                 cases.append({"case": i, "controller.q_mode": q_mode, "plant.model": 1, "plant.theta0": OFFSET, **p, "algorithm": algorithm})
     held = load_system(fmus, config.stability_stop)
-    st = fc.sweep(held, [{k: v for k, v in c.items() if k != "case"} for c in cases], [stability], client, stop=config.stability_stop)
+    st = fc.sweep(held, [{k: v for k, v in c.items() if k != "case"} for c in cases], [stability], client, stop=config.stability_stop,
+                  progress=Progress.when(config.progress, "montecarlo stability runs"))
 
     rows: List[Dict[str, Any]] = []
     for i, c in enumerate(cases):
@@ -89,7 +95,8 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
     if stable:
         pushed = load_system(fmus, config.compliance_stop, frequency=FREQUENCY, amplitude=AMPLITUDE)
         cc = [{k: v for k, v in cases[i].items() if k not in ("case", "plant.theta0")} for i in stable]
-        ct = fc.sweep(pushed, cc, [compliance], client, stop=config.compliance_stop)
+        ct = fc.sweep(pushed, cc, [compliance], client, stop=config.compliance_stop,
+                      progress=Progress.when(config.progress, "montecarlo compliance runs"))
         for j, i in enumerate(stable):
             rows[i]["compliance"] = float(ct["compliance.amplitude"][j])
             rows[i]["compliance_error"] = str(ct["error"][j])
@@ -128,34 +135,93 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
     return {"rows": rows, "summary": summary, "defaults": defaults}
 
 
+def binned(rows: List[Dict[str, Any]], defaults: Dict[str, float], bins: int = BINS) -> List[Dict[str, Any]]:
+    """P(unstable) against each drawn parameter: per controller, algorithm, parameter and bin of
+    the ratio ``value / default`` (``bins`` equal widths over [0.5, 1.5]), the cases, the
+    unstable and undecided counts, ``P(unstable)`` with its Clopper-Pearson 95 % interval
+    (one-sided when none is unstable) and the largest tail envelope of the stable cases."""
+    out: List[Dict[str, Any]] = []
+    groups = list(dict.fromkeys((r["controller"], r["algorithm"]) for r in rows))
+    for controller, algorithm in groups:
+        group = [r for r in rows if r["controller"] == controller and r["algorithm"] == algorithm]
+        for k in VARIED:
+            members: List[List[Dict[str, Any]]] = [[] for _ in range(bins)]
+            for r in group:
+                t = (r[k] / defaults[k] - 0.5) * bins
+                members[min(bins - 1, max(0, int(math.floor(t))))].append(r)
+            for b, m in enumerate(members):
+                n = len(m)
+                unstable = sum(r["verdict"] == "unstable" for r in m)
+                lo, hi = clopper_pearson(unstable, n)
+                env = [r["envelope"] for r in m if r["verdict"] == "stable"]
+                out.append({
+                    "controller": controller,
+                    "algorithm": algorithm,
+                    "parameter": k,
+                    "ratio_low": 0.5 + b / bins,
+                    "ratio_high": 0.5 + (b + 1) / bins,
+                    "cases": n,
+                    "unstable": unstable,
+                    "undecided": sum(r["verdict"] == "undecided" for r in m),
+                    "p_unstable": unstable / n if n else math.nan,
+                    "ci_low": lo,
+                    "ci_high": hi,
+                    "worst_envelope": max(env) if env else math.nan,
+                })
+    return out
+
+
 ROW_COLUMNS = ["controller", "algorithm", "case", *VARIED, "verdict", "envelope", "max_abs", "reason", "error", "compliance", "compliance_error"]
 SUMMARY_COLUMNS = [
     "controller", "algorithm", "cases", "stable", "unstable", "undecided", "failed", "p_unstable", "ci_low", "ci_high", "ci",
     "worst_envelope", "worst_case", "compliance_cases", "compliance_excluded", "compliance_min", "compliance_median", "compliance_max",
 ]
+BIN_COLUMNS = ["controller", "algorithm", "parameter", "ratio_low", "ratio_high", "cases", "unstable", "undecided",
+               "p_unstable", "ci_low", "ci_high", "worst_envelope"]
 PRINTED = ["controller", "algorithm", "cases", "stable", "unstable", "undecided", "failed", "p_unstable", "ci_low", "ci_high",
            "worst_envelope", "compliance_excluded", "compliance_median"]
 
 
 def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
-    """The CSV files and the histogram; returns their paths."""
+    """The CSV files and the figures; returns their paths."""
     out.mkdir(parents=True, exist_ok=True)
-    files = [out / "montecarlo_cases.csv", out / "montecarlo_summary.csv", out / "montecarlo_compliance.svg"]
-    write_csv(files[0], result["rows"], ROW_COLUMNS)
+    files = [out / name for name in ("montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_compliance.svg",
+                                     "montecarlo_bins.csv", "montecarlo_unstable.svg", "montecarlo_envelope.svg")]
+    rows = result["rows"]
+    write_csv(files[0], rows, ROW_COLUMNS)
     write_csv(files[1], result["summary"], SUMMARY_COLUMNS)
-    series = {}
-    excluded = []
+    series: Dict[str, List[float]] = {}
     for s in result["summary"]:
         key = f"{s['controller']} {s['algorithm']}"
-        series[key] = [r["compliance"] for r in result["rows"]
-                       if f"{r['controller']} {r['algorithm']}" == key and r["verdict"] == "stable" and not r["compliance_error"]]
-        excluded.append(f"{key} {s['compliance_excluded']}")
-    svg_histogram(
-        files[2],
-        f"Compliance at {FREQUENCY} Hz, stable cases of {config.cases} (excluded: {', '.join(excluded)})",
-        "|theta / tau_ext| (rad/(N m))",
-        series,
-    )
+        series[f"{key}, {s['compliance_excluded']} of {s['cases']} excluded (not stable, or a run failed)"] = [
+            r["compliance"] for r in rows
+            if f"{r['controller']} {r['algorithm']}" == key and r["verdict"] == "stable" and not r["compliance_error"]]
+    svg_histograms(files[2], f"Compliance at {FREQUENCY} Hz of the stable cases", "|theta / tau_ext| (rad/(N m))", series)
+    bins = binned(rows, result["defaults"])
+    write_csv(files[3], bins, BIN_COLUMNS)
+
+    groups = list(dict.fromkeys(f"{b['controller']} {b['algorithm']}" for b in bins))
+
+    def panels(value: str, interval: bool) -> List[Any]:
+        """Per drawn parameter, per group: (bin centre, value, error bar's ends)."""
+        chosen = []
+        for k in VARIED:
+            series: Dict[str, List[Any]] = {}
+            for g in groups:
+                pts = []
+                for b in bins:
+                    if b["parameter"] == k and f"{b['controller']} {b['algorithm']}" == g:
+                        v = b[value]
+                        lo, hi = (b["ci_low"], b["ci_high"]) if interval else (v, v)
+                        pts.append(((b["ratio_low"] + b["ratio_high"]) / 2, v, lo, hi))
+                series[g] = pts
+            chosen.append((f"{k} / {result['defaults'][k]:g}", series))
+        return chosen
+
+    svg_panels(files[4], "P(unstable) per bin of each drawn parameter, Clopper-Pearson 95 %", panels("p_unstable", True),
+               "P(unstable)")
+    svg_panels(files[5], "Worst stable case per bin: largest envelope of the last 5 s", panels("worst_envelope", False),
+               "envelope (rad)", log_y=True)
     return files
 
 

@@ -22,7 +22,7 @@ from typing import Any, Dict, List, Optional
 
 import fsic_cosim as fc
 
-from .common import fmu_dir, load_system, start_values, svg_heatmap, table, write_csv
+from .common import Progress, fmu_dir, load_system, start_values, svg_heatmap, table, write_csv
 
 PAPER = (0.5, 1.4)
 OFFSET = 0.05
@@ -38,6 +38,8 @@ class Config:
     compliance_stop: float = 21.0
     settle: float = 5.0
     fmus: Optional[str] = None
+    #: Progress lines on stderr during the sweeps (the command line's default).
+    progress: bool = False
 
 
 def axes(n: int) -> tuple[List[float], List[float]]:
@@ -81,11 +83,11 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
     pushed = load_system(fmus, config.compliance_stop, frequency=FREQUENCY, amplitude=AMPLITUDE)
     ct = fc.sweep(pushed, [base(p) for p in points],
                   [fc.Compliance("plant.theta", "plant.tau_ext", f=FREQUENCY, settle=config.settle)],
-                  client, stop=config.compliance_stop, algorithm="gauss-seidel")
+                  client, stop=config.compliance_stop, algorithm="gauss-seidel", progress=Progress.when(config.progress, "tuning compliance runs"))
     held = load_system(fmus, config.stability_stop)
     st = fc.sweep(held, [{**base(p), "plant.J_l": 2.0 * j_l, "plant.theta0": OFFSET} for p in points],
                   [fc.Stability("plant.theta", OFFSET, 5.0, saturation="controller.saturated")],
-                  client, stop=config.stability_stop, algorithm="gauss-seidel")
+                  client, stop=config.stability_stop, algorithm="gauss-seidel", progress=Progress.when(config.progress, "tuning stability runs"))
     for k, p in enumerate(points):
         p["cosim_c05"] = float(ct["compliance.amplitude"][k])
         p["cosim_c05_error"] = str(ct["error"][k])
