@@ -73,6 +73,10 @@ def test_montecarlo_reduced(client, tmp_path: Path):
     for a, b in zip(files_a, files_b):
         assert a.read_bytes() == b.read_bytes(), a.name
     assert montecarlo.report(first, config) == montecarlo.report(second, config)
+    text = montecarlo.report(first, config)
+    for s in first["summary"]:
+        if s["worst_case"] != "":
+            assert f"{s['controller']} {s['algorithm']}: case {s['worst_case']}, envelope " in text
 
     rows, summary = first["rows"], first["summary"]
     assert len(rows) == 4 * MC["cases"] and len(summary) == 4

@@ -234,4 +234,18 @@ def report(result: Dict[str, Any], config: Config) -> str:
         f"{config.compliance_stop:g} s, settle {config.settle:g} s; P(unstable) with a Clopper-Pearson 95 % interval "
         f"(one-sided when 0 are unstable); a failed run counts as unstable\n\n"
         + table(result["summary"], PRINTED)
+        + _worst_cases(result)
     )
+
+
+def _worst_cases(result: Dict[str, Any]) -> str:
+    """The drawn parameters of each group's worst stable case, as ratios to the defaults."""
+    lines = []
+    for s in result["summary"]:
+        if s["worst_case"] == "":
+            continue
+        r = next(r for r in result["rows"] if r["controller"] == s["controller"] and r["algorithm"] == s["algorithm"]
+                 and r["case"] == s["worst_case"])
+        ratios = ", ".join(f"{k} x{r[k] / result['defaults'][k]:.3f}" for k in VARIED)
+        lines.append(f"{s['controller']} {s['algorithm']}: case {r['case']}, envelope {r['envelope']:.4g} rad ({ratios})")
+    return "\n\nworst stable case per group:\n" + "\n".join(lines) if lines else ""
