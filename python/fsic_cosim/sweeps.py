@@ -176,10 +176,13 @@ def _sweep(
             for i, case in enumerate(cases)
         ]
         # Results are fetched as they complete, so that a worker that dies later cannot take
-        # them with it.
+        # them with it. `as_completed` waits on the loop of our client `c`: by default it takes
+        # Dask's current client's loop, and when that is another client (a `with Client(...)`
+        # around the sweep, a sweep given an address) it waits on asyncio events of a loop
+        # that is not the one setting them, and wakes late or never.
         index = {f.key: i for i, f in enumerate(futures)}
         found: Dict[int, Mapping[str, Any]] = {}
-        for f, value in as_completed(futures, with_results=True, raise_errors=False):
+        for f, value in as_completed(futures, loop=c.loop, with_results=True, raise_errors=False):
             if not isinstance(value, dict):
                 # A failed task: (type, exception, traceback), e.g. KilledWorker.
                 e = value[1] if isinstance(value, tuple) and len(value) == 3 else value

@@ -96,6 +96,23 @@ def test_local_cluster_equals_a_serial_loop(cluster: Client, system_file: Path) 
     assert list(table["max_abs.value"]) == [np.max(np.abs(r0["plant.theta"])), np.max(np.abs(r1["plant.theta"]))]
 
 
+def test_a_client_other_than_the_current_one(cluster: Client, system_file: Path) -> None:
+    """A sweep on a client that is not Dask's current one (here the module's client is current,
+    as in `with Client(...)`, and the sweep runs on a second cluster) waits on its own client's
+    event loop: Dask's `as_completed` would otherwise take the current client's loop, and wake
+    late or never."""
+    system = fc.load(system_file)
+    cs = cases(8)
+    expected = serial(system, cs, stop=1.0)
+    done: Dict[str, Any] = {}
+    with cluster.as_current(), sweeps.local_cluster(1) as other, Client(other, set_as_default=False) as client:
+        worker = threading.Thread(target=lambda: done.update(df=fc.sweep(system, cs, METRICS, client, stop=1.0)), daemon=True)
+        worker.start()
+        worker.join(timeout=120)
+        assert not worker.is_alive(), "the sweep on a second client did not finish in 120 s"
+    assert_same(done["df"], expected)
+
+
 def test_a_killed_worker_loses_no_case(cluster: Client, system_file: Path) -> None:
     system = fc.load(system_file)
     cs = cases(40)
