@@ -32,7 +32,7 @@
 //! State carried from one communication step to the next: only the proposed step size, which
 //! is part of the saved state (`h_next`), so that a restored plant continues bit-identically.
 
-use crate::nonlinear::{Coeffs, Mech};
+use crate::nonlinear::{flush, flushed, Coeffs, Mech};
 use crate::params::PlantParams;
 
 /// Half-disc radius kept inside the stability region of the 5th-order Dormand-Prince solution
@@ -347,8 +347,11 @@ impl Adaptive {
             }
             // Accepted.
             t = if last { h_total } else { t + hs };
-            x = x1;
-            dev = dev1;
+            // Values too small for any quantity to resolve go to 0 before they turn subnormal
+            // (see `FLUSH_BELOW`); `f0` keeps the derivative at the unflushed end, which
+            // differs from the one at the flushed end by less than 1e-140 of the values.
+            x = flushed(x1);
+            dev = flush(dev1);
             f0 = f1;
             // `hs min(5, 0.9 err^(-1/(q+1)))`; when that reaches the cap (the usual case, the
             // step being bound by stability), the root is not needed.

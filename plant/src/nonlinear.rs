@@ -40,6 +40,32 @@ use crate::params::{Integrator, PlantParams, RK4_STABLE_RADIUS};
 /// Mechanical state `(theta_m, omega_m, theta_l, omega_l)`.
 pub(crate) type Mech = [f64; 4];
 
+/// Magnitude below which a state value is set to 0 after each step (rad, rad/s, N m).
+///
+/// A motion dying out under friction decays exponentially, through the subnormal numbers,
+/// and can settle on the smallest of them (`5e-324 (1 - a)` rounds back to `5e-324`): x86
+/// takes about a hundred times as long for an operation on a subnormal, which made every
+/// later step of a joint at rest about 15 times as costly. `1e-150` lies 140 orders of
+/// magnitude below the encoder's count and keeps every product the right-hand side forms
+/// (the Stribeck `(v/v_s)^2` above all) normal: `sqrt(f64::MIN_POSITIVE)` is `1.5e-154`.
+pub(crate) const FLUSH_BELOW: f64 = 1e-150;
+
+/// `v`, or 0 when `|v| < FLUSH_BELOW`.
+#[inline]
+pub(crate) fn flush(v: f64) -> f64 {
+    if v.abs() < FLUSH_BELOW {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// The state with each value below [`FLUSH_BELOW`] in magnitude set to 0.
+#[inline]
+pub(crate) fn flushed(x: Mech) -> Mech {
+    x.map(flush)
+}
+
 /// Parameters of the two-inertia model in the form the right-hand side uses.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Coeffs {
@@ -291,8 +317,8 @@ impl TwoInertia {
             if !(next.iter().all(|v| v.is_finite()) && tau_i_end.is_finite()) {
                 return Advance::Diverged { good: k };
             }
-            self.x = next;
-            self.tau_i = tau_i_end;
+            self.x = flushed(next);
+            self.tau_i = flush(tau_i_end);
         }
         Advance::Completed
     }

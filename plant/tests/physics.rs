@@ -271,3 +271,48 @@ fn stiff_belt_approaches_the_rigid_model() {
     // The friction outputs agree too (viscous only on both models here).
     assert!(max_friction_diff < 1e-3);
 }
+
+/// A motion dying out under friction never leaves subnormal numbers in the state (x86 takes
+/// about a hundred times as long for an operation on one): the link released at 1e-100 rad/s
+/// decays past 1e-308 within a few milliseconds, and without the flush its velocity went
+/// subnormal and stayed at 5e-324 for good, making every later step of a resting joint about
+/// 15 times as costly. Checked after every 1 ms step over 2 s under both integrators, with
+/// the motor at rest and with the motor side creeping too.
+#[test]
+fn a_dying_motion_leaves_no_subnormal_state() {
+    use joint::Integrator;
+
+    for integrator in [Integrator::Adaptive, Integrator::FixedRk4] {
+        for start in [
+            [0.0, 0.0, 0.0, 1e-100, 0.0, 0.0],
+            [1e-120, -1e-90, 0.0, 1e-100, 1e-130, 0.0],
+        ] {
+            let mut plant = Plant::new(&PlantParams {
+                integrator,
+                ..two_inertia()
+            })
+            .unwrap();
+            plant.load_state(&start).unwrap();
+            for k in 0..2000 {
+                assert_eq!(plant.step(H, 0.0, 0.0).unwrap(), StepOutcome::Completed);
+                let s = state(&plant);
+                assert!(
+                    s.iter().all(|v| !v.is_subnormal()),
+                    "{integrator:?} from {start:?}: a subnormal state after step {k}: {s:?}"
+                );
+            }
+            // At rest in the end: the velocities and the current flushed to exactly 0, the
+            // angles where the dying motion left them (the flush only removes what no
+            // quantity could resolve).
+            let end = state(&plant);
+            assert!(
+                end[1] == 0.0
+                    && end[3] == 0.0
+                    && end[4] == 0.0
+                    && end[0].abs() < 1e-90
+                    && end[2].abs() < 1e-90,
+                "{integrator:?} from {start:?}: {end:?}"
+            );
+        }
+    }
+}
