@@ -25,6 +25,16 @@ use thiserror::Error;
 /// equivalent Q filter `Q_i - A Q_o P_M` and its observer `G_y`); one more leaves room.
 pub const MAX_ORDER: usize = 4;
 
+/// Magnitude below which a state value of a [`DiscreteFilter`] is set to 0 after each tick.
+///
+/// A response dying out decays geometrically through the subnormal numbers and can settle on
+/// them (a stable `A` times the smallest subnormals rounds back to subnormals): x86 takes
+/// about a hundred times as long for an operation on one, and a rigid loop at rest went 2 to
+/// 3 times as slow from about 245 s on. `1e-150` is far below any signal a controller
+/// resolves and keeps the products of the update normal (`sqrt(f64::MIN_POSITIVE)` is
+/// `1.5e-154`).
+pub const FLUSH_BELOW: f64 = 1e-150;
+
 /// Number of coefficients of a polynomial of degree at most [`MAX_ORDER`].
 pub const MAX_COEFFS: usize = MAX_ORDER + 1;
 
@@ -593,10 +603,11 @@ impl DiscreteFilter {
         (self.c * self.x)[0] + self.d * u
     }
 
-    /// `x_{k+1} = A x_k + B u_k`.
+    /// `x_{k+1} = A x_k + B u_k`, each value below [`FLUSH_BELOW`] in magnitude set to 0.
     #[inline]
     pub fn advance(&mut self, u: f64) {
-        self.x = self.a * self.x + self.b * u;
+        self.x =
+            (self.a * self.x + self.b * u).map(|v| if v.abs() < FLUSH_BELOW { 0.0 } else { v });
     }
 
     /// One tick: returns `y_k` and advances the state with `u_k`.
@@ -868,6 +879,32 @@ mod tests {
             .coefficients();
             assert_coeffs(obsv.num(), ctrb.num());
             assert_coeffs(obsv.den(), ctrb.den());
+        }
+    }
+
+    /// A response dying out never leaves subnormal numbers in the state (x86 takes about a
+    /// hundred times as long for an operation on one): from 1e-100 with no input, the filters
+    /// of FSIC and of the conventional DOB decay past 1e-308 within 200 s, and without the
+    /// flush their states went subnormal and stayed there (in a rigid loop at rest, from about
+    /// 245 s on, which made each later tick of the loop 2 to 3 times as costly).
+    #[test]
+    fn a_dying_response_leaves_no_subnormal_state() {
+        for tf in [q_imp(), q_conv(), g_y(&q_imp())] {
+            let mut q = DiscreteFilter::from_tf(&tf, Discretisation::Zoh, TS).unwrap();
+            let mut x = StateVector::zeros();
+            for i in 0..q.order {
+                x[i] = 1e-100;
+            }
+            q.set_state(&x);
+            for k in 0..200_000 {
+                q.step(0.0);
+                assert!(
+                    q.state().iter().all(|v| !v.is_subnormal()),
+                    "a subnormal state after tick {k}: {:?}",
+                    q.state()
+                );
+            }
+            assert!(q.state().iter().all(|v| *v == 0.0), "{:?}", q.state());
         }
     }
 

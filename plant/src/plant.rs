@@ -9,7 +9,7 @@
 use thiserror::Error;
 
 use crate::adaptive::{AdaptiveAdvance, Work};
-use crate::nonlinear::{Advance, TwoInertia};
+use crate::nonlinear::{flush, Advance, TwoInertia};
 use crate::params::{ParamError, PlantModel, PlantParams};
 use crate::rigid::Rigid;
 
@@ -218,8 +218,10 @@ impl Plant {
             Core::Rigid(r) => {
                 let (theta, omega) = r.advance(h, tau + tau_ext);
                 if theta.is_finite() && omega.is_finite() {
-                    r.theta = theta;
-                    r.omega = omega;
+                    // Flushed as the two-inertia state is (see `FLUSH_BELOW`): a rigid loop at
+                    // rest otherwise settles on subnormal numbers from about 245 s on.
+                    r.theta = flush(theta);
+                    r.omega = flush(omega);
                     r.tau_applied = tau;
                     Ok(StepOutcome::Completed)
                 } else {

@@ -272,6 +272,23 @@ fn stiff_belt_approaches_the_rigid_model() {
     assert!(max_friction_diff < 1e-3);
 }
 
+/// The rigid model at rest from a tiny motion: its state goes to 0, never through the
+/// subnormal numbers (without the flush it passed through them and settled on them).
+#[test]
+fn the_rigid_model_leaves_no_subnormal_state() {
+    let mut plant = Plant::new(&PlantParams::default()).unwrap();
+    plant.load_state(&[1e-100, -1e-100, 0.0]).unwrap();
+    for k in 0..200_000 {
+        assert_eq!(plant.step(H, 0.0, 0.0).unwrap(), StepOutcome::Completed);
+        let mut s = [0.0; 3];
+        plant.save_state(&mut s).unwrap();
+        assert!(
+            s.iter().all(|v| !v.is_subnormal()),
+            "a subnormal state after step {k}: {s:?}"
+        );
+    }
+}
+
 /// A motion dying out under friction never leaves subnormal numbers in the state (x86 takes
 /// about a hundred times as long for an operation on one): the link released at 1e-100 rad/s
 /// decays past 1e-308 within a few milliseconds, and without the flush its velocity went
