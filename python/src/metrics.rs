@@ -294,158 +294,105 @@ impl Compliance {
     }
 }
 
-/// `max |variable|` over the window `[start, end)` (default the whole run; NaN or infinity
-/// counts as infinite). Value: `value`.
-#[pyclass(frozen, module = "fsic_cosim._native")]
-pub struct MaxAbs {
-    spec: metrics::MaxAbs,
-    name: String,
-}
-
-#[pymethods]
-impl MaxAbs {
-    #[new]
-    #[pyo3(signature = (variable, start=None, end=None, *, name=None))]
-    fn new(variable: String, start: Option<f64>, end: Option<f64>, name: Option<String>) -> MaxAbs {
-        let name = name.unwrap_or_else(|| "max_abs".into());
-        MaxAbs {
-            spec: metrics::MaxAbs {
-                variable,
-                window: window(start, end),
-            },
-            name,
+/// A metric of one variable over a window `[start, end)` with the single value `value`
+/// (`MaxAbs`, `RmsError`): each wraps the harness spec of its own name, and the two differ in
+/// nothing else, so one definition makes both.
+macro_rules! window_metric {
+    ($(#[$doc:meta])* $class:ident, $default_name:literal) => {
+        $(#[$doc])*
+        #[pyclass(frozen, module = "fsic_cosim._native")]
+        pub struct $class {
+            spec: metrics::$class,
+            name: String,
         }
-    }
-    #[getter]
-    fn variable(&self) -> &str {
-        &self.spec.variable
-    }
-    #[getter]
-    fn start(&self) -> Option<f64> {
-        opt_start(&self.spec.window)
-    }
-    #[getter]
-    fn end(&self) -> Option<f64> {
-        self.spec.window.end
-    }
-    #[getter]
-    fn name(&self) -> &str {
-        &self.name
-    }
-    #[getter]
-    fn fields(&self) -> Vec<&'static str> {
-        vec!["value"]
-    }
-    fn evaluate<'py>(
-        slf: &Bound<'py, Self>,
-        result: &Bound<'py, RunResult>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        evaluate_on(slf.py(), MetricSpec::extract_from(slf.as_any())?, result)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let s = slf.get();
-        let args = (
-            s.spec.variable.clone(),
-            opt_start(&s.spec.window),
-            s.spec.window.end,
-        )
-            .into_pyobject(slf.py())?;
-        reduce_named(slf.as_any(), "MaxAbs", args, &s.name)
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "MaxAbs(variable={:?}, start={:?}, end={:?}, name={:?})",
-            self.spec.variable,
-            opt_start(&self.spec.window),
-            self.spec.window.end,
-            self.name
-        )
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<MaxAbs>()
-            .is_ok_and(|o| o.get().spec == self.spec && o.get().name == self.name)
-    }
-}
 
-/// RMS of `variable` (an error signal) over `[start, end)` of a completed run. Value:
-/// `value`.
-#[pyclass(frozen, module = "fsic_cosim._native")]
-pub struct RmsError {
-    spec: metrics::RmsError,
-    name: String,
-}
-
-#[pymethods]
-impl RmsError {
-    #[new]
-    #[pyo3(signature = (variable, start=None, end=None, *, name=None))]
-    fn new(
-        variable: String,
-        start: Option<f64>,
-        end: Option<f64>,
-        name: Option<String>,
-    ) -> RmsError {
-        let name = name.unwrap_or_else(|| "rms_error".into());
-        RmsError {
-            spec: metrics::RmsError {
-                variable,
-                window: window(start, end),
-            },
-            name,
+        #[pymethods]
+        impl $class {
+            #[new]
+            #[pyo3(signature = (variable, start=None, end=None, *, name=None))]
+            fn new(
+                variable: String,
+                start: Option<f64>,
+                end: Option<f64>,
+                name: Option<String>,
+            ) -> $class {
+                let name = name.unwrap_or_else(|| $default_name.into());
+                $class {
+                    spec: metrics::$class {
+                        variable,
+                        window: window(start, end),
+                    },
+                    name,
+                }
+            }
+            #[getter]
+            fn variable(&self) -> &str {
+                &self.spec.variable
+            }
+            #[getter]
+            fn start(&self) -> Option<f64> {
+                opt_start(&self.spec.window)
+            }
+            #[getter]
+            fn end(&self) -> Option<f64> {
+                self.spec.window.end
+            }
+            #[getter]
+            fn name(&self) -> &str {
+                &self.name
+            }
+            #[getter]
+            fn fields(&self) -> Vec<&'static str> {
+                vec!["value"]
+            }
+            fn evaluate<'py>(
+                slf: &Bound<'py, Self>,
+                result: &Bound<'py, RunResult>,
+            ) -> PyResult<Bound<'py, PyDict>> {
+                evaluate_on(slf.py(), MetricSpec::extract_from(slf.as_any())?, result)
+            }
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                let s = slf.get();
+                let args = (
+                    s.spec.variable.clone(),
+                    opt_start(&s.spec.window),
+                    s.spec.window.end,
+                )
+                    .into_pyobject(slf.py())?;
+                reduce_named(slf.as_any(), stringify!($class), args, &s.name)
+            }
+            fn __repr__(&self) -> String {
+                format!(
+                    "{}(variable={:?}, start={:?}, end={:?}, name={:?})",
+                    stringify!($class),
+                    self.spec.variable,
+                    opt_start(&self.spec.window),
+                    self.spec.window.end,
+                    self.name
+                )
+            }
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other
+                    .cast::<$class>()
+                    .is_ok_and(|o| o.get().spec == self.spec && o.get().name == self.name)
+            }
         }
-    }
-    #[getter]
-    fn variable(&self) -> &str {
-        &self.spec.variable
-    }
-    #[getter]
-    fn start(&self) -> Option<f64> {
-        opt_start(&self.spec.window)
-    }
-    #[getter]
-    fn end(&self) -> Option<f64> {
-        self.spec.window.end
-    }
-    #[getter]
-    fn name(&self) -> &str {
-        &self.name
-    }
-    #[getter]
-    fn fields(&self) -> Vec<&'static str> {
-        vec!["value"]
-    }
-    fn evaluate<'py>(
-        slf: &Bound<'py, Self>,
-        result: &Bound<'py, RunResult>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        evaluate_on(slf.py(), MetricSpec::extract_from(slf.as_any())?, result)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let s = slf.get();
-        let args = (
-            s.spec.variable.clone(),
-            opt_start(&s.spec.window),
-            s.spec.window.end,
-        )
-            .into_pyobject(slf.py())?;
-        reduce_named(slf.as_any(), "RmsError", args, &s.name)
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "RmsError(variable={:?}, start={:?}, end={:?}, name={:?})",
-            self.spec.variable,
-            opt_start(&self.spec.window),
-            self.spec.window.end,
-            self.name
-        )
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<RmsError>()
-            .is_ok_and(|o| o.get().spec == self.spec && o.get().name == self.name)
-    }
+    };
 }
+
+window_metric!(
+    /// `max |variable|` over the window `[start, end)` (default the whole run; NaN or infinity
+    /// counts as infinite). Value: `value`.
+    MaxAbs,
+    "max_abs"
+);
+
+window_metric!(
+    /// RMS of `variable` (an error signal) over `[start, end)` of a completed run. Value:
+    /// `value`.
+    RmsError,
+    "rms_error"
+);
 
 /// The stability criterion of a run started `offset` away from rest (FSIC-MATH section 6):
 /// unstable when `|variable|` exceeds `unstable * offset`, when the `saturation` flag turns
