@@ -8,7 +8,9 @@
 //! attributes of `VendorAnnotations` and `Tool`, and anything inside a `Tool` element, which
 //! the standard leaves to the tool.
 
-use crate::read::{Element, ReadError, ReadWarning};
+use xml_base::Element;
+
+use crate::read::{ReadError, ReadWarning};
 
 /// What the schema allows on one element.
 struct Spec {
@@ -375,6 +377,9 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::read::test_support::*;
+    use crate::test_support::rich_model;
+    use crate::ModelDescription;
 
     #[test]
     fn edit_distance_counts_single_edits() {
@@ -393,5 +398,160 @@ mod tests {
         assert_eq!(closest("stopTim", &known), Some("stopTime"));
         assert_eq!(closest("StepSize", &known), Some("stepSize"));
         assert_eq!(closest("vendorFlag", &known), None);
+    }
+
+    #[test]
+    fn a_second_singleton_element_is_refused_with_both_lines() {
+        for name in [
+            "CoSimulation modelIdentifier=\"m\"",
+            "ModelExchange modelIdentifier=\"m\"",
+            "UnitDefinitions",
+            "TypeDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "VendorAnnotations",
+            "ModelVariables",
+            "ModelStructure",
+        ] {
+            let element = format!("<{name}/>");
+            let m = read_err(&with_children(&[&element, "<!-- between -->", &element]));
+            let tag = name.split(' ').next().unwrap();
+            assert_contains_all(
+                &m,
+                &[
+                    "line 4",
+                    &format!("second <{tag}> in <fmiModelDescription>"),
+                    "first is on line 2",
+                ],
+            );
+        }
+        let m = read_err(&with_children(&[
+            "<ModelStructure><Outputs/><InitialUnknowns/>",
+            "<Outputs/></ModelStructure>",
+        ]));
+        assert_contains_all(&m, &["line 3", "second <Outputs> in <ModelStructure>"]);
+        let m = read_err(&with_children(&[
+            "<UnitDefinitions><Unit name=\"N\"><BaseUnit kg=\"1\"/>",
+            "<BaseUnit m=\"1\"/></Unit></UnitDefinitions>",
+        ]));
+        assert_contains_all(&m, &["line 3", "second <BaseUnit> in <Unit>"]);
+        let m = read_err(&with_variable(
+            "<ScalarVariable name=\"s\" valueReference=\"1\"><Real/><Annotations/><Annotations/></ScalarVariable>",
+        ));
+        assert_contains_all(&m, &["second <Annotations> in <ScalarVariable>"]);
+        // Repeatable elements stay repeatable.
+        let md = ModelDescription::from_xml(&with_children(&[
+            "<LogCategories><Category name=\"a\"/><Category name=\"b\"/></LogCategories>",
+            "<VendorAnnotations><Tool name=\"x\"/><Tool name=\"y\"/></VendorAnnotations>",
+        ]))
+        .unwrap();
+        assert_eq!(md.log_categories.len(), 2);
+    }
+
+    #[test]
+    fn misspelt_attributes_warn_with_element_line_and_suggestion() {
+        let xml = with_children(&[
+            "<CoSimulation modelIdentifier=\"m\"",
+            "  canHandleVariableCommunicationStepSise=\"true\"/>",
+        ]);
+        let (md, warnings) = ModelDescription::from_xml_with_warnings(&xml).unwrap();
+        assert!(
+            !md.co_simulation
+                .unwrap()
+                .can_handle_variable_communication_step_size
+        );
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert_eq!(warnings[0].line, 2);
+        assert_contains_all(
+            &warnings[0].to_string(),
+            &[
+                "line 2",
+                "<CoSimulation>",
+                "canHandleVariableCommunicationStepSise",
+                "did you mean canHandleVariableCommunicationStepSize?",
+            ],
+        );
+        let w = read_warnings(&with_variable(
+            "<ScalarVariable name=\"s\" valueReference=\"1\" causalty=\"output\"><Real strat=\"1\"/></ScalarVariable>",
+        ));
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert_contains_all(
+            &w[0],
+            &["line 5", "ScalarVariable \"s\"", "causalty", "causality?"],
+        );
+        assert_contains_all(
+            &w[1],
+            &["<Real> of ScalarVariable \"s\"", "strat", "start?"],
+        );
+        let w = read_warnings(&with_children(&["<DefaultExperiment stoptime=\"1\"/>"]));
+        assert_contains_all(&w[0], &["<DefaultExperiment>", "stoptime", "stopTime?"]);
+        // A misspelt element is warned about too.
+        let w = read_warnings(&with_children(&["<ModelVariable/>"]));
+        assert_contains_all(
+            &w[0],
+            &[
+                "line 2",
+                "<ModelVariable>",
+                "<fmiModelDescription>",
+                "<ModelVariables>?",
+            ],
+        );
+    }
+
+    #[test]
+    fn attributes_the_standard_defines_and_vendor_content_do_not_warn() {
+        let xml = r#"<fmiModelDescription xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+    xsi:noNamespaceSchemaLocation="fmi2ModelDescription.xsd" fmiVersion="2.0" modelName="m"
+    guid="g" description="d" author="a" version="1" copyright="c" license="l"
+    generationTool="t" generationDateAndTime="2020-01-01T00:00:00Z"
+    variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="m" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
+      canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"
+      canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false">
+    <SourceFiles><File name="a.c"/></SourceFiles>
+  </ModelExchange>
+  <CoSimulation modelIdentifier="m" needsExecutionTool="false"
+      canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false"
+      maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
+      canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"
+      canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad"><BaseUnit kg="0" m="0" s="0" A="0" K="0" mol="0" cd="0" rad="1" factor="1" offset="0"/>
+      <DisplayUnit name="deg" factor="57.29577951308232" offset="0"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="A" description="d"><Real quantity="q" unit="rad" displayUnit="deg"
+        relativeQuantity="false" min="0" max="1" nominal="1" unbounded="false"/></SimpleType>
+    <SimpleType name="I"><Integer quantity="q" min="0" max="1"/></SimpleType>
+    <SimpleType name="B"><Boolean/></SimpleType>
+    <SimpleType name="S"><String/></SimpleType>
+    <SimpleType name="E"><Enumeration quantity="q"><Item name="a" value="1" description="d"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <LogCategories><Category name="c" description="d"/></LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" tolerance="1e-6" stepSize="0.1"/>
+  <VendorAnnotations myFlag="1">
+    <Tool name="t" version="3"><Anything at="all"><Deep/></Anything></Tool>
+  </VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="r" valueReference="0" description="d" causality="local"
+        variability="continuous" initial="exact" canHandleMultipleSetPerTimeInstant="false">
+      <Real declaredType="A" quantity="q" unit="rad" displayUnit="deg" relativeQuantity="false"
+          min="0" max="1" nominal="1" unbounded="false" start="0" derivative="1" reinit="false"/>
+      <Annotations><Tool name="t" x="y"><z w="v"/></Tool></Annotations>
+    </ScalarVariable>
+    <ScalarVariable name="i" valueReference="1"><Integer declaredType="I" quantity="q" min="0" max="1" start="0"/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="2"><Boolean declaredType="B" start="true"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="3"><String declaredType="S" start="x"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="4"><Enumeration declaredType="E" quantity="q" min="1" max="1" start="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs/>
+    <Derivatives><Unknown index="1" dependencies="" dependenciesKind=""/></Derivatives>
+    <InitialUnknowns/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+        assert_eq!(read_warnings(xml), Vec::<String>::new());
+        assert_eq!(read_warnings(THIRD_PARTY).len(), 1);
+        assert_eq!(read_warnings(&rich_model().to_xml()), Vec::<String>::new());
     }
 }

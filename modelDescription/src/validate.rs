@@ -13,8 +13,11 @@
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 
+use xml_base::is_xml_char;
+use xml_base::xs::is_date_time;
+
 use crate::structure::is_required_initial_unknown;
-use crate::write::{causality_name, initial_name, is_xml_char, variability_name};
+use crate::write::{causality_name, initial_name, variability_name};
 use crate::{
     allowed_initials, is_legal_combination, BaseType, Causality, Initial, ModelDescription,
     ScalarVariable, SimpleTypeKind, Unknown, Variability, VariableType,
@@ -116,7 +119,7 @@ impl ModelDescription {
             }
         }
         if let Some(date) = &self.generation_date_and_time {
-            if !is_xs_date_time(date) {
+            if !is_date_time(date) {
                 r.error(format!(
                     "generationDateAndTime \"{date}\" is not an xs:dateTime such as 2024-05-01T12:00:00Z"
                 ));
@@ -816,74 +819,6 @@ fn is_c_identifier(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// `xs:dateTime`: `-?YYYY-MM-DDThh:mm:ss(.s+)?(Z|(+|-)hh:mm)?` with the ranges of XML Schema
-/// (a year of more than four digits has no leading zero, year 0000 does not exist, `24:00:00`
-/// is the only hour 24, time zones within ±14:00).
-pub(crate) fn is_xs_date_time(s: &str) -> bool {
-    let s = s.strip_prefix('-').unwrap_or(s);
-    let year_len = s.bytes().take_while(u8::is_ascii_digit).count();
-    let (year, rest) = s.split_at(year_len);
-    if year.len() < 4
-        || (year.len() > 4 && year.starts_with('0'))
-        || year.bytes().all(|b| b == b'0')
-    {
-        return false;
-    }
-    let b = rest.as_bytes();
-    if b.len() < 15 {
-        return false;
-    }
-    let two = |i: usize| -> Option<u32> {
-        let (h, l) = (b[i], b[i + 1]);
-        (h.is_ascii_digit() && l.is_ascii_digit())
-            .then(|| u32::from(h - b'0') * 10 + u32::from(l - b'0'))
-    };
-    let separators = [(0, b'-'), (3, b'-'), (6, b'T'), (9, b':'), (12, b':')];
-    if separators.iter().any(|&(i, c)| b[i] != c) {
-        return false;
-    }
-    let (Some(month), Some(day), Some(hour), Some(minute), Some(second)) =
-        (two(1), two(4), two(7), two(10), two(13))
-    else {
-        return false;
-    };
-    let mut i = 15;
-    let mut fraction_is_zero = true;
-    if b.get(i) == Some(&b'.') {
-        let digits = b[i + 1..].iter().take_while(|c| c.is_ascii_digit()).count();
-        if digits == 0 {
-            return false;
-        }
-        fraction_is_zero = b[i + 1..i + 1 + digits].iter().all(|&c| c == b'0');
-        i += 1 + digits;
-    }
-    match b.get(i) {
-        None => {}
-        Some(b'Z') if i + 1 == b.len() => {}
-        Some(b'+' | b'-') if i + 6 == b.len() && b[i + 3] == b':' => {
-            let (Some(tz_hour), Some(tz_minute)) = (two(i + 1), two(i + 4)) else {
-                return false;
-            };
-            if tz_minute > 59 || tz_hour > 14 || (tz_hour == 14 && tz_minute != 0) {
-                return false;
-            }
-        }
-        _ => return false,
-    }
-    // The year only matters for February; its last four digits decide leap years.
-    let year_mod_400: u32 = year[year.len() - 4..].parse::<u32>().unwrap_or(1) % 400;
-    let leap = year_mod_400 % 4 == 0 && (year_mod_400 % 100 != 0 || year_mod_400 == 0);
-    let days = match month {
-        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
-        4 | 6 | 9 | 11 => 30,
-        2 if leap => 29,
-        2 => 28,
-        _ => return false,
-    };
-    let end_of_day = hour == 24 && minute == 0 && second == 0 && fraction_is_zero;
-    (1..=days).contains(&day) && (hour < 24 || end_of_day) && minute < 60 && second < 60
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -992,47 +927,6 @@ mod tests {
         let mut md = minimal_model();
         md.description = Some("bell\u{7}".into());
         assert_single(&md, Severity::Error, &["description", "U+0007"]);
-    }
-
-    #[test]
-    fn xs_date_time_forms() {
-        for ok in [
-            "2024-05-01T12:00:00Z",
-            "2024-05-01T12:00:00",
-            "2024-05-01T12:00:00.123456+01:00",
-            "2024-02-29T00:00:00-14:00",
-            "2000-02-29T23:59:59Z",
-            "1999-12-31T24:00:00Z",
-            "-0044-03-15T12:00:00Z",
-            "12024-01-01T00:00:00Z",
-        ] {
-            assert!(is_xs_date_time(ok), "{ok}");
-        }
-        for bad in [
-            "",
-            "2024-05-01",
-            "2024-05-01 12:00:00",
-            "24-05-01T12:00:00Z",
-            "2024-13-01T12:00:00Z",
-            "2024-00-01T12:00:00Z",
-            "2023-02-29T12:00:00Z",
-            "1900-02-29T12:00:00Z",
-            "2024-04-31T12:00:00Z",
-            "2024-05-01T25:00:00Z",
-            "2024-05-01T24:00:01Z",
-            "2024-05-01T12:60:00Z",
-            "2024-05-01T12:00:60Z",
-            "2024-05-01T12:00:00.Z",
-            "2024-05-01T12:00:00+15:00",
-            "2024-05-01T12:00:00+1:00",
-            "2024-05-01T12:00:00ZZ",
-            "0000-01-01T00:00:00Z",
-            "02024-01-01T00:00:00Z",
-            "2024-05-01T12:00:00 ",
-            "2024-5-01T12:00:00Z",
-        ] {
-            assert!(!is_xs_date_time(bad), "{bad}");
-        }
     }
 
     #[test]

@@ -18,17 +18,16 @@
 use std::borrow::Cow;
 use std::io;
 
-use quick_xml::events::attributes::Attribute;
-use quick_xml::events::{BytesDecl, BytesText, Event};
-use quick_xml::name::QName;
-use quick_xml::Writer;
+use xml_base::is_xml_char;
+use xml_base::quick_xml::events::attributes::Attribute;
+use xml_base::quick_xml::events::{BytesText, Event};
+use xml_base::quick_xml::name::QName;
+use xml_base::write::{document, format_double, XmlWriter};
 
 use crate::{
     BaseUnit, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription,
     ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind, Unknown, Variability, VariableType,
 };
-
-type XmlWriter = Writer<Vec<u8>>;
 
 /// Writes the children of an element.
 type Inner<'a> = &'a dyn Fn(&mut XmlWriter) -> io::Result<()>;
@@ -37,16 +36,7 @@ impl ModelDescription {
     /// The complete `modelDescription.xml` (UTF-8, with XML declaration, indented by two
     /// spaces). Empty lists are omitted; `ModelStructure` is always written.
     pub fn to_xml(&self) -> String {
-        let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
-        match write_document(&mut writer, self) {
-            Ok(()) => {}
-            // The sink is a Vec<u8>, whose io::Write implementation never fails.
-            Err(e) => unreachable!("writing XML into memory failed: {e}"),
-        }
-        let mut bytes = writer.into_inner();
-        bytes.push(b'\n');
-        // Every byte written comes from a `&str` or ASCII literals, so this is lossless.
-        String::from_utf8_lossy(&bytes).into_owned()
+        document(|w| write_document(w, self))
     }
 }
 
@@ -71,7 +61,7 @@ impl Attrs {
     }
 
     fn f64(&mut self, key: &'static str, value: f64) -> &mut Self {
-        self.0.push((key, format_f64(value)));
+        self.0.push((key, format_double(value)));
         self
     }
 
@@ -157,7 +147,6 @@ fn list(w: &mut XmlWriter, name: &str, is_empty: bool, inner: Inner<'_>) -> io::
 }
 
 fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
     let mut a = Attrs::new();
     a.str("fmiVersion", &md.fmi_version)
         .str("modelName", &md.model_name)
@@ -517,24 +506,6 @@ pub(crate) fn initial_name(i: Initial) -> &'static str {
     }
 }
 
-/// Shortest text that parses back to the same `f64`, as `xs:double`.
-pub(crate) fn format_f64(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_owned()
-    } else if x.is_infinite() {
-        if x > 0.0 { "INF" } else { "-INF" }.to_owned()
-    } else {
-        // `Debug` is the shortest round-trip representation and switches to exponent form
-        // for very small and very large magnitudes (`1e-7`, `1e16`), which `Display` does not.
-        format!("{x:?}")
-    }
-}
-
-/// Whether XML 1.0 can carry this character at all (production `Char`).
-pub(crate) fn is_xml_char(c: char) -> bool {
-    matches!(c, '\t' | '\n' | '\r' | '\u{20}'..='\u{D7FF}' | '\u{E000}'..='\u{FFFD}' | '\u{10000}'..)
-}
-
 /// Escapes attribute text (see the module comment for the rules).
 pub(crate) fn escape_attribute(text: &str) -> Cow<'_, str> {
     let needs =
@@ -575,14 +546,18 @@ mod tests {
             (6.02214076e23, "6.02214076e23"),
             (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
             (5e-324, "5e-324"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "INF"),
+            (f64::NEG_INFINITY, "-INF"),
         ] {
-            let written = format_f64(x);
-            assert_eq!(written, text);
-            assert_eq!(written.parse::<f64>().unwrap().to_bits(), x.to_bits());
+            let mut md = minimal_model();
+            md.default_experiment = Some(DefaultExperiment {
+                tolerance: Some(x),
+                ..DefaultExperiment::default()
+            });
+            let xml = md.to_xml();
+            assert!(xml.contains(&format!("tolerance=\"{text}\"")), "{xml}");
         }
-        assert_eq!(format_f64(f64::NAN), "NaN");
-        assert_eq!(format_f64(f64::INFINITY), "INF");
-        assert_eq!(format_f64(f64::NEG_INFINITY), "-INF");
     }
 
     #[test]
