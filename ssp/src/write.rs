@@ -10,8 +10,7 @@
 use std::io::{self, Seek, Write};
 use std::path::Path;
 
-use quick_xml::events::{BytesDecl, Event};
-use quick_xml::Writer;
+use xml_base::write::{document, format_double, XmlWriter};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
@@ -21,54 +20,22 @@ use crate::{
     NS_SSV, OSP_ANNOTATION_TYPE,
 };
 
-type XmlWriter = Writer<Vec<u8>>;
-
-/// Shortest text that parses back to the same `f64`, as `xs:double`.
-pub(crate) fn format_f64(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_owned()
-    } else if x.is_infinite() {
-        if x > 0.0 { "INF" } else { "-INF" }.to_owned()
-    } else {
-        // `Debug` is the shortest round-trip form, with an exponent where that is shorter.
-        format!("{x:?}")
-    }
-}
-
-fn finish(writer: XmlWriter, result: io::Result<()>) -> String {
-    if let Err(e) = result {
-        // The sink is a Vec<u8>, whose io::Write never fails.
-        unreachable!("writing XML into memory failed: {e}");
-    }
-    let mut bytes = writer.into_inner();
-    bytes.push(b'\n');
-    // Every byte written comes from a `&str`, so this is lossless.
-    String::from_utf8_lossy(&bytes).into_owned()
-}
-
 impl SystemStructureDescription {
     /// The `.ssd` text (UTF-8, with XML declaration, indented by two spaces). Bindings with a
     /// `source` are written as references only; [`write_archive`] writes their `.ssv` files.
     pub fn to_xml(&self) -> String {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        let result = write_ssd(&mut w, self);
-        finish(w, result)
+        document(|w| write_ssd(w, self))
     }
 }
 
 impl ParameterSet {
     /// The `.ssv` text of this set as a file of its own.
     pub fn to_ssv_xml(&self) -> String {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        let result = w
-            .write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
-            .and_then(|()| write_parameter_set(&mut w, self, true));
-        finish(w, result)
+        document(|w| write_parameter_set(w, self, true))
     }
 }
 
 fn write_ssd(w: &mut XmlWriter, ssd: &SystemStructureDescription) -> io::Result<()> {
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
     w.create_element("ssd:SystemStructureDescription")
         .with_attributes([
             ("xmlns:ssd", NS_SSD),
@@ -115,8 +82,8 @@ fn write_ssd(w: &mut XmlWriter, ssd: &SystemStructureDescription) -> io::Result<
 }
 
 fn write_default_experiment(w: &mut XmlWriter, de: &DefaultExperiment) -> io::Result<()> {
-    let start = de.start_time.map(format_f64);
-    let stop = de.stop_time.map(format_f64);
+    let start = de.start_time.map(format_double);
+    let stop = de.stop_time.map(format_double);
     let mut e = w.create_element("ssd:DefaultExperiment");
     if let Some(s) = &start {
         e = e.with_attribute(("startTime", s.as_str()));
@@ -135,7 +102,10 @@ fn write_default_experiment(w: &mut XmlWriter, de: &DefaultExperiment) -> io::Re
                             .write_inner_content(|w| {
                                 w.create_element("osp:Algorithm").write_inner_content(|w| {
                                     w.create_element("osp:FixedStepAlgorithm")
-                                        .with_attribute(("baseStepSize", format_f64(step).as_str()))
+                                        .with_attribute((
+                                            "baseStepSize",
+                                            format_double(step).as_str(),
+                                        ))
                                         .write_empty()
                                         .map(|_| ())
                                 })?;
@@ -245,7 +215,7 @@ fn write_parameter_set(w: &mut XmlWriter, set: &ParameterSet, root: bool) -> io:
                     .write_inner_content(|w| {
                         let (name, value, unit) = match &p.value {
                             ParameterValue::Real { value, unit } => {
-                                ("ssv:Real", format_f64(*value), unit.as_deref())
+                                ("ssv:Real", format_double(*value), unit.as_deref())
                             }
                             ParameterValue::Integer(v) => ("ssv:Integer", v.to_string(), None),
                             ParameterValue::Boolean(v) => ("ssv:Boolean", v.to_string(), None),
@@ -280,8 +250,8 @@ fn write_connection(w: &mut XmlWriter, c: &Connection) -> io::Result<()> {
             .write_inner_content(|w| {
                 w.create_element("ssc:LinearTransformation")
                     .with_attributes([
-                        ("factor", format_f64(t.factor).as_str()),
-                        ("offset", format_f64(t.offset).as_str()),
+                        ("factor", format_double(t.factor).as_str()),
+                        ("offset", format_double(t.offset).as_str()),
                     ])
                     .write_empty()
                     .map(|_| ())
