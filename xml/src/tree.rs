@@ -241,23 +241,9 @@ impl<'a> Events<'a> for Reader<&'a [u8]> {
     }
 
     fn element(&self, e: &BytesStart<'_>, line: usize) -> Result<Element, TreeErrorKind> {
-        let name = e.name().as_ref().to_owned();
-        let mut attributes = Vec::new();
-        for attribute in e.attributes() {
-            let attribute = attribute.map_err(|source| TreeErrorKind::Attribute {
-                element: name.clone(),
-                source,
-            })?;
-            let key = attribute.key.as_ref().to_owned();
-            attributes.push((key, attribute_value(&attribute, &name)?));
-        }
-        Ok(Element {
-            local: e.local_name().as_ref().to_owned(),
-            name,
-            namespace: None,
-            attributes,
-            children: Vec::new(),
-            line,
+        let local = e.local_name().as_ref().to_owned();
+        element(e, line, local, None, |attribute, _| {
+            Ok(Some(attribute.key.as_ref().to_owned()))
         })
     }
 }
@@ -276,50 +262,64 @@ impl<'a> Events<'a> for NsReader<&'a [u8]> {
     }
 
     fn element(&self, e: &BytesStart<'_>, line: usize) -> Result<Element, TreeErrorKind> {
-        let name = e.name().as_ref().to_owned();
         let (resolved, local) = self.resolver().resolve_element(e.name());
         let namespace = match resolved {
             ResolveResult::Bound(ns) => Some(ns.as_ref().to_owned()),
             ResolveResult::Unbound => None,
             ResolveResult::Unknown(prefix) => {
                 return Err(TreeErrorKind::UnboundPrefix {
-                    element: name,
+                    element: e.name().as_ref().to_owned(),
                     prefix,
                 })
             }
         };
         let local = local.as_ref().to_owned();
-        let mut attributes = Vec::new();
-        for attribute in e.attributes() {
-            let attribute = attribute.map_err(|source| TreeErrorKind::Attribute {
-                element: name.clone(),
-                source,
-            })?;
+        element(e, line, local, namespace, |attribute, name| {
             if attribute.key.as_namespace_binding().is_some() {
-                continue;
+                return Ok(None);
             }
             let (resolved, key) = self.resolver().resolve_attribute(attribute.key);
             match resolved {
-                ResolveResult::Unbound => {}
-                ResolveResult::Bound(_) => continue,
-                ResolveResult::Unknown(prefix) => {
-                    return Err(TreeErrorKind::UnboundAttributePrefix {
-                        element: name,
-                        prefix,
-                    })
-                }
+                ResolveResult::Unbound => Ok(Some(key.as_ref().to_owned())),
+                ResolveResult::Bound(_) => Ok(None),
+                ResolveResult::Unknown(prefix) => Err(TreeErrorKind::UnboundAttributePrefix {
+                    element: name.to_owned(),
+                    prefix,
+                }),
             }
-            attributes.push((key.as_ref().to_owned(), attribute_value(&attribute, &name)?));
-        }
-        Ok(Element {
-            name,
-            local,
-            namespace,
-            attributes,
-            children: Vec::new(),
-            line,
         })
     }
+}
+
+/// The element of a start tag, with the attributes that `key` keeps under the name it gives
+/// them (`None` drops one).
+fn element(
+    e: &BytesStart<'_>,
+    line: usize,
+    local: String,
+    namespace: Option<String>,
+    mut key: impl FnMut(&Attribute<'_>, &str) -> Result<Option<String>, TreeErrorKind>,
+) -> Result<Element, TreeErrorKind> {
+    let name = e.name().as_ref().to_owned();
+    let mut attributes = Vec::new();
+    for attribute in e.attributes() {
+        let attribute = attribute.map_err(|source| TreeErrorKind::Attribute {
+            element: name.clone(),
+            source,
+        })?;
+        if let Some(key) = key(&attribute, &name)? {
+            let value = attribute_value(&attribute, &name)?;
+            attributes.push((key, value));
+        }
+    }
+    Ok(Element {
+        name,
+        local,
+        namespace,
+        attributes,
+        children: Vec::new(),
+        line,
+    })
 }
 
 fn attribute_value(attribute: &Attribute<'_>, element: &str) -> Result<String, TreeErrorKind> {

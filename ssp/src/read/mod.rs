@@ -17,6 +17,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::{Location, SspError, SystemStructureDescription, DEFAULT_SSD};
+use doc::SsvLoader;
 use files::{is_zip, open_zip, read_zip_entry, resolve_in_zip, resolve_on_disk, utf8};
 
 /// Something the reader left aside because it does not change the simulation, for a caller's
@@ -176,15 +177,7 @@ pub fn open_in_archive(archive: &Path, entry: &str) -> Result<Loaded, SspError> 
         let label = format!("{}!/{name}", archive.display());
         Ok((label.clone(), utf8(bytes, &label)?))
     };
-    let mut ignored = Vec::new();
-    let mut locations = Locations::default();
-    let ssd = system::read_ssd(&xml, &label, &mut load_ssv, &mut ignored, &mut locations)?;
-    Ok(Loaded {
-        ssd,
-        ignored,
-        origin,
-        locations,
-    })
+    load(&xml, origin, &mut load_ssv)
 }
 
 fn open_file(path: &Path) -> Result<Loaded, SspError> {
@@ -203,13 +196,18 @@ fn open_file(path: &Path) -> Result<Loaded, SspError> {
         })?;
         Ok((label.clone(), utf8(bytes, &label)?))
     };
+    load(&xml, Origin::File(path.to_path_buf()), &mut load_ssv)
+}
+
+/// Reads the SSD text of `origin`; `load_ssv` reads the `.ssv` files of `source` bindings.
+fn load(xml: &str, origin: Origin, load_ssv: &mut SsvLoader<'_>) -> Result<Loaded, SspError> {
     let mut ignored = Vec::new();
     let mut locations = Locations::default();
-    let ssd = system::read_ssd(&xml, &label, &mut load_ssv, &mut ignored, &mut locations)?;
+    let ssd = system::read_ssd(xml, &origin.label(), load_ssv, &mut ignored, &mut locations)?;
     Ok(Loaded {
         ssd,
         ignored,
-        origin: Origin::File(path.to_path_buf()),
+        origin,
         locations,
     })
 }
