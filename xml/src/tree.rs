@@ -200,9 +200,9 @@ pub fn parse(xml: &str, options: &Options) -> Result<Element, TreeError> {
         check_characters(xml)?;
     }
     if options.namespaces {
-        build(NsReader::from_str(xml), xml, options)
+        build(Source::Namespaced(NsReader::from_str(xml)), xml, options)
     } else {
-        build(Reader::from_str(xml), xml, options)
+        build(Source::Plain(Reader::from_str(xml)), xml, options)
     }
 }
 
@@ -215,54 +215,37 @@ fn check_characters(xml: &str) -> Result<(), TreeError> {
     }
 }
 
-/// The two readers of quick-xml, with and without namespace resolution, as [`build`] uses
-/// them.
-trait Events<'a> {
-    fn next_event(&mut self) -> quick_xml::Result<Event<'a>>;
-    /// The byte offset the next event starts at.
-    fn offset(&self) -> u64;
-    /// The byte offset of the last error.
-    fn error_offset(&self) -> u64;
+/// quick-xml's reader, without or with namespace resolution.
+enum Source<'a> {
+    Plain(Reader<&'a [u8]>),
+    Namespaced(NsReader<&'a [u8]>),
+}
+
+impl<'a> Source<'a> {
+    fn next_event(&mut self) -> quick_xml::Result<Event<'a>> {
+        match self {
+            Source::Plain(r) => r.read_event(),
+            Source::Namespaced(r) => r.read_event(),
+        }
+    }
+
+    /// The reader under either, which knows the byte positions.
+    fn positions(&self) -> &Reader<&'a [u8]> {
+        match self {
+            Source::Plain(r) => r,
+            Source::Namespaced(r) => r,
+        }
+    }
+
     /// The element of a start tag just read.
-    fn element(&self, start: &BytesStart<'_>, line: usize) -> Result<Element, TreeErrorKind>;
-}
-
-impl<'a> Events<'a> for Reader<&'a [u8]> {
-    fn next_event(&mut self) -> quick_xml::Result<Event<'a>> {
-        self.read_event()
-    }
-
-    fn offset(&self) -> u64 {
-        self.buffer_position()
-    }
-
-    fn error_offset(&self) -> u64 {
-        self.error_position()
-    }
-
     fn element(&self, e: &BytesStart<'_>, line: usize) -> Result<Element, TreeErrorKind> {
-        let local = e.local_name().as_ref().to_owned();
-        element(e, line, local, None, |attribute, _| {
-            Ok(Some(attribute.key.as_ref().to_owned()))
-        })
-    }
-}
-
-impl<'a> Events<'a> for NsReader<&'a [u8]> {
-    fn next_event(&mut self) -> quick_xml::Result<Event<'a>> {
-        self.read_event()
-    }
-
-    fn offset(&self) -> u64 {
-        self.buffer_position()
-    }
-
-    fn error_offset(&self) -> u64 {
-        self.error_position()
-    }
-
-    fn element(&self, e: &BytesStart<'_>, line: usize) -> Result<Element, TreeErrorKind> {
-        let (resolved, local) = self.resolver().resolve_element(e.name());
+        let Source::Namespaced(r) = self else {
+            let local = e.local_name().as_ref().to_owned();
+            return element(e, line, local, None, |attribute, _| {
+                Ok(Some(attribute.key.as_ref().to_owned()))
+            });
+        };
+        let (resolved, local) = r.resolver().resolve_element(e.name());
         let namespace = match resolved {
             ResolveResult::Bound(ns) => Some(ns.as_ref().to_owned()),
             ResolveResult::Unbound => None,
@@ -278,7 +261,7 @@ impl<'a> Events<'a> for NsReader<&'a [u8]> {
             if attribute.key.as_namespace_binding().is_some() {
                 return Ok(None);
             }
-            let (resolved, key) = self.resolver().resolve_attribute(attribute.key);
+            let (resolved, key) = r.resolver().resolve_attribute(attribute.key);
             match resolved {
                 ResolveResult::Unbound => Ok(Some(key.as_ref().to_owned())),
                 ResolveResult::Bound(_) => Ok(None),
@@ -333,7 +316,7 @@ fn attribute_value(attribute: &Attribute<'_>, element: &str) -> Result<String, T
 }
 
 fn build<'a>(
-    mut reader: impl Events<'a>,
+    mut reader: Source<'a>,
     xml: &'a str,
     options: &Options,
 ) -> Result<Element, TreeError> {
@@ -341,11 +324,12 @@ fn build<'a>(
     let mut stack: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
     loop {
-        let start = reader.offset();
+        let start = reader.positions().buffer_position();
         let event = match reader.next_event() {
             Ok(event) => event,
             Err(source) => {
-                return Err(TreeErrorKind::Syntax(source).at(lines.line_at(reader.error_offset())))
+                return Err(TreeErrorKind::Syntax(source)
+                    .at(lines.line_at(reader.positions().error_position())))
             }
         };
         match event {
