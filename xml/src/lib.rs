@@ -29,6 +29,8 @@
 //! error in an attribute value and, between elements, text that the tree's text policy refuses
 //! or skips.
 
+#![forbid(unsafe_code)]
+
 pub mod tree;
 pub mod write;
 pub mod xs;

@@ -23,8 +23,9 @@ use quick_xml::{Reader, XmlVersion};
 
 use crate::{excerpt, is_xml_char};
 
-/// One element of a document. A tree built with [`Options::max_depth`] is bounded in depth, so
-/// that its recursive drop cannot exhaust the stack.
+/// One element of a document. Dropping a tree recurses once per level: [`Options::max_depth`]
+/// bounds that for a caller whose stack is small; without it, only quick-xml's own nesting limit
+/// (65 535 levels) does.
 #[derive(Debug)]
 pub struct Element {
     /// The name as the document writes it, prefix included (`ssd:System`).

@@ -1,8 +1,7 @@
 //! The typed pass over ModelVariables: each ScalarVariable with its single type element.
 
-use xml_base::Element;
-
 use xml_base::xs::parse_boolean;
+use xml_base::Element;
 
 use super::context::{parse_u32, Ctx, BOOL};
 use super::ReadError;
