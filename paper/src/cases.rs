@@ -117,15 +117,20 @@ impl Fmus {
             plant: find("joint_plant.fmu")?,
         };
         check_build(&fmus.controller, fsic::BUILD_ID)?;
-        check_build(&fmus.plant, joint::BUILD_ID)?;
+        check_build(&fmus.plant, PLANT_BUILD_ID)?;
         Ok(fmus)
     }
 }
 
-/// Refuse an `.fmu` whose maths is not the build this binary links: the analysis comes from
-/// the linked crate, the co-simulation from the `.fmu`, and both halves of every table must
-/// describe the same controller and plant. The FMU states its maths crate's build id in
-/// `generationTool`.
+/// The build id the plant FMU must carry: that of the plant crate's sources beside this crate,
+/// computed by this crate's build script (the plant is only ever run as its FMU, so it is not
+/// linked).
+pub const PLANT_BUILD_ID: &str = env!("PLANT_BUILD_ID");
+
+/// Refuse an `.fmu` whose maths is not the build this binary was built against: the analysis
+/// comes from the linked controller crate, the co-simulation from the `.fmu`, and both halves of
+/// every table must describe the same controller and plant. The FMU states its maths crate's
+/// build id in `generationTool`.
 pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
     let (md, _) = harness::loader::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
         path: fmu.to_path_buf(),
@@ -134,7 +139,7 @@ pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
     let found = md
         .generation_tool
         .as_deref()
-        .and_then(fmi2::describe::build_id_of);
+        .and_then(build_id::generation_tool::build_id_of);
     if found == Some(expected) {
         return Ok(());
     }

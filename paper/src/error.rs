@@ -14,17 +14,18 @@ pub enum PaperError {
         /// The path looked at.
         path: PathBuf,
     },
-    /// A packaged FMU was built from other maths than the crate this binary links.
+    /// A packaged FMU was built from other maths than those this binary was built against.
     #[error(
-        "{path} was built from maths build {found}, but this paper binary links build \
-         {expected}: run `cargo xtask paper` (it packages the FMUs from the same source first)"
+        "{path} was built from maths build {found}, but this paper binary was built against \
+         build {expected}: run `cargo xtask paper` (it packages the FMUs from the same source \
+         first)"
     )]
     BuildMismatch {
         /// The FMU.
         path: PathBuf,
         /// The build id in its generationTool ("none" when it has none).
         found: String,
-        /// The build id of the linked maths crate.
+        /// The build id of the maths crate's sources this binary was built against.
         expected: String,
     },
     /// The harness refused or failed a run that had to succeed.

@@ -20,9 +20,12 @@
 //! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures;
 //! - [`readme`]: the README block the paper generates.
 //!
-//! The analysis comes from the controller crate's rlib; the plant crate is not linked (both
-//! rlibs export the `fmi2*` symbols), and it is not needed: the plant is only ever run as its
-//! FMU.
+//! The analysis comes from the controller crate; the plant crate is not linked, as it is not
+//! needed: the plant is only ever run as its FMU. Each FMU's maths build is checked against the
+//! sources this crate was built with: the controller's `fsic::BUILD_ID`, and the plant's id that
+//! the build script computes over `plant/` ([`cases::PLANT_BUILD_ID`]), read back with
+//! `build_id`, which knows the format of `generationTool`; neither the export layer nor the plant
+//! crate is a dependency.
 
 pub mod analytic;
 pub mod cases;

@@ -311,7 +311,8 @@ fn a_missing_fmu_directory_is_named() {
     assert!(matches!(e, PaperError::Config(_)), "{e}");
 }
 
-/// The packaged FMUs carry the build ids of the maths crates this test links; an `.fmu` whose
+/// The packaged FMUs carry the build ids of the maths crates' sources (the controller's as
+/// linked, the plant's as computed by the paper's build script); an `.fmu` whose
 /// `generationTool` names another build is refused with a message naming it and both ids.
 #[test]
 fn fmus_of_another_maths_build_are_refused() {
@@ -332,7 +333,7 @@ fn fmus_of_another_maths_build_are_refused() {
             entry.read_to_end(&mut bytes).unwrap();
             if entry_name == "modelDescription.xml" && name == "joint_plant.fmu" {
                 let xml = String::from_utf8(bytes).unwrap();
-                let edited = xml.replace(joint::BUILD_ID, "0.0.0+ffffffffffffffff");
+                let edited = xml.replace(paper::cases::PLANT_BUILD_ID, "0.0.0+ffffffffffffffff");
                 assert_ne!(edited, xml, "the plant states its build id");
                 bytes = edited.into_bytes();
             }
@@ -348,5 +349,5 @@ fn fmus_of_another_maths_build_are_refused() {
     assert!(matches!(err, PaperError::BuildMismatch { .. }), "{msg}");
     assert!(msg.contains("joint_plant.fmu"), "{msg}");
     assert!(msg.contains("0.0.0+ffffffffffffffff"), "{msg}");
-    assert!(msg.contains(joint::BUILD_ID), "{msg}");
+    assert!(msg.contains(paper::cases::PLANT_BUILD_ID), "{msg}");
 }
