@@ -44,51 +44,10 @@
 use crate::lti::{
     DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
 };
+pub use crate::q_mode::{QMode, QModeError};
 use param_table::{ParamSet, Range, RangeError};
 use std::f64::consts::PI;
 use thiserror::Error;
-
-/// Which Q filter the disturbance observer uses (the FMU's Integer parameter `q_mode`, 0 to 3).
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum QMode {
-    /// No observer: PD feedback (and feedforward) only, `d_hat = 0`.
-    None = 0,
-    /// Conventional DOB, `Q = 1/(tau_q s + 1)`.
-    Conventional = 1,
-    /// Impedance shaping (FSIC), `Q = (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1))`.
-    ImpedanceShaping = 2,
-    /// FSPAC equivalent Q, `Q = Q_i - A Q_o P_M`, `Q_i = 1/(tau_qi s + 1)`,
-    /// `Q_o = 1/(tau_qo s + 1)`, `P_M = 1/(M s + D)`.
-    Fspac = 3,
-}
-
-/// An integer that is not a [`QMode`].
-#[derive(Debug, Error, Clone, Copy, PartialEq, Eq)]
-#[error(
-    "q_mode {0} is not one of 0 (none), 1 (conventional DOB), 2 (impedance shaping), 3 (FSPAC)"
-)]
-pub struct QModeError(pub i32);
-
-impl TryFrom<i32> for QMode {
-    type Error = QModeError;
-
-    fn try_from(v: i32) -> Result<Self, QModeError> {
-        match v {
-            0 => Ok(QMode::None),
-            1 => Ok(QMode::Conventional),
-            2 => Ok(QMode::ImpedanceShaping),
-            3 => Ok(QMode::Fspac),
-            other => Err(QModeError(other)),
-        }
-    }
-}
-
-impl From<QMode> for i32 {
-    fn from(m: QMode) -> i32 {
-        m as i32
-    }
-}
 
 /// A refused parameter set; `name` is the parameter's FMI name.
 #[derive(Debug, Error, Clone, Copy, PartialEq)]
@@ -729,12 +688,7 @@ mod tests {
     use super::*;
     use crate::lti::{Discretisation, TransferFunction};
 
-    const MODES: [QMode; 4] = [
-        QMode::None,
-        QMode::Conventional,
-        QMode::ImpedanceShaping,
-        QMode::Fspac,
-    ];
+    const MODES: [QMode; 4] = QMode::ALL;
 
     fn params(q_mode: QMode) -> ControllerParams {
         ControllerParams {
@@ -782,16 +736,6 @@ mod tests {
             rig.tick(&mut ctl);
         }
         (ctl, rig)
-    }
-
-    #[test]
-    fn q_mode_from_integer() {
-        for m in MODES {
-            assert_eq!(QMode::try_from(i32::from(m)), Ok(m));
-        }
-        assert_eq!(QMode::try_from(4), Err(QModeError(4)));
-        assert_eq!(QMode::try_from(-1), Err(QModeError(-1)));
-        assert!(QModeError(7).to_string().contains("q_mode 7"));
     }
 
     #[test]

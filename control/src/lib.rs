@@ -13,6 +13,8 @@
 //!
 //! - [`lti`]: transfer functions, canonical realisations, ZOH and Tustin discretisation, and the
 //!   fixed-size real-time filter every part of the controller is built from;
+//! - [`q_mode`]: the observer's Q filter as one vocabulary (variant, FMU integer, name, label),
+//!   the one place a controller mode is spelled;
 //! - [`controller`]: the control law at one sample period, its parameters (declared once, in a
 //!   const table with defaults, units, ranges and documentation), tuning and state;
 //! - [`analysis`]: continuous and sampled-data frequency responses, H-infinity norms and
@@ -24,9 +26,11 @@
 pub mod analysis;
 pub mod controller;
 pub mod lti;
+pub mod q_mode;
 
-pub use controller::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared, QMode};
+pub use controller::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared};
 pub use param_table::ParamSet;
+pub use q_mode::{QMode, QModeError, QModeNameError};
 
 /// This crate's build id: `"{version}+{16 hex digits of a SHA-256 of its source}"`.
 pub const BUILD_ID: &str = env!("BUILD_ID");

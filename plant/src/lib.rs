@@ -3,11 +3,13 @@
 //! friction, a current-loop lag, torque droop and an encoder (`model = 1`).
 //!
 //! Why a crate of its own: the plant FMU (`plant_fmu/`) is a thin FMI shell over this crate,
-//! and the closed-loop tests, the benches and the paper need the same dynamics in process
-//! without linking an FMU crate (each FMU crate exports the `fmi2*` symbols, so two cannot be
+//! and the closed-loop tests and the benches need the same dynamics in process without linking
+//! an FMU crate (each FMU crate exports the `fmi2*` symbols, so two cannot be
 //! linked into one binary). [`BUILD_ID`] (the crate version plus a hash of this crate's source)
 //! is compiled in here and, through the FMU crate, into the FMU's `generationTool`.
 //!
+//! - [`model`]: which equations the plant integrates, as one vocabulary (variant, FMU integer,
+//!   name, label), the one place a plant model is spelled;
 //! - [`params`]: the parameter set, declared once (a const table with defaults, units, ranges
 //!   and documentation), and the rules that make it physical;
 //! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step;
@@ -22,6 +24,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod model;
 pub mod params;
 pub mod plant;
 pub mod rigid;
@@ -29,6 +32,7 @@ pub mod rigid;
 mod adaptive;
 mod nonlinear;
 
+pub use model::ModelNameError;
 pub use param_table::ParamSet;
 pub use params::{
     Integrator, IntegratorError, ModelError, ParamError, PlantModel, PlantParams, DEFAULT_H_MAX,

@@ -8,17 +8,7 @@
 use param_table::{ParamSet, Range, RangeError};
 use thiserror::Error;
 
-/// Which equations the plant integrates (the FMU's `model` enumeration parameter).
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum PlantModel {
-    /// `J theta'' + B theta' = tau + tau_ext`, integrated exactly over each step.
-    #[default]
-    RigidLinear = 0,
-    /// Motor and link inertias coupled by a belt with backlash, with Stribeck friction on both
-    /// sides, a current-loop lag, torque-constant droop and encoder quantisation.
-    TwoInertia = 1,
-}
+pub use crate::model::{ModelError, PlantModel};
 
 /// How the two-inertia mechanics are integrated (the FMU's `integrator` enumeration
 /// parameter; model 0 is always exact).
@@ -58,29 +48,6 @@ impl TryFrom<i32> for Integrator {
 impl From<Integrator> for i32 {
     fn from(integrator: Integrator) -> Self {
         integrator as i32
-    }
-}
-
-/// An integer that is not a [`PlantModel`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[error("model {0} is not a plant model (0 rigid linear, 1 two-inertia)")]
-pub struct ModelError(pub i32);
-
-impl TryFrom<i32> for PlantModel {
-    type Error = ModelError;
-
-    fn try_from(value: i32) -> Result<Self, Self::Error> {
-        match value {
-            0 => Ok(Self::RigidLinear),
-            1 => Ok(Self::TwoInertia),
-            other => Err(ModelError(other)),
-        }
-    }
-}
-
-impl From<PlantModel> for i32 {
-    fn from(model: PlantModel) -> Self {
-        model as i32
     }
 }
 
