@@ -4,9 +4,9 @@
 //!
 //! Why a crate of its own: the plant FMU (`plant_fmu/`) is a thin FMI shell over this crate,
 //! and the closed-loop tests and the benches need the same dynamics in process without linking
-//! an FMU crate (each FMU crate exports the `fmi2*` symbols, so two cannot be
-//! linked into one binary). [`BUILD_ID`] (the crate version plus a hash of this crate's source)
-//! is compiled in here and, through the FMU crate, into the FMU's `generationTool`.
+//! an FMU crate (each FMU crate exports the `fmi2*` symbols, so two cannot be linked into one
+//! binary). [`BUILD_ID`] (the crate version plus a hash of this crate's source) is compiled in
+//! here and, through the FMU crate, into the FMU's `generationTool`.
 //!
 //! - [`model`]: which equations the plant integrates, as one vocabulary (variant, FMU integer,
 //!   name, label), the one place a plant model is spelled;
