@@ -1,5 +1,5 @@
 //! The closed loop of the two maths crates called in process (no FMI at all, see
-//! `workspace_tests::direct`) is bit-identical to the co-simulated loop of the packaged
+//! `direct_loop`) is bit-identical to the co-simulated loop of the packaged
 //! `.fmu` files run by the harness: `theta` and `tau` at every step over 10 s, for the rigid
 //! (`model = 0`) and the two-inertia plant (`model = 1`), under Gauss-Seidel and Jacobi.
 //!
@@ -9,9 +9,9 @@
 
 use std::path::PathBuf;
 
+use direct_loop::{Algorithm, Excitation, Sample};
 use fsic::ControllerParams;
 use joint::{PlantModel, PlantParams};
-use workspace_tests::direct::{self, Algorithm, Excitation, Sample};
 
 const H: f64 = 1e-3;
 const STEPS: u64 = 10_000;
@@ -129,7 +129,7 @@ fn in_process(model: PlantModel, algorithm: Algorithm) -> Vec<Sample> {
         ..PlantParams::DEFAULT
     };
     let mut out = Vec::new();
-    direct::run_into(
+    direct_loop::run_into(
         &ControllerParams::DEFAULT,
         &plant,
         algorithm,

@@ -9,7 +9,7 @@
 //! peak resident memory (`VmHWM`, the `ru_maxrss` of that process image alone). The
 //! configurations:
 //!
-//! - `direct`: the maths crates in process ([`workspace_tests::direct::run_into`]), the floor;
+//! - `direct`: the maths crates in process ([`direct_loop::run_into`]), the floor;
 //! - `native C`: `bench/native_loop.c`, compiled here with `cc`, dlopens both FMU binaries and
 //!   makes the FMI calls the harness makes, with no master at all; `native C, + 6 fmi2Get`
 //!   also reads the six recorded outputs every step (the cost of the calls of recording);
@@ -446,7 +446,7 @@ fn maxrss_kb() -> u64 {
 pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
     let cpu = match key {
         "direct" => {
-            use workspace_tests::direct::{self, Algorithm, Excitation};
+            use direct_loop::{Algorithm, Excitation};
             let plant = joint::PlantParams {
                 model: if model == 0 {
                     joint::PlantModel::RigidLinear
@@ -463,7 +463,7 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
             };
             let mut out = Vec::with_capacity(steps as usize);
             let start = cpu_seconds();
-            direct::run_into(
+            direct_loop::run_into(
                 &fsic::ControllerParams::DEFAULT,
                 &plant,
                 Algorithm::GaussSeidel,
