@@ -14,9 +14,10 @@ use fsic::analysis::{
     Peak, Plant, Response, StabilityRange,
 };
 use fsic::controller::ControllerParams;
+use fsic::QMode;
 use nalgebra::Complex;
 
-use crate::cases::Controller;
+use crate::cases::ControllerCase;
 use crate::error::PaperError;
 
 type C64 = Complex<f64>;
@@ -70,7 +71,7 @@ pub fn response_pair(
 }
 
 /// Compliance `theta/tau_ext` of a controller on the nominal plant, rad/(N m).
-pub fn compliance(c: Controller, f_hz: f64) -> Result<Pair, PaperError> {
+pub fn compliance(c: QMode, f_hz: f64) -> Result<Pair, PaperError> {
     response_pair(&c.params(true), 1.0, Response::Compliance, f_hz)
 }
 
@@ -89,7 +90,7 @@ pub fn tracking(
     j_ratio: f64,
     f_hz: f64,
 ) -> Result<TrackingAnalytic, PaperError> {
-    let p = Controller::Fsic.params(feedforward);
+    let p = QMode::ImpedanceShaping.params(feedforward);
     Ok(TrackingAnalytic {
         tracking: response_pair(&p, j_ratio, Response::Tracking, f_hz)?,
         error: response_pair(&p, j_ratio, Response::TrackingError, f_hz)?,
@@ -120,7 +121,7 @@ impl StabilityRanges {
 }
 
 /// The stability ranges of `c` with plant friction `b`.
-pub fn stability_ranges(c: Controller, b: f64) -> Result<StabilityRanges, PaperError> {
+pub fn stability_ranges(c: QMode, b: f64) -> Result<StabilityRanges, PaperError> {
     let p = c.params(true);
     let range = |criterion: Criterion| {
         inertia_stability_range(&p, b, criterion).map_err(context(format!(
@@ -138,7 +139,7 @@ pub fn stability_ranges(c: Controller, b: f64) -> Result<StabilityRanges, PaperE
 
 /// Whether the sampled loop of `c` is stable for `J = j_ratio J_n`, `B = b_ratio B_n`.
 pub fn discrete_stable(
-    c: Controller,
+    c: QMode,
     j_ratio: f64,
     b_ratio: f64,
     delay: LoopDelay,
@@ -153,11 +154,7 @@ pub fn discrete_stable(
 /// The closed-loop mode of largest modulus of the sampled loop of `c` around `J = j_ratio J_n`:
 /// `(|z|, f)` with `f = |arg z|/(2 pi Ts)` its frequency in Hz (the Nyquist frequency, 500 Hz
 /// at 1 kHz, for a real negative `z`).
-pub fn critical_mode(
-    c: Controller,
-    j_ratio: f64,
-    delay: LoopDelay,
-) -> Result<(f64, f64), PaperError> {
+pub fn critical_mode(c: QMode, j_ratio: f64, delay: LoopDelay) -> Result<(f64, f64), PaperError> {
     let p = c.params(true);
     let plant =
         Plant::new(j_ratio * p.jn, p.bn).map_err(context(format!("plant at J/J_n = {j_ratio}")))?;
@@ -193,7 +190,7 @@ pub struct HinfRow {
 
 /// The H-infinity norms of `S = S_tdof` and `T = T_tdof` (for PD only these are `S_fb` and
 /// `T_fb`).
-pub fn hinf(c: Controller) -> Result<HinfRow, PaperError> {
+pub fn hinf(c: QMode) -> Result<HinfRow, PaperError> {
     let p = c.params(true);
     let plant = Plant::nominal(&p);
     let what = || format!("{} H-infinity norms", c.label());
@@ -277,8 +274,8 @@ impl Bode {
 /// Paper Fig. 4: the conventional Q, the impedance-shaping Q and its compliance filter
 /// `(-tau_u s + 1)/(tau_l s + 1)` alone.
 pub fn q_filters(freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
-    let conv = Controller::Conventional.params(true);
-    let fsic = Controller::Fsic.params(true);
+    let conv = QMode::Conventional.params(true);
+    let fsic = QMode::ImpedanceShaping.params(true);
     let loop_of = |p: &ControllerParams| {
         ContinuousLoop::new(p, Plant::nominal(p)).map_err(context("Q filters".into()))
     };
@@ -296,7 +293,7 @@ pub fn q_filters(freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
 }
 
 /// A closed-loop response of the nominal plant for the figures.
-fn nominal_curve(name: &str, c: Controller, r: Response, freq: &[f64]) -> Result<Bode, PaperError> {
+fn nominal_curve(name: &str, c: QMode, r: Response, freq: &[f64]) -> Result<Bode, PaperError> {
     let p = c.params(true);
     let cl =
         ContinuousLoop::new(&p, Plant::nominal(&p)).map_err(context(format!("{name} curve")))?;
@@ -310,19 +307,19 @@ pub fn sensitivities(freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
     Ok(vec![
         nominal_curve(
             "S_fb (feedback only)",
-            Controller::Pd,
+            QMode::None,
             Response::SensitivityFb,
             freq,
         )?,
         nominal_curve(
             "S_tdof conventional DOB",
-            Controller::Conventional,
+            QMode::Conventional,
             Response::SensitivityTdof,
             freq,
         )?,
         nominal_curve(
             "S_tdof FSIC",
-            Controller::Fsic,
+            QMode::ImpedanceShaping,
             Response::SensitivityTdof,
             freq,
         )?,
@@ -334,19 +331,19 @@ pub fn complementary(freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
     Ok(vec![
         nominal_curve(
             "T_fb (feedback only)",
-            Controller::Pd,
+            QMode::None,
             Response::ComplementaryFb,
             freq,
         )?,
         nominal_curve(
             "T_tdof conventional DOB",
-            Controller::Conventional,
+            QMode::Conventional,
             Response::ComplementaryTdof,
             freq,
         )?,
         nominal_curve(
             "T_tdof FSIC",
-            Controller::Fsic,
+            QMode::ImpedanceShaping,
             Response::ComplementaryTdof,
             freq,
         )?,
@@ -354,10 +351,7 @@ pub fn complementary(freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
 }
 
 /// Analytic compliance curves `|Y/D|` (continuous, nominal plant) of the given controllers.
-pub fn compliance_curves(
-    controllers: &[Controller],
-    freq: &[f64],
-) -> Result<Vec<Bode>, PaperError> {
+pub fn compliance_curves(controllers: &[QMode], freq: &[f64]) -> Result<Vec<Bode>, PaperError> {
     controllers
         .iter()
         .map(|&c| nominal_curve(c.label(), c, Response::Compliance, freq))
@@ -369,14 +363,17 @@ mod tests {
     use super::*;
 
     /// FSIC-MATH section 4, the `|Y/D|` rows.
-    const COMPLIANCE_ORACLE: [(Controller, [f64; 5]); 4] = [
-        (Controller::Pd, [0.3257, 0.2516, 0.1831, 0.1392, 0.0744]),
+    const COMPLIANCE_ORACLE: [(QMode, [f64; 5]); 4] = [
+        (QMode::None, [0.3257, 0.2516, 0.1831, 0.1392, 0.0744]),
         (
-            Controller::Conventional,
+            QMode::Conventional,
             [0.01085, 0.03325, 0.04160, 0.04403, 0.04125],
         ),
-        (Controller::Fsic, [0.1213, 0.3263, 0.3333, 0.2872, 0.1587]),
-        (Controller::Fspac, [0.6476, 0.4594, 0.2821, 0.1705, 0.0315]),
+        (
+            QMode::ImpedanceShaping,
+            [0.1213, 0.3263, 0.3333, 0.2872, 0.1587],
+        ),
+        (QMode::Fspac, [0.6476, 0.4594, 0.2821, 0.1705, 0.0315]),
     ];
     const FREQS: [f64; 5] = [0.1, 0.4, 0.7, 1.0, 2.0];
 
@@ -426,7 +423,7 @@ mod tests {
         // FSIC-MATH section 4: (controller, continuous upper, GS lower, GS upper, Jacobi lower,
         // Jacobi upper, small-gain lower, small-gain upper); None = no bound.
         type Row = (
-            Controller,
+            QMode,
             Option<f64>,
             f64,
             Option<f64>,
@@ -436,9 +433,9 @@ mod tests {
             Option<f64>,
         );
         let rows: [Row; 3] = [
-            (Controller::Pd, None, 0.0514, None, 0.1294, None, 0.46, None),
+            (QMode::None, None, 0.0514, None, 0.1294, None, 0.46, None),
             (
-                Controller::Conventional,
+                QMode::Conventional,
                 Some(56.2),
                 0.0607,
                 Some(54.77),
@@ -448,7 +445,7 @@ mod tests {
                 Some(17.5),
             ),
             (
-                Controller::Fsic,
+                QMode::ImpedanceShaping,
                 Some(34.57),
                 0.0383,
                 Some(34.46),
@@ -500,10 +497,10 @@ mod tests {
 
     #[test]
     fn hinf_of_t_matches_the_oracle() {
-        let fsic = hinf(Controller::Fsic).unwrap();
+        let fsic = hinf(QMode::ImpedanceShaping).unwrap();
         assert!((fsic.t_continuous.value - 1.032).abs() < 5e-4, "{fsic:?}");
         assert!((fsic.t_continuous.freq_hz - 0.48).abs() < 5e-3, "{fsic:?}");
-        let conv = hinf(Controller::Conventional).unwrap();
+        let conv = hinf(QMode::Conventional).unwrap();
         assert!((conv.t_continuous.value - 1.061).abs() < 5e-4, "{conv:?}");
         assert!((conv.t_continuous.freq_hz - 4.19).abs() < 5e-3, "{conv:?}");
         // In the compliant band FSIC's sensitivity is larger: |S_tdof| at 2 Hz is 0.2559 and
@@ -555,28 +552,26 @@ mod tests {
 
     #[test]
     fn spectral_radius_crosses_one_at_the_boundary() {
-        let r = stability_ranges(Controller::Pd, Controller::Pd.params(true).bn).unwrap();
+        let r = stability_ranges(QMode::None, QMode::None.params(true).bn).unwrap();
         let lower = r.gauss_seidel.lower.unwrap();
         assert!(
-            critical_mode(Controller::Pd, 1.01 * lower, LoopDelay::GaussSeidel)
+            critical_mode(QMode::None, 1.01 * lower, LoopDelay::GaussSeidel)
                 .unwrap()
                 .0
                 < 1.0
         );
         assert!(
-            critical_mode(Controller::Pd, 0.99 * lower, LoopDelay::GaussSeidel)
+            critical_mode(QMode::None, 0.99 * lower, LoopDelay::GaussSeidel)
                 .unwrap()
                 .0
                 > 1.0
         );
-        assert!(discrete_stable(Controller::Pd, 1.0, 1.0, LoopDelay::Jacobi).unwrap());
-        let (rho, f) = critical_mode(Controller::Pd, lower, LoopDelay::GaussSeidel).unwrap();
+        assert!(discrete_stable(QMode::None, 1.0, 1.0, LoopDelay::Jacobi).unwrap());
+        let (rho, f) = critical_mode(QMode::None, lower, LoopDelay::GaussSeidel).unwrap();
         assert!(
             (rho - 1.0).abs() < 1e-6 && f > 0.0 && f <= 500.0,
             "{rho} {f}"
         );
-        assert!(
-            !discrete_stable(Controller::Pd, 0.9 * lower, 1.0, LoopDelay::GaussSeidel).unwrap()
-        );
+        assert!(!discrete_stable(QMode::None, 0.9 * lower, 1.0, LoopDelay::GaussSeidel).unwrap());
     }
 }

@@ -13,71 +13,31 @@ use fsic::controller::{ControllerParams, QMode};
 
 use crate::error::PaperError;
 
-/// The four controllers of the paper (the `q_mode` of the controller FMU).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Controller {
-    /// PD feedback only, no observer.
-    Pd,
-    /// Conventional disturbance observer, `Q = 1/(tau_q s + 1)`.
-    Conventional,
-    /// Frequency-shaped impedance control: the impedance-shaping Q.
-    Fsic,
-    /// The FSPAC equivalent Q.
-    Fspac,
-}
+/// The three controllers the paper's figures compare.
+pub const FIGURES: [QMode; 3] = [QMode::None, QMode::Conventional, QMode::ImpedanceShaping];
 
-impl Controller {
-    /// All four, in the order of the tables.
-    pub const ALL: [Controller; 4] = [
-        Controller::Pd,
-        Controller::Conventional,
-        Controller::Fsic,
-        Controller::Fspac,
-    ];
-
-    /// The three the paper's figures compare.
-    pub const FIGURES: [Controller; 3] =
-        [Controller::Pd, Controller::Conventional, Controller::Fsic];
-
-    /// The observer's Q filter.
-    pub fn q_mode(self) -> QMode {
-        match self {
-            Controller::Pd => QMode::None,
-            Controller::Conventional => QMode::Conventional,
-            Controller::Fsic => QMode::ImpedanceShaping,
-            Controller::Fspac => QMode::Fspac,
-        }
-    }
-
-    /// The value of the controller FMU's Integer parameter `q_mode`.
-    pub fn fmi_q_mode(self) -> i32 {
-        self.q_mode() as i32
-    }
-
-    /// Short name for file names and CSV cells.
-    pub fn key(self) -> &'static str {
-        match self {
-            Controller::Pd => "pd",
-            Controller::Conventional => "conventional",
-            Controller::Fsic => "fsic",
-            Controller::Fspac => "fspac",
-        }
-    }
-
-    /// Name in tables and legends.
-    pub fn label(self) -> &'static str {
-        match self {
-            Controller::Pd => "PD only",
-            Controller::Conventional => "conventional DOB",
-            Controller::Fsic => "FSIC",
-            Controller::Fspac => "FSPAC",
-        }
-    }
+/// What the paper attaches to a controller, which is a Q filter of the controller crate
+/// ([`QMode`]: its FMU code, its name and its label in the tables come from there).
+pub trait ControllerCase: Copy {
+    /// The controller in file names and CSV cells: the mode's name, but `pd` for PD only,
+    /// which the paper's tables and scenario files have spelled so from the start.
+    fn key(self) -> &'static str;
 
     /// The paper's parameters with this Q filter.
-    pub fn params(self, feedforward: bool) -> ControllerParams {
+    fn params(self, feedforward: bool) -> ControllerParams;
+}
+
+impl ControllerCase for QMode {
+    fn key(self) -> &'static str {
+        match self {
+            QMode::None => "pd",
+            other => other.name(),
+        }
+    }
+
+    fn params(self, feedforward: bool) -> ControllerParams {
         ControllerParams {
-            q_mode: self.q_mode(),
+            q_mode: self,
             feedforward,
             ..ControllerParams::DEFAULT
         }
@@ -322,7 +282,7 @@ pub struct MultisineConfig {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Config {
     /// Compliance experiment: controllers.
-    pub compliance_controllers: Vec<Controller>,
+    pub compliance_controllers: Vec<QMode>,
     /// Compliance experiment: frequencies of `tau_ext`, Hz.
     pub compliance_freqs: Vec<f64>,
     /// Amplitude of `tau_ext`, N m.
@@ -344,7 +304,7 @@ pub struct Config {
     /// shorter than this.
     pub fit_min: f64,
     /// Controllers of the robust-stability experiment.
-    pub stability_controllers: Vec<Controller>,
+    pub stability_controllers: Vec<QMode>,
     /// Master algorithms of the robust-stability experiment.
     pub stability_algorithms: Vec<LoopDelay>,
     /// Length of a stability run, s (FSIC-MATH section 6: 60 s).
@@ -371,7 +331,7 @@ impl Config {
     /// The paper's experiments (FSIC-MATH section 6).
     pub fn paper() -> Config {
         Config {
-            compliance_controllers: Controller::ALL.to_vec(),
+            compliance_controllers: QMode::ALL.to_vec(),
             compliance_freqs: vec![0.1, 0.4, 0.7, 1.0, 2.0],
             compliance_amplitude: 0.5,
             nonlinear: true,
@@ -381,7 +341,7 @@ impl Config {
             tracking_inertia_ratios: vec![1.0, 2.0],
             settle: 5.0,
             fit_min: 5.0,
-            stability_controllers: Controller::FIGURES.to_vec(),
+            stability_controllers: FIGURES.to_vec(),
             stability_algorithms: vec![LoopDelay::GaussSeidel, LoopDelay::Jacobi],
             stability_stop: 60.0,
             stability_offset: 0.01,
@@ -509,19 +469,11 @@ mod tests {
 
     #[test]
     fn controllers_map_to_the_fmu_and_the_analysis() {
-        let modes: Vec<QMode> = Controller::ALL.iter().map(|c| c.q_mode()).collect();
-        assert_eq!(
-            modes,
-            [
-                QMode::None,
-                QMode::Conventional,
-                QMode::ImpedanceShaping,
-                QMode::Fspac
-            ]
-        );
-        let values: Vec<i32> = Controller::ALL.iter().map(|c| c.fmi_q_mode()).collect();
+        let keys: Vec<&str> = QMode::ALL.iter().map(|c| c.key()).collect();
+        assert_eq!(keys, ["pd", "conventional", "fsic", "fspac"]);
+        let values: Vec<i32> = QMode::ALL.iter().map(|c| c.code()).collect();
         assert_eq!(values, [0, 1, 2, 3]);
-        let p = Controller::Conventional.params(false);
+        let p = QMode::Conventional.params(false);
         assert_eq!(p.q_mode, QMode::Conventional);
         assert!(!p.feedforward);
         assert_eq!(p.kp, ControllerParams::DEFAULT.kp);

@@ -24,11 +24,12 @@
 //! exactly these sequences.
 
 use fsic::analysis::LoopDelay;
+use fsic::QMode;
 use harness::metrics::{
     self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
 };
 
-use crate::cases::{algorithm_name, Config, Controller, PlantDefaults};
+use crate::cases::{algorithm_name, Config, ControllerCase, PlantDefaults};
 use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
 use crate::fit::SineFit;
@@ -104,7 +105,7 @@ impl PlantKind {
 
     /// The plant FMU's parameters (besides its defaults).
     pub fn params(self) -> Vec<(&'static str, Param)> {
-        let p = Controller::Fsic.params(true);
+        let p = QMode::ImpedanceShaping.params(true);
         let no_friction = [("Fc_m", Param::Real(0.0)), ("Fc_l", Param::Real(0.0))];
         let no_backlash = [("backlash", Param::Real(0.0))];
         let mut v = vec![self.model()];
@@ -126,11 +127,11 @@ impl PlantKind {
 }
 
 /// The controller FMU's Integer parameter `q_mode` for this controller.
-fn q_mode(controller: Controller) -> (&'static str, Param) {
+fn q_mode(controller: QMode) -> (&'static str, Param) {
     (
         "q_mode",
         Param::Mode {
-            value: controller.fmi_q_mode(),
+            value: controller.code(),
             name: controller.label(),
         },
     )
@@ -252,7 +253,7 @@ fn any_saturated(run: &dyn Recorded, case: &Case) -> Result<Option<f64>, PaperEr
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComplianceSpec {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Plant.
     pub plant: PlantKind,
     /// Frequency of `tau_ext`, Hz.
@@ -466,7 +467,7 @@ pub struct TrackingRun {
 /// The case of a tracking run.
 pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
     let (_, stop) = window(config, spec.freq);
-    let p = Controller::Fsic.params(spec.feedforward);
+    let p = QMode::ImpedanceShaping.params(spec.feedforward);
     Case {
         id: format!(
             "tracking_j{}_{}_{}hz",
@@ -477,7 +478,7 @@ pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
         algorithm: LoopDelay::GaussSeidel,
         stop,
         controller: vec![
-            q_mode(Controller::Fsic),
+            q_mode(QMode::ImpedanceShaping),
             ("feedforward", Param::Bool(spec.feedforward)),
         ],
         plant: vec![
@@ -581,7 +582,7 @@ pub enum StabilityRole {
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilitySpec {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Master algorithm.
     pub algorithm: LoopDelay,
     /// Plant inertia over `J_n`.
@@ -699,7 +700,7 @@ pub fn judge_stability(
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultisineSpec {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Plant (rigid or two-inertia).
     pub plant: PlantKind,
 }
@@ -787,7 +788,7 @@ mod tests {
 
     fn spec(expected_stable: bool) -> StabilitySpec {
         StabilitySpec {
-            controller: Controller::Fsic,
+            controller: QMode::ImpedanceShaping,
             algorithm: LoopDelay::GaussSeidel,
             j_ratio: 1.0,
             b_ratio: 1.0,
@@ -858,7 +859,7 @@ mod tests {
         let case = compliance_case(
             &c,
             &ComplianceSpec {
-                controller: Controller::Conventional,
+                controller: QMode::Conventional,
                 plant: PlantKind::TwoInertia,
                 freq: 0.4,
             },

@@ -40,6 +40,6 @@ pub mod plots;
 pub mod readme;
 pub mod report;
 
-pub use cases::{Config, Controller};
+pub use cases::{Config, ControllerCase};
 pub use error::PaperError;
 pub use pipeline::{run, Results};

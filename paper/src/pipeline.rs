@@ -11,12 +11,13 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fsic::analysis::{self, AnalysisError, Criterion, LoopDelay, StabilityRange};
+use fsic::QMode;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use std::sync::Arc;
 
 use crate::analytic::{self, Bode, HinfRow, Pair, StabilityRanges, TrackingAnalytic};
-use crate::cases::{log_space, Config, Controller, ControllerDefaults, Fmus, PlantDefaults};
+use crate::cases::{log_space, Config, ControllerCase, ControllerDefaults, Fmus, PlantDefaults};
 use crate::cosim::{run_case, run_parallel, Case, RunDirs};
 use crate::error::PaperError;
 use crate::experiments::{
@@ -38,7 +39,7 @@ pub const BODE_POINTS: usize = 601;
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComplianceRow {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Hz.
     pub freq: f64,
     /// `|Y/D|` continuous and sampled.
@@ -89,7 +90,7 @@ impl TrackingRow {
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilityRow {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Master algorithm.
     pub algorithm: LoopDelay,
     /// All analytic ranges of the controller.
@@ -109,7 +110,7 @@ pub struct StabilityRow {
 #[derive(Debug, Clone, PartialEq)]
 pub struct HinfTableRow {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// The norms.
     pub norms: HinfRow,
 }
@@ -132,7 +133,7 @@ pub struct MapLine {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapPanel {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Cell edges along `J/J_n`.
     pub j_edges: Vec<f64>,
     /// Cell edges along `B/B_n`.
@@ -188,7 +189,7 @@ pub struct MultisineResults {
     pub crest_sampled: f64,
     /// The slowest closed-loop time constant of each controller on the nominal rigid plant
     /// (sampled loop, Gauss-Seidel), s.
-    pub slowest: Vec<(Controller, f64)>,
+    pub slowest: Vec<(QMode, f64)>,
     /// Settling time before the fit, s.
     pub settle: f64,
     /// Whole periods fitted.
@@ -201,7 +202,7 @@ pub struct MultisineResults {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttributionRow {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Hz.
     pub freq: f64,
     /// The verdict and its numbers.
@@ -212,7 +213,7 @@ pub struct AttributionRow {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StickRow {
     /// Controller.
-    pub controller: Controller,
+    pub controller: QMode,
     /// Hz.
     pub freq: f64,
     /// Fraction of the fit window with the link stuck.
@@ -315,9 +316,9 @@ fn bar(config: &Config, len: usize, message: &'static str) -> ProgressBar {
 #[derive(Debug, Clone, Copy)]
 enum MapJob {
     /// A row of cells at one `B/B_n` cell.
-    Row(Controller, usize),
+    Row(QMode, usize),
     /// The boundary lines at one `B/B_n`.
-    Line(Controller, f64),
+    Line(QMode, f64),
 }
 
 enum MapPiece {
@@ -326,7 +327,7 @@ enum MapPiece {
 }
 
 fn range_or_none(
-    c: Controller,
+    c: QMode,
     b_ratio: f64,
     criterion: Criterion,
 ) -> Result<Option<StabilityRange>, PaperError> {
@@ -446,7 +447,7 @@ enum Done {
 
 fn stability_specs(
     config: &Config,
-    ranges: &[(Controller, StabilityRanges)],
+    ranges: &[(QMode, StabilityRanges)],
 ) -> Result<Vec<StabilitySpec>, PaperError> {
     let mut specs = Vec::new();
     if !config.stability_runs {
@@ -520,7 +521,7 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
     let sensitivities = analytic::sensitivities(&bode_f)?;
     let complementary = analytic::complementary(&bode_f)?;
     let compliance_curves = analytic::compliance_curves(&config.compliance_controllers, &bode_f)?;
-    let hinf = Controller::ALL
+    let hinf = QMode::ALL
         .iter()
         .map(|&c| {
             Ok(HinfTableRow {
@@ -530,7 +531,7 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
         })
         .collect::<Result<Vec<_>, PaperError>>()?;
     let map = stability_maps(config)?;
-    let ranges: Vec<(Controller, StabilityRanges)> = config
+    let ranges: Vec<(QMode, StabilityRanges)> = config
         .stability_controllers
         .iter()
         .map(|&c| Ok((c, analytic::stability_ranges(c, c.params(true).bn)?)))
@@ -791,7 +792,7 @@ pub fn run(config: &Config, fmu_dir: &Path, out: &Path) -> Result<Results, Paper
 /// What the multisine runs need: the design, the settling time and the plants.
 struct MultisinePlan {
     design: Arc<Multisine>,
-    slowest: Vec<(Controller, f64)>,
+    slowest: Vec<(QMode, f64)>,
     settle: f64,
     periods: usize,
     plants: Vec<PlantKind>,
@@ -799,7 +800,7 @@ struct MultisinePlan {
 
 /// The slowest closed-loop time constant of `c` on the nominal rigid plant, s: `-Ts/ln|z|`
 /// of the sampled loop's mode of largest modulus (Gauss-Seidel).
-pub fn slowest_time_constant(c: Controller) -> Result<f64, PaperError> {
+pub fn slowest_time_constant(c: QMode) -> Result<f64, PaperError> {
     let p = c.params(true);
     let plant = fsic::analysis::Plant::nominal(&p);
     let dl = fsic::analysis::DiscreteLoop::new(&p, plant, LoopDelay::GaussSeidel)

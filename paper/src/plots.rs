@@ -11,7 +11,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::cases::{Config, Controller};
+use fsic::QMode;
+
+use crate::cases::{Config, FIGURES};
 use crate::error::PaperError;
 use crate::experiments::{PlantKind, Series, StabilityRun, Verdict};
 use crate::pipeline::{MapPanel, Results, BODE_RANGE};
@@ -19,12 +21,12 @@ use crate::pipeline::{MapPanel, Results, BODE_RANGE};
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 /// The colour of a controller in every figure.
-pub fn colour(c: Controller) -> RGBColor {
+pub fn colour(c: QMode) -> RGBColor {
     match c {
-        Controller::Pd => RGBColor(0, 0, 0),
-        Controller::Conventional => RGBColor(31, 119, 180),
-        Controller::Fsic => RGBColor(214, 39, 40),
-        Controller::Fspac => RGBColor(44, 160, 44),
+        QMode::None => RGBColor(0, 0, 0),
+        QMode::Conventional => RGBColor(31, 119, 180),
+        QMode::ImpedanceShaping => RGBColor(214, 39, 40),
+        QMode::Fspac => RGBColor(44, 160, 44),
     }
 }
 
@@ -202,8 +204,8 @@ fn svg(
 /// Paper Fig. 4.
 fn fig4(results: &Results, path: &Path) -> Result<(), PaperError> {
     let colours = [
-        colour(Controller::Conventional),
-        colour(Controller::Fsic),
+        colour(QMode::Conventional),
+        colour(QMode::ImpedanceShaping),
         GREY,
     ];
     svg(path, (900, 800), |root| {
@@ -247,9 +249,9 @@ fn magnitude_figure(
     path: &Path,
 ) -> Result<(), PaperError> {
     let colours = [
-        colour(Controller::Pd),
-        colour(Controller::Conventional),
-        colour(Controller::Fsic),
+        colour(QMode::None),
+        colour(QMode::Conventional),
+        colour(QMode::ImpedanceShaping),
     ];
     let mut lines = bode_lines(curves, &colours, false);
     if let Some(first) = lines.first_mut() {
@@ -469,7 +471,7 @@ fn fig9(config: &Config, results: &Results, path: &Path) -> Result<(), PaperErro
                 let lines: Vec<Line> = results
                     .compliance
                     .iter()
-                    .filter(|r| r.freq == f && Controller::FIGURES.contains(&r.controller))
+                    .filter(|r| r.freq == f && FIGURES.contains(&r.controller))
                     .filter_map(|r| {
                         let run = if plant == PlantKind::Rigid {
                             Some(&r.linear)
@@ -527,11 +529,15 @@ fn fig10(config: &Config, results: &Results, path: &Path, error: bool) -> Result
                     );
                 }
                 for (ff, name, c) in [
-                    (true, "FSIC with feedforward", colour(Controller::Fsic)),
+                    (
+                        true,
+                        "FSIC with feedforward",
+                        colour(QMode::ImpedanceShaping),
+                    ),
                     (
                         false,
                         "FSIC without feedforward",
-                        colour(Controller::Conventional),
+                        colour(QMode::Conventional),
                     ),
                 ] {
                     if let Some(r) = run(ff) {
@@ -789,7 +795,7 @@ fn multisine_figure(
     m: &crate::pipeline::MultisineResults,
     path: &Path,
 ) -> Result<(), PaperError> {
-    let controllers: Vec<Controller> = config.compliance_controllers.clone();
+    let controllers: Vec<QMode> = config.compliance_controllers.clone();
     let cols = 2usize;
     let rows_n = controllers.len().div_ceil(cols).max(1);
     svg(path, (1100, 420 * rows_n as u32 + 40), |root| {

@@ -7,8 +7,9 @@
 use std::fmt::Write as _;
 
 use fsic::analysis::LoopDelay;
+use fsic::QMode;
 
-use crate::cases::{Config, Controller, MapGrid};
+use crate::cases::{Config, MapGrid};
 use crate::error::PaperError;
 use crate::experiments::window;
 use crate::pipeline::Results;
@@ -45,7 +46,7 @@ impl Config {
     }
 }
 
-fn compliance_of(results: &Results, c: Controller, f: f64) -> Option<f64> {
+fn compliance_of(results: &Results, c: QMode, f: f64) -> Option<f64> {
     results
         .compliance
         .iter()
@@ -105,8 +106,8 @@ pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
     }
     t.push('\n');
 
-    let mrad = |c: Controller, f: f64| compliance_of(results, c, f).map(|x| 1e3 * a * x);
-    let over = |c: Controller, fs: &[f64]| -> Option<(f64, f64)> {
+    let mrad = |c: QMode, f: f64| compliance_of(results, c, f).map(|x| 1e3 * a * x);
+    let over = |c: QMode, fs: &[f64]| -> Option<(f64, f64)> {
         let v: Vec<f64> = fs.iter().filter_map(|&f| mrad(c, f)).collect();
         (!v.is_empty()).then(|| {
             (
@@ -120,16 +121,16 @@ pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
         .copied()
         .filter(|f| (0.4..=0.7).contains(f))
         .collect();
-    let pd0 = mrad(Controller::Pd, f0).ok_or_else(|| missing("PD only"))?;
+    let pd0 = mrad(QMode::None, f0).ok_or_else(|| missing("PD only"))?;
     let (conv_lo, conv_hi) =
-        over(Controller::Conventional, freqs).ok_or_else(|| missing("the conventional DOB"))?;
-    let fsic0 = mrad(Controller::Fsic, f0).ok_or_else(|| missing("FSIC"))?;
-    let (fsic_lo, fsic_hi) = over(Controller::Fsic, &hand).ok_or_else(|| missing("FSIC"))?;
+        over(QMode::Conventional, freqs).ok_or_else(|| missing("the conventional DOB"))?;
+    let fsic0 = mrad(QMode::ImpedanceShaping, f0).ok_or_else(|| missing("FSIC"))?;
+    let (fsic_lo, fsic_hi) = over(QMode::ImpedanceShaping, &hand).ok_or_else(|| missing("FSIC"))?;
     let times: Vec<f64> = hand
         .iter()
-        .filter_map(|&f| Some(mrad(Controller::Fsic, f)? / mrad(Controller::Conventional, f)?))
+        .filter_map(|&f| Some(mrad(QMode::ImpedanceShaping, f)? / mrad(QMode::Conventional, f)?))
         .collect();
-    let pd_hand = over(Controller::Pd, &hand).ok_or_else(|| missing("PD only"))?;
+    let pd_hand = over(QMode::None, &hand).ok_or_else(|| missing("PD only"))?;
     let track = |ff: bool| {
         results
             .tracking
@@ -140,7 +141,7 @@ pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
             .map(|r| r.run.rms_error)
             .ok_or_else(|| missing("FSIC's tracking at 1 Hz"))
     };
-    let upper = |c: Controller| {
+    let upper = |c: QMode| {
         results
             .stability
             .iter()
@@ -148,8 +149,8 @@ pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
             .and_then(|r| r.ranges.gauss_seidel.upper)
             .ok_or_else(|| missing("the Gauss-Seidel stability ranges"))
     };
-    let fspac0 = compliance_of(results, Controller::Fspac, f0).ok_or_else(|| missing("FSPAC"))?;
-    let pd0c = compliance_of(results, Controller::Pd, f0).ok_or_else(|| missing("PD only"))?;
+    let fspac0 = compliance_of(results, QMode::Fspac, f0).ok_or_else(|| missing("FSPAC"))?;
+    let pd0c = compliance_of(results, QMode::None, f0).ok_or_else(|| missing("PD only"))?;
     let two: Vec<f64> = results
         .compliance
         .iter()
@@ -188,8 +189,8 @@ pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
         config.tracking_amplitude,
         sig(1e3 * track(true)?, 2),
         sig(1e3 * track(false)?, 2),
-        sig(upper(Controller::Fsic)?, 3),
-        sig(upper(Controller::Conventional)?, 3),
+        sig(upper(QMode::ImpedanceShaping)?, 3),
+        sig(upper(QMode::Conventional)?, 3),
         sig(fspac0, 2),
         sig(fspac0 / pd0c, 2),
         sig(100.0 * two.iter().copied().fold(f64::INFINITY, f64::min), 2),

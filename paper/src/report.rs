@@ -10,8 +10,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use fsic::analysis::StabilityRange;
+use fsic::QMode;
 
-use crate::cases::{algorithm_name, Config, Controller};
+use crate::cases::{algorithm_name, Config, ControllerCase};
 use crate::cosim::STEP;
 use crate::error::PaperError;
 use crate::experiments::{window, StabilityRole, StabilityRun, Verdict};
@@ -971,11 +972,11 @@ fn departures(config: &Config, results: &Results) -> String {
 
 /// Q(0) of a controller from its parameters: 0 without an observer, 1 for the conventional
 /// and the impedance-shaping Q, `1 - A/D` for FSPAC.
-pub fn q_at_dc(c: Controller, p: &fsic::controller::ControllerParams) -> f64 {
+pub fn q_at_dc(c: QMode, p: &fsic::controller::ControllerParams) -> f64 {
     match c {
-        Controller::Pd => 0.0,
-        Controller::Conventional | Controller::Fsic => 1.0,
-        Controller::Fspac => 1.0 - p.fspac_a / p.fspac_d,
+        QMode::None => 0.0,
+        QMode::Conventional | QMode::ImpedanceShaping => 1.0,
+        QMode::Fspac => 1.0 - p.fspac_a / p.fspac_d,
     }
 }
 
@@ -995,7 +996,7 @@ fn interpretation(config: &Config, results: &Results) -> String {
             config.compliance_amplitude
         );
         let mut by_q: Vec<(String, f64)> = Vec::new();
-        for c in Controller::ALL {
+        for c in QMode::ALL {
             if results
                 .findings
                 .stick_slip
@@ -1099,14 +1100,14 @@ fn hinf_table(results: &Results) -> String {
             sig(n.s_band.freq_hz, 3),
         );
     }
-    let get = |c: Controller| {
+    let get = |c: QMode| {
         results
             .hinf
             .iter()
             .find(|r| r.controller == c)
             .map(|r| r.norms)
     };
-    if let (Some(f), Some(c)) = (get(Controller::Fsic), get(Controller::Conventional)) {
+    if let (Some(f), Some(c)) = (get(QMode::ImpedanceShaping), get(QMode::Conventional)) {
         let s_max = results
             .hinf
             .iter()
@@ -1272,7 +1273,7 @@ fn stability_text(results: &Results) -> String {
         );
     }
     let mut narrower = Vec::new();
-    for c in Controller::ALL {
+    for c in QMode::ALL {
         let gs = results
             .stability
             .iter()

@@ -8,7 +8,8 @@
 use std::path::PathBuf;
 
 use fsic::analysis::LoopDelay;
-use paper::cases::{Config, Controller, MapGrid, PlantDefaults};
+use fsic::QMode;
+use paper::cases::{Config, MapGrid, PlantDefaults};
 use paper::experiments::{StabilityRole, Verdict};
 use paper::PaperError;
 
@@ -53,26 +54,32 @@ fn reduced() -> Config {
 }
 
 /// FSIC-MATH section 4, `|Y/D|` at 0.4 and 2 Hz.
-const COMPLIANCE_ORACLE: [(Controller, f64, f64); 4] = [
-    (Controller::Pd, 0.2516, 0.0744),
-    (Controller::Conventional, 0.03325, 0.04125),
-    (Controller::Fsic, 0.3263, 0.1587),
-    (Controller::Fspac, 0.4594, 0.0315),
+const COMPLIANCE_ORACLE: [(QMode, f64, f64); 4] = [
+    (QMode::None, 0.2516, 0.0744),
+    (QMode::Conventional, 0.03325, 0.04125),
+    (QMode::ImpedanceShaping, 0.3263, 0.1587),
+    (QMode::Fspac, 0.4594, 0.0315),
 ];
 
 /// FSIC-MATH section 4, the 1 kHz rows: (controller, Gauss-Seidel lower, upper, Jacobi lower,
 /// upper), as printed there.
-type OracleRow = (Controller, f64, Option<f64>, f64, Option<f64>);
+type OracleRow = (QMode, f64, Option<f64>, f64, Option<f64>);
 const STABILITY_ORACLE: [OracleRow; 3] = [
-    (Controller::Pd, 0.0514, None, 0.1294, None),
+    (QMode::None, 0.0514, None, 0.1294, None),
     (
-        Controller::Conventional,
+        QMode::Conventional,
         0.0607,
         Some(54.77),
         0.1529,
         Some(53.72),
     ),
-    (Controller::Fsic, 0.0383, Some(34.46), 0.0972, Some(34.25)),
+    (
+        QMode::ImpedanceShaping,
+        0.0383,
+        Some(34.46),
+        0.0972,
+        Some(34.25),
+    ),
 ];
 
 fn close_printed(got: f64, printed: f64) -> bool {
