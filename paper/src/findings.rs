@@ -3,11 +3,13 @@
 //!
 //! Every sentence of `report.md` that reads as a finding is rendered from one of these values
 //! ([`crate::report`]); a rule decides a verdict from measured numbers with one stated
-//! threshold, and each verdict it can reach has a unit test on synthetic numbers below.
+//! threshold, and each verdict it can reach has a unit test on synthetic numbers below;
+//! [`compute`] applies the rules to the runs of a [`Results`].
 //! Explanations of a mechanism that no run measures are not here: the report prints them
 //! under a heading that says they are interpretation.
 
-use fsic::analysis::LoopDelay;
+use crate::experiments::PlantKind;
+use crate::results::{AttributionRow, Findings, Results, StickRow};
 
 /// A nonlinearity matters to a compliance value when taking it out changes the value by
 /// more than this, relative.
@@ -174,37 +176,6 @@ pub fn share_larger_everywhere(a: &FeedforwardEffect, b: &FeedforwardEffect) -> 
     any.then_some(true)
 }
 
-/// One named check of the pipeline: the job fails when any fails.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Check {
-    /// Short name, printed when it fails.
-    pub name: String,
-    /// Passed.
-    pub passed: bool,
-    /// What was measured against what bound.
-    pub detail: String,
-}
-
-impl Check {
-    /// A check from its outcome.
-    pub fn new(name: impl Into<String>, passed: bool, detail: impl Into<String>) -> Check {
-        Check {
-            name: name.into(),
-            passed,
-            detail: detail.into(),
-        }
-    }
-}
-
-/// The names of the failed checks.
-pub fn failed(checks: &[Check]) -> Vec<&str> {
-    checks
-        .iter()
-        .filter(|c| !c.passed)
-        .map(|c| c.name.as_str())
-        .collect()
-}
-
 /// How a point of the co-simulated stability map compares with the sampled-loop analysis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum MapOutcome {
@@ -216,6 +187,18 @@ pub enum MapOutcome {
     UndecidedNearBoundary,
     /// Undecided far from any boundary.
     UndecidedFar,
+}
+
+impl MapOutcome {
+    /// The outcome in words.
+    pub fn word(self) -> &'static str {
+        match self {
+            MapOutcome::Agrees => "agrees",
+            MapOutcome::Disagrees => "disagrees",
+            MapOutcome::UndecidedNearBoundary => "undecided near a boundary",
+            MapOutcome::UndecidedFar => "undecided far from a boundary",
+        }
+    }
 }
 
 /// Relative distance from a boundary within which a map point may stay undecided.
@@ -237,9 +220,72 @@ pub fn map_outcome(
     }
 }
 
-/// The name of a master algorithm in a check's name.
-pub fn algorithm_word(a: LoopDelay) -> &'static str {
-    crate::cases::algorithm_name(a)
+/// The findings of the runs in `results`.
+pub fn compute(results: &Results) -> Findings {
+    let mut attribution = Vec::new();
+    let mut stick_slip = Vec::new();
+    for r in &results.compliance {
+        let Some(n) = &r.nonlinear else { continue };
+        if let Some(b) = &n.belt {
+            stick_slip.push(StickRow {
+                controller: r.controller,
+                freq: r.freq,
+                stuck_fraction: b.stuck_fraction,
+            });
+        }
+        let find = |k: PlantKind| {
+            r.attribution
+                .iter()
+                .find(|a| a.spec.plant == k)
+                .map(|a| a.compliance)
+        };
+        if let (Some(nf), Some(nb), Some(nfb)) = (
+            find(PlantKind::NoFriction),
+            find(PlantKind::NoBacklash),
+            find(PlantKind::NoFrictionNoBacklash),
+        ) {
+            attribution.push(AttributionRow {
+                controller: r.controller,
+                freq: r.freq,
+                attribution: attribute(n.compliance, nf, nb, nfb, ATTRIBUTION_THRESHOLD),
+            });
+        }
+    }
+    let mut ratios: Vec<f64> = results
+        .tracking
+        .iter()
+        .map(|r| r.run.spec.j_ratio)
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios.dedup();
+    let feedforward = ratios
+        .into_iter()
+        .filter_map(|j_ratio| {
+            let mut points: Vec<(f64, f64, f64)> = results
+                .tracking
+                .iter()
+                .filter(|r| r.run.spec.j_ratio == j_ratio && r.run.spec.feedforward)
+                .filter_map(|ff| {
+                    results
+                        .tracking
+                        .iter()
+                        .find(|n| {
+                            n.run.spec.j_ratio == j_ratio
+                                && !n.run.spec.feedforward
+                                && n.run.spec.freq == ff.run.spec.freq
+                        })
+                        .map(|n| (ff.run.spec.freq, ff.run.rms_error, n.run.rms_error))
+                })
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (!points.is_empty()).then_some(FeedforwardEffect { j_ratio, points })
+        })
+        .collect();
+    Findings {
+        attribution,
+        stick_slip,
+        feedforward,
+    }
 }
 
 #[cfg(test)]
@@ -324,15 +370,5 @@ mod tests {
             MapOutcome::UndecidedFar
         );
         assert_eq!(map_outcome(None, false, None), MapOutcome::UndecidedFar);
-    }
-
-    #[test]
-    fn failed_checks_are_named() {
-        let checks = [
-            Check::new("a", true, ""),
-            Check::new("b", false, "x"),
-            Check::new("c", false, "y"),
-        ];
-        assert_eq!(failed(&checks), vec!["b", "c"]);
     }
 }

@@ -14,10 +14,13 @@
 //!   is measured from each run (including the stability criterion);
 //! - [`multisine`]: the odd multisine of the frequency-response identification and the
 //!   estimate of a response from one run with it;
-//! - [`findings`]: the findings the report states, as typed values, and the rules and checks
-//!   that compute them;
 //! - [`pipeline`]: runs all of it and collects [`Results`];
-//! - [`report`], [`plots`]: the CSV files, `report.md` and the SVG figures;
+//! - [`results`]: everything computed, as typed values (one row type per table);
+//! - [`findings`]: the findings the report states, and the rules that compute them;
+//! - [`checks`]: the checks that fail the job, each a measured number against its bound;
+//! - [`tables`]: the CSV files, one list of column definitions per file;
+//! - [`report`]: `report.md`, its outline and its text, section by section;
+//! - [`plots`]: the SVG figures;
 //! - [`readme`]: the README block the paper generates.
 //!
 //! The analysis comes from the controller crate; the plant crate is not linked, as it is not
@@ -29,6 +32,7 @@
 
 pub mod analytic;
 pub mod cases;
+pub mod checks;
 pub mod cosim;
 pub mod error;
 pub mod experiments;
@@ -39,7 +43,10 @@ pub mod pipeline;
 pub mod plots;
 pub mod readme;
 pub mod report;
+pub mod results;
+pub mod tables;
 
 pub use cases::{Config, ControllerCase};
 pub use error::PaperError;
-pub use pipeline::{run, Results};
+pub use pipeline::run;
+pub use results::Results;

@@ -60,7 +60,7 @@ fn main() -> ExitCode {
                 }
                 println!("rewrote the generated block of {}", readme.display());
             }
-            let failed = paper::findings::failed(&results.checks);
+            let failed = paper::checks::failed(&results.checks);
             if failed.is_empty() {
                 ExitCode::SUCCESS
             } else {

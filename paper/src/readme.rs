@@ -12,8 +12,8 @@ use fsic::QMode;
 use crate::cases::{Config, MapGrid};
 use crate::error::PaperError;
 use crate::experiments::window;
-use crate::pipeline::Results;
 use crate::report::sig;
+use crate::results::Results;
 
 /// The line that opens the generated block.
 pub const BEGIN: &str = "<!-- paper:begin -->";

@@ -192,7 +192,7 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
         assert!(dm < 1e-4 && dp < 0.01, "{:?}: {dm} {dp}", row.run.spec);
     }
     assert!(m.crest_sampled < m.design.crest_schroeder, "{:?}", m.design);
-    let failed = paper::findings::failed(&results.checks);
+    let failed = paper::checks::failed(&results.checks);
     assert!(failed.is_empty(), "{failed:?}: {:?}", results.checks);
     assert!(results.checks.len() >= 8, "{:?}", results.checks);
 
