@@ -381,9 +381,10 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
                 &spec,
                 format!(
                     "{{\"controller\": {:?}, \"plant\": {:?}, \"step\": {STEP}, \"steps\": {steps}, \
-                     \"model\": {model}, \"q_mode\": 2}}",
+                     \"model\": {model}, \"q_mode\": {}}}",
                     env.controller_fmu.display().to_string(),
-                    env.plant_fmu.display().to_string()
+                    env.plant_fmu.display().to_string(),
+                    fsic::QMode::ImpedanceShaping.code()
                 ),
             )?;
             cmd.arg(&env.python).arg(&env.script).arg(key).arg(&spec);
@@ -448,11 +449,7 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
         "direct" => {
             use direct_loop::{Algorithm, Excitation};
             let plant = joint::PlantParams {
-                model: if model == 0 {
-                    joint::PlantModel::RigidLinear
-                } else {
-                    joint::PlantModel::TwoInertia
-                },
+                model: joint::PlantModel::try_from(model)?,
                 ..joint::PlantParams::DEFAULT
             };
             let excitation = Excitation {

@@ -24,6 +24,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, ensure, Context, Result};
+use fsic::QMode;
+use joint::PlantModel;
 use model_description::{Causality, ModelDescription, SimpleTypeKind, VariableType};
 use ssp::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, DefaultExperiment,
@@ -39,9 +41,6 @@ const PLANT_ID: &str = "joint_plant";
 /// Instance names in the system.
 const CONTROLLER: &str = "controller";
 const PLANT: &str = "plant";
-/// Names of the controller modes (`q_mode` 0..=3) and of the plant models (`model` 0..=1).
-const Q_MODES: [&str; 4] = ["none", "conventional", "fsic", "fspac"];
-const MODELS: [&str; 2] = ["rigid", "two_inertia"];
 /// The plant's start angle in every set, rad.
 const THETA0: f64 = 0.05;
 /// The constant external torque on the plant in every set, N m: the start value of the
@@ -54,8 +53,8 @@ const STOP_TIME: f64 = 10.0;
 
 /// One configuration: a mode of each FMU and its name, `<mode>-<model>`.
 struct Configuration {
-    q_mode: i32,
-    model: i32,
+    q_mode: QMode,
+    model: PlantModel,
     name: String,
 }
 
@@ -88,15 +87,16 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
         } => *ts,
         _ => bail!("{CONTROLLER_ID}: Ts has no start value"),
     };
-    let (q_default, q_range) = integer_mode(controller, "q_mode", Q_MODES.len())?;
-    let (m_default, m_range) = integer_mode(plant, "model", MODELS.len())?;
-    let configurations: Vec<Configuration> = q_range
-        .clone()
-        .flat_map(|q| {
-            m_range.clone().map(move |m| Configuration {
-                q_mode: q,
-                model: m,
-                name: format!("{}-{}", Q_MODES[q as usize], MODELS[m as usize]),
+    // The FMUs' ranges must be exactly the modes the maths crates name.
+    let q_default = integer_mode(controller, "q_mode", QMode::ALL.map(QMode::code))?;
+    let m_default = integer_mode(plant, "model", PlantModel::ALL.map(PlantModel::code))?;
+    let configurations: Vec<Configuration> = QMode::ALL
+        .into_iter()
+        .flat_map(|q_mode| {
+            PlantModel::ALL.into_iter().map(move |model| Configuration {
+                q_mode,
+                model,
+                name: format!("{q_mode}-{model}"),
             })
         })
         .collect();
@@ -114,7 +114,10 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
                 "FSIC controller (q_mode = {} {}) on the joint (model = {} {}), started at \
                  theta0 = {THETA0} rad, under a constant tau_ext = {TAU_EXT} N.m; theta_ref \
                  (0) and tau_ext unconnected",
-                c.q_mode, Q_MODES[c.q_mode as usize], c.model, MODELS[c.model as usize]
+                c.q_mode.code(),
+                c.q_mode,
+                c.model.code(),
+                c.model
             )),
             components: vec![
                 Component {
@@ -127,7 +130,7 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
                         source: None,
                         parameter_set: ParameterSet::new(
                             c.name.clone(),
-                            vec![Parameter::integer("q_mode", c.q_mode)],
+                            vec![Parameter::integer("q_mode", c.q_mode.code())],
                         ),
                     }],
                 },
@@ -142,7 +145,7 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
                         parameter_set: ParameterSet::new(
                             c.name.clone(),
                             vec![
-                                Parameter::integer("model", c.model),
+                                Parameter::integer("model", c.model.code()),
                                 Parameter::real("theta0", THETA0),
                                 Parameter::real("tau_ext", TAU_EXT),
                             ],
@@ -164,7 +167,7 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
 
     let mut ssds: Vec<(String, SystemStructureDescription)> = Vec::new();
     for c in &configurations {
-        let entry = if c.q_mode == q_default && c.model == m_default {
+        let entry = if c.q_mode.code() == q_default && c.model.code() == m_default {
             DEFAULT_SSD.to_owned()
         } else {
             format!("{}.ssd", c.name)
@@ -254,24 +257,21 @@ fn expect(
     Ok(v.ty.clone())
 }
 
-/// The start value and the range of an Integer mode parameter, which must be `0..names`.
-fn integer_mode(
-    md: &ModelDescription,
-    name: &str,
-    names: usize,
-) -> Result<(i32, std::ops::RangeInclusive<i32>)> {
+/// The start value of an Integer mode parameter, whose range must be `codes` (consecutive, from
+/// the first to the last).
+fn integer_mode<const N: usize>(md: &ModelDescription, name: &str, codes: [i32; N]) -> Result<i32> {
+    let (first, last) = (codes[0], codes[N - 1]);
     match expect(md, name, Causality::Parameter, "Integer")? {
         VariableType::Integer {
             min: Some(min),
             max: Some(max),
             start: Some(start),
             ..
-        } if min == 0 && max as usize + 1 == names => Ok((start, min..=max)),
+        } if min == first && max == last => Ok(start),
         other => bail!(
-            "{}: {name} is {other:?}; the SSP export names the modes 0..={} and needs them as \
-             min, max and start",
+            "{}: {name} is {other:?}; the SSP export names the modes {first}..={last} and needs \
+             them as min, max and start",
             id(md),
-            names - 1
         ),
     }
 }
