@@ -7,6 +7,9 @@
   metrics, evaluated on a result (``spec.evaluate(result)``) or by :meth:`System.measure`.
 - :mod:`fsic_cosim.analysis`: fsic's analysis (compliance, S, T, stability boundaries).
 - :func:`sweep`: many runs on Dask, one row per case.
+- :data:`Q_MODES`, :data:`PLANT_MODELS`: the controller modes and plant models by name, the
+  values of ``controller.q_mode`` and ``plant.model`` (``fc.Q_MODES["fsic"]``), with their
+  labels in :data:`Q_MODE_LABELS` and :data:`PLANT_MODEL_LABELS`.
 
 Errors are :class:`CosimError` subclasses named after the harness's classes of failure:
 :class:`UsageError`, :class:`FmuLoadError`, :class:`FmuFailure`, :class:`OutputError`
@@ -30,6 +33,10 @@ from ._native import (
     MaxAbs,
     MetricError,
     OutputError,
+    PLANT_MODEL_LABELS,
+    PLANT_MODELS,
+    Q_MODE_LABELS,
+    Q_MODES,
     Result,
     RmsError,
     Stability,
@@ -63,6 +70,10 @@ __all__ = [
     "MaxAbs",
     "MetricError",
     "OutputError",
+    "PLANT_MODEL_LABELS",
+    "PLANT_MODELS",
+    "Q_MODE_LABELS",
+    "Q_MODES",
     "Result",
     "RmsError",
     "Stability",

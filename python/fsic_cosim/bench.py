@@ -25,7 +25,7 @@ import fsic_cosim as fc
 
 
 def _cases(n: int) -> List[Dict[str, Any]]:
-    return [{"plant.model": 1, "plant.J_l": 0.00406 * (0.8 + 0.4 * i / max(n - 1, 1))} for i in range(n)]
+    return [{"plant.model": fc.PLANT_MODELS["two_inertia"], "plant.J_l": 0.00406 * (0.8 + 0.4 * i / max(n - 1, 1))} for i in range(n)]
 
 
 def _sweep_time(system: fc.System, cases: List[Dict[str, Any]], metrics: List[Any], workers: int, repeats: int) -> List[float]:
@@ -54,7 +54,7 @@ def _interrupt_latency(system: fc.System, repeats: int = 5) -> List[float]:
         start = time.perf_counter()
         timer.start()
         try:
-            system.run(set={"plant.model": 1}, stop=1000.0, record=["plant.theta"], record_every=1000)
+            system.run(set={"plant.model": fc.PLANT_MODELS["two_inertia"]}, stop=1000.0, record=["plant.theta"], record_every=1000)
         except KeyboardInterrupt:
             latencies.append(time.perf_counter() - start - 0.2)
         timer.join()

@@ -7,7 +7,9 @@
 //! - [`system`]: `load`, the `System` class and its runs (the GIL released, signals checked
 //!   every 10 ms), `Result` with its NumPy columns.
 //! - [`metrics`]: the typed metric specs `Compliance`, `MaxAbs`, `Stability`, `RmsError`.
-//! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis.
+//! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis;
+//! - [`vocabulary`]: the controller modes and plant models by name, with their FMU codes and
+//!   report labels, from the maths crates.
 //!
 //! The exception classes follow the harness's classes of failure (its exit codes): a usage
 //! error, an FMU that cannot be loaded, an FMU that fails during a run, an output that cannot
@@ -19,6 +21,7 @@ mod analysis;
 mod bundle;
 mod metrics;
 mod system;
+mod vocabulary;
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyUserWarning};
@@ -82,5 +85,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     metrics::register(m)?;
     analysis::register(m)?;
     bundle::register(m)?;
+    vocabulary::register(m)?;
     Ok(())
 }

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 import signal
 import sys
 import threading
 import time
 import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +116,24 @@ def test_an_ssp_loads_with_its_parameter_set(tmp_path: Path, system_file: Path) 
             fc.load(tmp_path / name)
     with pytest.raises(fc.UsageError, match="parameter set"):
         fc.load(system_file, parameter_set="fsic-rigid")
+
+
+def test_the_modes_by_name_are_those_of_the_maths_and_of_the_archive() -> None:
+    """The controller modes and plant models by name, with their FMU codes and the paper's labels,
+    are the maths crates' (fsic::QMode, joint::PlantModel), and name the SSP archive's
+    configurations ``<mode>-<model>``, each applying its modes' codes."""
+    assert fc.Q_MODES == {"none": 0, "conventional": 1, "fsic": 2, "fspac": 3}
+    assert fc.Q_MODE_LABELS == {"none": "PD only", "conventional": "conventional DOB", "fsic": "FSIC", "fspac": "FSPAC"}
+    assert fc.PLANT_MODELS == {"rigid": 0, "two_inertia": 1}
+    assert fc.PLANT_MODEL_LABELS == {"rigid": "rigid", "two_inertia": "two-inertia"}
+    integer = lambda ssd, name: int(re.search(rf'<ssv:Parameter name="{name}">\s*<ssv:Integer value="(-?\d+)"/>', ssd).group(1))  # noqa: E731
+    applied = {}
+    with zipfile.ZipFile(fmu_dir() / "fsic_joint.ssp") as z:
+        for entry in (n for n in z.namelist() if n.endswith(".ssd")):
+            ssd = z.read(entry).decode()
+            name = re.search(r'<ssd:System name="([^"]+)"', ssd).group(1)
+            applied[name] = (integer(ssd, "q_mode"), integer(ssd, "model"))
+    assert applied == {f"{q}-{m}": (fc.Q_MODES[q], fc.PLANT_MODELS[m]) for q in fc.Q_MODES for m in fc.PLANT_MODELS}
 
 
 def test_an_early_end_returns_its_rows_and_warns(system_file: Path) -> None:

@@ -46,10 +46,12 @@ import re
 import shutil
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 import zipfile
 
 import numpy as np
 import pytest
+from conftest import variables
 
 ARCHIVE = "fsic_joint.ssp"
 H = 1e-3
@@ -58,10 +60,58 @@ STEPS = 10000
 THETA0 = 0.05
 TAU_EXT = -0.1
 TOLERANCE = 1e-12  # rad, at every step
-Q_MODES = {"none": 0, "conventional": 1, "fsic": 2, "fspac": 3}
-MODELS = {"rigid": 0, "two_inertia": 1}
-CONFIGURATIONS = [f"{q}-{m}" for q in Q_MODES for m in MODELS]
-DEFAULT = "fsic-rigid"
+SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
+#: Stands for every configuration when the archive cannot be read, so that each test fails in
+#: its fixtures with the reason (a skipped or uncollected test would hide a broken package).
+UNREAD = "unread-archive"
+
+
+def archive_configurations(archive: pathlib.Path) -> tuple[dict, str]:
+    """``({configuration: {"controller.q_mode": q, "plant.model": m}}, default)`` of the archive:
+    the system name of every SSD and the Integer modes its parameter sets apply, and the system
+    of ``SystemStructure.ssd``."""
+    configurations, default = {}, ""
+    with zipfile.ZipFile(archive) as z:
+        for entry in sorted(n for n in z.namelist() if n.endswith(".ssd")):
+            system = ET.fromstring(z.read(entry)).find(f"{SSD}System")
+            name = system.get("name")
+            modes = {}
+            for component in system.iter(f"{SSD}Component"):
+                for parameter in component.iter(f"{SSV}Parameter"):
+                    integer = parameter.find(f"{SSV}Integer")
+                    if integer is not None:
+                        modes[f"{component.get('name')}.{parameter.get('name')}"] = int(integer.get("value"))
+            configurations[name] = modes
+            if entry == "SystemStructure.ssd":
+                default = name
+    return configurations, default
+
+
+def read_vocabulary() -> tuple[dict, dict, dict, str]:
+    """The names of the controller modes and plant models with their codes, as the archive of
+    ``FSIC_FMU_DIR`` carries them. These tests never link the Rust code, and run before the Python
+    package is built, so the archive is their source: `cargo xtask package` names each
+    configuration ``<mode>-<model>`` from the maths crates' own vocabulary (``fsic::QMode``,
+    ``joint::PlantModel``); the package's tests check that the names are the ones fsic_cosim
+    exposes, and `test_archive_holds_one_ssd_per_configuration_and_both_fmus` that they cover
+    every code of the FMUs."""
+    directory = os.environ.get("FSIC_FMU_DIR")
+    archive = pathlib.Path(directory) / ARCHIVE if directory else None
+    if archive is None or not archive.is_file():
+        return {}, {}, {}, ""
+    configurations, default = archive_configurations(archive)
+    q_modes, models = {}, {}
+    for name, modes in configurations.items():
+        q, m = name.split("-")
+        q_modes.setdefault(q, modes.get("controller.q_mode"))
+        models.setdefault(m, modes.get("plant.model"))
+    by_code = lambda names: dict(sorted(names.items(), key=lambda item: item[1]))  # noqa: E731
+    return by_code(q_modes), by_code(models), configurations, default
+
+
+Q_MODES, MODELS, ARCHIVED, DEFAULT = read_vocabulary()
+CONFIGURATIONS = [f"{q}-{m}" for q in Q_MODES for m in MODELS] or [UNREAD]
 BAD_LEVEL = re.compile(r"\[(warning|error|fatal|critical)\]", re.IGNORECASE)
 
 SCENARIO = """\
@@ -197,7 +247,16 @@ def harness_runs(harness_bin, ssp_archive, ssp_dir, tmp_path_factory):
     return get
 
 
-def test_archive_holds_one_ssd_per_configuration_and_both_fmus(ssp_archive, controller_fmu, plant_fmu):
+def test_archive_holds_one_ssd_per_configuration_and_both_fmus(ssp_archive, controller_fmu, plant_fmu,
+                                                                controller_md, plant_md):
+    # Every code of the FMUs' mode parameters is named, and the default is their start values.
+    for md, variable, names in ((controller_md, "q_mode", Q_MODES), (plant_md, "model", MODELS)):
+        v = variables(md)[variable]
+        assert list(names.values()) == list(range(int(v.min), int(v.max) + 1)), (variable, names)
+    assert modes_of(DEFAULT) == {"controller.q_mode": int(variables(controller_md)["q_mode"].start),
+                                 "plant.model": int(variables(plant_md)["model"].start)}, DEFAULT
+    # Every SSD applies the codes of the names it is called by.
+    assert ARCHIVED == {c: modes_of(c) for c in CONFIGURATIONS}, ARCHIVED
     with zipfile.ZipFile(ssp_archive) as z:
         names = set(z.namelist())
         assert names == {ssd_entry(c) for c in CONFIGURATIONS} | {

@@ -15,8 +15,9 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import fsic_cosim as fc
 
-#: The system of both studies: the controller first under Gauss-Seidel, H = Ts = 1 ms, the
-#: reference held at 0 and ``tau_ext`` either held at 0 (stability) or a sine (compliance).
+#: The system of both studies: FSIC on the two-inertia plant, the controller first under
+#: Gauss-Seidel, H = Ts = 1 ms, the reference held at 0 and ``tau_ext`` either held at 0
+#: (stability) or a sine (compliance).
 SYSTEM = """
 [experiment]
 start = 0.0
@@ -29,13 +30,13 @@ order = ["controller", "plant"]
 name = "controller"
 path = "{controller}"
 [fmu.parameters]
-q_mode = 2
+q_mode = {q_mode}
 
 [[fmu]]
 name = "plant"
 path = "{plant}"
 [fmu.parameters]
-model = 1
+model = {model}
 
 [[connection]]
 from = "controller.tau"
@@ -81,6 +82,8 @@ def load_system(fmus: Path, stop: float, frequency: Optional[float] = None, ampl
     tau_ext = HELD if frequency is None else SINE.format(amplitude=amplitude, frequency=frequency)
     text = SYSTEM.format(
         stop=stop,
+        q_mode=fc.Q_MODES["fsic"],
+        model=fc.PLANT_MODELS["two_inertia"],
         controller=(fmus / "fsic_controller.fmu").as_posix(),
         plant=(fmus / "joint_plant.fmu").as_posix(),
         tau_ext=tau_ext,

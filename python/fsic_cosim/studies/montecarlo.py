@@ -27,7 +27,10 @@ import fsic_cosim as fc
 from .common import Progress, clopper_pearson, fmu_dir, load_system, start_values, svg_histograms, svg_panels, table, write_csv
 
 VARIED = ("J_l", "k_belt", "Fc_m", "backlash")
-CONTROLLERS = {1: "conventional", 2: "fsic"}
+#: The controllers compared, by name; ``fc.Q_MODES`` gives their ``q_mode``.
+CONTROLLERS = ("conventional", "fsic")
+#: The plant of every run, by name; ``fc.PLANT_MODELS`` gives its ``model``.
+PLANT = "two_inertia"
 ALGORITHMS = ("gauss-seidel", "jacobi")
 OFFSET = 0.05
 FREQUENCY = 0.4
@@ -65,20 +68,22 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
     compliance = fc.Compliance("plant.theta", "plant.tau_ext", f=FREQUENCY, settle=config.settle)
 
     cases: List[Dict[str, Any]] = []
-    for q_mode in CONTROLLERS:
+    for name in CONTROLLERS:
         for algorithm in ALGORITHMS:
             for i, p in enumerate(params):
-                cases.append({"case": i, "controller.q_mode": q_mode, "plant.model": 1, "plant.theta0": OFFSET, **p, "algorithm": algorithm})
+                cases.append({"case": i, "controller.q_mode": fc.Q_MODES[name], "plant.model": fc.PLANT_MODELS[PLANT], "plant.theta0": OFFSET,
+                              **p, "algorithm": algorithm})
     held = load_system(fmus, config.stability_stop)
     st = fc.sweep(held, [{k: v for k, v in c.items() if k != "case"} for c in cases], [stability], client, stop=config.stability_stop,
                   progress=Progress.when(config.progress, "montecarlo stability runs"))
 
+    name_of = {code: name for name, code in fc.Q_MODES.items()}
     rows: List[Dict[str, Any]] = []
     for i, c in enumerate(cases):
         error = str(st["error"][i])
         verdict = "unstable" if error else str(st["stability.verdict"][i])
         rows.append({
-            "controller": CONTROLLERS[c["controller.q_mode"]],
+            "controller": name_of[c["controller.q_mode"]],
             "algorithm": c["algorithm"],
             "case": c["case"],
             **{k: c[f"plant.{k}"] for k in VARIED},
@@ -102,7 +107,7 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
             rows[i]["compliance_error"] = str(ct["error"][j])
 
     summary: List[Dict[str, Any]] = []
-    for q_mode, name in CONTROLLERS.items():
+    for name in CONTROLLERS:
         for algorithm in ALGORITHMS:
             group = [r for r in rows if r["controller"] == name and r["algorithm"] == algorithm]
             n = len(group)

@@ -76,10 +76,11 @@ def run(config: Config, client: Any) -> Dict[str, Any]:
             tau_u = 1.0 / (2.0 * math.pi * f)
             tau_l = tau_u / g
             p = {"i": i, "j": j, "onset_hz": f, "gain": g, "tau_u": tau_u, "tau_l": tau_l}
-            p.update(_analytic({"q_mode": 2, "tau_u": tau_u, "tau_l": tau_l}))
+            p.update(_analytic({"q_mode": fc.Q_MODES["fsic"], "tau_u": tau_u, "tau_l": tau_l}))
             points.append(p)
 
-    base = lambda p: {"controller.q_mode": 2, "controller.tau_u": p["tau_u"], "controller.tau_l": p["tau_l"], "plant.model": 1}
+    base = lambda p: {"controller.q_mode": fc.Q_MODES["fsic"], "controller.tau_u": p["tau_u"], "controller.tau_l": p["tau_l"],
+                      "plant.model": fc.PLANT_MODELS["two_inertia"]}
     pushed = load_system(fmus, config.compliance_stop, frequency=FREQUENCY, amplitude=AMPLITUDE)
     ct = fc.sweep(pushed, [base(p) for p in points],
                   [fc.Compliance("plant.theta", "plant.tau_ext", f=FREQUENCY, settle=config.settle)],
