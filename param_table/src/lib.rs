@@ -7,7 +7,8 @@
 //! that table: range and finiteness checks ([`check`]), the FMU's variable table (value
 //! references, XML entries, `min`/`max`, start values; built by the `fmi2` export layer), and
 //! the mapping from stored values back onto the struct. So adding a tunable parameter is one
-//! line here plus its use in the maths.
+//! line here plus its use in the maths. The value type of a mode parameter is declared with
+//! [`modes!`], one line per mode with its code, name and label.
 //!
 //! Why a crate of its own: both maths crates and the export layer need the same vocabulary,
 //! and the maths crates must not depend on FMI (nor on each other).
@@ -17,6 +18,8 @@
 //! [`check`] (and stated in the variable's description by the export layer).
 
 #![forbid(unsafe_code)]
+
+mod modes;
 
 use std::fmt;
 
@@ -414,8 +417,8 @@ pub fn check<P: ParamSet>(p: &P) -> Result<(), RangeError> {
 ///
 /// The kinds are `real` (an `f64` field), `integer` (an `i32`), `boolean` (a `bool`) and
 /// `mode(T)`: a field of a fieldless enum `T` with `#[repr(i32)]` and `TryFrom<i32>`, stored as
-/// an Integer. `fixed` or `tunable` says whether the value may change while the model runs.
-/// Booleans take `()` as their range.
+/// an Integer (declared with [`modes!`]). `fixed` or `tunable` says whether the value may change
+/// while the model runs. Booleans take `()` as their range.
 #[macro_export]
 macro_rules! params {
     (
