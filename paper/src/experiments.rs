@@ -595,6 +595,17 @@ pub struct StabilitySpec {
     pub expected_stable: bool,
 }
 
+impl StabilitySpec {
+    /// What the sampled-loop analysis says, in words: `stable` or `unstable`.
+    pub fn expected_word(&self) -> &'static str {
+        if self.expected_stable {
+            "stable"
+        } else {
+            "unstable"
+        }
+    }
+}
+
 /// What a stability run showed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilityRun {

@@ -282,12 +282,7 @@ fn stability_run_columns<R: HasStabilityRun>() -> [Column<R>; 14] {
         col("factor", |r| role_cells(r.stability_run()).2),
         col("j_ratio", |r| r.stability_run().spec.j_ratio.to_string()),
         col("analytic", |r| {
-            if r.stability_run().spec.expected_stable {
-                "stable"
-            } else {
-                "unstable"
-            }
-            .to_string()
+            r.stability_run().spec.expected_word().to_string()
         }),
         col("cosim", |r| r.stability_run().verdict.word().to_string()),
         col("agrees", |r| r.stability_run().agrees().to_string()),

@@ -52,11 +52,7 @@ pub(super) fn table3(config: &Config, results: &Results) -> String {
             factor,
             which,
             sig(r.spec.j_ratio, 4),
-            if r.spec.expected_stable {
-                "stable"
-            } else {
-                "unstable"
-            },
+            r.spec.expected_word(),
             r.verdict.word(),
             if r.agrees() { "" } else { " (disagrees)" },
             // A table cell: its own pipes would end it.
@@ -309,11 +305,7 @@ fn map_text(config: &Config, results: &Results) -> String {
                 algorithm_name(r.spec.algorithm),
                 sig(r.spec.j_ratio, 3),
                 sig(r.spec.b_ratio, 3),
-                if r.spec.expected_stable {
-                    "stable"
-                } else {
-                    "unstable"
-                },
+                r.spec.expected_word(),
                 r.verdict.word(),
                 p.boundary_distance
                     .map(|d| format!("{:.1} %", 100.0 * d))
