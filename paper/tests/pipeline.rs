@@ -8,7 +8,8 @@
 use std::path::PathBuf;
 
 use fsic::analysis::LoopDelay;
-use paper::cases::{Config, Controller, MapGrid, PlantDefaults};
+use fsic::QMode;
+use paper::cases::{Config, MapGrid, PlantDefaults};
 use paper::experiments::{StabilityRole, Verdict};
 use paper::PaperError;
 
@@ -53,26 +54,32 @@ fn reduced() -> Config {
 }
 
 /// FSIC-MATH section 4, `|Y/D|` at 0.4 and 2 Hz.
-const COMPLIANCE_ORACLE: [(Controller, f64, f64); 4] = [
-    (Controller::Pd, 0.2516, 0.0744),
-    (Controller::Conventional, 0.03325, 0.04125),
-    (Controller::Fsic, 0.3263, 0.1587),
-    (Controller::Fspac, 0.4594, 0.0315),
+const COMPLIANCE_ORACLE: [(QMode, f64, f64); 4] = [
+    (QMode::None, 0.2516, 0.0744),
+    (QMode::Conventional, 0.03325, 0.04125),
+    (QMode::ImpedanceShaping, 0.3263, 0.1587),
+    (QMode::Fspac, 0.4594, 0.0315),
 ];
 
 /// FSIC-MATH section 4, the 1 kHz rows: (controller, Gauss-Seidel lower, upper, Jacobi lower,
 /// upper), as printed there.
-type OracleRow = (Controller, f64, Option<f64>, f64, Option<f64>);
+type OracleRow = (QMode, f64, Option<f64>, f64, Option<f64>);
 const STABILITY_ORACLE: [OracleRow; 3] = [
-    (Controller::Pd, 0.0514, None, 0.1294, None),
+    (QMode::None, 0.0514, None, 0.1294, None),
     (
-        Controller::Conventional,
+        QMode::Conventional,
         0.0607,
         Some(54.77),
         0.1529,
         Some(53.72),
     ),
-    (Controller::Fsic, 0.0383, Some(34.46), 0.0972, Some(34.25)),
+    (
+        QMode::ImpedanceShaping,
+        0.0383,
+        Some(34.46),
+        0.0972,
+        Some(34.25),
+    ),
 ];
 
 fn close_printed(got: f64, printed: f64) -> bool {
@@ -185,7 +192,7 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
         assert!(dm < 1e-4 && dp < 0.01, "{:?}: {dm} {dp}", row.run.spec);
     }
     assert!(m.crest_sampled < m.design.crest_schroeder, "{:?}", m.design);
-    let failed = paper::findings::failed(&results.checks);
+    let failed = paper::checks::failed(&results.checks);
     assert!(failed.is_empty(), "{failed:?}: {:?}", results.checks);
     assert!(results.checks.len() >= 8, "{:?}", results.checks);
 
@@ -311,7 +318,8 @@ fn a_missing_fmu_directory_is_named() {
     assert!(matches!(e, PaperError::Config(_)), "{e}");
 }
 
-/// The packaged FMUs carry the build ids of the maths crates this test links; an `.fmu` whose
+/// The packaged FMUs carry the build ids of the maths crates' sources (the controller's as
+/// linked, the plant's as computed by the paper's build script); an `.fmu` whose
 /// `generationTool` names another build is refused with a message naming it and both ids.
 #[test]
 fn fmus_of_another_maths_build_are_refused() {
@@ -332,7 +340,7 @@ fn fmus_of_another_maths_build_are_refused() {
             entry.read_to_end(&mut bytes).unwrap();
             if entry_name == "modelDescription.xml" && name == "joint_plant.fmu" {
                 let xml = String::from_utf8(bytes).unwrap();
-                let edited = xml.replace(joint::BUILD_ID, "0.0.0+ffffffffffffffff");
+                let edited = xml.replace(paper::cases::PLANT_BUILD_ID, "0.0.0+ffffffffffffffff");
                 assert_ne!(edited, xml, "the plant states its build id");
                 bytes = edited.into_bytes();
             }
@@ -348,5 +356,5 @@ fn fmus_of_another_maths_build_are_refused() {
     assert!(matches!(err, PaperError::BuildMismatch { .. }), "{msg}");
     assert!(msg.contains("joint_plant.fmu"), "{msg}");
     assert!(msg.contains("0.0.0+ffffffffffffffff"), "{msg}");
-    assert!(msg.contains(joint::BUILD_ID), "{msg}");
+    assert!(msg.contains(paper::cases::PLANT_BUILD_ID), "{msg}");
 }
