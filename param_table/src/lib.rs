@@ -5,12 +5,14 @@
 //! range, whether it is tunable, and its documentation; the macro writes the struct, its
 //! `DEFAULT` and a const [`Param`] table with typed accessors. Everything else is derived from
 //! that table: range and finiteness checks ([`check`]), the FMU's variable table (value
-//! references, XML entries, `min`/`max`, start values; built by the `fmi2` export layer), and
+//! references, XML entries, `min`/`max`, start values; built by the `fmi_export` layer), and
 //! the mapping from stored values back onto the struct. So adding a tunable parameter is one
 //! line here plus its use in the maths.
 //!
 //! Why a crate of its own: both maths crates and the export layer need the same vocabulary,
-//! and the maths crates must not depend on FMI (nor on each other).
+//! and the maths crates must not depend on FMI (nor on each other). Part of that vocabulary
+//! is [`Value`], the one Real/Integer/Boolean value: a parameter's value here, and the
+//! stored value of every FMU variable in the export layer.
 //!
 //! Ranges say which bounds are strict. FMI's `min`/`max` are inclusive, so a strict bound such
 //! as `J > 0` is written to the model description as `min="0"`, and the strictness is kept by
@@ -237,61 +239,67 @@ impl<P> Clone for Param<P> {
 }
 impl<P> Copy for Param<P> {}
 
-/// A value of a parameter, whatever its type.
+/// A value of one of the three base types, whatever the type: a parameter's value here, and
+/// the stored value of every variable in the export layer (`fmi_export::Values`), so that a
+/// stored value goes onto a parameter field as it is. Defined here because the export layer
+/// depends on this crate, not the other way round.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ParamValue {
+pub enum Value {
     Real(f64),
     Integer(i32),
     Boolean(bool),
 }
 
-impl fmt::Display for ParamValue {
+/// The name [`Value`] has where it is a parameter's value; the same type.
+pub use Value as ParamValue;
+
+impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ParamValue::Real(x) => write!(f, "{x}"),
-            ParamValue::Integer(x) => write!(f, "{x}"),
-            ParamValue::Boolean(x) => write!(f, "{x}"),
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(x) => write!(f, "{x}"),
+            Value::Boolean(x) => write!(f, "{x}"),
         }
     }
 }
 
 impl<P> Param<P> {
     /// The parameter's value in `p`.
-    pub fn get(&self, p: &P) -> ParamValue {
+    pub fn get(&self, p: &P) -> Value {
         match self.field {
-            Field::Real { get, .. } => ParamValue::Real(get(p)),
-            Field::Integer { get, .. } => ParamValue::Integer(get(p)),
-            Field::Boolean { get, .. } => ParamValue::Boolean(get(p)),
+            Field::Real { get, .. } => Value::Real(get(p)),
+            Field::Integer { get, .. } => Value::Integer(get(p)),
+            Field::Boolean { get, .. } => Value::Boolean(get(p)),
         }
     }
 
     /// Store `v` into `p`. A value of the wrong type, or an integer the field cannot hold, is
     /// refused and changes nothing.
-    pub fn set(&self, p: &mut P, v: ParamValue) -> Result<(), RangeError> {
+    pub fn set(&self, p: &mut P, v: Value) -> Result<(), RangeError> {
         let refused = |rule: Rule| RangeError {
             name: self.name,
             value: v,
             rule,
         };
         match (self.field, v) {
-            (Field::Real { set, .. }, ParamValue::Real(x)) => set(p, x),
-            (Field::Integer { set, range, .. }, ParamValue::Integer(x)) => {
+            (Field::Real { set, .. }, Value::Real(x)) => set(p, x),
+            (Field::Integer { set, range, .. }, Value::Integer(x)) => {
                 if !set(p, x) {
                     return Err(refused(Rule::Integer(range)));
                 }
             }
-            (Field::Boolean { set, .. }, ParamValue::Boolean(x)) => set(p, x),
+            (Field::Boolean { set, .. }, Value::Boolean(x)) => set(p, x),
             (field, _) => return Err(refused(Rule::Type(field.type_name()))),
         }
         Ok(())
     }
 
     /// The default value.
-    pub const fn default_value(&self) -> ParamValue {
+    pub const fn default_value(&self) -> Value {
         match self.field {
-            Field::Real { default, .. } => ParamValue::Real(default),
-            Field::Integer { default, .. } => ParamValue::Integer(default),
-            Field::Boolean { default, .. } => ParamValue::Boolean(default),
+            Field::Real { default, .. } => Value::Real(default),
+            Field::Integer { default, .. } => Value::Integer(default),
+            Field::Boolean { default, .. } => Value::Boolean(default),
         }
     }
 
@@ -318,11 +326,11 @@ impl<P> Param<P> {
             })
         };
         match (self.field, value) {
-            (Field::Real { .. }, ParamValue::Real(x)) if !x.is_finite() => fail(Rule::Finite),
-            (Field::Real { range, .. }, ParamValue::Real(x)) if !range.contains(x) => {
+            (Field::Real { .. }, Value::Real(x)) if !x.is_finite() => fail(Rule::Finite),
+            (Field::Real { range, .. }, Value::Real(x)) if !range.contains(x) => {
                 fail(Rule::Real(range))
             }
-            (Field::Integer { range, .. }, ParamValue::Integer(x)) if !range.contains(x) => {
+            (Field::Integer { range, .. }, Value::Integer(x)) if !range.contains(x) => {
                 fail(Rule::Integer(range))
             }
             _ => Ok(()),
@@ -362,7 +370,7 @@ pub struct RangeError {
     /// External name of the parameter.
     pub name: &'static str,
     /// The value given.
-    pub value: ParamValue,
+    pub value: Value,
     /// The rule broken, e.g. "> 0", "in [0, 3]", "finite".
     pub rule: Rule,
 }
@@ -543,7 +551,7 @@ mod tests {
             Demo::TABLE.iter().map(|p| p.tunable).collect::<Vec<_>>(),
             [false, true, false, false, false, true]
         );
-        assert_eq!(Demo::TABLE[3].default_value(), ParamValue::Integer(1));
+        assert_eq!(Demo::TABLE[3].default_value(), Value::Integer(1));
         assert_eq!(Demo::DEFAULT.mode, Mode::B);
         assert_eq!(Demo::TABLE[0].unit, "kg.m2");
         assert_eq!(Demo::param("droop").map(|p| p.description), Some("Droop"));
@@ -553,12 +561,12 @@ mod tests {
     fn accessors_read_and_write_the_field() {
         let mut d = Demo::DEFAULT;
         for (i, v) in [
-            ParamValue::Real(3.5),
-            ParamValue::Real(0.25),
-            ParamValue::Real(0.2),
-            ParamValue::Integer(0),
-            ParamValue::Integer(9),
-            ParamValue::Boolean(true),
+            Value::Real(3.5),
+            Value::Real(0.25),
+            Value::Real(0.2),
+            Value::Integer(0),
+            Value::Integer(9),
+            Value::Boolean(true),
         ]
         .into_iter()
         .enumerate()
@@ -573,16 +581,12 @@ mod tests {
     #[test]
     fn a_value_the_field_cannot_hold_changes_nothing() {
         let mut d = Demo::DEFAULT;
-        let e = Demo::TABLE[3]
-            .set(&mut d, ParamValue::Integer(7))
-            .unwrap_err();
+        let e = Demo::TABLE[3].set(&mut d, Value::Integer(7)).unwrap_err();
         assert_eq!(
             e.to_string(),
             "parameter mode = 7 is out of range: it must be in [0, 1]"
         );
-        assert!(Demo::TABLE[0]
-            .set(&mut d, ParamValue::Boolean(true))
-            .is_err());
+        assert!(Demo::TABLE[0].set(&mut d, Value::Boolean(true)).is_err());
         assert_eq!(d, Demo::DEFAULT);
     }
 
