@@ -1,50 +1,43 @@
 //! One FMU instance: the state machine, the values, the model and the logger, driven through
-//! safe methods that mirror the fmi2 functions one to one. [`crate::ffi`] turns C arguments
-//! into these calls; the in-process tests call them directly.
+//! safe methods, one per kind of entry point. A C surface ([`crate::fmi2`]) turns C arguments
+//! into these calls; the in-process tests call them directly. The instance knows no FMI
+//! version: the names its messages give come from its surface `S` ([`Surface::NAMES`]), and
+//! the typed get and set calls convert each element between the slot and the surface's C
+//! type with a function the surface passes.
 //!
 //! Every method checks the state table first ([`crate::machine::allowed`]); a refused call
 //! logs which call and which state and changes nothing. Set calls validate every value before
 //! storing any, so a refused array stores nothing.
-//!
-//! An [`Instance`] is `#[repr(C)]` and starts with the [`InstanceHeader`] of [`crate::ffi`]:
-//! the common magic, the layout version, the model's tag, and the importer's logger with the
-//! instance name, so that an instance handed to another FMU built on this layer is recognised,
-//! refused, and the refusal logged through this instance's own logger.
 
 #![forbid(unsafe_code)]
 
-use std::ffi::c_int;
+use std::marker::PhantomData;
 use std::path::PathBuf;
 
-use crate::ffi::{InstanceHeader, LogCallback};
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
-use crate::types::{self, Status};
-use crate::variable::{Causality, Kind, Value, Values, Variability, Variable};
-use crate::{Model, StepError, StepOutcome};
+use crate::surface::Surface;
+use crate::variable::{Causality, SlotType, Value, Values, Variability, Variable};
+use crate::{Model, Status, StepError, StepOutcome};
 
 /// Relative tolerance on communication points: `|t - t_fmu| <= TIME_TOLERANCE * max(1, |t|)`.
 /// Masters compute `t_k = t0 + k H` while the FMU stores `t_{k-1} + H`; the two differ by a
 /// few ULP, and fmpy's last step often ends a few ULP past stopTime.
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
-/// What the status queries report about the last fmi2DoStep.
+/// What the last DoStep reported: its status, the time it reached and whether the simulation
+/// can go on (FMI 2.0's status queries, FMI 3.0's DoStep out-arguments).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LastStep {
+pub struct LastStep {
     pub status: Status,
     pub last_successful_time: f64,
     pub terminated: bool,
 }
 
-/// One instance of the model `M`. `#[repr(C)]` with the header first: [`crate::ffi`] reads
-/// the header through the raw component pointer before it forms any reference.
-#[repr(C)]
-pub struct Instance<M: Model> {
-    /// Built from `logger` and pointing into it (the instance name); the logger is never
-    /// replaced for the life of the instance.
-    header: InstanceHeader,
-    pub(crate) logger: Logger,
+/// One instance of the model `M`, exported through the surface `S`.
+pub struct Instance<M: Model, S: Surface> {
+    pub(crate) logger: Logger<S::Callback>,
     pub(crate) state: State,
     pub(crate) poisoned: bool,
     pub(crate) time: f64,
@@ -52,25 +45,32 @@ pub struct Instance<M: Model> {
     pub(crate) stop_time: Option<f64>,
     pub(crate) values: Values,
     scratch: Values,
-    /// The model, built at fmi2ExitInitializationMode (none before: no default model is
+    /// The model, built at ExitInitializationMode (none before: no default model is
     /// built that the parameters would replace).
     pub(crate) model: Option<M>,
     pub(crate) last: LastStep,
     resources: Option<PathBuf>,
+    surface: PhantomData<fn() -> S>,
 }
 
-/// The arguments of fmi2Instantiate, already converted from C. [`crate::ffi`] has refused a
-/// NULL `instanceName`, a NULL `functions` and a NULL `functions->logger` before; in process,
-/// `logger: None` makes an instance that logs nothing.
-pub struct InstantiateArgs<'a> {
+/// The arguments of an instantiation, as the surface understood its C arguments. The surface
+/// has refused what it cannot even log about (no logger to log through) before; in process,
+/// `logger: None` makes an instance that logs nothing. They are checked in this order: the
+/// name, the interface, the token, the resources.
+pub struct InstantiateArgs<'a, C> {
     pub instance_name: &'a str,
-    pub fmu_type: c_int,
-    pub guid: Option<&'a str>,
-    /// The GUID of this binary ([`crate::describe::ModelGuid`]), or why it cannot be derived.
-    pub expected_guid: Result<&'a str, &'a str>,
-    pub resource_location: Option<&'a str>,
-    /// The importer's `functions->logger` and `componentEnvironment`.
-    pub logger: Option<LogCallback>,
+    /// The surface's verdict on the interface asked for (FMI 2.0's `fmuType`): why it is
+    /// refused, if it is.
+    pub interface: Result<(), String>,
+    /// The token the importer passed (FMI 2.0's `fmuGUID`), if any.
+    pub token: Option<&'a str>,
+    /// The token of this binary, or why it cannot be derived.
+    pub expected_token: Result<&'a str, &'a str>,
+    /// The resource directory, or why the argument naming it is not understood (logged as a
+    /// warning: these FMUs carry no resources, so instantiation goes on without).
+    pub resources: Result<Option<PathBuf>, String>,
+    /// The importer's logger.
+    pub logger: Option<C>,
     pub visible: bool,
     pub logging_on: bool,
 }
@@ -79,69 +79,60 @@ fn tolerance(t: f64) -> f64 {
     TIME_TOLERANCE * t.abs().max(1.0)
 }
 
-impl<M: Model> Instance<M> {
-    /// fmi2Instantiate. On failure the reason has been logged through the importer's logger
+impl<M: Model, S: Surface> Instance<M, S> {
+    /// Instantiate. On failure the reason has been logged through the importer's logger
     /// (when it gave one) and is returned.
-    pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
+    pub fn new(args: InstantiateArgs<'_, S::Callback>) -> Result<Self, String> {
+        let names = &S::NAMES;
         let logger = Logger::new(args.logger, args.instance_name, args.logging_on);
         let fail = |msg: String| {
             logger.log(
                 Status::Error,
                 Category::StatusError,
-                format_args!("fmi2Instantiate: {msg}"),
+                format_args!("{}: {msg}", names.instantiate),
             );
             Err(msg)
         };
         if args.instance_name.trim().is_empty() {
             return fail(format!(
-                "instanceName \"{}\" has no character other than white space; FMI 2.0 requires \
+                "instanceName \"{}\" has no character other than white space; {} requires \
                  a non-empty name",
-                args.instance_name
+                args.instance_name, names.standard
             ));
         }
-        if args.fmu_type != types::FMI2_CO_SIMULATION {
-            let what = if args.fmu_type == types::FMI2_MODEL_EXCHANGE {
-                "fmi2ModelExchange".to_string()
-            } else {
-                format!("the unknown fmuType {}", args.fmu_type)
-            };
-            return fail(format!(
-                "{} supports co-simulation only; {what} was requested",
-                M::INFO.model_identifier
-            ));
+        if let Err(why) = args.interface {
+            return fail(why);
         }
-        let expected = match args.expected_guid {
+        let expected = match args.expected_token {
             Ok(g) => g,
             Err(e) => return fail(format!("the model description cannot be built: {e}")),
         };
-        match args.guid {
+        match args.token {
             Some(g) if g == expected => {}
             Some(g) => {
                 return fail(format!(
-                    "fmuGUID \"{g}\" does not match this binary's GUID \"{expected}\"; the \
+                    "{} \"{g}\" does not match this binary's {} \"{expected}\"; the \
                      modelDescription.xml comes from another build of {}",
+                    names.token,
+                    names.token_kind,
                     M::INFO.model_identifier
                 ))
             }
-            None => return fail("fmuGUID is NULL".to_string()),
+            None => return fail(format!("{} is NULL", names.token)),
         }
-        let resources = match args.resource_location {
-            None | Some("") => None,
-            Some(uri) => match crate::uri::resource_path(uri) {
-                Ok(p) => Some(p),
-                Err(e) => {
-                    logger.log(
-                        Status::Warning,
-                        Category::StatusWarning,
-                        format_args!("fmi2Instantiate: {e}; continuing without resources"),
-                    );
-                    None
-                }
-            },
+        let resources = match args.resources {
+            Ok(p) => p,
+            Err(e) => {
+                logger.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    format_args!("{}: {e}; continuing without resources", names.instantiate),
+                );
+                None
+            }
         };
         let values = Values::start(M::VARIABLES);
         let inst = Instance {
-            header: InstanceHeader::new::<M>(&logger),
             logger,
             state: State::Instantiated,
             poisoned: false,
@@ -157,9 +148,11 @@ impl<M: Model> Instance<M> {
                 terminated: false,
             },
             resources,
+            surface: PhantomData,
         };
         inst.event(format_args!(
-            "fmi2Instantiate: {} instance \"{}\" created (visible = {})",
+            "{}: {} instance \"{}\" created (visible = {})",
+            names.instantiate,
             M::INFO.model_identifier,
             args.instance_name,
             args.visible
@@ -198,15 +191,20 @@ impl<M: Model> Instance<M> {
     }
 
     /// The instance's logger.
-    pub fn logger(&self) -> &Logger {
+    pub fn logger(&self) -> &Logger<S::Callback> {
         &self.logger
+    }
+
+    /// What the last DoStep reported.
+    pub fn last_step(&self) -> LastStep {
+        self.last
     }
 
     pub(crate) fn event(&self, args: std::fmt::Arguments<'_>) {
         self.logger.log(Status::Ok, Category::Events, args);
     }
 
-    /// Log an fmi2Error for a usage error and return the status.
+    /// Log an Error for a usage error and return the status.
     pub(crate) fn usage(&self, function: &str, args: std::fmt::Arguments<'_>) -> Status {
         self.logger.log(
             Status::Error,
@@ -216,14 +214,15 @@ impl<M: Model> Instance<M> {
         Status::Error
     }
 
-    /// Log an fmi2Error for a model error, move to the error state and return the status.
+    /// Log an Error for a model error, move to the error state and return the status.
     pub(crate) fn model_error(&mut self, function: &str, args: std::fmt::Arguments<'_>) -> Status {
         self.logger.log(
             Status::Error,
             Category::StatusError,
             format_args!(
-                "{function}: {args} (instance now in the error state; fmi2Reset or \
-                 fmi2SetFMUstate recover)"
+                "{function}: {args} (instance now in the error state; {} or {} recover)",
+                S::NAMES.reset,
+                S::NAMES.set_fmu_state
             ),
         );
         self.state = State::Error;
@@ -231,15 +230,17 @@ impl<M: Model> Instance<M> {
     }
 
     /// Called by the panic boundary after an entry point panicked.
-    pub(crate) fn poison(&mut self, function: &str, message: &str) {
+    pub fn poison(&mut self, function: &str, message: &str) {
         self.poisoned = true;
         self.state = State::Error;
         self.logger.log(
             Status::Error,
             Category::StatusError,
             format_args!(
-                "{function}: internal error (panic: {message}); the instance accepts only \
-                 fmi2Reset and fmi2FreeInstance now"
+                "{function}: internal error (panic: {message}); the instance accepts only {} \
+                 and {} now",
+                S::NAMES.reset,
+                S::NAMES.free_instance
             ),
         );
     }
@@ -250,8 +251,9 @@ impl<M: Model> Instance<M> {
             return Err(self.usage(
                 function,
                 format_args!(
-                    "not allowed: the instance panicked earlier and accepts only fmi2Reset and \
-                     fmi2FreeInstance"
+                    "not allowed: the instance panicked earlier and accepts only {} and {}",
+                    S::NAMES.reset,
+                    S::NAMES.free_instance
                 ),
             ));
         }
@@ -264,9 +266,10 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2SetDebugLogging.
+    /// SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        if let Err(s) = self.check(Call::SetDebugLogging, "fmi2SetDebugLogging") {
+        let f = S::NAMES.set_debug_logging;
+        if let Err(s) = self.check(Call::SetDebugLogging, f) {
             return s;
         }
         match self
@@ -274,28 +277,29 @@ impl<M: Model> Instance<M> {
             .set_debug_logging(on, categories.iter().copied())
         {
             Ok(()) => Status::Ok,
-            Err(e) => self.usage("fmi2SetDebugLogging", format_args!("{e}")),
+            Err(e) => self.usage(f, format_args!("{e}")),
         }
     }
 
-    /// fmi2SetupExperiment. The tolerance is accepted and unused (fixed-step models).
+    /// SetupExperiment: start time, stop time and tolerance (FMI 3.0 passes them to
+    /// EnterInitializationMode). The tolerance is accepted and unused (fixed-step models).
     pub fn setup_experiment(
         &mut self,
         _tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.check(Call::SetupExperiment, F) {
+        let f = S::NAMES.setup_experiment;
+        if let Err(s) = self.check(Call::SetupExperiment, f) {
             return s;
         }
         if !start_time.is_finite() {
-            return self.usage(F, format_args!("startTime {start_time} is not finite"));
+            return self.usage(f, format_args!("startTime {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
                 return self.usage(
-                    F,
+                    f,
                     format_args!(
                         "stopTime {stop} is not a finite time after startTime {start_time}"
                     ),
@@ -308,9 +312,12 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi2EnterInitializationMode.
+    /// EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
+        if let Err(s) = self.check(
+            Call::EnterInitializationMode,
+            S::NAMES.enter_initialization_mode,
+        ) {
             return s;
         }
         self.state = State::InitializationMode;
@@ -321,7 +328,7 @@ impl<M: Model> Instance<M> {
     /// Inside initialisation mode, the outputs are those computed from the current start
     /// values (as the InitialUnknowns declare): prepare a model from them and let it write its
     /// outputs. While the parameters are invalid (the refusal comes at
-    /// fmi2ExitInitializationMode) the outputs show their declared start values.
+    /// ExitInitializationMode) the outputs show their declared start values.
     fn refresh_initial_outputs(&mut self) {
         if self.state != State::InitializationMode {
             return;
@@ -331,23 +338,23 @@ impl<M: Model> Instance<M> {
             Err(_) => {
                 for (slot, var) in self.values.slots_mut().iter_mut().zip(M::VARIABLES) {
                     if var.causality == Causality::Output {
-                        *slot = Value::start(&var.kind);
+                        *slot = var.kind.start_value();
                     }
                 }
             }
         }
     }
 
-    /// fmi2ExitInitializationMode: check every parameter, then build the model. A bad
-    /// parameter is a model error naming it.
+    /// ExitInitializationMode: check every parameter, then build the model. A bad parameter
+    /// is a model error naming it.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if let Err(s) = self.check(Call::ExitInitializationMode, F) {
+        let f = S::NAMES.exit_initialization_mode;
+        if let Err(s) = self.check(Call::ExitInitializationMode, f) {
             return s;
         }
         let model = match M::prepare(&self.values) {
             Ok(m) => m,
-            Err(e) => return self.model_error(F, format_args!("invalid parameter: {e}")),
+            Err(e) => return self.model_error(f, format_args!("invalid parameter: {e}")),
         };
         model.write_outputs(&mut self.values);
         self.model = Some(model);
@@ -358,24 +365,26 @@ impl<M: Model> Instance<M> {
             terminated: false,
         };
         self.state = State::StepComplete;
-        self.event(format_args!("{F}: initialised at t = {}", self.start_time));
+        self.event(format_args!("{f}: initialised at t = {}", self.start_time));
         Status::Ok
     }
 
-    /// fmi2Terminate.
+    /// Terminate.
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.check(Call::Terminate, "fmi2Terminate") {
+        let f = S::NAMES.terminate;
+        if let Err(s) = self.check(Call::Terminate, f) {
             return s;
         }
         self.state = State::Terminated;
-        self.event(format_args!("fmi2Terminate at t = {}", self.time));
+        self.event(format_args!("{f} at t = {}", self.time));
         Status::Ok
     }
 
-    /// fmi2Reset: back to the state right after fmi2Instantiate (start values, time 0). The
-    /// logging switches are kept. Also clears a poisoned instance.
+    /// Reset: back to the state right after instantiation (start values, time 0). The logging
+    /// switches are kept. Also clears a poisoned instance.
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.check(Call::Reset, "fmi2Reset") {
+        let f = S::NAMES.reset;
+        if let Err(s) = self.check(Call::Reset, f) {
             return s;
         }
         self.values = Values::start(M::VARIABLES);
@@ -391,7 +400,7 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             terminated: false,
         };
-        self.event(format_args!("fmi2Reset"));
+        self.event(format_args!("{f}"));
         Status::Ok
     }
 
@@ -410,69 +419,58 @@ impl<M: Model> Instance<M> {
     }
 
     fn type_mismatch(&self, function: &str, vr: u32, var: &Variable) -> Status {
-        let actual = match var.kind {
-            Kind::Real { .. } => "Real",
-            Kind::Integer { .. } => "Integer",
-            Kind::Boolean { .. } => "Boolean",
-        };
         self.usage(
             function,
             format_args!(
-                "variable \"{}\" (value reference {vr}) is of type {actual}",
-                var.name
+                "variable \"{}\" (value reference {vr}) is of type {}",
+                var.name,
+                var.kind.type_name()
             ),
         )
     }
 
-    fn get_slots<T>(
+    /// A typed get (`function` names the entry point): the value of each variable of `vrs`
+    /// into `out`, through `to_c`. A variable of another type than `T` is refused.
+    pub fn get_values<T: SlotType, C>(
         &self,
-        call_name: &str,
+        function: &str,
         vrs: &[u32],
-        out: &mut [T],
-        pick: impl Fn(Value) -> Option<T>,
+        out: &mut [C],
+        to_c: impl Fn(T) -> C,
     ) -> Status {
-        if let Err(s) = self.check(Call::GetValues, call_name) {
+        if let Err(s) = self.check(Call::GetValues, function) {
             return s;
         }
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let var = match self.variable(call_name, *vr) {
+            let var = match self.variable(function, *vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            match self.values.get(*vr).and_then(&pick) {
-                Some(x) => *slot = x,
-                None => return self.type_mismatch(call_name, *vr, var),
+            match self.values.get(*vr).and_then(T::of) {
+                Some(x) => *slot = to_c(x),
+                None => return self.type_mismatch(function, *vr, var),
             }
         }
         Status::Ok
     }
 
-    /// fmi2GetReal.
-    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get_slots("fmi2GetReal", vrs, out, |v| match v {
-            Value::Real(x) => Some(x),
-            _ => None,
+    /// A typed set (`function` names the entry point): each element of `values`, through
+    /// `from_c`, into the variable of `vrs` at the same position, as [`SlotType::accept`]
+    /// allows. Nothing is stored unless every element is accepted.
+    pub fn set_values<T: SlotType, C: Copy>(
+        &mut self,
+        function: &str,
+        vrs: &[u32],
+        values: &[C],
+        from_c: impl Fn(C) -> T,
+    ) -> Status {
+        self.set_slots(function, vrs, |i, var| {
+            T::accept(&var.kind, from_c(values[i]))
         })
     }
 
-    /// fmi2GetInteger.
-    pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get_slots("fmi2GetInteger", vrs, out, |v| match v {
-            Value::Integer(x) => Some(x),
-            _ => None,
-        })
-    }
-
-    /// fmi2GetBoolean.
-    pub fn get_boolean(&self, vrs: &[u32], out: &mut [c_int]) -> Status {
-        self.get_slots("fmi2GetBoolean", vrs, out, |v| match v {
-            Value::Boolean(x) => Some(x as c_int),
-            _ => None,
-        })
-    }
-
-    /// fmi2GetString and fmi2SetString: these models have no String variables, so any value
-    /// reference is refused (an empty request succeeds).
+    /// GetString and SetString: these models have no String variables, so any value reference
+    /// is refused (an empty request succeeds).
     pub fn string_access(&self, function: &str, call: Call, vrs: &[u32]) -> Status {
         if let Err(s) = self.check(call, function) {
             return s;
@@ -488,7 +486,7 @@ impl<M: Model> Instance<M> {
 
     /// The shared body of the set calls: check every (vr, value) pair, then store them all.
     /// A change of tunable parameters between steps is checked by the model on a scratch copy
-    /// first and then handed to [`Model::retune`].
+    /// first ([`Model::prepare_retune`]) and then applied ([`Model::apply_retune`]).
     fn set_slots(
         &mut self,
         function: &str,
@@ -513,8 +511,9 @@ impl<M: Model> Instance<M> {
                     ),
                     Refusal::FixedAfterInitialization => format!(
                         "parameter \"{}\" (value reference {vr}) is fixed and can be set only \
-                         before fmi2ExitInitializationMode (state is {})",
+                         before {} (state is {})",
                         var.name,
+                        S::NAMES.exit_initialization_mode,
                         self.state.name()
                     ),
                 };
@@ -565,54 +564,21 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi2SetReal. NaN, infinities and values outside a declared `[min, max]` are refused.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set_slots("fmi2SetReal", vrs, |i, var| match var.kind {
-            Kind::Real { .. } if !values[i].is_finite() => {
-                Err(format!("{} is not a finite value", values[i]))
-            }
-            Kind::Real { .. } => match var.kind.real_out_of_range(values[i]) {
-                Some(why) => Err(why),
-                None => Ok(Value::Real(values[i])),
-            },
-            _ => Err(format!("is not a Real ({:?})", var.kind)),
-        })
-    }
-
-    /// fmi2SetInteger. Values outside a declared `[min, max]` are refused.
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set_slots("fmi2SetInteger", vrs, |i, var| match var.kind {
-            Kind::Integer { .. } => match var.kind.integer_out_of_range(values[i]) {
-                Some(why) => Err(why),
-                None => Ok(Value::Integer(values[i])),
-            },
-            _ => Err(format!("is not an Integer ({:?})", var.kind)),
-        })
-    }
-
-    /// fmi2SetBoolean.
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[c_int]) -> Status {
-        self.set_slots("fmi2SetBoolean", vrs, |i, var| match var.kind {
-            Kind::Boolean { .. } => Ok(Value::Boolean(values[i] != 0)),
-            _ => Err(format!("is not a Boolean ({:?})", var.kind)),
-        })
-    }
-
-    /// fmi2DoStep.
+    /// DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if let Err(s) = self.check(Call::DoStep, F) {
+        let f = S::NAMES.do_step;
+        if let Err(s) = self.check(Call::DoStep, f) {
             return s;
         }
         if !(h > 0.0 && h.is_finite()) {
             return self.usage(
-                F,
+                f,
                 format_args!("communicationStepSize {h} at t = {t} is not a positive finite step"),
             );
         }
         if !t.is_finite() || (t - self.time).abs() > tolerance(self.time) {
             return self.usage(
-                F,
+                f,
                 format_args!(
                     "currentCommunicationPoint {t} does not match the FMU's time {} (tolerance \
                      {:e})",
@@ -624,7 +590,7 @@ impl<M: Model> Instance<M> {
         if let Some(stop) = self.stop_time {
             if t + h > stop + tolerance(stop) {
                 return self.usage(
-                    F,
+                    f,
                     format_args!(
                         "a step from t = {t} by {h} ends at {} past the stopTime {stop}",
                         t + h
@@ -633,7 +599,7 @@ impl<M: Model> Instance<M> {
             }
         }
         let Some(model) = self.model.as_mut() else {
-            return self.model_error(F, format_args!("the model was not initialised"));
+            return self.model_error(f, format_args!("the model was not initialised"));
         };
         match model.do_step(&mut self.values, t, h) {
             Ok(StepOutcome::Complete) => {
@@ -661,7 +627,7 @@ impl<M: Model> Instance<M> {
                     Status::Discard,
                     Category::StatusDiscard,
                     format_args!(
-                        "{F}: step from t = {t} by {h} discarded at t = {last_successful_time}: \
+                        "{f}: step from t = {t} by {h} discarded at t = {last_successful_time}: \
                          {reason}{}",
                         if terminated {
                             " (terminated: the simulation cannot go on)"
@@ -672,69 +638,16 @@ impl<M: Model> Instance<M> {
                 );
                 Status::Discard
             }
-            Err(StepError::Usage(msg)) => self.usage(F, format_args!("at t = {t}: {msg}")),
+            Err(StepError::Usage(msg)) => self.usage(f, format_args!("at t = {t}: {msg}")),
             Err(StepError::Model(msg)) => {
                 self.last = LastStep {
                     status: Status::Error,
                     last_successful_time: self.time,
                     terminated: true,
                 };
-                self.model_error(F, format_args!("at t = {t}: {msg}"))
+                self.model_error(f, format_args!("at t = {t}: {msg}"))
             }
         }
-    }
-
-    /// fmi2GetStatus(fmi2DoStepStatus). fmi2PendingStatus is refused (no asynchronous steps).
-    pub fn get_status(&self, kind: c_int) -> Result<Status, Status> {
-        const F: &str = "fmi2GetStatus";
-        self.check(Call::GetStatus, F)?;
-        match kind {
-            types::FMI2_DO_STEP_STATUS => Ok(self.last.status),
-            _ => Err(self.status_kind_error(F, kind)),
-        }
-    }
-
-    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
-    pub fn get_real_status(&self, kind: c_int) -> Result<f64, Status> {
-        const F: &str = "fmi2GetRealStatus";
-        self.check(Call::GetStatus, F)?;
-        match kind {
-            types::FMI2_LAST_SUCCESSFUL_TIME => Ok(self.last.last_successful_time),
-            _ => Err(self.status_kind_error(F, kind)),
-        }
-    }
-
-    /// fmi2GetBooleanStatus(fmi2Terminated).
-    pub fn get_boolean_status(&self, kind: c_int) -> Result<bool, Status> {
-        const F: &str = "fmi2GetBooleanStatus";
-        self.check(Call::GetStatus, F)?;
-        match kind {
-            types::FMI2_TERMINATED => Ok(self.last.terminated),
-            _ => Err(self.status_kind_error(F, kind)),
-        }
-    }
-
-    /// fmi2GetIntegerStatus and fmi2GetStringStatus: the standard defines no status kind for
-    /// them in a synchronous FMU.
-    pub fn other_status(&self, function: &str, kind: c_int) -> Status {
-        if let Err(s) = self.check(Call::GetStatus, function) {
-            return s;
-        }
-        self.status_kind_error(function, kind)
-    }
-
-    fn status_kind_error(&self, function: &str, kind: c_int) -> Status {
-        let name = match kind {
-            types::FMI2_DO_STEP_STATUS => "fmi2DoStepStatus",
-            types::FMI2_PENDING_STATUS => "fmi2PendingStatus",
-            types::FMI2_LAST_SUCCESSFUL_TIME => "fmi2LastSuccessfulTime",
-            types::FMI2_TERMINATED => "fmi2Terminated",
-            _ => "an unknown fmi2StatusKind",
-        };
-        self.usage(
-            function,
-            format_args!("{name} ({kind}) is not available from this function"),
-        )
     }
 
     /// The functions for capabilities the model description does not claim.
@@ -748,24 +661,24 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// fmi2GetFMUstate: a copy of everything that defines the instance's future.
-    pub fn get_fmu_state(&self) -> Result<Snapshot<M>, Status> {
-        self.check(Call::FmuState, "fmi2GetFMUstate")?;
+    /// GetFMUstate: a copy of everything that defines the instance's future.
+    pub fn get_fmu_state(&self) -> Result<Snapshot<M, S>, Status> {
+        self.check(Call::FmuState, S::NAMES.get_fmu_state)?;
         Ok(Snapshot::capture(self))
     }
 
-    /// fmi2GetFMUstate into an existing snapshot (no allocation).
-    pub fn update_fmu_state(&self, snapshot: &mut Snapshot<M>) -> Status {
-        if let Err(s) = self.check(Call::FmuState, "fmi2GetFMUstate") {
+    /// GetFMUstate into an existing snapshot (no allocation).
+    pub fn update_fmu_state(&self, snapshot: &mut Snapshot<M, S>) -> Status {
+        if let Err(s) = self.check(Call::FmuState, S::NAMES.get_fmu_state) {
             return s;
         }
         snapshot.update(self);
         Status::Ok
     }
 
-    /// fmi2SetFMUstate: the instance continues exactly as from the moment of the snapshot.
-    pub fn set_fmu_state(&mut self, snapshot: &Snapshot<M>) -> Status {
-        if let Err(s) = self.check(Call::FmuState, "fmi2SetFMUstate") {
+    /// SetFMUstate: the instance continues exactly as from the moment of the snapshot.
+    pub fn set_fmu_state(&mut self, snapshot: &Snapshot<M, S>) -> Status {
+        if let Err(s) = self.check(Call::FmuState, S::NAMES.set_fmu_state) {
             return s;
         }
         snapshot.restore(self);

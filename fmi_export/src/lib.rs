@@ -1,20 +1,39 @@
-//! The FMI 2.0 co-simulation export layer shared by every FMU crate of the workspace.
+//! The FMI co-simulation export layer shared by every FMU crate of the workspace: a core that
+//! knows no FMI version, and one C surface per FMI version beside it.
 //!
 //! An FMU crate writes its model as plain Rust: a variable table
 //! ([`declare_variables!`]), a [`ModelInfo`], and an implementation of [`Model`] whose methods
-//! see only [`Values`] and `f64` times. One line, `fmi2::export_fmi2!(MyModel);`, then emits
-//! the 34 `extern "C"` functions of the standard inside that crate (a `#[no_mangle]` function
+//! see only [`Values`] and `f64` times. One line, `fmi_export::export_fmi2!(MyModel);`, then
+//! emits the 34 `extern "C"` functions of FMI 2.0 inside that crate (a `#[no_mangle]` function
 //! defined in a dependency rlib is not reliably exported from a cdylib) plus two functions the
 //! packager uses to read the model description and documentation out of the very binary it
 //! ships, so XML and binary cannot drift.
 //!
-//! Everything that touches raw pointers lives in [`ffi`], the only module allowed `unsafe`
-//! code (the export macro included; every other module forbids it); the generic instance
-//! logic in [`instance`] is safe Rust and is what the in-process tests drive. The state
-//! machine and the error policy are one table in [`machine`]. Every entry point runs inside a
-//! panic boundary: a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the
-//! instance. [`ffi`] also documents the C contract: the header that every instance and FMU
-//! state starts with, and what cannot be checked (a pointer to freed memory).
+//! Why it is cut in two. Most of an FMU's behaviour is the same in FMI 2.0 and FMI 3.0: the
+//! model, the variable table, the state machine and its error policy, FMU-state snapshots and
+//! their byte format, the log categories, the panic boundary and the per-model tag that keeps
+//! the objects of two FMUs in one process apart. That is the core, the modules at this level:
+//! safe Rust, each forbidding `unsafe`, written against the [`Surface`] contract for the few
+//! things a version decides (the names in messages, the importer's logger, the tag's key).
+//! What differs is the C surface: the signatures, the C types, the callbacks, the model
+//! description's XML. [`fmi2`] is FMI 2.0's, and the only place the export side writes
+//! `unsafe` (its export macro included); an FMI 3.0 surface is a sibling module `fmi3` that
+//! implements [`Surface`] and reuses everything above.
+//!
+//! # Adding a surface
+//!
+//! A surface for another FMI version is a module beside [`fmi2`] that provides:
+//! - a marker type implementing [`Surface`]: the [`Names`] its messages use, a non-empty
+//!   `TAG_KEY` (so its instances and states, in memory and serialised, are refused by the
+//!   other surface and the other's by it), its logger as a [`LogCallback`] (FMI 3.0's takes
+//!   the message as it is: [`logger::plain_text`]) and its status names;
+//! - its value types, as [`fmi2::value`] lists FMI 2.0's, each converting between a C element
+//!   and a [`SlotType`] for [`Instance::get_values`] and [`Instance::set_values`];
+//! - the bodies of its C functions over [`fmi2::raw`] (instance box, header check, guarded
+//!   access, FreeInstance, C arrays) and [`fmi2::state`] (the FMU-state functions), which are
+//!   generic over the surface, and over the core's [`Instance`];
+//! - its model description, from the variable table and the version-free parts of
+//!   [`describe`], and its export macro.
 //!
 //! There is no global mutable state (the GUID of each model is a write-once cache): each
 //! instance owns its values, its model, its copy of the callbacks and its instance name, so
@@ -22,134 +41,30 @@
 
 #![deny(unsafe_code)]
 
+pub mod boundary;
 pub mod describe;
-// The one module with `unsafe` code: the C boundary.
+// The FMI 2.0 C surface: the one module with `unsafe` code.
 #[allow(unsafe_code)]
-pub mod ffi;
+pub mod fmi2;
+pub mod header;
 pub mod instance;
 pub mod logger;
 pub mod machine;
+pub mod model;
 pub mod snapshot;
-pub mod types;
-pub mod uri;
+pub mod status;
+pub mod surface;
 pub mod variable;
 
-pub use describe::{describe, documentation_html, DescribeError};
-pub use instance::Instance;
-pub use logger::{Category, Logger};
+pub use describe::DescribeError;
+pub use instance::{Instance, InstantiateArgs, LastStep};
+pub use logger::{Category, LogCallback, Logger};
 pub use machine::State;
+pub use model::{Model, ModelInfo, ParameterError, StepError, StepOutcome};
 pub use param_table;
-pub use types::Status;
+pub use status::Status;
+pub use surface::{Names, Surface};
 pub use variable::{
     boolean, integer, integer_in, real, real_in, DeclaredRange, Kind, SlotType, Value, Values,
     Variable, Vr,
 };
-
-/// What the model description says about the model apart from its variables.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModelInfo {
-    pub model_name: &'static str,
-    /// The `modelIdentifier`: the name of the shared library and of the `.fmu`.
-    pub model_identifier: &'static str,
-    pub description: &'static str,
-    pub version: &'static str,
-    pub can_handle_variable_communication_step_size: bool,
-    pub default_start_time: f64,
-    pub default_stop_time: f64,
-    pub default_step_size: f64,
-    /// Written to `generationTool` (not part of the GUID's input): the build id of the maths
-    /// crate the model is made of, so that a consumer linking that crate can refuse an FMU
-    /// built from other maths.
-    pub build_id: &'static str,
-    /// Paragraphs for `documentation/index.html` (plain text; blank lines separate paragraphs).
-    pub documentation: &'static str,
-}
-
-/// How a step ended when it did not fail.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum StepOutcome {
-    /// The step reached `t + h`.
-    Complete,
-    /// The model could not go on: it stopped at `last_successful_time` (absolute time), and
-    /// cannot be continued when `terminated` is true.
-    Discard {
-        last_successful_time: f64,
-        terminated: bool,
-        reason: &'static str,
-    },
-}
-
-/// Why a step was refused or failed.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StepError {
-    /// The arguments are wrong (for example a step size the model cannot take); the model has
-    /// changed nothing and the instance stays in stepComplete.
-    Usage(String),
-    /// The computation failed; the instance moves to the error state.
-    Model(String),
-}
-
-/// A non-physical or inconsistent parameter set. `message` names the variable and its value;
-/// `variable` is the name alone, for programs.
-///
-/// ```compile_fail
-/// // Using a variable as another type than declared is a compile error.
-/// fmi2::declare_variables! {
-///     mod vr;
-///     static VARS;
-///     parameters: ();
-///     Y: bool = fmi2::Variable::output("y", fmi2::real("", 0.0), "a Real"),
-/// }
-/// ```
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{message}")]
-pub struct ParameterError {
-    pub variable: &'static str,
-    pub message: String,
-}
-
-/// A model as the export layer sees it.
-///
-/// The layer owns the [`Values`] (every variable, indexed by value reference) and passes them
-/// in; the model owns whatever it derives from them (filters, integrator state). `Clone` is
-/// what fmi2GetFMUstate stores.
-///
-/// Parameters are prepared once: [`Model::prepare`] validates them and builds the model, and
-/// a retune is validated and built by [`Model::prepare_retune`] and then applied by
-/// [`Model::apply_retune`], which cannot fail. No model exists before initialisation.
-pub trait Model: Clone + Send + Sized + 'static {
-    /// Everything but the variables.
-    const INFO: ModelInfo;
-    /// The variable table; a value reference is a position in it.
-    const VARIABLES: &'static [Variable];
-    /// What a checked change of tunable parameters builds, ready to apply.
-    type Tuning;
-
-    /// Validate every parameter in `values` and build the model from them, before its first
-    /// step. Used at fmi2ExitInitializationMode, for the outputs shown in initialisation
-    /// mode, and to restore an FMU state.
-    fn prepare(values: &Values) -> Result<Self, ParameterError>;
-
-    /// Write the outputs the model shows now into `values` (after [`Model::prepare`], the
-    /// initial outputs).
-    fn write_outputs(&self, values: &mut Values);
-
-    /// Tunable parameters are to change between steps to `values`: validate them and build
-    /// what they define, changing nothing. Must not allocate on success.
-    fn prepare_retune(&self, values: &Values) -> Result<Self::Tuning, ParameterError>;
-
-    /// Apply a prepared retune. Must not allocate.
-    fn apply_retune(&mut self, tuning: Self::Tuning);
-
-    /// fmi2DoStep from `t` to `t + h`, inputs as set before the call. Must not allocate. On
-    /// [`StepError::Usage`] the model must have changed nothing.
-    fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<StepOutcome, StepError>;
-
-    /// Number of `f64` words of [`Model::save_state`].
-    fn state_len(&self) -> usize;
-    /// The model's internal state (everything not in [`Values`]) as `state_len()` words.
-    fn save_state(&self, out: &mut [f64]);
-    /// Load [`Model::save_state`] words into a freshly prepared model, so that it continues
-    /// bit-identically.
-    fn load_state(&mut self, words: &[f64]) -> Result<(), String>;
-}

@@ -1,9 +1,7 @@
-//! Logging through the importer's `fmi2CallbackLogger`.
+//! Logging: which messages go to the importer, and in what words.
 //!
-//! The callback is printf-style and C-variadic; we always pass a fully formatted message as the
-//! format string with every `%` doubled, and no further arguments, so no importer can
-//! misinterpret a value as a conversion. Messages are formatted only when their category is
-//! enabled, so a disabled log costs a branch on the real-time path and never allocates.
+//! Messages are formatted only when their category is enabled, so a disabled log costs a
+//! branch on the real-time path and never allocates.
 //!
 //! Categories (declared in the model description's LogCategories):
 //! - `logEvents`: lifecycle events (instantiation, initialisation, tuning, termination);
@@ -11,21 +9,38 @@
 //!   accompany a returned status of that kind;
 //! - `logAll`: every message.
 //!
-//! Switching: `loggingOn` of fmi2Instantiate enables every category; fmi2SetDebugLogging with
-//! no categories switches all of them on or off, with a list it switches just those. The
-//! messages that explain an fmi2Error or fmi2Fatal are always passed on, whatever the
-//! settings: the standard requires the reason of an error to reach the importer.
+//! Switching: `loggingOn` at instantiation enables every category; SetDebugLogging with no
+//! categories switches all of them on or off, with a list it switches just those. The
+//! messages that explain an Error or Fatal are always passed on, whatever the settings: the
+//! standard requires the reason of an error to reach the importer.
 //!
-//! The call into the importer's C function is [`crate::ffi::LogCallback::call`]: this module
-//! decides what to say and when, and has no `unsafe` code.
+//! What the importer's callback looks like is the surface's business: a [`LogCallback`] says
+//! how a message is encoded for it (FMI 2.0's is printf-style and needs every `%` doubled) and
+//! makes the call. This module decides what to say and when, and has no `unsafe` code.
 
 #![forbid(unsafe_code)]
 
 use std::ffi::{CStr, CString};
 use std::fmt;
 
-use crate::ffi::LogCallback;
-use crate::types::Status;
+use crate::surface::Surface;
+use crate::Status;
+
+/// The importer's logging callback as a surface copied it at instantiation.
+pub trait LogCallback: Copy + Send + fmt::Debug + 'static {
+    /// The message as this callback must receive it, without interior NUL bytes (which would
+    /// cut a C string short).
+    fn encode(message: &str) -> CString;
+
+    /// Pass one message, already encoded, on to the importer.
+    fn call(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr);
+}
+
+/// `message` without its NUL bytes, as a C string: the encoding of a callback that takes the
+/// text as it is.
+pub fn plain_text(message: &str) -> CString {
+    CString::new(message.replace('\0', "")).unwrap_or_default()
+}
 
 /// A log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,34 +53,14 @@ pub enum Category {
     All,
 }
 
-/// Name and description of every category, in declaration order.
-pub const CATEGORIES: [(Category, &str, &str); 6] = [
-    (
-        Category::Events,
-        "logEvents",
-        "Lifecycle events: instantiation, initialisation, parameter changes, termination",
-    ),
-    (
-        Category::StatusWarning,
-        "logStatusWarning",
-        "Messages that accompany fmi2Warning",
-    ),
-    (
-        Category::StatusDiscard,
-        "logStatusDiscard",
-        "Messages that accompany fmi2Discard",
-    ),
-    (
-        Category::StatusError,
-        "logStatusError",
-        "Messages that accompany fmi2Error (always passed on)",
-    ),
-    (
-        Category::StatusFatal,
-        "logStatusFatal",
-        "Messages that accompany fmi2Fatal (always passed on)",
-    ),
-    (Category::All, "logAll", "Every message"),
+/// Every category with its declared name, in declaration order.
+pub const CATEGORIES: [(Category, &str); 6] = [
+    (Category::Events, "logEvents"),
+    (Category::StatusWarning, "logStatusWarning"),
+    (Category::StatusDiscard, "logStatusDiscard"),
+    (Category::StatusError, "logStatusError"),
+    (Category::StatusFatal, "logStatusFatal"),
+    (Category::All, "logAll"),
 ];
 
 impl Category {
@@ -90,58 +85,55 @@ impl Category {
             Status::Discard => Category::StatusDiscard,
             Status::Error => Category::StatusError,
             Status::Fatal => Category::StatusFatal,
-            Status::Ok | Status::Pending => Category::Events,
+            Status::Ok => Category::Events,
+        }
+    }
+
+    /// The description of the model description's LogCategories, in the words of the
+    /// surface `S` (which names the statuses).
+    pub fn description<S: Surface>(self) -> String {
+        let accompany =
+            |status: Status| format!("Messages that accompany {}", S::status_name(status));
+        match self {
+            Category::Events => {
+                "Lifecycle events: instantiation, initialisation, parameter changes, termination"
+                    .to_string()
+            }
+            Category::StatusWarning => accompany(Status::Warning),
+            Category::StatusDiscard => accompany(Status::Discard),
+            Category::StatusError => format!("{} (always passed on)", accompany(Status::Error)),
+            Category::StatusFatal => format!("{} (always passed on)", accompany(Status::Fatal)),
+            Category::All => "Every message".to_string(),
         }
     }
 }
 
 const ALL_BITS: u32 = (1 << CATEGORIES.len()) - 1;
 
-/// Double every `%` so that a printf-style consumer prints the text as is, and drop interior
-/// NUL bytes, which would cut the C string short.
-pub fn escape_percent(message: &str) -> String {
-    let mut out = String::with_capacity(message.len() + 8);
-    for c in message.chars() {
-        match c {
-            '%' => out.push_str("%%"),
-            '\0' => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 /// A copy of the importer's logger and the instance's category switches.
 #[derive(Debug, Clone)]
-pub struct Logger {
-    callback: Option<LogCallback>,
+pub struct Logger<C: LogCallback> {
+    callback: Option<C>,
     instance_name: CString,
     enabled: u32,
 }
 
-impl Logger {
+impl<C: LogCallback> Logger<C> {
     /// A logger that calls `callback` (if any) with the instance name.
-    pub fn new(callback: Option<LogCallback>, instance_name: &str, logging_on: bool) -> Logger {
-        let instance_name = CString::new(instance_name.replace('\0', "")).unwrap_or_default();
+    pub fn new(callback: Option<C>, instance_name: &str, logging_on: bool) -> Self {
         Logger {
             callback,
-            instance_name,
+            instance_name: plain_text(instance_name),
             enabled: if logging_on { ALL_BITS } else { 0 },
         }
     }
 
     /// The importer's callback, if it gave one.
-    pub fn callback(&self) -> Option<LogCallback> {
+    pub fn callback(&self) -> Option<C> {
         self.callback
     }
 
-    /// The instance name as the NUL-terminated string handed to the callback; it lives as long
-    /// as the logger (the instance header points to it).
-    pub fn instance_name_c(&self) -> &CStr {
-        &self.instance_name
-    }
-
-    /// The instance name as given to fmi2Instantiate.
+    /// The instance name as given at instantiation.
     pub fn instance_name(&self) -> &str {
         self.instance_name.to_str().unwrap_or("")
     }
@@ -152,8 +144,8 @@ impl Logger {
             || self.enabled & (category.bit() | Category::All.bit()) != 0
     }
 
-    /// fmi2SetDebugLogging: with no categories switch all; otherwise just the named ones.
-    /// An unknown name changes nothing and is returned as the error.
+    /// SetDebugLogging: with no categories switch all; otherwise just the named ones. An
+    /// unknown name changes nothing and is returned as the error.
     pub fn set_debug_logging<'a>(
         &mut self,
         on: bool,
@@ -185,8 +177,8 @@ impl Logger {
         Ok(())
     }
 
-    /// The (category, message) C strings that [`Logger::log`] hands to the callback, or `None`
-    /// when the category is switched off.
+    /// The (category, message) C strings that [`Logger::log`] hands to the callback, the
+    /// message encoded for it, or `None` when the category is switched off.
     pub fn render(
         &self,
         category: Category,
@@ -195,9 +187,8 @@ impl Logger {
         if !self.enabled(category) {
             return None;
         }
-        let text = CString::new(escape_percent(&message.to_string())).unwrap_or_default();
-        let category = CString::new(category.name()).unwrap_or_default();
-        Some((category, text))
+        let text = C::encode(&message.to_string());
+        Some((plain_text(category.name()), text))
     }
 
     /// Pass a message on if its category is enabled. Formatting happens only then.
@@ -216,16 +207,20 @@ impl Logger {
 mod tests {
     use super::*;
 
-    #[test]
-    fn percent_is_doubled_and_nul_dropped() {
-        assert_eq!(escape_percent("100% of 5%d"), "100%% of 5%%d");
-        assert_eq!(escape_percent("a\0b"), "ab");
-        assert_eq!(escape_percent("plain"), "plain");
+    /// A callback that takes text as it is and is never called here.
+    #[derive(Debug, Clone, Copy)]
+    struct Plain;
+
+    impl LogCallback for Plain {
+        fn encode(message: &str) -> CString {
+            plain_text(message)
+        }
+        fn call(&self, _: &CStr, _: Status, _: &CStr, _: &CStr) {}
     }
 
     #[test]
     fn categories_switch_as_documented() {
-        let mut l = Logger::new(None, "x", false);
+        let mut l = Logger::<Plain>::new(None, "x", false);
         assert!(!l.enabled(Category::Events));
         assert!(l.enabled(Category::StatusError), "errors always pass");
         l.set_debug_logging(true, ["logEvents"]).unwrap();
@@ -243,20 +238,20 @@ mod tests {
     }
 
     #[test]
-    fn messages_are_rendered_escaped_and_filtered() {
-        let mut l = Logger::new(None, "ctl", false);
+    fn messages_are_rendered_encoded_and_filtered() {
+        let mut l = Logger::<Plain>::new(None, "c\0tl", false);
         assert!(l.render(Category::Events, format_args!("hidden")).is_none());
         let (cat, msg) = l
-            .render(Category::StatusError, format_args!("bad {}%", 5))
+            .render(Category::StatusError, format_args!("bad {}%\0", 5))
             .unwrap();
         assert_eq!(cat.to_str().unwrap(), "logStatusError");
-        assert_eq!(msg.to_str().unwrap(), "bad 5%%");
+        assert_eq!(msg.to_str().unwrap(), "bad 5%", "encoded by the callback");
         l.set_debug_logging(true, ["logEvents"]).unwrap();
         let (cat, msg) = l.render(Category::Events, format_args!("shown")).unwrap();
         assert_eq!(
             (cat.to_str().unwrap(), msg.to_str().unwrap()),
             ("logEvents", "shown")
         );
-        assert_eq!(l.instance_name(), "ctl");
+        assert_eq!(l.instance_name(), "ctl", "NUL bytes dropped");
     }
 }

@@ -1,4 +1,7 @@
-//! The co-simulation state machine of FMI 2.0 (section 4.2.4), written as one table.
+//! The co-simulation state machine, written as one table: FMI 2.0's (section 4.2.4), whose
+//! names the table uses. A surface maps each of its entry points onto a row ([`Call`]); the
+//! rows are groups of operations, not C functions, so a later FMI version's entry points
+//! land on the same rows where they mean the same.
 //!
 //! | call \ state                          | inst | init | done | fail | canc | term | err |
 //! |---------------------------------------|------|------|------|------|------|------|-----|

@@ -10,36 +10,39 @@
 //! |---|---|
 //! | 8 | magic [`MAGIC`] |
 //! | 4 | format version |
-//! | 8 | layout hash: model identifier and variable table (name, type) |
+//! | 8 | layout hash: the surface's key, model identifier and variable table (name, type) |
 //! | 8 | total length in bytes, including this header and the checksum |
 //! | .. | body: state, flags, times, slots (tag + 8 bytes each), model words |
 //! | 8 | FNV-1a 64 checksum of everything before it |
 //!
-//! A buffer of the wrong length, from another model, of another version or with any flipped
-//! byte is refused with a message that says which check failed.
+//! A buffer of the wrong length, from another model or FMI version, of another format
+//! version or with any flipped byte is refused with a message that says which check failed.
 //!
-//! In memory, a [`Snapshot`] handed out as an `fmi2FMUstate` starts with the `#[repr(C)]`
-//! [`Header`] of [`crate::ffi`] (common magic, layout version, kind, model tag), so that a
-//! state of another FMU built on this layer is recognised and refused.
+//! In memory, a [`Snapshot`] handed out as an FMU state starts with the `#[repr(C)]`
+//! [`Header`] (common magic, layout version, kind, tag per model and FMI version), so that a
+//! state of another FMU built on this layer, or one saved through another surface, is
+//! recognised and refused.
 
 #![forbid(unsafe_code)]
 
-use crate::ffi::Header;
+use std::marker::PhantomData;
+
+use crate::header::{fnv1a, fnv1a_from, Header, Object};
 use crate::instance::{Instance, LastStep};
 use crate::machine::State;
-use crate::types::Status;
+use crate::surface::Surface;
 use crate::variable::{Kind, Value, Values};
-use crate::Model;
+use crate::{Model, Status};
 
 /// The first eight bytes of every serialised state.
 pub const MAGIC: [u8; 8] = *b"FSICFMIS";
 /// The current format version.
 pub const FORMAT_VERSION: u32 = 1;
-/// A captured FMU state. `#[repr(C)]` with the [`Header`] first: [`crate::ffi`] reads the
-/// header through the raw `fmi2FMUstate` pointer before it trusts the rest.
-#[derive(Clone)]
+/// A captured FMU state of `M`, saved through the surface `S`. `#[repr(C)]` with the
+/// [`Header`] first: the surface reads the header through the raw FMU-state pointer before it
+/// trusts the rest.
 #[repr(C)]
-pub struct Snapshot<M: Model> {
+pub struct Snapshot<M: Model, S: Surface> {
     header: Header,
     state: State,
     time: f64,
@@ -49,12 +52,30 @@ pub struct Snapshot<M: Model> {
     /// The model, once initialised.
     model: Option<M>,
     last: LastStep,
+    surface: PhantomData<fn() -> S>,
 }
 
-impl<M: Model> Snapshot<M> {
-    pub(crate) fn capture(inst: &Instance<M>) -> Self {
+// Clone for every `S` (a derive would ask `S: Clone`; the surface is a marker type).
+impl<M: Model, S: Surface> Clone for Snapshot<M, S> {
+    fn clone(&self) -> Self {
         Snapshot {
-            header: Header::state::<M>(),
+            header: self.header,
+            state: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            last: self.last,
+            surface: PhantomData,
+        }
+    }
+}
+
+impl<M: Model, S: Surface> Snapshot<M, S> {
+    pub(crate) fn capture(inst: &Instance<M, S>) -> Self {
+        Snapshot {
+            header: Header::new::<M, S>(Object::State),
             state: inst.state,
             time: inst.time,
             start_time: inst.start_time,
@@ -62,10 +83,11 @@ impl<M: Model> Snapshot<M> {
             values: inst.values.clone(),
             model: inst.model.clone(),
             last: inst.last,
+            surface: PhantomData,
         }
     }
 
-    pub(crate) fn update(&mut self, inst: &Instance<M>) {
+    pub(crate) fn update(&mut self, inst: &Instance<M, S>) {
         self.state = inst.state;
         self.time = inst.time;
         self.start_time = inst.start_time;
@@ -75,7 +97,7 @@ impl<M: Model> Snapshot<M> {
         self.last = inst.last;
     }
 
-    pub(crate) fn restore(&self, inst: &mut Instance<M>) {
+    pub(crate) fn restore(&self, inst: &mut Instance<M, S>) {
         inst.state = self.state;
         inst.time = self.time;
         inst.start_time = self.start_time;
@@ -90,12 +112,12 @@ impl<M: Model> Snapshot<M> {
         let mut w = Vec::with_capacity(64 + 9 * self.values.len());
         w.extend_from_slice(&MAGIC);
         w.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        w.extend_from_slice(&layout_hash::<M>().to_le_bytes());
+        w.extend_from_slice(&layout_hash::<M, S>().to_le_bytes());
         w.extend_from_slice(&0u64.to_le_bytes()); // total length, patched below
         w.push(self.state.code());
         w.push(self.model.is_some() as u8);
         w.push(self.last.terminated as u8);
-        w.push(status_code(self.last.status));
+        w.push(self.last.status.code());
         w.push(self.stop_time.is_some() as u8);
         for x in [
             self.time,
@@ -107,7 +129,7 @@ impl<M: Model> Snapshot<M> {
         }
         w.extend_from_slice(&(self.values.len() as u32).to_le_bytes());
         for v in self.values.slots() {
-            w.push(v.tag());
+            w.push(tag(v));
             let bits = match *v {
                 Value::Real(x) => x.to_bits(),
                 Value::Integer(i) => i as u32 as u64,
@@ -149,7 +171,7 @@ impl<M: Model> Snapshot<M> {
                 "serialised format version {version} is not the supported version {FORMAT_VERSION}"
             ));
         }
-        if r.u64()? != layout_hash::<M>() {
+        if r.u64()? != layout_hash::<M, S>() {
             return Err(format!(
                 "the state belongs to another model or another version of {}",
                 M::INFO.model_identifier
@@ -169,7 +191,7 @@ impl<M: Model> Snapshot<M> {
         let state = State::from_code(r.u8()?).ok_or("invalid state code")?;
         let initialized = r.flag()?;
         let terminated = r.flag()?;
-        let status = status_from_code(r.u8()?).ok_or("invalid status code")?;
+        let status = Status::from_code(r.u8()?).ok_or("invalid status code")?;
         let has_stop = r.flag()?;
         let time = r.f64()?;
         let start_time = r.f64()?;
@@ -218,7 +240,7 @@ impl<M: Model> Snapshot<M> {
             None
         };
         Ok(Snapshot {
-            header: Header::state::<M>(),
+            header: Header::new::<M, S>(Object::State),
             state,
             time,
             start_time,
@@ -230,21 +252,24 @@ impl<M: Model> Snapshot<M> {
                 last_successful_time,
                 terminated,
             },
+            surface: PhantomData,
         })
     }
 }
 
-fn status_code(s: Status) -> u8 {
-    s as u8
+/// The one-byte type tag of a slot in the serialised form.
+fn tag(v: &Value) -> u8 {
+    match v {
+        Value::Real(_) => 1,
+        Value::Integer(_) => 2,
+        Value::Boolean(_) => 3,
+    }
 }
 
-fn status_from_code(c: u8) -> Option<Status> {
-    Status::from_c(c.into())
-}
-
-/// FNV-1a 64 over the identifier and the (name, type) of every variable: a state from another
-/// model, or from a build with another variable table, is refused.
-pub fn layout_hash<M: Model>() -> u64 {
+/// FNV-1a 64 over the surface's key, the identifier and the (name, type) of every variable: a
+/// state from another model or FMI version, or from a build with another variable table, is
+/// refused.
+pub fn layout_hash<M: Model, S: Surface>() -> u64 {
     let mut bytes = Vec::new();
     bytes.extend_from_slice(M::INFO.model_identifier.as_bytes());
     for v in M::VARIABLES {
@@ -256,20 +281,7 @@ pub fn layout_hash<M: Model>() -> u64 {
             Kind::Boolean { .. } => 3,
         });
     }
-    fnv1a(&bytes)
-}
-
-/// FNV-1a, 64 bit. A `const fn`, so that [`crate::ffi`] derives each model's header tag
-/// from its identifier at compile time.
-pub const fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut i = 0;
-    while i < bytes.len() {
-        h ^= bytes[i] as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        i += 1;
-    }
-    h
+    fnv1a_from(fnv1a(S::TAG_KEY.as_bytes()), &bytes)
 }
 
 struct Reader<'a> {

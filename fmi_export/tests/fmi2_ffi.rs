@@ -11,10 +11,12 @@ use std::sync::{Arc, Mutex};
 
 use harness::loader::{LogLine, LogTap};
 
-use fmi2::types::*;
-use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
+use fmi_export::fmi2::types::*;
+use fmi_export::{
+    real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable,
+};
 
-fmi2::declare_variables! {
+fmi_export::declare_variables! {
     mod vr;
     static VARS;
     parameters: ();
@@ -85,7 +87,7 @@ impl Drop for Summer {
     }
 }
 
-fmi2::export_fmi2!(Summer);
+fmi_export::export_fmi2!(Summer);
 use fmi2_exports::*;
 
 /// Log lines received through the harness's C logger shim, as `[instance] status category:
@@ -132,7 +134,7 @@ fn quiet() -> CallbackFunctions {
 }
 
 fn guid() -> CString {
-    CString::new(fmi2::describe::<Summer>(None).unwrap().guid).unwrap()
+    CString::new(fmi_export::fmi2::describe::<Summer>(None).unwrap().guid).unwrap()
 }
 
 /// fmi2Instantiate with these callbacks and a valid GUID.
@@ -395,7 +397,10 @@ fn the_guid_is_derived_once_per_process() {
     assert_eq!(FMI2_GUID.derivations(), 1);
     assert_eq!(
         FMI2_GUID.get(),
-        Ok(fmi2::describe::<Summer>(None).unwrap().guid.as_str())
+        Ok(fmi_export::fmi2::describe::<Summer>(None)
+            .unwrap()
+            .guid
+            .as_str())
     );
     for c in instances {
         // SAFETY: `c` is a live instance, freed once.
@@ -539,7 +544,10 @@ fn exported_model_description_is_the_described_one() {
         assert_eq!(fmi2rs_model_description(buf.as_mut_ptr(), buf.len()), n);
         let xml = CStr::from_ptr(buf.as_ptr()).to_str().unwrap();
         let md = model_description::ModelDescription::from_xml(xml).unwrap();
-        assert_eq!(md.guid, fmi2::describe::<Summer>(None).unwrap().guid);
+        assert_eq!(
+            md.guid,
+            fmi_export::fmi2::describe::<Summer>(None).unwrap().guid
+        );
         assert!(md.generation_date_and_time.is_some());
         assert!(fmi2rs_documentation(null_mut(), 0) > 100);
     }

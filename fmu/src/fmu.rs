@@ -9,7 +9,7 @@
 //! first step `tau = 0`. A master that steps the controller before the plant (Gauss-Seidel) gets
 //! a zero-delay sampled loop; Jacobi gives a one-sample delay.
 
-use fmi2::{
+use fmi_export::{
     boolean, real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable,
 };
 use fsic::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared};
@@ -17,7 +17,7 @@ use fsic::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared}
 /// Relative tolerance between the communication step and `Ts`.
 pub const STEP_TOLERANCE: f64 = 1e-9;
 
-fmi2::declare_variables! {
+fmi_export::declare_variables! {
     /// Value references of the FSIC controller: the inputs and outputs below, then every
     /// parameter of [`ControllerParams`] in its table's order from [`vr::PARAMETERS`] on.
     pub mod vr;

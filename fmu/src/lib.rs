@@ -5,12 +5,12 @@
 //! in `fsic`, which knows nothing of FMI, so that it can be tested, analysed and linked by the
 //! paper and the benches. This crate only maps the FMI variables onto it: [`fmu`] declares the
 //! inputs and outputs and takes every parameter, with its start value, unit, range and
-//! documentation, from `fsic`'s parameter table; `fmi2::export_fmi2!` emits the C functions of
-//! the cdylib. A binary cannot link two FMU crates (both export the `fmi2*` symbols), which is
-//! why nothing but this crate's own tests depends on it.
+//! documentation, from `fsic`'s parameter table; `fmi_export::export_fmi2!` emits the C
+//! functions of the cdylib. A binary cannot link two FMU crates (both export the `fmi2*`
+//! symbols), which is why nothing but this crate's own tests depends on it.
 
 pub mod fmu;
 
 pub use fmu::FsicControllerFmu;
 
-fmi2::export_fmi2!(fmu::FsicControllerFmu);
+fmi_export::export_fmi2!(fmu::FsicControllerFmu);

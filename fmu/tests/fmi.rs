@@ -6,18 +6,23 @@
 use std::ffi::CString;
 use std::ptr::null;
 
-use fmi2::types::*;
+use fmi_export::fmi2::types::*;
 use fsic_controller::fmi2_exports::*;
 use fsic_controller::fmu::vr;
 use fsic_controller::FsicControllerFmu;
 
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
-    fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
+    fmi_export::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
 }
 
 fn instance(reals: &[(u32, f64)]) -> Fmi2Component {
-    let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
+    let guid = CString::new(
+        fmi_export::fmi2::describe::<FsicControllerFmu>(None)
+            .unwrap()
+            .guid,
+    )
+    .unwrap();
     // SAFETY: valid strings and callbacks; arrays of the lengths passed.
     unsafe {
         let c = fmi2Instantiate(

@@ -8,14 +8,14 @@ use std::ffi::CString;
 use std::ptr::null;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use fmi2::types::{Status, FMI2_CO_SIMULATION};
+use fmi_export::fmi2::types::{Status, FMI2_CO_SIMULATION};
 use fsic_controller::fmi2_exports::*;
 use fsic_controller::fmu::vr;
 use fsic_controller::FsicControllerFmu;
 
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
-    fmi2::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
+    fmi_export::variable::value_reference(&fsic_controller::fmu::VARIABLES, name).expect("declared")
 }
 
 struct Counting;
@@ -50,7 +50,12 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn step_get_and_set_allocate_nothing() {
-    let guid = CString::new(fmi2::describe::<FsicControllerFmu>(None).unwrap().guid).unwrap();
+    let guid = CString::new(
+        fmi_export::fmi2::describe::<FsicControllerFmu>(None)
+            .unwrap()
+            .guid,
+    )
+    .unwrap();
     // SAFETY: valid strings and callbacks; `c` is used only while alive.
     unsafe {
         let c = fmi2Instantiate(

@@ -134,7 +134,7 @@ pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
     let found = md
         .generation_tool
         .as_deref()
-        .and_then(fmi2::describe::build_id_of);
+        .and_then(fmi_export::describe::build_id_of);
     if found == Some(expected) {
         return Ok(());
     }

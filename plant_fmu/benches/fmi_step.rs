@@ -21,7 +21,7 @@
 use std::f64::consts::PI;
 use std::hint::black_box;
 
-use fmi2::types::{Status, FMI2_CO_SIMULATION};
+use fmi_export::fmi2::types::{Status, FMI2_CO_SIMULATION};
 use fsic::{Controller, ControllerParams, QMode};
 use joint_plant::fmi2_exports::*;
 use joint_plant::fmu::vr;
@@ -44,7 +44,7 @@ fn cpu_ns() -> f64 {
 
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
-    fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
+    fmi_export::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
 }
 
 const OUTPUTS: [u32; 7] = [
@@ -58,12 +58,16 @@ const OUTPUTS: [u32; 7] = [
 ];
 
 /// The plant in process through its C functions.
-struct Instance(fmi2::types::Fmi2Component);
+struct Instance(fmi_export::fmi2::types::Fmi2Component);
 
 impl Instance {
     fn new(model: i32, integrator: i32) -> Self {
-        let guid =
-            std::ffi::CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
+        let guid = std::ffi::CString::new(
+            fmi_export::fmi2::describe::<JointPlantFmu>(None)
+                .unwrap()
+                .guid,
+        )
+        .unwrap();
         // SAFETY: valid strings and callbacks, arrays of the lengths passed.
         unsafe {
             let c = fmi2Instantiate(
@@ -89,17 +93,17 @@ impl Instance {
     }
 
     /// Saves the FMU state into `state` (allocated on the first call, updated after).
-    fn save(&self, state: &mut fmi2::types::Fmi2FmuState) {
+    fn save(&self, state: &mut fmi_export::fmi2::types::Fmi2FmuState) {
         // SAFETY: a live instance; `state` is null or a state of this instance.
         unsafe { assert_eq!(fmi2GetFMUstate(self.0, state), Status::Ok) }
     }
 
-    fn restore(&mut self, state: fmi2::types::Fmi2FmuState) {
+    fn restore(&mut self, state: fmi_export::fmi2::types::Fmi2FmuState) {
         // SAFETY: a live instance and a state it saved.
         unsafe { assert_eq!(fmi2SetFMUstate(self.0, state), Status::Ok) }
     }
 
-    fn free(&mut self, state: &mut fmi2::types::Fmi2FmuState) {
+    fn free(&mut self, state: &mut fmi_export::fmi2::types::Fmi2FmuState) {
         // SAFETY: a live instance and a state it saved, not used after this.
         unsafe { assert_eq!(fmi2FreeFMUstate(self.0, state), Status::Ok) }
     }

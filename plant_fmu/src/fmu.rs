@@ -14,10 +14,12 @@
 //! the quantised encoder angle would eventually land on the other side of a count from the run
 //! of a master that passes `H`.
 
-use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
+use fmi_export::{
+    real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable,
+};
 use joint::{ParamError, Plant, PlantParams, StepOutcome as PlantStep};
 
-fmi2::declare_variables! {
+fmi_export::declare_variables! {
     /// Value references of the joint plant: the inputs and outputs below, then every
     /// parameter of [`PlantParams`] in its table's order from [`vr::PARAMETERS`] on.
     pub mod vr;

@@ -7,7 +7,7 @@
 //! variables onto them: [`fmu`] declares the inputs and outputs and takes every parameter, with
 //! its start value, unit, range and documentation, from `joint`'s parameter table; the model
 //! calls `Plant::step` once per communication step and copies the outputs out.
-//! `fmi2::export_fmi2!` emits the C functions of the cdylib. A binary cannot link two FMU
+//! `fmi_export::export_fmi2!` emits the C functions of the cdylib. A binary cannot link two FMU
 //! crates (both export the `fmi2*` symbols), which is why nothing but this crate's own tests
 //! and bench depends on it.
 
@@ -15,4 +15,4 @@ pub mod fmu;
 
 pub use fmu::JointPlantFmu;
 
-fmi2::export_fmi2!(fmu::JointPlantFmu);
+fmi_export::export_fmi2!(fmu::JointPlantFmu);

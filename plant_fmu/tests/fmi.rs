@@ -6,19 +6,24 @@
 use std::ffi::CString;
 use std::ptr::null;
 
-use fmi2::types::*;
+use fmi_export::fmi2::types::*;
 use joint_plant::fmi2_exports::*;
 use joint_plant::fmu::vr;
 use joint_plant::JointPlantFmu;
 
 /// The value reference of a parameter, by its FMI name.
 fn pvr(name: &str) -> u32 {
-    fmi2::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
+    fmi_export::variable::value_reference(&joint_plant::fmu::VARIABLES, name).expect("declared")
 }
 
 /// An instance in initialisation mode with the given Real and Integer parameters set.
 fn instance(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Fmi2Component {
-    let guid = CString::new(fmi2::describe::<JointPlantFmu>(None).unwrap().guid).unwrap();
+    let guid = CString::new(
+        fmi_export::fmi2::describe::<JointPlantFmu>(None)
+            .unwrap()
+            .guid,
+    )
+    .unwrap();
     // SAFETY: valid strings and callbacks; arrays of the lengths passed.
     unsafe {
         let c = fmi2Instantiate(

@@ -188,7 +188,7 @@ fn the_binary_exports_every_function_and_its_own_model_description() {
             let sym = unsafe { lib.get::<unsafe extern "C" fn()>(f.as_bytes()) };
             assert!(sym.is_ok(), "{id} does not export {f}");
         }
-        // SAFETY: the symbol has this signature (fmi2::export_fmi2!); the buffer is large
+        // SAFETY: the symbol has this signature (fmi_export::export_fmi2!); the buffer is large
         // enough for the length it reported, plus the NUL.
         let xml = unsafe {
             let f: libloading::Symbol<Export> = lib.get(b"fmi2rs_model_description").unwrap();

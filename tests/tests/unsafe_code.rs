@@ -1,9 +1,11 @@
-//! Where `unsafe` may be written. On the export side it is confined to `fmi2/src/ffi.rs` (the
-//! `export_fmi2!` macro included): every other module of `fmi2`, and `fmi2_types`, forbids it
-//! with a module-level `#![forbid(unsafe_code)]`, the crate root denies it and allows it for
-//! `ffi` alone, and every `unsafe` block or `unsafe impl` in `ffi.rs` says why it is sound in a
-//! `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own: their
-//! C functions come from the macro invocation.
+//! Where `unsafe` may be written. On the export side it is confined to the FMI 2.0 C surface
+//! of `fmi_export` (`fmi_export/src/fmi2/`), and there to the files listed in
+//! [`SURFACE_UNSAFE`] (the `export_fmi2!` macro included): every module of the version-free
+//! core, every other file of the surface, and `fmi2_types` forbid it with a module-level
+//! `#![forbid(unsafe_code)]`, the crate root denies it and allows it for the `fmi2` module
+//! alone, and every `unsafe` block or `unsafe impl` in the listed files says why it is sound
+//! in a `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own:
+//! their C functions come from the macro invocation.
 
 use std::path::{Path, PathBuf};
 
@@ -59,69 +61,124 @@ fn unsafe_lines(source: &str) -> Vec<usize> {
         .collect()
 }
 
+/// The files of the FMI 2.0 surface that may hold `unsafe` code; every other file of the
+/// export layer forbids it.
+const SURFACE_UNSAFE: [&str; 5] = [
+    "fmi2/export.rs",
+    "fmi2/ffi.rs",
+    "fmi2/logger.rs",
+    "fmi2/raw.rs",
+    "fmi2/state.rs",
+];
+
+/// The path of `file` below the export layer's `src/`, with forward slashes.
+fn export_name(file: &Path) -> String {
+    file.strip_prefix(root().join("fmi_export/src"))
+        .unwrap()
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
 #[test]
-fn every_fmi2_module_but_ffi_forbids_unsafe_code() {
-    let src = root().join("fmi2/src");
+fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
     let mut checked = 0;
-    for file in rust_files(&src) {
-        let name = file
-            .strip_prefix(&src)
-            .unwrap()
-            .to_string_lossy()
-            .into_owned();
+    for file in rust_files(&root().join("fmi_export/src")) {
+        let name = export_name(&file);
+        if name.starts_with("fmi2/") {
+            continue;
+        }
         let text = std::fs::read_to_string(&file).unwrap();
-        match name.as_str() {
-            "ffi.rs" => continue,
-            "lib.rs" => {
-                assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
-                assert_eq!(
-                    text.matches("#[allow(unsafe_code)]").count(),
-                    1,
-                    "lib.rs allows unsafe code for one module"
-                );
-                assert!(
-                    text.contains("#[allow(unsafe_code)]\npub mod ffi;"),
-                    "lib.rs allows unsafe code for ffi only"
-                );
-            }
-            _ => assert!(
+        if name == "lib.rs" {
+            assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
+            assert_eq!(
+                text.matches("#[allow(unsafe_code)]").count(),
+                1,
+                "lib.rs allows unsafe code for one module"
+            );
+            assert!(
+                text.contains("#[allow(unsafe_code)]\npub mod fmi2;"),
+                "lib.rs allows unsafe code for the fmi2 surface only"
+            );
+        } else {
+            assert!(
                 text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
                 "{name} lacks #![forbid(unsafe_code)]"
-            ),
+            );
         }
         assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
         checked += 1;
     }
-    assert!(checked >= 9, "only {checked} modules checked");
+    assert!(checked >= 12, "only {checked} core modules checked");
     // fmi2_types names `unsafe extern "C" fn` types, and holds no unsafe code.
     let types = std::fs::read_to_string(root().join("fmi2_types/src/lib.rs")).unwrap();
     assert!(types.lines().any(|l| l == "#![forbid(unsafe_code)]"));
 }
 
 #[test]
-fn every_unsafe_block_in_ffi_has_a_safety_comment() {
-    let text = std::fs::read_to_string(root().join("fmi2/src/ffi.rs")).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
-    let mut blocks = 0;
-    for (i, line) in lines.iter().enumerate() {
-        let c = code(line);
-        let opens = c.contains("unsafe {") || c.contains("unsafe impl");
-        if !opens {
+fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
+    let mut safe = 0;
+    let mut with_unsafe = Vec::new();
+    for file in rust_files(&root().join("fmi_export/src/fmi2")) {
+        let name = export_name(&file);
+        let text = std::fs::read_to_string(&file).unwrap();
+        if SURFACE_UNSAFE.contains(&name.as_str()) {
+            assert_ne!(
+                unsafe_lines(&text),
+                Vec::<usize>::new(),
+                "{name} holds no unsafe code: make it forbid unsafe and drop it from the list"
+            );
+            with_unsafe.push(name);
             continue;
         }
-        blocks += 1;
-        // The comment lines directly above; one of them starts the SAFETY comment.
-        let documented = lines[..i]
-            .iter()
-            .rev()
-            .take_while(|l| l.trim_start().starts_with("//"))
-            .any(|l| l.trim_start().starts_with("// SAFETY:"));
-        assert!(
-            documented,
-            "ffi.rs:{}: `{}` has no // SAFETY: comment above it",
-            i + 1,
-            line.trim()
-        );
+        if name == "fmi2/mod.rs" {
+            // The module root cannot forbid what its children need; it denies unsafe
+            // operations outside blocks and undocumented blocks for all of them.
+            assert!(
+                text.contains(
+                    "\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n"
+                ),
+                "fmi2/mod.rs"
+            );
+        } else {
+            assert!(
+                text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                "{name} lacks #![forbid(unsafe_code)]"
+            );
+        }
+        assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
+        safe += 1;
+    }
+    with_unsafe.sort();
+    assert_eq!(with_unsafe, SURFACE_UNSAFE, "every listed file exists");
+    assert!(safe >= 6, "only {safe} safe surface modules checked");
+}
+
+#[test]
+fn every_unsafe_block_on_the_export_side_has_a_safety_comment() {
+    let mut blocks = 0;
+    for name in SURFACE_UNSAFE {
+        let text = std::fs::read_to_string(root().join("fmi_export/src").join(name)).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let c = code(line);
+            let opens = c.contains("unsafe {") || c.contains("unsafe impl");
+            if !opens {
+                continue;
+            }
+            blocks += 1;
+            // The comment lines directly above; one of them starts the SAFETY comment.
+            let documented = lines[..i]
+                .iter()
+                .rev()
+                .take_while(|l| l.trim_start().starts_with("//"))
+                .any(|l| l.trim_start().starts_with("// SAFETY:"));
+            assert!(
+                documented,
+                "{name}:{}: `{}` has no // SAFETY: comment above it",
+                i + 1,
+                line.trim()
+            );
+        }
     }
     assert!(
         blocks > 50,
@@ -144,7 +201,11 @@ fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
             );
             invocations += text
                 .lines()
-                .filter(|l| code(l).trim_start().starts_with("fmi2::export_fmi2!("))
+                .filter(|l| {
+                    code(l)
+                        .trim_start()
+                        .starts_with("fmi_export::export_fmi2!(")
+                })
                 .count();
         }
         assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");

@@ -66,7 +66,7 @@ fn fmu_crates() -> Result<(Vec<FmuCrate>, PathBuf)> {
 /// Read a text the library exports through `fn(buf, len) -> needed_len`.
 fn exported_text(lib: &libloading::Library, symbol: &[u8], so: &Path) -> Result<String> {
     type Export = unsafe extern "C" fn(*mut c_char, usize) -> usize;
-    // SAFETY: the symbol is emitted by fmi2::export_fmi2! with exactly this signature.
+    // SAFETY: the symbol is emitted by fmi_export::export_fmi2! with exactly this signature.
     let f: libloading::Symbol<Export> = unsafe { lib.get(symbol) }.with_context(|| {
         format!(
             "{} does not export {}",

@@ -1,4 +1,5 @@
-//! Build the model description of a [`Model`] from its variable table and [`crate::ModelInfo`].
+//! The FMI 2.0 model description of a [`Model`], built from its variable table and
+//! [`crate::ModelInfo`], and its `documentation/index.html`.
 //!
 //! This is the only way our XML comes into being: the packager asks the freshly built binary
 //! for it (through the exported `fmi2rs_model_description`), and fmi2Instantiate compares the
@@ -14,46 +15,34 @@
 //!   a range, never Enumerations: see [`crate::Kind`]);
 //! - the GUID is derived from the content ([`ModelDescription::content_guid`]).
 //!
-//! The GUID fmi2Instantiate compares with is derived once per model and process, the first
-//! time it is needed, and kept in a [`ModelGuid`] that `export_fmi2!` emits as a `static` of
-//! the FMU crate (a generic function cannot own a `static` per type parameter).
+//! What does not depend on the FMI version (units, range checks, descriptions, the
+//! generation tool and time) comes from [`crate::describe`]. The GUID fmi2Instantiate compares
+//! with is derived once per model and process, the first time it is needed, and kept in a
+//! [`ModelGuid`] that `export_fmi2!` emits as a `static` of the FMU crate.
 
 #![forbid(unsafe_code)]
 
 use std::marker::PhantomData;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::OnceLock;
 
 use model_description::{
     BaseUnit, CoSimulation, DefaultExperiment, Initial, LogCategory, ModelDescription,
     ModelStructure, ScalarVariable, Unit, VariableType,
 };
 
+use crate::describe::{
+    check_dependencies, check_names, check_range, generation_tool, html_escape, si_of,
+    variable_description, DescribeError, TokenCell,
+};
+use crate::fmi2::Fmi2;
+use crate::logger::CATEGORIES;
 use crate::variable::{Causality, Kind};
 use crate::Model;
 
-/// A variable table that cannot be described.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DescribeError {
-    #[error("variable \"{variable}\" uses the unit \"{unit}\", which has no SI definition here")]
-    UnknownUnit { variable: String, unit: String },
-    #[error("variable \"{variable}\": {problem}")]
-    BadRange { variable: String, problem: String },
-    #[error("variable \"{variable}\" is computed from \"{dependency}\", which is not a variable")]
-    UnknownDependency {
-        variable: String,
-        dependency: String,
-    },
-    #[error("the variable name \"{0}\" is declared twice")]
-    DuplicateName(String),
-}
-
-/// The GUID of the model `M`, derived from its model description the first time it is asked
-/// for and kept for the life of the process. `export_fmi2!` emits one as a `static` in every
-/// FMU crate; fmi2Instantiate reads it, so the XML is not built again for every instance.
+/// The GUID of the model `M`, derived from its FMI 2.0 model description the first time it
+/// is asked for and kept for the life of the process. `export_fmi2!` emits one as a `static`
+/// in every FMU crate; fmi2Instantiate reads it.
 pub struct ModelGuid<M> {
-    guid: OnceLock<Result<String, String>>,
-    derivations: AtomicUsize,
+    cell: TokenCell,
     // `fn() -> M`: the cell holds no `M`, so it is `Sync` whatever `M` is.
     model: PhantomData<fn() -> M>,
 }
@@ -62,30 +51,21 @@ impl<M: Model> ModelGuid<M> {
     /// An empty cell, for a `static`.
     pub const fn new() -> Self {
         ModelGuid {
-            guid: OnceLock::new(),
-            derivations: AtomicUsize::new(0),
+            cell: TokenCell::new(),
             model: PhantomData,
         }
     }
 
     /// The GUID, or why the model description cannot be built. Derived on the first call only.
     pub fn get(&self) -> Result<&str, &str> {
-        self.guid
-            .get_or_init(|| {
-                self.derivations.fetch_add(1, Ordering::Relaxed);
-                describe::<M>(None)
-                    .map(|md| md.guid)
-                    .map_err(|e| e.to_string())
-            })
-            .as_ref()
-            .map(String::as_str)
-            .map_err(String::as_str)
+        self.cell
+            .get_or_derive(|| describe::<M>(None).map(|md| md.guid))
     }
 
     /// How many times the GUID was derived from the model description (0 before the first
     /// [`ModelGuid::get`], 1 after it, whatever the number of calls).
     pub fn derivations(&self) -> usize {
-        self.derivations.load(Ordering::Relaxed)
+        self.cell.derivations()
     }
 }
 
@@ -95,57 +75,6 @@ impl<M: Model> Default for ModelGuid<M> {
     }
 }
 
-/// SI base-unit exponents (kg, m, s, A, K, mol, cd, rad) of the units our FMUs use.
-fn si(unit: &str) -> Option<[i32; 8]> {
-    Some(match unit {
-        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
-        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
-        "rad/s2" => [0, 0, -2, 0, 0, 0, 0, 1],
-        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
-        "Hz" | "1/s" => [0, 0, -1, 0, 0, 0, 0, 0],
-        "N.m" => [1, 2, -2, 0, 0, 0, 0, 0],
-        "kg.m2" => [1, 2, 0, 0, 0, 0, 0, 0],
-        "N.m.s/rad" => [1, 2, -1, 0, 0, 0, 0, -1],
-        "N.m/rad" => [1, 2, -2, 0, 0, 0, 0, -1],
-        "N.m.s2/rad" => [1, 2, 0, 0, 0, 0, 0, -1],
-        "N.m/s" => [1, 2, -3, 0, 0, 0, 0, 0],
-        _ => return None,
-    })
-}
-
-/// A declared range must be finite, ordered and hold the start value (Integers are checked
-/// through their exact `f64` values).
-fn check_range(
-    variable: &str,
-    start: f64,
-    min: Option<f64>,
-    max: Option<f64>,
-) -> Result<(), DescribeError> {
-    let bad = |problem: String| DescribeError::BadRange {
-        variable: variable.to_string(),
-        problem,
-    };
-    for (name, bound) in [("min", min), ("max", max)] {
-        if let Some(b) = bound.filter(|b| !b.is_finite()) {
-            return Err(bad(format!("{name} {b} is not a finite bound")));
-        }
-    }
-    if let (Some(lo), Some(hi)) = (min, max) {
-        if lo > hi {
-            return Err(bad(format!("min {lo} is greater than max {hi}")));
-        }
-    }
-    if min.is_some_and(|lo| start < lo) || max.is_some_and(|hi| start > hi) {
-        let bound = |b: Option<f64>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
-        return Err(bad(format!(
-            "start {start} is outside its range [{}, {}]",
-            bound(min),
-            bound(max)
-        )));
-    }
-    Ok(())
-}
-
 /// The model description of `M`. `generation_time` is the `generationDateAndTime` to write
 /// (an xs:dateTime); it does not enter the GUID.
 pub fn describe<M: Model>(
@@ -153,11 +82,7 @@ pub fn describe<M: Model>(
 ) -> Result<ModelDescription, DescribeError> {
     let info = M::INFO;
     let vars = M::VARIABLES;
-    for (i, v) in vars.iter().enumerate() {
-        if vars[..i].iter().any(|w| w.name == v.name) {
-            return Err(DescribeError::DuplicateName(v.name.to_string()));
-        }
-    }
+    check_names(vars)?;
 
     let mut units: Vec<Unit> = Vec::new();
     let mut model_variables = Vec::with_capacity(vars.len());
@@ -172,10 +97,7 @@ pub fn describe<M: Model>(
             } => {
                 check_range(v.name, start, min, max)?;
                 if !unit.is_empty() && !units.iter().any(|u| u.name == unit) {
-                    let e = si(unit).ok_or_else(|| DescribeError::UnknownUnit {
-                        variable: v.name.to_string(),
-                        unit: unit.to_string(),
-                    })?;
+                    let e = si_of(v.name, unit)?;
                     units.push(Unit {
                         name: unit.to_string(),
                         base_unit: Some(BaseUnit {
@@ -217,14 +139,7 @@ pub fn describe<M: Model>(
                 start: has_start.then_some(start),
             },
         };
-        for dep in v.initial_dependencies {
-            if !vars.iter().any(|w| w.name == *dep) {
-                return Err(DescribeError::UnknownDependency {
-                    variable: v.name.to_string(),
-                    dependency: dep.to_string(),
-                });
-            }
-        }
+        check_dependencies(v, vars)?;
         model_variables.push(ScalarVariable {
             name: v.name.to_string(),
             value_reference: vr as u32,
@@ -286,11 +201,11 @@ pub fn describe<M: Model>(
         }),
         unit_definitions: units,
         type_definitions: Vec::new(),
-        log_categories: crate::logger::CATEGORIES
+        log_categories: CATEGORIES
             .iter()
-            .map(|(_, name, description)| LogCategory {
+            .map(|(category, name)| LogCategory {
                 name: name.to_string(),
-                description: Some(description.to_string()),
+                description: Some(category.description::<Fmi2>()),
             })
             .collect(),
         default_experiment: Some(DefaultExperiment {
@@ -303,85 +218,6 @@ pub fn describe<M: Model>(
         model_structure,
     };
     Ok(md.with_content_guid())
-}
-
-/// Current UTC time as an xs:dateTime (`YYYY-MM-DDThh:mm:ssZ`), or the time given by the
-/// The start of `generationTool`; the maths crate's build id follows it.
-const GENERATION_TOOL: &str = "fmi2 export layer";
-/// What separates the export layer's version from the build id in `generationTool`.
-const BUILD_ID_MARK: &str = "; maths build ";
-
-/// `generationTool`: the export layer's version and the maths crate's build id, e.g.
-/// `fmi2 export layer 0.1.0; maths build 0.1.0+0123456789abcdef`.
-fn generation_tool(info: &crate::ModelInfo) -> String {
-    format!(
-        "{GENERATION_TOOL} {}{BUILD_ID_MARK}{}",
-        env!("CARGO_PKG_VERSION"),
-        info.build_id
-    )
-}
-
-/// The maths crate's build id in a `generationTool` written by this layer, if it is one.
-pub fn build_id_of(generation_tool: &str) -> Option<&str> {
-    generation_tool
-        .strip_prefix(GENERATION_TOOL)?
-        .split_once(BUILD_ID_MARK)
-        .map(|(_, id)| id)
-}
-
-/// A variable's description; a parameter with a strict bound (which FMI's inclusive
-/// `min`/`max` cannot express) says so, e.g. `Inertia (must be > 0)`.
-fn variable_description(v: &crate::Variable) -> Option<String> {
-    let rule = v.range.and_then(|r| r.strict_rule());
-    match (v.description.is_empty(), rule) {
-        (true, None) => None,
-        (true, Some(rule)) => Some(format!("must be {rule}")),
-        (false, None) => Some(v.description.to_string()),
-        (false, Some(rule)) => Some(format!("{} (must be {rule})", v.description)),
-    }
-}
-
-/// `SOURCE_DATE_EPOCH` environment variable (reproducible builds).
-pub fn generation_time_now() -> String {
-    let secs = std::env::var("SOURCE_DATE_EPOCH")
-        .ok()
-        .and_then(|s| s.trim().parse::<i64>().ok())
-        .unwrap_or_else(|| {
-            std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map(|d| d.as_secs() as i64)
-                .unwrap_or(0)
-        });
-    xs_date_time(secs)
-}
-
-/// Seconds since 1970-01-01T00:00:00Z as an xs:dateTime in UTC.
-pub fn xs_date_time(secs: i64) -> String {
-    let days = secs.div_euclid(86_400);
-    let rem = secs.rem_euclid(86_400);
-    // Civil date from days since the epoch (H. Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + (m <= 2) as i64;
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        rem / 3600,
-        (rem / 60) % 60,
-        rem % 60
-    )
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// `documentation/index.html`: the model's documentation paragraphs and a table of every
@@ -491,46 +327,4 @@ fn info_identifier(md: &ModelDescription) -> &str {
         .as_ref()
         .map(|c| c.model_identifier.as_str())
         .unwrap_or("")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn xs_date_time_of_known_instants() {
-        assert_eq!(xs_date_time(0), "1970-01-01T00:00:00Z");
-        assert_eq!(xs_date_time(951_782_400), "2000-02-29T00:00:00Z");
-        assert_eq!(xs_date_time(1_796_983_445), "2026-12-11T10:04:05Z");
-    }
-
-    #[test]
-    fn ranges_must_be_finite_ordered_and_hold_the_start() {
-        assert_eq!(check_range("m", 2.0, Some(0.0), Some(3.0)), Ok(()));
-        assert_eq!(check_range("m", 0.0, None, None), Ok(()));
-        let problem = |r: Result<(), DescribeError>| match r {
-            Err(DescribeError::BadRange { variable, problem }) => format!("{variable}: {problem}"),
-            other => panic!("{other:?}"),
-        };
-        assert_eq!(
-            problem(check_range("q_mode", 4.0, Some(0.0), Some(3.0))),
-            "q_mode: start 4 is outside its range [0, 3]"
-        );
-        assert_eq!(
-            problem(check_range("x", 0.0, Some(1.0), Some(-1.0))),
-            "x: min 1 is greater than max -1"
-        );
-        assert_eq!(
-            problem(check_range("x", 0.0, None, Some(f64::NAN))),
-            "x: max NaN is not a finite bound"
-        );
-    }
-
-    #[test]
-    fn every_unit_has_si_exponents() {
-        for u in ["rad", "rad/s", "s", "N.m", "kg.m2", "N.m.s/rad", "N.m/rad"] {
-            assert!(si(u).is_some(), "{u}");
-        }
-        assert!(si("furlong").is_none());
-    }
 }

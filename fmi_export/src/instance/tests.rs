@@ -5,10 +5,42 @@
 
 #![forbid(unsafe_code)]
 
-use super::*;
-use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
-use crate::{boolean, declare_variables, real, ModelInfo, ParameterError};
+use super::{Call, State, Status, Values, Variable};
+use crate::fmi2::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
+use crate::fmi2::value::{Boolean, Integer, Real};
+use crate::fmi2::{Instance, InstantiateArgs, Snapshot};
+use crate::{
+    boolean, declare_variables, real, Model, ModelInfo, ParameterError, StepError, StepOutcome,
+    Value,
+};
 use param_table::Range;
+
+/// The typed calls of the C functions, in process, under their FMI 2.0 names.
+trait Access {
+    fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Status;
+    fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status;
+    fn get_boolean(&self, vrs: &[u32], out: &mut [i32]) -> Status;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status;
+}
+
+impl<M: Model> Access for Instance<M> {
+    fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get::<Real>(vrs, out)
+    }
+    fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get::<Integer>(vrs, out)
+    }
+    fn get_boolean(&self, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get::<Boolean>(vrs, out)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        self.set::<Real>(vrs, values)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set::<Integer>(vrs, values)
+    }
+}
 
 param_table::params! {
     #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,7 +189,7 @@ impl Model for TestModel {
 }
 
 pub fn guid() -> String {
-    crate::describe::<TestModel>(None).unwrap().guid
+    crate::fmi2::describe::<TestModel>(None).unwrap().guid
 }
 
 pub fn new_instance() -> Instance<TestModel> {
@@ -247,7 +279,7 @@ fn instantiate_compares_with_the_guid_it_is_given() {
 
 #[test]
 fn the_guid_cell_derives_once_and_agrees_with_the_description() {
-    let cell = crate::describe::ModelGuid::<TestModel>::new();
+    let cell = crate::fmi2::ModelGuid::<TestModel>::new();
     assert_eq!(cell.derivations(), 0);
     for _ in 0..5 {
         assert_eq!(cell.get(), Ok(guid().as_str()));
@@ -281,7 +313,7 @@ fn instantiate_refuses_a_name_of_white_space_only() {
 #[test]
 fn guid_is_deterministic_and_in_the_description() {
     assert_eq!(guid(), guid());
-    let md = crate::describe::<TestModel>(Some("2026-01-01T00:00:00Z")).unwrap();
+    let md = crate::fmi2::describe::<TestModel>(Some("2026-01-01T00:00:00Z")).unwrap();
     assert_eq!(md.guid, guid(), "generation time does not enter the GUID");
     assert!(md.guid.starts_with('{') && md.guid.ends_with('}'));
 }
@@ -648,7 +680,7 @@ fn outputs_in_initialisation_mode_follow_the_start_values() {
 #[test]
 fn declared_ranges_are_written_into_the_description() {
     use model_description::VariableType;
-    let md = crate::describe::<TestModel>(None).unwrap();
+    let md = crate::fmi2::describe::<TestModel>(None).unwrap();
     let ty = |name: &str| {
         &md.model_variables
             .iter()
@@ -693,7 +725,7 @@ fn declared_ranges_are_written_into_the_description() {
         xml.contains(r#"<Integer min="1" max="2" start="1"/>"#),
         "{xml}"
     );
-    let html = crate::documentation_html::<TestModel>(&md);
+    let html = crate::fmi2::documentation_html::<TestModel>(&md);
     assert!(
         html.contains("<td>[1, 2]</td>") && html.contains("<td>[-10, 10]</td>"),
         "{html}"

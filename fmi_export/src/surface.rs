@@ -1,0 +1,63 @@
+//! What a C surface tells the core: the contract between the version-free instance logic and
+//! one FMI version's C functions.
+//!
+//! The core's messages name the entry point that was called and, where they say how to
+//! recover, other entry points ("fmi2Reset or fmi2SetFMUstate recover"). Those names, the
+//! standard's name, the shape of the importer's logger and the key that keeps one version's
+//! instances and FMU states apart from another's are all a surface knows and the core does
+//! not. A surface is a type (FMI 2.0's is [`crate::fmi2::Fmi2`]) that implements [`Surface`];
+//! [`crate::Instance`], [`crate::snapshot::Snapshot`] and the tag of [`crate::header`] are
+//! generic over it, so that one model can be exported through two surfaces at once without
+//! either copying the logic.
+
+#![forbid(unsafe_code)]
+
+use crate::logger::LogCallback;
+use crate::Status;
+
+/// The names a surface gives the entry points and arguments the core's messages mention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Names {
+    /// The standard, as in "FMI 2.0 requires a non-empty name".
+    pub standard: &'static str,
+    /// The instantiation argument that identifies the model description (`fmuGUID`).
+    pub token: &'static str,
+    /// What that argument is called in a sentence (`GUID`).
+    pub token_kind: &'static str,
+    /// An FMU state, as messages call it (`FMUstate`).
+    pub fmu_state: &'static str,
+    /// An instance pointer, as messages call it (`fmi2Component`).
+    pub component: &'static str,
+    pub instantiate: &'static str,
+    pub free_instance: &'static str,
+    pub set_debug_logging: &'static str,
+    /// The entry point that takes start time, stop time and tolerance.
+    pub setup_experiment: &'static str,
+    pub enter_initialization_mode: &'static str,
+    pub exit_initialization_mode: &'static str,
+    pub terminate: &'static str,
+    pub reset: &'static str,
+    pub do_step: &'static str,
+    pub get_fmu_state: &'static str,
+    pub set_fmu_state: &'static str,
+    pub free_fmu_state: &'static str,
+    pub serialized_fmu_state_size: &'static str,
+    pub serialize_fmu_state: &'static str,
+    pub deserialize_fmu_state: &'static str,
+}
+
+/// One FMI version's C surface, as the core sees it.
+pub trait Surface: Sized + 'static {
+    /// The names of the entry points in messages.
+    const NAMES: Names;
+    /// Keys this surface's instances and FMU states, in-memory and serialised: it goes into
+    /// the per-model tag ([`crate::header::model_tag`]) and the serialised layout hash, so a
+    /// state saved through one surface is refused by another. FMI 2.0's key is empty, which
+    /// leaves its tags and serialised states as they were before there was a second surface.
+    const TAG_KEY: &'static str;
+    /// The importer's logger, as copied at instantiation.
+    type Callback: LogCallback;
+
+    /// The standard's name of a status (`fmi2Warning`), for the log categories' descriptions.
+    fn status_name(status: Status) -> &'static str;
+}
