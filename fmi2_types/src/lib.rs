@@ -1,11 +1,12 @@
 //! The C types of the FMI 2.0 headers (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`) spelled
 //! as Rust, once for the whole workspace.
 //!
-//! Both sides of the C boundary need them: the export layer (`fmi2`) implements the functions
-//! an importer calls, and the harness's loader calls the functions an FMU exports. Two copies
-//! of `fmi2CallbackFunctions` or of the status codes could drift apart without any compiler
-//! noticing, because each side would still agree with itself; with one definition the
-//! exporter and the importer of this workspace are checked against the same declaration.
+//! Both sides of the C boundary need them: the export layer (`fmi_export`) implements the
+//! functions an importer calls, and the harness's loader calls the functions an FMU exports.
+//! Two copies of `fmi2CallbackFunctions` or of the status codes could drift apart without
+//! any compiler noticing, because each side would still agree with itself; with one
+//! definition the exporter and the importer of this workspace are checked against the same
+//! declaration.
 //!
 //! Values that arrive from foreign code are never taken as a Rust enum: a C function that
 //! returns a status to its caller, or a callback that receives one, is declared with a plain

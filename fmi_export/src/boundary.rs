@@ -65,6 +65,7 @@ pub fn panic_message(payload: &(dyn Any + Send)) -> String {
 
 /// Run `body` inside the panic boundary. After a panic `recover` gets the panic's text, and
 /// the failure value is returned.
+#[inline]
 pub fn guard<R: Failure>(body: impl FnOnce() -> R, recover: impl FnOnce(&str)) -> R {
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(r) => r,

@@ -347,6 +347,8 @@ pub trait SlotType: Copy + sealed::Sealed {
     fn of(v: Value) -> Option<Self>;
     /// The slot a Set call stores for `x` into a variable of `kind`, or why it is refused: a
     /// variable of another type, a NaN or infinite Real, a value outside a declared range.
+    /// The implementations are `#[inline]`: a Set call runs this twice per element (to check
+    /// all, then to store), on the real-time path.
     fn accept(kind: &Kind, x: Self) -> Result<Value, String>;
 }
 
@@ -364,12 +366,14 @@ impl SlotType for f64 {
     fn write(x: f64) -> Value {
         Value::Real(x)
     }
+    #[inline]
     fn of(v: Value) -> Option<f64> {
         match v {
             Value::Real(x) => Some(x),
             _ => None,
         }
     }
+    #[inline]
     fn accept(kind: &Kind, x: f64) -> Result<Value, String> {
         match kind {
             Kind::Real { .. } if !x.is_finite() => Err(format!("{x} is not a finite value")),
@@ -389,12 +393,14 @@ impl SlotType for i32 {
     fn write(x: i32) -> Value {
         Value::Integer(x)
     }
+    #[inline]
     fn of(v: Value) -> Option<i32> {
         match v {
             Value::Integer(x) => Some(x),
             _ => None,
         }
     }
+    #[inline]
     fn accept(kind: &Kind, x: i32) -> Result<Value, String> {
         match kind {
             Kind::Integer { .. } => match kind.integer_out_of_range(x) {
@@ -413,12 +419,14 @@ impl SlotType for bool {
     fn write(x: bool) -> Value {
         Value::Boolean(x)
     }
+    #[inline]
     fn of(v: Value) -> Option<bool> {
         match v {
             Value::Boolean(x) => Some(x),
             _ => None,
         }
     }
+    #[inline]
     fn accept(kind: &Kind, x: bool) -> Result<Value, String> {
         match kind {
             Kind::Boolean { .. } => Ok(Value::Boolean(x)),

@@ -194,7 +194,7 @@ unsafe fn with_arrays<M: Model, T>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        status::<M>(c, function, |inst| {
+        status::<M>(c, function, move |inst| {
             let Some(vrs) = slice(vr, nvr) else {
                 return null_array(inst, function, "vr[]", nvr);
             };
@@ -218,7 +218,7 @@ pub unsafe fn get<M: Model, V: ValueType>(
 ) -> Status {
     // SAFETY: forwarded contract; `value` is not NULL when `nvr > 0` (checked first).
     unsafe {
-        with_arrays::<M, _>(c, V::GET, vr, nvr, value, |inst, vrs| {
+        with_arrays::<M, _>(c, V::GET, vr, nvr, value, move |inst, vrs| {
             inst.get::<V>(vrs, slice_mut(value, nvr).unwrap_or(&mut []))
         })
     }
@@ -236,7 +236,7 @@ pub unsafe fn set<M: Model, V: ValueType>(
 ) -> Status {
     // SAFETY: forwarded contract; `value` is not NULL when `nvr > 0` (checked first).
     unsafe {
-        with_arrays::<M, _>(c, V::SET, vr, nvr, value, |inst, vrs| {
+        with_arrays::<M, _>(c, V::SET, vr, nvr, value, move |inst, vrs| {
             inst.set::<V>(vrs, slice(value, nvr).unwrap_or(&[]))
         })
     }
@@ -291,7 +291,7 @@ pub unsafe fn do_step<M: Model>(
     _no_set_prior: Fmi2Boolean,
 ) -> Status {
     // SAFETY: forwarded contract.
-    unsafe { status::<M>(c, Fmi2::NAMES.do_step, |inst| inst.do_step(t, h)) }
+    unsafe { status::<M>(c, Fmi2::NAMES.do_step, move |inst| inst.do_step(t, h)) }
 }
 
 /// The shared body of the status queries: check the out-pointer, ask, write the answer.

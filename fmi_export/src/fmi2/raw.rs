@@ -157,9 +157,12 @@ pub unsafe fn guarded<M: Model, S: Surface, R: Failure>(
     function: &'static str,
     body: impl FnOnce(&mut Instance<M, S>) -> R,
 ) -> R {
-    let target: Cell<Option<*mut Component<M, S>>> = Cell::new(None);
+    // The closures take what they use by value (`move`), so the forwarder hands the boundary
+    // its arguments rather than pointers to them: the real-time path stays as short as a
+    // hand-written one.
+    let target: &Cell<Option<*mut Component<M, S>>> = &Cell::new(None);
     boundary::guard(
-        || {
+        move || {
             // SAFETY: forwarded contract of `instance_ptr`.
             let Some(ptr) = (unsafe { instance_ptr::<M, S>(c, function) }) else {
                 return R::failure();
@@ -169,7 +172,7 @@ pub unsafe fn guarded<M: Model, S: Surface, R: Failure>(
             // time per instance, so this is the only reference to it.
             body(unsafe { &mut (*ptr).instance })
         },
-        |message| {
+        move |message| {
             if let Some(ptr) = target.get() {
                 // SAFETY: the reference held by the body ended with the unwind.
                 unsafe { &mut (*ptr).instance }.poison(function, message);

@@ -770,3 +770,84 @@ fn sets_outside_a_declared_range_are_refused_and_store_nothing() {
     assert_eq!(value(i.values(), pvr::MODE), 2.0);
     assert_eq!(value(i.values(), pvr::OFFSET), 10.0);
 }
+
+/// A second surface, as an FMI 3.0 one will be: its own names and a key of its own.
+enum Other {}
+
+impl crate::Surface for Other {
+    const NAMES: crate::Names = crate::Names {
+        standard: "FMI 9.9",
+        token: "token",
+        ..<crate::fmi2::Fmi2 as crate::Surface>::NAMES
+    };
+    const TAG_KEY: &'static str = "other";
+    type Callback = crate::fmi2::LogCallback;
+
+    fn status_name(_: Status) -> &'static str {
+        "otherStatus"
+    }
+}
+
+/// A model exported through two surfaces keeps them apart: the tag of each surface's
+/// objects differs, and the serialised states of one are refused by the other. FMI 2.0's key
+/// is empty, so its tag is the FNV-1a of the identifier alone, as it was with one surface.
+#[test]
+fn a_state_saved_through_one_surface_is_refused_by_another() {
+    use crate::header::{fnv1a, model_tag, Header, Object, Seen};
+    assert_eq!(
+        model_tag::<TestModel, crate::fmi2::Fmi2>(),
+        fnv1a(b"test_model")
+    );
+    assert_ne!(
+        model_tag::<TestModel, Other>(),
+        model_tag::<TestModel, crate::fmi2::Fmi2>()
+    );
+    let fmi2_state = Header::new::<TestModel, crate::fmi2::Fmi2>(Object::State);
+    assert_eq!(
+        fmi2_state.seen::<TestModel, crate::fmi2::Fmi2>(Object::State),
+        Seen::Ours
+    );
+    assert_eq!(
+        fmi2_state.seen::<TestModel, Other>(Object::State),
+        Seen::OtherModel
+    );
+    assert_eq!(
+        fmi2_state.seen::<TestModel, Other>(Object::Instance),
+        Seen::OtherKind
+    );
+
+    let g = guid();
+    let args = |instance_name, token| crate::InstantiateArgs {
+        instance_name,
+        interface: Ok(()),
+        token,
+        expected_token: Ok(&g),
+        resources: Ok(None),
+        logger: None,
+        visible: false,
+        logging_on: false,
+    };
+    // The core's messages are in the surface's words.
+    let e = crate::Instance::<TestModel, Other>::new(args(" ", Some(&g)))
+        .err()
+        .unwrap();
+    assert!(e.ends_with("; FMI 9.9 requires a non-empty name"), "{e}");
+    let e = crate::Instance::<TestModel, Other>::new(args("o", None))
+        .err()
+        .unwrap();
+    assert_eq!(e, "token is NULL");
+    let mut other = crate::Instance::<TestModel, Other>::new(args("o", Some(&g))).unwrap();
+    assert_eq!(other.enter_initialization_mode(), Status::Ok);
+    assert_eq!(other.exit_initialization_mode(), Status::Ok);
+    let other_bytes = other.get_fmu_state().unwrap().serialize();
+    let fmi2_bytes = initialized().get_fmu_state().unwrap().serialize();
+    assert_eq!(other_bytes.len(), fmi2_bytes.len());
+    for refused in [
+        Snapshot::<TestModel>::deserialize(&other_bytes).err(),
+        crate::snapshot::Snapshot::<TestModel, Other>::deserialize(&fmi2_bytes).err(),
+    ] {
+        let e = refused.expect("refused");
+        assert!(e.contains("another model or another version"), "{e}");
+    }
+    assert!(crate::snapshot::Snapshot::<TestModel, Other>::deserialize(&other_bytes).is_ok());
+}
