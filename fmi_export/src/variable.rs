@@ -337,10 +337,12 @@ impl Values {
 }
 
 /// The Rust type of a slot: `f64` (Real), `i32` (Integer), `bool` (Boolean).
-pub trait SlotType: Copy + sealed::Sealed {
+pub trait SlotType: Copy + Default + sealed::Sealed {
     /// Read a slot. A [`Vr`] of this type can only be made for a slot of this type (checked
-    /// when the table is compiled), so the other arms are never taken; they read as zero.
-    fn read(v: Value) -> Self;
+    /// when the table is compiled), so a slot of another type is never read; it reads as zero.
+    fn read(v: Value) -> Self {
+        Self::of(v).unwrap_or_default()
+    }
     /// The slot holding `x`.
     fn write(x: Self) -> Value;
     /// The value of a slot of this type, `None` for a slot of another type.
@@ -359,20 +361,24 @@ mod sealed {
     impl Sealed for bool {}
 }
 
-impl SlotType for f64 {
-    fn read(v: Value) -> f64 {
-        Self::of(v).unwrap_or(0.0)
-    }
-    fn write(x: f64) -> Value {
-        Value::Real(x)
-    }
-    #[inline]
-    fn of(v: Value) -> Option<f64> {
-        match v {
-            Value::Real(x) => Some(x),
-            _ => None,
+/// `write` and `of` of a slot type: the [`Value`] variant that holds it.
+macro_rules! slot_variant {
+    ($variant:ident) => {
+        fn write(x: Self) -> Value {
+            Value::$variant(x)
         }
-    }
+        #[inline]
+        fn of(v: Value) -> Option<Self> {
+            match v {
+                Value::$variant(x) => Some(x),
+                _ => None,
+            }
+        }
+    };
+}
+
+impl SlotType for f64 {
+    slot_variant!(Real);
     #[inline]
     fn accept(kind: &Kind, x: f64) -> Result<Value, String> {
         match kind {
@@ -387,19 +393,7 @@ impl SlotType for f64 {
 }
 
 impl SlotType for i32 {
-    fn read(v: Value) -> i32 {
-        Self::of(v).unwrap_or(0)
-    }
-    fn write(x: i32) -> Value {
-        Value::Integer(x)
-    }
-    #[inline]
-    fn of(v: Value) -> Option<i32> {
-        match v {
-            Value::Integer(x) => Some(x),
-            _ => None,
-        }
-    }
+    slot_variant!(Integer);
     #[inline]
     fn accept(kind: &Kind, x: i32) -> Result<Value, String> {
         match kind {
@@ -413,19 +407,7 @@ impl SlotType for i32 {
 }
 
 impl SlotType for bool {
-    fn read(v: Value) -> bool {
-        Self::of(v).unwrap_or(false)
-    }
-    fn write(x: bool) -> Value {
-        Value::Boolean(x)
-    }
-    #[inline]
-    fn of(v: Value) -> Option<bool> {
-        match v {
-            Value::Boolean(x) => Some(x),
-            _ => None,
-        }
-    }
+    slot_variant!(Boolean);
     #[inline]
     fn accept(kind: &Kind, x: bool) -> Result<Value, String> {
         match kind {
