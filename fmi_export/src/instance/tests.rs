@@ -5,10 +5,42 @@
 
 #![forbid(unsafe_code)]
 
-use super::*;
-use crate::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
-use crate::{boolean, declare_variables, real, ModelInfo, ParameterError};
+use super::{Call, State, Status, Values, Variable};
+use crate::fmi2::types::{FMI2_CO_SIMULATION, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED};
+use crate::fmi2::value::{Boolean, Integer, Real};
+use crate::fmi2::{Instance, InstantiateArgs, Snapshot};
+use crate::{
+    boolean, declare_variables, real, Model, ModelInfo, ParameterError, StepError, StepOutcome,
+    Value,
+};
 use param_table::Range;
+
+/// The typed calls of the C functions, in process, under their FMI 2.0 names.
+trait Access {
+    fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Status;
+    fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status;
+    fn get_boolean(&self, vrs: &[u32], out: &mut [i32]) -> Status;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status;
+}
+
+impl<M: Model> Access for Instance<M> {
+    fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get::<Real>(vrs, out)
+    }
+    fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get::<Integer>(vrs, out)
+    }
+    fn get_boolean(&self, vrs: &[u32], out: &mut [i32]) -> Status {
+        self.get::<Boolean>(vrs, out)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        self.set::<Real>(vrs, values)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set::<Integer>(vrs, values)
+    }
+}
 
 param_table::params! {
     #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,7 +189,7 @@ impl Model for TestModel {
 }
 
 pub fn guid() -> String {
-    crate::describe::<TestModel>(None).unwrap().guid
+    crate::fmi2::describe::<TestModel>(None).unwrap().guid
 }
 
 pub fn new_instance() -> Instance<TestModel> {
@@ -247,7 +279,7 @@ fn instantiate_compares_with_the_guid_it_is_given() {
 
 #[test]
 fn the_guid_cell_derives_once_and_agrees_with_the_description() {
-    let cell = crate::describe::ModelGuid::<TestModel>::new();
+    let cell = crate::fmi2::ModelGuid::<TestModel>::new();
     assert_eq!(cell.derivations(), 0);
     for _ in 0..5 {
         assert_eq!(cell.get(), Ok(guid().as_str()));
@@ -281,7 +313,7 @@ fn instantiate_refuses_a_name_of_white_space_only() {
 #[test]
 fn guid_is_deterministic_and_in_the_description() {
     assert_eq!(guid(), guid());
-    let md = crate::describe::<TestModel>(Some("2026-01-01T00:00:00Z")).unwrap();
+    let md = crate::fmi2::describe::<TestModel>(Some("2026-01-01T00:00:00Z")).unwrap();
     assert_eq!(md.guid, guid(), "generation time does not enter the GUID");
     assert!(md.guid.starts_with('{') && md.guid.ends_with('}'));
 }
@@ -648,7 +680,7 @@ fn outputs_in_initialisation_mode_follow_the_start_values() {
 #[test]
 fn declared_ranges_are_written_into_the_description() {
     use model_description::VariableType;
-    let md = crate::describe::<TestModel>(None).unwrap();
+    let md = crate::fmi2::describe::<TestModel>(None).unwrap();
     let ty = |name: &str| {
         &md.model_variables
             .iter()
@@ -693,7 +725,7 @@ fn declared_ranges_are_written_into_the_description() {
         xml.contains(r#"<Integer min="1" max="2" start="1"/>"#),
         "{xml}"
     );
-    let html = crate::documentation_html::<TestModel>(&md);
+    let html = crate::fmi2::documentation_html::<TestModel>(&md);
     assert!(
         html.contains("<td>[1, 2]</td>") && html.contains("<td>[-10, 10]</td>"),
         "{html}"
@@ -737,4 +769,85 @@ fn sets_outside_a_declared_range_are_refused_and_store_nothing() {
     assert_eq!(i.set_real(&[pvr::OFFSET], &[10.0]), Status::Ok);
     assert_eq!(value(i.values(), pvr::MODE), 2.0);
     assert_eq!(value(i.values(), pvr::OFFSET), 10.0);
+}
+
+/// A second surface, as an FMI 3.0 one will be: its own names and a key of its own.
+enum Other {}
+
+impl crate::Surface for Other {
+    const NAMES: crate::Names = crate::Names {
+        standard: "FMI 9.9",
+        token: "token",
+        ..<crate::fmi2::Fmi2 as crate::Surface>::NAMES
+    };
+    const TAG_KEY: &'static str = "other";
+    type Callback = crate::fmi2::LogCallback;
+
+    fn status_name(_: Status) -> &'static str {
+        "otherStatus"
+    }
+}
+
+/// A model exported through two surfaces keeps them apart: the tag of each surface's
+/// objects differs, and the serialised states of one are refused by the other. FMI 2.0's key
+/// is empty, so its tag is the FNV-1a of the identifier alone, as it was with one surface.
+#[test]
+fn a_state_saved_through_one_surface_is_refused_by_another() {
+    use crate::header::{fnv1a, model_tag, Header, Object, Seen};
+    assert_eq!(
+        model_tag::<TestModel, crate::fmi2::Fmi2>(),
+        fnv1a(b"test_model")
+    );
+    assert_ne!(
+        model_tag::<TestModel, Other>(),
+        model_tag::<TestModel, crate::fmi2::Fmi2>()
+    );
+    let fmi2_state = Header::new::<TestModel, crate::fmi2::Fmi2>(Object::State);
+    assert_eq!(
+        fmi2_state.seen::<TestModel, crate::fmi2::Fmi2>(Object::State),
+        Seen::Ours
+    );
+    assert_eq!(
+        fmi2_state.seen::<TestModel, Other>(Object::State),
+        Seen::OtherModel
+    );
+    assert_eq!(
+        fmi2_state.seen::<TestModel, Other>(Object::Instance),
+        Seen::OtherKind
+    );
+
+    let g = guid();
+    let args = |instance_name, token| crate::InstantiateArgs {
+        instance_name,
+        interface: Ok(()),
+        token,
+        expected_token: Ok(&g),
+        resources: Ok(None),
+        logger: None,
+        visible: false,
+        logging_on: false,
+    };
+    // The core's messages are in the surface's words.
+    let e = crate::Instance::<TestModel, Other>::new(args(" ", Some(&g)))
+        .err()
+        .unwrap();
+    assert!(e.ends_with("; FMI 9.9 requires a non-empty name"), "{e}");
+    let e = crate::Instance::<TestModel, Other>::new(args("o", None))
+        .err()
+        .unwrap();
+    assert_eq!(e, "token is NULL");
+    let mut other = crate::Instance::<TestModel, Other>::new(args("o", Some(&g))).unwrap();
+    assert_eq!(other.enter_initialization_mode(), Status::Ok);
+    assert_eq!(other.exit_initialization_mode(), Status::Ok);
+    let other_bytes = other.get_fmu_state().unwrap().serialize();
+    let fmi2_bytes = initialized().get_fmu_state().unwrap().serialize();
+    assert_eq!(other_bytes.len(), fmi2_bytes.len());
+    for refused in [
+        Snapshot::<TestModel>::deserialize(&other_bytes).err(),
+        crate::snapshot::Snapshot::<TestModel, Other>::deserialize(&fmi2_bytes).err(),
+    ] {
+        let e = refused.expect("refused");
+        assert!(e.contains("another model or another version"), "{e}");
+    }
+    assert!(crate::snapshot::Snapshot::<TestModel, Other>::deserialize(&other_bytes).is_ok());
 }

@@ -1,49 +1,9 @@
-//! The FMI 2.0 co-simulation export layer shared by every FMU crate of the workspace.
-//!
-//! An FMU crate writes its model as plain Rust: a variable table
-//! ([`declare_variables!`]), a [`ModelInfo`], and an implementation of [`Model`] whose methods
-//! see only [`Values`] and `f64` times. One line, `fmi2::export_fmi2!(MyModel);`, then emits
-//! the 34 `extern "C"` functions of the standard inside that crate (a `#[no_mangle]` function
-//! defined in a dependency rlib is not reliably exported from a cdylib) plus two functions the
-//! packager uses to read the model description and documentation out of the very binary it
-//! ships, so XML and binary cannot drift.
-//!
-//! Everything that touches raw pointers lives in [`ffi`], the only module allowed `unsafe`
-//! code (the export macro included; every other module forbids it); the generic instance
-//! logic in [`instance`] is safe Rust and is what the in-process tests drive. The state
-//! machine and the error policy are one table in [`machine`]. Every entry point runs inside a
-//! panic boundary: a panic becomes fmi2Error (NULL from fmi2Instantiate) and poisons the
-//! instance. [`ffi`] also documents the C contract: the header that every instance and FMU
-//! state starts with, and what cannot be checked (a pointer to freed memory).
-//!
-//! There is no global mutable state (the GUID of each model is a write-once cache): each
-//! instance owns its values, its model, its copy of the callbacks and its instance name, so
-//! any number of instances coexist in one process.
+//! The model as the export layer sees it: what an FMU crate implements, in terms of
+//! [`Values`] and `f64` times only, whatever FMI version exports it.
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
-pub mod describe;
-// The one module with `unsafe` code: the C boundary.
-#[allow(unsafe_code)]
-pub mod ffi;
-pub mod instance;
-pub mod logger;
-pub mod machine;
-pub mod snapshot;
-pub mod types;
-pub mod uri;
-pub mod variable;
-
-pub use describe::{describe, documentation_html, DescribeError};
-pub use instance::Instance;
-pub use logger::{Category, Logger};
-pub use machine::State;
-pub use param_table;
-pub use types::Status;
-pub use variable::{
-    boolean, integer, integer_in, real, real_in, DeclaredRange, Kind, SlotType, Value, Values,
-    Variable, Vr,
-};
+use crate::variable::{Values, Variable};
 
 /// What the model description says about the model apart from its variables.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,11 +54,11 @@ pub enum StepError {
 ///
 /// ```compile_fail
 /// // Using a variable as another type than declared is a compile error.
-/// fmi2::declare_variables! {
+/// fmi_export::declare_variables! {
 ///     mod vr;
 ///     static VARS;
 ///     parameters: ();
-///     Y: bool = fmi2::Variable::output("y", fmi2::real("", 0.0), "a Real"),
+///     Y: bool = fmi_export::Variable::output("y", fmi_export::real("", 0.0), "a Real"),
 /// }
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -112,7 +72,7 @@ pub struct ParameterError {
 ///
 /// The layer owns the [`Values`] (every variable, indexed by value reference) and passes them
 /// in; the model owns whatever it derives from them (filters, integrator state). `Clone` is
-/// what fmi2GetFMUstate stores.
+/// what GetFMUstate stores.
 ///
 /// Parameters are prepared once: [`Model::prepare`] validates them and builds the model, and
 /// a retune is validated and built by [`Model::prepare_retune`] and then applied by
@@ -126,7 +86,7 @@ pub trait Model: Clone + Send + Sized + 'static {
     type Tuning;
 
     /// Validate every parameter in `values` and build the model from them, before its first
-    /// step. Used at fmi2ExitInitializationMode, for the outputs shown in initialisation
+    /// step. Used at ExitInitializationMode, for the outputs shown in initialisation
     /// mode, and to restore an FMU state.
     fn prepare(values: &Values) -> Result<Self, ParameterError>;
 
@@ -141,7 +101,7 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Apply a prepared retune. Must not allocate.
     fn apply_retune(&mut self, tuning: Self::Tuning);
 
-    /// fmi2DoStep from `t` to `t + h`, inputs as set before the call. Must not allocate. On
+    /// DoStep from `t` to `t + h`, inputs as set before the call. Must not allocate. On
     /// [`StepError::Usage`] the model must have changed nothing.
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<StepOutcome, StepError>;
 
