@@ -9,7 +9,7 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::{Arc, Mutex};
 
-use harness::loader::{LogLine, LogTap};
+use fmi_import::{LogLine, LogTap};
 
 use fmi2::types::*;
 use fmi2::{real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable};
@@ -128,7 +128,7 @@ impl Capture {
 
 /// Callbacks whose logger drops every message.
 fn quiet() -> CallbackFunctions {
-    harness::loader::ffi::silent_callbacks()
+    fmi_import::ffi::silent_callbacks()
 }
 
 fn guid() -> CString {

@@ -25,7 +25,7 @@ fn instance(reals: &[(u32, f64)]) -> Fmi2Component {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &harness::loader::ffi::silent_callbacks(),
+            &fmi_import::ffi::silent_callbacks(),
             0,
             0,
         );

@@ -58,7 +58,7 @@ fn step_get_and_set_allocate_nothing() {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &harness::loader::ffi::silent_callbacks(),
+            &fmi_import::ffi::silent_callbacks(),
             0,
             0,
         );

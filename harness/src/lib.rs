@@ -3,9 +3,9 @@
 //!
 //! The crate is layered so that data flows one way and each layer can be tested alone:
 //!
-//! - [`loader`] unpacks an .fmu, reads and checks its model description, dlopens the binary
-//!   and wraps instances in a safe type. All `unsafe` code of the crate is there; the other
-//!   modules forbid it.
+//! - the importer (crate `fmi_import`) unpacks an .fmu, reads and checks its model
+//!   description, dlopens the binary and wraps instances in a safe type, with all the
+//!   `unsafe` code; the modules here forbid it.
 //! - [`system`] is the one resolved description of a co-simulation: instances, ports (value
 //!   references and types), connections, start values, stimuli, records, experiment. It is
 //!   checked in one place, [`system::System::validate`].
@@ -32,7 +32,6 @@
 
 #[forbid(unsafe_code)]
 pub mod app;
-pub mod loader;
 #[forbid(unsafe_code)]
 pub mod master;
 #[forbid(unsafe_code)]

@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use crate::loader::{self, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
+use fmi_import::{self as loader, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
 use crate::master::{
     self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
 };

@@ -7,7 +7,7 @@ mod support;
 use std::path::Path;
 use std::process::Output;
 
-use harness::loader::{ArchiveError, Fmu, LoadError};
+use fmi_import::{ArchiveError, Fmu, LoadError};
 
 /// A model description whose root holds `depth - 1` nested `<a>` elements on line 2.
 fn nested(depth: usize) -> String {

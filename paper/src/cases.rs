@@ -127,7 +127,7 @@ impl Fmus {
 /// describe the same controller and plant. The FMU states its maths crate's build id in
 /// `generationTool`.
 pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
-    let (md, _) = harness::loader::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
+    let (md, _) = fmi_import::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
         path: fmu.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -169,7 +169,7 @@ impl PlantDefaults {
     /// Reads the start values from `plant` (a `joint_plant.fmu`).
     pub fn read(plant: &Path) -> Result<PlantDefaults, PaperError> {
         let (md, _) =
-            harness::loader::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
+            fmi_import::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
                 path: plant.to_path_buf(),
                 message: e.to_string(),
             })?;
@@ -221,7 +221,7 @@ impl ControllerDefaults {
     /// Reads the start values from `controller` (a `fsic_controller.fmu`).
     pub fn read(controller: &Path) -> Result<ControllerDefaults, PaperError> {
         let (md, _) =
-            harness::loader::Fmu::describe(controller).map_err(|e| PaperError::ResultFile {
+            fmi_import::Fmu::describe(controller).map_err(|e| PaperError::ResultFile {
                 path: controller.to_path_buf(),
                 message: e.to_string(),
             })?;

@@ -71,7 +71,7 @@ impl Instance {
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
                 std::ptr::null(),
-                &harness::loader::ffi::silent_callbacks(),
+                &fmi_import::ffi::silent_callbacks(),
                 0,
                 0,
             );

@@ -15,10 +15,10 @@ use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 use std::sync::{Arc, Mutex};
 
-use harness::loader::ffi::{
+use fmi_import::ffi::{
     CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions, FMI2_CO_SIMULATION,
 };
-use harness::loader::{LogLine, LogTap};
+use fmi_import::{LogLine, LogTap};
 use libloading::Library;
 use model_description::ModelDescription;
 

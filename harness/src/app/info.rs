@@ -5,7 +5,7 @@ use std::path::Path;
 
 use model_description::{ModelDescription, ScalarVariable, VariableType};
 
-use crate::loader::Fmu;
+use fmi_import::Fmu;
 use crate::recorder::repr;
 
 use super::AppError;

@@ -22,7 +22,7 @@ pub use run::{run, RunOptions};
 pub use simulate::{auto_interval, simulate, SimulateOptions};
 pub use ssp::{export_ssp, run_ssp, ExportReport, ExportSspOptions};
 
-use crate::loader::{self, InstanceError};
+use fmi_import::{self as loader, InstanceError};
 use crate::master::{self, MasterError};
 use crate::runtime::RunError;
 use crate::scenario;

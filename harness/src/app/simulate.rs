@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableType};
 
-use crate::loader::Fmu;
+use fmi_import::Fmu;
 use crate::master::Grid;
 use crate::recorder::Num;
 use crate::runtime::{self, Limits, LogOptions, Simulation};

@@ -10,7 +10,7 @@ use ssp::{
     SystemStructureDescription,
 };
 
-use crate::loader::{Fmu, LoadError};
+use fmi_import::{Fmu, LoadError};
 use crate::runtime::FmuCache;
 use crate::scenario::resolve::feedthrough;
 use crate::scenario::values::{causality_text, compatible, type_text, value_type};

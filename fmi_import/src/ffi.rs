@@ -44,7 +44,7 @@ pub type LogDispatchFn = unsafe extern "C" fn(
 
 extern "C" {
     /// The variadic logger of `logger_shim.c`: formats, then calls the installed dispatcher.
-    pub fn harness_fmi2_logger(
+    pub fn fmi_import_fmi2_logger(
         env: *mut c_void,
         instance_name: *const c_char,
         status: Fmi2StatusC,
@@ -53,7 +53,7 @@ extern "C" {
         ...
     );
     /// A variadic logger that drops every message.
-    pub fn harness_fmi2_silent_logger(
+    pub fn fmi_import_fmi2_silent_logger(
         env: *mut c_void,
         instance_name: *const c_char,
         status: Fmi2StatusC,
@@ -61,17 +61,17 @@ extern "C" {
         message: *const c_char,
         ...
     );
-    /// Installs the dispatcher of [`harness_fmi2_logger`].
-    pub fn harness_set_log_dispatch(dispatch: Option<LogDispatchFn>);
-    pub fn harness_fmi2_allocate_memory(count: usize, size: usize) -> *mut c_void;
-    pub fn harness_fmi2_free_memory(pointer: *mut c_void);
+    /// Installs the dispatcher of [`fmi_import_fmi2_logger`].
+    pub fn fmi_import_set_log_dispatch(dispatch: Option<LogDispatchFn>);
+    pub fn fmi_import_fmi2_allocate_memory(count: usize, size: usize) -> *mut c_void;
+    pub fn fmi_import_fmi2_free_memory(pointer: *mut c_void);
 }
 
 /// Callbacks whose logger drops every message: for callers (tests, benches) that must pass a
 /// logger to fmi2Instantiate and want no log.
 pub fn silent_callbacks() -> CallbackFunctions {
     CallbackFunctions {
-        logger: Some(harness_fmi2_silent_logger),
+        logger: Some(fmi_import_fmi2_silent_logger),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,

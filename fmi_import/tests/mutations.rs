@@ -7,7 +7,7 @@ mod mutate;
 
 use std::time::{Duration, Instant};
 
-use harness::loader::{Fmu, LoadError};
+use fmi_import::{Fmu, LoadError};
 use mutate::{mutate, Rng};
 
 const CASES: u64 = 1000;

@@ -4,7 +4,7 @@
  *               fmi2String category, fmi2String message, ...);
  * Stable Rust cannot define such a function, so this shim formats the message with vsnprintf
  * and hands the finished text, with `env` untouched, to the dispatcher the Rust side
- * installed once (harness_set_log_dispatch). The shim never reads through `env`: an FMU may
+ * installed once (fmi_import_set_log_dispatch). The shim never reads through `env`: an FMU may
  * pass back a pointer that is not the one it was given, and only the Rust side can tell
  * (it keeps the environments it handed out in a registry).
  */
@@ -13,23 +13,23 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*harness_log_dispatch_fn)(void *env, const char *instance_name, int status,
+typedef void (*fmi_import_log_dispatch_fn)(void *env, const char *instance_name, int status,
                                         const char *category, const char *message);
 
 /* Set once, before the first FMU is instantiated; read on every message. */
-static _Atomic(harness_log_dispatch_fn) harness_dispatch = NULL;
+static _Atomic(fmi_import_log_dispatch_fn) fmi_import_dispatch = NULL;
 
-void harness_set_log_dispatch(harness_log_dispatch_fn dispatch) {
-    atomic_store(&harness_dispatch, dispatch);
+void fmi_import_set_log_dispatch(fmi_import_log_dispatch_fn dispatch) {
+    atomic_store(&fmi_import_dispatch, dispatch);
 }
 
 /* Messages up to this length are formatted on the stack; longer ones use one heap buffer. */
-#define HARNESS_LOG_STACK_BUFFER 1024
+#define FMI_IMPORT_LOG_STACK_BUFFER 1024
 
-void harness_fmi2_logger(void *env, const char *instance_name, int status, const char *category,
+void fmi_import_fmi2_logger(void *env, const char *instance_name, int status, const char *category,
                          const char *message, ...) {
-    harness_log_dispatch_fn dispatch = atomic_load(&harness_dispatch);
-    char stack_buffer[HARNESS_LOG_STACK_BUFFER];
+    fmi_import_log_dispatch_fn dispatch = atomic_load(&fmi_import_dispatch);
+    char stack_buffer[FMI_IMPORT_LOG_STACK_BUFFER];
     char *text = stack_buffer;
     va_list args;
     int needed;
@@ -70,7 +70,7 @@ void harness_fmi2_logger(void *env, const char *instance_name, int status, const
 }
 
 /* A logger that drops every message, for callers that must pass one and want no log. */
-void harness_fmi2_silent_logger(void *env, const char *instance_name, int status,
+void fmi_import_fmi2_silent_logger(void *env, const char *instance_name, int status,
                                 const char *category, const char *message, ...) {
     (void)env;
     (void)instance_name;
@@ -81,10 +81,10 @@ void harness_fmi2_silent_logger(void *env, const char *instance_name, int status
 
 /* The memory callbacks of fmi2CallbackFunctions, exported from here so the Rust side can take
  * their addresses without declaring libc itself. */
-void *harness_fmi2_allocate_memory(size_t count, size_t size) {
+void *fmi_import_fmi2_allocate_memory(size_t count, size_t size) {
     return calloc(count, size);
 }
 
-void harness_fmi2_free_memory(void *pointer) {
+void fmi_import_fmi2_free_memory(void *pointer) {
     free(pointer);
 }

@@ -23,7 +23,7 @@ use std::sync::{Arc, Mutex, MutexGuard, Once};
 
 use fmi2_types::Status;
 
-use super::ffi;
+use crate::ffi;
 
 /// One message the FMU logged.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -49,12 +49,12 @@ pub type LineHandler = Arc<dyn Fn(&LogLine) + Send + Sync>;
 
 /// Maps a status the FMU returned or logged; a value outside the standard's enumeration is
 /// taken as fmi2Error.
-pub(super) fn decode_status(raw: c_int) -> Status {
+pub(crate) fn decode_status(raw: c_int) -> Status {
     Status::from_c(raw).unwrap_or(Status::Error)
 }
 
 /// What `componentEnvironment` points to: where one instance's messages go.
-pub(super) struct LogContext {
+pub(crate) struct LogContext {
     /// The FMU (its file name), for unattributed messages raised during its calls.
     fmu: Arc<str>,
     lines: Mutex<VecDeque<LogLine>>,
@@ -77,12 +77,12 @@ thread_local! {
 }
 
 /// Marks the FMU of an FMI call in progress on this thread, for the duration of the value.
-pub(super) struct Calling {
+pub(crate) struct Calling {
     previous: *const LogContext,
 }
 
 impl Calling {
-    pub(super) fn new(context: &OwnedContext) -> Calling {
+    pub(crate) fn new(context: &OwnedContext) -> Calling {
         let previous = CALLING.with(|c| c.replace(context.ptr.as_ptr()));
         Calling { previous }
     }
@@ -97,7 +97,7 @@ impl Drop for Calling {
 /// A registered context, freed (after unregistering) when dropped. Its address is what the
 /// FMU gets as `componentEnvironment`; it must outlive every call that may log through it,
 /// which for an instance means until fmi2FreeInstance has returned.
-pub(super) struct OwnedContext {
+pub(crate) struct OwnedContext {
     ptr: NonNull<LogContext>,
 }
 
@@ -108,7 +108,7 @@ unsafe impl Send for OwnedContext {}
 unsafe impl Sync for OwnedContext {}
 
 impl OwnedContext {
-    pub(super) fn new(fmu: Arc<str>, keep: usize, on_line: Option<LineHandler>) -> OwnedContext {
+    pub(crate) fn new(fmu: Arc<str>, keep: usize, on_line: Option<LineHandler>) -> OwnedContext {
         install_dispatch();
         let boxed = Box::new(LogContext {
             fmu,
@@ -124,7 +124,7 @@ impl OwnedContext {
     }
 
     /// The value to pass as `componentEnvironment`.
-    pub(super) fn environment(&self) -> *mut c_void {
+    pub(crate) fn environment(&self) -> *mut c_void {
         self.ptr.as_ptr() as *mut c_void
     }
 
@@ -134,7 +134,7 @@ impl OwnedContext {
     }
 
     /// The most recent lines, oldest first.
-    pub(super) fn recent(&self) -> Vec<LogLine> {
+    pub(crate) fn recent(&self) -> Vec<LogLine> {
         self.context()
             .lines
             .lock()
@@ -154,7 +154,7 @@ impl Drop for OwnedContext {
     }
 }
 
-pub(super) fn text(ptr: *const c_char) -> String {
+pub(crate) fn text(ptr: *const c_char) -> String {
     if ptr.is_null() {
         return String::new();
     }
@@ -169,7 +169,7 @@ pub(super) fn text(ptr: *const c_char) -> String {
 fn install_dispatch() {
     static INSTALL: Once = Once::new();
     // SAFETY: `dispatch` has the signature the shim declares and lives for the process.
-    INSTALL.call_once(|| unsafe { ffi::harness_set_log_dispatch(Some(dispatch)) });
+    INSTALL.call_once(|| unsafe { ffi::fmi_import_set_log_dispatch(Some(dispatch)) });
 }
 
 /// The Rust end of the logger: the shim calls it with the formatted message and the
@@ -253,9 +253,9 @@ impl LogTap {
     /// fmi2CallbackFunctions whose logger writes into this tap.
     pub fn callbacks(&self) -> ffi::CallbackFunctions {
         ffi::CallbackFunctions {
-            logger: Some(ffi::harness_fmi2_logger),
-            allocate_memory: Some(ffi::harness_fmi2_allocate_memory),
-            free_memory: Some(ffi::harness_fmi2_free_memory),
+            logger: Some(ffi::fmi_import_fmi2_logger),
+            allocate_memory: Some(ffi::fmi_import_fmi2_allocate_memory),
+            free_memory: Some(ffi::fmi_import_fmi2_free_memory),
             step_finished: None,
             component_environment: self.owned.environment(),
         }
@@ -300,7 +300,7 @@ mod tests {
         for i in 0..3 {
             // SAFETY: the format matches its arguments; every string is NUL-terminated.
             unsafe {
-                ffi::harness_fmi2_logger(
+                ffi::fmi_import_fmi2_logger(
                     env,
                     c"inst".as_ptr(),
                     1,
@@ -314,7 +314,7 @@ mod tests {
         }
         // SAFETY: as above; a message longer than the shim's stack buffer.
         unsafe {
-            ffi::harness_fmi2_logger(
+            ffi::fmi_import_fmi2_logger(
                 env,
                 c"inst".as_ptr(),
                 3,
@@ -343,7 +343,7 @@ mod tests {
     #[test]
     fn unknown_environments_are_never_dereferenced() {
         let tap = LogTap::new(4, None);
-        let bogus: [usize; 2] = [ffi::harness_fmi2_allocate_memory as *const () as usize, 0];
+        let bogus: [usize; 2] = [ffi::fmi_import_fmi2_allocate_memory as *const () as usize, 0];
         for env in [
             bogus.as_ptr() as *mut c_void,
             0x10 as *mut c_void,
@@ -351,7 +351,7 @@ mod tests {
         ] {
             // SAFETY: the format has no conversions; every string is NUL-terminated.
             unsafe {
-                ffi::harness_fmi2_logger(
+                ffi::fmi_import_fmi2_logger(
                     env,
                     c"inst".as_ptr(),
                     3,

@@ -7,5 +7,5 @@ fn main() {
         .file("src/logger_shim.c")
         .warnings(true)
         .extra_warnings(true)
-        .compile("harness_logger_shim");
+        .compile("fmi_import_logger_shim");
 }

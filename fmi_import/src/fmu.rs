@@ -1,6 +1,5 @@
 //! Loading an FMI 2.0 co-simulation FMU: unpack, read the model description, dlopen the
-//! binary, resolve the functions, and create safe [`Instance`]s. This module holds all the
-//! `unsafe` code of the crate; everything above it works with safe types.
+//! binary ([`crate::library`]), resolve the functions, and create safe [`Instance`]s.
 //!
 //! Shape. An [`Fmu`] owns an `Arc` of the loaded library, its function table and the private
 //! temporary directory it was unpacked into; each [`Instance`] holds another clone of that
@@ -23,12 +22,8 @@
 //! Only linux64 binaries are looked for: that is the one platform this project builds and
 //! tests.
 
-pub mod archive;
-pub mod ffi;
-mod instance;
-mod log;
+#![forbid(unsafe_code)]
 
-use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -36,24 +31,22 @@ use std::sync::Arc;
 use libloading::Library;
 use model_description::{ModelDescription, ProblemKind, ReadError, Severity};
 
-pub use archive::{ArchiveError, Limits};
-pub use instance::{
-    CallResult, FmuState, Instance, InstanceError, InstanceOptions, LineHandler, LogLine, Status,
-};
-pub use log::LogTap;
+use crate::archive::{self, ArchiveError, Limits};
+use crate::instance::{CallResult, Instance, InstanceError, InstanceOptions};
+use crate::{ffi, library};
 
 /// The platform directory under `binaries/`.
 pub const PLATFORM: &str = "linux64";
 
 /// The library and directory shared by an FMU and its instances. Fields drop in order: the
 /// library is closed before the directory is removed.
-struct Shared {
-    functions: ffi::Functions,
+pub(crate) struct Shared {
+    pub(crate) functions: ffi::Functions,
     /// The FMU's file name, naming it in unattributed log messages.
-    label: Arc<str>,
+    pub(crate) label: Arc<str>,
     _library: Library,
     /// Set once any instance returned fmi2Fatal: no call may follow on any instance.
-    fatal: AtomicBool,
+    pub(crate) fatal: AtomicBool,
     _dir: tempfile::TempDir,
 }
 
@@ -343,32 +336,12 @@ impl Unpacked {
             });
         }
 
-        // SAFETY: loading a shared library runs its initialisers; an FMU binary is trusted
-        // code by the nature of co-simulation (the same trust fmpy and every importer give).
-        let library = unsafe { Library::new(&binary_path) }.map_err(|e| {
-            // libloading's own text is generic ("dlopen failed"); dlerror's is in the source.
-            let mut message = e.to_string();
-            let mut cause = std::error::Error::source(&e);
-            while let Some(c) = cause {
-                message = format!("{message}: {c}");
-                cause = c.source();
-            }
-            if message.contains("undefined symbol: Py") || message.contains("undefined symbol: _Py")
-            {
-                message.push_str(
-                    " (the binary expects libpython in the process: run with LD_PRELOAD set to \
-                     the interpreter's libpython3.x.so)",
-                );
-            }
-            LoadError::Dlopen {
-                file: file.clone(),
-                binary: binary_rel.clone(),
-                message,
-            }
+        let library = library::open(&binary_path).map_err(|message| LoadError::Dlopen {
+            file: file.clone(),
+            binary: binary_rel.clone(),
+            message,
         })?;
-        // SAFETY: the library is an FMI 2.0 binary; its fmi2* symbols have the standard's
-        // signatures.
-        let resolution = unsafe { ffi::Functions::resolve(&library) };
+        let resolution = library::resolve(&library);
         let mut missing: Vec<String> = resolution
             .missing_required
             .iter()
@@ -394,13 +367,7 @@ impl Unpacked {
                 })
             }
         };
-        // SAFETY: both functions take no argument and return a static string (or NULL).
-        let (types_platform, version) = unsafe {
-            (
-                c_text((functions.get_types_platform)()),
-                c_text((functions.get_version)()),
-            )
-        };
+        let (types_platform, version) = library::types_platform_and_version(&functions);
         if version != "2.0" {
             warnings.push(format!(
                 "{file}: fmi2GetVersion returns \"{version}\", expected \"2.0\""
@@ -433,16 +400,6 @@ impl Unpacked {
             instantiated: AtomicBool::new(false),
         })
     }
-}
-
-fn c_text(ptr: *const std::ffi::c_char) -> String {
-    if ptr.is_null() {
-        return String::new();
-    }
-    // SAFETY: a non-NULL pointer from the FMU is a NUL-terminated static string.
-    unsafe { CStr::from_ptr(ptr) }
-        .to_string_lossy()
-        .into_owned()
 }
 
 /// `file:///` URI of an absolute path, percent-encoding every byte outside the unreserved

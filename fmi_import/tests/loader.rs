@@ -2,7 +2,7 @@
 
 mod support;
 
-use harness::loader::{Fmu, InstanceError, InstanceOptions, LoadError, Status};
+use fmi_import::{Fmu, InstanceError, InstanceOptions, LoadError, Status};
 use std::sync::{Arc, Mutex};
 
 #[test]

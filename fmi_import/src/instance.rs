@@ -12,11 +12,11 @@ use std::ptr::NonNull;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
-use super::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions};
-use super::log::{decode_status, text, Calling, OwnedContext};
-use super::Shared;
+use crate::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions};
+use crate::fmu::Shared;
+use crate::log::{decode_status, text, Calling, OwnedContext};
 
-pub use super::log::{LineHandler, LogLine};
+pub use crate::log::{LineHandler, LogLine};
 pub use fmi2_types::Status;
 
 /// How an instance is created.
@@ -118,7 +118,7 @@ pub struct Instance {
 pub type CallResult<T = Status> = Result<T, InstanceError>;
 
 impl Instance {
-    pub(super) fn instantiate(
+    pub(crate) fn instantiate(
         shared: Arc<Shared>,
         name: &str,
         guid: &str,
@@ -146,9 +146,9 @@ impl Instance {
             options.on_line.clone(),
         );
         let callbacks = Box::new(CallbackFunctions {
-            logger: Some(ffi::harness_fmi2_logger),
-            allocate_memory: Some(ffi::harness_fmi2_allocate_memory),
-            free_memory: Some(ffi::harness_fmi2_free_memory),
+            logger: Some(ffi::fmi_import_fmi2_logger),
+            allocate_memory: Some(ffi::fmi_import_fmi2_allocate_memory),
+            free_memory: Some(ffi::fmi_import_fmi2_free_memory),
             step_finished: None,
             component_environment: log.environment(),
         });
