@@ -343,7 +343,10 @@ mod tests {
     #[test]
     fn unknown_environments_are_never_dereferenced() {
         let tap = LogTap::new(4, None);
-        let bogus: [usize; 2] = [ffi::fmi_import_fmi2_allocate_memory as *const () as usize, 0];
+        let bogus: [usize; 2] = [
+            ffi::fmi_import_fmi2_allocate_memory as *const () as usize,
+            0,
+        ];
         for env in [
             bogus.as_ptr() as *mut c_void,
             0x10 as *mut c_void,

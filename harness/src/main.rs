@@ -1,8 +1,9 @@
-//! The `harness` command line: parses arguments, calls [`harness::app`], prints warnings on
+//! The `harness` command line: parses arguments, calls [`commands`], prints warnings on
 //! stderr as they arise, ends a failure's stderr with a block that begins with `error:`, and
-//! maps errors to exit codes ([`harness::app::exit`]; 128 + the signal's number after SIGINT
-//! or SIGTERM, see [`interrupt`]).
+//! maps errors to exit codes ([`commands::exit`]; 128 + the signal's number after SIGINT or
+//! SIGTERM, see [`interrupt`]).
 
+mod commands;
 mod interrupt;
 
 use std::path::PathBuf;
@@ -12,10 +13,10 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use harness::app::{self, LogOptions, RunOptions, SimulateOptions, Warn};
-use harness::runtime::Limits;
-use harness::scenario::Overrides;
-use harness::system::Algorithm;
+use commands::{LogOptions, RunOptions, SimulateOptions, Warn};
+use cosim::runtime::Limits;
+use cosim::scenario::Overrides;
+use cosim::system::Algorithm;
 
 #[derive(Parser)]
 #[command(name = "harness", version, about = "FMI 2.0 co-simulation master")]
@@ -34,11 +35,11 @@ enum AlgorithmArg {
 #[derive(clap::Args)]
 struct LimitArgs {
     /// Refuse a run of more steps.
-    #[arg(long, default_value_t = harness::master::DEFAULT_MAX_STEPS)]
+    #[arg(long, default_value_t = cosim::master::DEFAULT_MAX_STEPS)]
     max_steps: u64,
     /// Refuse a run whose CSV output could exceed this many bytes (estimated from rows x
     /// columns x 25 bytes, the longest text of one value).
-    #[arg(long, default_value_t = harness::sink::DEFAULT_MAX_CSV_BYTES)]
+    #[arg(long, default_value_t = cosim::sink::DEFAULT_MAX_CSV_BYTES)]
     max_output_bytes: u64,
 }
 
@@ -150,7 +151,7 @@ fn main() -> ExitCode {
     }
     let warn = Warn::to(|w| eprintln!("warning: {w}"));
     let result = match cli.command {
-        Command::Info { fmu } => app::info(&fmu).map(|info| {
+        Command::Info { fmu } => commands::info(&fmu).map(|info| {
             for w in &info.warnings {
                 eprintln!("warning: {w}");
             }
@@ -191,7 +192,7 @@ fn main() -> ExitCode {
                 verbose,
                 cancel: Some(cancel.clone()),
             };
-            app::run(&scenario, &options).map(Some)
+            commands::run(&scenario, &options).map(Some)
         }
         Command::ExportSsp {
             scenario,
@@ -202,7 +203,7 @@ fn main() -> ExitCode {
             stop_time,
             step,
         } => {
-            let options = app::ExportSspOptions {
+            let options = commands::ExportSspOptions {
                 overrides: Overrides {
                     sets,
                     stop: stop_time,
@@ -212,7 +213,7 @@ fn main() -> ExitCode {
                 drop_stimuli,
                 name,
             };
-            app::export_ssp(&scenario, &output, &options).map(|r| {
+            commands::export_ssp(&scenario, &output, &options).map(|r| {
                 for w in &r.warnings {
                     eprintln!("warning: {w}");
                 }
@@ -252,7 +253,7 @@ fn main() -> ExitCode {
                 verbose,
                 cancel: Some(cancel.clone()),
             };
-            app::simulate(&fmu, &options).map(Some)
+            commands::simulate(&fmu, &options).map(Some)
         }
     };
     match result {
@@ -268,10 +269,10 @@ fn main() -> ExitCode {
                     let (number, name) = interrupt::received().unwrap_or((2, "SIGINT"));
                     eprintln!(
                         "interrupted by {name} at t = {}: wrote {}: {} complete rows up to t = {}",
-                        harness::recorder::Num(time),
+                        cosim::recorder::Num(time),
                         report.output.display(),
                         report.rows,
-                        harness::recorder::Num(report.end_time)
+                        cosim::recorder::Num(report.end_time)
                     );
                     return ExitCode::from(128 + number as u8);
                 }
@@ -279,7 +280,7 @@ fn main() -> ExitCode {
                     "wrote {}: {} rows up to t = {}",
                     report.output.display(),
                     report.rows,
-                    harness::recorder::Num(report.end_time)
+                    cosim::recorder::Num(report.end_time)
                 );
             }
             ExitCode::SUCCESS

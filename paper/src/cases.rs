@@ -168,11 +168,10 @@ pub struct PlantDefaults {
 impl PlantDefaults {
     /// Reads the start values from `plant` (a `joint_plant.fmu`).
     pub fn read(plant: &Path) -> Result<PlantDefaults, PaperError> {
-        let (md, _) =
-            fmi_import::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
-                path: plant.to_path_buf(),
-                message: e.to_string(),
-            })?;
+        let (md, _) = fmi_import::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
+            path: plant.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let start = |name: &str| -> Result<f64, PaperError> {
             match md.variable(name).map(|v| &v.ty) {
                 Some(model_description::VariableType::Real { start: Some(x), .. }) => Ok(*x),

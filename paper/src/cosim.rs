@@ -16,15 +16,15 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use fsic::analysis::LoopDelay;
-use harness::runtime::{self, FmuCache, RunOptions, Simulation};
-use harness::scenario::{
+use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
+use cosim::scenario::{
     ConnectionEntry, ExperimentEntry, FmuEntry, Overrides, RecordEntry, Scenario, StimulusEntry,
     SystemFile,
 };
-use harness::signal::Signal;
-use harness::sink::Recording;
-use harness::system::{Algorithm, System};
+use cosim::signal::Signal;
+use cosim::sink::Recording;
+use cosim::system::{Algorithm, System};
+use fsic::analysis::LoopDelay;
 use indicatif::ProgressBar;
 
 use crate::cases::Fmus;
@@ -226,13 +226,10 @@ impl Case {
 
     /// Resolves the case against the FMUs of `cache`.
     pub fn resolve(&self, fmus: &Fmus, cache: &FmuCache) -> Result<System, PaperError> {
-        let harness_error = |e: runtime::RunError| {
-            let e = harness::app::AppError::from(e);
-            PaperError::Harness {
-                case: self.id.clone(),
-                details: e.details(),
-                source: Box::new(e),
-            }
+        let harness_error = |e: runtime::RunError| PaperError::Harness {
+            case: self.id.clone(),
+            details: e.details(),
+            source: Box::new(e),
         };
         let scenario = Scenario::new(
             self.system_file(fmus)?,
@@ -264,16 +261,13 @@ pub fn run_case(
     cache: &FmuCache,
     dirs: &RunDirs,
 ) -> Result<Recording, PaperError> {
-    let harness_error = |e: runtime::RunError| {
-        let e = harness::app::AppError::from(e);
-        PaperError::Harness {
-            case: case.id.clone(),
-            details: e.details(),
-            source: Box::new(e),
-        }
+    let harness_error = |e: runtime::RunError| PaperError::Harness {
+        case: case.id.clone(),
+        details: e.details(),
+        source: Box::new(e),
     };
     let system = case.resolve(fmus, cache)?;
-    let text = harness::scenario::write(&system).map_err(|e| PaperError::Scenario {
+    let text = cosim::scenario::write(&system).map_err(|e| PaperError::Scenario {
         case: case.id.clone(),
         message: e.to_string(),
     })?;
@@ -286,7 +280,7 @@ pub fn run_case(
     if let Some(dir) = &dirs.results {
         let csv = dir.join(format!("{}.csv", case.id));
         match simulation.run_to_csv(&options, &csv) {
-            Ok(_) | Err(runtime::RunError::Master(harness::master::MasterError::Slave(_))) => {}
+            Ok(_) | Err(runtime::RunError::Master(cosim::master::MasterError::Slave(_))) => {}
             Err(e) => return Err(harness_error(e)),
         }
     }

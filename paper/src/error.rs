@@ -34,7 +34,7 @@ pub enum PaperError {
         case: String,
         /// The harness error (boxed: it is large, and rare).
         #[source]
-        source: Box<harness::app::AppError>,
+        source: Box<cosim::runtime::RunError>,
         /// The failing FMU's last log lines.
         details: Vec<String>,
     },

@@ -24,8 +24,9 @@
 //! exactly these sequences.
 
 use fsic::analysis::LoopDelay;
-use harness::metrics::{
-    self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
+use measure::{
+    self as metrics, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability,
+    Thresholds, Window,
 };
 
 use crate::cases::{algorithm_name, Config, Controller, PlantDefaults};
@@ -33,7 +34,7 @@ use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
 use crate::fit::SineFit;
 
-pub use harness::metrics::Verdict;
+pub use measure::Verdict;
 
 /// Rows kept for the plots: one every this many steps (10 ms).
 pub const DECIMATE: usize = 10;

@@ -30,7 +30,7 @@ pub mod cosim;
 pub mod error;
 pub mod experiments;
 pub mod findings;
-pub use harness::metrics::fit;
+pub use measure::fit;
 pub mod multisine;
 pub mod pipeline;
 pub mod plots;

@@ -19,7 +19,7 @@
 
 use std::f64::consts::PI;
 
-use harness::signal::Signal;
+use cosim::signal::Signal;
 
 /// What the multisine should be.
 #[derive(Debug, Clone, PartialEq)]

@@ -27,7 +27,7 @@ use crate::experiments::{
 };
 use crate::findings::{self, Attribution, Check, FeedforwardEffect, MapOutcome};
 use crate::multisine::Multisine;
-use harness::runtime::FmuCache;
+use cosim::runtime::FmuCache;
 
 /// Frequencies of the Bode plots, Hz.
 pub const BODE_RANGE: (f64, f64) = (0.01, 100.0);

@@ -266,13 +266,13 @@ fn reduced_pipeline_reproduces_tables_1_and_3() {
         .path()
         .join("scenarios")
         .join(format!("{}.toml", case.id));
-    let cache = harness::runtime::FmuCache::new();
+    let cache = cosim::runtime::FmuCache::new();
     let (system, _) =
-        harness::runtime::load_system_file(&file, &harness::scenario::Overrides::default(), &cache)
+        cosim::runtime::load_system_file(&file, &cosim::scenario::Overrides::default(), &cache)
             .unwrap();
-    let recording = harness::runtime::Simulation::new(system, &cache)
+    let recording = cosim::runtime::Simulation::new(system, &cache)
         .unwrap()
-        .run_in_memory(&harness::runtime::RunOptions::default())
+        .run_in_memory(&cosim::runtime::RunOptions::default())
         .unwrap();
     let again = paper::experiments::judge_stability(&config, &run.spec, &case, &recording).unwrap();
     assert_eq!(again.verdict, run.verdict);

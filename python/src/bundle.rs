@@ -15,9 +15,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use harness::runtime::FmuCache;
-use harness::scenario::{Scenario, SystemFile};
-use harness::signal::Signal;
+use cosim::runtime::FmuCache;
+use cosim::scenario::{Scenario, SystemFile};
+use cosim::signal::Signal;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::{Deserialize, Serialize};
@@ -135,7 +135,7 @@ impl Bundle {
     /// by the harness's SSP front-end, with `parameter_set` applied, and kept as the resolved
     /// system written back as TOML (which runs identically) with the FMUs it uses.
     pub fn read(path: &Path, parameter_set: Option<String>) -> PyResult<Bundle> {
-        if harness::ssp_front::is_ssp_input(path) {
+        if cosim::ssp_front::is_ssp_input(path) {
             return Self::read_ssp(path, parameter_set);
         }
         if let Some(set) = &parameter_set {
@@ -159,16 +159,16 @@ impl Bundle {
     fn read_ssp(path: &Path, parameter_set: Option<String>) -> PyResult<Bundle> {
         let name = path.display().to_string();
         let cache = FmuCache::new();
-        let options = harness::ssp_front::SspOptions {
+        let options = cosim::ssp_front::SspOptions {
             parameter_set: parameter_set.clone(),
             ..Default::default()
         };
-        let input = harness::ssp_front::load(path, &options, &cache).map_err(|e| match e {
-            harness::ssp_front::SspInputError::Load(e) => FmuLoadError::new_err(e.to_string()),
+        let input = cosim::ssp_front::load(path, &options, &cache).map_err(|e| match e {
+            cosim::ssp_front::SspInputError::Load(e) => FmuLoadError::new_err(e.to_string()),
             other => usage(other.to_string()),
         })?;
         let text =
-            harness::scenario::write(&input.system).map_err(|e| usage(format!("{name}: {e}")))?;
+            cosim::scenario::write(&input.system).map_err(|e| usage(format!("{name}: {e}")))?;
         // The set is applied in the written system; it is kept only to be reported.
         let bundle = Self::from_text(name, text, Path::new("/"), parameter_set)?;
         drop(input);

@@ -10,7 +10,7 @@
 //! `stability.max_abs`, `stability.saturated_at` (NaN when never), `stability.end_time`,
 //! `stability.reason`.
 
-use harness::metrics::{self, Recorded, Thresholds, Window};
+use measure::{self as metrics, Recorded, Thresholds, Window};
 use pyo3::create_exception;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};

@@ -12,12 +12,12 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
-use harness::master::MasterError;
-use harness::metrics::{Recorded, RunEnd};
-use harness::runtime::{resolve_scenario, RunError, RunOptions, Simulation};
-use harness::scenario::{Overrides, Scenario, StimulusEntry, SystemFile};
-use harness::sink::{ColumnData, Recording, RunStatus, SinkError};
-use harness::system::Algorithm;
+use cosim::master::MasterError;
+use cosim::runtime::{resolve_scenario, RunError, RunOptions, Simulation};
+use cosim::scenario::{Overrides, Scenario, StimulusEntry, SystemFile};
+use cosim::sink::{ColumnData, Recording, RunStatus, SinkError};
+use cosim::system::Algorithm;
+use measure::{Recorded, RunEnd};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyKeyError, PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
@@ -486,7 +486,7 @@ impl System {
                 warn(
                     py,
                     &py.get_type::<EarlyEndWarning>(),
-                    &harness::runtime::early_end_warning(early),
+                    &cosim::runtime::early_end_warning(early),
                 )?;
                 Ok(result)
             }

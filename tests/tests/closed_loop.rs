@@ -98,11 +98,12 @@ variables = ["plant.theta", "controller.tau"]
     let path = dir.path().join("loop.toml");
     std::fs::write(&path, scenario).unwrap();
     let output = dir.path().join("loop.csv");
-    let options = harness::app::RunOptions {
-        output: Some(output.clone()),
-        ..Default::default()
-    };
-    harness::app::run(&path, &options).unwrap_or_else(|e| panic!("harness run: {e}"));
+    // What `harness run` does with the file, through the engine's run API.
+    let cache = cosim::runtime::FmuCache::new();
+    let (system, _) = cosim::runtime::load_system_file(&path, &Default::default(), &cache).unwrap();
+    cosim::runtime::Simulation::new(system, &cache)
+        .and_then(|s| s.run_to_csv(&cosim::runtime::RunOptions::default(), &output))
+        .unwrap_or_else(|e| panic!("co-simulation: {e}"));
     let mut reader = csv::Reader::from_path(&output).unwrap();
     let headers = reader.headers().unwrap().clone();
     let col = |name: &str| headers.iter().position(|h| h == name).unwrap();

@@ -478,9 +478,9 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
             cpu
         }
         "harness" | "harness-csv" => {
-            use harness::runtime::{self, FmuCache, RunOptions, Simulation};
+            use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
             let cache = FmuCache::new();
-            let overrides = harness::scenario::Overrides {
+            let overrides = cosim::scenario::Overrides {
                 sets: vec![format!("plant.model={model}")],
                 stop: Some(steps as f64 * STEP),
                 ..Default::default()
@@ -514,25 +514,17 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
 /// A sink that keeps nothing.
 struct Discard;
 
-impl harness::sink::Sink for Discard {
-    fn check(&self, _: &[harness::system::Port], _: u64) -> Result<(), harness::sink::SinkError> {
+impl cosim::sink::Sink for Discard {
+    fn check(&self, _: &[cosim::system::Port], _: u64) -> Result<(), cosim::sink::SinkError> {
         Ok(())
     }
-    fn begin(
-        &mut self,
-        _: &[harness::system::Port],
-        _: u64,
-    ) -> Result<(), harness::sink::SinkError> {
+    fn begin(&mut self, _: &[cosim::system::Port], _: u64) -> Result<(), cosim::sink::SinkError> {
         Ok(())
     }
-    fn row(
-        &mut self,
-        _: f64,
-        _: &[harness::system::Value],
-    ) -> Result<(), harness::sink::SinkError> {
+    fn row(&mut self, _: f64, _: &[cosim::system::Value]) -> Result<(), cosim::sink::SinkError> {
         Ok(())
     }
-    fn finish(&mut self) -> Result<(), harness::sink::SinkError> {
+    fn finish(&mut self) -> Result<(), cosim::sink::SinkError> {
         Ok(())
     }
 }

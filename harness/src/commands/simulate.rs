@@ -7,14 +7,14 @@ use std::sync::Arc;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableType};
 
+use cosim::master::Grid;
+use cosim::recorder::Num;
+use cosim::runtime::{self, Limits, LogOptions, Simulation};
+use cosim::scenario::{self, resolve, values};
+use cosim::signal::{CsvColumns, Signal, TableSource};
+use cosim::sink::CsvSink;
+use cosim::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
 use fmi_import::Fmu;
-use crate::master::Grid;
-use crate::recorder::Num;
-use crate::runtime::{self, Limits, LogOptions, Simulation};
-use crate::scenario::{self, resolve, values};
-use crate::signal::{CsvColumns, Signal, TableSource};
-use crate::sink::CsvSink;
-use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
 
 use super::{refuse_overwriting_inputs, report, AppError, Report, Warn};
 

@@ -3,8 +3,14 @@
 //!
 //! A metric is a small spec ([`Compliance`], [`MaxAbs`], [`Stability`], [`RmsError`]) that
 //! names recorded columns by `instance.variable`, and evaluates to a typed value against
-//! anything [`Recorded`]: the harness's in-memory results, or a test's synthetic rows. Nothing
-//! here runs a simulation or reads a file.
+//! anything [`Recorded`]: the engine's in-memory [`cosim::sink::Recording`], the Python
+//! package's NumPy columns, or a test's synthetic rows. Nothing here runs a simulation or
+//! reads a file.
+//!
+//! Why a crate of its own, above the engine: the master records and knows nothing of what is
+//! measured, so the engine (and every user of it that measures nothing, such as the command
+//! line) compiles no linear algebra; the measurements depend on the engine only for its
+//! recording type, which implements [`Recorded`] here, and for its number formatting.
 //!
 //! **Row times.** A master records row `t_{k+1}` after the step from `t_k`. An output column
 //! at row `t_{k+1}` is the output at `t_{k+1}`; an *input* column at row `t_{k+1}` holds the
@@ -13,13 +19,16 @@
 //! Without that shift a sampled sine input would look delayed by one step, and the phase of
 //! the compliance would be off by `360 f H` degrees.
 
+#![forbid(unsafe_code)]
+
 pub mod fit;
 
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::recorder::Num;
+use cosim::recorder::Num;
+use cosim::sink::{Recording, RunStatus};
 
 pub use fit::{fit_sine, rms, wrap_deg, FitError, SineFit};
 
@@ -552,6 +561,26 @@ impl Recorded for Rows {
             None => RunEnd::Completed,
             Some(Ok(reason)) => RunEnd::Early { reason },
             Some(Err(message)) => RunEnd::Failed { message },
+        }
+    }
+}
+
+impl Recorded for Recording {
+    fn time(&self) -> &[f64] {
+        &self.time
+    }
+    fn column(&self, name: &str) -> Option<&[f64]> {
+        self.values(name)
+    }
+    fn end(&self) -> RunEnd<'_> {
+        match &self.status {
+            RunStatus::Completed => RunEnd::Completed,
+            RunStatus::Discarded(_) | RunStatus::Cancelled { .. } => RunEnd::Early {
+                reason: self.end_text(),
+            },
+            RunStatus::Failed(_) => RunEnd::Failed {
+                message: self.end_text(),
+            },
         }
     }
 }

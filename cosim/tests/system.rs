@@ -1,19 +1,18 @@
 //! The in-memory run API with the C test FMU: a system written back out runs bit for bit the
-//! same, FMUs are loaded once across runs, recordings are what the metrics read, the cancel
-//! flag, the limits, and `no_feedthrough` against a model description that declares
-//! dependencies.
+//! same, FMUs are loaded once across runs, the cancel flag, the limits, and `no_feedthrough`
+//! against a model description that declares dependencies.
 
+#[path = "../../fmi_import/tests/support/mod.rs"]
 mod support;
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use harness::master::MasterError;
-use harness::metrics::{MaxAbs, Recorded, RunEnd, Window};
-use harness::runtime::{self, FmuCache, Limits, RunError, RunOptions, Simulation};
-use harness::scenario::{self, Overrides};
-use harness::sink::{RunStatus, SinkError};
-use harness::system::Algorithm;
+use cosim::master::MasterError;
+use cosim::runtime::{self, FmuCache, Limits, RunError, RunOptions, Simulation};
+use cosim::scenario::{self, Overrides};
+use cosim::sink::{RunStatus, SinkError};
+use cosim::system::Algorithm;
 
 const SYSTEM: &str = r#"
 [experiment]
@@ -59,7 +58,7 @@ fn setup(text: &str) -> tempfile::TempDir {
     dir
 }
 
-fn bits(r: &harness::sink::Recording) -> Vec<Vec<u64>> {
+fn bits(r: &cosim::sink::Recording) -> Vec<Vec<u64>> {
     std::iter::once(&r.time[..])
         .chain(r.columns.iter().map(|c| r.values(&c.name).unwrap()))
         .map(|v| v.iter().map(|x| x.to_bits()).collect())
@@ -110,11 +109,11 @@ fn a_system_written_back_runs_bit_for_bit_the_same() {
     assert_eq!(scenario::write(&again).unwrap(), written);
 
     let options = RunOptions::default();
-    let first = Simulation::new(system, &cache)
+    let first = Simulation::new(system.clone(), &cache)
         .unwrap()
         .run_in_memory(&options)
         .unwrap();
-    let second = Simulation::new(again, &cache)
+    let second = Simulation::new(again.clone(), &cache)
         .unwrap()
         .run_in_memory(&options)
         .unwrap();
@@ -124,19 +123,16 @@ fn a_system_written_back_runs_bit_for_bit_the_same() {
     // The run is not trivial: the overrides and the stimuli reached the FMUs.
     assert!(first.values("a.y").unwrap().iter().any(|&v| v != 0.0));
     assert!(first.values("c.y").unwrap().iter().any(|&v| v != 0.0));
-    // The CLI on both files writes the same bytes too.
-    let out = |system_file: &std::path::Path, csv: &str| {
-        let o = support::harness(
-            &["run", system_file.to_str().unwrap(), "--output", csv],
-            other.path(),
-            &[],
-        );
-        assert!(o.status.success(), "{}", support::stderr(&o));
-        std::fs::read(other.path().join(csv)).unwrap()
+    // Both write the same CSV bytes too (the command line's side: harness/tests/written.rs).
+    let csv = |system: &cosim::system::System, name: &str| {
+        let file = other.path().join(name);
+        Simulation::new(system.clone(), &cache)
+            .unwrap()
+            .run_to_csv(&options, &file)
+            .unwrap();
+        std::fs::read(file).unwrap()
     };
-    let written_twice = other.path().join("twice.toml");
-    std::fs::write(&written_twice, &written).unwrap();
-    assert_eq!(out(&path, "1.csv"), out(&written_twice, "2.csv"));
+    assert_eq!(csv(&system, "1.csv"), csv(&again, "2.csv"));
 }
 
 #[test]
@@ -171,32 +167,6 @@ fn each_fmu_is_loaded_once_across_runs() {
 }
 
 #[test]
-fn a_recording_is_what_the_metrics_read() {
-    let dir = setup(SYSTEM);
-    let cache = FmuCache::new();
-    let (system, _) =
-        runtime::load_system_file(&dir.path().join("s.toml"), &Overrides::default(), &cache)
-            .unwrap();
-    let r = Simulation::new(system, &cache)
-        .unwrap()
-        .run_in_memory(&RunOptions::default())
-        .unwrap();
-    assert_eq!(r.end(), RunEnd::Completed);
-    let y = r.values("a.y").unwrap();
-    let expected = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let max = MaxAbs {
-        variable: "a.y".into(),
-        window: Window::ALL,
-    }
-    .evaluate(&r)
-    .unwrap();
-    assert_eq!(max, expected);
-    assert!(max > 0.0);
-    // Integers are numbers too: b.n counts the steps.
-    assert_eq!(*r.values("b.n").unwrap().last().unwrap(), 100.0);
-}
-
-#[test]
 fn a_cancelled_run_returns_its_rows_with_a_status_that_says_so() {
     let dir = setup(SYSTEM);
     let cache = FmuCache::new();
@@ -216,7 +186,7 @@ fn a_cancelled_run_returns_its_rows_with_a_status_that_says_so() {
         vec![0.0],
         "the row at t_0 was recorded before the first step"
     );
-    assert!(matches!(r.end(), RunEnd::Early { reason } if reason.contains("cancelled")));
+    assert!(r.end_text().contains("cancelled"), "{}", r.end_text());
     // Cleared, the same simulation runs to its end.
     flag.store(false, std::sync::atomic::Ordering::SeqCst);
     let r = simulation.run_in_memory(&options).unwrap();

@@ -3,7 +3,7 @@
 //! - [`CsvSink`] streams every row to a CSV file ([`crate::recorder`]) and keeps nothing.
 //! - [`MemorySink`] keeps the rows in columns, preallocated for the number of rows the run
 //!   will give (with `try_reserve`, so an allocation that cannot be made is an error, not an
-//!   abort), and yields a [`Recording`], which the metrics read ([`crate::metrics::Recorded`]).
+//!   abort), and yields a [`Recording`], which the measurements of the `measure` crate read.
 //!
 //! Before a run starts the master asks the sink whether its rows fit ([`Sink::check`]): each
 //! sink has a documented limit, and a run that would exceed it is refused with an error that
@@ -12,7 +12,6 @@
 use std::path::{Path, PathBuf};
 
 use crate::master::{EarlyEnd, FailureReport};
-use crate::metrics::{Recorded, RunEnd};
 use crate::recorder::{self, Cell, CsvRecorder, Num};
 use crate::system::{Port, Value, ValueType};
 
@@ -293,7 +292,7 @@ pub struct Recording {
     pub status: RunStatus,
     /// Warnings of the run (an early end is one).
     pub warnings: Vec<String>,
-    /// The status in words, for [`Recorded::end`].
+    /// The status in words ([`Recording::end_text`]).
     end_text: String,
 }
 
@@ -350,25 +349,11 @@ impl Recording {
     pub fn end_time(&self) -> Option<f64> {
         self.time.last().copied()
     }
-}
 
-impl Recorded for Recording {
-    fn time(&self) -> &[f64] {
-        &self.time
-    }
-    fn column(&self, name: &str) -> Option<&[f64]> {
-        self.values(name)
-    }
-    fn end(&self) -> RunEnd<'_> {
-        match &self.status {
-            RunStatus::Completed => RunEnd::Completed,
-            RunStatus::Discarded(_) | RunStatus::Cancelled { .. } => RunEnd::Early {
-                reason: &self.end_text,
-            },
-            RunStatus::Failed(_) => RunEnd::Failed {
-                message: &self.end_text,
-            },
-        }
+    /// How the run ended, in words: empty for a completed run, else who ended or failed it
+    /// and when.
+    pub fn end_text(&self) -> &str {
+        &self.end_text
     }
 }
 
@@ -524,8 +509,7 @@ mod tests {
         assert_eq!(r.values("a.n"), Some(&[0.0, 1.0, 2.0][..]));
         assert_eq!(r.values("a.b"), Some(&[0.0, 1.0, 0.0][..]));
         assert_eq!(r.text("a.s").unwrap()[2], "s2");
-        assert_eq!(r.end(), RunEnd::Completed);
-        assert_eq!(Recorded::column(&r, "a.s"), None);
+        assert_eq!(r.end_text(), "");
     }
 
     #[test]

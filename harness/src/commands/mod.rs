@@ -3,9 +3,9 @@
 //! `simulate` (one FMU, like `fmpy simulate`, [`simulate()`]) and `export-ssp` (a system file
 //! as an `.ssp` archive, [`export_ssp`]).
 //!
-//! The commands are thin: they read their inputs, build a [`crate::system::System`] (through
+//! The commands are thin: they read their inputs, build a [`cosim::system::System`] (through
 //! the TOML front-end, or for `simulate` from the one FMU), and run it with the in-memory run
-//! API of [`crate::runtime`] into a CSV sink. Each error keeps its cause;
+//! API of [`cosim::runtime`] into a CSV sink. Each error keeps its cause;
 //! [`AppError::exit_code`] maps it to the process exit code.
 
 mod info;
@@ -16,20 +16,20 @@ mod ssp;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use crate::runtime::LogOptions;
-pub use info::{info, Info};
+pub use cosim::runtime::LogOptions;
+pub use info::info;
 pub use run::{run, RunOptions};
-pub use simulate::{auto_interval, simulate, SimulateOptions};
-pub use ssp::{export_ssp, run_ssp, ExportReport, ExportSspOptions};
+pub use simulate::{simulate, SimulateOptions};
+pub use ssp::{export_ssp, ExportSspOptions};
 
-use fmi_import::{self as loader, InstanceError};
-use crate::master::{self, MasterError};
-use crate::runtime::RunError;
-use crate::scenario;
-use crate::signal;
-use crate::sink::SinkError;
-use crate::ssp_front::{ExportError, SspInputError};
-use crate::system::SystemError;
+use cosim::master::{self, MasterError};
+use cosim::runtime::RunError;
+use cosim::scenario::ScenarioError;
+use cosim::signal;
+use cosim::sink::SinkError;
+use cosim::ssp_front::{ExportError, SspInputError};
+use cosim::system::SystemError;
+use fmi_import::{InstanceError, LoadError};
 
 /// Exit codes of the binary.
 pub mod exit {
@@ -51,47 +51,43 @@ pub enum AppError {
     #[error("{0}")]
     Usage(String),
     #[error(transparent)]
-    Scenario(#[from] scenario::ScenarioError),
-    #[error(transparent)]
-    System(#[from] SystemError),
-    #[error(transparent)]
     Signal(#[from] signal::SignalError),
+    /// What the engine's run API refused or met: a system, a load, a run.
     #[error(transparent)]
-    Load(#[from] loader::LoadError),
-    #[error(transparent)]
-    Instantiate(#[from] InstanceError),
-    #[error(transparent)]
-    Master(#[from] master::MasterError),
-    #[error(transparent)]
-    Record(#[from] SinkError),
+    Run(#[from] RunError),
     #[error(transparent)]
     SspInput(#[from] SspInputError),
     #[error(transparent)]
     SspExport(#[from] ExportError),
 }
 
-impl From<RunError> for AppError {
-    fn from(e: RunError) -> Self {
-        match e {
-            RunError::Scenario(e) => AppError::Scenario(e),
-            RunError::System(e) => AppError::System(e),
-            RunError::Load(e) => AppError::Load(e),
-            RunError::Instantiate(e) => AppError::Instantiate(e),
-            RunError::Master(e) => AppError::Master(e),
-            RunError::Sink(e) => AppError::Record(e),
+/// The errors the engine's run API wraps, each kept in its [`RunError`] variant.
+macro_rules! through_run_error {
+    ($($error:ty),*) => {$(
+        impl From<$error> for AppError {
+            fn from(e: $error) -> Self {
+                AppError::Run(e.into())
+            }
         }
-    }
+    )*};
 }
+
+through_run_error!(
+    ScenarioError,
+    SystemError,
+    LoadError,
+    InstanceError,
+    MasterError,
+    SinkError
+);
 
 impl AppError {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> u8 {
         match self {
-            AppError::Usage(_)
-            | AppError::Scenario(_)
-            | AppError::System(_)
-            | AppError::Signal(_) => exit::USAGE,
-            AppError::Load(_) | AppError::Instantiate(_) => exit::LOAD,
+            AppError::Usage(_) | AppError::Signal(_) => exit::USAGE,
+            AppError::Run(RunError::Scenario(_) | RunError::System(_)) => exit::USAGE,
+            AppError::Run(RunError::Load(_) | RunError::Instantiate(_)) => exit::LOAD,
             AppError::SspInput(SspInputError::Load(_)) => exit::LOAD,
             AppError::SspInput(_) => exit::USAGE,
             AppError::SspExport(ExportError::Io { .. }) => exit::OUTPUT,
@@ -99,31 +95,25 @@ impl AppError {
                 ::ssp::SspError::Io { .. } | ::ssp::SspError::Zip { .. },
             )) => exit::OUTPUT,
             AppError::SspExport(_) => exit::USAGE,
-            AppError::Master(
+            AppError::Run(RunError::Master(
                 MasterError::System(_)
                 | MasterError::Setup(_)
                 | MasterError::AlgebraicLoop { .. }
                 | MasterError::Limit(_)
                 | MasterError::SinkCheck(_),
-            ) => exit::USAGE,
-            AppError::Master(MasterError::Slave(_)) => exit::SIMULATION,
-            AppError::Record(SinkError::Limit(_)) => exit::USAGE,
-            AppError::Master(MasterError::Sink { .. }) | AppError::Record(_) => exit::OUTPUT,
+            )) => exit::USAGE,
+            AppError::Run(RunError::Master(MasterError::Slave(_))) => exit::SIMULATION,
+            AppError::Run(RunError::Sink(SinkError::Limit(_))) => exit::USAGE,
+            AppError::Run(RunError::Master(MasterError::Sink { .. }) | RunError::Sink(_)) => {
+                exit::OUTPUT
+            }
         }
     }
 
     /// Further lines for the report: the failing FMU's last log lines.
     pub fn details(&self) -> Vec<String> {
         match self {
-            AppError::Master(MasterError::Slave(report)) => {
-                let mut lines: Vec<String> =
-                    report.log.iter().map(|l| format!("log: {l}")).collect();
-                lines.extend(report.cleanup_warnings.iter().cloned());
-                lines
-            }
-            AppError::Instantiate(InstanceError::Instantiate { log, .. }) => {
-                log.iter().map(|l| format!("log: {l}")).collect()
-            }
+            AppError::Run(e) => e.details(),
             _ => Vec::new(),
         }
     }
@@ -149,7 +139,7 @@ fn report(output: PathBuf, outcome: master::Outcome, mut warnings: Vec<String>) 
     let mut cancelled_at = None;
     match &outcome.end {
         master::End::Completed => {}
-        master::End::Discarded(early) => warnings.push(crate::runtime::early_end_warning(early)),
+        master::End::Discarded(early) => warnings.push(cosim::runtime::early_end_warning(early)),
         master::End::Cancelled { time } => cancelled_at = Some(*time),
     }
     warnings.extend(outcome.warnings.iter().cloned());
@@ -187,7 +177,7 @@ impl Warn {
     }
 
     /// Emits the warnings of a loaded FMU, and with `verbose` one line per alias.
-    fn fmu(&self, held: &mut Vec<String>, fmu: &loader::Fmu, verbose: bool) {
+    fn fmu(&self, held: &mut Vec<String>, fmu: &fmi_import::Fmu, verbose: bool) {
         for w in fmu.warnings() {
             self.emit(held, w.clone());
         }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-use harness::recorder::repr;
+use cosim::recorder::repr;
 
 /// `FSIC_PYTHON`, else the workspace's `.venv/bin/python`, else `python3` on the PATH (any
 /// CPython 3 has the same `repr`).
@@ -118,7 +118,7 @@ fn random_doubles_of_every_magnitude_match_python_repr() {
     for (v, e) in values.iter().zip(&expected) {
         let got = repr(*v);
         if &got != e {
-            mismatches.push(format!("{:#x}: harness {got}, python {e}", v.to_bits()));
+            mismatches.push(format!("{:#x}: ours {got}, python {e}", v.to_bits()));
         }
     }
     assert!(

@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use crate::runtime::{self, FmuCache, Limits, LogOptions, Simulation};
-use crate::scenario::{Overrides, Scenario};
-use crate::signal::Signal;
+use cosim::runtime::{self, FmuCache, Limits, LogOptions, Simulation};
+use cosim::scenario::{Overrides, Scenario};
+use cosim::signal::Signal;
 
 use super::{refuse_overwriting_inputs, report, AppError, Report, Warn};
 
@@ -50,8 +50,8 @@ impl Default for RunOptions {
 /// `harness run`: resolves the file, then runs it into a CSV file. An `.ssp`, an `.ssd` or a
 /// directory is SSP input ([`super::run_ssp`]).
 pub fn run(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
-    if crate::ssp_front::is_ssp_input(path) {
-        return super::run_ssp(path, options);
+    if cosim::ssp_front::is_ssp_input(path) {
+        return super::ssp::run_ssp(path, options);
     }
     if options.parameter_set.is_some() {
         return Err(AppError::Usage(format!(

@@ -10,7 +10,6 @@ use ssp::{
     SystemStructureDescription,
 };
 
-use fmi_import::{Fmu, LoadError};
 use crate::runtime::FmuCache;
 use crate::scenario::resolve::feedthrough;
 use crate::scenario::values::{causality_text, compatible, type_text, value_type};
@@ -18,6 +17,7 @@ use crate::scenario::{settable, suggest, text_value, Overrides};
 use crate::system::{
     Algorithm, Connection, Experiment, Instance, Port, StartValue, System, Transform, Value,
 };
+use fmi_import::{Fmu, LoadError};
 
 /// How to read an SSP: the command-line overrides and the parameter set.
 #[derive(Debug, Clone, Default)]

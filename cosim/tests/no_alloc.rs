@@ -9,10 +9,10 @@ use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
-use harness::runtime::{self, FmuCache, RunOptions, Simulation};
-use harness::scenario::Overrides;
-use harness::sink::{CsvSink, Sink, SinkError, DEFAULT_MAX_CSV_BYTES};
-use harness::system::{Port, Value};
+use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
+use cosim::scenario::Overrides;
+use cosim::sink::{CsvSink, Sink, SinkError, DEFAULT_MAX_CSV_BYTES};
+use cosim::system::{Port, Value};
 
 /// Counts the allocations of each thread (the tests run in parallel, each on its thread; the
 /// FMUs are called on the thread of the run).
@@ -115,7 +115,7 @@ fn simulation(model: i32, record: bool) -> Simulation {
         .unwrap()
         .replace("../target/fmu", &dir.display().to_string());
     let scenario =
-        harness::scenario::Scenario::parse(&text, "compliance.toml", &root().join("scenarios"))
+        cosim::scenario::Scenario::parse(&text, "compliance.toml", &root().join("scenarios"))
             .unwrap();
     let cache = FmuCache::new();
     let overrides = Overrides {

@@ -22,7 +22,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use fmi_import::{self as loader, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
 use crate::master::{
     self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
 };
@@ -33,6 +32,7 @@ use crate::sink::{
     DEFAULT_MAX_MEMORY_BYTES,
 };
 use crate::system::{System, SystemError};
+use fmi_import::{self as loader, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
 
 /// Why a run could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -49,6 +49,25 @@ pub enum RunError {
     Master(#[from] MasterError),
     #[error(transparent)]
     Sink(#[from] SinkError),
+}
+
+impl RunError {
+    /// Further lines for a report of the error: the failing FMU's last log lines, and what
+    /// went wrong while the others were terminated and freed.
+    pub fn details(&self) -> Vec<String> {
+        match self {
+            RunError::Master(MasterError::Slave(report)) => {
+                let mut lines: Vec<String> =
+                    report.log.iter().map(|l| format!("log: {l}")).collect();
+                lines.extend(report.cleanup_warnings.iter().cloned());
+                lines
+            }
+            RunError::Instantiate(InstanceError::Instantiate { log, .. }) => {
+                log.iter().map(|l| format!("log: {l}")).collect()
+            }
+            _ => Vec::new(),
+        }
+    }
 }
 
 /// The documented limits of one run.

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use model_description::{ModelDescription, ScalarVariable, VariableType};
 
+use cosim::recorder::repr;
 use fmi_import::Fmu;
-use crate::recorder::repr;
 
 use super::AppError;
 
@@ -18,9 +18,6 @@ pub struct Info {
     /// The warnings of reading the FMU (the binary prints them on stderr, as `run` and
     /// `simulate` do).
     pub warnings: Vec<String>,
-    /// Whether the FMU can be co-simulated (it has a CoSimulation element); a model-exchange
-    /// FMU is described, and said to be one, but `run` and `simulate` refuse it.
-    pub co_simulation: bool,
 }
 
 /// `harness info`: model, capabilities, variables.
@@ -160,7 +157,6 @@ pub fn info(fmu_path: &Path) -> Result<Info, AppError> {
     Ok(Info {
         text: out,
         warnings,
-        co_simulation: md.co_simulation.is_some(),
     })
 }
 

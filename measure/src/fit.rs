@@ -42,7 +42,7 @@ pub enum FitError {
     #[error("only {0} samples in the fit window (8 needed)")]
     TooShort(usize),
     /// A sample is NaN or infinite.
-    #[error("the value at t = {} is not finite", crate::recorder::Num(*.0))]
+    #[error("the value at t = {} is not finite", cosim::recorder::Num(*.0))]
     NonFinite(f64),
     /// The normal equations are singular (the window is far shorter than a period).
     #[error("the normal equations are singular")]

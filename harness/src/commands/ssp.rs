@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::runtime::{self, FmuCache, Simulation};
-use crate::scenario::{Overrides, Scenario};
-use crate::ssp_front::{self, ExportOptions, SspOptions};
+use cosim::runtime::{self, FmuCache, Simulation};
+use cosim::scenario::{Overrides, Scenario};
+use cosim::ssp_front::{self, ExportOptions, SspOptions};
 
 use super::{refuse_overwriting_inputs, report, AppError, Report, RunOptions};
 

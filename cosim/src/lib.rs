@@ -1,0 +1,33 @@
+//! The co-simulation engine: a resolved [`system::System`] run by a fixed-step master over
+//! the importer's slave trait, with its rows sent to a sink, and the front-ends that make a
+//! system from a TOML file, an SSP or one FMU.
+//!
+//! Why it is shaped so. Data flows one way, and each layer can be tested alone:
+//!
+//! - [`system`] is the one resolved description of a co-simulation: instances, ports (value
+//!   references and types), connections, start values, stimuli, records, experiment. It is
+//!   checked in one place, [`system::System::validate`].
+//! - [`master`] runs a system over a slave trait with fixed-step Gauss-Seidel or Jacobi. It
+//!   knows nothing of archives, files or what is measured.
+//! - [`sink`] receives the rows: [`sink::CsvSink`] streams CSV ([`recorder`] formats it),
+//!   [`sink::MemorySink`] keeps a preallocated [`sink::Recording`].
+//! - [`runtime`] is the in-memory run API: FMUs loaded once ([`runtime::FmuCache`]),
+//!   instantiated per run ([`runtime::Simulation`]), rows to a sink.
+//! - The front-ends turn text into a system: [`scenario`] (the TOML system file, read and
+//!   written back) and [`ssp_front`] (SSP 1.0, in and out).
+//! - [`signal`] evaluates stimuli and CSV tables.
+//!
+//! What it leaves to its callers: the command line (argument parsing, signal handlers, exit
+//! codes), the measurements (crate `measure`), and the decision to stop a run, which is an
+//! `AtomicBool` the caller sets ([`runtime::RunOptions::cancel`]).
+
+#![forbid(unsafe_code)]
+
+pub mod master;
+pub mod recorder;
+pub mod runtime;
+pub mod scenario;
+pub mod signal;
+pub mod sink;
+pub mod ssp_front;
+pub mod system;
