@@ -28,6 +28,8 @@ pub mod recorder;
 pub mod runtime;
 pub mod scenario;
 pub mod signal;
+pub mod simulate;
 pub mod sink;
 pub mod ssp_front;
 pub mod system;
+pub mod value;

@@ -16,8 +16,14 @@ use std::path::Path;
 /// One recorded value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Cell<'a> {
+    /// A Float64 (FMI 2.0's Real).
     Real(f64),
-    Integer(i32),
+    /// A Float32, in the shortest digits that give back the same `f32`.
+    Real32(f32),
+    /// A signed integer of any width.
+    Integer(i64),
+    /// An unsigned integer of any width.
+    Unsigned(u64),
     Boolean(bool),
     Text(&'a str),
 }
@@ -107,7 +113,9 @@ impl<W: Write> CsvRecorder<W> {
             line.push(',');
             match value {
                 Cell::Real(v) => format_real(*v, line),
+                Cell::Real32(v) => format_real32(*v, line),
                 Cell::Integer(v) => format_integer(*v, line),
+                Cell::Unsigned(v) => format_unsigned(*v, line),
                 Cell::Boolean(v) => line.push(if *v { '1' } else { '0' }),
                 Cell::Text(s) => push_text_field(s, line),
             }
@@ -131,9 +139,16 @@ impl<W: Write> CsvRecorder<W> {
 }
 
 /// Writes `v` in decimal, as `{v}` does.
-fn format_integer(v: i32, out: &mut String) {
-    let mut digits = [0u8; 10];
-    let mut n = v.unsigned_abs();
+fn format_integer(v: i64, out: &mut String) {
+    if v < 0 {
+        out.push('-');
+    }
+    format_unsigned(v.unsigned_abs(), out);
+}
+
+/// Writes `n` in decimal, as `{n}` does.
+fn format_unsigned(mut n: u64, out: &mut String) {
+    let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {
         i -= 1;
@@ -142,9 +157,6 @@ fn format_integer(v: i32, out: &mut String) {
         if n == 0 {
             break;
         }
-    }
-    if v < 0 {
-        out.push('-');
     }
     for &d in &digits[i..] {
         out.push(d as char);
@@ -174,19 +186,7 @@ fn push_text_field(s: &str, out: &mut String) {
 /// when the decimal exponent is in `-4..16`, otherwise scientific with a sign and at least
 /// two exponent digits (`1e-05`, `1e+16`); `inf`, `-inf`, `nan` for the others.
 pub fn format_real(v: f64, out: &mut String) {
-    if v.is_nan() {
-        out.push_str("nan");
-        return;
-    }
-    if v.is_infinite() {
-        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
-        return;
-    }
-    if v.is_sign_negative() {
-        out.push('-');
-    }
-    if v == 0.0 {
-        out.push_str("0.0");
+    if !sign_and_specials(v, out) {
         return;
     }
     // ryu gives the shortest round-trip digits (ties to even), in a layout of its own
@@ -203,6 +203,40 @@ pub fn format_real(v: f64, out: &mut String) {
     }
     let (digits, exponent) = Decimal::parse(text);
     lay_out(digits.as_str(), exponent, out);
+}
+
+/// The same for an `f32` (as numpy writes a float32): the shortest digits that give back the
+/// same `f32`, in the layout of [`format_real`].
+pub fn format_real32(v: f32, out: &mut String) {
+    if !sign_and_specials(f64::from(v), out) {
+        return;
+    }
+    // ryu's own layout of an f32 turns scientific earlier than Python's: always laid out
+    // again from the digits.
+    let mut buffer = ryu::Buffer::new();
+    let (digits, exponent) = Decimal::parse(buffer.format_finite(v.abs()));
+    lay_out(digits.as_str(), exponent, out);
+}
+
+/// Writes `nan`, `inf`, `-inf` or `0.0` (with its sign), or the sign of another number;
+/// `false` when the number is written already.
+fn sign_and_specials(v: f64, out: &mut String) -> bool {
+    if v.is_nan() {
+        out.push_str("nan");
+        return false;
+    }
+    if v.is_infinite() {
+        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+        return false;
+    }
+    if v.is_sign_negative() {
+        out.push('-');
+    }
+    if v == 0.0 {
+        out.push_str("0.0");
+        return false;
+    }
+    true
 }
 
 /// The significant digits of a decimal text (no leading or trailing zeros) and the decimal
@@ -302,6 +336,18 @@ pub struct Num(pub f64);
 impl std::fmt::Display for Num {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&repr(self.0))
+    }
+}
+
+/// Displays an `f32` as [`format_real32`] writes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num32(pub f32);
+
+impl std::fmt::Display for Num32 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = String::with_capacity(16);
+        format_real32(self.0, &mut s);
+        f.write_str(&s)
     }
 }
 
@@ -431,5 +477,60 @@ mod tests {
         }
         let text = String::from_utf8(buffer).unwrap();
         assert_eq!(text, "\"time\",\"n\",\"s\"\n1.0,-3,\"a,b\"\n");
+    }
+
+    #[test]
+    fn integers_of_every_width_and_float32_are_written() {
+        let mut buffer = Vec::new();
+        {
+            let names: Vec<String> = ["a", "b", "c", "d", "e"].map(String::from).to_vec();
+            let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &names).unwrap();
+            rec.write_row(
+                0.5,
+                &[
+                    Cell::Integer(i64::MIN),
+                    Cell::Unsigned(u64::MAX),
+                    Cell::Integer(i64::from(i32::MIN)),
+                    Cell::Real32(0.1),
+                    Cell::Real32(-1e-5),
+                ],
+            )
+            .unwrap();
+            rec.flush().unwrap();
+        }
+        let text = String::from_utf8(buffer).unwrap();
+        assert_eq!(
+            text.lines().nth(1).unwrap(),
+            "0.5,-9223372036854775808,18446744073709551615,-2147483648,0.1,-1e-05"
+        );
+    }
+
+    #[test]
+    fn float32_has_the_shortest_digits_of_an_f32_in_the_layout_of_reals() {
+        let fmt32 = |v: f32| {
+            let mut s = String::new();
+            format_real32(v, &mut s);
+            s
+        };
+        for (v, expected) in [
+            (0.1f32, "0.1"),
+            (1.0, "1.0"),
+            (-0.0, "-0.0"),
+            (1e13, "10000000000000.0"),
+            (1e16, "1e+16"),
+            (3.4028235e38, "3.4028235e+38"),
+            (1e-45, "1e-45"),
+            (f32::NAN, "nan"),
+            (f32::NEG_INFINITY, "-inf"),
+            (16777217.0, "16777216.0"),
+        ] {
+            assert_eq!(fmt32(v), expected, "{v:e}");
+        }
+        // Every f32 text parses back to the same f32.
+        let mut x = 0.123_456_78_f32;
+        for _ in 0..2000 {
+            x = (x * 7.123_456).fract() * 10f32.powi(((x * 1000.0) as i32 % 30) - 15);
+            assert_eq!(fmt32(x).parse::<f32>().unwrap().to_bits(), x.to_bits());
+        }
     }
 }

@@ -22,9 +22,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use crate::master::{
-    self, Control, End, Failure, FailureKind, Grid, MasterError, Outcome, Slave, SlaveResult,
-};
+use fmi_import::{self as loader, Fmu, InstanceError, InstanceOptions, LogLine, Slave, Status};
+
+use crate::master::{self, Control, End, Grid, MasterError, Outcome};
 use crate::recorder::Num;
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sink::{
@@ -32,7 +32,6 @@ use crate::sink::{
     DEFAULT_MAX_MEMORY_BYTES,
 };
 use crate::system::{System, SystemError};
-use fmi_import::{self as loader, Fmu, Instance, InstanceError, InstanceOptions, LogLine, Status};
 
 /// Why a run could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -271,8 +270,8 @@ impl Simulation {
         let instance_options = instance_options(options.log);
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(self.system.instances.len());
         for inst in &self.system.instances {
-            let instance = self.fmus[inst.fmu].instantiate(&inst.name, &instance_options)?;
-            slaves.push(Box::new(InstanceSlave::new(instance)));
+            let slave = self.fmus[inst.fmu].slave(&inst.name, &instance_options)?;
+            slaves.push(Box::new(slave));
         }
         let result = prepared.run(&mut slaves, sink);
         let finished = sink.finish();
@@ -315,13 +314,16 @@ impl Simulation {
     }
 }
 
-/// The warning for a run that an FMU ended early with fmi2Discard and fmi2Terminated.
+/// The warning for a run that an FMU ended early (FMI 2.0: with fmi2Discard and
+/// fmi2Terminated).
 pub fn early_end_warning(early: &master::EarlyEnd) -> String {
     format!(
-        "{}: fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true; the \
-         simulation ended at its last successful time t = {}",
+        "{}: {}DoStep from t = {} returned {}; the simulation ended at its last successful \
+         time t = {}",
         early.slave,
+        early.fmi.prefix(),
         Num(early.step_start),
+        early.fmi.termination(),
         Num(early.time)
     )
 }
@@ -346,171 +348,5 @@ pub fn instance_options(log: LogOptions) -> InstanceOptions {
                 eprintln!("log: {line}");
             }
         })),
-    }
-}
-
-/// An FMU instance as a master slave.
-pub struct InstanceSlave {
-    name: String,
-    instance: Option<Instance>,
-    /// The log lines, kept when the instance goes away.
-    last_log: Vec<String>,
-}
-
-impl InstanceSlave {
-    /// Wraps an instance.
-    pub fn new(instance: Instance) -> InstanceSlave {
-        InstanceSlave {
-            name: instance.name().to_string(),
-            instance: Some(instance),
-            last_log: Vec::new(),
-        }
-    }
-
-    fn with<T>(
-        &mut self,
-        f: impl FnOnce(&mut Instance) -> Result<T, InstanceError>,
-    ) -> SlaveResult<T> {
-        let instance = self.instance.as_mut().ok_or_else(|| Failure {
-            kind: FailureKind::Error,
-            message: "the instance was already freed".into(),
-        })?;
-        f(instance).map_err(failure)
-    }
-
-    fn keep_log(&mut self) {
-        if let Some(instance) = &self.instance {
-            self.last_log = instance
-                .recent_log()
-                .iter()
-                .map(|l| l.to_string())
-                .collect();
-        }
-    }
-}
-
-pub(crate) fn failure(e: InstanceError) -> Failure {
-    let kind = match &e {
-        InstanceError::Call { status, .. } => match status {
-            Status::Discard => FailureKind::Discard,
-            Status::Fatal => FailureKind::Fatal,
-            _ => FailureKind::Error,
-        },
-        InstanceError::AfterFatal { .. } => FailureKind::Fatal,
-        _ => FailureKind::Error,
-    };
-    let message = match &e {
-        InstanceError::Call { .. } => String::new(),
-        other => other.to_string(),
-    };
-    Failure { kind, message }
-}
-
-pub(crate) fn ok(status: Status) -> SlaveResult {
-    match status {
-        Status::Pending => Err(Failure {
-            kind: FailureKind::Error,
-            message: "fmi2Pending: asynchronous steps are not supported".into(),
-        }),
-        _ => Ok(()),
-    }
-}
-
-impl Slave for InstanceSlave {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start: f64,
-        stop: Option<f64>,
-    ) -> SlaveResult {
-        self.with(|i| i.setup_experiment(tolerance, start, stop))
-            .and_then(ok)
-    }
-    fn enter_initialization_mode(&mut self) -> SlaveResult {
-        self.with(|i| i.enter_initialization_mode()).and_then(ok)
-    }
-    fn exit_initialization_mode(&mut self) -> SlaveResult {
-        self.with(|i| i.exit_initialization_mode()).and_then(ok)
-    }
-    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult {
-        self.with(|i| i.set_real(vrs, values)).and_then(ok)
-    }
-    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult {
-        self.with(|i| i.get_real(vrs, values)).and_then(ok)
-    }
-    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult {
-        self.with(|i| i.set_integer(vrs, values)).and_then(ok)
-    }
-    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult {
-        self.with(|i| i.get_integer(vrs, values)).and_then(ok)
-    }
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult {
-        self.with(|i| i.set_boolean(vrs, values)).and_then(ok)
-    }
-    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult {
-        self.with(|i| i.get_boolean(vrs, values)).and_then(ok)
-    }
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> SlaveResult {
-        self.with(|i| i.set_string(vrs, values)).and_then(ok)
-    }
-    fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> SlaveResult {
-        self.with(|i| i.get_string(vrs, values)).and_then(ok)
-    }
-    fn do_step(&mut self, t: f64, h: f64) -> SlaveResult {
-        self.with(|i| i.do_step(t, h, true)).and_then(ok)
-    }
-    fn last_successful_time(&mut self) -> SlaveResult<f64> {
-        self.with(|i| i.last_successful_time())
-    }
-    fn terminated(&mut self) -> SlaveResult<bool> {
-        self.with(|i| i.terminated())
-    }
-    fn terminate(&mut self) -> SlaveResult {
-        self.with(|i| i.terminate()).and_then(ok)
-    }
-    fn free_instance(&mut self) {
-        self.keep_log();
-        // Dropping the instance calls fmi2FreeInstance (unless the FMU went fatal).
-        self.instance = None;
-    }
-    fn abandon(&mut self) {
-        self.keep_log();
-        if let Some(instance) = self.instance.take() {
-            instance.mark_fatal();
-            drop(instance);
-        }
-    }
-    fn recent_log(&self) -> Vec<String> {
-        match &self.instance {
-            Some(i) => i.recent_log().iter().map(|l| l.to_string()).collect(),
-            None => self.last_log.clone(),
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn failures_map_to_master_kinds() {
-        let call = |status| InstanceError::Call {
-            instance: "i".into(),
-            function: "fmi2DoStep",
-            status,
-        };
-        assert_eq!(failure(call(Status::Discard)).kind, FailureKind::Discard);
-        assert_eq!(failure(call(Status::Error)).kind, FailureKind::Error);
-        assert_eq!(failure(call(Status::Fatal)).kind, FailureKind::Fatal);
-        let after = InstanceError::AfterFatal {
-            instance: "i".into(),
-            function: "fmi2GetReal",
-        };
-        assert_eq!(failure(after).kind, FailureKind::Fatal);
-        assert!(ok(Status::Pending).is_err());
-        assert!(ok(Status::Warning).is_ok());
     }
 }

@@ -154,6 +154,7 @@ impl CsvSink {
 
 impl Sink for CsvSink {
     fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        recordable(columns)?;
         let needed = self.estimate(columns, rows);
         if needed > self.max_bytes {
             return Err(LimitExceeded {
@@ -212,13 +213,9 @@ impl Sink for CsvSink {
             let cells: Vec<Cell<'_>> = values.iter().map(cell).collect();
             recorder.write_row(time, &cells)?;
         } else {
+            // No cell borrows from the row: the buffer of cells is reused.
             self.cells.clear();
-            self.cells.extend(values.iter().map(|v| match v {
-                Value::Real(x) => Cell::Real(*x),
-                Value::Integer(x) => Cell::Integer(*x),
-                Value::Boolean(x) => Cell::Boolean(*x),
-                Value::String(_) => Cell::Text(""),
-            }));
+            self.cells.extend(values.iter().map(number_cell));
             recorder.write_row(time, &self.cells)?;
         }
         self.rows += 1;
@@ -240,12 +237,65 @@ impl Sink for CsvSink {
     }
 }
 
+/// The cell of a value.
 fn cell(v: &Value) -> Cell<'_> {
     match v {
-        Value::Real(x) => Cell::Real(*x),
-        Value::Integer(x) => Cell::Integer(*x),
-        Value::Boolean(x) => Cell::Boolean(*x),
         Value::String(s) => Cell::Text(s),
+        other => number_cell(other),
+    }
+}
+
+/// The cell of a number or a Boolean; the sinks refuse Binary and array columns before the
+/// run ([`recordable`]), and a String goes through [`cell`].
+fn number_cell(v: &Value) -> Cell<'static> {
+    match v {
+        Value::Float32(x) => Cell::Real32(*x),
+        Value::Float64(x) => Cell::Real(*x),
+        Value::Int8(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt8(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int16(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt16(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int32(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt32(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int64(x) => Cell::Integer(*x),
+        Value::UInt64(x) => Cell::Unsigned(*x),
+        Value::Boolean(x) => Cell::Boolean(*x),
+        Value::String(_) | Value::Binary(_) | Value::Array(_) => Cell::Text(""),
+    }
+}
+
+/// A number or a Boolean as the memory sink keeps it: an `f64` (integers beyond 2^53 are
+/// rounded; Booleans are 0 and 1).
+fn number(v: &Value) -> f64 {
+    match v {
+        Value::Float32(x) => f64::from(*x),
+        Value::Float64(x) => *x,
+        Value::Int8(x) => f64::from(*x),
+        Value::UInt8(x) => f64::from(*x),
+        Value::Int16(x) => f64::from(*x),
+        Value::UInt16(x) => f64::from(*x),
+        Value::Int32(x) => f64::from(*x),
+        Value::UInt32(x) => f64::from(*x),
+        Value::Int64(x) => *x as f64,
+        Value::UInt64(x) => *x as f64,
+        Value::Boolean(x) => f64::from(u8::from(*x)),
+        Value::String(_) | Value::Binary(_) | Value::Array(_) => f64::NAN,
+    }
+}
+
+/// Refuses the columns no sink records: array variables (a column per element comes with
+/// FMI 3.0 array outputs) and Binary values (fmpy leaves them out too).
+fn recordable(columns: &[Port]) -> Result<(), SinkError> {
+    match columns
+        .iter()
+        .find(|p| p.elements().is_some() || p.ty == ValueType::Binary)
+    {
+        Some(p) => Err(SinkError::Other(format!(
+            "{} is a {} variable: the results record scalar numbers, Booleans and Strings",
+            p.name,
+            p.type_text()
+        ))),
+        None => Ok(()),
     }
 }
 
@@ -393,6 +443,7 @@ impl MemorySink {
 
 impl Sink for MemorySink {
     fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        recordable(columns)?;
         let needed = MemorySink::estimate(columns, rows);
         if needed > self.max_bytes {
             return Err(LimitExceeded {
@@ -450,12 +501,9 @@ impl Sink for MemorySink {
         self.time.push(time);
         for (column, value) in self.columns.iter_mut().zip(values) {
             match (&mut column.data, value) {
-                (ColumnData::Numbers(v), Value::Real(x)) => v.push(*x),
-                (ColumnData::Numbers(v), Value::Integer(x)) => v.push(f64::from(*x)),
-                (ColumnData::Numbers(v), Value::Boolean(x)) => v.push(f64::from(u8::from(*x))),
                 (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
-                (ColumnData::Numbers(v), Value::String(_)) => v.push(f64::NAN),
                 (ColumnData::Text(v), other) => v.push(other.to_string()),
+                (ColumnData::Numbers(v), other) => v.push(number(other)),
             }
         }
         Ok(())
@@ -471,19 +519,14 @@ mod tests {
     use super::*;
 
     fn port(name: &str, ty: ValueType) -> Port {
-        Port {
-            instance: 0,
-            vr: 0,
-            ty,
-            name: name.into(),
-        }
+        Port::scalar(0, 0, ty, name)
     }
 
     #[test]
     fn the_memory_sink_preallocates_and_keeps_typed_columns() {
         let columns = [
-            port("a.x", ValueType::Real),
-            port("a.n", ValueType::Integer),
+            port("a.x", ValueType::Float64),
+            port("a.n", ValueType::Int32),
             port("a.b", ValueType::Boolean),
             port("a.s", ValueType::String),
         ];
@@ -495,8 +538,8 @@ mod tests {
             sink.row(
                 k as f64,
                 &[
-                    Value::Real(0.5 * k as f64),
-                    Value::Integer(k),
+                    Value::Float64(0.5 * k as f64),
+                    Value::Int32(k),
                     Value::Boolean(k == 1),
                     Value::String(format!("s{k}")),
                 ],
@@ -514,7 +557,7 @@ mod tests {
 
     #[test]
     fn limits_are_named_with_their_option() {
-        let columns = [port("a.x", ValueType::Real)];
+        let columns = [port("a.x", ValueType::Float64)];
         let memory = MemorySink::new(1000);
         let e = memory.check(&columns, 1000).unwrap_err().to_string();
         assert!(
@@ -536,16 +579,16 @@ mod tests {
         let path = dir.path().join("x.csv");
         let mut sink = CsvSink::new(&path, u64::MAX);
         let worst = [
-            port("a.x", ValueType::Real),
-            port("a.n", ValueType::Integer),
+            port("a.x", ValueType::Float64),
+            port("a.n", ValueType::Int32),
         ];
         sink.begin(&worst, 100).unwrap();
         for _ in 0..100 {
             sink.row(
                 -2.2250738585072014e-308,
                 &[
-                    Value::Real(-2.2250738585072014e-308),
-                    Value::Integer(i32::MIN),
+                    Value::Float64(-2.2250738585072014e-308),
+                    Value::Int32(i32::MIN),
                 ],
             )
             .unwrap();
@@ -575,9 +618,40 @@ mod tests {
 
     #[test]
     fn a_failed_allocation_is_an_error() {
-        let columns = [port("a.x", ValueType::Real)];
+        let columns = [port("a.x", ValueType::Float64)];
         let mut sink = MemorySink::new(u64::MAX);
         let e = sink.begin(&columns, u64::MAX / 4).unwrap_err();
         assert!(matches!(e, SinkError::Memory { .. }), "{e}");
+    }
+
+    #[test]
+    fn arrays_and_binaries_are_not_recorded_and_other_numbers_are() {
+        let mut array = port("a.v", ValueType::Float64);
+        array.dimensions = vec![3];
+        let memory = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        let e = memory.check(&[array], 10).unwrap_err().to_string();
+        assert!(
+            e.contains("a.v is a Real[3] variable: the results record scalar"),
+            "{e}"
+        );
+        let csv = CsvSink::new(Path::new("x.csv"), u64::MAX);
+        assert!(csv.check(&[port("a.b", ValueType::Binary)], 1).is_err());
+        let columns = [
+            port("a.f", ValueType::Float32),
+            port("a.u", ValueType::UInt64),
+            port("a.i", ValueType::Int8),
+        ];
+        let mut sink = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        sink.check(&columns, 1).unwrap();
+        sink.begin(&columns, 1).unwrap();
+        sink.row(
+            0.0,
+            &[Value::Float32(0.5), Value::UInt64(7), Value::Int8(-3)],
+        )
+        .unwrap();
+        let r = sink.into_recording(RunStatus::Completed, Vec::new());
+        assert_eq!(r.values("a.f"), Some(&[0.5][..]));
+        assert_eq!(r.values("a.u"), Some(&[7.0][..]));
+        assert_eq!(r.values("a.i"), Some(&[-3.0][..]));
     }
 }

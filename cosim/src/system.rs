@@ -11,7 +11,6 @@
 //! stay finite over the run).
 
 use std::collections::HashMap;
-use std::fmt;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -19,67 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::recorder::Num;
 use crate::signal::{Signal, SignalError};
 
-/// The base type of a port, as the fmi2Get/Set functions see it (Enumeration is Integer).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ValueType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
-
-impl fmt::Display for ValueType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ValueType::Real => "Real",
-            ValueType::Integer => "Integer",
-            ValueType::Boolean => "Boolean",
-            ValueType::String => "String",
-        })
-    }
-}
-
-/// A value of one port.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-impl Value {
-    /// The type of this value.
-    pub fn value_type(&self) -> ValueType {
-        match self {
-            Value::Real(_) => ValueType::Real,
-            Value::Integer(_) => ValueType::Integer,
-            Value::Boolean(_) => ValueType::Boolean,
-            Value::String(_) => ValueType::String,
-        }
-    }
-
-    /// The zero of a type: 0, false or the empty string.
-    pub fn zero(ty: ValueType) -> Value {
-        match ty {
-            ValueType::Real => Value::Real(0.0),
-            ValueType::Integer => Value::Integer(0),
-            ValueType::Boolean => Value::Boolean(false),
-            ValueType::String => Value::String(String::new()),
-        }
-    }
-}
-
-impl fmt::Display for Value {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Value::Real(v) => write!(f, "{}", Num(*v)),
-            Value::Integer(v) => write!(f, "{v}"),
-            Value::Boolean(v) => write!(f, "{v}"),
-            Value::String(v) => write!(f, "\"{v}\""),
-        }
-    }
-}
+pub use crate::value::{Array, Value, ValueType};
 
 /// One variable of one instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,12 +26,51 @@ pub struct Port {
     /// Index into [`System::instances`].
     pub instance: usize,
     pub vr: u32,
+    /// The type the slave's get and set functions use (an FMI 2.0 Enumeration is an Int32).
     pub ty: ValueType,
+    /// The sizes of an array variable's dimensions (FMI 3.0), row-major; empty for a scalar.
+    pub dimensions: Vec<usize>,
     /// `instance.variable`, for messages and column names.
     pub name: String,
 }
 
 impl Port {
+    /// A scalar port.
+    pub fn scalar(instance: usize, vr: u32, ty: ValueType, name: impl Into<String>) -> Port {
+        Port {
+            instance,
+            vr,
+            ty,
+            dimensions: Vec::new(),
+            name: name.into(),
+        }
+    }
+
+    /// The number of elements of an array port (`None` for a scalar).
+    pub fn elements(&self) -> Option<usize> {
+        if self.dimensions.is_empty() {
+            None
+        } else {
+            Some(self.dimensions.iter().product())
+        }
+    }
+
+    /// The type as messages name it: `Real`, or `Real[3]` for an array.
+    pub fn type_text(&self) -> String {
+        match self.elements() {
+            None => self.ty.to_string(),
+            Some(_) => format!(
+                "{}[{}]",
+                self.ty,
+                self.dimensions
+                    .iter()
+                    .map(|d| d.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    }
+
     /// The variable's name without the instance: `theta` of `plant.theta`.
     pub fn variable(&self) -> &str {
         self.name
@@ -176,11 +154,13 @@ impl Connection {
         }
     }
 
-    /// The value the input takes for the output's value `v`.
-    pub fn carry(&self, v: &Value) -> Value {
+    /// The transformed value the input takes for the output's value `v`, when the
+    /// connection transforms it (a Float64 scalar; [`System::validate`] refuses the others);
+    /// `None` when the input takes `v` itself.
+    pub fn transformed(&self, v: &Value) -> Option<Value> {
         match (self.transform, v) {
-            (Some(t), Value::Real(x)) => Value::Real(t.apply(*x)),
-            _ => v.clone(),
+            (Some(t), Value::Float64(x)) => Some(Value::Float64(t.apply(*x))),
+            _ => None,
         }
     }
 }
@@ -343,17 +323,22 @@ impl System {
             }
         }
         for c in &self.connections {
-            if c.from.ty != c.to.ty {
+            if c.from.ty != c.to.ty || c.from.elements() != c.to.elements() {
                 return bad(format!(
                     "connection {} -> {}: a {} output cannot drive a {} input",
-                    c.from.name, c.to.name, c.from.ty, c.to.ty
+                    c.from.name,
+                    c.to.name,
+                    c.from.type_text(),
+                    c.to.type_text()
                 ));
             }
             if let Some(t) = c.transform {
-                if c.from.ty != ValueType::Real {
+                if c.from.ty != ValueType::Float64 || c.from.elements().is_some() {
                     return bad(format!(
                         "connection {} -> {}: a linear transformation needs Real ends, not {}",
-                        c.from.name, c.to.name, c.from.ty
+                        c.from.name,
+                        c.to.name,
+                        c.from.type_text()
                     ));
                 }
                 if !(t.factor.is_finite() && t.offset.is_finite()) {
@@ -365,17 +350,31 @@ impl System {
             }
         }
         for s in &self.stimuli {
-            if s.port.ty == ValueType::String {
-                return bad(format!("{}: {} is a String input", s.label, s.port.name));
+            if matches!(s.port.ty, ValueType::String | ValueType::Binary) {
+                return bad(format!(
+                    "{}: {} is a {} input",
+                    s.label, s.port.name, s.port.ty
+                ));
+            }
+            if s.port.elements().is_some() {
+                return bad(format!(
+                    "{}: {} is a {} input; a stimulus drives a scalar",
+                    s.label,
+                    s.port.name,
+                    s.port.type_text()
+                ));
             }
         }
         for s in &self.start_values {
-            if s.value.value_type() != s.port.ty {
+            if s.value.value_type() != s.port.ty || s.value.elements() != s.port.elements() {
+                let given = match s.value.elements() {
+                    None => s.value.value_type().to_string(),
+                    Some(n) => format!("{}[{n}]", s.value.value_type()),
+                };
                 return bad(format!(
-                    "{}: a {} value for a {} variable",
+                    "{}: a {given} value for a {} variable",
                     s.port.name,
-                    s.value.value_type(),
-                    s.port.ty
+                    s.port.type_text()
                 ));
             }
         }
@@ -469,12 +468,7 @@ mod tests {
     use super::*;
 
     fn real(instance: usize, vr: u32, name: &str) -> Port {
-        Port {
-            instance,
-            vr,
-            ty: ValueType::Real,
-            name: name.into(),
-        }
+        Port::scalar(instance, vr, ValueType::Float64, name)
     }
 
     fn two() -> System {
@@ -582,7 +576,7 @@ mod tests {
         let mut s = two();
         s.start_values.push(StartValue {
             port: real(1, 0, "b.u"),
-            value: Value::Real(1.0),
+            value: Value::Float64(1.0),
             phase: Phase::Instantiated,
         });
         assert!(s
@@ -598,7 +592,7 @@ mod tests {
             .to_string()
             .contains("permutation"));
         let mut s = two();
-        s.connections[0].to.ty = ValueType::Integer;
+        s.connections[0].to.ty = ValueType::Int32;
         assert!(s
             .validate()
             .unwrap_err()
@@ -607,7 +601,7 @@ mod tests {
         let mut s = two();
         s.start_values.push(StartValue {
             port: real(0, 5, "a.k"),
-            value: Value::Integer(1),
+            value: Value::Int32(1),
             phase: Phase::Instantiated,
         });
         assert!(s
@@ -635,8 +629,8 @@ mod tests {
         });
         assert!(s.validate().unwrap_err().to_string().contains("finite"));
         let mut s = two();
-        s.connections[0].from.ty = ValueType::Integer;
-        s.connections[0].to.ty = ValueType::Integer;
+        s.connections[0].from.ty = ValueType::Int32;
+        s.connections[0].to.ty = ValueType::Int32;
         s.connections[0].transform = Some(Transform {
             factor: 2.0,
             offset: 0.0,
@@ -651,5 +645,62 @@ mod tests {
         assert_eq!(grid_steps(0.0, 0.05, 0.1), None);
         assert_eq!(grid_steps(0.0, 1.0, 1e-300), Some(u64::MAX));
         assert_eq!(grid_steps(1.0, 0.0, 0.1), None);
+    }
+
+    #[test]
+    fn arrays_and_types_beyond_fmi2_are_checked_by_shape() {
+        let array = |instance, vr, name: &str, n| Port {
+            dimensions: vec![n],
+            ..real(instance, vr, name)
+        };
+        let mut s = two();
+        s.connections[0] = Connection::new(array(0, 1, "a.y", 3), array(1, 0, "b.u", 3));
+        s.validate().unwrap();
+        s.connections[0].to.dimensions = vec![2];
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("a Real[3] output cannot drive a Real[2] input"),
+            "{e}"
+        );
+        s.connections[0].to.dimensions = vec![3];
+        s.connections[0].transform = Some(Transform {
+            factor: 2.0,
+            offset: 0.0,
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("needs Real ends, not Real[3]"), "{e}");
+        let mut s = two();
+        s.stimuli.push(Stimulus {
+            port: array(0, 0, "a.u", 2),
+            ..sine(1.0)
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("a.u is a Real[2] input; a stimulus drives a scalar"),
+            "{e}"
+        );
+        let mut s = two();
+        s.stimuli.push(Stimulus {
+            port: Port::scalar(0, 0, ValueType::Binary, "a.u"),
+            ..sine(1.0)
+        });
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("is a Binary input"));
+        let mut s = two();
+        s.start_values.push(StartValue {
+            port: array(0, 5, "a.k", 2),
+            value: Value::Array(Array::Float64(vec![1.0, 2.0, 3.0])),
+            phase: Phase::Instantiated,
+        });
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("a.k: a Real[3] value for a Real[2] variable"),
+            "{e}"
+        );
+        s.start_values[0].value = Value::Array(Array::Float64(vec![1.0, 2.0]));
+        s.validate().unwrap();
     }
 }

@@ -10,7 +10,7 @@ use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
 use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
-use cosim::scenario::Overrides;
+use cosim::scenario::{Overrides, Set};
 use cosim::sink::{CsvSink, Sink, SinkError, DEFAULT_MAX_CSV_BYTES};
 use cosim::system::{Port, Value};
 
@@ -119,7 +119,7 @@ fn simulation(model: i32, record: bool) -> Simulation {
             .unwrap();
     let cache = FmuCache::new();
     let overrides = Overrides {
-        sets: vec![format!("plant.model={model}")],
+        sets: vec![Set::typed("plant", "model", Value::Int32(model))],
         stop: Some(STEPS as f64 * 0.001),
         ..Default::default()
     };

@@ -10,9 +10,10 @@ use std::sync::Arc;
 
 use cosim::master::MasterError;
 use cosim::runtime::{self, FmuCache, Limits, RunError, RunOptions, Simulation};
-use cosim::scenario::{self, Overrides};
+use cosim::scenario::{self, Overrides, Set};
 use cosim::sink::{RunStatus, SinkError};
 use cosim::system::Algorithm;
+use cosim::system::Value;
 
 const SYSTEM: &str = r#"
 [experiment]
@@ -81,7 +82,10 @@ fn a_system_written_back_runs_bit_for_bit_the_same() {
     std::fs::write(dir.path().join("s.toml"), &text).unwrap();
     let cache = FmuCache::new();
     let overrides = Overrides {
-        sets: vec!["a.k=3.5".into(), "c.mode=off".into()],
+        sets: vec![
+            Set::typed("a", "k", Value::Float64(3.5)),
+            Set::typed("c", "mode", Value::String("off".into())),
+        ],
         algorithm: Some(Algorithm::Jacobi),
         ..Overrides::default()
     };

@@ -12,6 +12,8 @@
 //! the central directory is walked to find them) nor two names for one path (`a/x` and
 //! `a/./x`, found when the second file is created).
 
+#![forbid(unsafe_code)]
+
 use std::fs;
 use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};

@@ -32,6 +32,7 @@ use libloading::Library;
 use model_description::{ModelDescription, ProblemKind, ReadError, Severity};
 
 use crate::archive::{self, ArchiveError, Limits};
+use crate::fmi2::Fmi2Slave;
 use crate::instance::{CallResult, Instance, InstanceError, InstanceOptions};
 use crate::{ffi, library};
 
@@ -116,7 +117,8 @@ pub struct LoadOptions {
 /// A loaded co-simulation FMU.
 pub struct Fmu {
     shared: Arc<Shared>,
-    model_description: ModelDescription,
+    /// Shared with the FMU's slaves, which name variables in their messages.
+    model_description: Arc<ModelDescription>,
     warnings: Vec<String>,
     aliases: Vec<String>,
     source: PathBuf,
@@ -219,6 +221,13 @@ impl Fmu {
             &self.resource_uri,
             options,
         )
+    }
+
+    /// fmi2Instantiate ([`Fmu::instantiate`]), the instance wrapped as a co-simulation
+    /// [`crate::Slave`].
+    pub fn slave(&self, name: &str, options: &InstanceOptions) -> CallResult<Fmi2Slave> {
+        let instance = self.instantiate(name, options)?;
+        Ok(Fmi2Slave::new(instance, self.model_description.clone()))
     }
 }
 
@@ -388,7 +397,7 @@ impl Unpacked {
                 fatal: AtomicBool::new(false),
                 _dir: dir,
             }),
-            model_description,
+            model_description: Arc::new(model_description),
             warnings,
             aliases,
             source,

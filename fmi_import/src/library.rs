@@ -43,8 +43,9 @@ pub(crate) fn resolve(library: &Library) -> ffi::Resolution {
 /// What fmi2GetTypesPlatform and fmi2GetVersion return.
 pub(crate) fn types_platform_and_version(functions: &Functions) -> (String, String) {
     // SAFETY: both functions take no argument and return a static string (or NULL).
-    let (platform, version) =
-        unsafe { ((functions.get_types_platform)(), (functions.get_version)()) };
+    let platform = unsafe { (functions.get_types_platform)() };
+    // SAFETY: as above.
+    let version = unsafe { (functions.get_version)() };
     (c_text(platform), c_text(version))
 }
 

@@ -5,7 +5,8 @@
 //!   which a system is pickled and sent to machines that share no files; each process writes
 //!   an FMU out and loads it once, keyed by its SHA-256.
 //! - [`system`]: `load`, the `System` class and its runs (the GIL released, signals checked
-//!   every 10 ms), `Result` with its NumPy columns.
+//!   every 10 ms), `Result` with its NumPy columns; [`run_args`]: a run's options from Python
+//!   values (sets of variables typed, as the engine takes them).
 //! - [`metrics`]: the typed metric specs `Compliance`, `MaxAbs`, `Stability`, `RmsError`.
 //! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis.
 //!
@@ -18,6 +19,7 @@
 mod analysis;
 mod bundle;
 mod metrics;
+mod run_args;
 mod system;
 
 use pyo3::create_exception;

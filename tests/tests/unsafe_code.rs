@@ -4,6 +4,12 @@
 //! `ffi` alone, and every `unsafe` block or `unsafe impl` in `ffi.rs` says why it is sound in a
 //! `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own: their
 //! C functions come from the macro invocation.
+//!
+//! On the import side it is confined to the four FFI modules of `fmi_import` (`ffi`,
+//! `library`, `instance`, `log`): its crate root denies it and allows it for those alone, every
+//! other module forbids it, and every block says why it is sound. The engine (`cosim`) and the
+//! measurements (`measure`) forbid it at their roots and write none; the command line
+//! (`harness`) holds only its signal handlers' (`interrupt.rs`), under the same rules.
 
 use std::path::{Path, PathBuf};
 
@@ -98,9 +104,15 @@ fn every_fmi2_module_but_ffi_forbids_unsafe_code() {
     assert!(types.lines().any(|l| l == "#![forbid(unsafe_code)]"));
 }
 
-#[test]
-fn every_unsafe_block_in_ffi_has_a_safety_comment() {
-    let text = std::fs::read_to_string(root().join("fmi2/src/ffi.rs")).unwrap();
+/// The `unsafe` blocks and impls of `file`, each of which must have a `// SAFETY:` comment in
+/// the comment lines right above it.
+fn documented_unsafe_blocks(file: &Path) -> usize {
+    let text = std::fs::read_to_string(file).unwrap();
+    let name = file
+        .strip_prefix(root())
+        .unwrap_or(file)
+        .display()
+        .to_string();
     let lines: Vec<&str> = text.lines().collect();
     let mut blocks = 0;
     for (i, line) in lines.iter().enumerate() {
@@ -118,15 +130,131 @@ fn every_unsafe_block_in_ffi_has_a_safety_comment() {
             .any(|l| l.trim_start().starts_with("// SAFETY:"));
         assert!(
             documented,
-            "ffi.rs:{}: `{}` has no // SAFETY: comment above it",
+            "{name}:{}: `{}` has no // SAFETY: comment above it",
             i + 1,
             line.trim()
         );
     }
+    blocks
+}
+
+#[test]
+fn every_unsafe_block_in_ffi_has_a_safety_comment() {
+    let blocks = documented_unsafe_blocks(&root().join("fmi2/src/ffi.rs"));
     assert!(
         blocks > 50,
         "only {blocks} unsafe blocks found: is the check broken?"
     );
+}
+
+/// The import side's FFI modules: the only files of `fmi_import` that may hold `unsafe`.
+const IMPORT_FFI: [&str; 4] = ["ffi.rs", "instance.rs", "library.rs", "log.rs"];
+
+#[test]
+fn unsafe_on_the_import_side_is_in_the_ffi_modules_of_fmi_import_only() {
+    let src = root().join("fmi_import/src");
+    let mut checked = 0;
+    for file in rust_files(&src) {
+        let name = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let text = std::fs::read_to_string(&file).unwrap();
+        if IMPORT_FFI.contains(&name.as_str()) {
+            continue;
+        }
+        if name == "lib.rs" {
+            assert!(
+                text.contains("\n#![deny(unsafe_code)]\n"),
+                "fmi_import lib.rs"
+            );
+            assert_eq!(
+                text.matches("#[allow(unsafe_code)]").count(),
+                IMPORT_FFI.len(),
+                "fmi_import allows unsafe code for its FFI modules only"
+            );
+            for module in IMPORT_FFI {
+                let module = module.trim_end_matches(".rs");
+                assert!(
+                    text.contains(&format!("#[allow(unsafe_code)]\nmod {module};"))
+                        || text.contains(&format!("#[allow(unsafe_code)]\npub mod {module};")),
+                    "fmi_import lib.rs allows unsafe code for {module}"
+                );
+            }
+        } else {
+            assert!(
+                text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                "fmi_import/src/{name} lacks #![forbid(unsafe_code)]"
+            );
+        }
+        assert_eq!(
+            unsafe_lines(&text),
+            Vec::<usize>::new(),
+            "unsafe in fmi_import/src/{name}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} modules checked");
+    let blocks: usize = IMPORT_FFI
+        .iter()
+        .map(|m| documented_unsafe_blocks(&src.join(m)))
+        .sum();
+    assert!(
+        blocks > 40,
+        "only {blocks} unsafe blocks found in the import side's FFI modules"
+    );
+}
+
+#[test]
+fn the_engine_the_measurements_and_the_command_line_hold_no_unsafe_but_the_signal_handlers() {
+    for krate in ["cosim", "measure"] {
+        let lib = std::fs::read_to_string(root().join(krate).join("src/lib.rs")).unwrap();
+        assert!(
+            lib.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+            "{krate} forbids unsafe code at its root"
+        );
+        for file in rust_files(&root().join(krate).join("src")) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            assert_eq!(
+                unsafe_lines(&text),
+                Vec::<usize>::new(),
+                "unsafe in {}",
+                file.display()
+            );
+        }
+    }
+    let src = root().join("harness/src");
+    let main = std::fs::read_to_string(src.join("main.rs")).unwrap();
+    assert!(
+        main.contains("\n#![deny(unsafe_code)]\n"),
+        "harness main.rs"
+    );
+    assert_eq!(main.matches("#[allow(unsafe_code)]").count(), 1);
+    assert!(main.contains("#[allow(unsafe_code)]\nmod interrupt;"));
+    for file in rust_files(&src) {
+        let name = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let text = std::fs::read_to_string(&file).unwrap();
+        if name == "interrupt.rs" {
+            assert!(documented_unsafe_blocks(&file) >= 2, "the handlers' blocks");
+            continue;
+        }
+        if name != "main.rs" {
+            assert!(
+                text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                "harness/src/{name} lacks #![forbid(unsafe_code)]"
+            );
+        }
+        assert_eq!(
+            unsafe_lines(&text),
+            Vec::<usize>::new(),
+            "unsafe in harness/src/{name}"
+        );
+    }
 }
 
 #[test]

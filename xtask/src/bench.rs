@@ -481,7 +481,11 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
             use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
             let cache = FmuCache::new();
             let overrides = cosim::scenario::Overrides {
-                sets: vec![format!("plant.model={model}")],
+                sets: vec![cosim::scenario::Set::typed(
+                    "plant",
+                    "model",
+                    cosim::system::Value::Int32(model),
+                )],
                 stop: Some(steps as f64 * STEP),
                 ..Default::default()
             };

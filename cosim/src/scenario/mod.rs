@@ -62,11 +62,13 @@ pub use file::{
     ConnectionEntry, ExperimentEntry, FmuEntry, RecordEntry, StimulusEntry, SystemFile,
 };
 pub use resolve::{to_file, Resolved};
-pub use values::{default_interpolation, edit_distance, settable, suggest, text_value};
+pub use values::{
+    default_interpolation, edit_distance, settable, suggest, text_value, typed_value,
+};
 
 use model_description::ModelDescription;
 
-use crate::system::{Algorithm, System};
+use crate::system::{Algorithm, System, Value};
 
 /// Why a system file was refused.
 #[derive(Debug, thiserror::Error)]
@@ -99,14 +101,58 @@ pub struct InstanceSpec {
     pub path: PathBuf,
 }
 
-/// Command-line overrides of a system file.
+/// What a caller changes of a system file (the command line's options, a library call's
+/// arguments).
 #[derive(Debug, Clone, Default)]
 pub struct Overrides {
-    /// `instance.variable=value`, applied after the file's parameters.
-    pub sets: Vec<String>,
+    /// Variables set after the file's own values, in order; a variable set twice is refused.
+    pub sets: Vec<Set>,
     pub stop: Option<f64>,
     pub step: Option<f64>,
     pub algorithm: Option<Algorithm>,
+}
+
+/// A variable set from outside the system file.
+///
+/// Typed: `(instance, variable, value)`. The command line's `--set` is text, and only the
+/// front-ends can parse it, since a value's type is the variable's, which only the model
+/// description they resolve against says (and an SSP's FMUs are loaded while it is resolved);
+/// so the text travels as it was given, and its messages quote it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Set {
+    /// A typed value for `instance.variable`, checked against the variable's type with the
+    /// rules of a value in the system file: any number sets a Real, an integer of any width
+    /// an Integer whose range holds it, an integer or an item name an Enumeration.
+    Typed {
+        instance: String,
+        variable: String,
+        value: Value,
+    },
+    /// `instance.variable=value` as the command line gives it (`--set`): the front-end splits
+    /// it and parses the value against the variable's type (an Enumeration by item name or
+    /// integer).
+    Text(String),
+}
+
+impl Set {
+    /// A typed set.
+    pub fn typed(instance: impl Into<String>, variable: impl Into<String>, value: Value) -> Set {
+        Set::Typed {
+            instance: instance.into(),
+            variable: variable.into(),
+            value,
+        }
+    }
+
+    /// How messages name it: `--set a.k=3` as given, or `set a.k`.
+    pub fn label(&self) -> String {
+        match self {
+            Set::Typed {
+                instance, variable, ..
+            } => format!("set {instance}.{variable}"),
+            Set::Text(text) => format!("--set {text}"),
+        }
+    }
 }
 
 impl Scenario {
@@ -211,12 +257,14 @@ impl Scenario {
 
 /// Writes a resolved system as TOML ([`to_file`]).
 pub fn write(system: &System) -> Result<String, ScenarioError> {
+    let syntax = |message: String| ScenarioError::Syntax {
+        file: "(written system)".into(),
+        message,
+    };
     to_file(system)
+        .map_err(syntax)?
         .to_toml()
-        .map_err(|e| ScenarioError::Syntax {
-            file: "(written system)".into(),
-            message: e.to_string(),
-        })
+        .map_err(|e| syntax(e.to_string()))
 }
 
 #[cfg(test)]

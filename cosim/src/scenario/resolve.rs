@@ -17,9 +17,9 @@ use super::file::{
 };
 use super::values::{
     causality_text, compatible, default_interpolation, settable, suggest, text_value, to_toml,
-    toml_value, type_text, value_type,
+    toml_value, type_text, typed_value, value_type, Given,
 };
-use super::{Overrides, Scenario, ScenarioError};
+use super::{Overrides, Scenario, ScenarioError, Set};
 
 /// A resolved system file: the system, and what resolution warned about (a stop time off the
 /// grid, a `no_feedthrough` entry the model description overrides).
@@ -30,12 +30,12 @@ pub struct Resolved {
 }
 
 fn port(instance: usize, instance_name: &str, sv: &ScalarVariable) -> Port {
-    Port {
+    Port::scalar(
         instance,
-        vr: sv.value_reference,
-        ty: value_type(sv),
-        name: format!("{instance_name}.{}", sv.name),
-    }
+        sv.value_reference,
+        value_type(sv),
+        format!("{instance_name}.{}", sv.name),
+    )
 }
 
 struct Lookup<'a> {
@@ -314,7 +314,7 @@ pub(super) fn resolve(
         let transform = match (c.factor, c.offset) {
             (None, None) => None,
             (factor, offset) => {
-                if from.ty != crate::system::ValueType::Real {
+                if from.ty != crate::system::ValueType::Float64 {
                     return Err(scenario.invalid(format!(
                         "{what}: factor and offset apply to Real connections only, {} is {}",
                         c.from,
@@ -358,24 +358,39 @@ pub(super) fn resolve(
             put(StartValue { port, value, phase });
         }
     }
-    let mut set_before: Vec<(String, &str)> = Vec::new();
+    // The label of each variable's set so far, naming it in the refusal of a second.
+    let mut set_before: Vec<(String, String)> = Vec::new();
     for set in &overrides.sets {
-        let (name, text) = set.split_once('=').ok_or_else(|| {
-            scenario.invalid(format!("--set {set}: expected instance.variable=value"))
-        })?;
-        let (port, sv) = lookup
-            .variable(name.trim())
-            .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        let label = set.label();
+        let bad = |m: String| scenario.invalid(format!("{label}: {m}"));
+        let (name, given) = match set {
+            Set::Text(text) => {
+                let (name, text) = text
+                    .split_once('=')
+                    .ok_or_else(|| bad("expected instance.variable=value".into()))?;
+                (name.trim().to_string(), Given::Text(text.trim()))
+            }
+            Set::Typed {
+                instance,
+                variable,
+                value,
+            } => (format!("{instance}.{variable}"), Given::Value(value)),
+        };
+        let (port, sv) = lookup.variable(&name).map_err(bad)?;
         if let Some((_, earlier)) = set_before.iter().find(|(n, _)| *n == port.name) {
-            return Err(scenario.invalid(format!(
-                "--set {set}: {} is already set by --set {earlier}; give each variable once",
+            return Err(bad(format!(
+                "{} is already set by {earlier}; give each variable once",
                 port.name
             )));
         }
-        set_before.push((port.name.clone(), set.as_str()));
-        let value = text_value(descriptions[port.instance], sv, text.trim())
-            .map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
-        let phase = settable(sv).map_err(|m| scenario.invalid(format!("--set {set}: {m}")))?;
+        set_before.push((port.name.clone(), label.clone()));
+        let md = descriptions[port.instance];
+        let value = match given {
+            Given::Text(text) => text_value(md, sv, text),
+            Given::Value(value) => typed_value(md, sv, value),
+        }
+        .map_err(bad)?;
+        let phase = settable(sv).map_err(bad)?;
         put(StartValue { port, value, phase });
     }
 
@@ -471,11 +486,17 @@ fn stimulus(
 
 /// A resolved system as a file: absolute FMU and table paths, the algorithm, the order, every
 /// start value under its instance's parameters, and the record list, all explicit. Reading it
-/// back resolves to the same system.
-pub fn to_file(system: &System) -> SystemFile {
+/// back resolves to the same system. Refused: a start value TOML cannot hold
+/// ([`super::values::to_toml`]).
+pub fn to_file(system: &System) -> Result<SystemFile, String> {
     let e = &system.experiment;
     let name = |i: usize| system.instances[i].name.clone();
-    SystemFile {
+    let mut parameters = vec![toml::Table::new(); system.instances.len()];
+    for s in &system.start_values {
+        let value = to_toml(&s.value).map_err(|m| format!("{}: {m}", s.port.name))?;
+        parameters[s.port.instance].insert(s.port.variable().to_string(), value);
+    }
+    Ok(SystemFile {
         experiment: ExperimentEntry {
             start: e.start,
             stop: e.stop,
@@ -487,17 +508,12 @@ pub fn to_file(system: &System) -> SystemFile {
         fmu: system
             .instances
             .iter()
-            .enumerate()
-            .map(|(i, inst)| FmuEntry {
+            .zip(parameters)
+            .map(|(inst, parameters)| FmuEntry {
                 name: inst.name.clone(),
                 path: system.fmus[inst.fmu].clone(),
                 no_feedthrough: inst.no_feedthrough.clone(),
-                parameters: system
-                    .start_values
-                    .iter()
-                    .filter(|s| s.port.instance == i)
-                    .map(|s| (s.port.variable().to_string(), to_toml(&s.value)))
-                    .collect(),
+                parameters,
             })
             .collect(),
         connection: system
@@ -521,5 +537,5 @@ pub fn to_file(system: &System) -> SystemFile {
         record: RecordEntry {
             variables: Some(system.records.iter().map(|p| p.name.clone()).collect()),
         },
-    }
+    })
 }

@@ -244,7 +244,7 @@ fn the_base_scenario_resolves() {
         .iter()
         .find(|f| f.port.name == "controller.q_mode")
         .unwrap();
-    assert_eq!(q.value, Value::Integer(2));
+    assert_eq!(q.value, Value::Int32(2));
     assert_eq!(q.phase, Phase::Instantiated);
     let kp = plan
         .start_values
@@ -253,7 +253,7 @@ fn the_base_scenario_resolves() {
         .unwrap();
     assert_eq!(
         kp.value,
-        Value::Real(2.0),
+        Value::Float64(2.0),
         "an integer is accepted for a Real"
     );
     assert_eq!(plan.stimuli.len(), 2);
@@ -288,9 +288,9 @@ fn the_base_scenario_resolves() {
 fn overrides_replace_the_file() {
     let overrides = Overrides {
         sets: vec![
-            "controller.q_mode=conventional".into(),
-            "controller.K_p=5.5".into(),
-            "plant.model=0".into(),
+            Set::Text("controller.q_mode=conventional".into()),
+            Set::Text("controller.K_p=5.5".into()),
+            Set::Text("plant.model=0".into()),
         ],
         stop: Some(2.0),
         step: Some(0.01),
@@ -306,9 +306,9 @@ fn overrides_replace_the_file() {
             .map(|f| f.value.clone())
             .unwrap()
     };
-    assert_eq!(value("controller.q_mode"), Value::Integer(1));
-    assert_eq!(value("controller.K_p"), Value::Real(5.5));
-    assert_eq!(value("plant.model"), Value::Integer(0));
+    assert_eq!(value("controller.q_mode"), Value::Int32(1));
+    assert_eq!(value("controller.K_p"), Value::Float64(5.5));
+    assert_eq!(value("plant.model"), Value::Int32(0));
     assert_eq!(
         plan.start_values
             .iter()
@@ -319,7 +319,7 @@ fn overrides_replace_the_file() {
     let plan = resolve(
         BASE,
         &Overrides {
-            sets: vec!["controller.q_mode=3".into()],
+            sets: vec![Set::Text("controller.q_mode=3".into())],
             ..Overrides::default()
         },
     )
@@ -327,7 +327,7 @@ fn overrides_replace_the_file() {
     assert!(plan
         .start_values
         .iter()
-        .any(|f| f.port.name == "controller.q_mode" && f.value == Value::Integer(3)));
+        .any(|f| f.port.name == "controller.q_mode" && f.value == Value::Int32(3)));
 }
 
 #[test]
@@ -357,7 +357,7 @@ fn unknown_names_are_refused_with_a_suggestion() {
     let e = resolve(
         BASE,
         &Overrides {
-            sets: vec!["controller.Kp=1".into()],
+            sets: vec![Set::Text("controller.Kp=1".into())],
             ..Overrides::default()
         },
     )
@@ -409,7 +409,7 @@ fn an_input_driven_twice_is_refused() {
     let e = resolve(
         BASE,
         &Overrides {
-            sets: vec!["plant.tau_ext=1.0".into()],
+            sets: vec![Set::Text("plant.tau_ext=1.0".into())],
             ..Overrides::default()
         },
     )
@@ -431,7 +431,7 @@ fn values_are_checked_against_variable_types_and_settability() {
     let e = resolve(
         BASE,
         &Overrides {
-            sets: vec!["plant.model=1.5".into()],
+            sets: vec![Set::Text("plant.model=1.5".into())],
             ..Overrides::default()
         },
     )
@@ -440,7 +440,7 @@ fn values_are_checked_against_variable_types_and_settability() {
     let e = resolve(
         BASE,
         &Overrides {
-            sets: vec!["plant.model".into()],
+            sets: vec![Set::Text("plant.model".into())],
             ..Overrides::default()
         },
     )
@@ -616,14 +616,14 @@ fn a_resolved_system_writes_back_to_a_file_that_resolves_to_it() {
             "[[fmu]]\nname = \"plant\"\nno_feedthrough = [\"theta\"]",
         ),
         &Overrides {
-            sets: vec!["plant.model=0".into()],
+            sets: vec![Set::Text("plant.model=0".into())],
             ..Overrides::default()
         },
     )
     .unwrap();
     let text = write(&plan.system).unwrap();
     let file: SystemFile = toml::from_str(&text).unwrap();
-    assert_eq!(file, to_file(&plan.system));
+    assert_eq!(file, to_file(&plan.system).unwrap());
     assert_eq!(file.fmu[1].no_feedthrough, ["theta"]);
     assert_eq!(file.experiment.algorithm, Some(Algorithm::GaussSeidel));
     // The Enumeration item "fsic" is written as its integer.
@@ -683,9 +683,9 @@ fn the_same_variable_set_twice_is_refused_naming_it() {
         BASE,
         &Overrides {
             sets: vec![
-                "controller.K_p=5.5".into(),
-                "plant.model=0".into(),
-                " controller.K_p = 6".into(),
+                Set::Text("controller.K_p=5.5".into()),
+                Set::Text("plant.model=0".into()),
+                Set::Text(" controller.K_p = 6".into()),
             ],
             ..Overrides::default()
         },
@@ -698,4 +698,108 @@ fn the_same_variable_set_twice_is_refused_naming_it() {
         ),
         "{e}"
     );
+}
+
+fn typed(sets: Vec<Set>) -> Result<Plan, String> {
+    resolve(
+        BASE,
+        &Overrides {
+            sets,
+            ..Overrides::default()
+        },
+    )
+}
+
+#[test]
+fn typed_sets_follow_the_rules_of_a_value_in_the_file() {
+    let plan = typed(vec![
+        Set::typed("plant", "model", Value::Int64(0)),
+        // Any number sets a Real; an item name or an integer an Enumeration.
+        Set::typed("controller", "K_p", Value::Int64(4)),
+        Set::typed("controller", "q_mode", Value::String("fsic".into())),
+    ])
+    .unwrap();
+    let value = |n: &str| {
+        plan.start_values
+            .iter()
+            .find(|f| f.port.name == n)
+            .map(|f| f.value.clone())
+            .unwrap()
+    };
+    assert_eq!(value("plant.model"), Value::Int32(0));
+    assert_eq!(value("controller.K_p"), Value::Float64(4.0));
+    assert_eq!(value("controller.q_mode"), Value::Int32(2));
+    let plan = typed(vec![
+        Set::typed("controller", "q_mode", Value::UInt8(1)),
+        Set::typed("controller", "K_p", Value::Float32(0.5)),
+    ])
+    .unwrap();
+    let given: Vec<&Value> = plan.start_values.iter().map(|s| &s.value).collect();
+    assert!(given.contains(&&Value::Int32(1)), "{given:?}");
+    assert!(given.contains(&&Value::Float64(0.5)), "{given:?}");
+}
+
+#[test]
+fn typed_sets_are_refused_as_set_instance_variable() {
+    let e = |sets| typed(sets).unwrap_err();
+    assert!(
+        e(vec![Set::typed("plant", "nope", Value::Float64(1.0))])
+            .contains("set plant.nope: plant has no variable \"nope\""),
+        "{}",
+        e(vec![Set::typed("plant", "nope", Value::Float64(1.0))])
+    );
+    let m = e(vec![Set::typed("plant", "model", Value::Float64(1.5))]);
+    assert!(
+        m.contains("set plant.model: expected an integer for a Integer variable, found Float64"),
+        "{m}"
+    );
+    let m = e(vec![Set::typed("plant", "model", Value::Int64(1 << 40))]);
+    assert!(
+        m.contains("1099511627776 is out of the Integer range"),
+        "{m}"
+    );
+    let m = e(vec![Set::typed("controller", "q_mode", Value::Int64(7))]);
+    assert!(m.contains("7 is not a value of Enumeration QMode"), "{m}");
+    let m = e(vec![Set::typed("controller", "K_p", Value::Boolean(true))]);
+    assert!(
+        m.contains("expected a number for a Real variable, found Boolean"),
+        "{m}"
+    );
+    let m = e(vec![Set::typed(
+        "controller",
+        "K_p",
+        Value::Float64(f64::NAN),
+    )]);
+    assert!(m.contains("nan is not finite"), "{m}");
+    let m = e(vec![Set::typed("plant", "theta", Value::Float64(1.0))]);
+    assert!(m.contains("set plant.theta: cannot be set"), "{m}");
+    // A variable given twice, once as text and once typed, is named with both.
+    let m = e(vec![
+        Set::Text("plant.model=1".into()),
+        Set::typed("plant", "model", Value::Int32(0)),
+    ]);
+    assert!(
+        m.contains("set plant.model: plant.model is already set by --set plant.model=1"),
+        "{m}"
+    );
+}
+
+#[test]
+fn a_written_system_refuses_values_toml_cannot_hold() {
+    let mut plan = typed(Vec::new()).unwrap();
+    let port = plan.start_values[0].port.clone();
+    plan.system.start_values[0].value = Value::UInt64(u64::MAX);
+    plan.system.start_values[0].port.ty = ValueType::UInt64;
+    let e = write(&plan.system).unwrap_err().to_string();
+    assert!(
+        e.contains(&format!(
+            "{}: the UInt64 value 18446744073709551615",
+            port.name
+        )),
+        "{e}"
+    );
+    plan.system.start_values[0].value = Value::Binary(vec![1, 255]);
+    let file = to_file(&plan.system).unwrap();
+    let written = &file.fmu[port.instance].parameters[port.variable()];
+    assert_eq!(written.as_array().map(|a| a.len()), Some(2));
 }

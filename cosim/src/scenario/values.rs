@@ -103,8 +103,8 @@ pub fn compatible(from: &VariableType, to: &VariableType) -> bool {
 /// The type the fmi2Get/Set functions use for a variable (Enumeration is Integer).
 pub fn value_type(sv: &ScalarVariable) -> ValueType {
     match sv.ty.base_type() {
-        BaseType::Real => ValueType::Real,
-        BaseType::Integer | BaseType::Enumeration => ValueType::Integer,
+        BaseType::Real => ValueType::Float64,
+        BaseType::Integer | BaseType::Enumeration => ValueType::Int32,
         BaseType::Boolean => ValueType::Boolean,
         BaseType::String => ValueType::String,
     }
@@ -160,7 +160,7 @@ fn enumeration_value(
     items
         .iter()
         .find(|i| i.name == item)
-        .map(|i| Value::Integer(i.value))
+        .map(|i| Value::Int32(i.value))
         .ok_or_else(|| {
             format!(
                 "\"{item}\" is not an item of {}{}{}",
@@ -201,7 +201,7 @@ fn enumeration_integer(
                 .join(", ")
         ));
     }
-    Ok(Value::Integer(v))
+    Ok(Value::Int32(v))
 }
 
 /// A TOML value for a variable, checked against its type.
@@ -223,7 +223,7 @@ pub fn toml_value(
         (VariableType::Real { .. }, T::Integer(i)) => finite(*i as f64),
         (VariableType::Real { .. }, _) => wrong("a number"),
         (VariableType::Integer { .. }, T::Integer(i)) => i32::try_from(*i)
-            .map(Value::Integer)
+            .map(Value::Int32)
             .map_err(|_| format!("{i} is out of the Integer range")),
         (VariableType::Integer { .. }, _) => wrong("an integer"),
         (VariableType::Enumeration { .. }, T::Integer(i)) => enumeration_integer(md, sv, *i),
@@ -238,7 +238,7 @@ pub fn toml_value(
 
 fn finite(v: f64) -> Result<Value, String> {
     if v.is_finite() {
-        Ok(Value::Real(v))
+        Ok(Value::Float64(v))
     } else {
         Err(format!("{} is not finite", crate::recorder::Num(v)))
     }
@@ -253,7 +253,7 @@ pub fn text_value(md: &ModelDescription, sv: &ScalarVariable, text: &str) -> Res
             .and_then(finite),
         VariableType::Integer { .. } => text
             .parse::<i32>()
-            .map(Value::Integer)
+            .map(Value::Int32)
             .map_err(|_| format!("\"{text}\" is not an Integer")),
         VariableType::Enumeration { .. } => match text.parse::<i64>() {
             Ok(i) => enumeration_integer(md, sv, i),
@@ -268,12 +268,105 @@ pub fn text_value(md: &ModelDescription, sv: &ScalarVariable, text: &str) -> Res
     }
 }
 
-/// A value as the system file writes it (an Enumeration as its integer).
-pub fn to_toml(value: &Value) -> toml::Value {
-    match value {
-        Value::Real(v) => toml::Value::Float(*v),
-        Value::Integer(v) => toml::Value::Integer(i64::from(*v)),
-        Value::Boolean(v) => toml::Value::Boolean(*v),
-        Value::String(v) => toml::Value::String(v.clone()),
+/// A value given for a variable from outside a file: as the command line wrote it, or typed.
+pub enum Given<'a> {
+    Text(&'a str),
+    Value(&'a Value),
+}
+
+/// A typed value for a variable (a library caller's [`super::Set::Typed`]), checked against
+/// its type with the rules of a value in the system file: any number sets a Real, an integer
+/// of any width an Integer whose range holds it, an integer or an item name an Enumeration.
+pub fn typed_value(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    value: &Value,
+) -> Result<Value, String> {
+    let wrong = |expected: &str| {
+        Err(format!(
+            "expected {expected} for a {} variable, found {}",
+            type_text(&sv.ty),
+            found(value)
+        ))
+    };
+    match (&sv.ty, value) {
+        (VariableType::Real { .. }, Value::Float64(v)) => finite(*v),
+        (VariableType::Real { .. }, Value::Float32(v)) => finite(f64::from(*v)),
+        (VariableType::Real { .. }, v) => match integer(v) {
+            Some(i) => finite(i as f64),
+            None => wrong("a number"),
+        },
+        (VariableType::Integer { .. }, v) => match integer(v) {
+            Some(i) => i32::try_from(i)
+                .map(Value::Int32)
+                .map_err(|_| format!("{i} is out of the Integer range")),
+            None => wrong("an integer"),
+        },
+        (VariableType::Enumeration { .. }, Value::String(s)) => enumeration_value(md, sv, s),
+        (VariableType::Enumeration { .. }, v) => match integer(v) {
+            Some(i) => match i64::try_from(i) {
+                Ok(i) => enumeration_integer(md, sv, i),
+                Err(_) => Err(format!("{i} is out of the Integer range")),
+            },
+            None => wrong("an item name or an integer"),
+        },
+        (VariableType::Boolean { .. }, Value::Boolean(b)) => Ok(Value::Boolean(*b)),
+        (VariableType::Boolean { .. }, _) => wrong("true or false"),
+        (VariableType::String { .. }, Value::String(s)) => Ok(Value::String(s.clone())),
+        (VariableType::String { .. }, _) => wrong("a string"),
     }
+}
+
+/// The integer an integer value of any width holds.
+fn integer(v: &Value) -> Option<i128> {
+    Some(match v {
+        Value::Int8(x) => i128::from(*x),
+        Value::UInt8(x) => i128::from(*x),
+        Value::Int16(x) => i128::from(*x),
+        Value::UInt16(x) => i128::from(*x),
+        Value::Int32(x) => i128::from(*x),
+        Value::UInt32(x) => i128::from(*x),
+        Value::Int64(x) => i128::from(*x),
+        Value::UInt64(x) => i128::from(*x),
+        _ => return None,
+    })
+}
+
+/// What a typed value is, for messages: `Float64`, `Int64 array`.
+fn found(v: &Value) -> String {
+    match v {
+        Value::Array(a) => format!("{} array", a.value_type().fmi3_name()),
+        other => other.value_type().fmi3_name().to_string(),
+    }
+}
+
+/// A value as the system file writes it (an Enumeration as its integer, a Binary as its
+/// bytes, an array as a TOML array); an unsigned 64-bit integer beyond TOML's range has no
+/// form there.
+pub fn to_toml(value: &Value) -> Result<toml::Value, String> {
+    use toml::Value as T;
+    Ok(match value {
+        Value::Float32(v) => T::Float(f64::from(*v)),
+        Value::Float64(v) => T::Float(*v),
+        Value::Int8(v) => T::Integer(i64::from(*v)),
+        Value::UInt8(v) => T::Integer(i64::from(*v)),
+        Value::Int16(v) => T::Integer(i64::from(*v)),
+        Value::UInt16(v) => T::Integer(i64::from(*v)),
+        Value::Int32(v) => T::Integer(i64::from(*v)),
+        Value::UInt32(v) => T::Integer(i64::from(*v)),
+        Value::Int64(v) => T::Integer(*v),
+        Value::UInt64(v) => T::Integer(
+            i64::try_from(*v)
+                .map_err(|_| format!("the UInt64 value {v} is beyond the integers of TOML"))?,
+        ),
+        Value::Boolean(v) => T::Boolean(*v),
+        Value::String(v) => T::String(v.clone()),
+        Value::Binary(v) => T::Array(v.iter().map(|b| T::Integer(i64::from(*b))).collect()),
+        Value::Array(a) => T::Array(
+            (0..a.len())
+                .filter_map(|k| a.get(k))
+                .map(|x| to_toml(&x))
+                .collect::<Result<_, _>>()?,
+        ),
+    })
 }

@@ -65,6 +65,43 @@ pub enum ExportError {
     },
 }
 
+/// A start value as an SSP 1.0 parameter, whose types are Real, Integer, Boolean and String:
+/// a Float32 is written as the Real it widens to, an integer of any width as an Integer when
+/// it fits one; a Binary or an array has no parameter type there.
+fn parameter(name: &str, value: &Value) -> Result<Parameter, String> {
+    let name = name.to_owned();
+    let integer = |v: i64| {
+        i32::try_from(v)
+            .map(|v| Parameter::integer(name.clone(), v))
+            .map_err(|_| format!("{name} = {v} does not fit an ssv:Integer"))
+    };
+    match value {
+        Value::Float32(v) => Ok(Parameter::real(name, f64::from(*v))),
+        Value::Float64(v) => Ok(Parameter::real(name, *v)),
+        Value::Int8(v) => integer(i64::from(*v)),
+        Value::UInt8(v) => integer(i64::from(*v)),
+        Value::Int16(v) => integer(i64::from(*v)),
+        Value::UInt16(v) => integer(i64::from(*v)),
+        Value::Int32(v) => integer(i64::from(*v)),
+        Value::UInt32(v) => integer(i64::from(*v)),
+        Value::Int64(v) => integer(*v),
+        Value::UInt64(v) => i64::try_from(*v)
+            .map_err(|_| format!("{name} = {v} does not fit an ssv:Integer"))
+            .and_then(integer),
+        Value::Boolean(v) => Ok(Parameter::boolean(name, *v)),
+        Value::String(v) => Ok(Parameter::string(name, v.clone())),
+        Value::Binary(_) | Value::Array(_) => Err(format!(
+            "{name} is a {} value{}, which SSP 1.0 parameters cannot hold",
+            value.value_type().fmi3_name(),
+            if value.elements().is_some() {
+                " array"
+            } else {
+                ""
+            }
+        )),
+    }
+}
+
 /// The SSD of a system: `descriptions` holds the model description of each of
 /// [`System::fmus`].
 pub fn to_ssd(
@@ -148,16 +185,8 @@ pub fn to_ssd(
             .start_values
             .iter()
             .filter(|s| s.port.instance == i)
-            .map(|s| {
-                let name = s.port.variable().to_owned();
-                match &s.value {
-                    Value::Real(v) => Parameter::real(name, *v),
-                    Value::Integer(v) => Parameter::integer(name, *v),
-                    Value::Boolean(v) => Parameter::boolean(name, *v),
-                    Value::String(v) => Parameter::string(name, v.clone()),
-                }
-            })
-            .collect();
+            .map(|s| parameter(s.port.variable(), &s.value).map_err(ExportError::Unsupported))
+            .collect::<Result<_, _>>()?;
         for p in &parameters {
             if matches!(
                 md.variable(&p.name).map(|v| &v.ty),

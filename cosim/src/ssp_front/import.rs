@@ -12,8 +12,8 @@ use ssp::{
 
 use crate::runtime::FmuCache;
 use crate::scenario::resolve::feedthrough;
-use crate::scenario::values::{causality_text, compatible, type_text, value_type};
-use crate::scenario::{settable, suggest, text_value, Overrides};
+use crate::scenario::values::{causality_text, compatible, type_text, value_type, Given};
+use crate::scenario::{settable, suggest, text_value, typed_value, Overrides, Set};
 use crate::system::{
     Algorithm, Connection, Experiment, Instance, Port, StartValue, System, Transform, Value,
 };
@@ -230,11 +230,13 @@ pub fn resolve(
         }
     }
 
-    let port = |ci: usize, sv: &ScalarVariable| Port {
-        instance: ci,
-        vr: sv.value_reference,
-        ty: value_type(sv),
-        name: format!("{}.{}", components[ci].name, sv.name),
+    let port = |ci: usize, sv: &ScalarVariable| {
+        Port::scalar(
+            ci,
+            sv.value_reference,
+            value_type(sv),
+            format!("{}.{}", components[ci].name, sv.name),
+        )
     };
     let index_of = |name: &str| components.iter().position(|c| c.name == name);
 
@@ -370,15 +372,26 @@ pub fn resolve(
             }
         }
     }
-    for text in &options.overrides.sets {
-        let bad = |m: String| usage(format!("--set {text}: {m}"));
-        let (name, value) = text
-            .split_once('=')
-            .ok_or_else(|| bad("expected instance.variable=value".into()))?;
-        let (inst, var) = name
-            .trim()
-            .split_once('.')
-            .ok_or_else(|| bad(format!("{name:?} is not of the form instance.variable")))?;
+    for set in &options.overrides.sets {
+        let label = set.label();
+        let bad = |m: String| usage(format!("{label}: {m}"));
+        let (inst, var, given) = match set {
+            Set::Text(text) => {
+                let (name, value) = text
+                    .split_once('=')
+                    .ok_or_else(|| bad("expected instance.variable=value".into()))?;
+                let (inst, var) = name
+                    .trim()
+                    .split_once('.')
+                    .ok_or_else(|| bad(format!("{name:?} is not of the form instance.variable")))?;
+                (inst, var, Given::Text(value.trim()))
+            }
+            Set::Typed {
+                instance,
+                variable,
+                value,
+            } => (instance.as_str(), variable.as_str(), Given::Value(value)),
+        };
         let ci = index_of(inst).ok_or_else(|| {
             bad(format!(
                 "unknown instance {inst:?}{}",
@@ -392,7 +405,11 @@ pub fn resolve(
                 suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
             ))
         })?;
-        let value = text_value(md, sv, value.trim()).map_err(bad)?;
+        let value = match given {
+            Given::Text(text) => text_value(md, sv, text),
+            Given::Value(value) => typed_value(md, sv, value),
+        }
+        .map_err(bad)?;
         let phase = settable(sv).map_err(bad)?;
         put(StartValue {
             port: port(ci, sv),
@@ -601,13 +618,13 @@ fn parameter_value(value: &ParameterValue, sv: &ScalarVariable) -> Result<Value,
     match (value, &sv.ty) {
         (ParameterValue::Real { value, .. }, T::Real { .. }) => {
             if value.is_finite() {
-                Ok(Value::Real(*value))
+                Ok(Value::Float64(*value))
             } else {
                 Err(format!("the value {value} is not finite"))
             }
         }
         (ParameterValue::Integer(v), T::Integer { .. } | T::Enumeration { .. }) => {
-            Ok(Value::Integer(*v))
+            Ok(Value::Int32(*v))
         }
         (ParameterValue::Boolean(v), T::Boolean { .. }) => Ok(Value::Boolean(*v)),
         (ParameterValue::String(v), T::String { .. }) => Ok(Value::String(v.clone())),

@@ -1,5 +1,7 @@
 //! `harness info`: an FMU's model, capabilities and variables.
 
+#![forbid(unsafe_code)]
+
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -1,12 +1,15 @@
-//! The commands of the `harness` binary, written as library functions so that tests can call
-//! them: `info` ([`info`]), `run` (a system file, [`run()`], or an SSP, [`run_ssp`]),
-//! `simulate` (one FMU, like `fmpy simulate`, [`simulate()`]) and `export-ssp` (a system file
-//! as an `.ssp` archive, [`export_ssp`]).
+//! The commands of the `harness` binary, each a thin adapter over the engine: `info`
+//! ([`info`]), `run` (a system file, [`run()`], or an SSP), `simulate` (one FMU, like
+//! `fmpy simulate`, [`simulate()`]) and `export-ssp` (a system file as an `.ssp` archive,
+//! [`export_ssp`]).
 //!
-//! The commands are thin: they read their inputs, build a [`cosim::system::System`] (through
-//! the TOML front-end, or for `simulate` from the one FMU), and run it with the in-memory run
-//! API of [`cosim::runtime`] into a CSV sink. Each error keeps its cause;
-//! [`AppError::exit_code`] maps it to the process exit code.
+//! What is the command line's own is here: the options' defaults (the output file's name),
+//! the refusal of an output that would overwrite an input, where warnings go as they arise
+//! ([`Warn`]), the report of a run, and the classes of failure that become exit codes
+//! ([`AppError::exit_code`]). The systems come from the engine's front-ends and run through
+//! its in-memory run API into a CSV sink; each error keeps its cause.
+
+#![forbid(unsafe_code)]
 
 mod info;
 mod run;
@@ -26,6 +29,7 @@ use cosim::master::{self, MasterError};
 use cosim::runtime::RunError;
 use cosim::scenario::ScenarioError;
 use cosim::signal;
+use cosim::simulate::SimulateError;
 use cosim::sink::SinkError;
 use cosim::ssp_front::{ExportError, SspInputError};
 use cosim::system::SystemError;
@@ -80,6 +84,15 @@ through_run_error!(
     MasterError,
     SinkError
 );
+
+impl From<SimulateError> for AppError {
+    fn from(e: SimulateError) -> Self {
+        match e {
+            SimulateError::Usage(message) => AppError::Usage(message),
+            SimulateError::Signal(e) => AppError::Signal(e),
+        }
+    }
+}
 
 impl AppError {
     /// The process exit code for this error.

@@ -1,4 +1,6 @@
-//! `harness run`: a system file, or an SSP ([`super::run_ssp`]).
+//! `harness run`: a system file, or an SSP ([`super::ssp::run_ssp`]).
+
+#![forbid(unsafe_code)]
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;

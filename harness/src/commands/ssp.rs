@@ -1,6 +1,8 @@
 //! `harness run` of an SSP (an `.ssp` archive, an `.ssd`, or a directory holding a
 //! `SystemStructure.ssd`), and `harness export-ssp`.
 
+#![forbid(unsafe_code)]
+
 use std::path::{Path, PathBuf};
 
 use cosim::runtime::{self, FmuCache, Simulation};

@@ -1,0 +1,180 @@
+//! Typed get and set between the master's [`Value`]s and the slave trait's typed functions:
+//! one port's value, a connection's transfer, a stimulus's value in its port's type, and the
+//! grouped reads of a recorded row.
+//!
+//! Nothing here allocates for scalars: a value is read into a [`Value`] of the port's type
+//! that the master made before the run ([`Value::zero_of`]), an array into its vector in
+//! place, and a row's columns of one instance and one type come from one call into a buffer
+//! of their own. Strings and binaries allocate, as the FMU's text or bytes must be copied.
+
+use fmi_import::{Slave, SlaveResult};
+
+use crate::system::{Array, Connection, Port, Value, ValueType};
+use crate::value::copy_types;
+
+macro_rules! exchange_functions {
+    ($($v:ident $t:ty, $get:ident $set:ident;)*) => {
+        /// Reads the variable `vr` into `into`, which holds a value of its type and shape.
+        pub(super) fn get(slave: &mut dyn Slave, vr: u32, into: &mut Value) -> SlaveResult {
+            let vrs = [vr];
+            match into {
+                $(Value::$v(x) => slave.$get(&vrs, std::slice::from_mut(x)),)*
+                Value::String(s) => {
+                    let mut v = [std::mem::take(s)];
+                    let r = slave.get_string(&vrs, &mut v);
+                    let [text] = v;
+                    *s = text;
+                    r
+                }
+                Value::Binary(b) => {
+                    let mut v = [std::mem::take(b)];
+                    let r = slave.get_binary(&vrs, &mut v);
+                    let [bytes] = v;
+                    *b = bytes;
+                    r
+                }
+                Value::Array(a) => get_array(slave, &vrs, a),
+            }
+        }
+
+        /// Reads `vrs` into `into`, one element per value (FMI 3.0's `nValues` is its length).
+        pub(super) fn get_array(slave: &mut dyn Slave, vrs: &[u32], into: &mut Array) -> SlaveResult {
+            match into {
+                $(Array::$v(v) => slave.$get(vrs, v),)*
+                Array::String(v) => slave.get_string(vrs, v),
+                Array::Binary(v) => slave.get_binary(vrs, v),
+            }
+        }
+
+        /// Writes `value` to the variable `vr`.
+        pub(super) fn set(slave: &mut dyn Slave, vr: u32, value: &Value) -> SlaveResult {
+            let vrs = [vr];
+            match value {
+                $(Value::$v(x) => slave.$set(&vrs, std::slice::from_ref(x)),)*
+                Value::String(s) => slave.set_string(&vrs, &[s.as_str()]),
+                Value::Binary(b) => slave.set_binary(&vrs, &[b.as_slice()]),
+                Value::Array(a) => match a {
+                    $(Array::$v(v) => slave.$set(&vrs, v),)*
+                    Array::String(v) => {
+                        let texts: Vec<&str> = v.iter().map(String::as_str).collect();
+                        slave.set_string(&vrs, &texts)
+                    }
+                    Array::Binary(v) => {
+                        let bytes: Vec<&[u8]> = v.iter().map(Vec::as_slice).collect();
+                        slave.set_binary(&vrs, &bytes)
+                    }
+                },
+            }
+        }
+
+        /// Puts element `k` of `buffer` into `values[slot]` for every `(k, slot)`.
+        fn scatter(buffer: &Array, slots: &[usize], values: &mut [Value]) {
+            match buffer {
+                $(Array::$v(v) => {
+                    for (x, &slot) in v.iter().zip(slots) {
+                        values[slot] = Value::$v(*x);
+                    }
+                })*
+                Array::String(_) | Array::Binary(_) => {}
+            }
+        }
+    };
+}
+
+copy_types!(exchange_functions);
+
+/// A signal's value in a scalar port's type: numbers converted with `as`, which truncates
+/// toward zero and saturates at the type's range (NaN gives 0), as numpy's cast of fmpy's
+/// input tables does; a Boolean is `v != 0`.
+pub(super) fn signal_value(ty: ValueType, v: f64) -> Value {
+    match ty {
+        ValueType::Float32 => Value::Float32(v as f32),
+        ValueType::Float64 => Value::Float64(v),
+        ValueType::Int8 => Value::Int8(v as i8),
+        ValueType::UInt8 => Value::UInt8(v as u8),
+        ValueType::Int16 => Value::Int16(v as i16),
+        ValueType::UInt16 => Value::UInt16(v as u16),
+        ValueType::Int32 => Value::Int32(v as i32),
+        ValueType::UInt32 => Value::UInt32(v as u32),
+        ValueType::Int64 => Value::Int64(v as i64),
+        ValueType::UInt64 => Value::UInt64(v as u64),
+        ValueType::Boolean => Value::Boolean(v != 0.0),
+        // Refused as stimulus targets by `System::validate`.
+        ValueType::String => Value::String(String::new()),
+        ValueType::Binary => Value::Binary(Vec::new()),
+    }
+}
+
+/// Sets the input of `c` from `value`, its output's value as last read: transformed when the
+/// connection says so.
+pub(super) fn set_carried(slave: &mut dyn Slave, c: &Connection, value: &Value) -> SlaveResult {
+    match c.transformed(value) {
+        Some(v) => set(slave, c.to.vr, &v),
+        None => set(slave, c.to.vr, value),
+    }
+}
+
+/// The reads of the recorded columns: one call per instance and scalar type (a String, a
+/// Binary or an array column alone), so that a row costs a few calls however many columns it
+/// has.
+pub(super) struct RecordReads {
+    pub(super) groups: Vec<ReadGroup>,
+}
+
+/// Columns of one instance and one type, read in one call.
+pub(super) struct ReadGroup {
+    pub(super) instance: usize,
+    vrs: Vec<u32>,
+    /// The column of each value reference.
+    slots: Vec<usize>,
+    /// Where a group of scalars is read to; `None` for a column read into its slot itself.
+    buffer: Option<Array>,
+}
+
+impl RecordReads {
+    pub(super) fn new(records: &[Port]) -> RecordReads {
+        // Per group: the instance, the type of a batched group, the value references and the
+        // columns.
+        type Columns = (usize, Option<ValueType>, Vec<u32>, Vec<usize>);
+        let mut groups: Vec<Columns> = Vec::new();
+        for (slot, p) in records.iter().enumerate() {
+            let batched = (p.elements().is_none()
+                && !matches!(p.ty, ValueType::String | ValueType::Binary))
+            .then_some(p.ty);
+            let existing = groups
+                .iter_mut()
+                .find(|g| batched.is_some() && g.0 == p.instance && g.1 == batched);
+            match existing {
+                Some(g) => {
+                    g.2.push(p.vr);
+                    g.3.push(slot);
+                }
+                None => groups.push((p.instance, batched, vec![p.vr], vec![slot])),
+            }
+        }
+        let groups = groups
+            .into_iter()
+            .map(|(instance, ty, vrs, slots)| ReadGroup {
+                instance,
+                buffer: ty.map(|ty| Array::zeros(ty, vrs.len())),
+                vrs,
+                slots,
+            })
+            .collect();
+        RecordReads { groups }
+    }
+}
+
+impl ReadGroup {
+    /// Reads the group's columns of one row into `values`.
+    pub(super) fn read(&mut self, slave: &mut dyn Slave, values: &mut [Value]) -> SlaveResult {
+        match &mut self.buffer {
+            Some(buffer) => {
+                get_array(slave, &self.vrs, buffer)?;
+                scatter(buffer, &self.slots, values);
+                Ok(())
+            }
+            None => get(slave, self.vrs[0], &mut values[self.slots[0]]),
+        }
+    }
+}
