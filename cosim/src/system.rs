@@ -3,11 +3,12 @@
 //! value reference and a type.
 //!
 //! This is the one description of a co-simulation in the crate. The front-ends produce it
-//! (the TOML system file, [`crate::scenario`]; an SSP reader would be another), the master
-//! ([`crate::master`]) runs it over its slave trait, and [`crate::scenario::to_file`] writes
-//! it back out as a file that runs identically. It knows no file format and no FMU: ports are
-//! indices and value references, and [`System::validate`] is the one place where the
-//! structure is checked (indices, types, an input driven twice, the experiment, stimuli that
+//! (the TOML system file, [`crate::scenario`]; an SSP, [`crate::ssp_front`]; one FMU,
+//! [`crate::simulate`]), the master ([`crate::master`]) runs it over the slave trait, and
+//! [`crate::scenario::to_file`] writes it back out as a file that runs identically. It knows no
+//! file format and no FMU: ports are indices, value references, types and (for FMI 3.0
+//! arrays) dimensions, and [`System::validate`] is the one place where the structure is
+//! checked (indices, types and shapes, an input driven twice, the experiment, stimuli that
 //! stay finite over the run).
 
 use std::collections::HashMap;
