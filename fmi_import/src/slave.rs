@@ -55,18 +55,6 @@ impl FmiVersion {
         }
     }
 
-    /// The value types of this version's interface.
-    pub fn value_types(self) -> &'static [ValueType] {
-        match self {
-            FmiVersion::Fmi2 => &[
-                ValueType::Float64,
-                ValueType::Int32,
-                ValueType::Boolean,
-                ValueType::String,
-            ],
-        }
-    }
-
     /// The version as the standard writes it, `FMI 2.0`.
     pub fn name(self) -> &'static str {
         match self {
@@ -375,7 +363,6 @@ mod tests {
             FmiVersion::Fmi2.status(FailureKind::Discard).to_string(),
             "fmi2Discard"
         );
-        assert_eq!(FmiVersion::Fmi2.value_types().len(), 4);
     }
 
     /// A slave of no type at all: every typed call is refused by the provided methods.

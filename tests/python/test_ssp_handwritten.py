@@ -1,6 +1,6 @@
 """A hand-written SSD, run by `harness run` and by libcosim (libcosimpy 0.0.6).
 
-Two FMUs built here from the harness's C test FMU (`harness/tests/support/fake_fmu.c`, compiled
+Two FMUs built here from the importer's C test FMU (`fmi_import/tests/support/fake_fmu.c`, compiled
 with `cc`): per step `x += k u h`, and `y = k u`. The SSD connects `a.x -> b.u` through
 `ssc:LinearTransformation factor="2" offset="0.5"` and `b.x -> a.u`; `a.k = 0.5` is bound inline,
 `b.k = -1` from `params.ssv`; 10 s with the step 0.01 s of the OSP annotation. So
@@ -26,7 +26,7 @@ import pytest
 STEP = 0.01
 STEPS = 1000
 TOLERANCE = 1e-12
-FAKE_C = pathlib.Path(__file__).resolve().parents[2] / "harness" / "tests" / "support" / "fake_fmu.c"
+FAKE_C = pathlib.Path(__file__).resolve().parents[2] / "fmi_import" / "tests" / "support" / "fake_fmu.c"
 GUID = "{fake-0000-guid}"
 
 MODEL_DESCRIPTION = """<?xml version="1.0" encoding="UTF-8"?>

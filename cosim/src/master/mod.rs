@@ -80,7 +80,8 @@ impl Default for Control<'_> {
     }
 }
 
-/// A run that ended early because a slave discarded a step and asked to terminate.
+/// A run that ended early because a slave's step asked to end the simulation (FMI 2.0:
+/// fmi2Discard, then fmi2Terminated = true).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EarlyEnd {
     pub slave: String,
@@ -98,7 +99,7 @@ pub struct EarlyEnd {
 pub enum End {
     /// At the end of its grid.
     Completed,
-    /// Early, because a slave discarded a step and asked to terminate.
+    /// Early, because a slave's step asked to end the simulation.
     Discarded(EarlyEnd),
     /// Early, because the cancel flag was set; `time` is the communication point reached.
     Cancelled { time: f64 },
