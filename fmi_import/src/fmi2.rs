@@ -197,6 +197,9 @@ impl Slave for Fmi2Slave {
     }
     fn do_step(&mut self, t: f64, h: f64) -> SlaveResult<StepEnd> {
         let status = self.with(|i| i.do_step(t, h, true)).and_then(ok);
+        if status.is_ok() {
+            return Ok(StepEnd::complete(t + h));
+        }
         step_end(
             status,
             t,

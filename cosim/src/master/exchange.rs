@@ -15,6 +15,7 @@ use crate::value::copy_types;
 macro_rules! exchange_functions {
     ($($v:ident $t:ty, $get:ident $set:ident;)*) => {
         /// Reads the variable `vr` into `into`, which holds a value of its type and shape.
+        #[inline]
         pub(super) fn get(slave: &mut dyn Slave, vr: u32, into: &mut Value) -> SlaveResult {
             let vrs = [vr];
             match into {
@@ -47,6 +48,7 @@ macro_rules! exchange_functions {
         }
 
         /// Writes `value` to the variable `vr`.
+        #[inline]
         pub(super) fn set(slave: &mut dyn Slave, vr: u32, value: &Value) -> SlaveResult {
             let vrs = [vr];
             match value {
@@ -86,6 +88,7 @@ copy_types!(exchange_functions);
 /// A signal's value in a scalar port's type: numbers converted with `as`, which truncates
 /// toward zero and saturates at the type's range (NaN gives 0), as numpy's cast of fmpy's
 /// input tables does; a Boolean is `v != 0`.
+#[inline]
 pub(super) fn signal_value(ty: ValueType, v: f64) -> Value {
     match ty {
         ValueType::Float32 => Value::Float32(v as f32),
@@ -108,6 +111,9 @@ pub(super) fn signal_value(ty: ValueType, v: f64) -> Value {
 /// Sets the input of `c` from `value`, its output's value as last read: transformed when the
 /// connection says so.
 pub(super) fn set_carried(slave: &mut dyn Slave, c: &Connection, value: &Value) -> SlaveResult {
+    if c.transform.is_none() {
+        return set(slave, c.to.vr, value);
+    }
     match c.transformed(value) {
         Some(v) => set(slave, c.to.vr, &v),
         None => set(slave, c.to.vr, value),
