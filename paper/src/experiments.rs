@@ -13,7 +13,7 @@
 //!   an unstable lower boundary: the clamp turns the growing mode into a bounded limit cycle
 //!   within a fraction of a second.
 //!
-//! Everything is measured with `harness::metrics` on the in-memory recording: the amplitude
+//! Everything is measured with `measure` on the in-memory recording: the amplitude
 //! ratio and phase with [`Compliance`] (which fits the recorded input column too, shifted by
 //! one row, so the cases record `plant.tau_ext` and `controller.theta_ref`), the tracking
 //! error with [`RmsError`] over a derived column, and the verdict with [`Stability`].
@@ -25,8 +25,9 @@
 
 use fsic::analysis::LoopDelay;
 use fsic::QMode;
-use harness::metrics::{
-    self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
+use measure::{
+    self as metrics, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability,
+    Thresholds, Window,
 };
 
 use crate::cases::{algorithm_name, Config, ControllerCase, PlantDefaults};
@@ -34,7 +35,7 @@ use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
 use crate::fit::SineFit;
 
-pub use harness::metrics::Verdict;
+pub use measure::Verdict;
 
 /// Rows kept for the plots: one every this many steps (10 ms).
 pub const DECIMATE: usize = 10;
