@@ -16,25 +16,30 @@
 //! engine applies the same values whatever it does with several sets (libcosim applies the first
 //! by default, ecos only a set it is asked for by name).
 //!
-//! Connectors, their types and units, the modes' ranges and defaults and the step (the
-//! controller's `Ts`) are read from the FMUs' model descriptions, so the export follows the FMUs;
-//! the archive is read back with the `ssp` crate's reader before it is kept.
+//! Each configuration is a system file built in code and resolved against the FMUs' model
+//! descriptions by the engine's TOML front-end, and the archive is written by the engine's SSP
+//! export (`cosim::ssp_front`), the one `harness export-ssp` uses: connectors, their types and
+//! units, and the parameter sets come from there. The modes' ranges and defaults and the step
+//! (the controller's `Ts`) are read from the model descriptions, so the export follows the
+//! FMUs; every SSD is read back with the `ssp` crate's reader before the archive is kept.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, ensure, Context, Result};
+use cosim::scenario::{
+    ConnectionEntry, ExperimentEntry, FmuEntry, Overrides, RecordEntry, Scenario, SystemFile,
+};
+use cosim::ssp_front::{self, ExportOptions};
+use cosim::system::Algorithm;
 use fsic::QMode;
 use joint::PlantModel;
-use model_description::{Causality, ModelDescription, SimpleTypeKind, VariableType};
-use ssp::{
-    Component, Connection, Connector, ConnectorKind, ConnectorType, DefaultExperiment,
-    Implementation, Parameter, ParameterBinding, ParameterSet, System, SystemStructureDescription,
-    DEFAULT_SSD, FMU_TYPE, SSP_VERSION,
-};
+use model_description::{Causality, ModelDescription, VariableType};
+use ssp::DEFAULT_SSD;
 
 /// The archive's file name in the FMU directory.
 pub const ARCHIVE: &str = "fsic_joint.ssp";
+/// The name of every SSD of the archive (each system is named after its configuration).
+const SSD_NAME: &str = "fsic_joint";
 /// Model identifiers of the two FMUs.
 const CONTROLLER_ID: &str = "fsic_controller";
 const PLANT_ID: &str = "joint_plant";
@@ -58,6 +63,75 @@ struct Configuration {
     name: String,
 }
 
+impl Configuration {
+    /// The closed loop of this configuration as a system file: the two FMUs with the
+    /// configuration's modes and the start of every set, `controller.tau -> plant.tau` and
+    /// `plant.theta -> controller.theta`, from 0 to [`STOP_TIME`] at `step`.
+    fn system_file(&self, controller: &Path, plant: &Path, step: f64) -> SystemFile {
+        let fmu = |name: &str, path: &Path, parameters: Vec<(&str, toml::Value)>| FmuEntry {
+            name: name.to_owned(),
+            path: path.to_path_buf(),
+            no_feedthrough: Vec::new(),
+            parameters: parameters
+                .into_iter()
+                .map(|(k, v)| (k.to_owned(), v))
+                .collect(),
+        };
+        let connection = |from: &str, to: &str| ConnectionEntry {
+            from: from.to_owned(),
+            to: to.to_owned(),
+            factor: None,
+            offset: None,
+        };
+        SystemFile {
+            experiment: ExperimentEntry {
+                start: 0.0,
+                stop: STOP_TIME,
+                step,
+                // What SSP importers run; the components are written controller first.
+                algorithm: Some(Algorithm::Jacobi),
+                order: Some(vec![CONTROLLER.into(), PLANT.into()]),
+                tolerance: None,
+            },
+            fmu: vec![
+                fmu(
+                    CONTROLLER,
+                    controller,
+                    vec![("q_mode", self.q_mode.code().into())],
+                ),
+                fmu(
+                    PLANT,
+                    plant,
+                    vec![
+                        ("model", self.model.code().into()),
+                        ("theta0", THETA0.into()),
+                        ("tau_ext", TAU_EXT.into()),
+                    ],
+                ),
+            ],
+            connection: vec![
+                connection("controller.tau", "plant.tau"),
+                connection("plant.theta", "controller.theta"),
+            ],
+            stimulus: Vec::new(),
+            record: RecordEntry { variables: None },
+        }
+    }
+
+    /// What the SSD says its system is.
+    fn description(&self) -> String {
+        format!(
+            "FSIC controller (q_mode = {} {}) on the joint (model = {} {}), started at theta0 = \
+             {THETA0} rad, under a constant tau_ext = {TAU_EXT} N.m; theta_ref (0) and tau_ext \
+             unconnected",
+            self.q_mode.code(),
+            self.q_mode,
+            self.model.code(),
+            self.model
+        )
+    }
+}
+
 /// Writes `fsic_joint.ssp` into `out_dir` from the packaged FMUs (path, model description);
 /// returns its path.
 pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<PathBuf> {
@@ -72,15 +146,6 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
     };
     let (controller_fmu, controller) = find(CONTROLLER_ID)?;
     let (plant_fmu, plant) = find(PLANT_ID)?;
-
-    // The variables the system uses, with the kinds and types it relies on.
-    expect(controller, "theta_ref", Causality::Input, "Real")?;
-    expect(controller, "theta", Causality::Input, "Real")?;
-    expect(controller, "tau", Causality::Output, "Real")?;
-    expect(plant, "tau", Causality::Input, "Real")?;
-    expect(plant, "tau_ext", Causality::Input, "Real")?;
-    expect(plant, "theta", Causality::Output, "Real")?;
-    expect(plant, "theta0", Causality::Parameter, "Real")?;
     let step = match &expect(controller, "Ts", Causality::Parameter, "Real")? {
         VariableType::Real {
             start: Some(ts), ..
@@ -90,140 +155,60 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
     // The FMUs' ranges must be exactly the modes the maths crates name.
     let q_default = integer_mode(controller, "q_mode", QMode::ALL.map(QMode::code))?;
     let m_default = integer_mode(plant, "model", PlantModel::ALL.map(PlantModel::code))?;
-    let configurations: Vec<Configuration> = QMode::ALL
-        .into_iter()
-        .flat_map(|q_mode| {
-            PlantModel::ALL.into_iter().map(move |model| Configuration {
-                q_mode,
-                model,
-                name: format!("{q_mode}-{model}"),
-            })
+    let configurations = QMode::ALL.into_iter().flat_map(|q_mode| {
+        PlantModel::ALL.into_iter().map(move |model| Configuration {
+            q_mode,
+            model,
+            name: format!("{q_mode}-{model}"),
         })
-        .collect();
+    });
 
-    let controller_source = format!("resources/{CONTROLLER_ID}.fmu");
-    let plant_source = format!("resources/{PLANT_ID}.fmu");
-    let controller_connectors = connectors(controller)?;
-    let plant_connectors = connectors(plant)?;
-    let ssd_of = |c: &Configuration| SystemStructureDescription {
-        name: "fsic_joint".to_owned(),
-        version: SSP_VERSION.to_owned(),
-        system: System {
+    let descriptions = [controller, plant];
+    let mut ssds = Vec::new();
+    for c in configurations {
+        let file = format!("{}.toml", c.name);
+        let scenario = Scenario::new(
+            c.system_file(controller_fmu, plant_fmu, step),
+            &file,
+            out_dir,
+        )?;
+        let resolved = scenario.resolve(&descriptions, &Overrides::default())?;
+        let options = ExportOptions {
             name: c.name.clone(),
-            description: Some(format!(
-                "FSIC controller (q_mode = {} {}) on the joint (model = {} {}), started at \
-                 theta0 = {THETA0} rad, under a constant tau_ext = {TAU_EXT} N.m; theta_ref \
-                 (0) and tau_ext unconnected",
-                c.q_mode.code(),
-                c.q_mode,
-                c.model.code(),
-                c.model
-            )),
-            components: vec![
-                Component {
-                    name: CONTROLLER.to_owned(),
-                    source: controller_source.clone(),
-                    component_type: FMU_TYPE.to_owned(),
-                    implementation: Some(Implementation::CoSimulation),
-                    connectors: controller_connectors.clone(),
-                    parameter_bindings: vec![ParameterBinding {
-                        source: None,
-                        parameter_set: ParameterSet::new(
-                            c.name.clone(),
-                            vec![Parameter::integer("q_mode", c.q_mode.code())],
-                        ),
-                    }],
-                },
-                Component {
-                    name: PLANT.to_owned(),
-                    source: plant_source.clone(),
-                    component_type: FMU_TYPE.to_owned(),
-                    implementation: Some(Implementation::CoSimulation),
-                    connectors: plant_connectors.clone(),
-                    parameter_bindings: vec![ParameterBinding {
-                        source: None,
-                        parameter_set: ParameterSet::new(
-                            c.name.clone(),
-                            vec![
-                                Parameter::integer("model", c.model.code()),
-                                Parameter::real("theta0", THETA0),
-                                Parameter::real("tau_ext", TAU_EXT),
-                            ],
-                        ),
-                    }],
-                },
-            ],
-            connections: vec![
-                connection(CONTROLLER, "tau", PLANT, "tau"),
-                connection(PLANT, "theta", CONTROLLER, "theta"),
-            ],
-        },
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(STOP_TIME),
-            base_step_size: Some(step),
-        }),
-    };
-
-    let mut ssds: Vec<(String, SystemStructureDescription)> = Vec::new();
-    for c in &configurations {
+            ssd_name: Some(SSD_NAME.to_owned()),
+            description: Some(c.description()),
+            connector_units: true,
+            ..ExportOptions::default()
+        };
+        let exported = ssp_front::to_ssd(&resolved.system, &descriptions, &options)?;
+        ensure!(
+            resolved.warnings.is_empty() && exported.warnings.is_empty(),
+            "{}: {:?}",
+            c.name,
+            resolved
+                .warnings
+                .iter()
+                .chain(&exported.warnings)
+                .collect::<Vec<_>>()
+        );
         let entry = if c.q_mode.code() == q_default && c.model.code() == m_default {
             DEFAULT_SSD.to_owned()
         } else {
             format!("{}.ssd", c.name)
         };
-        ssds.push((entry, ssd_of(c)));
+        ssds.push((entry, exported));
     }
     // The default first.
     ssds.sort_by_key(|(entry, _)| entry != DEFAULT_SSD);
-    let controller_bytes = fs::read(controller_fmu)
-        .with_context(|| format!("cannot read {}", controller_fmu.display()))?;
-    let plant_bytes =
-        fs::read(plant_fmu).with_context(|| format!("cannot read {}", plant_fmu.display()))?;
-
     let path = out_dir.join(ARCHIVE);
-    let tmp = out_dir.join(format!(".{ARCHIVE}.tmp"));
-    let refs: Vec<(&str, &SystemStructureDescription)> =
-        ssds.iter().map(|(e, s)| (e.as_str(), s)).collect();
-    ssp::write_archive(
-        &tmp,
-        &refs,
-        &[
-            (controller_source.as_str(), &controller_bytes),
-            (plant_source.as_str(), &plant_bytes),
-        ],
-    )?;
-    // Read every SSD back: nothing refused, nothing lost.
-    for (entry, written) in &ssds {
-        let loaded = ssp::open_in_archive(&tmp, entry)
-            .with_context(|| format!("reading back {entry} of the exported archive"))?;
-        ensure!(
-            loaded.ssd == *written,
-            "{entry} of the exported archive reads back differently"
-        );
-        ensure!(
-            loaded.ssd.mixed_set_names().is_empty(),
-            "{entry}: a component with differently named sets"
-        );
-    }
-    fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+    ssp_front::write_archive(&path, &ssds)?;
     eprintln!(
         "xtask: exported {} ({} configurations, default {}, step {step} s)",
         path.display(),
         ssds.len(),
-        ssds[0].1.system.name
+        ssds[0].1.ssd.system.name
     );
     Ok(path)
-}
-
-fn connection(from: &str, output: &str, to: &str, input: &str) -> Connection {
-    Connection {
-        start_element: from.to_owned(),
-        start_connector: output.to_owned(),
-        end_element: to.to_owned(),
-        end_connector: input.to_owned(),
-        transformation: None,
-    }
 }
 
 fn id(md: &ModelDescription) -> &str {
@@ -274,50 +259,4 @@ fn integer_mode<const N: usize>(md: &ModelDescription, name: &str, codes: [i32; 
             id(md),
         ),
     }
-}
-
-/// A connector for every input, output and parameter, typed as the model description types it.
-fn connectors(md: &ModelDescription) -> Result<Vec<Connector>> {
-    let mut out = Vec::new();
-    for v in &md.model_variables {
-        let kind = match v.causality {
-            Causality::Input => ConnectorKind::Input,
-            Causality::Output => ConnectorKind::Output,
-            Causality::Parameter => ConnectorKind::Parameter,
-            Causality::CalculatedParameter => ConnectorKind::CalculatedParameter,
-            _ => continue,
-        };
-        let connector_type = match &v.ty {
-            VariableType::Real {
-                unit,
-                declared_type,
-                ..
-            } => ConnectorType::Real {
-                unit: unit.clone().or_else(|| {
-                    declared_type
-                        .as_deref()
-                        .and_then(|t| md.simple_type(t))
-                        .and_then(|t| match &t.kind {
-                            SimpleTypeKind::Real { unit, .. } => unit.clone(),
-                            _ => None,
-                        })
-                }),
-            },
-            VariableType::Integer { .. } => ConnectorType::Integer,
-            VariableType::Boolean { .. } => ConnectorType::Boolean,
-            VariableType::String { .. } => ConnectorType::String,
-            VariableType::Enumeration { .. } => bail!(
-                "{}: {} is an Enumeration, which libcosim ignores and SSP importers refuse; \
-                 declare it as an Integer with min/max",
-                id(md),
-                v.name
-            ),
-        };
-        out.push(Connector {
-            name: v.name.clone(),
-            kind,
-            connector_type: Some(connector_type),
-        });
-    }
-    Ok(out)
 }

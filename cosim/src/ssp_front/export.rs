@@ -1,11 +1,15 @@
-//! A resolved [`System`] written as an SSP 1.0 archive (`harness export-ssp`).
+//! Resolved [`System`]s written as an SSP 1.0 archive: `harness export-ssp` writes one, and
+//! `cargo xtask package` writes `fsic_joint.ssp`, one SSD per configuration of the same FMUs,
+//! through the same functions ([`to_ssd`], [`write_archive`]).
 //!
-//! One `SystemStructure.ssd` with a component per instance (in execution order), the FMUs under
-//! `resources/`, the connectors of every input, output and parameter of each FMU (typed, without
-//! units: the system's connections pass values unconverted, and units on both ends would ask an
-//! SSP importer to convert), the connections with their linear transformations, one inline
-//! parameter set per component holding the system's start values, the start and stop time, and
-//! the step as the Open Simulation Platform annotation that libcosim reads.
+//! An SSD has a component per instance (in execution order), the FMUs under `resources/`, the
+//! connectors of every input, output and parameter of each FMU (typed; without units unless
+//! [`ExportOptions::connector_units`] asks for the units the model descriptions declare: the
+//! system's connections pass values unconverted, and units that differ on the two ends would
+//! ask an SSP importer to convert), the connections with their linear transformations, one
+//! inline parameter set per component holding the system's start values and named as the
+//! system, the start and stop time, and the step as the Open Simulation Platform annotation
+//! that libcosim reads.
 //!
 //! SSP cannot hold stimuli: they are refused, by name, unless [`ExportOptions::drop_stimuli`]
 //! drops them (the inputs they drove then keep their start values). What SSP cannot hold but
@@ -15,7 +19,7 @@
 
 use std::path::{Path, PathBuf};
 
-use model_description::{Causality, ModelDescription, VariableType};
+use model_description::{Causality, ModelDescription, SimpleTypeKind, VariableType};
 use ssp::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, DefaultExperiment,
     Implementation, LinearTransformation, Parameter, ParameterBinding, ParameterSet, SspError,
@@ -29,8 +33,17 @@ use crate::system::{Algorithm, System, Value};
 pub struct ExportOptions {
     /// Drop the stimuli (with a warning) instead of refusing them.
     pub drop_stimuli: bool,
-    /// The name of the SSD, the system and every component's parameter set.
+    /// The name of the system and of every component's parameter set (and of the SSD unless
+    /// [`ExportOptions::ssd_name`] names it).
     pub name: String,
+    /// The SSD's own `name`, when it is not [`ExportOptions::name`] (an archive of several
+    /// configurations gives all its SSDs one name and each system its own).
+    pub ssd_name: Option<String>,
+    /// The system's `description`.
+    pub description: Option<String>,
+    /// Write each Real connector's unit as its model description declares it (directly or
+    /// through its declared type).
+    pub connector_units: bool,
     /// The system file declared an explicit record list (`[record] variables`).
     pub explicit_records: bool,
 }
@@ -181,10 +194,19 @@ pub fn to_ssd(
     for &i in &system.order {
         let inst = &system.instances[i];
         let md = descriptions[inst.fmu];
-        let parameters: Vec<Parameter> = system
+        // The parameters' values first, then the start values of inputs, each in the system's
+        // order: a parameter set is first of all the component's parameters.
+        let mut starts: Vec<_> = system
             .start_values
             .iter()
             .filter(|s| s.port.instance == i)
+            .collect();
+        starts.sort_by_key(|s| {
+            md.variable(s.port.variable())
+                .is_none_or(|v| v.causality != Causality::Parameter)
+        });
+        let parameters: Vec<Parameter> = starts
+            .into_iter()
             .map(|s| parameter(s.port.variable(), &s.value).map_err(ExportError::Unsupported))
             .collect::<Result<_, _>>()?;
         for p in &parameters {
@@ -204,7 +226,7 @@ pub fn to_ssd(
             source: resources[inst.fmu].0.clone(),
             component_type: FMU_TYPE.to_owned(),
             implementation: Some(Implementation::CoSimulation),
-            connectors: connectors(md, system, i)?,
+            connectors: connectors(md, system, i, options.connector_units)?,
             parameter_bindings: if parameters.is_empty() {
                 Vec::new()
             } else {
@@ -231,11 +253,14 @@ pub fn to_ssd(
         .collect();
     let e = &system.experiment;
     let ssd = SystemStructureDescription {
-        name: options.name.clone(),
+        name: options
+            .ssd_name
+            .clone()
+            .unwrap_or_else(|| options.name.clone()),
         version: SSP_VERSION.to_owned(),
         system: ssp::System {
             name: options.name.clone(),
-            description: None,
+            description: options.description.clone(),
             components,
             connections,
         },
@@ -259,6 +284,7 @@ fn connectors(
     md: &ModelDescription,
     system: &System,
     i: usize,
+    units: bool,
 ) -> Result<Vec<Connector>, ExportError> {
     let inst = &system.instances[i];
     let mut out = Vec::new();
@@ -271,7 +297,25 @@ fn connectors(
             _ => continue,
         };
         let connector_type = match &v.ty {
-            VariableType::Real { .. } => ConnectorType::Real { unit: None },
+            VariableType::Real {
+                unit,
+                declared_type,
+                ..
+            } => ConnectorType::Real {
+                unit: units
+                    .then(|| {
+                        unit.clone().or_else(|| {
+                            declared_type
+                                .as_deref()
+                                .and_then(|t| md.simple_type(t))
+                                .and_then(|t| match &t.kind {
+                                    SimpleTypeKind::Real { unit, .. } => unit.clone(),
+                                    _ => None,
+                                })
+                        })
+                    })
+                    .flatten(),
+            },
             VariableType::Integer { .. } => ConnectorType::Integer,
             VariableType::Boolean { .. } => ConnectorType::Boolean,
             VariableType::String { .. } => ConnectorType::String,
@@ -299,8 +343,111 @@ fn connectors(
     Ok(out)
 }
 
-/// Exports a system to the archive `out` ([`to_ssd`], then [`ssp::write_archive`]), and reads
-/// the archive back to check that it holds what was written.
+/// Writes SSDs made by [`to_ssd`] into the archive `out`, each under its entry name (the
+/// first is the archive's default, `SystemStructure.ssd`, whatever it is called here), with the
+/// FMUs they use once each: every SSD must name the same resources for the same files. The
+/// archive is written beside `out` and renamed into place only once every SSD has read back as
+/// it was written, with one parameter-set name per component.
+pub fn write_archive(out: &Path, ssds: &[(String, Exported)]) -> Result<(), ExportError> {
+    let unsupported = |message: String| Err(ExportError::Unsupported(message));
+    let Some((_, first)) = ssds.first() else {
+        return unsupported("an archive needs at least one SSD".into());
+    };
+    if let Some((entry, _)) = ssds.iter().find(|(_, e)| e.resources != first.resources) {
+        return unsupported(format!(
+            "{entry} uses other FMUs than the archive's first SSD; one archive holds one set \
+             of resources"
+        ));
+    }
+    let mut bytes = Vec::new();
+    for (_, path) in &first.resources {
+        bytes.push(std::fs::read(path).map_err(|source| ExportError::Io {
+            path: path.display().to_string(),
+            source,
+        })?);
+    }
+    let files: Vec<(&str, &[u8])> = first
+        .resources
+        .iter()
+        .zip(&bytes)
+        .map(|((entry, _), b)| (entry.as_str(), b.as_slice()))
+        .collect();
+    let entries: Vec<(&str, &SystemStructureDescription)> =
+        ssds.iter().map(|(e, x)| (e.as_str(), &x.ssd)).collect();
+    let name = out.file_name().map_or_else(
+        || "archive.ssp".into(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let tmp = out.with_file_name(format!(".{name}.part"));
+    let checked = ssp::write_archive(&tmp, &entries, &files)
+        .map_err(|e| ExportError::from(named_as(e, &tmp, out)))
+        .and_then(|()| {
+            read_back(&tmp, ssds).map_err(|e| match e {
+                ExportError::Ssp(e) => ExportError::Ssp(named_as(e, &tmp, out)),
+                other => other,
+            })
+        });
+    match checked.and_then(|()| {
+        std::fs::rename(&tmp, out).map_err(|source| ExportError::Io {
+            path: out.display().to_string(),
+            source,
+        })
+    }) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            // The partial archive is ours; the earlier file at `out` is left as it was.
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// An error about the temporary archive `tmp`, told of the archive `out` it becomes.
+fn named_as(e: SspError, tmp: &Path, out: &Path) -> SspError {
+    let (tmp, out) = (tmp.display().to_string(), out.display().to_string());
+    let rename = |path: String| if path == tmp { out.clone() } else { path };
+    match e {
+        SspError::Io { path, source } => SspError::Io {
+            path: rename(path),
+            source,
+        },
+        SspError::Zip { path, source } => SspError::Zip {
+            path: rename(path),
+            source,
+        },
+        SspError::Archive { path, message } => SspError::Archive {
+            path: rename(path),
+            message,
+        },
+        SspError::NotFound { path, message } => SspError::NotFound {
+            path: rename(path),
+            message,
+        },
+        other => other,
+    }
+}
+
+/// Every SSD of `ssds` in the archive at `path` reads back as written, one set name a component.
+fn read_back(path: &Path, ssds: &[(String, Exported)]) -> Result<(), ExportError> {
+    for (entry, written) in ssds {
+        let loaded = ssp::open_in_archive(path, entry)?;
+        if loaded.ssd != written.ssd {
+            return Err(ExportError::Unsupported(format!(
+                "{entry} of the exported archive reads back differently from what was written"
+            )));
+        }
+        if let Some(mixed) = loaded.ssd.mixed_set_names().first() {
+            return Err(ExportError::Unsupported(format!(
+                "{entry} of the exported archive: component {} has parameter sets of different \
+                 names",
+                mixed.component
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Exports a system to the archive `out` as its one SSD ([`to_ssd`], then [`write_archive`]).
 pub fn export(
     system: &System,
     descriptions: &[&ModelDescription],
@@ -308,26 +455,11 @@ pub fn export(
     out: &Path,
 ) -> Result<Exported, ExportError> {
     let exported = to_ssd(system, descriptions, options)?;
-    let mut bytes = Vec::new();
-    for (_, path) in &exported.resources {
-        bytes.push(std::fs::read(path).map_err(|source| ExportError::Io {
-            path: path.display().to_string(),
-            source,
-        })?);
-    }
-    let files: Vec<(&str, &[u8])> = exported
-        .resources
-        .iter()
-        .zip(&bytes)
-        .map(|((entry, _), b)| (entry.as_str(), b.as_slice()))
-        .collect();
-    ssp::write_archive(out, &[(DEFAULT_SSD, &exported.ssd)], &files)?;
-    let back = ssp::open(out)?;
-    if back.ssd != exported.ssd {
-        return Err(ExportError::Unsupported(format!(
-            "{}: the archive reads back differently from what was written",
-            out.display()
-        )));
-    }
+    let ssds = [(DEFAULT_SSD.to_owned(), exported)];
+    write_archive(out, &ssds)?;
+    let [(_, exported)] = ssds;
     Ok(exported)
 }
+
+#[cfg(test)]
+mod tests;

@@ -29,7 +29,7 @@ pub mod import;
 
 use std::path::Path;
 
-pub use export::{export, to_ssd, ExportError, ExportOptions, Exported};
+pub use export::{export, to_ssd, write_archive, ExportError, ExportOptions, Exported};
 pub use import::{load, resolve, SspInput, SspInputError, SspOptions};
 
 /// Whether `path` is SSP input rather than a TOML system file: a directory, or a file named

@@ -116,6 +116,7 @@ pub fn export_ssp(
             drop_stimuli: options.drop_stimuli,
             name,
             explicit_records: parsed.content().record.variables.is_some(),
+            ..ExportOptions::default()
         },
         out,
     )?;
