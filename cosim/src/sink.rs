@@ -154,22 +154,19 @@ impl CsvSink {
 
 impl Sink for CsvSink {
     fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
-        recordable(columns)?;
-        let needed = self.estimate(columns, rows);
-        if needed > self.max_bytes {
-            return Err(LimitExceeded {
-                quantity: format!(
-                    "bytes of CSV output ({rows} rows of {} values at up to {CSV_BYTES_PER_VALUE} bytes)",
+        within_bytes(
+            columns,
+            self.estimate(columns, rows),
+            self.max_bytes,
+            || {
+                format!(
+                    "bytes of CSV output ({rows} rows of {} values at up to \
+                     {CSV_BYTES_PER_VALUE} bytes)",
                     columns.len() + 1
-                ),
-                needed,
-                limit: self.max_bytes,
-                option: "--max-output-bytes",
-                field: "Limits::max_csv_bytes",
-            }
-            .into());
-        }
-        Ok(())
+                )
+            },
+            ("--max-output-bytes", "Limits::max_csv_bytes"),
+        )
     }
 
     fn begin(&mut self, columns: &[Port], _rows: u64) -> Result<(), SinkError> {
@@ -285,6 +282,29 @@ fn number(v: &Value) -> f64 {
 
 /// Refuses the columns no sink records: array variables (a column per element comes with
 /// FMI 3.0 array outputs) and Binary values (fmpy leaves them out too).
+/// A sink's check before a run: every column recordable, and the `needed` bytes within `limit`
+/// (else a [`LimitExceeded`] counting `quantity()`, raised by the option and field named).
+fn within_bytes(
+    columns: &[Port],
+    needed: u64,
+    limit: u64,
+    quantity: impl FnOnce() -> String,
+    (option, field): (&'static str, &'static str),
+) -> Result<(), SinkError> {
+    recordable(columns)?;
+    if needed > limit {
+        return Err(LimitExceeded {
+            quantity: quantity(),
+            needed,
+            limit,
+            option,
+            field,
+        }
+        .into());
+    }
+    Ok(())
+}
+
 fn recordable(columns: &[Port]) -> Result<(), SinkError> {
     match columns
         .iter()
@@ -443,22 +463,19 @@ impl MemorySink {
 
 impl Sink for MemorySink {
     fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
-        recordable(columns)?;
-        let needed = MemorySink::estimate(columns, rows);
-        if needed > self.max_bytes {
-            return Err(LimitExceeded {
-                quantity: format!(
-                    "bytes of in-memory results ({rows} rows of {} values at {MEMORY_BYTES_PER_VALUE} bytes)",
+        within_bytes(
+            columns,
+            MemorySink::estimate(columns, rows),
+            self.max_bytes,
+            || {
+                format!(
+                    "bytes of in-memory results ({rows} rows of {} values at \
+                     {MEMORY_BYTES_PER_VALUE} bytes)",
                     columns.len() + 1
-                ),
-                needed,
-                limit: self.max_bytes,
-                option: "a larger memory limit",
-                field: "Limits::max_memory_bytes",
-            }
-            .into());
-        }
-        Ok(())
+                )
+            },
+            ("a larger memory limit", "Limits::max_memory_bytes"),
+        )
     }
 
     fn begin(&mut self, columns: &[Port], rows: u64) -> Result<(), SinkError> {

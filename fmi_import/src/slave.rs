@@ -186,6 +186,31 @@ impl StepEnd {
     }
 }
 
+/// The typed get and set methods of [`Slave`], one per FMI 3.0 type, each provided with a body
+/// that refuses its type through [`Slave::unsupported`]: a slave overrides the types its FMI
+/// version has.
+macro_rules! refused_by_default {
+    (
+        get $get_doc:literal: $($get:ident($gt:ty) $gty:ident),+;
+        set $set_doc:literal: $($set:ident($st:ty) $sty:ident),+;
+    ) => {
+        $(
+            #[doc = $get_doc]
+            fn $get(&mut self, vrs: &[u32], values: &mut [$gt]) -> SlaveResult {
+                let _ = values;
+                Err(self.unsupported(ValueType::$gty, vrs))
+            }
+        )+
+        $(
+            #[doc = $set_doc]
+            fn $set(&mut self, vrs: &[u32], values: &[$st]) -> SlaveResult {
+                let _ = values;
+                Err(self.unsupported(ValueType::$sty, vrs))
+            }
+        )+
+    };
+}
+
 /// What the master needs from one co-simulation slave (an FMU instance, or a fake).
 ///
 /// The typed get and set methods are provided: each refuses its type with
@@ -218,110 +243,18 @@ pub trait Slave {
     ) -> SlaveResult;
     fn exit_initialization_mode(&mut self) -> SlaveResult;
 
-    fn get_float32(&mut self, vrs: &[u32], values: &mut [f32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Float32, vrs))
-    }
-    fn get_float64(&mut self, vrs: &[u32], values: &mut [f64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Float64, vrs))
-    }
-    fn get_int8(&mut self, vrs: &[u32], values: &mut [i8]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int8, vrs))
-    }
-    fn get_uint8(&mut self, vrs: &[u32], values: &mut [u8]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt8, vrs))
-    }
-    fn get_int16(&mut self, vrs: &[u32], values: &mut [i16]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int16, vrs))
-    }
-    fn get_uint16(&mut self, vrs: &[u32], values: &mut [u16]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt16, vrs))
-    }
-    fn get_int32(&mut self, vrs: &[u32], values: &mut [i32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int32, vrs))
-    }
-    fn get_uint32(&mut self, vrs: &[u32], values: &mut [u32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt32, vrs))
-    }
-    fn get_int64(&mut self, vrs: &[u32], values: &mut [i64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int64, vrs))
-    }
-    fn get_uint64(&mut self, vrs: &[u32], values: &mut [u64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt64, vrs))
-    }
-    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Boolean, vrs))
-    }
-    fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::String, vrs))
-    }
-    fn get_binary(&mut self, vrs: &[u32], values: &mut [Vec<u8>]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Binary, vrs))
-    }
-
-    fn set_float32(&mut self, vrs: &[u32], values: &[f32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Float32, vrs))
-    }
-    fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Float64, vrs))
-    }
-    fn set_int8(&mut self, vrs: &[u32], values: &[i8]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int8, vrs))
-    }
-    fn set_uint8(&mut self, vrs: &[u32], values: &[u8]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt8, vrs))
-    }
-    fn set_int16(&mut self, vrs: &[u32], values: &[i16]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int16, vrs))
-    }
-    fn set_uint16(&mut self, vrs: &[u32], values: &[u16]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt16, vrs))
-    }
-    fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int32, vrs))
-    }
-    fn set_uint32(&mut self, vrs: &[u32], values: &[u32]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt32, vrs))
-    }
-    fn set_int64(&mut self, vrs: &[u32], values: &[i64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Int64, vrs))
-    }
-    fn set_uint64(&mut self, vrs: &[u32], values: &[u64]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::UInt64, vrs))
-    }
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Boolean, vrs))
-    }
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::String, vrs))
-    }
-    fn set_binary(&mut self, vrs: &[u32], values: &[&[u8]]) -> SlaveResult {
-        let _ = values;
-        Err(self.unsupported(ValueType::Binary, vrs))
+    refused_by_default! {
+        get "Reads `values.len()` values of the variables `vrs` (an array variable is as many \
+             values as it has elements): FMI 3.0's `nValues`.": get_float32(f32) Float32, get_float64(f64) Float64, get_int8(i8) Int8,
+            get_uint8(u8) UInt8, get_int16(i16) Int16, get_uint16(u16) UInt16,
+            get_int32(i32) Int32, get_uint32(u32) UInt32, get_int64(i64) Int64,
+            get_uint64(u64) UInt64, get_boolean(bool) Boolean, get_string(String) String,
+            get_binary(Vec<u8>) Binary;
+        set "Writes the values to the variables `vrs`, `values.len()` of them.": set_float32(f32) Float32, set_float64(f64) Float64, set_int8(i8) Int8,
+            set_uint8(u8) UInt8, set_int16(i16) Int16, set_uint16(u16) UInt16,
+            set_int32(i32) Int32, set_uint32(u32) UInt32, set_int64(i64) Int64,
+            set_uint64(u64) UInt64, set_boolean(bool) Boolean, set_string(&str) String,
+            set_binary(&[u8]) Binary;
     }
 
     /// One step from `t` to `t + h` (with noSetFMUStatePriorToCurrentPoint = true).

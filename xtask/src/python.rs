@@ -52,22 +52,21 @@ pub fn ensure_venv() -> Result<PathBuf> {
     Ok(python)
 }
 
+/// `python -m pytest DIR -q` from the workspace root, without pytest's cache (which would
+/// write into the source tree), with `extra` arguments.
+fn pytest(python: &Path, dir: &str, extra: &[String]) -> Command {
+    let mut cmd = Command::new(python);
+    cmd.current_dir(workspace_root())
+        .args(["-m", "pytest", dir, "-q", "-p", "no:cacheprovider"])
+        .args(extra);
+    cmd
+}
+
 /// Run the Python tests against the packaged FMUs in `fmu_dir`, with `harness` the release
 /// binary of the Rust master (the engine tests compare libcosim and ecos with it).
 pub fn run_pytest(python: &Path, fmu_dir: &Path, harness: &Path, extra: &[String]) -> Result<()> {
-    let root = workspace_root();
-    let mut cmd = Command::new(python);
-    cmd.current_dir(&root)
-        .args([
-            "-m",
-            "pytest",
-            "tests/python",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-        ])
-        .args(extra)
-        .env("FSIC_FMU_DIR", fmu_dir)
+    let mut cmd = pytest(python, "tests/python", extra);
+    cmd.env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_PYTHON", python)
         .env("FSIC_HARNESS", harness);
     run(&mut cmd)
@@ -122,20 +121,9 @@ pub fn build_package(python: &Path, target: &Path) -> Result<()> {
 /// The package's tests (python/tests) against the packaged FMUs in `fmu_dir`, then mypy's
 /// stubtest on the extension module's stubs.
 pub fn run_package_tests(python: &Path, fmu_dir: &Path, extra: &[String]) -> Result<()> {
-    let root = workspace_root();
-    let mut cmd = Command::new(python);
-    cmd.current_dir(&root)
-        .args([
-            "-m",
-            "pytest",
-            "python/tests",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-        ])
-        .args(extra)
-        .env("FSIC_FMU_DIR", fmu_dir)
-        .env("FSIC_SCENARIOS", root.join("scenarios"));
+    let mut cmd = pytest(python, "python/tests", extra);
+    cmd.env("FSIC_FMU_DIR", fmu_dir)
+        .env("FSIC_SCENARIOS", workspace_root().join("scenarios"));
     run(&mut cmd)
 }
 
