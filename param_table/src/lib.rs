@@ -18,12 +18,31 @@
 //! Ranges say which bounds are strict. FMI's `min`/`max` are inclusive, so a strict bound such
 //! as `J > 0` is written to the model description as `min="0"`, and the strictness is kept by
 //! [`check`] (and stated in the variable's description by the export layer).
+//!
+//! `no_std` without an allocator: the controller's core is built from these tables for
+//! firmware too (crate `fsic` without its `std` feature), so declaring, checking and storing a
+//! parameter needs nothing but `core`, and a refusal is plain data. The default feature `std`
+//! adds what needs an allocator: [`Param::rule`] in words and, in [`modes!`], the parse of a
+//! mode from its name with its error, which holds the name.
 
+#![no_std]
 #![forbid(unsafe_code)]
+
+// The tests use std whatever the features.
+#[cfg(any(feature = "std", test))]
+extern crate std;
 
 mod modes;
 
-use std::fmt;
+use core::fmt;
+
+/// What the exported macros need from `std`, reached through `$crate` so that a `no_std`
+/// crate that invokes them compiles whichever features are on.
+#[cfg(feature = "std")]
+#[doc(hidden)]
+pub mod __std {
+    pub use std::string::{String, ToString};
+}
 
 /// One end of a range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -308,7 +327,9 @@ impl<P> Param<P> {
 
     /// The rule of the range in words (`> 0`, `in [0, 3]`), `None` for Booleans and unbounded
     /// values.
-    pub fn rule(&self) -> Option<String> {
+    #[cfg(feature = "std")]
+    pub fn rule(&self) -> Option<std::string::String> {
+        use std::string::ToString;
         match self.field {
             Field::Real { range, .. } if range != Range::<f64>::ANY => Some(range.to_string()),
             Field::Integer { range, .. } if range != Range::<i32>::ANY_INTEGER => {
@@ -515,6 +536,8 @@ macro_rules! params {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::string::ToString;
+    use std::vec::Vec;
 
     #[repr(i32)]
     #[derive(Debug, Clone, Copy, PartialEq)]
@@ -625,6 +648,8 @@ mod tests {
         );
     }
 
+    // A rule in words comes with the `std` feature.
+    #[cfg(feature = "std")]
     #[test]
     fn rules_read_as_words() {
         assert_eq!(Demo::TABLE[0].rule().as_deref(), Some("> 0"));

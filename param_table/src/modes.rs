@@ -6,13 +6,18 @@
 //! archive's configurations, in Python) and labelled (in the paper's report). One macro writes
 //! the enum, its list, its three spellings and the conversions both ways, so that every mode
 //! type is built the same way and no consumer spells a mode again.
+//!
+//! The parse from a name needs an allocator (its error holds the name), so it comes with this
+//! crate's `std` feature, through the helper [`__mode_names!`](crate::__mode_names), which
+//! is empty without it; the rest is `core`. Every path the expansion names starts at `::core`
+//! or `$crate`, so a `no_std` crate can invoke the macro whatever this crate's features are.
 
 /// Declares a fieldless `#[repr(i32)]` enum whose variants each have a code (the Integer the
 /// parameter stores), a name (its `Display` and `FromStr` form) and a label (its name in prose),
 /// with `ALL` (every variant, in declaration order), `code()`, `name()` and `label()`, the
 /// conversions `TryFrom<i32>` and `From<Self> for i32`, and the two errors of a conversion that
 /// fails: an unknown code and an unknown name, each with its message (`{0}` is the code or the
-/// name).
+/// name). The parse from a name and its error exist with this crate's `std` feature only.
 ///
 /// ```
 /// param_table::modes! {
@@ -32,6 +37,7 @@
 /// }
 /// assert_eq!(Switch::ALL, [Switch::Off, Switch::On]);
 /// assert_eq!(Switch::try_from(1), Ok(Switch::On));
+/// # #[cfg(feature = "std")] // the parse from a name needs `std`
 /// assert_eq!("off".parse::<Switch>(), Ok(Switch::Off));
 /// assert_eq!(Switch::On.to_string(), "on");
 /// assert_eq!(Switch::On.label(), "switched on");
@@ -92,23 +98,17 @@ macro_rules! modes {
 
         impl ::core::fmt::Display for $code_error {
             fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
-                write!(f, $code_message, self.0)
+                ::core::write!(f, $code_message, self.0)
             }
         }
 
-        impl ::std::error::Error for $code_error {}
+        impl ::core::error::Error for $code_error {}
 
-        $(#[$name_meta])*
-        #[derive(Debug, Clone, PartialEq, Eq)]
-        $name_vis struct $name_error(pub String);
-
-        impl ::core::fmt::Display for $name_error {
-            fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
-                write!(f, $name_message, self.0)
-            }
+        $crate::__mode_names! {
+            $name;
+            $(#[$name_meta])*
+            $name_vis struct $name_error = $name_message;
         }
-
-        impl ::std::error::Error for $name_error {}
 
         impl ::core::convert::TryFrom<i32> for $name {
             type Error = $code_error;
@@ -132,6 +132,31 @@ macro_rules! modes {
                 f.write_str(self.name())
             }
         }
+    };
+}
+
+/// The part of [`modes!`] that needs an allocator: the error of an unknown name, which holds
+/// the name, and the parse from a name. With this crate's `std` feature.
+#[cfg(feature = "std")]
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __mode_names {
+    (
+        $name:ident;
+        $(#[$name_meta:meta])*
+        $name_vis:vis struct $name_error:ident = $name_message:literal;
+    ) => {
+        $(#[$name_meta])*
+        #[derive(Debug, Clone, PartialEq, Eq)]
+        $name_vis struct $name_error(pub $crate::__std::String);
+
+        impl ::core::fmt::Display for $name_error {
+            fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
+                ::core::write!(f, $name_message, self.0)
+            }
+        }
+
+        impl ::core::error::Error for $name_error {}
 
         impl ::core::str::FromStr for $name {
             type Err = $name_error;
@@ -140,8 +165,16 @@ macro_rules! modes {
                 $name::ALL
                     .into_iter()
                     .find(|m| m.name() == s)
-                    .ok_or_else(|| $name_error(s.to_string()))
+                    .ok_or_else(|| $name_error($crate::__std::ToString::to_string(s)))
             }
         }
     };
+}
+
+/// Without `std` a mode has no parse from its name (see the `std` version).
+#[cfg(not(feature = "std"))]
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __mode_names {
+    ($($ignored:tt)*) => {};
 }
