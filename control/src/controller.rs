@@ -45,8 +45,8 @@ use crate::lti::{
     DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
 };
 pub use crate::q_mode::{QMode, QModeError};
+use core::f64::consts::PI;
 use param_table::{ParamSet, Range, RangeError};
-use std::f64::consts::PI;
 use thiserror::Error;
 
 /// A refused parameter set; `name` is the parameter's FMI name.

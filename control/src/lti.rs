@@ -14,11 +14,22 @@
 //! [`DiscreteFilter::reseat_from`], which keeps the output continuous and carries the memory of
 //! past inputs over; the controller's retuning is built on it.
 //!
+//! The core of this module is `no_std` and allocation-free. Its discretisation calls no
+//! transcendental function but the prewarped map's `tan`, the `libm` crate's in every build,
+//! and takes the matrix exponential from `expm`, written over exact IEEE operations, so that
+//! a filter has the same coefficients whichever features the crate is built with. The
+//! frequency responses (`eval`, `freq_response`, `eval_z`) are design-time and come with the
+//! `std` feature.
+//!
 //! Polynomials are stored in **ascending** powers: coefficient `i` multiplies `s^i` (or `z^-i` for
 //! the discrete coefficients of [`DiscreteFilter::coefficients`], which is the usual signal
 //! processing order `b0 + b1 z^-1 + ...`).
 
-use nalgebra::{Complex, RowSVector, SMatrix, SVector};
+mod expm;
+#[cfg(feature = "std")]
+mod response;
+
+use nalgebra::{RowSVector, SMatrix, SVector};
 use thiserror::Error;
 
 /// Largest filter order. The largest filter of the controller is third order (the FSPAC
@@ -132,13 +143,6 @@ fn poly_mul(a: &[f64; MAX_COEFFS], b: &[f64; MAX_COEFFS]) -> Result<[f64; MAX_CO
         }
     }
     Ok(out)
-}
-
-/// Horner evaluation of a polynomial in ascending powers at a complex point.
-fn poly_eval(p: &[f64], x: Complex<f64>) -> Complex<f64> {
-    p.iter()
-        .rev()
-        .fold(Complex::new(0.0, 0.0), |acc, &c| acc * x + c)
 }
 
 impl TransferFunction {
@@ -257,16 +261,6 @@ impl TransferFunction {
         out
     }
 
-    /// `H(s)` at a complex point.
-    pub fn eval(&self, s: Complex<f64>) -> Complex<f64> {
-        poly_eval(self.num(), s) / poly_eval(self.den(), s)
-    }
-
-    /// `H(j w)`, `w` in rad/s.
-    pub fn freq_response(&self, w: f64) -> Complex<f64> {
-        self.eval(Complex::new(0.0, w))
-    }
-
     /// `H(0) = N(0)/D(0)` (infinite when the filter integrates).
     pub fn dc_gain(&self) -> f64 {
         self.num[0] / self.den[0]
@@ -338,25 +332,6 @@ impl StateSpace {
                 order: n,
             },
         }
-    }
-
-    /// `C (sI - A)^-1 B + D` at a complex point (`None` at a pole).
-    pub fn eval(&self, s: Complex<f64>) -> Option<Complex<f64>> {
-        let n = self.order;
-        if n == 0 {
-            return Some(Complex::new(self.d, 0.0));
-        }
-        let mut m = SMatrix::<Complex<f64>, MAX_ORDER, MAX_ORDER>::identity();
-        for i in 0..n {
-            for j in 0..n {
-                let delta = if i == j { s } else { Complex::new(0.0, 0.0) };
-                m[(i, j)] = delta - self.a[(i, j)];
-            }
-        }
-        let b = self.b.map(|v| Complex::new(v, 0.0));
-        let x = m.lu().solve(&b)?;
-        let y = (0..n).fold(Complex::new(self.d, 0.0), |acc, i| acc + x[i] * self.c[i]);
-        Some(y)
     }
 }
 
@@ -480,7 +455,7 @@ impl DiscreteFilter {
                 if aug.iter().any(|v| !v.is_finite()) {
                     return Err(LtiError::NonFiniteResult("state matrix"));
                 }
-                let e = aug.exp();
+                let e = expm::expm(&aug).ok_or(LtiError::NonFiniteResult("matrix exponential"))?;
                 let mut a = StateMatrix::identity();
                 let mut b = StateVector::zeros();
                 for i in 0..n {
@@ -495,11 +470,11 @@ impl DiscreteFilter {
                 let k = match prewarp {
                     None => 2.0 / ts,
                     Some(w) => {
-                        let max = std::f64::consts::PI / ts;
+                        let max = core::f64::consts::PI / ts;
                         if !(w.is_finite() && w > 0.0 && w < max) {
                             return Err(LtiError::BadPrewarp { w, max });
                         }
-                        w / (w * ts / 2.0).tan()
+                        w / libm::tan(w * ts / 2.0)
                     }
                 };
                 let alpha = 1.0 / k;
@@ -763,23 +738,6 @@ impl DiscreteFilter {
         }
     }
 
-    /// `H(z) = C (zI - A)^-1 B + D` at a complex point (`None` at a pole).
-    pub fn eval_z(&self, z: Complex<f64>) -> Option<Complex<f64>> {
-        let ss = StateSpace {
-            a: self.a,
-            b: self.b,
-            c: self.c,
-            d: self.d,
-            order: self.order,
-        };
-        ss.eval(z)
-    }
-
-    /// Frequency response `H(e^{j w Ts})`, `w` in rad/s.
-    pub fn freq_response(&self, w: f64) -> Option<Complex<f64>> {
-        self.eval_z(Complex::from_polar(1.0, w * self.ts))
-    }
-
     /// Transfer function coefficients in `z^-1`. The denominator is `det(zI - A)`; the numerator
     /// follows from `det(zI - A + B C) = det(zI - A) (1 + C (zI - A)^-1 B)`, i.e.
     /// `N(z) = det(zI - A + B C) + (D - 1) det(zI - A)`.
@@ -798,6 +756,8 @@ impl DiscreteFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(feature = "std")]
+    use nalgebra::Complex;
     use std::f64::consts::PI;
 
     const TS: f64 = 1e-3;
@@ -957,6 +917,8 @@ mod tests {
         assert!(f.dc_gain().abs() < 1e-9);
     }
 
+    // The frequency responses come with the `std` feature.
+    #[cfg(feature = "std")]
     /// Largest relative magnitude error and phase error (degrees) of `disc` against `cont` on a
     /// log grid up to `f_max` Hz.
     fn worst_errors(
@@ -983,6 +945,8 @@ mod tests {
         worst
     }
 
+    // The frequency responses come with the `std` feature.
+    #[cfg(feature = "std")]
     #[test]
     fn discrete_responses_match_continuous_below_a_tenth_of_the_sample_rate() {
         let tustin = Discretisation::Tustin { prewarp: None };
@@ -1014,6 +978,8 @@ mod tests {
         assert!(mag < 0.035 && phase < 0.2, "F Tustin: {mag} {phase}");
     }
 
+    // The frequency responses come with the `std` feature.
+    #[cfg(feature = "std")]
     #[test]
     fn prewarping_makes_the_response_exact_at_its_frequency() {
         let w0 = 2.0 * PI * 200.0;
@@ -1110,6 +1076,8 @@ mod tests {
         assert!(!f.same_coefficients(&g));
     }
 
+    // The frequency responses come with the `std` feature.
+    #[cfg(feature = "std")]
     #[test]
     fn transfer_function_algebra_and_refusals() {
         let a = TransferFunction::lag(0.5).unwrap();

@@ -52,6 +52,12 @@ mod tests {
         assert_eq!(names, ["none", "conventional", "fsic", "fspac"]);
         let labels: Vec<&str> = QMode::ALL.iter().map(|m| m.label()).collect();
         assert_eq!(labels, ["PD only", "conventional DOB", "FSIC", "FSPAC"]);
+    }
+
+    // The parse from a name comes with the `std` feature.
+    #[cfg(feature = "std")]
+    #[test]
+    fn names_parse_back() {
         for m in QMode::ALL {
             assert_eq!(m.name().parse::<QMode>(), Ok(m));
         }

@@ -7,6 +7,9 @@
 //! -2.9 rad/s, has decayed by e^-14 by then) `theta_k` is fitted by least squares with
 //! `a sin + b cos + c` over a whole number of periods.
 
+// The analysis comes with the `std` feature.
+#![cfg(feature = "std")]
+
 use fsic::analysis::{DiscreteLoop, LoopDelay, Plant, Response};
 use fsic::controller::{Controller, ControllerParams, QMode};
 use fsic::lti::{DiscreteFilter, Discretisation, TransferFunction};

@@ -4,6 +4,9 @@
 //! Each oracle is written as it is printed there and checked to half a unit of its last printed
 //! digit, which is at least three significant digits wherever the table prints that many.
 
+// The analysis comes with the `std` feature.
+#![cfg(feature = "std")]
+
 use fsic::analysis::{
     hinf_norm, inertia_stability_range, ContinuousLoop, Criterion, DiscreteLoop, LoopDelay, Plant,
     Response,
