@@ -542,7 +542,16 @@ impl Controller {
         let ff = f.f.step(theta_ref);
         let u_ff = if p.feedforward { ff } else { 0.0 };
         let u = u_fb + u_ff - d_hat;
-        let tau = u.clamp(-p.tau_max, p.tau_max);
+        // f64::clamp written out (the same comparisons, so the same result, NaN included):
+        // clamp's check of its bounds panics with the bounds formatted, which would bring float
+        // formatting into the step of a firmware build; tau_max > 0 is validated already.
+        let tau = if u < -p.tau_max {
+            -p.tau_max
+        } else if u > p.tau_max {
+            p.tau_max
+        } else {
+            u
+        };
         f.q.advance(tau);
         self.theta_prev = theta;
         self.e_prev = e;
