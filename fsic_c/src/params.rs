@@ -175,6 +175,28 @@ mod tests {
         assert_eq!(c.feedforward, 1);
     }
 
+    /// With `to_params` held to the names by the C test `fields.rs`, a round trip with a
+    /// distinct value in every parameter holds `from_params` to them too.
+    #[test]
+    fn distinct_values_go_both_ways() {
+        let mut p = ControllerParams::DEFAULT;
+        for (i, param) in ControllerParams::TABLE.iter().enumerate() {
+            let value = match param.default_value() {
+                param_table::Value::Real(_) => param_table::Value::Real(0.001 * (i + 1) as f64),
+                v => v,
+            };
+            param.set(&mut p, value).unwrap();
+        }
+        p.q_mode = QMode::Conventional;
+        p.feedforward = false;
+        let c = FsicParams::from_params(&p);
+        assert_eq!(
+            (c.q_mode, c.feedforward, c.Jn, c.Ts),
+            (1, 0, 0.001, 0.001 * 18.0)
+        );
+        assert_eq!(c.to_params(), Ok(p));
+    }
+
     #[test]
     fn a_mode_or_flag_that_does_not_exist_names_its_field() {
         let c = FsicParams::from_params(&ControllerParams::DEFAULT);
