@@ -5,7 +5,10 @@
 //! `#![forbid(unsafe_code)]`, the crate root denies it and allows it for the `fmi2` module
 //! alone, and every `unsafe` block or `unsafe impl` in the listed files says why it is sound
 //! in a `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own:
-//! their C functions come from the macro invocation.
+//! their C functions come from the macro invocation. The controller's C library `fsic_c` has
+//! its `unsafe` in one module, `ffi.rs` (the crate root denies it and allows it for that module
+//! alone, every other module forbids it), and the maths crates under it (`fsic`, `param_table`)
+//! forbid it.
 
 use std::path::{Path, PathBuf};
 
@@ -153,32 +156,40 @@ fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
     assert!(safe >= 6, "only {safe} safe surface modules checked");
 }
 
+/// Checks that every `unsafe` block or `unsafe impl` in `text` has a `// SAFETY:` comment in
+/// the comment lines right above it; returns how many there are.
+fn check_safety_comments(name: &str, text: &str) -> usize {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut blocks = 0;
+    for (i, line) in lines.iter().enumerate() {
+        let c = code(line);
+        let opens = c.contains("unsafe {") || c.contains("unsafe impl");
+        if !opens {
+            continue;
+        }
+        blocks += 1;
+        // The comment lines directly above; one of them starts the SAFETY comment.
+        let documented = lines[..i]
+            .iter()
+            .rev()
+            .take_while(|l| l.trim_start().starts_with("//"))
+            .any(|l| l.trim_start().starts_with("// SAFETY:"));
+        assert!(
+            documented,
+            "{name}:{}: `{}` has no // SAFETY: comment above it",
+            i + 1,
+            line.trim()
+        );
+    }
+    blocks
+}
+
 #[test]
 fn every_unsafe_block_on_the_export_side_has_a_safety_comment() {
     let mut blocks = 0;
     for name in SURFACE_UNSAFE {
         let text = std::fs::read_to_string(root().join("fmi_export/src").join(name)).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        for (i, line) in lines.iter().enumerate() {
-            let c = code(line);
-            let opens = c.contains("unsafe {") || c.contains("unsafe impl");
-            if !opens {
-                continue;
-            }
-            blocks += 1;
-            // The comment lines directly above; one of them starts the SAFETY comment.
-            let documented = lines[..i]
-                .iter()
-                .rev()
-                .take_while(|l| l.trim_start().starts_with("//"))
-                .any(|l| l.trim_start().starts_with("// SAFETY:"));
-            assert!(
-                documented,
-                "{name}:{}: `{}` has no // SAFETY: comment above it",
-                i + 1,
-                line.trim()
-            );
-        }
+        blocks += check_safety_comments(name, &text);
     }
     assert!(
         blocks > 50,
@@ -209,6 +220,72 @@ fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
                 .count();
         }
         assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");
+    }
+}
+
+#[test]
+fn the_c_library_has_unsafe_code_in_its_ffi_module_only() {
+    let src = root().join("fsic_c/src");
+    let mut safe = 0;
+    for file in rust_files(&src) {
+        let name = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(&file).unwrap();
+        match name.as_str() {
+            "ffi.rs" => {
+                assert!(
+                    text.contains(
+                        "\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n"
+                    ),
+                    "ffi.rs denies unsafe operations outside blocks and undocumented blocks"
+                );
+                assert_ne!(unsafe_lines(&text), Vec::<usize>::new(), "ffi.rs");
+                assert!(check_safety_comments("fsic_c/src/ffi.rs", &text) >= 10);
+            }
+            "lib.rs" => {
+                assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
+                assert_eq!(text.matches("#[allow(unsafe_code)]").count(), 1, "lib.rs");
+                assert!(
+                    text.contains("#[allow(unsafe_code)]\npub mod ffi;"),
+                    "lib.rs allows unsafe code for the ffi module only"
+                );
+                assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in lib.rs");
+                safe += 1;
+            }
+            _ => {
+                assert!(
+                    text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                    "fsic_c/src/{name} lacks #![forbid(unsafe_code)]"
+                );
+                assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
+                safe += 1;
+            }
+        }
+    }
+    assert!(safe >= 4, "only {safe} safe modules of fsic_c checked");
+}
+
+#[test]
+fn the_controller_maths_forbids_unsafe_code() {
+    for krate in ["control", "param_table"] {
+        let src = root().join(krate).join("src");
+        let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+        assert!(
+            lib.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+            "{krate}/src/lib.rs lacks #![forbid(unsafe_code)]"
+        );
+        for file in rust_files(&src) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            assert_eq!(
+                unsafe_lines(&text),
+                Vec::<usize>::new(),
+                "unsafe in {}",
+                file.display()
+            );
+        }
     }
 }
 
