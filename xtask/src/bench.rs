@@ -21,6 +21,9 @@
 //!
 //! Ratios are taken against the `harness` row of the same model. `--memory` adds runs of the
 //! harness rows over ten times the simulated time, to show that peak memory does not grow.
+//!
+//! The `fsic-step` rows (module [`fsic_step`]) come last: the cost of one tick of the C
+//! library, the median and the worst of a million calls.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -29,6 +32,8 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 
 use crate::workspace_root;
+
+mod fsic_step;
 
 /// H of every configuration.
 const STEP: f64 = 0.001;
@@ -52,7 +57,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub python: Option<PathBuf>,
     /// Only these configurations (comma-separated keys: direct, native, native-get6, harness, harness-csv,
-    /// fmpy, libcosim, ecos; native-get6 too).
+    /// fmpy, libcosim, ecos; native-get6 too; fsic-step for the C library's tick alone).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Plant models to run (0 rigid, 1 two-inertia).
@@ -128,6 +133,10 @@ struct Env {
 
 /// `cargo xtask bench`.
 pub fn bench(args: &BenchArgs) -> Result<()> {
+    let step_rows = args.only.is_empty() || args.only.iter().any(|o| o == fsic_step::KEY);
+    if step_rows && args.only.iter().all(|o| o == fsic_step::KEY) && !args.only.is_empty() {
+        return fsic_step::bench(args.core);
+    }
     let fmus = crate::package::package_all()?;
     let find = |stem: &str| {
         fmus.iter()
@@ -317,6 +326,9 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     fs::write(&out, csv).with_context(|| format!("cannot write {}", out.display()))?;
     println!();
     println!("written: {}", out.display());
+    if step_rows {
+        fsic_step::bench(args.core)?;
+    }
     Ok(())
 }
 
