@@ -1,56 +1,12 @@
 //! The real-time paths allocate nothing: `Controller::step`, `retune`, `output`, `reset`,
 //! `save_state` and `load_state`, counted by a global allocator that only this test binary uses.
-//!
-//! The count is per thread (a `const`-initialised thread-local without destructor, which the
-//! allocator may touch safely), so the test harness's own threads do not disturb it.
 
+use alloc_count::allocations;
 use fsic::controller::{Controller, ControllerParams, QMode};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-fn count() {
-    ALLOCATIONS.with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
-// GlobalAlloc contract; the counter is a plain thread-local Cell that never allocates.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: ptr was allocated by System with layout, as the caller guarantees.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System with layout, as the caller guarantees.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+// The allocator that counts (per thread, so the harness's threads do not disturb it).
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
+static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn the_counter_sees_allocations() {

@@ -2,60 +2,17 @@
 //! `fsic_retune` (accepted and refused), `fsic_reset`, `fsic_params_default` and
 //! `fsic_error_text`, counted by a global allocator that only this test binary uses (the std
 //! build, whose boundary runs each call inside `catch_unwind`).
-//!
-//! The count is per thread (a `const`-initialised thread-local without destructor, which the
-//! allocator may touch safely), so the test harness's own threads do not disturb it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::c_void;
+
+use alloc_count::allocations;
 
 use fsic_c::ffi::*;
 use fsic_c::*;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-fn count() {
-    ALLOCATIONS.with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
-// GlobalAlloc contract; the counter is a plain thread-local Cell that never allocates.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: ptr was allocated by System with layout, as the caller guarantees.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System with layout, as the caller guarantees.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+// The allocator that counts (per thread, so the harness's threads do not disturb it).
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
+static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
 
 #[repr(C, align(16))]
 struct Memory([u8; 8192]);

@@ -8,7 +8,8 @@
 //! their C functions come from the macro invocation. The controller's C library `fsic_c` has
 //! its `unsafe` in one module, `ffi.rs` (the crate root denies it and allows it for that module
 //! alone, every other module forbids it), and the maths crates under it (`fsic`, `param_table`)
-//! forbid it.
+//! forbid it. The counting allocator of the no-allocation tests (`alloc_count`) documents each
+//! of its `unsafe` blocks.
 
 use std::path::{Path, PathBuf};
 
@@ -266,6 +267,15 @@ fn the_c_library_has_unsafe_code_in_its_ffi_module_only() {
         }
     }
     assert!(safe >= 4, "only {safe} safe modules of fsic_c checked");
+}
+
+#[test]
+fn the_counting_allocator_documents_its_unsafe_code() {
+    let text = std::fs::read_to_string(root().join("alloc_count/src/lib.rs")).unwrap();
+    assert!(
+        text.contains("\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n")
+    );
+    assert_eq!(check_safety_comments("alloc_count/src/lib.rs", &text), 5);
 }
 
 #[test]
