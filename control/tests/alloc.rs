@@ -4,17 +4,10 @@
 use alloc_count::allocations;
 use fsic::controller::{Controller, ControllerParams, QMode};
 
-// The allocator that counts (per thread, so the harness's threads do not disturb it).
+// The allocator that counts (per thread, so the harness's threads do not disturb it; its own
+// test shows that it sees allocations).
 #[global_allocator]
 static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
-
-#[test]
-fn the_counter_sees_allocations() {
-    let before = allocations();
-    let v = std::hint::black_box(vec![1.0f64; 16]);
-    assert!(allocations() > before);
-    drop(v);
-}
 
 #[test]
 fn step_retune_and_state_do_not_allocate() {

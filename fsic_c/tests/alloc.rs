@@ -10,20 +10,13 @@ use alloc_count::allocations;
 use fsic_c::ffi::*;
 use fsic_c::*;
 
-// The allocator that counts (per thread, so the harness's threads do not disturb it).
+// The allocator that counts (per thread, so the harness's threads do not disturb it; its own
+// test shows that it sees allocations).
 #[global_allocator]
 static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
 
 #[repr(C, align(16))]
 struct Memory([u8; 8192]);
-
-#[test]
-fn the_counter_sees_allocations() {
-    let before = allocations();
-    let v = std::hint::black_box(vec![1.0f64; 16]);
-    assert!(allocations() > before);
-    drop(v);
-}
 
 #[test]
 fn no_entry_point_allocates() {
