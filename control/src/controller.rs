@@ -44,8 +44,8 @@
 use crate::lti::{
     DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
 };
-pub use crate::q_mode::{QMode, QModeError};
 use core::f64::consts::PI;
+pub use param_table::vocabulary::{QMode, QModeError};
 use param_table::{ParamSet, Range, RangeError};
 use thiserror::Error;
 

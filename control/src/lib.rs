@@ -23,8 +23,8 @@
 //!
 //! - [`lti`]: transfer functions, canonical realisations, ZOH and Tustin discretisation, and the
 //!   fixed-size real-time filter every part of the controller is built from;
-//! - [`q_mode`]: the observer's Q filter as one vocabulary (variant, FMU integer, name, label),
-//!   the one place a controller mode is spelled;
+//! - [`QMode`]: the observer's Q filter as one vocabulary (variant, FMU integer, name, label),
+//!   declared in `param_table` beside the plant's models and re-exported here;
 //! - [`controller`]: the control law at one sample period, its parameters (declared once, in a
 //!   const table with defaults, units, ranges and documentation), tuning and state;
 //! - [`analysis`] (with `std`): continuous and sampled-data frequency responses, H-infinity
@@ -38,13 +38,12 @@
 pub mod analysis;
 pub mod controller;
 pub mod lti;
-pub mod q_mode;
 
 pub use controller::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared};
-pub use param_table::ParamSet;
 #[cfg(feature = "std")]
-pub use q_mode::QModeNameError;
-pub use q_mode::{QMode, QModeError};
+pub use param_table::vocabulary::QModeNameError;
+pub use param_table::vocabulary::{QMode, QModeError};
+pub use param_table::ParamSet;
 
 /// This crate's build id: `"{version}+{16 hex digits of a SHA-256 of its source}"`.
 pub const BUILD_ID: &str = env!("BUILD_ID");

@@ -29,6 +29,7 @@ use measure::{
     self as metrics, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability,
     Thresholds, Window,
 };
+use param_table::vocabulary::PlantModel;
 
 use crate::cases::{algorithm_name, Config, ControllerCase, PlantDefaults};
 use crate::cosim::{Case, Param, Stimulus, STEP};
@@ -64,26 +65,36 @@ impl PlantKind {
         PlantKind::NoFrictionNoBacklash,
     ];
 
-    /// Name in files and tables.
-    pub fn key(self) -> &'static str {
+    /// The plant FMU's model this plant runs.
+    pub fn plant_model(self) -> PlantModel {
         match self {
-            PlantKind::Rigid => "rigid",
-            PlantKind::TwoInertia => "two_inertia",
-            PlantKind::NoFriction => "two_inertia_no_friction",
-            PlantKind::NoBacklash => "two_inertia_no_backlash",
-            PlantKind::NoFrictionNoBacklash => "two_inertia_no_friction_no_backlash",
+            PlantKind::Rigid => PlantModel::RigidLinear,
+            _ => PlantModel::TwoInertia,
         }
     }
 
-    /// Name in the report.
-    pub fn label(self) -> &'static str {
+    /// What this plant takes out of its model's defaults, in file names and in prose.
+    fn without(self) -> Option<(&'static str, &'static str)> {
         match self {
-            PlantKind::Rigid => "rigid",
-            PlantKind::TwoInertia => "two-inertia",
-            PlantKind::NoFriction => "two-inertia without friction",
-            PlantKind::NoBacklash => "two-inertia without backlash",
-            PlantKind::NoFrictionNoBacklash => "two-inertia without friction and backlash",
+            PlantKind::Rigid | PlantKind::TwoInertia => None,
+            PlantKind::NoFriction => Some(("_no_friction", " without friction")),
+            PlantKind::NoBacklash => Some(("_no_backlash", " without backlash")),
+            PlantKind::NoFrictionNoBacklash => {
+                Some(("_no_friction_no_backlash", " without friction and backlash"))
+            }
         }
+    }
+
+    /// Name in files and tables: the model's name, then what is taken out.
+    pub fn key(self) -> String {
+        let without = self.without().map_or("", |(key, _)| key);
+        format!("{}{without}", self.plant_model().name())
+    }
+
+    /// Name in the report: the model's label, then what is taken out.
+    pub fn label(self) -> String {
+        let without = self.without().map_or("", |(_, label)| label);
+        format!("{}{without}", self.plant_model().label())
     }
 
     /// The link's static friction `Fs_ratio Fc_l` of this plant, N m (0 without friction and
@@ -97,11 +108,14 @@ impl PlantKind {
 
     /// The plant FMU's Integer parameter `model`: 0 = rigid linear, 1 = two-inertia.
     pub fn model(self) -> (&'static str, Param) {
-        let (value, name) = match self {
-            PlantKind::Rigid => (0, "rigid"),
-            _ => (1, "two-inertia"),
-        };
-        ("model", Param::Mode { value, name })
+        let model = self.plant_model();
+        (
+            "model",
+            Param::Mode {
+                value: model.code(),
+                name: model.label(),
+            },
+        )
     }
 
     /// The plant FMU's parameters (besides its defaults).

@@ -33,6 +33,7 @@
 extern crate std;
 
 mod modes;
+pub mod vocabulary;
 
 use core::fmt;
 
@@ -271,9 +272,6 @@ pub enum Value {
     Integer(i32),
     Boolean(bool),
 }
-
-/// The name [`Value`] has where it is a parameter's value; the same type.
-pub use Value as ParamValue;
 
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

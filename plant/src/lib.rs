@@ -8,8 +8,9 @@
 //! binary). [`BUILD_ID`] (the crate version plus a hash of this crate's source) is compiled in
 //! here and, through the FMU crate, into the FMU's `generationTool`.
 //!
-//! - [`model`]: which equations the plant integrates, as one vocabulary (variant, FMU integer,
-//!   name, label), the one place a plant model is spelled;
+//! - [`PlantModel`]: which equations the plant integrates, as one vocabulary (variant, FMU
+//!   integer, name, label), declared in `param_table` beside the controller's modes and
+//!   re-exported here;
 //! - [`params`]: the parameter set, declared once (a const table with defaults, units, ranges
 //!   and documentation), and the rules that make it physical;
 //! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step;
@@ -24,7 +25,6 @@
 
 #![forbid(unsafe_code)]
 
-pub mod model;
 pub mod params;
 pub mod plant;
 pub mod rigid;
@@ -32,7 +32,7 @@ pub mod rigid;
 mod adaptive;
 mod nonlinear;
 
-pub use model::ModelNameError;
+pub use param_table::vocabulary::ModelNameError;
 pub use param_table::ParamSet;
 pub use params::{
     Integrator, IntegratorError, ModelError, ParamError, PlantModel, PlantParams, DEFAULT_H_MAX,

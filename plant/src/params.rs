@@ -8,7 +8,7 @@
 use param_table::{ParamSet, Range, RangeError};
 use thiserror::Error;
 
-pub use crate::model::{ModelError, PlantModel};
+pub use param_table::vocabulary::{ModelError, PlantModel};
 
 /// How the two-inertia mechanics are integrated (the FMU's `integrator` enumeration
 /// parameter; model 0 is always exact).

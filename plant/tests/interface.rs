@@ -10,7 +10,7 @@ use joint::{
     Integrator, ParamError, ParamSet, Plant, PlantModel, PlantParams, StateError, StepError,
     StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
 };
-use param_table::ParamValue;
+use param_table::Value;
 
 fn two_inertia() -> PlantParams {
     PlantParams {
@@ -134,7 +134,7 @@ fn non_finite_parameters_are_refused_by_name() {
                     model,
                     ..PlantParams::default()
                 };
-                param.set(&mut p, ParamValue::Real(bad)).unwrap();
+                param.set(&mut p, Value::Real(bad)).unwrap();
                 match p.validate() {
                     Err(ParamError::Range(e)) => {
                         assert_eq!((e.name, e.rule), (param.name, param_table::Rule::Finite))
@@ -204,7 +204,7 @@ fn model_numbers_convert_both_ways() {
     assert_eq!(err, joint::ModelError(2));
     let mut p = PlantParams::default();
     let model = PlantParams::param("model").unwrap();
-    let refused = model.set(&mut p, ParamValue::Integer(2)).unwrap_err();
+    let refused = model.set(&mut p, Value::Integer(2)).unwrap_err();
     assert_eq!(refused.name, "model");
     assert_eq!(p, PlantParams::default(), "a refused value changes nothing");
     assert_eq!(i32::from(PlantModel::TwoInertia), 1);
@@ -215,7 +215,7 @@ fn model_numbers_convert_both_ways() {
     assert_eq!(i32::from(Integrator::Adaptive), 1);
     assert_eq!(PlantParams::default().integrator, Integrator::Adaptive);
     let integrator = PlantParams::param("integrator").unwrap();
-    let refused = integrator.set(&mut p, ParamValue::Integer(-1)).unwrap_err();
+    let refused = integrator.set(&mut p, Value::Integer(-1)).unwrap_err();
     assert_eq!(refused.name, "integrator");
     assert_eq!(p, PlantParams::default(), "a refused value changes nothing");
 }

@@ -9,7 +9,7 @@ use fsic::analysis::{
 use fsic::{ControllerParams, ParamSet};
 use nalgebra::Complex;
 use numpy::PyArray1;
-use param_table::{Field, ParamValue};
+use param_table::{Field, Value};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 
@@ -44,19 +44,19 @@ fn controller(params: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerParams> 
                     if v.is_instance_of::<PyBool>() {
                         return Err(bad("a number"));
                     }
-                    ParamValue::Real(v.extract::<f64>().map_err(|_| bad("a number"))?)
+                    Value::Real(v.extract::<f64>().map_err(|_| bad("a number"))?)
                 }
                 Field::Integer { .. } => {
                     if v.is_instance_of::<PyBool>() || v.is_instance_of::<PyFloat>() {
                         return Err(bad("an integer"));
                     }
-                    ParamValue::Integer(v.extract::<i32>().map_err(|_| bad("an integer"))?)
+                    Value::Integer(v.extract::<i32>().map_err(|_| bad("an integer"))?)
                 }
                 Field::Boolean { .. } => {
                     if !v.is_instance_of::<PyBool>() && v.is_instance_of::<PyInt>() {
                         return Err(bad("a bool"));
                     }
-                    ParamValue::Boolean(v.extract::<bool>().map_err(|_| bad("a bool"))?)
+                    Value::Boolean(v.extract::<bool>().map_err(|_| bad("a bool"))?)
                 }
             };
             entry
@@ -204,9 +204,9 @@ fn controller_params<'py>(
     let d = PyDict::new(py);
     for entry in ControllerParams::TABLE {
         match entry.get(&p) {
-            ParamValue::Real(v) => d.set_item(entry.name, v)?,
-            ParamValue::Integer(v) => d.set_item(entry.name, v)?,
-            ParamValue::Boolean(v) => d.set_item(entry.name, v)?,
+            Value::Real(v) => d.set_item(entry.name, v)?,
+            Value::Integer(v) => d.set_item(entry.name, v)?,
+            Value::Boolean(v) => d.set_item(entry.name, v)?,
         }
     }
     Ok(d)
