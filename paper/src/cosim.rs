@@ -24,6 +24,7 @@ use cosim::scenario::{
 use cosim::signal::Signal;
 use cosim::sink::Recording;
 use cosim::system::{Algorithm, System};
+use cosim::value::Value;
 use fsic::analysis::LoopDelay;
 use indicatif::ProgressBar;
 
@@ -33,21 +34,40 @@ use crate::error::PaperError;
 /// The communication step and controller sample period, s.
 pub const STEP: f64 = 1e-3;
 
-/// A parameter value in a scenario.
+/// A parameter value in a case: the engine's typed value and, for an Integer mode parameter
+/// (`q_mode`, `model`), the label of the mode it selects, written as a comment beside it.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Param {
+pub struct Param {
+    /// The value set.
+    pub value: Value,
+    /// What the value selects, for a mode parameter.
+    pub mode: Option<&'static str>,
+}
+
+impl Param {
     /// A Real.
-    Real(f64),
+    pub fn real(x: f64) -> Param {
+        Param {
+            value: Value::Float64(x),
+            mode: None,
+        }
+    }
+
     /// A Boolean.
-    Bool(bool),
-    /// An Integer mode parameter (`q_mode`, `model`): its value, and the mode's name, written
-    /// as a comment beside it.
-    Mode {
-        /// The Integer value.
-        value: i32,
-        /// What the value selects.
-        name: &'static str,
-    },
+    pub fn boolean(b: bool) -> Param {
+        Param {
+            value: Value::Boolean(b),
+            mode: None,
+        }
+    }
+
+    /// An Integer mode parameter: its code, and the label of the mode it selects.
+    pub fn mode(code: i32, label: &'static str) -> Param {
+        Param {
+            value: Value::Int32(code),
+            mode: Some(label),
+        }
+    }
 }
 
 /// A stimulus of one input.
@@ -107,12 +127,8 @@ pub struct Case {
     pub record: Vec<&'static str>,
 }
 
-fn param_value(p: &Param) -> toml::Value {
-    match p {
-        Param::Real(x) => toml::Value::Float(*x),
-        Param::Bool(b) => toml::Value::Boolean(*b),
-        Param::Mode { value, .. } => toml::Value::Integer((*value).into()),
-    }
+fn param_value(p: &Param) -> Result<toml::Value, String> {
+    cosim::scenario::values::to_toml(&p.value)
 }
 
 /// Text for a one-line TOML comment: no line breaks.
@@ -151,16 +167,22 @@ impl Case {
                 });
             }
         }
-        let mut controller_params = vec![("Ts", Param::Real(STEP))];
+        let mut controller_params = vec![("Ts", Param::real(STEP))];
         controller_params.extend(self.controller.iter().cloned());
-        let entry = |name: &str, path: &Path, params: &[(&'static str, Param)]| FmuEntry {
-            name: name.to_string(),
-            path: path.to_path_buf(),
-            no_feedthrough: Vec::new(),
-            parameters: params
-                .iter()
-                .map(|(k, v)| (k.to_string(), param_value(v)))
-                .collect(),
+        let entry = |name: &str, path: &Path, params: &[(&'static str, Param)]| {
+            Ok(FmuEntry {
+                name: name.to_string(),
+                path: path.to_path_buf(),
+                no_feedthrough: Vec::new(),
+                parameters: params
+                    .iter()
+                    .map(|(k, v)| Ok((k.to_string(), param_value(v)?)))
+                    .collect::<Result<_, String>>()
+                    .map_err(|message| PaperError::Scenario {
+                        case: self.id.clone(),
+                        message,
+                    })?,
+            })
         };
         Ok(SystemFile {
             experiment: ExperimentEntry {
@@ -175,8 +197,8 @@ impl Case {
                 tolerance: None,
             },
             fmu: vec![
-                entry("controller", &fmus.controller, &controller_params),
-                entry("plant", &fmus.plant, &self.plant),
+                entry("controller", &fmus.controller, &controller_params)?,
+                entry("plant", &fmus.plant, &self.plant)?,
             ],
             connection: [
                 ("controller.tau", "plant.tau"),
@@ -215,8 +237,12 @@ impl Case {
         );
         for (instance, params) in [("controller", &self.controller), ("plant", &self.plant)] {
             for (k, v) in params.iter() {
-                if let Param::Mode { value, name } = v {
-                    out.push_str(&format!("# {instance}.{k} = {value}: {}\n", comment(name)));
+                if let Some(name) = v.mode {
+                    out.push_str(&format!(
+                        "# {instance}.{k} = {}: {}\n",
+                        v.value,
+                        comment(name)
+                    ));
                 }
             }
         }
@@ -342,25 +368,10 @@ mod tests {
             algorithm: LoopDelay::Jacobi,
             stop: 2.5,
             controller: vec![
-                (
-                    "q_mode",
-                    Param::Mode {
-                        value: 2,
-                        name: "FSIC",
-                    },
-                ),
-                ("feedforward", Param::Bool(false)),
+                ("q_mode", Param::mode(2, "FSIC")),
+                ("feedforward", Param::boolean(false)),
             ],
-            plant: vec![
-                ("J", Param::Real(0.5)),
-                (
-                    "model",
-                    Param::Mode {
-                        value: 0,
-                        name: "rigid",
-                    },
-                ),
-            ],
+            plant: vec![("J", Param::real(0.5)), ("model", Param::mode(0, "rigid"))],
             theta_ref: Stimulus::Constant(0.0),
             tau_ext: Stimulus::Sine {
                 amplitude: 0.5,
@@ -406,7 +417,7 @@ mod tests {
         );
         // A parameter name that would need quoting is refused, naming it.
         let bad = Case {
-            plant: vec![("J x", Param::Real(1.0))],
+            plant: vec![("J x", Param::real(1.0))],
             ..case
         };
         let e = bad.system_file(&fmus()).unwrap_err().to_string();

@@ -109,25 +109,19 @@ impl PlantKind {
     /// The plant FMU's Integer parameter `model`: 0 = rigid linear, 1 = two-inertia.
     pub fn model(self) -> (&'static str, Param) {
         let model = self.plant_model();
-        (
-            "model",
-            Param::Mode {
-                value: model.code(),
-                name: model.label(),
-            },
-        )
+        ("model", Param::mode(model.code(), model.label()))
     }
 
     /// The plant FMU's parameters (besides its defaults).
     pub fn params(self) -> Vec<(&'static str, Param)> {
         let p = QMode::ImpedanceShaping.params(true);
-        let no_friction = [("Fc_m", Param::Real(0.0)), ("Fc_l", Param::Real(0.0))];
-        let no_backlash = [("backlash", Param::Real(0.0))];
+        let no_friction = [("Fc_m", Param::real(0.0)), ("Fc_l", Param::real(0.0))];
+        let no_backlash = [("backlash", Param::real(0.0))];
         let mut v = vec![self.model()];
         match self {
             PlantKind::Rigid => {
-                v.push(("J", Param::Real(p.jn)));
-                v.push(("B", Param::Real(p.bn)));
+                v.push(("J", Param::real(p.jn)));
+                v.push(("B", Param::real(p.bn)));
             }
             PlantKind::TwoInertia => {}
             PlantKind::NoFriction => v.extend(no_friction),
@@ -143,13 +137,7 @@ impl PlantKind {
 
 /// The controller FMU's Integer parameter `q_mode` for this controller.
 fn q_mode(controller: QMode) -> (&'static str, Param) {
-    (
-        "q_mode",
-        Param::Mode {
-            value: controller.code(),
-            name: controller.label(),
-        },
-    )
+    ("q_mode", Param::mode(controller.code(), controller.label()))
 }
 
 /// Text of a number for a file name: `0.4` -> `0p4`.
@@ -494,12 +482,12 @@ pub fn tracking_case(config: &Config, spec: &TrackingSpec) -> Case {
         stop,
         controller: vec![
             q_mode(QMode::ImpedanceShaping),
-            ("feedforward", Param::Bool(spec.feedforward)),
+            ("feedforward", Param::boolean(spec.feedforward)),
         ],
         plant: vec![
             PlantKind::Rigid.model(),
-            ("J", Param::Real(spec.j_ratio * p.jn)),
-            ("B", Param::Real(p.bn)),
+            ("J", Param::real(spec.j_ratio * p.jn)),
+            ("B", Param::real(p.bn)),
         ],
         theta_ref: Stimulus::Sine {
             amplitude: config.tracking_amplitude,
@@ -678,9 +666,9 @@ pub fn stability_case(config: &Config, spec: &StabilitySpec) -> Case {
         controller: vec![q_mode(spec.controller)],
         plant: vec![
             PlantKind::Rigid.model(),
-            ("J", Param::Real(spec.j_ratio * p.jn)),
-            ("B", Param::Real(spec.b_ratio * p.bn)),
-            ("theta0", Param::Real(config.stability_offset)),
+            ("J", Param::real(spec.j_ratio * p.jn)),
+            ("B", Param::real(spec.b_ratio * p.bn)),
+            ("theta0", Param::real(config.stability_offset)),
         ],
         theta_ref: Stimulus::Constant(0.0),
         tau_ext: Stimulus::Constant(0.0),
@@ -891,42 +879,24 @@ mod tests {
             },
         );
         assert_eq!(case.id, "compliance_two_inertia_conventional_0p4hz");
-        let two_inertia = (
-            "model",
-            Param::Mode {
-                value: 1,
-                name: "two-inertia",
-            },
-        );
+        let two_inertia = ("model", Param::mode(1, "two-inertia"));
         assert_eq!(case.plant, vec![two_inertia.clone()]);
         assert_eq!(
             case.controller,
-            vec![(
-                "q_mode",
-                Param::Mode {
-                    value: 1,
-                    name: "conventional DOB"
-                }
-            )]
+            vec![("q_mode", Param::mode(1, "conventional DOB"))]
         );
         assert_eq!(
             PlantKind::NoFrictionNoBacklash.params(),
             vec![
                 two_inertia,
-                ("Fc_m", Param::Real(0.0)),
-                ("Fc_l", Param::Real(0.0)),
-                ("backlash", Param::Real(0.0)),
+                ("Fc_m", Param::real(0.0)),
+                ("Fc_l", Param::real(0.0)),
+                ("backlash", Param::real(0.0)),
             ]
         );
         assert_eq!(
             PlantKind::Rigid.params()[0],
-            (
-                "model",
-                Param::Mode {
-                    value: 0,
-                    name: "rigid"
-                }
-            )
+            ("model", Param::mode(0, "rigid"))
         );
         let case = tracking_case(
             &c,
@@ -937,10 +907,10 @@ mod tests {
             },
         );
         assert_eq!(case.id, "tracking_j2_noff_1hz");
-        assert!(case.plant.contains(&("J", Param::Real(2.0 * 0.00892))));
+        assert!(case.plant.contains(&("J", Param::real(2.0 * 0.00892))));
         assert!(case
             .controller
-            .contains(&("feedforward", Param::Bool(false))));
+            .contains(&("feedforward", Param::boolean(false))));
         let s = StabilitySpec {
             role: StabilityRole::Boundary {
                 upper: false,
@@ -952,7 +922,7 @@ mod tests {
         };
         let case = stability_case(&c, &s);
         assert_eq!(case.id, "stability_gauss-seidel_fsic_lower0p9_j0p04626");
-        assert!(case.plant.contains(&("theta0", Param::Real(0.01))));
+        assert!(case.plant.contains(&("theta0", Param::real(0.01))));
         let s = StabilitySpec {
             b_ratio: 0.25,
             j_ratio: 0.02,
@@ -960,7 +930,7 @@ mod tests {
         };
         let case = stability_case(&c, &s);
         assert_eq!(case.id, "stability_gauss-seidel_fsic_map_j0p02_b0p25");
-        assert!(case.plant.contains(&("B", Param::Real(0.25 * 0.0625))));
+        assert!(case.plant.contains(&("B", Param::real(0.25 * 0.0625))));
     }
 
     #[test]
