@@ -29,8 +29,7 @@ impl ModelDescription {
         blank.guid = String::new();
         blank.generation_date_and_time = None;
         blank.generation_tool = None;
-        let uuid = Uuid::new_v5(&NAMESPACE, blank.to_xml().as_bytes());
-        format!("{{{}}}", uuid.hyphenated())
+        content_uuid(&blank.to_xml())
     }
 
     /// The same description with `guid` set to [`ModelDescription::content_guid`].
@@ -38,6 +37,13 @@ impl ModelDescription {
         self.guid = self.content_guid();
         self
     }
+}
+
+/// The name-based UUID of a description's text, `{xxxxxxxx-xxxx-5xxx-xxxx-xxxxxxxxxxxx}`: the
+/// FMI 2.0 GUID and the FMI 3.0 instantiation token alike, each over its own text.
+pub(crate) fn content_uuid(xml: &str) -> String {
+    let uuid = Uuid::new_v5(&NAMESPACE, xml.as_bytes());
+    format!("{{{}}}", uuid.hyphenated())
 }
 
 #[cfg(test)]

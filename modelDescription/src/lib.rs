@@ -20,8 +20,13 @@
 //! to load files from other exporters that break some of these rules, while our own tests
 //! demand an empty list.
 //!
+//! FMI 3.0 changed the shape of the file, so its description is a model of its own beside this
+//! one, [`fmi3`], sharing the units, log categories, default experiment, the writers of those
+//! and the content-derived token; for now it holds what the export layer writes.
+//!
 //! The crate is pure data and XML: it knows nothing of the FMI C API.
 
+pub mod fmi3;
 mod guid;
 mod read;
 mod shape;

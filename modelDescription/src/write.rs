@@ -25,8 +25,9 @@ use xml_base::quick_xml::name::QName;
 use xml_base::write::{document, format_double, XmlWriter};
 
 use crate::{
-    BaseUnit, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription,
-    ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind, Unknown, Variability, VariableType,
+    BaseUnit, Causality, CoSimulation, DefaultExperiment, Initial, LogCategory, ModelDescription,
+    ModelStructure, ScalarVariable, SimpleType, SimpleTypeKind, Unit, Unknown, Variability,
+    VariableType,
 };
 
 /// Writes the children of an element.
@@ -41,43 +42,47 @@ impl ModelDescription {
 }
 
 /// Attributes of one element, in the order they are written.
-struct Attrs(Vec<(&'static str, String)>);
+pub(crate) struct Attrs(Vec<(&'static str, String)>);
 
 impl Attrs {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Attrs(Vec::new())
     }
 
-    fn str(&mut self, key: &'static str, value: &str) -> &mut Self {
+    pub(crate) fn str(&mut self, key: &'static str, value: &str) -> &mut Self {
         self.0.push((key, value.to_owned()));
         self
     }
 
-    fn opt_str(&mut self, key: &'static str, value: &Option<String>) -> &mut Self {
+    pub(crate) fn opt_str(&mut self, key: &'static str, value: &Option<String>) -> &mut Self {
         if let Some(v) = value {
             self.str(key, v);
         }
         self
     }
 
-    fn f64(&mut self, key: &'static str, value: f64) -> &mut Self {
+    pub(crate) fn f64(&mut self, key: &'static str, value: f64) -> &mut Self {
         self.0.push((key, format_double(value)));
         self
     }
 
-    fn opt_f64(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
+    pub(crate) fn opt_f64(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
         if let Some(v) = value {
             self.f64(key, v);
         }
         self
     }
 
-    fn display(&mut self, key: &'static str, value: impl std::fmt::Display) -> &mut Self {
+    pub(crate) fn display(
+        &mut self,
+        key: &'static str,
+        value: impl std::fmt::Display,
+    ) -> &mut Self {
         self.0.push((key, value.to_string()));
         self
     }
 
-    fn opt_display<T: std::fmt::Display>(
+    pub(crate) fn opt_display<T: std::fmt::Display>(
         &mut self,
         key: &'static str,
         value: Option<T>,
@@ -88,11 +93,11 @@ impl Attrs {
         self
     }
 
-    fn bool(&mut self, key: &'static str, value: bool) -> &mut Self {
+    pub(crate) fn bool(&mut self, key: &'static str, value: bool) -> &mut Self {
         self.str(key, if value { "true" } else { "false" })
     }
 
-    fn opt_list<T: std::fmt::Display>(
+    pub(crate) fn opt_list<T: std::fmt::Display>(
         &mut self,
         key: &'static str,
         value: &Option<Vec<T>>,
@@ -107,7 +112,7 @@ impl Attrs {
 
 /// How the attributes of an element are laid out.
 #[derive(Clone, Copy, PartialEq)]
-enum Layout {
+pub(crate) enum Layout {
     /// All on the line of the tag.
     Inline,
     /// One attribute a line (root element, CoSimulation: long lists of flags).
@@ -115,7 +120,7 @@ enum Layout {
 }
 
 /// Writes `<name attrs/>` or, when `inner` is given, `<name attrs>inner</name>`.
-fn element(
+pub(crate) fn element(
     w: &mut XmlWriter,
     name: &str,
     attrs: &Attrs,
@@ -139,7 +144,12 @@ fn element(
 }
 
 /// Writes `<name>` with the children written by `inner`, or nothing when `is_empty`.
-fn list(w: &mut XmlWriter, name: &str, is_empty: bool, inner: Inner<'_>) -> io::Result<()> {
+fn list(
+    w: &mut XmlWriter,
+    name: &str,
+    is_empty: bool,
+    inner: Inner<'_>,
+) -> io::Result<()> {
     if is_empty {
         return Ok(());
     }
@@ -184,8 +194,30 @@ fn write_body(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
             None,
         )?;
     }
-    list(w, "UnitDefinitions", md.unit_definitions.is_empty(), &|w| {
-        for unit in &md.unit_definitions {
+    write_units(w, &md.unit_definitions)?;
+    list(w, "TypeDefinitions", md.type_definitions.is_empty(), &|w| {
+        md.type_definitions
+            .iter()
+            .try_for_each(|t| write_simple_type(w, t))
+    })?;
+    write_log_categories(w, &md.log_categories)?;
+    write_default_experiment(w, md.default_experiment.as_ref())?;
+    list(w, "ModelVariables", md.model_variables.is_empty(), &|w| {
+        for (position, variable) in md.model_variables.iter().enumerate() {
+            // The 1-based index that ModelStructure refers to, for the reader of the file.
+            let comment = format!(" {} ", position + 1);
+            w.write_event(Event::Comment(BytesText::from_escaped(comment)))?;
+            write_variable(w, variable)?;
+        }
+        Ok(())
+    })?;
+    write_model_structure(w, &md.model_structure)
+}
+
+/// `UnitDefinitions`, which FMI 2.0 and FMI 3.0 write alike (omitted when empty).
+pub(crate) fn write_units(w: &mut XmlWriter, units: &[Unit]) -> io::Result<()> {
+    list(w, "UnitDefinitions", units.is_empty(), &|w| {
+        for unit in units {
             let mut a = Attrs::new();
             a.str("name", &unit.name);
             match &unit.base_unit {
@@ -200,40 +232,40 @@ fn write_body(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
             }
         }
         Ok(())
-    })?;
-    list(w, "TypeDefinitions", md.type_definitions.is_empty(), &|w| {
-        md.type_definitions
-            .iter()
-            .try_for_each(|t| write_simple_type(w, t))
-    })?;
-    list(w, "LogCategories", md.log_categories.is_empty(), &|w| {
-        for category in &md.log_categories {
+    })
+}
+
+/// `LogCategories`, which FMI 2.0 and FMI 3.0 write alike (omitted when empty).
+pub(crate) fn write_log_categories(
+    w: &mut XmlWriter,
+    categories: &[LogCategory],
+) -> io::Result<()> {
+    list(w, "LogCategories", categories.is_empty(), &|w| {
+        for category in categories {
             let mut a = Attrs::new();
             a.str("name", &category.name)
                 .opt_str("description", &category.description);
             element(w, "Category", &a, Layout::Inline, None)?;
         }
         Ok(())
-    })?;
-    if let Some(de) = &md.default_experiment {
-        element(
+    })
+}
+
+/// `DefaultExperiment`, which FMI 2.0 and FMI 3.0 write alike (when there is one).
+pub(crate) fn write_default_experiment(
+    w: &mut XmlWriter,
+    experiment: Option<&DefaultExperiment>,
+) -> io::Result<()> {
+    match experiment {
+        Some(de) => element(
             w,
             "DefaultExperiment",
             &default_experiment_attrs(de),
             Layout::Inline,
             None,
-        )?;
+        ),
+        None => Ok(()),
     }
-    list(w, "ModelVariables", md.model_variables.is_empty(), &|w| {
-        for (position, variable) in md.model_variables.iter().enumerate() {
-            // The 1-based index that ModelStructure refers to, for the reader of the file.
-            let comment = format!(" {} ", position + 1);
-            w.write_event(Event::Comment(BytesText::from_escaped(comment)))?;
-            write_variable(w, variable)?;
-        }
-        Ok(())
-    })?;
-    write_model_structure(w, &md.model_structure)
 }
 
 fn co_simulation_attrs(cs: &CoSimulation) -> Attrs {
