@@ -2,15 +2,22 @@
 //! the checks of a declared range, a variable's description, `generationTool` with the maths
 //! build id, `generationDateAndTime`, and the cell that keeps a model's derived token.
 //!
-//! Each surface writes its own version's XML from these ([`crate::fmi2::describe()`] for
-//! FMI 2.0), so two descriptions of one model cannot disagree on a unit, a range or a text.
+//! Each surface writes its own version's XML from these and from the
+//! [`crate::declaration::Declaration`] built on them ([`crate::fmi2::describe()`] for FMI 2.0,
+//! [`crate::fmi3::describe()`] for FMI 3.0), so two descriptions of one model cannot disagree
+//! on a unit, a range or a text.
 
 #![forbid(unsafe_code)]
 
+use std::marker::PhantomData;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
-use crate::{ModelInfo, Variable};
+use model_description::{DefaultExperiment, LogCategory};
+
+use crate::logger::CATEGORIES;
+use crate::surface::Surface;
+use crate::{Model, ModelInfo, Variable};
 
 /// A variable table that cannot be described.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,48 +35,49 @@ pub enum DescribeError {
     DuplicateName(String),
 }
 
-/// A token derived from a model description (FMI 2.0's GUID), derived the first time it is
-/// asked for and kept for the life of the process, so the XML is not built again for every
-/// instance. A surface's export macro emits one as a `static` in every FMU crate (a generic
-/// function cannot own a `static` per type parameter).
-pub struct TokenCell {
+/// The token of the model `M`'s description through the surface `S` (FMI 2.0's GUID, FMI
+/// 3.0's instantiation token), derived the first time it is asked for and kept for the life of
+/// the process, so that the XML is not built again for every instance. A surface's export
+/// macro emits one as a `static` in every FMU crate (a generic function cannot own a `static`
+/// per type parameter); its Instantiate compares the importer's token with it.
+pub struct ModelToken<M, S> {
     token: OnceLock<Result<String, String>>,
     derivations: AtomicUsize,
+    // `fn() -> (M, S)`: the cell holds neither, so it is `Sync` whatever they are.
+    marker: PhantomData<fn() -> (M, S)>,
 }
 
-impl TokenCell {
+impl<M: Model, S: Surface> ModelToken<M, S> {
     /// An empty cell, for a `static`.
     pub const fn new() -> Self {
-        TokenCell {
+        ModelToken {
             token: OnceLock::new(),
             derivations: AtomicUsize::new(0),
+            marker: PhantomData,
         }
     }
 
-    /// The token, or why the model description cannot be built; `derive` runs on the first
-    /// call only.
-    pub fn get_or_derive(
-        &self,
-        derive: impl FnOnce() -> Result<String, DescribeError>,
-    ) -> Result<&str, &str> {
+    /// The token, or why the model description cannot be built; derived on the first call
+    /// only.
+    pub fn get(&self) -> Result<&str, &str> {
         self.token
             .get_or_init(|| {
                 self.derivations.fetch_add(1, Ordering::Relaxed);
-                derive().map_err(|e| e.to_string())
+                S::derive_token::<M>().map_err(|e| e.to_string())
             })
             .as_ref()
             .map(String::as_str)
             .map_err(String::as_str)
     }
 
-    /// How many times the token was derived (0 before the first
-    /// [`TokenCell::get_or_derive`], 1 after it, whatever the number of calls).
+    /// How many times the token was derived (0 before the first [`ModelToken::get`], 1 after
+    /// it, whatever the number of calls).
     pub fn derivations(&self) -> usize {
         self.derivations.load(Ordering::Relaxed)
     }
 }
 
-impl Default for TokenCell {
+impl<M: Model, S: Surface> Default for ModelToken<M, S> {
     fn default() -> Self {
         Self::new()
     }
@@ -135,7 +143,7 @@ pub fn check_range(
 }
 
 /// No variable name may be declared twice.
-pub fn check_names(vars: &[Variable]) -> Result<(), DescribeError> {
+pub fn check_names(vars: &[&Variable]) -> Result<(), DescribeError> {
     for (i, v) in vars.iter().enumerate() {
         if vars[..i].iter().any(|w| w.name == v.name) {
             return Err(DescribeError::DuplicateName(v.name.to_string()));
@@ -145,7 +153,7 @@ pub fn check_names(vars: &[Variable]) -> Result<(), DescribeError> {
 }
 
 /// Every parameter the initial value of `v` is computed from must be a variable of `vars`.
-pub fn check_dependencies(v: &Variable, vars: &[Variable]) -> Result<(), DescribeError> {
+pub fn check_dependencies(v: &Variable, vars: &[&Variable]) -> Result<(), DescribeError> {
     match v
         .initial_dependencies
         .iter()
@@ -164,6 +172,27 @@ pub fn check_dependencies(v: &Variable, vars: &[Variable]) -> Result<(), Describ
 /// layer), e.g. `fmi2 export layer 0.1.0; maths build 0.1.0+0123456789abcdef`.
 pub fn generation_tool(info: &ModelInfo) -> String {
     build_id::generation_tool::format(env!("CARGO_PKG_VERSION"), info.build_id)
+}
+
+/// `LogCategories`: every category of [`crate::logger`], described in the words of `S`.
+pub fn log_categories<S: Surface>() -> Vec<LogCategory> {
+    CATEGORIES
+        .iter()
+        .map(|(category, name)| LogCategory {
+            name: name.to_string(),
+            description: Some(category.description::<S>()),
+        })
+        .collect()
+}
+
+/// `DefaultExperiment` of a model: start, stop and step of its [`ModelInfo`], no tolerance.
+pub fn default_experiment(info: &ModelInfo) -> DefaultExperiment {
+    DefaultExperiment {
+        start_time: Some(info.default_start_time),
+        stop_time: Some(info.default_stop_time),
+        tolerance: None,
+        step_size: Some(info.default_step_size),
+    }
 }
 
 /// A variable's description; a parameter with a strict bound (which FMI's inclusive
@@ -282,7 +311,13 @@ mod tests {
             build_id: "0.1.0+0123456789abcdef",
             documentation: "",
         });
-        assert_eq!(build_id::generation_tool::build_id_of(&tool), Some("0.1.0+0123456789abcdef"));
-        assert_eq!(build_id::generation_tool::build_id_of("another tool 1.0"), None);
+        assert_eq!(
+            build_id::generation_tool::build_id_of(&tool),
+            Some("0.1.0+0123456789abcdef")
+        );
+        assert_eq!(
+            build_id::generation_tool::build_id_of("another tool 1.0"),
+            None
+        );
     }
 }

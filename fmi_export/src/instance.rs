@@ -18,7 +18,9 @@ use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
 use crate::surface::Surface;
-use crate::variable::{Causality, SlotType, Value, Values, Variability, Variable};
+use crate::variable::{
+    time_value_reference, Causality, SlotType, Value, Values, Variability, Variable, TIME,
+};
 use crate::{Model, Status, StepError, StepOutcome};
 
 /// Relative tolerance on communication points: `|t - t_fmu| <= TIME_TOLERANCE * max(1, |t|)`.
@@ -404,18 +406,33 @@ impl<M: Model, S: Surface> Instance<M, S> {
         Status::Ok
     }
 
+    /// The variable of a value reference: one of the table, or the independent variable of a
+    /// surface that declares it.
     fn variable(&self, function: &str, vr: u32) -> Result<&'static Variable, Status> {
+        if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) {
+            return Ok(&TIME);
+        }
         M::VARIABLES.get(vr as usize).ok_or_else(|| {
+            let count = M::VARIABLES.len() + usize::from(S::DECLARES_TIME);
             self.usage(
                 function,
                 format_args!(
-                    "unknown value reference {vr} ({} has {} variables, 0 to {})",
+                    "unknown value reference {vr} ({} has {count} variables, 0 to {})",
                     M::INFO.model_identifier,
-                    M::VARIABLES.len(),
-                    M::VARIABLES.len().saturating_sub(1)
+                    count.saturating_sub(1)
                 ),
             )
         })
+    }
+
+    /// The value of a known value reference (the time for the independent variable).
+    fn value_of(&self, vr: u32) -> Option<Value> {
+        match self.values.get(vr) {
+            None if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) => {
+                Some(Value::Real(self.time))
+            }
+            value => value,
+        }
     }
 
     fn type_mismatch(&self, function: &str, vr: u32, var: &Variable) -> Status {
@@ -424,7 +441,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
             format_args!(
                 "variable \"{}\" (value reference {vr}) is of type {}",
                 var.name,
-                var.kind.type_name()
+                S::type_name(&var.kind)
             ),
         )
     }
@@ -446,7 +463,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            match self.values.get(*vr).and_then(T::of) {
+            match self.value_of(*vr).and_then(T::of) {
                 Some(x) => *slot = to_c(x),
                 None => return self.type_mismatch(function, *vr, var),
             }
@@ -469,9 +486,10 @@ impl<M: Model, S: Surface> Instance<M, S> {
         })
     }
 
-    /// GetString and SetString: these models have no String variables, so any value reference
-    /// is refused (an empty request succeeds).
-    pub fn string_access(&self, function: &str, call: Call, vrs: &[u32]) -> Status {
+    /// A get or set of a type that no variable of these models has (String; in FMI 3.0 also
+    /// Float32 and the integer types other than Int32): any value reference is refused, naming
+    /// the variable's own type, and an empty request succeeds.
+    pub fn absent_type_access(&self, function: &str, call: Call, vrs: &[u32]) -> Status {
         if let Err(s) = self.check(call, function) {
             return s;
         }

@@ -42,8 +42,12 @@
 #![deny(unsafe_code)]
 
 pub mod boundary;
+// The C mechanics both surfaces share.
+#[allow(unsafe_code)]
+pub mod c;
+pub mod declaration;
 pub mod describe;
-// The FMI 2.0 C surface: the one module with `unsafe` code.
+// The FMI 2.0 C surface.
 #[allow(unsafe_code)]
 pub mod fmi2;
 pub mod header;

@@ -20,6 +20,7 @@
 //! | fmi2DoStep                            |      |      |  x   |      |      |      |     |
 //! | fmi2CancelStep                        |      |      |      |      |      |      |     |
 //! | fmi2Get*Status                        |      |      |  x   |  x   |  x   |  x   |  x  |
+//! | a capability not declared (FMI 3.0)   |  x   |  x   |  x   |  x   |  x   |  x   |  x  |
 //!
 //! (inst = instantiated, init = initializationMode, done = stepComplete, fail = stepFailed,
 //! canc = stepCanceled, term = terminated, err = error.) fmi2CancelStep is legal only in
@@ -42,6 +43,14 @@
 //!
 //! Get*Status are also legal in `error` (the standard leaves them out), so a master can always
 //! ask why a run ended.
+//!
+//! FMI 3.0's entry points land on these rows: fmi3EnterInitializationMode on
+//! SetupExperiment and EnterInitializationMode (it takes the start and stop times), the typed
+//! get and set calls on Get/Set, stepMode and stepDiscarded on stepComplete and stepFailed.
+//! The functions of the capabilities an FMI 3.0 FMU without events or clocks must export but
+//! does not declare (model exchange, scheduled execution, event mode, clocks, configuration
+//! mode) are one last row, legal wherever anything is, so that the answer is always why the
+//! capability is missing.
 
 #![forbid(unsafe_code)]
 
@@ -115,11 +124,12 @@ pub enum Call {
     DoStep,
     CancelStep,
     GetStatus,
+    Unsupported,
 }
 
 impl Call {
     /// Every row of the table, for exhaustive tests.
-    pub const ALL: [Call; 16] = [
+    pub const ALL: [Call; 17] = [
         Call::SetDebugLogging,
         Call::FreeInstance,
         Call::Reset,
@@ -136,6 +146,7 @@ impl Call {
         Call::DoStep,
         Call::CancelStep,
         Call::GetStatus,
+        Call::Unsupported,
     ];
 }
 
@@ -143,7 +154,11 @@ impl Call {
 pub fn allowed(call: Call, state: State) -> bool {
     use State::*;
     let states: &[State] = match call {
-        Call::SetDebugLogging | Call::FreeInstance | Call::Reset | Call::FmuState => &[
+        Call::SetDebugLogging
+        | Call::FreeInstance
+        | Call::Reset
+        | Call::FmuState
+        | Call::Unsupported => &[
             Instantiated,
             InitializationMode,
             StepComplete,
@@ -208,7 +223,7 @@ mod tests {
     use crate::variable::real;
 
     /// The table of the module documentation, transcribed independently as rows of 'x'.
-    const EXPECTED: [(Call, &str); 16] = [
+    const EXPECTED: [(Call, &str); 17] = [
         (Call::SetDebugLogging, "xxxxxxx-"),
         (Call::FreeInstance, "xxxxxxx-"),
         (Call::Reset, "xxxxxxx-"),
@@ -225,6 +240,7 @@ mod tests {
         (Call::DoStep, "--x-----"),
         (Call::CancelStep, "--------"),
         (Call::GetStatus, "--xxxxx-"),
+        (Call::Unsupported, "xxxxxxx-"),
     ];
 
     #[test]

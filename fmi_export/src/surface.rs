@@ -5,7 +5,9 @@
 //! recover, other entry points ("fmi2Reset or fmi2SetFMUstate recover"). Those names, the
 //! standard's name, the shape of the importer's logger and the key that keeps one version's
 //! instances and FMU states apart from another's are all a surface knows and the core does
-//! not. A surface is a type (FMI 2.0's is [`crate::fmi2::Fmi2`]) that implements [`Surface`];
+//! not; so are the words of its types, whether it declares an independent variable, and how it
+//! derives its token from its model description. A surface is a type (FMI 2.0's is
+//! [`crate::fmi2::Fmi2`], FMI 3.0's [`crate::fmi3::Fmi3`]) that implements [`Surface`];
 //! [`crate::Instance`], [`crate::snapshot::Snapshot`] and the tag of [`crate::header`] are
 //! generic over it, so that one model can be exported through two surfaces at once without
 //! either copying the logic.
@@ -13,7 +15,8 @@
 #![forbid(unsafe_code)]
 
 use crate::logger::LogCallback;
-use crate::Status;
+use crate::variable::Kind;
+use crate::{DescribeError, Model, Status};
 
 /// The names a surface gives the entry points and arguments the core's messages mention.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,9 +58,39 @@ pub trait Surface: Sized + 'static {
     /// state saved through one surface is refused by another. FMI 2.0's key is empty, which
     /// leaves its tags and serialised states as they were before there was a second surface.
     const TAG_KEY: &'static str;
+    /// Whether this surface's model description declares the independent variable `time`
+    /// ([`crate::variable::TIME`]), at the value reference after the table's last
+    /// ([`crate::variable::time_value_reference`]): FMI 3.0 requires one, FMI 2.0 has none. The
+    /// instance answers a get of it with its current time and refuses a set.
+    const DECLARES_TIME: bool;
     /// The importer's logger, as copied at instantiation.
     type Callback: LogCallback;
 
     /// The standard's name of a status (`fmi2Warning`), for the log categories' descriptions.
     fn status_name(status: Status) -> &'static str;
+
+    /// The standard's name of a variable's type (`Real` in FMI 2.0, `Float64` in FMI 3.0), for
+    /// messages.
+    fn type_name(kind: &Kind) -> &'static str;
+
+    /// The token of `M`'s model description (FMI 2.0's GUID), derived from the description
+    /// this surface writes; [`crate::describe::ModelToken`] keeps it once derived.
+    fn derive_token<M: Model>() -> Result<String, DescribeError>;
+}
+
+/// Whether two strings are equal, at compile time: the export macros check with it that every
+/// generated get or set function's symbol is the name its value type logs.
+pub const fn same_name(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
 }

@@ -522,6 +522,26 @@ pub fn value_reference(table: &[Variable], name: &str) -> Option<u32> {
     table.iter().position(|v| v.name == name).map(|i| i as u32)
 }
 
+/// The independent variable of a surface that declares one ([`crate::Surface::DECLARES_TIME`]):
+/// not part of any table, so that FMI 2.0 descriptions and value references are as they were;
+/// its value is the instance's time, and it cannot be set.
+pub const TIME: Variable = Variable {
+    name: "time",
+    description: "Simulation time",
+    causality: Causality::Independent,
+    variability: Variability::Continuous,
+    kind: real("s", 0.0),
+    initial_dependencies: &[],
+    range: None,
+};
+
+/// The value reference of [`TIME`] beside `table`: the one after the table's last, so that the
+/// value references stay dense (0 is the first input's in both FMUs, and a parameter added to
+/// a maths crate moves `time` along with the table).
+pub fn time_value_reference(table: &[Variable]) -> u32 {
+    table.len() as u32
+}
+
 /// The whole variable table of an FMU: its inputs and outputs `io`, then one parameter per
 /// entry of `P::TABLE`, in that order. `N` must be `io.len() + P::TABLE.len()` (a compile
 /// error otherwise, when used in a `static`).

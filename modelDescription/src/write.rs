@@ -144,12 +144,7 @@ pub(crate) fn element(
 }
 
 /// Writes `<name>` with the children written by `inner`, or nothing when `is_empty`.
-fn list(
-    w: &mut XmlWriter,
-    name: &str,
-    is_empty: bool,
-    inner: Inner<'_>,
-) -> io::Result<()> {
+fn list(w: &mut XmlWriter, name: &str, is_empty: bool, inner: Inner<'_>) -> io::Result<()> {
     if is_empty {
         return Ok(());
     }

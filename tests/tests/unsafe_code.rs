@@ -1,11 +1,12 @@
-//! Where `unsafe` may be written. On the export side it is confined to the FMI 2.0 C surface
-//! of `fmi_export` (`fmi_export/src/fmi2/`), and there to the files listed in
-//! [`SURFACE_UNSAFE`] (the `export_fmi2!` macro included): every module of the version-free
-//! core, every other file of the surface, and `fmi2_types` forbid it with a module-level
-//! `#![forbid(unsafe_code)]`, the crate root denies it and allows it for the `fmi2` module
-//! alone, and every `unsafe` block or `unsafe impl` in the listed files says why it is sound
-//! in a `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own:
-//! their C functions come from the macro invocation.
+//! Where `unsafe` may be written. On the export side it is confined to the C modules of
+//! `fmi_export` ([`C_MODULES`]: the C mechanics both surfaces share in `fmi_export/src/c/`, the
+//! FMI 2.0 surface in `fmi_export/src/fmi2/` and the FMI 3.0 surface in `fmi_export/src/fmi3/`),
+//! and there to the files listed in [`SURFACE_UNSAFE`] (the export macros included): every
+//! module of the version-free core, every other file of those modules, `fmi2_types` and
+//! `fmi3_types` forbid it with a module-level `#![forbid(unsafe_code)]`, the crate root denies
+//! it and allows it for the C modules alone, and every `unsafe` block or `unsafe impl` in the
+//! listed files says why it is sound in a `// SAFETY:` comment right above it. The FMU crates
+//! hold no `unsafe` of their own: their C functions come from the macro invocations.
 
 use std::path::{Path, PathBuf};
 
@@ -61,15 +62,25 @@ fn unsafe_lines(source: &str) -> Vec<usize> {
         .collect()
 }
 
-/// The files of the FMI 2.0 surface that may hold `unsafe` code; every other file of the
-/// export layer forbids it.
+/// The modules of the export layer that may hold `unsafe` code, below `fmi_export/src/`.
+const C_MODULES: [&str; 2] = ["c", "fmi2"];
+
+/// The files of the C modules that may hold `unsafe` code; every other file of the export
+/// layer forbids it.
 const SURFACE_UNSAFE: [&str; 5] = [
-    "fmi2/export.rs",
+    "c/forward.rs",
+    "c/raw.rs",
+    "c/state.rs",
     "fmi2/ffi.rs",
     "fmi2/logger.rs",
-    "fmi2/raw.rs",
-    "fmi2/state.rs",
 ];
+
+/// The C module a file below `fmi_export/src/` belongs to, if any.
+fn c_module(name: &str) -> Option<&'static str> {
+    C_MODULES
+        .into_iter()
+        .find(|m| name.starts_with(&format!("{m}/")))
+}
 
 /// The path of `file` below the export layer's `src/`, with forward slashes.
 fn export_name(file: &Path) -> String {
@@ -80,11 +91,11 @@ fn export_name(file: &Path) -> String {
 }
 
 #[test]
-fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
+fn the_core_forbids_unsafe_code_and_lets_only_the_c_modules_have_it() {
     let mut checked = 0;
     for file in rust_files(&root().join("fmi_export/src")) {
         let name = export_name(&file);
-        if name.starts_with("fmi2/") {
+        if c_module(&name).is_some() {
             continue;
         }
         let text = std::fs::read_to_string(&file).unwrap();
@@ -92,13 +103,15 @@ fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
             assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
             assert_eq!(
                 text.matches("#[allow(unsafe_code)]").count(),
-                1,
-                "lib.rs allows unsafe code for one module"
+                C_MODULES.len(),
+                "lib.rs allows unsafe code for the C modules only"
             );
-            assert!(
-                text.contains("#[allow(unsafe_code)]\npub mod fmi2;"),
-                "lib.rs allows unsafe code for the fmi2 surface only"
-            );
+            for module in C_MODULES {
+                assert!(
+                    text.contains(&format!("#[allow(unsafe_code)]\npub mod {module};")),
+                    "lib.rs does not allow unsafe code for {module}"
+                );
+            }
         } else {
             assert!(
                 text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
@@ -108,17 +121,25 @@ fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
         assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
         checked += 1;
     }
-    assert!(checked >= 12, "only {checked} core modules checked");
-    // fmi2_types names `unsafe extern "C" fn` types, and holds no unsafe code.
-    let types = std::fs::read_to_string(root().join("fmi2_types/src/lib.rs")).unwrap();
-    assert!(types.lines().any(|l| l == "#![forbid(unsafe_code)]"));
+    assert!(checked >= 13, "only {checked} core modules checked");
+    // The types crates name `unsafe extern "C" fn` types, and hold no unsafe code.
+    for krate in ["fmi2_types", "fmi3_types"] {
+        let types = std::fs::read_to_string(root().join(krate).join("src/lib.rs")).unwrap();
+        assert!(
+            types.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+            "{krate}"
+        );
+    }
 }
 
 #[test]
-fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
+fn inside_the_c_modules_only_the_named_files_have_unsafe_code() {
     let mut safe = 0;
     let mut with_unsafe = Vec::new();
-    for file in rust_files(&root().join("fmi_export/src/fmi2")) {
+    let files = C_MODULES
+        .into_iter()
+        .flat_map(|m| rust_files(&root().join("fmi_export/src").join(m)));
+    for file in files {
         let name = export_name(&file);
         let text = std::fs::read_to_string(&file).unwrap();
         if SURFACE_UNSAFE.contains(&name.as_str()) {
@@ -130,14 +151,14 @@ fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
             with_unsafe.push(name);
             continue;
         }
-        if name == "fmi2/mod.rs" {
-            // The module root cannot forbid what its children need; it denies unsafe
-            // operations outside blocks and undocumented blocks for all of them.
+        if c_module(&name).is_some_and(|m| name == format!("{m}/mod.rs")) {
+            // A module root cannot forbid what its children need; it denies unsafe operations
+            // outside blocks and undocumented blocks for all of them.
             assert!(
                 text.contains(
                     "\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n"
                 ),
-                "fmi2/mod.rs"
+                "{name}"
             );
         } else {
             assert!(
@@ -150,7 +171,7 @@ fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
     }
     with_unsafe.sort();
     assert_eq!(with_unsafe, SURFACE_UNSAFE, "every listed file exists");
-    assert!(safe >= 6, "only {safe} safe surface modules checked");
+    assert!(safe >= 7, "only {safe} safe surface modules checked");
 }
 
 #[test]

@@ -3,29 +3,14 @@
 //! from a cdylib).
 //!
 //! No forwarder is written out. Every function is one line naming its C signature and the
-//! body it forwards to ([`super::ffi`], [`super::state`], [`super::raw::free_instance`]), and
-//! [`__fmi2_forward!`](crate::__fmi2_forward) turns each line into the `#[no_mangle]`
+//! body it forwards to ([`super::ffi`], [`crate::c::state`], [`crate::c::raw::free_instance`]),
+//! and [`__c_forward!`](crate::__c_forward) turns each line into the `#[no_mangle]`
 //! `extern "C"` function with its one `unsafe` call. The get and set functions come from
 //! [`__fmi2_getset!`](crate::__fmi2_getset), one line per value type of [`super::value`],
 //! which also checks at compile time that each symbol is the name the type's messages give.
 //! Only the two platform strings, which take nothing and are safe, are written out.
 
-/// One `#[no_mangle] unsafe extern "C"` function per line `fn name(args) -> ret = body;` (with
-/// `[extra, ...]` after the body: arguments passed before the C arguments), whose body calls
-/// `body` with the C arguments as they are. Used by [`export_fmi2!`](crate::export_fmi2).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_forward {
-    ($(fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?
-        = $body:path $([$($extra:expr),+])?;)+) => {$(
-        #[no_mangle]
-        pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
-            // SAFETY: the caller (the importer; the packager for the two text exports) upholds
-            // the contract of the function forwarded to: the FMI 2.0 calling contract.
-            unsafe { $body($($($extra,)+)? $($arg),*) }
-        }
-    )+};
-}
+#![forbid(unsafe_code)]
 
 /// The get and set functions of FMI 2.0 value types, one line `Type: GetName, SetName;` per
 /// type of [`crate::fmi2::value`]. Used by [`export_fmi2!`](crate::export_fmi2).
@@ -34,16 +19,16 @@ macro_rules! __fmi2_forward {
 macro_rules! __fmi2_getset {
     ($($value:ident: $get:ident, $set:ident;)+) => {$(
         const _: () = assert!(
-            $crate::fmi2::value::same_name(
+            $crate::surface::same_name(
                 stringify!($get),
                 <$crate::fmi2::value::$value as $crate::fmi2::value::ValueType>::GET,
-            ) && $crate::fmi2::value::same_name(
+            ) && $crate::surface::same_name(
                 stringify!($set),
                 <$crate::fmi2::value::$value as $crate::fmi2::value::ValueType>::SET,
             ),
             "a get or set symbol is not the name its value type logs"
         );
-        $crate::__fmi2_forward! {
+        $crate::__c_forward! {
             fn $get(
                 c: $crate::fmi2::types::Fmi2Component,
                 vr: *const $crate::fmi2::types::Fmi2ValueReference,
@@ -75,8 +60,9 @@ macro_rules! export_fmi2 {
             #[allow(unused_imports)]
             use super::*;
             use ::std::ffi::{c_char, c_int};
+            use $crate::c::{raw, state};
             use $crate::fmi2::types::*;
-            use $crate::fmi2::{ffi, raw, state, Fmi2};
+            use $crate::fmi2::{ffi, Fmi2};
             type M = $model;
 
             /// The GUID of this binary, derived from its model description on the first
@@ -98,7 +84,7 @@ macro_rules! export_fmi2 {
                 Boolean: fmi2GetBoolean, fmi2SetBoolean;
             }
 
-            $crate::__fmi2_forward! {
+            $crate::__c_forward! {
                 fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize,
                     categories: *const Fmi2String) -> Status = ffi::set_debug_logging::<M>;
                 fn fmi2Instantiate(name: Fmi2String, fmu_type: Fmi2Type, guid: Fmi2String,

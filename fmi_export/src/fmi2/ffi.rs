@@ -1,21 +1,21 @@
 //! The bodies of the FMI 2.0 functions, one per C function and with its C signature, so that
 //! every forwarder [`export_fmi2!`](crate::export_fmi2) emits is the same one line: each turns
 //! its C arguments into slices and strings, and runs the safe [`crate::Instance`] method
-//! inside the panic boundary ([`guarded`]). The FMU-state functions are [`super::state`]'s,
-//! FreeInstance is [`super::raw::free_instance`].
+//! inside the panic boundary ([`guarded`]). The FMU-state functions are [`crate::c::state`]'s,
+//! FreeInstance is [`crate::c::raw::free_instance`].
 //!
 //! Every function here returns `fmi2Status` (the core's [`crate::Status`] converted), except
 //! fmi2Instantiate (NULL on failure) and the two platform strings.
 
 use std::ffi::{c_char, c_int};
 
-use super::raw::{export_text, guarded, null_array, slice, slice_mut, string, Component};
 use super::types::{
     CallbackFunctions, Fmi2Boolean, Fmi2Component, Fmi2Real, Fmi2StatusKind, Fmi2String,
     Fmi2ValueReference, Status,
 };
 use super::value::ValueType;
 use super::{Fmi2, Instance, InstantiateArgs, LogCallback, ModelGuid};
+use crate::c::raw::{export_text, guarded, null_array, slice, slice_mut, string, Component};
 use crate::describe::generation_time_now;
 use crate::machine::Call;
 use crate::surface::Surface;
@@ -24,7 +24,7 @@ use crate::{Category, Logger, Model};
 /// The body of a function that returns `fmi2Status`, on the instance behind `c`.
 ///
 /// # Safety
-/// `c` a live instance (as [`super::raw::instance_ptr`]).
+/// `c` a live instance (as [`crate::c::raw::instance_ptr`]).
 unsafe fn status<M: Model>(
     c: Fmi2Component,
     function: &'static str,
@@ -256,7 +256,7 @@ pub unsafe fn get_string<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_arrays::<M, _>(c, F, vr, nvr, value, |inst, vrs| {
-            inst.string_access(F, Call::GetValues, vrs)
+            inst.absent_type_access(F, Call::GetValues, vrs)
         })
     }
 }
@@ -275,7 +275,7 @@ pub unsafe fn set_string<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_arrays::<M, _>(c, F, vr, nvr, value, |inst, vrs| {
-            inst.string_access(F, Call::SetValues, vrs)
+            inst.absent_type_access(F, Call::SetValues, vrs)
         })
     }
 }
@@ -455,11 +455,7 @@ pub unsafe fn model_description_export<M: Model>(buf: *mut c_char, len: usize) -
 /// # Safety
 /// `buf` NULL or `len` writable bytes.
 pub unsafe fn documentation_export<M: Model>(buf: *mut c_char, len: usize) -> usize {
-    let make = || {
-        super::describe::<M>(None)
-            .ok()
-            .map(|md| super::documentation_html::<M>(&md))
-    };
+    let make = || super::documentation_html::<M>().ok();
     // SAFETY: forwarded contract.
     unsafe { export_text(make, buf, len) }
 }

@@ -1,12 +1,14 @@
 //! The FMI 2.0 C surface: the 34 common and co-simulation functions, the FMI 2.0 model
-//! description, and all of the export side's `unsafe` code.
+//! description, and the `unsafe` code they need beyond the shared C mechanics of
+//! [`crate::c`].
 //!
 //! Every `extern "C"` function of an FMU is emitted by [`export_fmi2!`](crate::export_fmi2)
 //! (in [`export`]) as a one-line forwarder, generated from its C signature, to one generic
-//! function of [`ffi`] or [`state`], which
+//! function of [`ffi`] or [`crate::c::state`], which
 //! 1. reads the [`crate::header::Header`] behind the component pointer with a raw, unaligned
 //!    read before it forms any reference, and refuses (fmi2Error) NULL, a pointer whose header
-//!    is not one of ours, and an instance or FMU state of another FMU built on this layer;
+//!    is not one of ours, and an instance or FMU state of another FMU built on this layer, or
+//!    one made through FMI 3.0;
 //! 2. turns C arrays and strings into slices (`nvr > 0` with a NULL array: fmi2Error),
 //! 3. runs the safe [`crate::Instance`] method inside the panic boundary: a panic becomes
 //!    fmi2Error (NULL from fmi2Instantiate), is logged, and poisons the instance.
@@ -14,22 +16,11 @@
 //! The get and set functions come from one sub-macro per value type ([`value`] says how each
 //! FMI 2.0 type maps onto a slot), as rust-fmi's `generate_getset_functions!` does.
 //!
-//! # What cannot be checked
-//!
-//! The header check needs a pointer to readable memory. A pointer to freed memory (an
-//! instance after fmi2FreeInstance, a state after fmi2FreeFMUstate) or to anything that is
-//! not an object of ours cannot be recognised: passing one is the caller's error, and what
-//! then happens is undefined. The FMI 2.0 standard makes the same demand of the importer.
-//!
-//! In the `# Safety` sections, "`c` a live instance" means what [`raw::instance_ptr`] asks:
-//! NULL, a live instance of any FMU built on this layer, or other readable memory of at least
-//! the size of a header; a state likewise (as [`state::state_at`]).
-//!
-//! The files that hold `unsafe` code are [`raw`] (the version-free C mechanics: headers,
-//! arrays, strings, the instance box and the guarded access to it, which an FMI 3.0 surface
-//! uses as they are), [`ffi`], [`state`], [`logger`] (the variadic logger call) and
-//! [`export`]; every other file forbids it. Every `unsafe` block says why it is sound in a
-//! `// SAFETY:` comment.
+//! What cannot be checked, and what "`c` a live instance" means in the `# Safety` sections,
+//! is said in [`crate::c`]. The files here that hold `unsafe` code are [`ffi`] and [`logger`]
+//! (the variadic logger call); every other file forbids it, [`export`] included (the one
+//! `unsafe` call of each forwarder is [`crate::__c_forward!`]'s). Every `unsafe`
+//! block says why it is sound in a `// SAFETY:` comment.
 
 #![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
@@ -38,8 +29,6 @@ pub mod export;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
-pub mod raw;
-pub mod state;
 pub mod types;
 pub mod uri;
 pub mod value;
@@ -49,7 +38,8 @@ pub use instance::InstantiateArgs;
 pub use logger::{escape_percent, LogCallback};
 
 use crate::surface::{Names, Surface};
-use crate::Status;
+use crate::variable::Kind;
+use crate::{DescribeError, Model, Status};
 
 /// The FMI 2.0 surface, as the core sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,10 +69,19 @@ impl Surface for Fmi2 {
         deserialize_fmu_state: "fmi2DeSerializeFMUstate",
     };
     const TAG_KEY: &'static str = "";
+    const DECLARES_TIME: bool = false;
     type Callback = LogCallback;
 
     fn status_name(status: Status) -> &'static str {
         types::Status::from(status).name()
+    }
+
+    fn type_name(kind: &Kind) -> &'static str {
+        kind.type_name()
+    }
+
+    fn derive_token<M: Model>() -> Result<String, DescribeError> {
+        describe::<M>(None).map(|md| md.guid)
     }
 }
 

@@ -73,23 +73,6 @@ impl ValueType for Boolean {
     }
 }
 
-/// Whether two strings are equal, at compile time: the export macro checks with it that
-/// every generated function's symbol is the name [`ValueType`] logs.
-pub const fn same_name(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,6 +87,7 @@ mod tests {
 
     #[test]
     fn names_compare_at_compile_time() {
+        use crate::surface::same_name;
         const { assert!(same_name("fmi2GetReal", Real::GET)) };
         assert!(!same_name("fmi2GetReal", Integer::GET));
         assert!(!same_name("fmi2GetRea", "fmi2GetReal"));

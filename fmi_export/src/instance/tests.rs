@@ -352,13 +352,13 @@ fn every_function_in_every_state_follows_the_table() {
             i.get_boolean(&[vr::POSITIVE.get()], &mut [0])
         }),
         (Call::GetValues, "fmi2GetString", |i| {
-            i.string_access("fmi2GetString", Call::GetValues, &[])
+            i.absent_type_access("fmi2GetString", Call::GetValues, &[])
         }),
         (Call::SetValues, "fmi2SetReal", |i| {
             i.set_real(&[vr::U.get()], &[0.25])
         }),
         (Call::SetValues, "fmi2SetString", |i| {
-            i.string_access("fmi2SetString", Call::SetValues, &[])
+            i.absent_type_access("fmi2SetString", Call::SetValues, &[])
         }),
         (Call::FmuState, "fmi2GetFMUstate", |i| {
             match i.get_fmu_state() {
@@ -470,7 +470,7 @@ fn unknown_value_references_and_wrong_types_are_refused() {
     assert_eq!(i.get_integer(&[vr::X.get()], &mut [0]), Status::Error);
     assert_eq!(i.set_integer(&[vr::U.get()], &[1]), Status::Error);
     assert_eq!(
-        i.string_access("fmi2GetString", Call::GetValues, &[0]),
+        i.absent_type_access("fmi2GetString", Call::GetValues, &[0]),
         Status::Error
     );
     assert_eq!(i.reset(), Status::Ok);
@@ -725,7 +725,7 @@ fn declared_ranges_are_written_into_the_description() {
         xml.contains(r#"<Integer min="1" max="2" start="1"/>"#),
         "{xml}"
     );
-    let html = crate::fmi2::documentation_html::<TestModel>(&md);
+    let html = crate::fmi2::documentation_html::<TestModel>().unwrap();
     assert!(
         html.contains("<td>[1, 2]</td>") && html.contains("<td>[-10, 10]</td>"),
         "{html}"
@@ -781,10 +781,19 @@ impl crate::Surface for Other {
         ..<crate::fmi2::Fmi2 as crate::Surface>::NAMES
     };
     const TAG_KEY: &'static str = "other";
+    const DECLARES_TIME: bool = false;
     type Callback = crate::fmi2::LogCallback;
 
     fn status_name(_: Status) -> &'static str {
         "otherStatus"
+    }
+
+    fn type_name(_: &crate::Kind) -> &'static str {
+        "otherType"
+    }
+
+    fn derive_token<M: Model>() -> Result<String, crate::DescribeError> {
+        Ok(guid())
     }
 }
 
