@@ -288,7 +288,8 @@ mod tests {
     #[test]
     fn statuses_are_the_headers_and_decode_from_their_c_values_only() {
         let types = header("fmi3FunctionTypes.h");
-        let block = &types[types.find("typedef enum {").unwrap()..types.find("} fmi3Status;").unwrap()];
+        let block =
+            &types[types.find("typedef enum {").unwrap()..types.find("} fmi3Status;").unwrap()];
         let names: Vec<&str> = block
             .lines()
             .skip(1)
@@ -307,10 +308,15 @@ mod tests {
 
     #[test]
     fn booleans_and_clocks_are_one_byte_and_the_version_is_the_headers() {
-        assert_eq!(std::mem::size_of::<Fmi3Boolean>(), std::mem::size_of::<bool>());
+        assert_eq!(
+            std::mem::size_of::<Fmi3Boolean>(),
+            std::mem::size_of::<bool>()
+        );
         assert_eq!(std::mem::size_of::<Fmi3Clock>(), 1);
         assert!(header("fmi3PlatformTypes.h").contains("typedef            bool fmi3Boolean;"));
-        assert!(header("fmi3Functions.h").contains(&format!("#define fmi3Version \"{FMI3_VERSION}\"")));
+        assert!(
+            header("fmi3Functions.h").contains(&format!("#define fmi3Version \"{FMI3_VERSION}\""))
+        );
         assert_eq!(std::mem::size_of::<Status>(), std::mem::size_of::<c_int>());
         assert_eq!(
             std::mem::size_of::<Option<LogMessageCallback>>(),
