@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
-use crate::surface::Surface;
+use crate::surface::{Surface, ValueType};
 use crate::variable::{
     time_value_reference, Causality, SlotType, Value, Values, Variability, Variable, TIME,
 };
@@ -484,6 +484,16 @@ impl<M: Model, S: Surface> Instance<M, S> {
         self.set_slots(function, vrs, |i, var| {
             T::accept(&var.kind, from_c(values[i]))
         })
+    }
+
+    /// The get function of the surface's value type `V`, under its name.
+    pub fn get<V: ValueType>(&self, vrs: &[u32], out: &mut [V::C]) -> Status {
+        self.get_values(V::GET, vrs, out, V::to_c)
+    }
+
+    /// The set function of the surface's value type `V`, under its name.
+    pub fn set<V: ValueType>(&mut self, vrs: &[u32], values: &[V::C]) -> Status {
+        self.set_values(V::SET, vrs, values, V::from_c)
     }
 
     /// A get or set of a type that no variable of these models has (String; in FMI 3.0 also

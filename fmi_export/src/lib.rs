@@ -1,43 +1,38 @@
 //! The FMI co-simulation export layer shared by every FMU crate of the workspace: a core that
-//! knows no FMI version, and one C surface per FMI version beside it.
+//! knows no FMI version, and one C surface per FMI version beside it, FMI 2.0's and FMI 3.0's.
 //!
 //! An FMU crate writes its model as plain Rust: a variable table
 //! ([`declare_variables!`]), a [`ModelInfo`], and an implementation of [`Model`] whose methods
 //! see only [`Values`] and `f64` times. One line, `fmi_export::export_fmi2!(MyModel);`, then
 //! emits the 34 `extern "C"` functions of FMI 2.0 inside that crate (a `#[no_mangle]` function
-//! defined in a dependency rlib is not reliably exported from a cdylib) plus two functions the
-//! packager uses to read the model description and documentation out of the very binary it
-//! ships, so XML and binary cannot drift.
+//! defined in a dependency rlib is not reliably exported from a cdylib), and one more,
+//! `fmi_export::export_fmi3!(MyModel);`, the 75 of FMI 3.0; each adds two functions the
+//! packager uses to read that version's model description and documentation out of the very
+//! binary it ships, so XML and binary cannot drift. The two sets of symbols are apart by their
+//! prefixes, so one shared library serves both archives of a model with the same machine code.
 //!
-//! Why it is cut in two. Most of an FMU's behaviour is the same in FMI 2.0 and FMI 3.0: the
-//! model, the variable table, the state machine and its error policy, FMU-state snapshots and
-//! their byte format, the log categories, the panic boundary and the per-model tag that keeps
-//! the objects of two FMUs in one process apart. That is the core, the modules at this level:
-//! safe Rust, each forbidding `unsafe`, written against the [`Surface`] contract for the few
-//! things a version decides (the names in messages, the importer's logger, the tag's key).
-//! What differs is the C surface: the signatures, the C types, the callbacks, the model
-//! description's XML. [`fmi2`] is FMI 2.0's, and the only place the export side writes
-//! `unsafe` (its export macro included); an FMI 3.0 surface is a sibling module `fmi3` that
-//! implements [`Surface`] and reuses everything above.
+//! Why it is cut so. Most of an FMU's behaviour is the same in FMI 2.0 and FMI 3.0: the
+//! model, the variable table and what a description declares of it ([`declaration`]), the
+//! state machine and its error policy, FMU-state snapshots and their byte format, the log
+//! categories, the panic boundary and the per-model tag that keeps the objects of two FMUs (or
+//! of two FMI versions of one) in one process apart. That is the core, the modules at this
+//! level: safe Rust, each forbidding `unsafe`, written against the [`Surface`] contract for
+//! the few things a version decides (the names in messages and of types, the importer's
+//! logger, the tag's key, whether an independent variable is declared, how the token is
+//! derived). What differs is the C surface: the signatures, the C types, the callbacks, the
+//! model description's XML. [`fmi2`] is FMI 2.0's and [`fmi3`] FMI 3.0's; the C mechanics they
+//! share (the instance box and its header check, the guarded access, the FMU-state functions,
+//! the forwarder macro) are [`c`]. These three are the only places the export side writes
+//! `unsafe`.
 //!
-//! # Adding a surface
+//! A third surface would be a module beside them that provides a marker type implementing
+//! [`Surface`], its value types ([`surface::ValueType`]), the bodies of its C functions over
+//! [`c`] and the core's [`Instance`], its model description from a
+//! [`declaration::Declaration`], and its export macro over [`__c_forward!`].
 //!
-//! A surface for another FMI version is a module beside [`fmi2`] that provides:
-//! - a marker type implementing [`Surface`]: the [`Names`] its messages use, a non-empty
-//!   `TAG_KEY` (so its instances and states, in memory and serialised, are refused by the
-//!   other surface and the other's by it), its logger as a [`LogCallback`] (FMI 3.0's takes
-//!   the message as it is: [`logger::plain_text`]) and its status names;
-//! - its value types, as [`fmi2::value`] lists FMI 2.0's, each converting between a C element
-//!   and a [`SlotType`] for [`Instance::get_values`] and [`Instance::set_values`];
-//! - the bodies of its C functions over [`fmi2::raw`] (instance box, header check, guarded
-//!   access, FreeInstance, C arrays) and [`fmi2::state`] (the FMU-state functions), which are
-//!   generic over the surface, and over the core's [`Instance`];
-//! - its model description, from the variable table and the version-free parts of
-//!   [`describe`], and its export macro.
-//!
-//! There is no global mutable state (the GUID of each model is a write-once cache): each
-//! instance owns its values, its model, its copy of the callbacks and its instance name, so
-//! any number of instances coexist in one process.
+//! There is no global mutable state (the token of each model and version is a write-once
+//! cache): each instance owns its values, its model, its copy of the callbacks and its instance
+//! name, so any number of instances coexist in one process.
 
 #![deny(unsafe_code)]
 
@@ -50,6 +45,9 @@ pub mod describe;
 // The FMI 2.0 C surface.
 #[allow(unsafe_code)]
 pub mod fmi2;
+// The FMI 3.0 C surface.
+#[allow(unsafe_code)]
+pub mod fmi3;
 pub mod header;
 pub mod instance;
 pub mod logger;

@@ -15,7 +15,7 @@
 #![forbid(unsafe_code)]
 
 use crate::logger::LogCallback;
-use crate::variable::Kind;
+use crate::variable::{Kind, SlotType};
 use crate::{DescribeError, Model, Status};
 
 /// The names a surface gives the entry points and arguments the core's messages mention.
@@ -93,4 +93,24 @@ pub const fn same_name(a: &str, b: &str) -> bool {
         i += 1;
     }
     true
+}
+
+/// One value type of a surface as its get and set functions see it (FMI 2.0's `fmi2Real`,
+/// FMI 3.0's `fmi3Float64`): the C element, the slot it reads and writes, the names of its two
+/// functions and the conversions, the only thing that differs between the functions of two
+/// types. Each surface's export macro generates the functions of a type from one line naming
+/// it.
+pub trait ValueType {
+    /// The element of the C value array.
+    type C: Copy;
+    /// The slot the value lives in.
+    type Slot: SlotType;
+    /// The name of the get function, as exported and as logged.
+    const GET: &'static str;
+    /// The name of the set function, as exported and as logged.
+    const SET: &'static str;
+    /// A slot's value as the C element.
+    fn to_c(x: Self::Slot) -> Self::C;
+    /// A C element as a slot's value.
+    fn from_c(x: Self::C) -> Self::Slot;
 }

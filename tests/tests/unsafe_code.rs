@@ -63,16 +63,19 @@ fn unsafe_lines(source: &str) -> Vec<usize> {
 }
 
 /// The modules of the export layer that may hold `unsafe` code, below `fmi_export/src/`.
-const C_MODULES: [&str; 2] = ["c", "fmi2"];
+const C_MODULES: [&str; 3] = ["c", "fmi2", "fmi3"];
 
 /// The files of the C modules that may hold `unsafe` code; every other file of the export
 /// layer forbids it.
-const SURFACE_UNSAFE: [&str; 5] = [
+const SURFACE_UNSAFE: [&str; 8] = [
     "c/forward.rs",
     "c/raw.rs",
     "c/state.rs",
     "fmi2/ffi.rs",
     "fmi2/logger.rs",
+    "fmi3/ffi.rs",
+    "fmi3/logger.rs",
+    "fmi3/unsupported.rs",
 ];
 
 /// The C module a file below `fmi_export/src/` belongs to, if any.
@@ -171,7 +174,7 @@ fn inside_the_c_modules_only_the_named_files_have_unsafe_code() {
     }
     with_unsafe.sort();
     assert_eq!(with_unsafe, SURFACE_UNSAFE, "every listed file exists");
-    assert!(safe >= 7, "only {safe} safe surface modules checked");
+    assert!(safe >= 12, "only {safe} safe surface modules checked");
 }
 
 #[test]
@@ -208,10 +211,10 @@ fn every_unsafe_block_on_the_export_side_has_a_safety_comment() {
 }
 
 #[test]
-fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
+fn the_fmu_crates_have_no_unsafe_code_but_the_export_macros() {
     for krate in ["fmu", "plant_fmu"] {
         let src = root().join(krate).join("src");
-        let mut invocations = 0;
+        let mut invocations = [0; 2];
         for file in rust_files(&src) {
             let text = std::fs::read_to_string(&file).unwrap();
             assert_eq!(
@@ -220,16 +223,22 @@ fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
                 "unsafe in {}",
                 file.display()
             );
-            invocations += text
-                .lines()
-                .filter(|l| {
-                    code(l)
-                        .trim_start()
-                        .starts_with("fmi_export::export_fmi2!(")
-                })
-                .count();
+            for (count, name) in invocations.iter_mut().zip(["export_fmi2", "export_fmi3"]) {
+                *count += text
+                    .lines()
+                    .filter(|l| {
+                        code(l)
+                            .trim_start()
+                            .starts_with(&format!("fmi_export::{name}!("))
+                    })
+                    .count();
+            }
         }
-        assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");
+        assert_eq!(
+            invocations,
+            [1, 1],
+            "{krate}: one export_fmi2! and one export_fmi3! invocation"
+        );
     }
 }
 

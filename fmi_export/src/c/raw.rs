@@ -111,7 +111,8 @@ pub unsafe fn log_through_instance(c: *const c_void, message: std::fmt::Argument
 
 /// The component of `M` behind an instance pointer, without forming a reference. `None` for
 /// NULL, for a pointer whose header is not ours (silently) and for an instance of another
-/// FMU built on this layer (logged through that instance).
+/// FMU built on this layer, or one made through another FMI version (logged through that
+/// instance).
 ///
 /// # Safety
 /// `c` must be NULL or point to a live instance (of any FMU built on this layer) or to other
@@ -133,10 +134,11 @@ pub unsafe fn instance_ptr<M: Model, S: Surface>(
                 log_through_instance(
                     c,
                     format_args!(
-                        "{function}: the component is an instance of another FMU, not of {}; the \
-                         call is refused (pass each instance only to the functions of the FMU \
-                         that created it)",
-                        M::INFO.model_identifier
+                        "{function}: the component is an instance of another FMU, not of {} \
+                         through {}; the call is refused (pass each instance only to the \
+                         functions of the FMU and FMI version that created it)",
+                        M::INFO.model_identifier,
+                        S::NAMES.standard
                     ),
                 )
             };

@@ -51,8 +51,9 @@ impl<M: Model, S: Surface> StateAt<'_, M, S> {
             StateAt::Null => "is NULL".to_string(),
             StateAt::Ours(_) => "is a state of this FMU".to_string(),
             StateAt::OtherFmu => format!(
-                "is a state of another FMU, not of {}",
-                M::INFO.model_identifier
+                "is a state of another FMU, not of {} through {}",
+                M::INFO.model_identifier,
+                names.standard
             ),
             StateAt::Instance => format!("is an instance ({}), not an FMU state", names.component),
             StateAt::Unknown => "is not an FMU state of this FMU".to_string(),

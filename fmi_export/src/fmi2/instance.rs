@@ -118,17 +118,3 @@ impl<M: Model> Instance<M> {
         )
     }
 }
-
-/// The typed get and set of the in-process tests and tools, through the conversions of
-/// [`super::value`], under the names the C functions log.
-impl<M: Model> Instance<M> {
-    /// The get function of the value type `V`.
-    pub fn get<V: super::value::ValueType>(&self, vrs: &[u32], out: &mut [V::C]) -> Status {
-        self.get_values(V::GET, vrs, out, V::to_c)
-    }
-
-    /// The set function of the value type `V`.
-    pub fn set<V: super::value::ValueType>(&mut self, vrs: &[u32], values: &[V::C]) -> Status {
-        self.set_values(V::SET, vrs, values, V::from_c)
-    }
-}

@@ -1,6 +1,6 @@
 //! The FMI 2.0 value types as the get and set functions see them: for each, the C element
 //! type, the slot type it reads and writes, the names of its two functions, and the
-//! conversion between C element and slot. The export macro generates the functions of each
+//! conversion between C element and slot ([`ValueType`]). The export macro generates the functions of each
 //! type from one line naming the type here ([`crate::__fmi2_getset!`]); the conversion is the
 //! only thing that differs between them.
 //!
@@ -9,23 +9,7 @@
 #![forbid(unsafe_code)]
 
 use super::types::{Fmi2Boolean, Fmi2Integer, Fmi2Real};
-use crate::variable::SlotType;
-
-/// One FMI 2.0 value type.
-pub trait ValueType {
-    /// The element of the C value array.
-    type C: Copy;
-    /// The slot the value lives in.
-    type Slot: SlotType;
-    /// The name of the get function, as exported and as logged.
-    const GET: &'static str;
-    /// The name of the set function, as exported and as logged.
-    const SET: &'static str;
-    /// A slot's value as the C element.
-    fn to_c(x: Self::Slot) -> Self::C;
-    /// A C element as a slot's value.
-    fn from_c(x: Self::C) -> Self::Slot;
-}
+pub use crate::surface::ValueType;
 
 /// `fmi2Real`: `f64` as it is.
 pub enum Real {}
