@@ -1,11 +1,12 @@
-//! The FMI 2.0 face of the joint plant: the variable table (declared once; value references,
-//! XML, start values and documentation all come from it) and the mapping of [`Values`] onto
-//! [`PlantParams`] and [`Plant`]. The dynamics know nothing of FMI.
+//! The FMI face of the joint plant, for FMI 2.0 and FMI 3.0 alike: the variable table (declared
+//! once; value references, XML, start values and documentation all come from it) and the
+//! mapping of [`Values`] onto [`PlantParams`] and [`Plant`]. The dynamics know nothing of FMI.
 //!
 //! Step semantics: inputs `tau` and `tau_ext` are held over each communication step; any step
 //! size is accepted (`canHandleVariableCommunicationStepSize="true"`); outputs describe the end
 //! of the last step and have no direct feedthrough. When the state stops being finite the step
-//! returns fmi2Discard at the last good substep with fmi2Terminated = true.
+//! returns Discard at the last good substep and cannot be continued (fmi2Terminated = true;
+//! FMI 3.0's terminateSimulation = true).
 //!
 //! A step within 1e-9 relative of a whole number of nanoseconds is integrated as exactly that
 //! many nanoseconds ([`integration_step`]). Masters that keep time in integer nanoseconds
@@ -120,8 +121,9 @@ Dormand-Prince 5(4) pair with error control at tol, its step capped by the stabi
 fastest mode of the parameters and the switches of the belt law located as events, or \
 (integrator = 0) n = ceil(H/h_max - 1e-9) equal RK4 substeps, never longer than that stability \
 bound. The adaptive integrator's proposed next step is part of the FMU state. A step needing more \
-than 10^7 substeps is refused. If the state stops being finite the step returns fmi2Discard at \
-the last good substep with fmi2Terminated = true.",
+than 10^7 substeps is refused. If the state stops being finite the step returns a Discard status at \
+the last good substep and cannot be continued (fmi2Terminated = true; in FMI 3.0 \
+terminateSimulation = true).",
     };
     const VARIABLES: &'static [Variable] = &VARIABLES;
     /// Every plant parameter is fixed: nothing can change between steps.
