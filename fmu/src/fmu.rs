@@ -1,21 +1,36 @@
-//! The FMI 2.0 face of the FSIC controller: the variable table (declared once; value
-//! references, XML, start values and documentation come from it) and the mapping of
-//! [`Values`] onto [`ControllerParams`] and [`Controller`]. The control law knows nothing of FMI.
+//! The FMI face of the FSIC controller, for FMI 2.0 and FMI 3.0 alike: the variable table
+//! (declared once; value references, XML, start values and documentation come from it) and the
+//! mapping of [`Values`] onto [`ControllerParams`] and [`Controller`]. The control law knows
+//! nothing of FMI.
 //!
-//! Step semantics (FSIC-MATH section 3, "Sampling"): one controller tick per fmi2DoStep, so the
-//! communication step must equal `Ts` (within 1e-9 relative; anything else is refused with
-//! fmi2Error and changes nothing). fmi2DoStep(t, Ts) takes the inputs set before the call as the
-//! samples at t, and `tau` then holds the new command `u_sat_k` until the next step; before the
-//! first step `tau = 0`. A master that steps the controller before the plant (Gauss-Seidel) gets
-//! a zero-delay sampled loop; Jacobi gives a one-sample delay.
+//! Step semantics: a communication step that is a whole multiple `n Ts` (`n >= 1`, within 1e-9
+//! relative, as [`ticks`] decides) runs `n` controller ticks with the inputs set before the call
+//! held, exactly as `n` steps of `Ts` with the same inputs would; any other step is refused with
+//! a usage error and changes nothing. With `H = Ts` this is FSIC-MATH section 3's one tick per
+//! step: DoStep(t, Ts) takes the inputs as the samples at t, and `tau` then holds the new
+//! command `u_sat_k` until the next step; before the first step `tau = 0`. A master that steps
+//! the controller before the plant (Gauss-Seidel) gets a zero-delay sampled loop; Jacobi gives
+//! a one-sample delay. A longer step is what a fixed-step master whose step the user did not
+//! set takes (the FMU Compliance Checker's default 0.02 s): the controller still samples at
+//! `Ts`, on inputs held over the whole step.
 
 use fmi_export::{
     boolean, real, Model, ModelInfo, ParameterError, StepError, StepOutcome, Values, Variable,
 };
 use fsic::{Controller, ControllerOutput, ControllerParams, ParamError, Prepared};
 
-/// Relative tolerance between the communication step and `Ts`.
+/// Relative tolerance between the communication step and a whole multiple of `Ts`.
 pub const STEP_TOLERANCE: f64 = 1e-9;
+
+/// The most ticks one communication step may run (as many as the plant's substeps).
+pub const MAX_TICKS: u64 = 10_000_000;
+
+/// How many controller ticks a communication step `h` runs at the sample period `ts`: `n` when
+/// `h` is within `STEP_TOLERANCE` (relative) of `n ts` for a whole `n >= 1`, `None` otherwise.
+pub fn ticks(h: f64, ts: f64) -> Option<u64> {
+    let n = (h / ts).round();
+    (n >= 1.0 && (h - n * ts).abs() <= STEP_TOLERANCE * n * ts).then_some(n as u64)
+}
 
 fmi_export::declare_variables! {
     /// Value references of the FSIC controller: the inputs and outputs below, then every
@@ -87,12 +102,14 @@ observer sees the torque actually applied (after the clamp to +-tau_max). q_mode
 only), conventional 1/(tau_q s + 1), fsic (-tau_u s + 1)/((tau_l s + 1)(tau_q s + 1)) which makes the \
 joint stiff at low frequency and compliant to a push in the 0.3 to 3 Hz band, or the FSPAC equivalent \
 Q_i - A Q_o P_M.\n\n\
-Step semantics: one controller tick per fmi2DoStep. The communication step must equal Ts (within \
-1e-9 relative; anything else is refused with fmi2Error), hence \
-canHandleVariableCommunicationStepSize=false and DefaultExperiment stepSize = Ts. fmi2DoStep(t, Ts) \
-takes the inputs set before the call as the samples at t and tau then holds the new command until \
-the next step; tau = 0 before the first step. A master that steps the controller before the plant \
-(Gauss-Seidel) gets a zero-delay sampled loop; Jacobi gives a one-sample delay.\n\n\
+Step semantics: the controller ticks every Ts. A communication step that is a whole multiple n Ts \
+(within 1e-9 relative) runs n ticks with the inputs set before the call held, exactly as n steps of \
+Ts with the same inputs; any other step is refused with an Error status. \
+canHandleVariableCommunicationStepSize=false and DefaultExperiment stepSize = Ts: a master should \
+take one constant step, Ts for the controller the paper describes. DoStep(t, Ts) takes the inputs \
+set before the call as the samples at t and tau then holds the new command until the next step; \
+tau = 0 before the first step. A master that steps the controller before the plant (Gauss-Seidel) \
+gets a zero-delay sampled loop; Jacobi gives a one-sample delay.\n\n\
 Start: bumpless, every filter starts in the steady state of its first input. Tuning: gains, filter \
 time constants, tau_max and feedforward may be changed between steps; the filters are rebuilt \
 without allocation and each continues from its current output. q_mode and Ts are fixed. Bad values \
@@ -125,21 +142,29 @@ with a message naming the parameter.",
 
     fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Result<StepOutcome, StepError> {
         let ts = self.controller.params().ts;
-        if (h - ts).abs() > STEP_TOLERANCE * ts {
+        let Some(n) = ticks(h, ts) else {
             return Err(StepError::Usage(format!(
-                "the communication step {h} s is not the sample period Ts = {ts} s: the \
-                 controller ticks once per step, so the master must step it with H = Ts"
+                "the communication step {h} s is not the sample period Ts = {ts} s nor a whole \
+                 multiple of it: the controller ticks every Ts, so the master must step it with \
+                 H = n Ts"
+            )));
+        };
+        if n > MAX_TICKS {
+            return Err(StepError::Usage(format!(
+                "the communication step {h} s would run {n} ticks of Ts = {ts} s, more than \
+                 {MAX_TICKS}"
             )));
         }
-        let out = self
-            .controller
-            .step(values.real(vr::THETA_REF), values.real(vr::THETA));
-        write_outputs(&out, values);
-        if !(out.tau.is_finite() && out.d_hat.is_finite()) {
-            return Err(StepError::Model(format!(
-                "the controller state is no longer finite (tau = {}, d_hat = {})",
-                out.tau, out.d_hat
-            )));
+        let (theta_ref, theta) = (values.real(vr::THETA_REF), values.real(vr::THETA));
+        for _ in 0..n {
+            let out = self.controller.step(theta_ref, theta);
+            write_outputs(&out, values);
+            if !(out.tau.is_finite() && out.d_hat.is_finite()) {
+                return Err(StepError::Model(format!(
+                    "the controller state is no longer finite (tau = {}, d_hat = {})",
+                    out.tau, out.d_hat
+                )));
+            }
         }
         Ok(StepOutcome::Complete)
     }

@@ -1,5 +1,6 @@
 //! The controller's FMI behaviour through its exported C functions, in process: the step must
-//! equal Ts, tau is 0 before the first step and holds the new command after it, bad parameters
+//! be a whole multiple of Ts (`tests/steps.rs` checks what such a step does), tau is 0 before the
+//! first step and holds the new command after it, bad parameters
 //! are refused at fmi2ExitInitializationMode (model error) or at fmi2SetReal when tuning (usage
 //! error, nothing stored), and q_mode and Ts are fixed.
 
@@ -59,7 +60,7 @@ unsafe fn real(c: Fmi2Component, r: u32) -> f64 {
 }
 
 #[test]
-fn tau_is_zero_before_the_first_step_and_the_step_must_equal_ts() {
+fn tau_is_zero_before_the_first_step_and_the_step_must_be_a_multiple_of_ts() {
     let c = instance(&[]);
     // SAFETY: `c` is a live instance.
     unsafe {
@@ -69,7 +70,7 @@ fn tau_is_zero_before_the_first_step_and_the_step_must_equal_ts() {
             fmi2SetReal(c, [vr::THETA_REF.get()].as_ptr(), 1, [0.01].as_ptr()),
             Status::Ok
         );
-        for h in [2e-3, 0.5e-3, 1e-3 * (1.0 + 1e-8)] {
+        for h in [1.5e-3, 0.5e-3, 1e-3 * (1.0 + 1e-8), 2e-3 * (1.0 + 1e-8)] {
             assert_eq!(fmi2DoStep(c, 0.0, h, 1), Status::Error, "h = {h}");
         }
         assert_eq!(
