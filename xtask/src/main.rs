@@ -3,10 +3,11 @@
 //! python3:
 //!
 //! - `package`: build every FMU crate (a workspace member with a `cdylib` target) in release
-//!   mode and write `target/fmu/<modelIdentifier>.fmu`. The modelDescription.xml and the
-//!   documentation are read out of the freshly built library itself (its exported
-//!   `fmi2rs_model_description` / `fmi2rs_documentation`), so XML and binary cannot drift;
-//!   the XML is validated before it is zipped. Then `target/fmu/fsic_joint.ssp`: the closed
+//!   mode and write `target/fmu/<modelIdentifier>.fmu` (FMI 2.0) and
+//!   `target/fmu/fmi3/<modelIdentifier>.fmu` (FMI 3.0), both around the same library. The
+//!   modelDescription.xml and the documentation are read out of the freshly built library
+//!   itself (its exported `fmi2rs_model_description` / `fmi2rs_documentation` and their
+//!   `fmi3rs_` twins), so XML and binary cannot drift; the XML is checked before it is zipped. Then `target/fmu/fsic_joint.ssp`: the closed
 //!   loop of the two FMUs as an SSP 1.0 archive, one SSD per controller mode and plant model
 //!   (see `ssp_export`).
 //! - `test`: `package`, then every test: `cargo test --workspace`, then the Python tests
@@ -49,8 +50,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Build the FMU cdylibs in release mode and write target/fmu/<modelIdentifier>.fmu and
-    /// target/fmu/fsic_joint.ssp.
+    /// Build the FMU cdylibs in release mode and write target/fmu/<modelIdentifier>.fmu,
+    /// target/fmu/fmi3/<modelIdentifier>.fmu and target/fmu/fsic_joint.ssp.
     Package,
     /// Package the FMUs, then run every test: cargo tests, then the Python tests with fmpy.
     Test {

@@ -1,5 +1,12 @@
-//! `cargo xtask package`: release build, model description read from the binary, `.fmu` zip,
+//! `cargo xtask package`: release build, model descriptions read from the binary, `.fmu` zips,
 //! then the SSP archive of the closed loop (`ssp_export`).
+//!
+//! Each FMU library exports the functions of FMI 2.0 and of FMI 3.0 and the model description
+//! of each, so one binary is zipped twice: into `target/fmu/<id>.fmu` with the FMI 2.0
+//! description and `binaries/linux64/`, and into `target/fmu/fmi3/<id>.fmu` with the FMI 3.0
+//! one and `binaries/x86_64-linux/`. Both archives run the same machine code, and each
+//! description is the one its binary compares its GUID or token with. The SSP archive holds the
+//! FMI 2.0 FMUs (libcosim, its main reader here, refuses FMI 3.0).
 
 use std::ffi::c_char;
 use std::fs;
@@ -66,7 +73,8 @@ fn fmu_crates() -> Result<(Vec<FmuCrate>, PathBuf)> {
 /// Read a text the library exports through `fn(buf, len) -> needed_len`.
 fn exported_text(lib: &libloading::Library, symbol: &[u8], so: &Path) -> Result<String> {
     type Export = unsafe extern "C" fn(*mut c_char, usize) -> usize;
-    // SAFETY: the symbol is emitted by fmi_export::export_fmi2! with exactly this signature.
+    // SAFETY: the symbol is emitted by fmi_export::export_fmi2! or export_fmi3! with exactly
+    // this signature.
     let f: libloading::Symbol<Export> = unsafe { lib.get(symbol) }.with_context(|| {
         format!(
             "{} does not export {}",
@@ -106,18 +114,144 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
     }
     run(&mut build)?;
     let out_dir = target_dir.join("fmu");
-    fs::create_dir_all(&out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+    let fmi3_dir = out_dir.join(FMI3_DIR);
+    for dir in [&out_dir, &fmi3_dir] {
+        fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
     let mut packaged = Vec::new();
+    let mut fmi3 = Vec::new();
     for c in &crates {
         let so = target_dir
             .join("release")
             .join(format!("lib{}.so", c.lib_name));
-        packaged.push(package_one(&so, &out_dir)?);
+        let (path, md) = package_one(&so, &out_dir)?;
+        fmi3.push(package_fmi3(&so, &fmi3_dir, &md)?);
+        packaged.push((path, md));
     }
     let archive = crate::ssp_export::export(&out_dir, &packaged)?;
     let mut written: Vec<PathBuf> = packaged.into_iter().map(|(path, _)| path).collect();
     written.push(archive);
+    written.extend(fmi3);
     Ok(written)
+}
+
+/// The directory of the FMI 3.0 archives, below the FMI 2.0 ones.
+pub const FMI3_DIR: &str = "fmi3";
+
+/// What the packager and the bench need of an FMI 3.0 model description, read from its
+/// element tree (the typed FMI 3.0 reader is the importer's): the token, the model identifier
+/// and each variable's value reference.
+pub struct Fmi3Summary {
+    pub instantiation_token: String,
+    pub model_identifier: String,
+    pub value_references: Vec<(String, u32)>,
+}
+
+/// Read an FMI 3.0 `modelDescription.xml` far enough for [`Fmi3Summary`], refusing one that
+/// is not FMI 3.0 co-simulation.
+pub fn fmi3_summary(xml: &str) -> Result<Fmi3Summary> {
+    let root = xml_base::parse(xml, &xml_base::Options::default())
+        .map_err(|e| anyhow::anyhow!("the FMI 3.0 model description: {e}"))?;
+    if root.name != "fmiModelDescription" || root.attribute("fmiVersion") != Some("3.0") {
+        bail!("not an FMI 3.0 model description");
+    }
+    let instantiation_token = root
+        .attribute("instantiationToken")
+        .filter(|t| !t.is_empty())
+        .context("the FMI 3.0 model description has no instantiationToken")?
+        .to_string();
+    let model_identifier = root
+        .child("CoSimulation")
+        .and_then(|cs| cs.attribute("modelIdentifier"))
+        .context("the FMI 3.0 model description has no CoSimulation modelIdentifier")?
+        .to_string();
+    let mut value_references = Vec::new();
+    for v in &root
+        .child("ModelVariables")
+        .context("the FMI 3.0 model description has no ModelVariables")?
+        .children
+    {
+        let name = v.attribute("name").context("a variable without a name")?;
+        let vr = v
+            .attribute("valueReference")
+            .and_then(|r| r.parse().ok())
+            .with_context(|| format!("variable {name} has no valueReference"))?;
+        value_references.push((name.to_string(), vr));
+    }
+    Ok(Fmi3Summary {
+        instantiation_token,
+        model_identifier,
+        value_references,
+    })
+}
+
+/// Packages the FMI 3.0 archive of the library `so`, whose FMI 2.0 description is `md2`;
+/// returns the `.fmu` path. The FMI 3.0 description must name the variables of the FMI 2.0 one
+/// with the same value references (both come from one table), plus the independent `time`.
+fn package_fmi3(so: &Path, out_dir: &Path, md2: &ModelDescription) -> Result<PathBuf> {
+    // SAFETY: as in `package_one`: our own library, its initialisers empty, never unloaded.
+    let lib = unsafe { libloading::Library::new(so) }
+        .with_context(|| format!("cannot load {}", so.display()))?;
+    let xml = exported_text(&lib, b"fmi3rs_model_description", so)?;
+    let html = exported_text(&lib, b"fmi3rs_documentation", so)?;
+    drop(lib);
+    let summary = fmi3_summary(&xml).with_context(|| format!("exported by {}", so.display()))?;
+    let id = summary.model_identifier.clone();
+    let expected: Vec<(String, u32)> = md2
+        .model_variables
+        .iter()
+        .map(|v| (v.name.clone(), v.value_reference))
+        .chain([("time".to_string(), md2.model_variables.len() as u32)])
+        .collect();
+    if summary.value_references != expected {
+        bail!(
+            "the FMI 3.0 variables of {id} are not the FMI 2.0 ones with time after them:\n  \
+             {:?}\n  {expected:?}",
+            summary.value_references
+        );
+    }
+    if summary.instantiation_token == md2.guid {
+        bail!("the instantiation token of {id} is its FMI 2.0 GUID");
+    }
+    let binary = fs::read(so).with_context(|| format!("cannot read {}", so.display()))?;
+    let path = out_dir.join(format!("{id}.fmu"));
+    write_archive(
+        &path,
+        [
+            ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
+            (format!("binaries/x86_64-linux/{id}.so"), &binary, 0o755),
+            ("documentation/index.html".into(), html.as_bytes(), 0o644),
+        ],
+    )?;
+    eprintln!(
+        "xtask: packaged {} (FMI 3.0, {} variables, instantiation token {})",
+        path.display(),
+        summary.value_references.len(),
+        summary.instantiation_token
+    );
+    Ok(path)
+}
+
+/// Writes a zip of `entries` (name, bytes, Unix mode), deflated with fixed timestamps, through
+/// a temporary file renamed into place.
+fn write_archive(path: &Path, entries: [(String, &[u8], u32); 3]) -> Result<()> {
+    let tmp = path.with_extension("fmu.tmp");
+    let file =
+        fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut zip = ZipWriter::new(file);
+    let opts = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644);
+    for (name, data, mode) in entries {
+        zip.start_file(name.as_str(), opts.unix_permissions(mode))
+            .with_context(|| format!("{}: cannot add {name}", path.display()))?;
+        zip.write_all(data)
+            .with_context(|| format!("{}: cannot write {name}", path.display()))?;
+    }
+    zip.finish()
+        .with_context(|| format!("cannot finish {}", path.display()))?;
+    fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Packages one FMU; returns the `.fmu` path and its model description.
@@ -161,28 +295,14 @@ fn package_one(so: &Path, out_dir: &Path) -> Result<(PathBuf, ModelDescription)>
     let binary = fs::read(so).with_context(|| format!("cannot read {}", so.display()))?;
 
     let path = out_dir.join(format!("{id}.fmu"));
-    let tmp = out_dir.join(format!(".{id}.fmu.tmp"));
-    let file =
-        fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let mut zip = ZipWriter::new(file);
-    let opts = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(DateTime::default())
-        .unix_permissions(0o644);
-    let entries: [(String, &[u8], u32); 3] = [
-        ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
-        (format!("binaries/linux64/{id}.so"), &binary, 0o755),
-        ("documentation/index.html".into(), html.as_bytes(), 0o644),
-    ];
-    for (name, data, mode) in entries {
-        zip.start_file(name.as_str(), opts.unix_permissions(mode))
-            .with_context(|| format!("{}: cannot add {name}", path.display()))?;
-        zip.write_all(data)
-            .with_context(|| format!("{}: cannot write {name}", path.display()))?;
-    }
-    zip.finish()
-        .with_context(|| format!("cannot finish {}", path.display()))?;
-    fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+    write_archive(
+        &path,
+        [
+            ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
+            (format!("binaries/linux64/{id}.so"), &binary, 0o755),
+            ("documentation/index.html".into(), html.as_bytes(), 0o644),
+        ],
+    )?;
     eprintln!(
         "xtask: packaged {} ({} variables, GUID {})",
         path.display(),
