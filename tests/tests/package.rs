@@ -1,7 +1,10 @@
 //! The packaged `.fmu` files (written by `cargo xtask package`) are what importers get: the zip
 //! layout of the standard, a model description without any problem, a binary that exports all
 //! 34 functions and whose own model description is the one in the archive (so XML and binary
-//! cannot drift), and documentation listing every variable.
+//! cannot drift), and documentation listing every variable; and the same of the FMI 3.0
+//! archives in `fmi3/`, around the very same binary, with their committed instantiation tokens.
+//! (fmpy's validator and the FMI 3.0 schema check those descriptions in
+//! `tests/python/test_fmi3.py`.)
 //!
 //! The FMUs are looked up in `$FSIC_FMU_DIR` (set by `cargo xtask test`), else in
 //! `target/fmu/` of the workspace.
@@ -58,7 +61,11 @@ fn fmu_dir() -> PathBuf {
 }
 
 fn fmu_path(id: &str) -> PathBuf {
-    let p = fmu_dir().join(format!("{id}.fmu"));
+    archive_path(&fmu_dir(), id)
+}
+
+fn archive_path(dir: &std::path::Path, id: &str) -> PathBuf {
+    let p = dir.join(format!("{id}.fmu"));
     assert!(
         p.is_file(),
         "{} is missing: run `cargo xtask package` first (or `cargo xtask test`)",
@@ -73,7 +80,16 @@ struct Unpacked {
 
 impl Unpacked {
     fn open(id: &str) -> Unpacked {
-        let file = std::fs::File::open(fmu_path(id)).unwrap();
+        Unpacked::open_at(&fmu_path(id))
+    }
+
+    /// The FMI 3.0 archive of `id`.
+    fn open3(id: &str) -> Unpacked {
+        Unpacked::open_at(&archive_path(&fmu_dir().join("fmi3"), id))
+    }
+
+    fn open_at(path: &std::path::Path) -> Unpacked {
+        let file = std::fs::File::open(path).unwrap();
         let mut zip = zip::ZipArchive::new(file).unwrap();
         let mut entries = Vec::new();
         for i in 0..zip.len() {
@@ -222,5 +238,127 @@ fn documentation_lists_every_variable() {
             );
         }
         assert!(html.contains(&md.guid));
+    }
+}
+
+/// The committed instantiation tokens of the FMI 3.0 archives, derived from the FMI 3.0
+/// description as the GUIDs are from the FMI 2.0 one (so the two differ). When the interface
+/// changes on purpose, the new tokens go here in the same commit.
+const GOLDEN_TOKENS: [(&str, &str); 2] = [
+    ("fsic_controller", "{62449e2a-efb5-566f-8f83-cbe7d2b12e49}"),
+    ("joint_plant", "{0000ee94-8acb-5112-9df9-259f9ecd0bdf}"),
+];
+
+/// The value of `name="..."` in the first element of `xml` that carries it.
+fn attribute<'a>(xml: &'a str, name: &str) -> &'a str {
+    let key = format!(" {name}=\"");
+    let start = xml.find(&key).unwrap_or_else(|| panic!("no {name}")) + key.len();
+    &xml[start..start + xml[start..].find('"').unwrap()]
+}
+
+/// The description without its `generationDateAndTime` line.
+fn without_date_line(xml: &str) -> String {
+    xml.lines()
+        .filter(|l| !l.trim_start().starts_with("generationDateAndTime="))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn fmi3_archives_have_the_standard_layout_around_the_fmi2_binary() {
+    for id in FMUS {
+        let u = Unpacked::open3(id);
+        let mut names: Vec<&str> = u.entries.iter().map(|e| e.0.as_str()).collect();
+        names.sort();
+        let so = format!("binaries/x86_64-linux/{id}.so");
+        let mut expected = vec![
+            "modelDescription.xml",
+            so.as_str(),
+            "documentation/index.html",
+        ];
+        expected.sort();
+        assert_eq!(names, expected, "{id}");
+        assert_eq!(
+            u.get(&so),
+            Unpacked::open(id).get(&format!("binaries/linux64/{id}.so")),
+            "{id}: one binary serves both archives"
+        );
+    }
+}
+
+#[test]
+fn fmi3_tokens_are_the_committed_ones_and_not_the_guids() {
+    for ((id, golden), (_, guid)) in GOLDEN_TOKENS.iter().zip(GOLDEN_GUIDS) {
+        let u = Unpacked::open3(id);
+        let xml = std::str::from_utf8(u.get("modelDescription.xml")).unwrap();
+        assert_eq!(attribute(xml, "fmiVersion"), "3.0");
+        assert_eq!(
+            attribute(xml, "instantiationToken"),
+            *golden,
+            "{id}: the token changed, so the FMI 3.0 interface did; if that was meant, commit \
+             the new token in GOLDEN_TOKENS"
+        );
+        assert_ne!(*golden, guid);
+    }
+}
+
+#[test]
+fn the_binary_exports_its_own_fmi3_model_description() {
+    type Export = unsafe extern "C" fn(*mut c_char, usize) -> usize;
+    for id in FMUS {
+        let u = Unpacked::open3(id);
+        let dir = tempfile::tempdir().unwrap();
+        let so = dir.path().join(format!("{id}.so"));
+        std::fs::write(&so, u.get(&format!("binaries/x86_64-linux/{id}.so"))).unwrap();
+        // SAFETY: loading our own FMU library runs no initialiser with side effects.
+        let lib = unsafe { libloading::Library::new(&so) }.unwrap();
+        // SAFETY: the symbol has this signature (fmi_export::export_fmi3!); the buffer is large
+        // enough for the length it reported, plus the NUL.
+        let xml = unsafe {
+            let f: libloading::Symbol<Export> = lib.get(b"fmi3rs_model_description").unwrap();
+            let n = f(std::ptr::null_mut(), 0);
+            let mut buf = vec![0u8; n + 1];
+            assert_eq!(f(buf.as_mut_ptr() as *mut c_char, buf.len()), n);
+            buf.truncate(n);
+            String::from_utf8(buf).unwrap()
+        };
+        let packaged = std::str::from_utf8(u.get("modelDescription.xml")).unwrap();
+        assert_eq!(without_date_line(&xml), without_date_line(packaged), "{id}");
+        assert!(xml.contains("generationDateAndTime=\""));
+    }
+}
+
+#[test]
+fn fmi3_documentation_lists_every_variable_and_the_token() {
+    for id in FMUS {
+        let u = Unpacked::open3(id);
+        let html = std::str::from_utf8(u.get("documentation/index.html")).unwrap();
+        let xml = std::str::from_utf8(u.get("modelDescription.xml")).unwrap();
+        let mut variables = 0;
+        for line in xml.lines().map(str::trim_start) {
+            if ["<Float64 ", "<Int32 ", "<Boolean "]
+                .iter()
+                .any(|e| line.starts_with(e))
+            {
+                let name = attribute(line, "name");
+                assert!(
+                    html.contains(&format!("<code>{name}</code>")),
+                    "{id}: {name}"
+                );
+                variables += 1;
+            }
+        }
+        assert_eq!(
+            variables,
+            ModelDescription::from_xml(
+                std::str::from_utf8(Unpacked::open(id).get("modelDescription.xml")).unwrap()
+            )
+            .unwrap()
+            .model_variables
+            .len()
+                + 1,
+            "{id}: the FMI 2.0 variables and time"
+        );
+        assert!(html.contains(attribute(xml, "instantiationToken")) && html.contains("FMI 3.0"));
     }
 }
