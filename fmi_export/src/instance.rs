@@ -60,6 +60,8 @@ pub struct Instance<M: Model, S: Surface> {
 /// `logger: None` makes an instance that logs nothing. They are checked in this order: the
 /// name, the interface, the token, the resources.
 pub struct InstantiateArgs<'a, C> {
+    /// The entry point called, as messages name it (FMI 3.0 has one per interface).
+    pub function: &'a str,
     pub instance_name: &'a str,
     /// The surface's verdict on the interface asked for (FMI 2.0's `fmuType`): why it is
     /// refused, if it is.
@@ -91,7 +93,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
             logger.log(
                 Status::Error,
                 Category::StatusError,
-                format_args!("{}: {msg}", names.instantiate),
+                format_args!("{}: {msg}", args.function),
             );
             Err(msg)
         };
@@ -128,7 +130,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
                 logger.log(
                     Status::Warning,
                     Category::StatusWarning,
-                    format_args!("{}: {e}; continuing without resources", names.instantiate),
+                    format_args!("{}: {e}; continuing without resources", args.function),
                 );
                 None
             }
@@ -154,7 +156,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
         };
         inst.event(format_args!(
             "{}: {} instance \"{}\" created (visible = {})",
-            names.instantiate,
+            args.function,
             M::INFO.model_identifier,
             args.instance_name,
             args.visible

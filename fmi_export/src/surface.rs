@@ -31,7 +31,6 @@ pub struct Names {
     pub fmu_state: &'static str,
     /// An instance pointer, as messages call it (`fmi2Component`).
     pub component: &'static str,
-    pub instantiate: &'static str,
     pub free_instance: &'static str,
     pub set_debug_logging: &'static str,
     /// The entry point that takes start time, stop time and tolerance.

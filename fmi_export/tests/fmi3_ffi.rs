@@ -219,8 +219,11 @@ fn version_and_interface_functions() {
     }
     let lines = log.take();
     assert_eq!(lines.len(), 2, "{lines:?}");
-    assert!(lines[0].starts_with("3 logStatusError: fmi3InstantiateCoSimulation: summer supports co-simulation only; model exchange"), "{lines:?}");
-    assert!(lines[1].contains("scheduled execution"), "{lines:?}");
+    assert!(lines[0].starts_with("3 logStatusError: fmi3InstantiateModelExchange: summer supports co-simulation only; model exchange"), "{lines:?}");
+    assert!(
+        lines[1].starts_with("3 logStatusError: fmi3InstantiateScheduledExecution: summer"),
+        "{lines:?}"
+    );
 }
 
 /// A panic inside a step becomes fmi3Error and poisons the instance; fmi3Reset recovers.

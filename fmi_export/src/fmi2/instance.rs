@@ -51,6 +51,7 @@ impl<M: Model> Instance<M> {
     /// (when it gave one) and is returned.
     pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
         crate::Instance::new(crate::InstantiateArgs {
+            function: "fmi2Instantiate",
             instance_name: args.instance_name,
             interface: interface::<M>(args.fmu_type),
             token: args.guid,

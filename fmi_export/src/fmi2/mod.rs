@@ -52,7 +52,6 @@ impl Surface for Fmi2 {
         token_kind: "GUID",
         fmu_state: "FMUstate",
         component: "fmi2Component",
-        instantiate: "fmi2Instantiate",
         free_instance: "fmi2FreeInstance",
         set_debug_logging: "fmi2SetDebugLogging",
         setup_experiment: "fmi2SetupExperiment",

@@ -106,6 +106,7 @@ impl<M: Model> Instance<M> {
     /// importer's logger (when it gave one) and is returned.
     pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
         crate::Instance::new(crate::InstantiateArgs {
+            function: args.interface.function(),
             instance_name: args.instance_name,
             interface: args.interface.verdict::<M>(),
             token: args.token,

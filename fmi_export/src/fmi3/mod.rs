@@ -63,7 +63,6 @@ impl Surface for Fmi3 {
         token_kind: "instantiation token",
         fmu_state: "FMUState",
         component: "fmi3Instance",
-        instantiate: "fmi3InstantiateCoSimulation",
         free_instance: "fmi3FreeInstance",
         set_debug_logging: "fmi3SetDebugLogging",
         setup_experiment: "fmi3EnterInitializationMode",
