@@ -324,22 +324,50 @@ fn instantiation_refuses_a_wrong_token_names_and_event_mode_and_takes_a_null_log
         .is_null());
     log.one_error("eventModeUsed = true, but fsic_controller has no event mode");
     // The other interfaces: NULL, logged.
-    for f in ["fmi3InstantiateModelExchange"] {
-        // SAFETY: valid strings; the log outlives the call.
-        let c = unsafe {
-            ctl.f::<InstantiateMe>(f)(
-                c"me".as_ptr(),
-                ctl.token.as_ptr(),
+    type InstantiateSe = unsafe extern "C" fn(
+        Fmi3String,
+        Fmi3String,
+        Fmi3String,
+        Fmi3Boolean,
+        Fmi3Boolean,
+        *mut c_void,
+        Option<LogMessageCallback>,
+        Option<unsafe extern "C" fn(*mut c_void)>,
+        Option<unsafe extern "C" fn()>,
+        Option<unsafe extern "C" fn()>,
+    ) -> Fmi3Instance;
+    let (name, token) = (c"other".as_ptr(), ctl.token.as_ptr());
+    // SAFETY: valid strings; the log outlives the calls; no other callback is given.
+    let (me, se) = unsafe {
+        (
+            ctl.f::<InstantiateMe>("fmi3InstantiateModelExchange")(
+                name,
+                token,
                 null(),
                 0,
                 0,
                 log.env(),
                 Some(log_message),
-            )
-        };
-        assert!(c.is_null());
-        log.one_error("supports co-simulation only; model exchange was requested");
-    }
+            ),
+            ctl.f::<InstantiateSe>("fmi3InstantiateScheduledExecution")(
+                name,
+                token,
+                null(),
+                0,
+                0,
+                log.env(),
+                Some(log_message),
+                None,
+                None,
+                None,
+            ),
+        )
+    };
+    assert!(me.is_null() && se.is_null());
+    let lines = log.take();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0].contains("fmi3InstantiateModelExchange: fsic_controller supports co-simulation only; model exchange was requested"), "{lines:?}");
+    assert!(lines[1].contains("fmi3InstantiateScheduledExecution: fsic_controller supports co-simulation only; scheduled execution"), "{lines:?}");
     // A NULL logger (and environment): refusals have nowhere to go, an instance works.
     assert!(ctl
         .instantiate(c"i".as_ptr(), c"{wrong}".as_ptr(), false, None)
