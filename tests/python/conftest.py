@@ -44,8 +44,9 @@ PLANT = "joint_plant"
 STATUS_LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
 
-def fmu_file(identifier: str) -> pathlib.Path:
-    """Path of `<identifier>.fmu` in `FSIC_FMU_DIR`; fails the test when either is missing."""
+def fmu_file(identifier: str, fmi: str = "") -> pathlib.Path:
+    """Path of `<identifier>.fmu` in `FSIC_FMU_DIR` (`fmi="fmi3"`: of its FMI 3.0 twin in the
+    `fmi3` directory below); fails the test when either is missing."""
     directory = os.environ.get("FSIC_FMU_DIR")
     if not directory:
         pytest.fail(
@@ -54,7 +55,7 @@ def fmu_file(identifier: str) -> pathlib.Path:
             "FSIC_FMU_DIR=target/fmu)",
             pytrace=False,
         )
-    path = pathlib.Path(directory) / f"{identifier}.fmu"
+    path = pathlib.Path(directory) / fmi / f"{identifier}.fmu"
     if not path.is_file():
         pytest.fail(
             f"FSIC_FMU_DIR={directory} has no {identifier}.fmu (run `cargo xtask package`)",

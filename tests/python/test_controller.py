@@ -6,7 +6,9 @@
   from a least-squares sine fit over whole periods after settling, is within 2 % of the
   continuous-time oracle (FSIC-MATH section 4) for the conventional DOB and for FSIC.
 * `fmpy simulate` on the command line with an input file and --output-interval = Ts runs, and
-  the recorded outputs follow the control law; any other communication step is refused.
+  the recorded outputs follow the control law; a step of 20 Ts (the FMU Compliance Checker's
+  default 0.02 s) runs 20 ticks with the inputs held, through FMI 2.0 and FMI 3.0; a step that is
+  no whole multiple of Ts is refused.
 """
 
 import csv
@@ -16,9 +18,10 @@ import sys
 
 import numpy as np
 import pytest
+from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
-from conftest import Slave, closed_loop, simulate_logged, sine_amplitude, variables
+from conftest import Slave, closed_loop, float_bits, fmu_file, simulate_logged, sine_amplitude, variables
 
 TS = 1e-3
 FREQUENCIES = [0.1, 0.4, 0.7, 1.0, 2.0]
@@ -119,9 +122,25 @@ def test_pd_only_controller_commands_kp_times_error(controller_fmu, controller_m
     assert (result["d_hat"] == 0.0).all()
 
 
-def test_communication_step_other_than_ts_is_refused(controller_fmu):
-    result, log = simulate_logged(controller_fmu, stop_time=0.1, output_interval=2 * TS)
-    assert isinstance(result, FMICallException), f"simulate with H = 2 Ts did not fail: {result!r}"
+def test_communication_step_that_is_no_multiple_of_ts_is_refused(controller_fmu):
+    result, log = simulate_logged(controller_fmu, stop_time=0.1, output_interval=1.5 * TS)
+    assert isinstance(result, FMICallException), f"simulate with H = 1.5 Ts did not fail: {result!r}"
     assert result.function == "fmi2DoStep" and result.status == 3
     errors = [m for s, _, m in log if s == "ERROR"]
-    assert any("Ts" in m and "0.002" in m for m in errors), log
+    assert any("not the sample period Ts = 0.001 s nor a whole multiple of it" in m and "0.0015" in m
+               for m in errors), log
+
+
+@pytest.mark.parametrize("fmi", ["", "fmi3"], ids=["fmi2", "fmi3"])
+def test_a_step_of_20_ts_gives_every_20th_sample_of_steps_of_ts(fmi):
+    """The FMU Compliance Checker's default step, 0.02 s: 20 ticks with the inputs held. With
+    inputs held by their start values, every output at t = 0.02 k equals, bit for bit, the run
+    at H = Ts sampled there."""
+    path = str(fmu_file("fsic_controller", fmi))
+    start = {"theta_ref": 0.03, "theta": 0.01}
+    coarse = simulate_fmu(path, stop_time=0.4, output_interval=20 * TS, start_values=start)
+    fine = simulate_fmu(path, stop_time=0.4, output_interval=TS, start_values=start)
+    assert len(coarse) == 21 and len(fine) == 401
+    for name in coarse.dtype.names[1:]:
+        assert float_bits(coarse[name]) == float_bits(fine[name][::20]), name
+    assert np.ptp(coarse["d_hat"]) > 1e-4, "the observer moved"
