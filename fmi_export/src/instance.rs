@@ -409,25 +409,31 @@ impl<M: Model, S: Surface> Instance<M, S> {
     }
 
     /// The variable of a value reference: one of the table, or the independent variable of a
-    /// surface that declares it.
+    /// surface that declares it (looked for only past the table, off the real-time path).
+    #[inline]
     fn variable(&self, function: &str, vr: u32) -> Result<&'static Variable, Status> {
-        if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) {
-            return Ok(&TIME);
+        match M::VARIABLES.get(vr as usize) {
+            Some(v) => Ok(v),
+            None if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) => Ok(&TIME),
+            None => Err(self.unknown_value_reference(function, vr)),
         }
-        M::VARIABLES.get(vr as usize).ok_or_else(|| {
-            let count = M::VARIABLES.len() + usize::from(S::DECLARES_TIME);
-            self.usage(
-                function,
-                format_args!(
-                    "unknown value reference {vr} ({} has {count} variables, 0 to {})",
-                    M::INFO.model_identifier,
-                    count.saturating_sub(1)
-                ),
-            )
-        })
+    }
+
+    #[cold]
+    fn unknown_value_reference(&self, function: &str, vr: u32) -> Status {
+        let count = M::VARIABLES.len() + usize::from(S::DECLARES_TIME);
+        self.usage(
+            function,
+            format_args!(
+                "unknown value reference {vr} ({} has {count} variables, 0 to {})",
+                M::INFO.model_identifier,
+                count.saturating_sub(1)
+            ),
+        )
     }
 
     /// The value of a known value reference (the time for the independent variable).
+    #[inline]
     fn value_of(&self, vr: u32) -> Option<Value> {
         match self.values.get(vr) {
             None if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) => {
@@ -461,16 +467,26 @@ impl<M: Model, S: Surface> Instance<M, S> {
             return s;
         }
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let var = match self.variable(function, *vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            match self.value_of(*vr).and_then(T::of) {
+            match self.values.get(*vr).and_then(T::of) {
                 Some(x) => *slot = to_c(x),
-                None => return self.type_mismatch(function, *vr, var),
+                None => match self.get_other::<T>(function, *vr) {
+                    Ok(x) => *slot = to_c(x),
+                    Err(s) => return s,
+                },
             }
         }
         Status::Ok
+    }
+
+    /// A get of what is not a slot of type `T`: the independent variable, or the refusal of a
+    /// variable of another type or an unknown value reference. Off the real-time path, so that
+    /// a get of the table costs the same through every surface.
+    #[cold]
+    fn get_other<T: SlotType>(&self, function: &str, vr: u32) -> Result<T, Status> {
+        let var = self.variable(function, vr)?;
+        self.value_of(vr)
+            .and_then(T::of)
+            .ok_or_else(|| self.type_mismatch(function, vr, var))
     }
 
     /// A typed set (`function` names the entry point): each element of `values`, through
@@ -528,26 +544,13 @@ impl<M: Model, S: Surface> Instance<M, S> {
         }
         let mut tuning = false;
         for (i, vr) in vrs.iter().enumerate() {
-            let var = match self.variable(function, *vr) {
-                Ok(v) => v,
-                Err(s) => return s,
+            // Only the table holds settable variables (the independent one never is).
+            let var = match M::VARIABLES.get(*vr as usize) {
+                Some(v) => v,
+                None => return self.set_past_the_table(function, *vr),
             };
             if let Err(refusal) = machine::settable(var, self.state) {
-                let why = match refusal {
-                    Refusal::NeverSettable => format!(
-                        "variable \"{}\" (value reference {vr}) has causality {:?} and \
-                         variability {:?} and cannot be set",
-                        var.name, var.causality, var.variability
-                    ),
-                    Refusal::FixedAfterInitialization => format!(
-                        "parameter \"{}\" (value reference {vr}) is fixed and can be set only \
-                         before {} (state is {})",
-                        var.name,
-                        S::NAMES.exit_initialization_mode,
-                        self.state.name()
-                    ),
-                };
-                return self.usage(function, format_args!("{why}"));
+                return self.set_refused(function, *vr, var, refusal);
             }
             if let Err(e) = new(i, var) {
                 return self.usage(
@@ -592,6 +595,36 @@ impl<M: Model, S: Surface> Instance<M, S> {
         }
         self.refresh_initial_outputs();
         Status::Ok
+    }
+
+    /// The refusal of a set of a value reference past the table: of the independent variable,
+    /// which cannot be set, or of an unknown one.
+    #[cold]
+    fn set_past_the_table(&self, function: &str, vr: u32) -> Status {
+        match self.variable(function, vr) {
+            Ok(var) => self.set_refused(function, vr, var, Refusal::NeverSettable),
+            Err(s) => s,
+        }
+    }
+
+    /// Log why `var` may not be set now, and return the usage error.
+    #[cold]
+    fn set_refused(&self, function: &str, vr: u32, var: &Variable, refusal: Refusal) -> Status {
+        let why = match refusal {
+            Refusal::NeverSettable => format!(
+                "variable \"{}\" (value reference {vr}) has causality {:?} and variability {:?} \
+                 and cannot be set",
+                var.name, var.causality, var.variability
+            ),
+            Refusal::FixedAfterInitialization => format!(
+                "parameter \"{}\" (value reference {vr}) is fixed and can be set only before {} \
+                 (state is {})",
+                var.name,
+                S::NAMES.exit_initialization_mode,
+                self.state.name()
+            ),
+        };
+        self.usage(function, format_args!("{why}"))
     }
 
     /// DoStep.

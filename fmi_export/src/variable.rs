@@ -538,7 +538,8 @@ pub const TIME: Variable = Variable {
 /// The value reference of [`TIME`] beside `table`: the one after the table's last, so that the
 /// value references stay dense (0 is the first input's in both FMUs, and a parameter added to
 /// a maths crate moves `time` along with the table).
-pub fn time_value_reference(table: &[Variable]) -> u32 {
+#[inline]
+pub const fn time_value_reference(table: &[Variable]) -> u32 {
     table.len() as u32
 }
 

@@ -288,7 +288,9 @@ pub unsafe fn reset<M: Model>(c: Fmi3Instance) -> Status {
 }
 
 /// The shared body of the get and set functions: a NULL array of non-zero length is refused
-/// (`valueReferences[]` first), then `body` runs with the value references.
+/// (`valueReferences[]` first), and so is an `nValues` other than the number of value
+/// references (every variable is a scalar); then `body` runs with the value references, whose
+/// number is also that of the values.
 ///
 /// # Safety
 /// `c` a live instance; `vr` NULL or `nvr` valid elements.
@@ -307,8 +309,11 @@ unsafe fn with_arrays<M: Model, T>(
             let Some(vrs) = slice(vr, nvr) else {
                 return null_array(inst, function, "valueReferences[]", nvr);
             };
-            if n_values > 0 && values.is_null() {
-                return null_array(inst, function, "values[]", n_values);
+            if n_values != nvr {
+                return inst.scalars_refused(function, nvr, n_values);
+            }
+            if nvr > 0 && values.is_null() {
+                return null_array(inst, function, "values[]", nvr);
             }
             body(inst, vrs)
         })
@@ -328,10 +333,11 @@ pub unsafe fn get<M: Model, V: ValueType>(
     values: *mut V::C,
     n_values: usize,
 ) -> Status {
-    // SAFETY: forwarded contract; `values` is not NULL when `n_values > 0` (checked first).
+    // SAFETY: forwarded contract; `values` holds `nvr` elements unless NULL, and is not NULL
+    // when `nvr > 0` (checked first).
     unsafe {
         with_arrays::<M, _>(c, V::GET, vr, nvr, values, n_values, move |inst, vrs| {
-            inst.get_scalars::<V>(vrs, slice_mut(values, n_values).unwrap_or(&mut []))
+            inst.get::<V>(vrs, slice_mut(values, nvr).unwrap_or(&mut []))
         })
     }
 }
@@ -349,10 +355,11 @@ pub unsafe fn set<M: Model, V: ValueType>(
     values: *const V::C,
     n_values: usize,
 ) -> Status {
-    // SAFETY: forwarded contract; `values` is not NULL when `n_values > 0` (checked first).
+    // SAFETY: forwarded contract; `values` holds `nvr` elements unless NULL, and is not NULL
+    // when `nvr > 0` (checked first).
     unsafe {
         with_arrays::<M, _>(c, V::SET, vr, nvr, values, n_values, move |inst, vrs| {
-            inst.set_scalars::<V>(vrs, slice(values, n_values).unwrap_or(&[]))
+            inst.set::<V>(vrs, slice(values, nvr).unwrap_or(&[]))
         })
     }
 }
@@ -403,18 +410,9 @@ unsafe fn absent<M: Model, T>(
 ) -> Status {
     // SAFETY: forwarded contract.
     unsafe {
-        with_arrays::<M, _>(
-            c,
-            function,
-            vr,
-            nvr,
-            values,
-            n_values,
-            |inst, vrs| match inst.scalars(function, nvr, n_values) {
-                Ok(()) => inst.absent_type_access(function, call, vrs),
-                Err(s) => s,
-            },
-        )
+        with_arrays::<M, _>(c, function, vr, nvr, values, n_values, |inst, vrs| {
+            inst.absent_type_access(function, call, vrs)
+        })
     }
 }
 
@@ -437,33 +435,80 @@ pub unsafe fn do_step<M: Model>(
     last_successful_time: *mut Fmi3Float64,
 ) -> Status {
     let f = Fmi3::NAMES.do_step;
+    let out = &StepOut {
+        event_handling_needed,
+        terminate_simulation,
+        early_return,
+        last_successful_time,
+    };
     // SAFETY: forwarded contract.
     unsafe {
         status::<M>(c, f, move |inst| {
-            for (null, name) in [
-                (event_handling_needed.is_null(), "eventHandlingNeeded"),
-                (terminate_simulation.is_null(), "terminateSimulation"),
-                (early_return.is_null(), "earlyReturn"),
-                (last_successful_time.is_null(), "lastSuccessfulTime"),
-            ] {
-                if null {
-                    return null_array(inst, f, name, 1);
-                }
+            if let Some(name) = out.null() {
+                return null_array(inst, f, name, 1);
             }
-            // SAFETY: every out-argument is non-NULL (checked above) and writable per the
-            // contract. They are written before the step too, so that a step that panics
-            // leaves them saying where the FMU stands.
-            let report = |terminate: bool, time: f64| {
-                *event_handling_needed = FMI3_FALSE;
-                *early_return = FMI3_FALSE;
-                *terminate_simulation = if terminate { FMI3_TRUE } else { FMI3_FALSE };
-                *last_successful_time = time;
-            };
-            report(false, inst.time());
+            // Written before the step, so that a step that panics leaves them saying where
+            // the FMU stood; the step changes the last two only.
+            out.start(inst.time());
             let (status, reached) = inst.do_step_reporting(t, h);
-            report(reached.terminate_simulation, reached.last_successful_time);
+            out.reached(reached.terminate_simulation, reached.last_successful_time);
             status
         })
+    }
+}
+
+/// The out-arguments of fmi3DoStep.
+struct StepOut {
+    event_handling_needed: *mut Fmi3Boolean,
+    terminate_simulation: *mut Fmi3Boolean,
+    early_return: *mut Fmi3Boolean,
+    last_successful_time: *mut Fmi3Float64,
+}
+
+impl StepOut {
+    /// The first out-argument that is NULL, if any.
+    #[inline]
+    fn null(&self) -> Option<&'static str> {
+        if self.event_handling_needed.is_null() {
+            Some("eventHandlingNeeded")
+        } else if self.terminate_simulation.is_null() {
+            Some("terminateSimulation")
+        } else if self.early_return.is_null() {
+            Some("earlyReturn")
+        } else if self.last_successful_time.is_null() {
+            Some("lastSuccessfulTime")
+        } else {
+            None
+        }
+    }
+
+    /// Write the out-arguments before the step: no event, no early return, the simulation can
+    /// go on, the FMU stands at `time`.
+    ///
+    /// # Safety
+    /// Every pointer non-NULL ([`StepOut::null`]) and writable.
+    #[inline]
+    unsafe fn start(&self, time: f64) {
+        // SAFETY: per the contract.
+        unsafe {
+            *self.event_handling_needed = FMI3_FALSE;
+            *self.early_return = FMI3_FALSE;
+            *self.terminate_simulation = FMI3_FALSE;
+            *self.last_successful_time = time;
+        }
+    }
+
+    /// Write what the step changed: whether the simulation must end, and the time reached.
+    ///
+    /// # Safety
+    /// As [`StepOut::start`].
+    #[inline]
+    unsafe fn reached(&self, terminate: bool, time: f64) {
+        // SAFETY: per the contract.
+        unsafe {
+            *self.terminate_simulation = if terminate { FMI3_TRUE } else { FMI3_FALSE };
+            *self.last_successful_time = time;
+        }
     }
 }
 

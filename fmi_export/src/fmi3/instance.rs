@@ -136,6 +136,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi3DoStep: the step, and what its out-arguments say.
+    #[inline]
     pub fn do_step_reporting(&mut self, t: f64, h: f64) -> (Status, StepReport) {
         let status = self.do_step(t, h);
         let report = StepReport {
@@ -147,6 +148,7 @@ impl<M: Model> Instance<M> {
 
     /// A typed get with FMI 3.0's `nValues`: every variable here is a scalar, so `out` must
     /// hold one element per value reference.
+    #[inline]
     pub fn get_scalars<V: ValueType>(&self, vrs: &[u32], out: &mut [V::C]) -> Status {
         match self.scalars(V::GET, vrs.len(), out.len()) {
             Ok(()) => self.get::<V>(vrs, out),
@@ -155,6 +157,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// A typed set with FMI 3.0's `nValues`, as [`Instance::get_scalars`].
+    #[inline]
     pub fn set_scalars<V: ValueType>(&mut self, vrs: &[u32], values: &[V::C]) -> Status {
         match self.scalars(V::SET, vrs.len(), values.len()) {
             Ok(()) => self.set::<V>(vrs, values),
@@ -163,6 +166,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The refusal of an `nValues` other than the number of value references.
+    #[inline]
     pub(crate) fn scalars(
         &self,
         function: &str,
@@ -170,15 +174,22 @@ impl<M: Model> Instance<M> {
         n_values: usize,
     ) -> Result<(), Status> {
         if nvr == n_values {
-            return Ok(());
+            Ok(())
+        } else {
+            Err(self.scalars_refused(function, nvr, n_values))
         }
-        Err(self.usage(
+    }
+
+    /// Log why an `nValues` other than the number of value references is refused.
+    #[cold]
+    pub(crate) fn scalars_refused(&self, function: &str, nvr: usize, n_values: usize) -> Status {
+        self.usage(
             function,
             format_args!(
                 "nValues = {n_values}, but the {nvr} value references name {nvr} values \
                  ({} has scalar variables only)",
                 M::INFO.model_identifier
             ),
-        ))
+        )
     }
 }
