@@ -13,6 +13,10 @@
 //! - `native C`: `bench/native_loop.c`, compiled here with `cc`, dlopens both FMU binaries and
 //!   makes the FMI calls the harness makes, with no master at all; `native C, + 6 fmi2Get`
 //!   also reads the six recorded outputs every step (the cost of the calls of recording);
+//! - `native C, FMI 3.0` and its `+ 6 fmi3Get`: `bench/native_loop3.c`, the same loops through
+//!   the FMI 3.0 functions of the same binaries (from the FMI 3.0 archives), compiled against
+//!   the standard's header, in the same interleaved runs as their FMI 2.0 twins, so that the two
+//!   surfaces are compared under the same load (their ratio is printed after the table);
 //! - `harness`: the run API on the packaged FMUs with nothing recorded and a sink that
 //!   discards; `harness csv6`: the six recorded outputs of the scenario to CSV every step;
 //! - `fmpy loop`: a Python loop over fmpy's `FMU2Slave` making the same calls;
@@ -51,8 +55,8 @@ pub struct BenchArgs {
     /// Python with fmpy, libcosimpy and ecospy (default: $FSIC_PYTHON, else .venv/bin/python).
     #[arg(long)]
     pub python: Option<PathBuf>,
-    /// Only these configurations (comma-separated keys: direct, native, native-get6, harness, harness-csv,
-    /// fmpy, libcosim, ecos; native-get6 too).
+    /// Only these configurations (comma-separated keys: direct, native, native3, native-get6,
+    /// native3-get6, harness, harness-csv, fmpy, libcosim, ecos).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Plant models to run (0 rigid, 1 two-inertia).
@@ -76,8 +80,16 @@ const CONFIGS: &[Config] = &[
         label: "native C loop over the FMU binaries",
     },
     Config {
+        key: "native3",
+        label: "native C loop, FMI 3.0",
+    },
+    Config {
         key: "native-get6",
         label: "native C loop, + 6 fmi2Get per step",
+    },
+    Config {
+        key: "native3-get6",
+        label: "native C loop, FMI 3.0, + 6 fmi3Get",
     },
     Config {
         key: "harness",
@@ -108,9 +120,18 @@ struct Sample {
     maxrss_kb: f64,
 }
 
+/// The FMI 3.0 twin of the FMI 2.0 binaries, for the native FMI 3.0 loop.
+struct Fmi3Env {
+    native: PathBuf,
+    controller: Unpacked,
+    plant: Unpacked,
+    vrs: String,
+}
+
 struct Env {
     exe: PathBuf,
     native: PathBuf,
+    fmi3: Fmi3Env,
     python: PathBuf,
     script: PathBuf,
     controller_fmu: PathBuf,
@@ -143,33 +164,39 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let (controller_so, controller_uri, controller_guid, cvars) =
         unpack(&controller_fmu, &work.join("fsic_controller"))?;
     let (plant_so, plant_uri, plant_guid, pvars) = unpack(&plant_fmu, &work.join("joint_plant"))?;
-    let vr = |vars: &[(String, u32)], name: &str| -> Result<String> {
-        vars.iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.to_string())
-            .with_context(|| format!("no variable {name}"))
+    let vrs = bench_vrs(&cvars, &pvars)?;
+    let fmi3_of = |stem: &str| {
+        fmus.iter()
+            .find(|p| {
+                p.file_stem().is_some_and(|s| s == stem)
+                    && p.parent().and_then(Path::file_name)
+                        == Some(crate::package::FMI3_DIR.as_ref())
+            })
+            .with_context(|| format!("the FMI 3.0 {stem}.fmu was not packaged"))
     };
-    let vrs = [
-        vr(&cvars, "theta")?,
-        vr(&cvars, "theta_ref")?,
-        vr(&cvars, "tau")?,
-        vr(&cvars, "d_hat")?,
-        vr(&cvars, "saturated")?,
-        vr(&cvars, "q_mode")?,
-        vr(&cvars, "Ts")?,
-        vr(&pvars, "tau")?,
-        vr(&pvars, "tau_ext")?,
-        vr(&pvars, "theta")?,
-        vr(&pvars, "theta_link")?,
-        vr(&pvars, "model")?,
-    ]
-    .join(" ");
+    let controller3 = unpack3(
+        fmi3_of("fsic_controller")?,
+        &work.join("fmi3/fsic_controller"),
+    )?;
+    let plant3 = unpack3(fmi3_of("joint_plant")?, &work.join("fmi3/joint_plant"))?;
+    let vrs3 = bench_vrs(&controller3.3, &plant3.3)?;
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let native = work.join("native_loop");
     crate::run(
-        Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
+        Command::new(&cc)
             .args(["-O2", "-o"])
             .arg(&native)
             .arg(root.join("xtask/bench/native_loop.c"))
+            .args(["-ldl", "-lm"]),
+    )?;
+    let native3 = work.join("native_loop3");
+    crate::run(
+        Command::new(&cc)
+            .args(["-O2", "-I"])
+            .arg(fmi3_types::standard_dir().join("headers"))
+            .arg("-o")
+            .arg(&native3)
+            .arg(root.join("xtask/bench/native_loop3.c"))
             .args(["-ldl", "-lm"]),
     )?;
     let python = match &args.python {
@@ -181,6 +208,12 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let env = Env {
         exe: std::env::current_exe()?,
         native,
+        fmi3: Fmi3Env {
+            native: native3,
+            controller: controller3,
+            plant: plant3,
+            vrs: vrs3,
+        },
         python,
         script: root.join("xtask/bench/engines_bench.py"),
         controller_fmu,
@@ -291,6 +324,27 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             ));
         }
     }
+    // FMI 3.0 against FMI 2.0, the same loop over the same binaries, run for run interleaved.
+    for (m, &model) in args.models.iter().enumerate() {
+        let med = |key: &str| {
+            configs.iter().position(|c| c.key == key).map(|c| {
+                median(
+                    samples[m][c]
+                        .iter()
+                        .map(|s| s.cpu_s / args.steps as f64 * 1e6)
+                        .collect(),
+                )
+            })
+        };
+        for (two, three) in [("native", "native3"), ("native-get6", "native3-get6")] {
+            if let (Some(a), Some(b)) = (med(two), med(three)) {
+                println!(
+                    "model = {model}: {three} / {two} = {:.3} ({b:.3} us against {a:.3} us a step)",
+                    b / a
+                );
+            }
+        }
+    }
     if !growth.is_empty() {
         println!();
         println!(
@@ -350,6 +404,50 @@ fn unpack(fmu: &Path, dir: &Path) -> Result<Unpacked> {
     Ok((so, uri, md.guid.clone(), vars))
 }
 
+/// The value references native_loop.c and native_loop3.c read from `FSIC_BENCH_VRS`, in their
+/// order, from the variables of the controller and the plant.
+fn bench_vrs(cvars: &[(String, u32)], pvars: &[(String, u32)]) -> Result<String> {
+    let vr = |vars: &[(String, u32)], name: &str| -> Result<String> {
+        vars.iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.to_string())
+            .with_context(|| format!("no variable {name}"))
+    };
+    Ok([
+        vr(cvars, "theta")?,
+        vr(cvars, "theta_ref")?,
+        vr(cvars, "tau")?,
+        vr(cvars, "d_hat")?,
+        vr(cvars, "saturated")?,
+        vr(cvars, "q_mode")?,
+        vr(cvars, "Ts")?,
+        vr(pvars, "tau")?,
+        vr(pvars, "tau_ext")?,
+        vr(pvars, "theta")?,
+        vr(pvars, "theta_link")?,
+        vr(pvars, "model")?,
+    ]
+    .join(" "))
+}
+
+/// Unzips an FMI 3.0 FMU: its x86_64-linux binary, the resource path (a directory path with a
+/// trailing separator, as FMI 3.0 passes it), the instantiation token and the value references
+/// by name.
+fn unpack3(fmu: &Path, dir: &Path) -> Result<Unpacked> {
+    if dir.exists() {
+        fs::remove_dir_all(dir)?;
+    }
+    let file = fs::File::open(fmu).with_context(|| format!("cannot open {}", fmu.display()))?;
+    zip::ZipArchive::new(file)?.extract(dir)?;
+    let xml = fs::read_to_string(dir.join("modelDescription.xml"))?;
+    let md = crate::package::fmi3_summary(&xml).with_context(|| fmu.display().to_string())?;
+    let so = dir
+        .join("binaries/x86_64-linux")
+        .join(format!("{}.so", md.model_identifier));
+    let resources = format!("{}/", dir.join("resources").display());
+    Ok((so, resources, md.instantiation_token, md.value_references))
+}
+
 /// One child run of `key`.
 fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
     let mut cmd = Command::new("taskset");
@@ -359,6 +457,18 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
             cmd.arg(&env.exe)
                 .args(["bench-child", key, &model.to_string(), &steps.to_string()])
                 .arg(env.work.join(format!("{key}.csv")));
+        }
+        "native3" | "native3-get6" => {
+            let (c, p) = (&env.fmi3.controller, &env.fmi3.plant);
+            cmd.arg(&env.fmi3.native)
+                .args([&c.0, Path::new(&c.1), Path::new(&c.2)])
+                .args([&p.0, Path::new(&p.1), Path::new(&p.2)])
+                .args([
+                    model.to_string(),
+                    steps.to_string(),
+                    if key == "native3" { "0" } else { "1" }.into(),
+                ])
+                .env("FSIC_BENCH_VRS", &env.fmi3.vrs);
         }
         "native" | "native-get6" => {
             cmd.arg(&env.native)
