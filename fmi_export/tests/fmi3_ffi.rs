@@ -326,7 +326,7 @@ fn objects_of_the_other_fmi_version_are_refused() {
             fmi_export::fmi2::types::FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &harness::loader::ffi::silent_callbacks(),
+            &fmi_import::ffi::silent_callbacks(),
             0,
             0,
         );

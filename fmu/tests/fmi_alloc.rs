@@ -99,7 +99,7 @@ fn fmi2_loop(counting: &dyn Fn(bool)) -> [f64; 6] {
             FMI2_CO_SIMULATION,
             guid.as_ptr(),
             null(),
-            &harness::loader::ffi::silent_callbacks(),
+            &fmi_import::ffi::silent_callbacks(),
             0,
             0,
         );

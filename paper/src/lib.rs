@@ -9,7 +9,7 @@
 //! - [`analytic`]: every analytic number, from `fsic::analysis`;
 //! - [`cosim`]: one co-simulation = one scenario file run by the harness library on the
 //!   packaged .fmu files (never an in-process model), and a two-thread job pool;
-//! - [`fit`]: least-squares sine fits of the recorded signals (from `harness::metrics`);
+//! - [`fit`]: least-squares sine fits of the recorded signals (from `measure`);
 //! - [`experiments`]: the compliance, tracking and stability experiments as cases, and what
 //!   is measured from each run (including the stability criterion);
 //! - [`multisine`]: the odd multisine of the frequency-response identification and the
@@ -37,7 +37,7 @@ pub mod cosim;
 pub mod error;
 pub mod experiments;
 pub mod findings;
-pub use harness::metrics::fit;
+pub use measure::fit;
 pub mod multisine;
 pub mod pipeline;
 pub mod plots;

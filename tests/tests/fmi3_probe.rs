@@ -687,7 +687,7 @@ fn two_instances_and_states_are_kept_apart() {
         log_a.one_error("fmi3SetFMUState: FMUState is a state of another FMU, not of joint_plant through FMI 3.0");
         assert_eq!(plant.step(c, 0.0, 1e-3).0, Status::Error);
         log_c.one_error("fmi3DoStep: the component is an instance of another FMU, not of joint_plant through FMI 3.0");
-        let two = harness_fmi2(&plant.so);
+        let two = fmi2_side(&plant.so);
         let (c2, s2, bytes2) = two.instance_and_state();
         assert_eq!(set_state(a, s2), Status::Error);
         log_a.one_error("is a state of another FMU, not of joint_plant through FMI 3.0");
@@ -725,14 +725,14 @@ fn two_instances_and_states_are_kept_apart() {
     assert!(log_a.take().is_empty() && log_b.take().is_empty());
 }
 
-/// The FMI 2.0 side of the same library, through the harness's loader.
+/// The FMI 2.0 side of the same library, through the importer.
 struct Fmi2Side {
-    f: harness::loader::ffi::Functions,
+    f: fmi_import::ffi::Functions,
     guid: CString,
     _lib: Library,
 }
 
-fn harness_fmi2(so: &Path) -> Fmi2Side {
+fn fmi2_side(so: &Path) -> Fmi2Side {
     let path = fmu_dir().join("joint_plant.fmu");
     let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
     let mut xml = String::new();
@@ -749,7 +749,7 @@ fn harness_fmi2(so: &Path) -> Fmi2Side {
     // SAFETY: the same library, loaded a second time (a reference count).
     let lib = unsafe { Library::new(so) }.unwrap();
     // SAFETY: an FMI 2.0 binary, whose symbols have the standard's signatures.
-    let f = unsafe { harness::loader::ffi::Functions::resolve(&lib) }
+    let f = unsafe { fmi_import::ffi::Functions::resolve(&lib) }
         .functions
         .unwrap();
     Fmi2Side { f, guid, _lib: lib }
@@ -762,10 +762,10 @@ impl Fmi2Side {
         unsafe {
             let c = (self.f.instantiate)(
                 c"two".as_ptr(),
-                harness::loader::ffi::FMI2_CO_SIMULATION,
+                fmi_import::ffi::FMI2_CO_SIMULATION,
                 self.guid.as_ptr(),
                 null(),
-                &harness::loader::ffi::silent_callbacks(),
+                &fmi_import::ffi::silent_callbacks(),
                 0,
                 0,
             );

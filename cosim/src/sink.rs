@@ -1,0 +1,674 @@
+//! Where recorded values go: a [`Sink`] receives the rows of a run step by step.
+//!
+//! - [`CsvSink`] streams every row to a CSV file ([`crate::recorder`]) and keeps nothing.
+//! - [`MemorySink`] keeps the rows in columns, preallocated for the number of rows the run
+//!   will give (with `try_reserve`, so an allocation that cannot be made is an error, not an
+//!   abort), and yields a [`Recording`], which the measurements of the `measure` crate read.
+//!
+//! Before a run starts the master asks the sink whether its rows fit ([`Sink::check`]): each
+//! sink has a documented limit, and a run that would exceed it is refused with an error that
+//! names the limit and the option that raises it ([`LimitExceeded`]).
+
+use std::path::{Path, PathBuf};
+
+use crate::master::{EarlyEnd, FailureReport};
+use crate::recorder::{self, Cell, CsvRecorder, Num};
+use crate::system::{Port, Value, ValueType};
+
+/// The default limit of CSV output, bytes (10 GiB).
+pub const DEFAULT_MAX_CSV_BYTES: u64 = 10 << 30;
+/// The default limit of in-memory results, bytes of values (2 GiB).
+pub const DEFAULT_MAX_MEMORY_BYTES: u64 = 2 << 30;
+/// The most bytes one value takes in a CSV file, separator included: the longest shortest
+/// round-trip text of an f64 in Python's layout is 24 characters (`-2.2250738585072014e-308`),
+/// an Integer at most 11, a Boolean 1. Strings are counted at this bound too, though a longer
+/// string takes more.
+pub const CSV_BYTES_PER_VALUE: u64 = 25;
+/// Bytes per value in memory: an f64 (a String column keeps a `String` per row, counted at
+/// the size of its header).
+pub const MEMORY_BYTES_PER_VALUE: u64 = 8;
+
+/// A run that would exceed a limit.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the run needs {} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)", needed_text(*.needed))]
+pub struct LimitExceeded {
+    /// What is counted, e.g. `steps` or `bytes of CSV output`.
+    pub quantity: String,
+    pub needed: u64,
+    pub limit: u64,
+    /// The command-line option that raises it, e.g. `--max-steps`.
+    pub option: &'static str,
+    /// The library field, e.g. `Limits::max_steps`.
+    pub field: &'static str,
+}
+
+/// A count, or "more than 10^19" for one that saturated at `u64::MAX` (a run of absurd size
+/// whose exact count is of no use).
+fn needed_text(needed: u64) -> String {
+    if needed == u64::MAX {
+        "more than 10^19".to_string()
+    } else {
+        needed.to_string()
+    }
+}
+
+/// Why a sink failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    #[error(transparent)]
+    Limit(#[from] LimitExceeded),
+    #[error(transparent)]
+    Csv(#[from] recorder::RecordError),
+    #[error("cannot reserve memory for {rows} rows of {columns} columns: {message} (record fewer variables or use --record-every)")]
+    Memory {
+        rows: u64,
+        columns: usize,
+        message: String,
+    },
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Receives the recorded values of a run.
+pub trait Sink {
+    /// Before anything runs: refuses `rows` rows of `columns` (besides time) when they would
+    /// exceed the sink's limit.
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError>;
+    /// Before the first row, with at most `rows` rows to come.
+    fn begin(&mut self, columns: &[Port], rows: u64) -> Result<(), SinkError>;
+    /// One row: the time and one value per column.
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError>;
+    /// After the last row, whatever the outcome: flush.
+    fn finish(&mut self) -> Result<(), SinkError>;
+}
+
+/// Streams rows to a CSV file; nothing is kept in memory.
+///
+/// [`Sink::begin`] writes the header to a temporary file in the same directory
+/// (`.<name>.<random>.part`), and the first row renames it into place; the later rows go on
+/// streaming into it. So a run refused by its checks, or one that fails before its first row
+/// (in initialisation), leaves an existing file at the path untouched and no temporary file
+/// behind; a run that fails later keeps the rows before its failure.
+pub struct CsvSink {
+    path: PathBuf,
+    /// Column names; `None` for the `instance.variable` names of the ports.
+    names: Option<Vec<String>>,
+    max_bytes: u64,
+    recorder: Option<CsvRecorder<std::fs::File>>,
+    /// The temporary file until the first row renames it to `path`; dropping it removes it.
+    pending: Option<tempfile::TempPath>,
+    cells: Vec<Cell<'static>>,
+    rows: u64,
+}
+
+impl CsvSink {
+    /// A sink writing `path`, refusing runs that need more than `max_bytes`.
+    pub fn new(path: &Path, max_bytes: u64) -> CsvSink {
+        CsvSink {
+            path: path.to_path_buf(),
+            names: None,
+            max_bytes,
+            recorder: None,
+            pending: None,
+            cells: Vec::new(),
+            rows: 0,
+        }
+    }
+
+    /// Header names other than the ports' `instance.variable` (`simulate` writes the bare
+    /// variable names, as fmpy does).
+    pub fn with_names(mut self, names: Vec<String>) -> CsvSink {
+        self.names = Some(names);
+        self
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn header(&self, columns: &[Port]) -> Vec<String> {
+        self.names
+            .clone()
+            .unwrap_or_else(|| columns.iter().map(|p| p.name.clone()).collect())
+    }
+
+    /// The estimated size of the file: the header, then `rows` rows of time and the columns
+    /// at [`CSV_BYTES_PER_VALUE`] each.
+    pub fn estimate(&self, columns: &[Port], rows: u64) -> u64 {
+        let header: u64 = self
+            .header(columns)
+            .iter()
+            .map(|n| n.len() as u64 + 3)
+            .sum::<u64>()
+            + 7;
+        let per_row = (columns.len() as u64 + 1).saturating_mul(CSV_BYTES_PER_VALUE);
+        header.saturating_add(rows.saturating_mul(per_row))
+    }
+}
+
+impl Sink for CsvSink {
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        within_bytes(
+            columns,
+            self.estimate(columns, rows),
+            self.max_bytes,
+            || {
+                format!(
+                    "bytes of CSV output ({rows} rows of {} values at up to \
+                     {CSV_BYTES_PER_VALUE} bytes)",
+                    columns.len() + 1
+                )
+            },
+            ("--max-output-bytes", "Limits::max_csv_bytes"),
+        )
+    }
+
+    fn begin(&mut self, columns: &[Port], _rows: u64) -> Result<(), SinkError> {
+        use std::os::unix::fs::PermissionsExt;
+        let names = self.header(columns);
+        let file = self.path.display().to_string();
+        let io = |source| recorder::RecordError::Io {
+            file: file.clone(),
+            source,
+        };
+        let dir = match self.path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = self
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "results".into());
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".part")
+            // The mode of a file created with File::create (the umask applies).
+            .permissions(std::fs::Permissions::from_mode(0o666))
+            .tempfile_in(dir)
+            .map_err(io)?;
+        let (handle, temp_path) = temp.into_parts();
+        self.recorder = Some(CsvRecorder::new(handle, file, &names)?);
+        self.pending = Some(temp_path);
+        self.cells = Vec::with_capacity(columns.len());
+        Ok(())
+    }
+
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
+        let recorder = self
+            .recorder
+            .as_mut()
+            .ok_or_else(|| SinkError::Other("a row before the header".into()))?;
+        let has_text = values.iter().any(|v| matches!(v, Value::String(_)));
+        if has_text {
+            let cells: Vec<Cell<'_>> = values.iter().map(cell).collect();
+            recorder.write_row(time, &cells)?;
+        } else {
+            // No cell borrows from the row: the buffer of cells is reused.
+            self.cells.clear();
+            self.cells.extend(values.iter().map(number_cell));
+            recorder.write_row(time, &self.cells)?;
+        }
+        self.rows += 1;
+        if let Some(temp) = self.pending.take() {
+            temp.persist(&self.path)
+                .map_err(|e| recorder::RecordError::Io {
+                    file: self.path.display().to_string(),
+                    source: e.error,
+                })?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), SinkError> {
+        match &mut self.recorder {
+            Some(r) => Ok(r.flush()?),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The cell of a value.
+fn cell(v: &Value) -> Cell<'_> {
+    match v {
+        Value::String(s) => Cell::Text(s),
+        other => number_cell(other),
+    }
+}
+
+/// The cell of a number or a Boolean; the sinks refuse Binary and array columns before the
+/// run ([`recordable`]), and a String goes through [`cell`].
+fn number_cell(v: &Value) -> Cell<'static> {
+    match v {
+        Value::Float32(x) => Cell::Real32(*x),
+        Value::Float64(x) => Cell::Real(*x),
+        Value::Int8(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt8(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int16(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt16(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int32(x) => Cell::Integer(i64::from(*x)),
+        Value::UInt32(x) => Cell::Unsigned(u64::from(*x)),
+        Value::Int64(x) => Cell::Integer(*x),
+        Value::UInt64(x) => Cell::Unsigned(*x),
+        Value::Boolean(x) => Cell::Boolean(*x),
+        Value::String(_) | Value::Binary(_) | Value::Array(_) => Cell::Text(""),
+    }
+}
+
+/// A number or a Boolean as the memory sink keeps it: an `f64` (integers beyond 2^53 are
+/// rounded; Booleans are 0 and 1).
+fn number(v: &Value) -> f64 {
+    match v {
+        Value::Float32(x) => f64::from(*x),
+        Value::Float64(x) => *x,
+        Value::Int8(x) => f64::from(*x),
+        Value::UInt8(x) => f64::from(*x),
+        Value::Int16(x) => f64::from(*x),
+        Value::UInt16(x) => f64::from(*x),
+        Value::Int32(x) => f64::from(*x),
+        Value::UInt32(x) => f64::from(*x),
+        Value::Int64(x) => *x as f64,
+        Value::UInt64(x) => *x as f64,
+        Value::Boolean(x) => f64::from(u8::from(*x)),
+        Value::String(_) | Value::Binary(_) | Value::Array(_) => f64::NAN,
+    }
+}
+
+/// Refuses the columns no sink records: array variables (a column per element comes with
+/// FMI 3.0 array outputs) and Binary values (fmpy leaves them out too).
+/// A sink's check before a run: every column recordable, and the `needed` bytes within `limit`
+/// (else a [`LimitExceeded`] counting `quantity()`, raised by the option and field named).
+fn within_bytes(
+    columns: &[Port],
+    needed: u64,
+    limit: u64,
+    quantity: impl FnOnce() -> String,
+    (option, field): (&'static str, &'static str),
+) -> Result<(), SinkError> {
+    recordable(columns)?;
+    if needed > limit {
+        return Err(LimitExceeded {
+            quantity: quantity(),
+            needed,
+            limit,
+            option,
+            field,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+fn recordable(columns: &[Port]) -> Result<(), SinkError> {
+    match columns
+        .iter()
+        .find(|p| p.elements().is_some() || p.ty == ValueType::Binary)
+    {
+        Some(p) => Err(SinkError::Other(format!(
+            "{} is a {} variable: the results record scalar numbers, Booleans and Strings",
+            p.name,
+            p.type_text()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The values of one recorded column.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnData {
+    /// Reals, Integers and Booleans (as 0 and 1).
+    Numbers(Vec<f64>),
+    /// Strings.
+    Text(Vec<String>),
+}
+
+/// One recorded column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// `instance.variable`.
+    pub name: String,
+    pub ty: ValueType,
+    pub data: ColumnData,
+}
+
+/// How a recorded run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// It reached the end of its grid.
+    Completed,
+    /// An FMU discarded a step and asked to terminate: it ended early without an error.
+    Discarded(EarlyEnd),
+    /// The cancel flag was set; it stopped between two steps.
+    Cancelled {
+        /// The communication point it stopped at.
+        time: f64,
+    },
+    /// An FMU failed; the rows before the failure are kept.
+    Failed(Box<FailureReport>),
+}
+
+/// A run's recorded values in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// Row times, s.
+    pub time: Vec<f64>,
+    pub columns: Vec<Column>,
+    pub status: RunStatus,
+    /// Warnings of the run (an early end is one).
+    pub warnings: Vec<String>,
+    /// The status in words ([`Recording::end_text`]).
+    end_text: String,
+}
+
+impl Recording {
+    /// Builds a recording (the status text is derived from `status`).
+    pub fn new(
+        time: Vec<f64>,
+        columns: Vec<Column>,
+        status: RunStatus,
+        warnings: Vec<String>,
+    ) -> Recording {
+        let end_text = match &status {
+            RunStatus::Completed => String::new(),
+            RunStatus::Discarded(e) => format!(
+                "{} discarded the step from t = {} and asked to terminate",
+                e.slave,
+                Num(e.step_start)
+            ),
+            RunStatus::Cancelled { time } => format!("cancelled at t = {}", Num(*time)),
+            RunStatus::Failed(report) => report.to_string(),
+        };
+        Recording {
+            time,
+            columns,
+            status,
+            warnings,
+            end_text,
+        }
+    }
+
+    /// A numeric column by `instance.variable`.
+    pub fn values(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| match &c.data {
+                ColumnData::Numbers(v) => Some(v.as_slice()),
+                ColumnData::Text(_) => None,
+            })
+    }
+
+    /// A String column by `instance.variable`.
+    pub fn text(&self, name: &str) -> Option<&[String]> {
+        self.columns
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| match &c.data {
+                ColumnData::Text(v) => Some(v.as_slice()),
+                ColumnData::Numbers(_) => None,
+            })
+    }
+
+    /// The time of the last row.
+    pub fn end_time(&self) -> Option<f64> {
+        self.time.last().copied()
+    }
+
+    /// How the run ended, in words: empty for a completed run, else who ended or failed it
+    /// and when.
+    pub fn end_text(&self) -> &str {
+        &self.end_text
+    }
+}
+
+/// Keeps the rows in memory, preallocated; refuses runs whose values would take more than
+/// `max_bytes`.
+pub struct MemorySink {
+    max_bytes: u64,
+    time: Vec<f64>,
+    columns: Vec<Column>,
+}
+
+impl MemorySink {
+    pub fn new(max_bytes: u64) -> MemorySink {
+        MemorySink {
+            max_bytes,
+            time: Vec::new(),
+            columns: Vec::new(),
+        }
+    }
+
+    /// The bytes `rows` rows of time and `columns` take.
+    pub fn estimate(columns: &[Port], rows: u64) -> u64 {
+        rows.saturating_mul(columns.len() as u64 + 1)
+            .saturating_mul(MEMORY_BYTES_PER_VALUE)
+    }
+
+    /// The recording, with how the run ended.
+    pub fn into_recording(self, status: RunStatus, warnings: Vec<String>) -> Recording {
+        Recording::new(self.time, self.columns, status, warnings)
+    }
+
+    /// Rows kept so far.
+    pub fn rows(&self) -> usize {
+        self.time.len()
+    }
+}
+
+impl Sink for MemorySink {
+    fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        within_bytes(
+            columns,
+            MemorySink::estimate(columns, rows),
+            self.max_bytes,
+            || {
+                format!(
+                    "bytes of in-memory results ({rows} rows of {} values at \
+                     {MEMORY_BYTES_PER_VALUE} bytes)",
+                    columns.len() + 1
+                )
+            },
+            ("a larger memory limit", "Limits::max_memory_bytes"),
+        )
+    }
+
+    fn begin(&mut self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        let n = usize::try_from(rows).unwrap_or(usize::MAX);
+        let fail = |e: std::collections::TryReserveError| SinkError::Memory {
+            rows,
+            columns: columns.len(),
+            message: e.to_string(),
+        };
+        self.time = Vec::new();
+        self.time.try_reserve_exact(n).map_err(fail)?;
+        self.columns = Vec::with_capacity(columns.len());
+        for p in columns {
+            let data = if p.ty == ValueType::String {
+                let mut v = Vec::new();
+                v.try_reserve_exact(n).map_err(fail)?;
+                ColumnData::Text(v)
+            } else {
+                let mut v = Vec::new();
+                v.try_reserve_exact(n).map_err(fail)?;
+                ColumnData::Numbers(v)
+            };
+            self.columns.push(Column {
+                name: p.name.clone(),
+                ty: p.ty,
+                data,
+            });
+        }
+        Ok(())
+    }
+
+    fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
+        if values.len() != self.columns.len() {
+            return Err(SinkError::Other(format!(
+                "a row of {} values for {} columns",
+                values.len(),
+                self.columns.len()
+            )));
+        }
+        self.time.push(time);
+        for (column, value) in self.columns.iter_mut().zip(values) {
+            match (&mut column.data, value) {
+                (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
+                (ColumnData::Text(v), other) => v.push(other.to_string()),
+                (ColumnData::Numbers(v), other) => v.push(number(other)),
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), SinkError> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn port(name: &str, ty: ValueType) -> Port {
+        Port::scalar(0, 0, ty, name)
+    }
+
+    #[test]
+    fn the_memory_sink_preallocates_and_keeps_typed_columns() {
+        let columns = [
+            port("a.x", ValueType::Float64),
+            port("a.n", ValueType::Int32),
+            port("a.b", ValueType::Boolean),
+            port("a.s", ValueType::String),
+        ];
+        let mut sink = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        sink.check(&columns, 3).unwrap();
+        sink.begin(&columns, 3).unwrap();
+        assert!(sink.time.capacity() >= 3);
+        for k in 0..3 {
+            sink.row(
+                k as f64,
+                &[
+                    Value::Float64(0.5 * k as f64),
+                    Value::Int32(k),
+                    Value::Boolean(k == 1),
+                    Value::String(format!("s{k}")),
+                ],
+            )
+            .unwrap();
+        }
+        let r = sink.into_recording(RunStatus::Completed, Vec::new());
+        assert_eq!(r.time, vec![0.0, 1.0, 2.0]);
+        assert_eq!(r.values("a.x"), Some(&[0.0, 0.5, 1.0][..]));
+        assert_eq!(r.values("a.n"), Some(&[0.0, 1.0, 2.0][..]));
+        assert_eq!(r.values("a.b"), Some(&[0.0, 1.0, 0.0][..]));
+        assert_eq!(r.text("a.s").unwrap()[2], "s2");
+        assert_eq!(r.end_text(), "");
+    }
+
+    #[test]
+    fn limits_are_named_with_their_option() {
+        let columns = [port("a.x", ValueType::Float64)];
+        let memory = MemorySink::new(1000);
+        let e = memory.check(&columns, 1000).unwrap_err().to_string();
+        assert!(
+            e.contains("16000 bytes of in-memory results")
+                && e.contains("Limits::max_memory_bytes"),
+            "{e}"
+        );
+        memory.check(&columns, 62).unwrap();
+        let csv = CsvSink::new(Path::new("/nonexistent/x.csv"), 1 << 20);
+        let e = csv.check(&columns, 1 << 20).unwrap_err().to_string();
+        assert!(
+            e.contains("bytes of CSV output") && e.contains("--max-output-bytes"),
+            "{e}"
+        );
+        // A refused run never creates its file.
+        assert!(!Path::new("/nonexistent/x.csv").exists());
+        // The estimate bounds what is written: the longest value texts, row after row.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.csv");
+        let mut sink = CsvSink::new(&path, u64::MAX);
+        let worst = [
+            port("a.x", ValueType::Float64),
+            port("a.n", ValueType::Int32),
+        ];
+        sink.begin(&worst, 100).unwrap();
+        for _ in 0..100 {
+            sink.row(
+                -2.2250738585072014e-308,
+                &[
+                    Value::Float64(-2.2250738585072014e-308),
+                    Value::Int32(i32::MIN),
+                ],
+            )
+            .unwrap();
+        }
+        sink.finish().unwrap();
+        let size = std::fs::metadata(&path).unwrap().len();
+        assert!(size <= sink.estimate(&worst, 100), "{size}");
+        assert_eq!(sink.rows(), 100);
+    }
+
+    #[test]
+    fn a_saturated_count_is_said_as_more_than() {
+        let e = LimitExceeded {
+            quantity: "steps".into(),
+            needed: u64::MAX,
+            limit: 1000,
+            option: "--max-steps",
+            field: "Limits::max_steps",
+        };
+        let text = e.to_string();
+        assert!(
+            text.starts_with("the run needs more than 10^19 steps, more than the limit of 1000"),
+            "{text}"
+        );
+        assert!(!text.contains("18446744073709551615"), "{text}");
+    }
+
+    #[test]
+    fn a_failed_allocation_is_an_error() {
+        let columns = [port("a.x", ValueType::Float64)];
+        let mut sink = MemorySink::new(u64::MAX);
+        let e = sink.begin(&columns, u64::MAX / 4).unwrap_err();
+        assert!(matches!(e, SinkError::Memory { .. }), "{e}");
+    }
+
+    #[test]
+    fn arrays_and_binaries_are_not_recorded_and_other_numbers_are() {
+        let mut array = port("a.v", ValueType::Float64);
+        array.dimensions = vec![3];
+        let memory = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        let e = memory.check(&[array], 10).unwrap_err().to_string();
+        assert!(
+            e.contains("a.v is a Real[3] variable: the results record scalar"),
+            "{e}"
+        );
+        let csv = CsvSink::new(Path::new("x.csv"), u64::MAX);
+        assert!(csv.check(&[port("a.b", ValueType::Binary)], 1).is_err());
+        let columns = [
+            port("a.f", ValueType::Float32),
+            port("a.u", ValueType::UInt64),
+            port("a.i", ValueType::Int8),
+        ];
+        let mut sink = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        sink.check(&columns, 1).unwrap();
+        sink.begin(&columns, 1).unwrap();
+        sink.row(
+            0.0,
+            &[Value::Float32(0.5), Value::UInt64(7), Value::Int8(-3)],
+        )
+        .unwrap();
+        let r = sink.into_recording(RunStatus::Completed, Vec::new());
+        assert_eq!(r.values("a.f"), Some(&[0.5][..]));
+        assert_eq!(r.values("a.u"), Some(&[7.0][..]));
+        assert_eq!(r.values("a.i"), Some(&[-3.0][..]));
+    }
+}
