@@ -38,6 +38,35 @@ mod write;
 mod test_support;
 
 pub use read::{ReadError, ReadWarning, MAX_DEPTH};
+
+/// A model description of either FMI version, as an importer meets it: read by the FMI 2.0
+/// or the FMI 3.0 reader according to its `fmiVersion`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyModelDescription {
+    Fmi2(ModelDescription),
+    Fmi3(fmi3::read::Description),
+}
+
+impl AnyModelDescription {
+    /// Reads a description of FMI 2.0 (`fmiVersion` "2.x") or FMI 3.0 ("3.0"); any other
+    /// version, 3.1 included, is [`ReadError::UnsupportedVersion`].
+    pub fn from_xml_with_warnings(xml: &str) -> Result<(Self, Vec<ReadWarning>), ReadError> {
+        let root = xml_base::parse(xml, &read::TREE).map_err(read::tree_error)?;
+        let version = root
+            .attribute("fmiVersion")
+            .filter(|_| root.name == "fmiModelDescription")
+            .map(str::trim);
+        match version {
+            Some("3.0") => fmi3::read::Description::from_tree(&root)
+                .map(|(d, w)| (AnyModelDescription::Fmi3(d), w)),
+            Some(v) if !v.starts_with("2.") => Err(ReadError::UnsupportedVersion {
+                found: v.to_string(),
+                expected: "FMI 2.0 or FMI 3.0 (expected \"2.0\" or \"3.0\")",
+            }),
+            _ => ModelDescription::from_tree(&root).map(|(d, w)| (AnyModelDescription::Fmi2(d), w)),
+        }
+    }
+}
 pub use validate::{Problem, ProblemKind, Severity};
 
 /// FMI 2.0 `causality`.

@@ -13,21 +13,21 @@ use xml_base::Element;
 use crate::read::{ReadError, ReadWarning};
 
 /// What the schema allows on one element.
-struct Spec {
+pub(crate) struct Spec {
     /// Attributes defined by FMI 2.0; `None` accepts any.
-    attributes: Option<&'static [&'static str]>,
+    pub(crate) attributes: Option<&'static [&'static str]>,
     /// Child elements defined by FMI 2.0; `None` accepts any (and checks nothing below).
-    children: Option<&'static [Child]>,
+    pub(crate) children: Option<&'static [Child]>,
 }
 
-struct Child {
+pub(crate) struct Child {
     name: &'static str,
     /// At most one such child.
     once: bool,
     spec: &'static Spec,
 }
 
-const fn once(name: &'static str, spec: &'static Spec) -> Child {
+pub(crate) const fn once(name: &'static str, spec: &'static Spec) -> Child {
     Child {
         name,
         once: true,
@@ -35,7 +35,7 @@ const fn once(name: &'static str, spec: &'static Spec) -> Child {
     }
 }
 
-const fn many(name: &'static str, spec: &'static Spec) -> Child {
+pub(crate) const fn many(name: &'static str, spec: &'static Spec) -> Child {
     Child {
         name,
         once: false,
@@ -43,7 +43,7 @@ const fn many(name: &'static str, spec: &'static Spec) -> Child {
     }
 }
 
-const fn leaf(attributes: &'static [&'static str]) -> Spec {
+pub(crate) const fn leaf(attributes: &'static [&'static str]) -> Spec {
     Spec {
         attributes: Some(attributes),
         children: Some(&[]),
@@ -117,7 +117,7 @@ static SOURCE_FILES: Spec = Spec {
 
 static FILE: Spec = leaf(&["name"]);
 
-static UNIT_DEFINITIONS: Spec = Spec {
+pub(crate) static UNIT_DEFINITIONS: Spec = Spec {
     attributes: Some(&[]),
     children: Some(&[many("Unit", &UNIT)]),
 };
@@ -174,7 +174,7 @@ static ITEM: Spec = leaf(&["name", "value", "description"]);
 
 static EMPTY: Spec = leaf(&[]);
 
-static LOG_CATEGORIES: Spec = Spec {
+pub(crate) static LOG_CATEGORIES: Spec = Spec {
     attributes: Some(&[]),
     children: Some(&[many("Category", &CATEGORY)]),
 };
@@ -184,7 +184,7 @@ static CATEGORY: Spec = leaf(&["name", "description"]);
 static DEFAULT_EXPERIMENT: Spec = leaf(&["startTime", "stopTime", "tolerance", "stepSize"]);
 
 /// `VendorAnnotations` and a variable's `Annotations`: a list of `Tool`s.
-static ANNOTATIONS: Spec = Spec {
+pub(crate) static ANNOTATIONS: Spec = Spec {
     attributes: None,
     children: Some(&[many("Tool", &TOOL)]),
 };
@@ -264,14 +264,48 @@ pub(crate) fn check(root: &Element, warnings: &mut Vec<ReadWarning>) -> Result<(
     if root.name != "fmiModelDescription" {
         return Ok(());
     }
-    check_element(root, &ROOT, &format!("<{}>", root.name), warnings)
+    check_against(root, &ROOT, "FMI 2.0", warnings)
+}
+
+/// Checks the tree under a root element against `spec`, the schema of `version` (`FMI 2.0`,
+/// `FMI 3.0`, which the warnings name).
+pub(crate) fn check_against(
+    root: &Element,
+    spec: &Spec,
+    version: &str,
+    warnings: &mut Vec<ReadWarning>,
+) -> Result<(), ReadError> {
+    check_element(root, spec, &format!("<{}>", root.name), version, warnings)
 }
 
 /// How an element is named in a warning: `<Real> of ScalarVariable "x"`.
 fn label(el: &Element, parent: &str) -> String {
     let named = matches!(
         el.name.as_str(),
-        "ScalarVariable" | "SimpleType" | "Unit" | "Category" | "Item" | "DisplayUnit"
+        "ScalarVariable"
+            | "SimpleType"
+            | "Unit"
+            | "Category"
+            | "Item"
+            | "DisplayUnit"
+            | "Float32"
+            | "Float64"
+            | "Int8"
+            | "UInt8"
+            | "Int16"
+            | "UInt16"
+            | "Int32"
+            | "UInt32"
+            | "Int64"
+            | "UInt64"
+            | "Boolean"
+            | "String"
+            | "Binary"
+            | "Enumeration"
+            | "Clock"
+            | "EnumerationType"
+            | "Float64Type"
+            | "Float32Type"
     );
     match el.attributes.iter().find(|(k, _)| k == "name") {
         Some((_, name)) if named => format!("{} \"{name}\"", el.name),
@@ -284,6 +318,7 @@ fn check_element(
     el: &Element,
     spec: &Spec,
     what: &str,
+    version: &str,
     warnings: &mut Vec<ReadWarning>,
 ) -> Result<(), ReadError> {
     if let Some(known) = spec.attributes {
@@ -297,7 +332,7 @@ fn check_element(
             };
             warnings.push(ReadWarning {
                 line: el.line,
-                message: format!("{what} has no attribute {key} in FMI 2.0; it is ignored{hint}"),
+                message: format!("{what} has no attribute {key} in {version}; it is ignored{hint}"),
             });
         }
     }
@@ -315,7 +350,7 @@ fn check_element(
             warnings.push(ReadWarning {
                 line: child.line,
                 message: format!(
-                    "<{}> is not an element of {what} in FMI 2.0; it is ignored{hint}",
+                    "<{}> is not an element of {what} in {version}; it is ignored{hint}",
                     child.name
                 ),
             });
@@ -332,7 +367,7 @@ fn check_element(
             }
             first_seen.push((known.name, child.line));
         }
-        check_element(child, known.spec, &label(child, what), warnings)?;
+        check_element(child, known.spec, &label(child, what), version, warnings)?;
     }
     Ok(())
 }

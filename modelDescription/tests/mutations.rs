@@ -5,8 +5,9 @@
 //! neither panic, nor take more than [`CASE_TIME`], nor allocate more than
 //! [`case_allocation_cap`] bytes at its peak. What is read must be written and read back.
 //!
-//! Seeds: `tests/data/rich.xml`, and the modelDescription.xml of every .fmu in
-//! `FSIC_FMU_DIR` when that is set.
+//! Seeds: `tests/data/rich.xml`, the FMI 3.0 Reference FMUs' descriptions in
+//! `tests/data/fmi3/`, and the modelDescription.xml of every .fmu in `FSIC_FMU_DIR` (FMI 2.0
+//! and FMI 3.0) when that is set. Each case is read by the reader of its `fmiVersion`.
 
 #[path = "support/mutate.rs"]
 mod mutate;
@@ -17,7 +18,8 @@ use std::io::Read;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use model_description::ModelDescription;
+use model_description::fmi3::read::{Description, MAX_ARRAY_SIZE};
+use model_description::{AnyModelDescription, ModelDescription};
 use mutate::{mutate, Rng};
 
 /// Cases per run, and the seed of the first.
@@ -95,25 +97,70 @@ fn run_case(doc: &[u8]) -> (usize, bool) {
     PEAK.with(|p| p.set(0));
     COUNTING.with(|c| c.set(true));
     let text = String::from_utf8_lossy(doc);
-    let read = ModelDescription::from_xml_with_warnings(&text);
+    let read = AnyModelDescription::from_xml_with_warnings(&text);
     let ok = read.is_ok();
-    if let Ok((md, _warnings)) = read {
-        let _ = md.validate();
-        let written = md.to_xml();
-        if let Err(e) = ModelDescription::from_xml(&written) {
-            panic!("what was read does not read back after writing: {e}\n{written}");
+    match read {
+        Ok((AnyModelDescription::Fmi2(md), _warnings)) => {
+            let _ = md.validate();
+            let written = md.to_xml();
+            if let Err(e) = ModelDescription::from_xml(&written) {
+                panic!("what was read does not read back after writing: {e}\n{written}");
+            }
         }
+        Ok((AnyModelDescription::Fmi3(d), _warnings)) => check_fmi3(&d),
+        Err(_) => {}
     }
     COUNTING.with(|c| c.set(false));
     (PEAK.with(Cell::get), ok)
 }
 
-/// The seed documents: the built-in sample and the packaged FMUs' descriptions.
+/// What the FMI 3.0 reader promises of what it accepts: every variable has a size, within
+/// the bound, and a start value of that size.
+fn check_fmi3(d: &Description) {
+    for v in &d.model_variables {
+        let size = d
+            .size(v)
+            .unwrap_or_else(|| panic!("{} was read without a size", v.name));
+        assert!(size <= MAX_ARRAY_SIZE);
+        if let Some(start) = &v.start {
+            if v.is_array() {
+                assert_eq!(start.len(), size, "{}", v.name);
+            }
+        }
+    }
+}
+
+/// The FMI 3.0 Reference FMUs' descriptions (BSD-2-Clause, `tests/data/fmi3/LICENSE.txt`).
+const FMI3_SEEDS: [(&str, &[u8]); 4] = [
+    (
+        "tests/data/fmi3/BouncingBall.xml",
+        include_bytes!("data/fmi3/BouncingBall.xml"),
+    ),
+    (
+        "tests/data/fmi3/Dahlquist.xml",
+        include_bytes!("data/fmi3/Dahlquist.xml"),
+    ),
+    (
+        "tests/data/fmi3/Feedthrough.xml",
+        include_bytes!("data/fmi3/Feedthrough.xml"),
+    ),
+    (
+        "tests/data/fmi3/StateSpace.xml",
+        include_bytes!("data/fmi3/StateSpace.xml"),
+    ),
+];
+
+/// The seed documents: the built-in samples and the packaged FMUs' descriptions.
 fn seeds() -> Vec<(String, Vec<u8>)> {
     let mut seeds = vec![(
         "tests/data/rich.xml".to_owned(),
         include_bytes!("data/rich.xml").to_vec(),
     )];
+    seeds.extend(
+        FMI3_SEEDS
+            .iter()
+            .map(|(name, xml)| (name.to_string(), xml.to_vec())),
+    );
     if let Some(dir) = std::env::var_os("FSIC_FMU_DIR").filter(|d| !d.is_empty()) {
         let mut paths: Vec<_> = std::fs::read_dir(&dir)
             .expect("read FSIC_FMU_DIR")
@@ -133,13 +180,15 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
     }
     for (name, xml) in &seeds {
         let text = std::str::from_utf8(xml).unwrap();
-        let (md, warnings) = ModelDescription::from_xml_with_warnings(text)
+        let (md, warnings) = AnyModelDescription::from_xml_with_warnings(text)
             .unwrap_or_else(|e| panic!("seed {name} does not read: {e}"));
         assert!(warnings.is_empty(), "seed {name}: {warnings:?}");
-        assert!(
-            md.validate().iter().all(|p| !p.is_error()),
-            "seed {name} does not validate"
-        );
+        if let AnyModelDescription::Fmi2(md) = md {
+            assert!(
+                md.validate().iter().all(|p| !p.is_error()),
+                "seed {name} does not validate"
+            );
+        }
     }
     seeds
 }
@@ -163,6 +212,8 @@ fn mutated_model_descriptions_never_panic_hang_or_allocate_without_bound() {
     let mut slowest = Duration::ZERO;
     let mut largest_ratio = 0.0f64;
     let mut read = 0u64;
+    // Cases from FMI 3.0 seeds, and how many of those were read.
+    let (mut fmi3_cases, mut fmi3_read) = (0u64, 0u64);
     for case in 0..CASES {
         let seed = SEED.wrapping_add(case);
         let mut rng = Rng::new(seed);
@@ -181,6 +232,10 @@ fn mutated_model_descriptions_never_panic_hang_or_allocate_without_bound() {
         let peak = match result {
             Ok((peak, ok)) => {
                 read += u64::from(ok);
+                if name.contains("/fmi3/") {
+                    fmi3_cases += 1;
+                    fmi3_read += u64::from(ok);
+                }
                 peak
             }
             Err(_) => panic!("{} panics (message above)", describe()),
@@ -204,6 +259,10 @@ fn mutated_model_descriptions_never_panic_hang_or_allocate_without_bound() {
     assert!(
         read > CASES / 10 && read < CASES * 9 / 10,
         "{read} of {CASES} read"
+    );
+    assert!(
+        fmi3_read > fmi3_cases / 10 && fmi3_read < fmi3_cases * 9 / 10,
+        "{fmi3_read} of {fmi3_cases} FMI 3.0 cases read"
     );
 }
 

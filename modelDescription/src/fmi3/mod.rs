@@ -11,15 +11,15 @@
 //! writers are FMI 2.0's ([`crate::Unit`], [`crate::LogCategory`],
 //! [`crate::DefaultExperiment`]).
 //!
-//! The model covers what the export layer writes; reading third-party FMI 3.0 files (arrays,
-//! the other numeric types, clocks, terminals) is the importer's concern, built on the same
-//! module when it comes.
+//! The model covers what the export layer writes; third-party FMI 3.0 files (arrays, every
+//! value type, structural parameters) are read into the importer's model, [`read`].
 //!
 //! The token is derived from the content as FMI 2.0's GUID is ([`ModelDescription::content_token`]):
 //! a name-based UUID, in the same namespace, of the XML written with `instantiationToken`,
 //! `generationDateAndTime` and `generationTool` blanked. Since the FMI 3.0 text differs from the
 //! FMI 2.0 text of the same model, so do token and GUID.
 
+pub mod read;
 mod write;
 
 use crate::{Causality, DefaultExperiment, Initial, LogCategory, Unit, Variability};

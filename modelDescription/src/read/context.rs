@@ -7,28 +7,28 @@ use xml_base::{excerpt, Element};
 use super::ReadError;
 
 /// An element together with the description used in error messages.
-pub(super) struct Ctx<'a> {
-    pub(super) el: &'a Element,
-    pub(super) what: String,
+pub(crate) struct Ctx<'a> {
+    pub(crate) el: &'a Element,
+    pub(crate) what: String,
 }
 
 impl<'a> Ctx<'a> {
-    pub(super) fn new(el: &'a Element, what: String) -> Self {
+    pub(crate) fn new(el: &'a Element, what: String) -> Self {
         Ctx {
             el,
             what: format!("{what} (line {})", el.line),
         }
     }
 
-    pub(super) fn plain(el: &'a Element) -> Self {
+    pub(crate) fn plain(el: &'a Element) -> Self {
         Ctx::new(el, format!("<{}>", el.name))
     }
 
-    pub(super) fn opt_str(&self, key: &str) -> Option<String> {
+    pub(crate) fn opt_str(&self, key: &str) -> Option<String> {
         self.el.attribute(key).map(str::to_owned)
     }
 
-    pub(super) fn req_str(&self, key: &'static str) -> Result<String, ReadError> {
+    pub(crate) fn req_str(&self, key: &'static str) -> Result<String, ReadError> {
         self.opt_str(key)
             .ok_or_else(|| ReadError::MissingAttribute {
                 element: self.what.clone(),
@@ -36,7 +36,7 @@ impl<'a> Ctx<'a> {
             })
     }
 
-    pub(super) fn opt<T>(
+    pub(crate) fn opt<T>(
         &self,
         key: &'static str,
         parse: fn(&str) -> Option<T>,
@@ -55,7 +55,7 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    pub(super) fn req<T>(
+    pub(crate) fn req<T>(
         &self,
         key: &'static str,
         parse: fn(&str) -> Option<T>,
@@ -68,40 +68,40 @@ impl<'a> Ctx<'a> {
             })
     }
 
-    pub(super) fn opt_f64(&self, key: &'static str) -> Result<Option<f64>, ReadError> {
+    pub(crate) fn opt_f64(&self, key: &'static str) -> Result<Option<f64>, ReadError> {
         self.opt(key, parse_double, "a number (xs:double)")
     }
 
-    pub(super) fn opt_i32(&self, key: &'static str) -> Result<Option<i32>, ReadError> {
+    pub(crate) fn opt_i32(&self, key: &'static str) -> Result<Option<i32>, ReadError> {
         self.opt(key, parse_i32, "a 32-bit integer")
     }
 
-    pub(super) fn opt_u32(&self, key: &'static str) -> Result<Option<u32>, ReadError> {
+    pub(crate) fn opt_u32(&self, key: &'static str) -> Result<Option<u32>, ReadError> {
         self.opt(key, parse_u32, "an unsigned 32-bit integer")
     }
 
-    pub(super) fn bool_or_false(&self, key: &'static str) -> Result<bool, ReadError> {
+    pub(crate) fn bool_or_false(&self, key: &'static str) -> Result<bool, ReadError> {
         Ok(self.opt(key, parse_boolean, BOOL)?.unwrap_or(false))
     }
 }
 
-pub(super) const BOOL: &str = "a boolean (true, false, 1 or 0)";
+pub(crate) const BOOL: &str = "a boolean (true, false, 1 or 0)";
 
 // XML Schema values are whitespace-collapsed before they are interpreted, hence the trims.
 
-pub(super) fn parse_i32(s: &str) -> Option<i32> {
+pub(crate) fn parse_i32(s: &str) -> Option<i32> {
     s.trim().parse().ok()
 }
 
-pub(super) fn parse_u32(s: &str) -> Option<u32> {
+pub(crate) fn parse_u32(s: &str) -> Option<u32> {
     s.trim().parse().ok()
 }
 
-pub(super) fn parse_u32_list(s: &str) -> Option<Vec<u32>> {
+pub(crate) fn parse_u32_list(s: &str) -> Option<Vec<u32>> {
     s.split_whitespace().map(|t| t.parse().ok()).collect()
 }
 
-pub(super) fn parse_token_list(s: &str) -> Option<Vec<String>> {
+pub(crate) fn parse_token_list(s: &str) -> Option<Vec<String>> {
     Some(s.split_whitespace().map(str::to_owned).collect())
 }
 

@@ -20,7 +20,10 @@ pub(super) fn model_description(root: &Element) -> Result<ModelDescription, Read
     let c = Ctx::plain(root);
     let fmi_version = c.req_str("fmiVersion")?;
     if !fmi_version.trim().starts_with("2.") {
-        return Err(ReadError::UnsupportedVersion { found: fmi_version });
+        return Err(ReadError::UnsupportedVersion {
+            found: fmi_version,
+            expected: "FMI 2.0 (expected \"2.0\")",
+        });
     }
     let model_exchange = root
         .child("ModelExchange")

@@ -27,7 +27,7 @@
 //! DOCTYPE declares are never expanded. Attributes and elements FMI 2.0 does not define
 //! where they appear (a misspelt `canHandleVariableCommunicationStepSize`) are ignored but
 
-mod context;
+pub(crate) mod context;
 mod definitions;
 mod header;
 mod structure;
@@ -75,7 +75,7 @@ pub enum ReadError {
         place: String,
     },
     /// A second occurrence of an element FMI 2.0 allows once in its parent.
-    #[error("modelDescription.xml line {line}: a second <{element}> in <{parent}> (the first is on line {first_line}); FMI 2.0 allows one")]
+    #[error("modelDescription.xml line {line}: a second <{element}> in <{parent}> (the first is on line {first_line}); the schema allows one")]
     Repeated {
         line: usize,
         element: String,
@@ -85,9 +85,17 @@ pub enum ReadError {
     /// The root element is not `fmiModelDescription`.
     #[error("modelDescription.xml line {line}: the root element is <{found}>, expected <fmiModelDescription>")]
     WrongRoot { line: usize, found: String },
-    /// `fmiVersion` is not an FMI 2.0 version.
-    #[error("modelDescription.xml: fmiVersion=\"{found}\" is not FMI 2.0 (expected \"2.0\")")]
-    UnsupportedVersion { found: String },
+    /// `fmiVersion` is neither FMI 2.0 nor FMI 3.0 (FMI 3.0 only where the caller reads both,
+    /// [`crate::AnyModelDescription::from_xml`]).
+    #[error("modelDescription.xml: fmiVersion=\"{found}\" is not {expected}")]
+    UnsupportedVersion {
+        found: String,
+        /// What the reader takes: `FMI 2.0 (expected "2.0")`.
+        expected: &'static str,
+    },
+    /// Something of FMI 3.0 this importer cannot run: no co-simulation interface, a clock.
+    #[error("modelDescription.xml line {line}: {what}")]
+    Unsupported { line: usize, what: String },
     /// A required attribute is absent.
     #[error("modelDescription.xml: {element}: required attribute {attribute} is missing")]
     MissingAttribute {
@@ -155,19 +163,28 @@ impl ModelDescription {
     /// define where they appear, which the reader ignored.
     pub fn from_xml_with_warnings(xml: &str) -> Result<(Self, Vec<ReadWarning>), ReadError> {
         let root = xml_base::parse(xml, &TREE).map_err(tree_error)?;
+        Self::from_tree(&root)
+    }
+
+    pub(crate) fn from_tree(root: &Element) -> Result<(Self, Vec<ReadWarning>), ReadError> {
         let mut warnings = Vec::new();
-        crate::shape::check(&root, &mut warnings)?;
-        let md = header::model_description(&root)?;
-        if warnings.len() > MAX_WARNINGS {
-            let more = warnings.len() - MAX_WARNINGS;
-            let line = warnings[MAX_WARNINGS].line;
-            warnings.truncate(MAX_WARNINGS);
-            warnings.push(ReadWarning {
-                line,
-                message: format!("{more} more warnings from this line on are not listed"),
-            });
-        }
+        crate::shape::check(root, &mut warnings)?;
+        let md = header::model_description(root)?;
+        cut_warnings(&mut warnings);
         Ok((md, warnings))
+    }
+}
+
+/// Keeps the first [`MAX_WARNINGS`] warnings and one that counts the rest.
+pub(crate) fn cut_warnings(warnings: &mut Vec<ReadWarning>) {
+    if warnings.len() > MAX_WARNINGS {
+        let more = warnings.len() - MAX_WARNINGS;
+        let line = warnings[MAX_WARNINGS].line;
+        warnings.truncate(MAX_WARNINGS);
+        warnings.push(ReadWarning {
+            line,
+            message: format!("{more} more warnings from this line on are not listed"),
+        });
     }
 }
 
@@ -177,7 +194,7 @@ const MAX_WARNINGS: usize = 50;
 
 /// How a model description becomes a tree: FMI 2.0 has no namespaces, so names are matched as
 /// written; hostile input is refused (see the module documentation).
-const TREE: Options = Options {
+pub(crate) const TREE: Options = Options {
     namespaces: false,
     max_depth: Some(MAX_DEPTH),
     forbid_characters: true,
@@ -188,7 +205,7 @@ const TREE: Options = Options {
 
 /// The reader's error for what the tree builder refused: quick-xml's errors stay quick-xml's,
 /// the other defects of well-formedness are [`ReadError::Malformed`].
-fn tree_error(e: TreeError) -> ReadError {
+pub(crate) fn tree_error(e: TreeError) -> ReadError {
     let line = e.line;
     match e.kind {
         TreeErrorKind::Syntax(source) | TreeErrorKind::AttributeValue { source, .. } => {
