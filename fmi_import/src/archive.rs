@@ -155,13 +155,14 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
             limit: limits.max_entries,
         });
     }
+    // Two entries of one directory are harmless (exporters write them: a Reference FMUs
+    // build lists `extra/` twice), two of one file are not: which copy would win?
     if zip.has_duplicate_names() {
-        return Err(
-            match first_repeated_name(archive, zip.central_directory_start()) {
-                Some(entry) => ArchiveError::Duplicate { file, entry },
-                None => ArchiveError::DuplicateNames { file },
-            },
-        );
+        match first_repeated_name(archive, zip.central_directory_start()) {
+            Some(Some(entry)) => return Err(ArchiveError::Duplicate { file, entry }),
+            Some(None) => {}
+            None => return Err(ArchiveError::DuplicateNames { file }),
+        }
     }
 
     // First pass: names, kinds and declared sizes, before anything is written.
@@ -266,7 +267,9 @@ pub fn unpack(archive: &Path, dest: &Path, limits: &Limits) -> Result<(), Archiv
 
 /// The first entry name the central directory at `start` lists a second time. The zip
 /// reader has already parsed this directory; `None` if it cannot be read again.
-fn first_repeated_name(archive: &Path, start: u64) -> Option<String> {
+/// The first name the central directory lists twice that is not a directory's (`Some(None)`
+/// when only directories repeat); `None` when the directory cannot be walked.
+fn first_repeated_name(archive: &Path, start: u64) -> Option<Option<String>> {
     use std::collections::HashSet;
     use std::io::{Seek, SeekFrom};
     const SIGNATURE: [u8; 4] = [0x50, 0x4b, 0x01, 0x02];
@@ -277,17 +280,18 @@ fn first_repeated_name(archive: &Path, start: u64) -> Option<String> {
         // A central file header: signature, 24 bytes, name, extra and comment lengths, 12
         // bytes, then the name, the extra field and the comment.
         let mut header = [0u8; 46];
-        reader.read_exact(&mut header).ok()?;
-        if header[..4] != SIGNATURE {
-            return None;
+        if reader.read_exact(&mut header).is_err() || header[..4] != SIGNATURE {
+            // The end of the central directory: every repeat seen was a directory's.
+            return (!seen.is_empty()).then_some(None);
         }
         let length = |at: usize| usize::from(u16::from_le_bytes([header[at], header[at + 1]]));
         let mut name = vec![0u8; length(28)];
         reader.read_exact(&mut name).ok()?;
         let skip = length(30) + length(32);
         reader.seek_relative(i64::try_from(skip).ok()?).ok()?;
-        if !seen.insert(name.clone()) {
-            return Some(String::from_utf8_lossy(&name).into_owned());
+        let directory = name.ends_with(b"/");
+        if !seen.insert(name.clone()) && !directory {
+            return Some(Some(String::from_utf8_lossy(&name).into_owned()));
         }
     }
 }
@@ -483,6 +487,56 @@ mod tests {
         let err = unpack_to_temp(&path, &Limits::default()).unwrap_err();
         assert!(
             matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "a/./x"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_directory_listed_twice_is_accepted_a_file_listed_twice_is_not() {
+        let dir_twice = |extra_file: bool| {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("a.fmu");
+            let mut w = zip::ZipWriter::new(fs::File::create(&path).unwrap());
+            w.start_file("modelDescription.xml", SimpleFileOptions::default())
+                .unwrap();
+            w.write_all(b"<x/>").unwrap();
+            w.add_directory("extra/", SimpleFileOptions::default())
+                .unwrap();
+            w.add_directory("extrb/", SimpleFileOptions::default())
+                .unwrap();
+            w.start_file("extra/notes.txt", SimpleFileOptions::default())
+                .unwrap();
+            w.write_all(b"notes").unwrap();
+            if extra_file {
+                w.start_file("extrb/notes.txt", SimpleFileOptions::default())
+                    .unwrap();
+                w.write_all(b"other").unwrap();
+            }
+            w.finish().unwrap();
+            // The zip writer refuses a name twice: the second directory's name is patched
+            // into the first's (same length) in the local headers and the central directory.
+            let bytes = fs::read(&path).unwrap();
+            let mut out = Vec::new();
+            let mut rest = &bytes[..];
+            while let Some(at) = rest.windows(6).position(|w| w == b"extrb/") {
+                out.extend_from_slice(&rest[..at]);
+                out.extend_from_slice(b"extra/");
+                rest = &rest[at + 6..];
+            }
+            out.extend_from_slice(rest);
+            fs::write(&path, &out).unwrap();
+            (dir, path)
+        };
+        let (_d, path) = dir_twice(false);
+        let dest = unpack_to_temp(&path, &Limits::default()).unwrap();
+        assert_eq!(
+            fs::read(dest.path().join("extra/notes.txt")).unwrap(),
+            b"notes"
+        );
+        let (_d, path) = dir_twice(true);
+        let err = unpack_to_temp(&path, &Limits::default()).unwrap_err();
+        assert!(
+            matches!(&err, ArchiveError::Duplicate { entry, .. } if entry == "extra/notes.txt"),
             "{err}"
         );
     }
