@@ -117,6 +117,8 @@ macro_rules! function_table {
             /// names has the signature of the standard's header.
             pub unsafe fn resolve(library: &Library) -> Resolution {
                 let mut missing_required = Vec::new();
+                // Not mutated by a table without optional functions (FMI 3.0's).
+                #[allow(unused_mut)]
                 let mut missing_optional = Vec::new();
                 $(
                     // SAFETY: the caller guarantees the symbol has this signature.
@@ -153,6 +155,9 @@ macro_rules! function_table {
         }
     };
 }
+
+// The FMI 3.0 table ([`crate::ffi3`]) is built by the same macro.
+pub(crate) use function_table;
 
 function_table! {
     required {

@@ -73,11 +73,16 @@ pub(crate) fn failure(e: InstanceError) -> Failure {
             Status::Fatal => FailureKind::Fatal,
             _ => FailureKind::Error,
         },
-        InstanceError::AfterFatal { .. } => FailureKind::Fatal,
+        InstanceError::Call3 { status, .. } => match status {
+            fmi3_types::Status::Discard => FailureKind::Discard,
+            fmi3_types::Status::Fatal => FailureKind::Fatal,
+            _ => FailureKind::Error,
+        },
+        InstanceError::AfterFatal { .. } | InstanceError::AfterFatal3 { .. } => FailureKind::Fatal,
         _ => FailureKind::Error,
     };
     let message = match &e {
-        InstanceError::Call { .. } => String::new(),
+        InstanceError::Call { .. } | InstanceError::Call3 { .. } => String::new(),
         other => other.to_string(),
     };
     Failure { kind, message }

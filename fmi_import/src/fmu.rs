@@ -29,7 +29,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use libloading::Library;
-use model_description::{ModelDescription, ProblemKind, ReadError, Severity};
+use model_description::{AnyModelDescription, ModelDescription, ProblemKind, ReadError, Severity};
 
 use crate::archive::{self, ArchiveError, Limits};
 use crate::fmi2::Fmi2Slave;
@@ -92,19 +92,29 @@ pub enum LoadError {
         binary: String,
         message: String,
     },
-    #[error("{file}: {binary} does not export {}: {}", count(.missing.len()), .missing.join(", "))]
+    #[error("{file}: {binary} does not export {}: {}", count(.missing.len(), .prefix), .missing.join(", "))]
     MissingFunctions {
         file: String,
         binary: String,
+        /// `fmi2` or `fmi3`.
+        prefix: &'static str,
         missing: Vec<String>,
+    },
+    /// The binary's fmiVersion is one this importer does not load this way (an FMI 3.0 FMU
+    /// given to the FMI 2.0 loader, or the other way round).
+    #[error("{file}: the FMU is {found}, not {expected}")]
+    OtherVersion {
+        file: String,
+        found: &'static str,
+        expected: &'static str,
     },
 }
 
-fn count(n: usize) -> String {
+fn count(n: usize, prefix: &str) -> String {
     if n == 1 {
-        "1 required fmi2 function".to_string()
+        format!("1 required {prefix} function")
     } else {
-        format!("{n} required fmi2 functions")
+        format!("{n} required {prefix} functions")
     }
 }
 
@@ -231,6 +241,47 @@ impl Fmu {
     }
 }
 
+/// Unpacks the archive into a private temporary directory and reads its
+/// `modelDescription.xml`: the file's name for messages, the directory and the text.
+pub(crate) fn unpack(
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<(String, tempfile::TempDir, String), LoadError> {
+    let file = path.display().to_string();
+    let dir = tempfile::Builder::new()
+        .prefix("harness-fmu-")
+        .tempdir()
+        .map_err(|source| LoadError::TempDir {
+            file: file.clone(),
+            source,
+        })?;
+    archive::unpack(path, dir.path(), &options.limits)?;
+    let xml_path = dir.path().join("modelDescription.xml");
+    if !xml_path.is_file() {
+        return Err(LoadError::NoModelDescription { file });
+    }
+    let xml = std::fs::read_to_string(&xml_path).map_err(|source| LoadError::ReadXml {
+        file: file.clone(),
+        source,
+    })?;
+    Ok((file, dir, xml))
+}
+
+/// The platforms under `binaries/` of an unpacked archive, sorted, for a missing binary's
+/// message.
+pub(crate) fn platforms(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir.join("binaries"))
+        .map(|entries| {
+            let mut names: Vec<String> = entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            names
+        })
+        .unwrap_or_default()
+}
+
 /// An archive unpacked and its model description read and checked.
 struct Unpacked {
     file: String,
@@ -256,29 +307,19 @@ fn alias_summary(file: &str, count: usize) -> String {
 
 impl Unpacked {
     fn open(path: &Path, options: &LoadOptions) -> Result<Unpacked, LoadError> {
-        let file = path.display().to_string();
-        let dir = tempfile::Builder::new()
-            .prefix("harness-fmu-")
-            .tempdir()
-            .map_err(|source| LoadError::TempDir {
-                file: file.clone(),
-                source,
-            })?;
-        archive::unpack(path, dir.path(), &options.limits)?;
-
-        let xml_path = dir.path().join("modelDescription.xml");
-        if !xml_path.is_file() {
-            return Err(LoadError::NoModelDescription { file });
-        }
-        let xml = std::fs::read_to_string(&xml_path).map_err(|source| LoadError::ReadXml {
-            file: file.clone(),
-            source,
-        })?;
-        let (model_description, read_warnings) = ModelDescription::from_xml_with_warnings(&xml)
-            .map_err(|source| LoadError::ModelDescription {
-                file: file.clone(),
-                source,
-            })?;
+        let (file, dir, xml) = unpack(path, options)?;
+        let (model_description, read_warnings) =
+            match AnyModelDescription::from_xml_with_warnings(&xml) {
+                Ok((AnyModelDescription::Fmi2(md), warnings)) => (md, warnings),
+                Ok((AnyModelDescription::Fmi3(_), _)) => {
+                    return Err(LoadError::OtherVersion {
+                        file,
+                        found: "FMI 3.0",
+                        expected: "FMI 2.0",
+                    })
+                }
+                Err(source) => return Err(LoadError::ModelDescription { file, source }),
+            };
         let mut warnings: Vec<String> = read_warnings
             .iter()
             .map(|w| format!("{file}: {w}"))
@@ -328,20 +369,10 @@ impl Unpacked {
         let binary_rel = format!("binaries/{PLATFORM}/{}.so", cs.model_identifier);
         let binary_path = dir.path().join(&binary_rel);
         if !binary_path.is_file() {
-            let found = std::fs::read_dir(dir.path().join("binaries"))
-                .map(|entries| {
-                    let mut names: Vec<String> = entries
-                        .filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect();
-                    names.sort();
-                    names
-                })
-                .unwrap_or_default();
             return Err(LoadError::NoBinary {
                 file,
                 expected: binary_rel,
-                found,
+                found: platforms(dir.path()),
             });
         }
 
@@ -372,6 +403,7 @@ impl Unpacked {
                 return Err(LoadError::MissingFunctions {
                     file,
                     binary: binary_rel,
+                    prefix: "fmi2",
                     missing,
                 })
             }

@@ -75,6 +75,24 @@ pub enum InstanceError {
     },
     #[error("{instance}: the FMU can be instantiated only once per process")]
     OnlyOnce { instance: String },
+    /// An FMI 3.0 call returned fmi3Discard, fmi3Error or fmi3Fatal.
+    #[error("{instance}: {function} returned {status}")]
+    Call3 {
+        instance: String,
+        function: &'static str,
+        status: fmi3_types::Status,
+    },
+    #[error("{instance}: {function} not called: an instance of this FMU returned fmi3Fatal")]
+    AfterFatal3 {
+        instance: String,
+        function: &'static str,
+    },
+    #[error("{instance}: fmi3InstantiateCoSimulation returned NULL (instantiationToken {token}){}", last_line(.log))]
+    Instantiate3 {
+        instance: String,
+        token: String,
+        log: Vec<LogLine>,
+    },
 }
 
 fn last_line(log: &[LogLine]) -> String {

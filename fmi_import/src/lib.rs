@@ -12,7 +12,8 @@
 //!
 //! Why the [`Slave`] trait lives here and not in the engine: it is the importer's promise to
 //! the master, and one implementation per FMI version sits beside the loader of that version
-//! ([`Fmi2Slave`] for FMI 2.0, made by [`Fmu::slave`]). The trait is shaped for FMI 3.0
+//! ([`Fmi2Slave`] for FMI 2.0, made by [`Fmu::slave`]; [`Fmi3Slave`] for FMI 3.0, made by
+//! [`Fmu3::slave`]). The trait is shaped for FMI 3.0
 //! already: typed get and set of every FMI 3.0 type by value references and number of values
 //! (so that arrays fit), an initialisation that takes tolerance, start and stop, and a step
 //! that reports termination, early return and the last successful time ([`StepEnd`]). An FMI
@@ -20,17 +21,24 @@
 //! for the words of the engine's messages: [`ValueType`] and [`FmiVersion`] name types, calls
 //! and statuses as each version spells them.
 //!
-//! Only linux64 binaries are loaded: it is the one platform this project builds and tests.
+//! Only linux64 (FMI 2.0) and x86_64-linux (FMI 3.0) binaries are loaded: it is the one
+//! platform this project builds and tests.
 
 #![deny(unsafe_code)]
 
 pub mod archive;
 #[allow(unsafe_code)]
 pub mod ffi;
+#[allow(unsafe_code)]
+pub mod ffi3;
 mod fmi2;
+mod fmi3;
 mod fmu;
+mod fmu3;
 #[allow(unsafe_code)]
 mod instance;
+#[allow(unsafe_code)]
+mod instance3;
 #[allow(unsafe_code)]
 mod library;
 #[allow(unsafe_code)]
@@ -39,10 +47,13 @@ mod slave;
 
 pub use archive::{ArchiveError, Limits};
 pub use fmi2::Fmi2Slave;
+pub use fmi3::Fmi3Slave;
 pub use fmu::{file_uri, Fmu, LoadError, LoadOptions, PLATFORM};
+pub use fmu3::{Fmu3, PLATFORM3};
 pub use instance::{
     CallResult, FmuState, Instance, InstanceError, InstanceOptions, LineHandler, LogLine, Status,
 };
+pub use instance3::{Instance3, StepOut};
 pub use log::LogTap;
 pub use slave::{
     Failure, FailureKind, FmiVersion, Slave, SlaveResult, StatusName, StepEnd, ValueType,

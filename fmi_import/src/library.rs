@@ -58,3 +58,16 @@ fn c_text(ptr: *const c_char) -> String {
         .to_string_lossy()
         .into_owned()
 }
+
+/// Looks up the fmi3 function table in `library`.
+pub(crate) fn resolve3(library: &Library) -> crate::ffi3::Resolution {
+    // SAFETY: the library is the binary of an FMI 3.0 FMU (its model description says so); its
+    // fmi3* symbols have the standard's signatures.
+    unsafe { crate::ffi3::Functions::resolve(library) }
+}
+
+/// What fmi3GetVersion returns.
+pub(crate) fn version3(functions: &crate::ffi3::Functions) -> String {
+    // SAFETY: the function takes no argument and returns a static string (or NULL).
+    c_text(unsafe { (functions.get_version)() })
+}

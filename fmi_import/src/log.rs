@@ -1,7 +1,9 @@
 //! The importer's end of the FMI logger: where a message the FMU logs goes.
 //!
-//! The FMI logger is C-variadic, so a C shim (`logger_shim.c`) formats the message and hands
-//! the finished text to [`dispatch`]. The FMU passes back the `componentEnvironment` it was
+//! The FMI 2.0 logger is C-variadic, so a C shim (`logger_shim.c`) formats the message and
+//! hands the finished text to [`dispatch`]. The FMI 3.0 logger is not variadic and passes no
+//! instance name: [`log_message3`] is that logger itself, and the instance a line is
+//! attributed to is the one its environment belongs to. The FMU passes back the `componentEnvironment` it was
 //! given, and that is the only way to tell which instance a message belongs to. An FMU may
 //! get that wrong (an old cppfmu passes its own component pointer there), so the pointer is
 //! never trusted: every environment this importer hands out is a [`LogContext`] registered in
@@ -24,22 +26,31 @@ use std::sync::{Arc, Mutex, MutexGuard, Once};
 use fmi2_types::Status;
 
 use crate::ffi;
+use crate::slave::FmiVersion;
 
 /// One message the FMU logged.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LogLine {
     pub instance: String,
+    /// The status, in FMI 2.0's enumeration (FMI 3.0's is the same but for fmi2Pending).
     pub status: Status,
+    /// The version of the FMU that logged it, which spells the status.
+    pub version: FmiVersion,
     pub category: String,
     pub message: String,
 }
 
 impl fmt::Display for LogLine {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let status = self.status.name();
+        let word = status.strip_prefix("fmi2").unwrap_or(status);
         write!(
             f,
-            "[{}] {} {}: {}",
-            self.instance, self.status, self.category, self.message
+            "[{}] {}{word} {}: {}",
+            self.instance,
+            self.version.prefix(),
+            self.category,
+            self.message
         )
     }
 }
@@ -57,6 +68,8 @@ pub(crate) fn decode_status(raw: c_int) -> Status {
 pub(crate) struct LogContext {
     /// The FMU (its file name), for unattributed messages raised during its calls.
     fmu: Arc<str>,
+    /// The instance, which FMI 3.0's logger does not name.
+    instance: String,
     lines: Mutex<VecDeque<LogLine>>,
     keep: usize,
     on_line: Option<LineHandler>,
@@ -109,9 +122,20 @@ unsafe impl Sync for OwnedContext {}
 
 impl OwnedContext {
     pub(crate) fn new(fmu: Arc<str>, keep: usize, on_line: Option<LineHandler>) -> OwnedContext {
+        OwnedContext::for_instance(fmu, "", keep, on_line)
+    }
+
+    /// A context whose lines are attributed to `instance` when the logger does not name it.
+    pub(crate) fn for_instance(
+        fmu: Arc<str>,
+        instance: &str,
+        keep: usize,
+        on_line: Option<LineHandler>,
+    ) -> OwnedContext {
         install_dispatch();
         let boxed = Box::new(LogContext {
             fmu,
+            instance: instance.to_string(),
             lines: Mutex::new(VecDeque::with_capacity(keep)),
             keep,
             on_line,
@@ -186,38 +210,79 @@ unsafe extern "C" fn dispatch(
         let line = LogLine {
             instance: text(instance_name),
             status: decode_status(status),
+            version: FmiVersion::Fmi2,
             category: text(category),
             message: text(message),
         };
-        let guard = live();
-        if guard
-            .as_ref()
-            .is_some_and(|set| set.contains(&(env as usize)))
-        {
-            // SAFETY: a registered address is a live context; the lock held here keeps it
-            // from being unregistered and freed while the line is delivered.
-            let context = unsafe { &*(env as *const LogContext) };
-            deliver(context, line);
-            return;
-        }
-        let calling = CALLING.with(Cell::get);
-        let fmu = if calling.is_null() {
-            "an FMU outside any call of this importer".to_string()
-        } else if guard
-            .as_ref()
-            .is_some_and(|set| set.contains(&(calling as usize)))
-        {
-            // SAFETY: registered, hence live, while the lock is held.
-            format!("FMU {}", unsafe { &*calling }.fmu)
-        } else {
-            "an FMU whose instance is gone".to_string()
-        };
-        drop(guard);
-        eprintln!(
-            "warning: unattributed log message from {fmu} (its componentEnvironment {env:p} is \
-             not one this importer passed): {line}"
-        );
+        route(env, line, false);
     }));
+}
+
+/// The FMI 3.0 logger (`fmi3LogMessageCallback`), passed to fmi3InstantiateCoSimulation: the
+/// line goes where its environment says, with that context's instance name. A status outside
+/// fmi3Status (FMI 2.0's fmi2Pending included) is taken as fmi3Error.
+pub(crate) unsafe extern "C" fn log_message3(
+    env: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // A panic must not unwind into C; a lost log line is the lesser harm.
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let status = match fmi3_types::Status::from_c(status) {
+            Some(s) => decode_status(s.to_c()),
+            None => Status::Error,
+        };
+        let line = LogLine {
+            instance: String::new(),
+            status,
+            version: FmiVersion::Fmi3,
+            category: text(category),
+            message: text(message),
+        };
+        route(env, line, true);
+    }));
+}
+
+/// Delivers a line to the live context `env` points to (naming its instance when `named_by_env`),
+/// or prints it as unattributed.
+fn route(env: *mut c_void, mut line: LogLine, named_by_env: bool) {
+    let guard = live();
+    if guard
+        .as_ref()
+        .is_some_and(|set| set.contains(&(env as usize)))
+    {
+        // SAFETY: a registered address is a live context; the lock held here keeps it
+        // from being unregistered and freed while the line is delivered.
+        let context = unsafe { &*(env as *const LogContext) };
+        if named_by_env {
+            line.instance = context.instance.clone();
+        }
+        deliver(context, line);
+        return;
+    }
+    let calling = CALLING.with(Cell::get);
+    let fmu = if calling.is_null() {
+        "an FMU outside any call of this importer".to_string()
+    } else if guard
+        .as_ref()
+        .is_some_and(|set| set.contains(&(calling as usize)))
+    {
+        // SAFETY: registered, hence live, while the lock is held.
+        format!("FMU {}", unsafe { &*calling }.fmu)
+    } else {
+        "an FMU whose instance is gone".to_string()
+    };
+    drop(guard);
+    let what = if named_by_env {
+        "instanceEnvironment"
+    } else {
+        "componentEnvironment"
+    };
+    eprintln!(
+        "warning: unattributed log message from {fmu} (its {what} {env:p} is not one this \
+             importer passed): {line}"
+    );
 }
 
 fn deliver(context: &LogContext, line: LogLine) {

@@ -30,6 +30,8 @@ use std::fmt;
 pub enum FmiVersion {
     /// FMI 2.0.
     Fmi2,
+    /// FMI 3.0.
+    Fmi3,
 }
 
 impl FmiVersion {
@@ -37,6 +39,7 @@ impl FmiVersion {
     pub fn prefix(self) -> &'static str {
         match self {
             FmiVersion::Fmi2 => "fmi2",
+            FmiVersion::Fmi3 => "fmi3",
         }
     }
 
@@ -52,6 +55,7 @@ impl FmiVersion {
     pub fn termination(self) -> &'static str {
         match self {
             FmiVersion::Fmi2 => "fmi2Discard with fmi2Terminated = true",
+            FmiVersion::Fmi3 => "fmi3DoStep with terminateSimulation = true",
         }
     }
 
@@ -59,6 +63,7 @@ impl FmiVersion {
     pub fn name(self) -> &'static str {
         match self {
             FmiVersion::Fmi2 => "FMI 2.0",
+            FmiVersion::Fmi3 => "FMI 3.0",
         }
     }
 }

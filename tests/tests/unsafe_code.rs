@@ -12,8 +12,8 @@
 //! maths crates under it (`fsic`, `param_table`) forbid it. The counting allocator of the
 //! no-allocation tests (`alloc_count`) documents each of its `unsafe` blocks.
 //!
-//! On the import side it is confined to the four FFI modules of `fmi_import` (`ffi`,
-//! `library`, `instance`, `log`): its crate root denies it and allows it for those alone, every
+//! On the import side it is confined to the six FFI modules of `fmi_import` (`ffi`, `ffi3`,
+//! `library`, `instance`, `instance3`, `log`): its crate root denies it and allows it for those alone, every
 //! other module forbids it, and every block says why it is sound. The engine (`cosim`) and the
 //! measurements (`measure`) forbid it at their roots and write none; the command line
 //! (`harness`) holds only its signal handlers' (`interrupt.rs`), under the same rules.
@@ -234,7 +234,14 @@ fn every_unsafe_block_on_the_export_side_has_a_safety_comment() {
 }
 
 /// The import side's FFI modules: the only files of `fmi_import` that may hold `unsafe`.
-const IMPORT_FFI: [&str; 4] = ["ffi.rs", "instance.rs", "library.rs", "log.rs"];
+const IMPORT_FFI: [&str; 6] = [
+    "ffi.rs",
+    "ffi3.rs",
+    "instance.rs",
+    "instance3.rs",
+    "library.rs",
+    "log.rs",
+];
 
 #[test]
 fn unsafe_on_the_import_side_is_in_the_ffi_modules_of_fmi_import_only() {

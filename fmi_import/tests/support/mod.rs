@@ -159,3 +159,97 @@ pub fn trace(path: &Path) -> Vec<String> {
         .map(str::to_string)
         .collect()
 }
+
+pub const TOKEN3: &str = "{fake3-token}";
+
+/// Compiles `fake_fmu3.c` into `dir/<name>.so` with extra `-D` defines.
+pub fn compile3(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
+    let source =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../fmi_import/tests/support/fake_fmu3.c");
+    let out = dir.join(format!("{name}.so"));
+    let mut cc = Command::new("cc");
+    cc.args(["-shared", "-fPIC", "-O1", "-fvisibility=hidden", "-o"])
+        .arg(&out)
+        .arg(&source);
+    for d in defines {
+        cc.arg(format!("-D{d}"));
+    }
+    let status = cc.status().expect("run the C compiler (cc)");
+    assert!(status.success(), "cc failed on {}", source.display());
+    out
+}
+
+/// The FMI 3.0 model description of the FMI 3.0 test FMU.
+pub fn xml3(token: &str, model_identifier: &str) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="fake3" instantiationToken="{token}" generationTool="harness tests">
+  <CoSimulation modelIdentifier="{model_identifier}" canHandleVariableCommunicationStepSize="true"/>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.1"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="u" valueReference="1" causality="input" start="0"/>
+    <Float64 name="y" valueReference="2" causality="output"/>
+    <Float64 name="x" valueReference="3" causality="output"/>
+    <Float64 name="k" valueReference="4" causality="parameter" variability="fixed" start="1"/>
+    <Int32 name="behaviour" valueReference="5" causality="parameter" variability="fixed" start="0"/>
+    <Float64 name="fail_at" valueReference="6" causality="parameter" variability="fixed" start="1e300"/>
+    <Int32 name="fail_status" valueReference="7" causality="parameter" variability="fixed" start="3"/>
+    <Float32 name="v" valueReference="8" causality="output"><Dimension start="3"/></Float32>
+    <Boolean name="positive" valueReference="9" causality="output"/>
+    <UInt16 name="n" valueReference="10" causality="output"/>
+    <String name="label" valueReference="11" causality="parameter" variability="fixed"><Start value="a"/></String>
+    <Binary name="blob" valueReference="12" causality="parameter" variability="fixed"><Start value="0102"/></Binary>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="2" dependencies="1"/>
+    <Output valueReference="3" dependencies=""/>
+    <Output valueReference="8" dependencies=""/>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+  </ModelStructure>
+</fmiModelDescription>
+"#
+    )
+}
+
+/// Writes an FMI 3.0 .fmu: the XML at the root, the binary (if any) at
+/// `binaries/<platform>/<model_identifier>.so`.
+pub fn pack3(path: &Path, xml: &str, binary: Option<(&Path, &str)>, model_identifier: &str) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(xml.as_bytes()).unwrap();
+    if let Some((binary, platform)) = binary {
+        zip.start_file(
+            format!("binaries/{platform}/{model_identifier}.so"),
+            options,
+        )
+        .unwrap();
+        zip.write_all(&std::fs::read(binary).unwrap()).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// The FMI 3.0 test FMU as `dir/<name>.fmu`, compiled with `defines`.
+pub fn fake_fmu3(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
+    let so = compile3(dir, &format!("{name}_bin"), defines);
+    let path = dir.join(format!("{name}.fmu"));
+    pack3(
+        &path,
+        &xml3(TOKEN3, "fake3"),
+        Some((&so, "x86_64-linux")),
+        "fake3",
+    );
+    path
+}
+
+/// One of the FMI 3.0 Reference FMUs copied into the project's test data (BSD-2-Clause,
+/// `testdata/reference-fmus-3.0/LICENSE.txt`).
+pub fn reference_fmu(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../testdata/reference-fmus-3.0")
+        .join(format!("{name}.fmu"))
+}
