@@ -18,6 +18,7 @@
 
 mod shape;
 mod variables;
+mod view;
 
 use xml_base::Element;
 
@@ -26,6 +27,7 @@ use crate::read::{ReadError, ReadWarning};
 use crate::{DefaultExperiment, Initial, LogCategory};
 
 pub use variables::{parse_values, Causality, Dimension, Type, Values, Variable};
+pub use view::Fmi2View;
 
 /// `<CoSimulation>`: every attribute of FMI 3.0's schema but `modelIdentifier`'s source files.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -441,3 +441,47 @@ fn the_shape_of_fmi3_is_checked_with_its_words() {
         &["line 4", "strat", "in FMI 3.0", "start"],
     );
 }
+
+#[test]
+fn the_fmi2_view_keeps_the_types_fmi2_has_and_lists_the_others() {
+    let d = Description::from_xml(FEEDTHROUGH).unwrap();
+    let view = d.fmi2_view();
+    let md = &view.model_description;
+    let names: Vec<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    assert!(names.contains(&"Float64_continuous_input") && names.contains(&"Int32_output"));
+    assert!(names.contains(&"Boolean_output") && names.contains(&"String_input"));
+    assert!(!names.contains(&"Float32_continuous_input") && !names.contains(&"Int8_input"));
+    assert!(view
+        .left_out
+        .contains(&("UInt64_input".to_string(), "UInt64".to_string())));
+    let input = md.variable("Float64_continuous_input").unwrap();
+    assert_eq!(input.causality, C2::Input);
+    assert_eq!(input.value_reference, 7);
+    // Outputs by 1-based index, their dependencies too.
+    let out = md.index_of("Float64_continuous_output").unwrap();
+    let unknown = md
+        .model_structure
+        .outputs
+        .iter()
+        .find(|u| u.index == out)
+        .unwrap();
+    assert_eq!(
+        unknown.dependencies,
+        Some(vec![md.index_of("Float64_continuous_input").unwrap()])
+    );
+    // The view breaks no rule of FMI 2.0 but its version.
+    let problems: Vec<String> = md
+        .validate()
+        .into_iter()
+        .filter(|p| p.is_error())
+        .map(|p| p.message)
+        .collect();
+    assert_eq!(problems, ["fmiVersion \"3.0\" is not FMI 2.0"]);
+    let ss = Description::from_xml(STATE_SPACE).unwrap().fmi2_view();
+    assert!(ss
+        .left_out
+        .contains(&("u".to_string(), "Float64[3]".to_string())));
+    assert!(ss
+        .left_out
+        .contains(&("m".to_string(), "structural parameter".to_string())));
+}
