@@ -271,7 +271,7 @@ impl Simulation {
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(self.system.instances.len());
         for inst in &self.system.instances {
             let slave = self.fmus[inst.fmu].slave(&inst.name, &instance_options)?;
-            slaves.push(Box::new(slave));
+            slaves.push(slave);
         }
         let result = prepared.run(&mut slaves, sink);
         let finished = sink.finish();

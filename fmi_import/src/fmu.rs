@@ -1,5 +1,7 @@
-//! Loading an FMI 2.0 co-simulation FMU: unpack, read the model description, dlopen the
-//! binary ([`crate::library`]), resolve the functions, and create safe [`Instance`]s.
+//! Loading a co-simulation FMU: unpack, read the model description, dlopen the binary
+//! ([`crate::library`]), resolve the functions, and create safe [`Instance`]s. An FMI 3.0 FMU
+//! is loaded by [`Fmu3`] and sits behind the same type: its model description is its FMI
+//! 2.0 view, through which the engine resolves names, and [`Fmu::slave`] gives its slave.
 //!
 //! Shape. An [`Fmu`] owns an `Arc` of the loaded library, its function table and the private
 //! temporary directory it was unpacked into; each [`Instance`] holds another clone of that
@@ -29,11 +31,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use libloading::Library;
+use model_description::fmi3::read::Description;
 use model_description::{AnyModelDescription, ModelDescription, ProblemKind, ReadError, Severity};
 
 use crate::archive::{self, ArchiveError, Limits};
 use crate::fmi2::Fmi2Slave;
+use crate::fmu3::Fmu3;
 use crate::instance::{CallResult, Instance, InstanceError, InstanceOptions};
+use crate::slave::{FmiVersion, Slave};
 use crate::{ffi, library};
 
 /// The platform directory under `binaries/`.
@@ -118,6 +123,12 @@ fn count(n: usize, prefix: &str) -> String {
     }
 }
 
+/// The loaded binary, by version.
+enum Imp {
+    Fmi2(Arc<Shared>),
+    Fmi3(Fmu3),
+}
+
 /// How to load.
 #[derive(Debug, Clone, Default)]
 pub struct LoadOptions {
@@ -126,7 +137,7 @@ pub struct LoadOptions {
 
 /// A loaded co-simulation FMU.
 pub struct Fmu {
-    shared: Arc<Shared>,
+    imp: Imp,
     /// Shared with the FMU's slaves, which name variables in their messages.
     model_description: Arc<ModelDescription>,
     warnings: Vec<String>,
@@ -149,14 +160,69 @@ impl Fmu {
     /// Unpacks and reads the model description without loading the binary: the archive and
     /// XML checks of [`Fmu::load`], for showing an FMU whose binary cannot be loaded here.
     /// The warnings hold one line for all aliases, as [`Fmu::warnings`] does.
+    /// An FMI 3.0 FMU is described by its FMI 2.0 view ([`Description::fmi2_view`]).
     pub fn describe(path: &Path) -> Result<(ModelDescription, Vec<String>), LoadError> {
-        let unpacked = Unpacked::open(path, &LoadOptions::default())?;
-        Ok((unpacked.model_description, unpacked.warnings))
+        match Unpacked::open(path, &LoadOptions::default())? {
+            Opened::Fmi2(unpacked) => Ok((unpacked.model_description, unpacked.warnings)),
+            Opened::Fmi3 {
+                description,
+                warnings,
+                ..
+            } => Ok((description.fmi2_view().model_description, warnings)),
+        }
     }
 
-    /// Unpacks, reads, checks, dlopens and resolves.
+    /// Unpacks, reads, checks, dlopens and resolves, an FMU of either version.
     pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Fmu, LoadError> {
-        Unpacked::open(path, options)?.load_binary()
+        match Unpacked::open(path, options)? {
+            Opened::Fmi2(unpacked) => unpacked.load_binary(),
+            Opened::Fmi3 {
+                file,
+                dir,
+                description,
+                warnings,
+            } => Ok(Fmu::of_fmi3(Fmu3::from_unpacked(
+                file,
+                path,
+                dir,
+                description,
+                warnings,
+            )?)),
+        }
+    }
+
+    /// An FMI 3.0 FMU behind this type: its FMI 2.0 view is its model description.
+    fn of_fmi3(fmu: Fmu3) -> Fmu {
+        let view = fmu.description().fmi2_view();
+        Fmu {
+            model_description: Arc::new(view.model_description),
+            warnings: fmu.warnings().to_vec(),
+            aliases: Vec::new(),
+            source: fmu.source().to_path_buf(),
+            unpacked: fmu.unpacked_dir().to_path_buf(),
+            resource_uri: fmu.resource_path().to_string(),
+            binary: fmu.binary().to_string(),
+            types_platform: String::new(),
+            version: fmu.version().to_string(),
+            instantiated: AtomicBool::new(false),
+            imp: Imp::Fmi3(fmu),
+        }
+    }
+
+    /// The FMI version of the FMU.
+    pub fn fmi_version(&self) -> FmiVersion {
+        match self.imp {
+            Imp::Fmi2(_) => FmiVersion::Fmi2,
+            Imp::Fmi3(_) => FmiVersion::Fmi3,
+        }
+    }
+
+    /// The FMI 3.0 FMU, with its full description, when the FMU is one.
+    pub fn fmi3(&self) -> Option<&Fmu3> {
+        match &self.imp {
+            Imp::Fmi3(f) => Some(f),
+            Imp::Fmi2(_) => None,
+        }
     }
 
     /// The parsed model description.
@@ -208,11 +274,21 @@ impl Fmu {
 
     /// Whether an instance returned fmi2Fatal.
     pub fn is_fatal(&self) -> bool {
-        self.shared.fatal.load(Ordering::SeqCst)
+        match &self.imp {
+            Imp::Fmi2(shared) => shared.fatal.load(Ordering::SeqCst),
+            Imp::Fmi3(fmu) => fmu.is_fatal(),
+        }
     }
 
     /// fmi2Instantiate as a co-simulation slave, with the GUID of the model description.
     pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> CallResult<Instance> {
+        let Imp::Fmi2(shared) = &self.imp else {
+            return Err(InstanceError::Argument {
+                instance: name.to_string(),
+                function: "fmi2Instantiate",
+                reason: "the FMU is FMI 3.0 (its slave is made by Fmu::slave)".into(),
+            });
+        };
         let once = self
             .model_description
             .co_simulation
@@ -225,7 +301,7 @@ impl Fmu {
         }
         self.instantiated.store(true, Ordering::SeqCst);
         Instance::instantiate(
-            self.shared.clone(),
+            shared.clone(),
             name,
             &self.model_description.guid,
             &self.resource_uri,
@@ -235,9 +311,16 @@ impl Fmu {
 
     /// fmi2Instantiate ([`Fmu::instantiate`]), the instance wrapped as a co-simulation
     /// [`crate::Slave`].
-    pub fn slave(&self, name: &str, options: &InstanceOptions) -> CallResult<Fmi2Slave> {
+    /// An FMI 3.0 FMU gives an [`crate::Fmi3Slave`].
+    pub fn slave(&self, name: &str, options: &InstanceOptions) -> CallResult<Box<dyn Slave>> {
+        if let Imp::Fmi3(fmu) = &self.imp {
+            return Ok(Box::new(fmu.slave(name, options)?));
+        }
         let instance = self.instantiate(name, options)?;
-        Ok(Fmi2Slave::new(instance, self.model_description.clone()))
+        Ok(Box::new(Fmi2Slave::new(
+            instance,
+            self.model_description.clone(),
+        )))
     }
 }
 
@@ -282,7 +365,18 @@ pub(crate) fn platforms(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// An archive unpacked and its model description read and checked.
+/// An archive unpacked and its description read: FMI 2.0's checked, FMI 3.0's as read.
+enum Opened {
+    Fmi2(Unpacked),
+    Fmi3 {
+        file: String,
+        dir: tempfile::TempDir,
+        description: Description,
+        warnings: Vec<String>,
+    },
+}
+
+/// An FMI 2.0 archive unpacked and its model description read and checked.
 struct Unpacked {
     file: String,
     source: PathBuf,
@@ -306,17 +400,21 @@ fn alias_summary(file: &str, count: usize) -> String {
 }
 
 impl Unpacked {
-    fn open(path: &Path, options: &LoadOptions) -> Result<Unpacked, LoadError> {
+    /// Unpacks and reads the description: FMI 2.0 checked into an [`Unpacked`], FMI 3.0 read
+    /// by its own reader.
+    fn open(path: &Path, options: &LoadOptions) -> Result<Opened, LoadError> {
         let (file, dir, xml) = unpack(path, options)?;
         let (model_description, read_warnings) =
             match AnyModelDescription::from_xml_with_warnings(&xml) {
                 Ok((AnyModelDescription::Fmi2(md), warnings)) => (md, warnings),
-                Ok((AnyModelDescription::Fmi3(_), _)) => {
-                    return Err(LoadError::OtherVersion {
+                Ok((AnyModelDescription::Fmi3(d), warnings)) => {
+                    let warnings = warnings.iter().map(|w| format!("{file}: {w}")).collect();
+                    return Ok(Opened::Fmi3 {
                         file,
-                        found: "FMI 3.0",
-                        expected: "FMI 2.0",
-                    })
+                        dir,
+                        description: d,
+                        warnings,
+                    });
                 }
                 Err(source) => return Err(LoadError::ModelDescription { file, source }),
             };
@@ -344,14 +442,14 @@ impl Unpacked {
                 problems: errors,
             });
         }
-        Ok(Unpacked {
+        Ok(Opened::Fmi2(Unpacked {
             file,
             source: path.to_path_buf(),
             dir,
             model_description,
             warnings,
             aliases,
-        })
+        }))
     }
 
     fn load_binary(self) -> Result<Fmu, LoadError> {
@@ -422,13 +520,13 @@ impl Unpacked {
         let unpacked = dir.path().to_path_buf();
         let resource_uri = file_uri(&unpacked.join("resources"));
         Ok(Fmu {
-            shared: Arc::new(Shared {
+            imp: Imp::Fmi2(Arc::new(Shared {
                 functions,
                 label: Arc::from(file.as_str()),
                 _library: library,
                 fatal: AtomicBool::new(false),
                 _dir: dir,
-            }),
+            })),
             model_description: Arc::new(model_description),
             warnings,
             aliases,

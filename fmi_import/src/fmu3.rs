@@ -47,6 +47,7 @@ pub struct Fmu3 {
     description: Arc<Description>,
     warnings: Vec<String>,
     source: PathBuf,
+    unpacked: PathBuf,
     resource_path: String,
     binary: String,
     version: String,
@@ -86,7 +87,18 @@ impl Fmu3 {
     /// Unpacks, reads, dlopens and resolves.
     pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Fmu3, LoadError> {
         let (file, dir, xml) = unpack(path, options)?;
-        let (description, mut warnings) = read(&file, &xml)?;
+        let (description, warnings) = read(&file, &xml)?;
+        Fmu3::from_unpacked(file, path, dir, description, warnings)
+    }
+
+    /// Loads the binary of an archive unpacked into `dir` whose description was read.
+    pub(crate) fn from_unpacked(
+        file: String,
+        path: &Path,
+        dir: tempfile::TempDir,
+        description: Description,
+        mut warnings: Vec<String>,
+    ) -> Result<Fmu3, LoadError> {
         let binary = format!(
             "binaries/{PLATFORM3}/{}.so",
             description.co_simulation.model_identifier
@@ -127,7 +139,8 @@ impl Fmu3 {
             ));
         }
         // fmpy passes the directory with a trailing separator, as the standard's examples do.
-        let resource_path = format!("{}/", dir.path().join("resources").display());
+        let unpacked = dir.path().to_path_buf();
+        let resource_path = format!("{}/", unpacked.join("resources").display());
         Ok(Fmu3 {
             shared: Arc::new(Shared3 {
                 functions,
@@ -139,6 +152,7 @@ impl Fmu3 {
             description: Arc::new(description),
             warnings,
             source: path.to_path_buf(),
+            unpacked,
             resource_path,
             binary,
             version,
@@ -159,6 +173,11 @@ impl Fmu3 {
     /// The .fmu file this was loaded from.
     pub fn source(&self) -> &Path {
         &self.source
+    }
+
+    /// Where the archive was unpacked (removed when the FMU and its instances are dropped).
+    pub fn unpacked_dir(&self) -> &Path {
+        &self.unpacked
     }
 
     /// The `resourcePath` passed to fmi3InstantiateCoSimulation.

@@ -282,18 +282,10 @@ fn bad_fmus_are_refused_naming_the_file() {
         e.contains("v31.fmu: modelDescription.xml: fmiVersion=\"3.1\" is not FMI 2.0 or FMI 3.0"),
         "{e}"
     );
-    // FMI 2.0 and FMI 3.0 loaders each refuse the other's FMU by name.
+    // The FMI 3.0 loader refuses an FMI 2.0 FMU by name.
     let e = load_err(&support::fake_fmu(dir.path(), "two"));
     assert!(
         e.ends_with("two.fmu: the FMU is FMI 2.0, not FMI 3.0"),
-        "{e}"
-    );
-    let e = Fmu::load(&support::reference_fmu("Dahlquist"))
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(
-        e.ends_with("Dahlquist.fmu: the FMU is FMI 3.0, not FMI 2.0"),
         "{e}"
     );
     // A missing function is named.
@@ -325,4 +317,28 @@ fn bad_fmus_are_refused_naming_the_file() {
     support::pack3(&me, &xml, None, "fake3");
     let e = load_err(&me);
     assert!(e.contains("me.fmu: modelDescription.xml line 2: the FMU has no <CoSimulation> interface (ModelExchange)"), "{e}");
+}
+
+#[test]
+fn the_loader_of_both_versions_takes_fmi3_with_its_fmi2_view() {
+    let fmu = Fmu::load(&support::reference_fmu("Dahlquist")).unwrap();
+    assert_eq!(fmu.fmi_version(), fmi_import::FmiVersion::Fmi3);
+    assert_eq!(fmu.binary(), "binaries/x86_64-linux/Dahlquist.so");
+    let x = fmu.model_description().variable("x").unwrap();
+    assert_eq!(x.value_reference, 1);
+    assert!(fmu.fmi3().unwrap().description().variable("k").is_some());
+    let mut s = fmu.slave("d", &InstanceOptions::default()).unwrap();
+    assert_eq!(s.fmi_version(), fmi_import::FmiVersion::Fmi3);
+    s.enter_initialization_mode(None, 0.0, Some(1.0)).unwrap();
+    s.exit_initialization_mode().unwrap();
+    s.do_step(0.0, 0.1).unwrap();
+    let mut v = [0.0];
+    s.get_float64(&[1], &mut v).unwrap();
+    assert_eq!(v, [0.9]);
+    let e = fmu
+        .instantiate("i", &InstanceOptions::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("the FMU is FMI 3.0"), "{e}");
 }

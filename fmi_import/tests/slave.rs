@@ -4,7 +4,7 @@
 
 mod support;
 
-use fmi_import::{FailureKind, Fmu, InstanceOptions, Slave, StepEnd};
+use fmi_import::{FailureKind, Fmu, InstanceOptions, StepEnd};
 
 /// One test, since the trace goes through an environment variable of the process.
 #[test]
