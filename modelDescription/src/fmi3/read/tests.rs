@@ -135,6 +135,10 @@ fn every_value_type_reads_with_its_start() {
     );
     assert_eq!(d.model_structure.initial_unknowns.len(), 16);
     assert_eq!(var("Int16_output").line, 61);
+    let bb = Description::from_xml(BOUNCING_BALL).unwrap();
+    assert_eq!(bb.variable("h").unwrap().aliases, ["h_ft"]);
+    let view = bb.fmi2_view().model_description;
+    assert_eq!(view.variable("h_ft").unwrap().value_reference, 1);
 }
 
 #[test]

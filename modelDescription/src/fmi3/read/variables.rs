@@ -177,6 +177,9 @@ pub struct Variable {
     pub dimensions: Vec<Dimension>,
     /// The value reference of the state this variable is the derivative of.
     pub derivative: Option<u32>,
+    /// The names of its `Alias`es: other names of the same variable (fmpy records an output's
+    /// aliases as columns of their own).
+    pub aliases: Vec<String>,
     /// The line of its element, for messages about the variable.
     pub line: usize,
 }
@@ -302,6 +305,10 @@ fn variable(el: &Element, position: usize) -> Result<Option<Variable>, ReadError
         start,
         dimensions,
         derivative: c.opt_u32("derivative")?,
+        aliases: el
+            .children_named("Alias")
+            .map(|a| Ctx::new(a, format!("<Alias> of {}", c.what)).req_str("name"))
+            .collect::<Result<_, _>>()?,
         line: el.line,
     }))
 }

@@ -82,21 +82,25 @@ impl Description {
         for v in &self.model_variables {
             let typed = if v.is_array() { None } else { variable_type(v) };
             match (causality(v.causality), typed) {
-                (Some(c), Some(ty)) => variables.push(ScalarVariable {
-                    name: v.name.clone(),
-                    value_reference: v.value_reference,
-                    description: v.description.clone(),
-                    causality: c,
-                    variability: v.variability,
-                    // FMI 2.0 gives inputs no initial (FMI 3.0 calls theirs exact); the
-                    // others keep theirs, whose defaults are FMI 2.0's.
-                    initial: match c {
-                        C2::Input | C2::Independent => None,
-                        _ => effective_initial(v),
-                    },
-                    can_handle_multiple_set_per_time_instant: None,
-                    ty,
-                }),
+                (Some(c), Some(ty)) => {
+                    variables.extend(std::iter::once(&v.name).chain(&v.aliases).map(|name| {
+                        ScalarVariable {
+                            name: name.clone(),
+                            value_reference: v.value_reference,
+                            description: v.description.clone(),
+                            causality: c,
+                            variability: v.variability,
+                            // FMI 2.0 gives inputs no initial (FMI 3.0 calls theirs exact); the
+                            // others keep theirs, whose defaults are FMI 2.0's.
+                            initial: match c {
+                                C2::Input | C2::Independent => None,
+                                _ => effective_initial(v),
+                            },
+                            can_handle_multiple_set_per_time_instant: None,
+                            ty: ty.clone(),
+                        }
+                    }))
+                }
                 (None, _) => left_out.push((v.name.clone(), "structural parameter".into())),
                 (_, None) => {
                     let shape = match self.shape(v) {
