@@ -31,12 +31,14 @@
 
 #![forbid(unsafe_code)]
 
+pub mod gformat;
 pub mod master;
 pub mod recorder;
 pub mod runtime;
 pub mod scenario;
 pub mod signal;
 pub mod simulate;
+pub mod simulate3;
 pub mod sink;
 pub mod ssp_front;
 pub mod system;

@@ -82,6 +82,55 @@ pub fn auto_interval(t: f64) -> f64 {
     h
 }
 
+/// fmpy's output interval, which is the communication step: the option, else `preferred`
+/// (the DefaultExperiment's `stepSize`; for FMI 3.0 `fixedInternalStepSize` first) doubled
+/// until there are at most 1000 intervals, else [`auto_interval`].
+pub(crate) fn output_interval(
+    option: Option<f64>,
+    preferred: Option<f64>,
+    start: f64,
+    stop: f64,
+) -> Result<f64, SimulateError> {
+    let interval = match (option, preferred) {
+        (Some(h), _) => h,
+        (None, Some(mut h)) => {
+            while (stop - start) / h > 1000.0 {
+                h *= 2.0;
+            }
+            h
+        }
+        (None, None) => auto_interval(stop - start),
+    };
+    if !(interval.is_finite() && interval > 0.0) {
+        return Err(SimulateError::Usage(format!(
+            "step {} must be finite and > 0",
+            Num(interval)
+        )));
+    }
+    Ok(interval)
+}
+
+/// The start and stop of a run: the options, else the default experiment, else 0 and
+/// start + 1.
+pub(crate) fn start_stop(
+    options: &SimulateOptions,
+    experiment: &model_description::DefaultExperiment,
+) -> Result<(f64, f64), SimulateError> {
+    let start = options.start_time.or(experiment.start_time).unwrap_or(0.0);
+    let stop = options
+        .stop_time
+        .or(experiment.stop_time)
+        .unwrap_or(start + 1.0);
+    if !(start.is_finite() && stop.is_finite() && stop > start) {
+        return Err(SimulateError::Usage(format!(
+            "stop time {} must be after start time {}",
+            Num(stop),
+            Num(start)
+        )));
+    }
+    Ok((start, stop))
+}
+
 /// The variables fmpy records by default, in the column order its recorder gives them: the
 /// outputs (else the first five variables), Reals first, then Integers and Enumerations,
 /// then Booleans; Strings and a variable named `time` are left out.
@@ -128,36 +177,8 @@ pub fn prepare(
         .map(|cs| cs.model_identifier.clone())
         .unwrap_or_default();
     let experiment = md.default_experiment.clone().unwrap_or_default();
-    let start = options.start_time.or(experiment.start_time).unwrap_or(0.0);
-    let stop = options
-        .stop_time
-        .or(experiment.stop_time)
-        .unwrap_or(start + 1.0);
-    if !(start.is_finite() && stop.is_finite() && stop > start) {
-        return Err(SimulateError::Usage(format!(
-            "stop time {} must be after start time {}",
-            Num(stop),
-            Num(start)
-        )));
-    }
-    let interval = match options.step {
-        Some(h) => h,
-        None => match experiment.step_size {
-            Some(mut h) => {
-                while (stop - start) / h > 1000.0 {
-                    h *= 2.0;
-                }
-                h
-            }
-            None => auto_interval(stop - start),
-        },
-    };
-    if !(interval.is_finite() && interval > 0.0) {
-        return Err(SimulateError::Usage(format!(
-            "step {} must be finite and > 0",
-            Num(interval)
-        )));
-    }
+    let (start, stop) = start_stop(options, &experiment)?;
+    let interval = output_interval(options.step, experiment.step_size, start, stop)?;
     let variable = |name: &str| -> Result<&ScalarVariable, SimulateError> {
         md.variable(name).ok_or_else(|| {
             SimulateError::Usage(format!(

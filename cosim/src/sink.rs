@@ -99,6 +99,15 @@ pub struct CsvSink {
     pending: Option<tempfile::TempPath>,
     cells: Vec<Cell<'static>>,
     rows: u64,
+    /// fmpy's `write_csv` cells ([`CsvSink::fmpy_cells`]), with the reused texts of array cells.
+    fmpy: Option<FmpyCells>,
+}
+
+/// The state of fmpy's cells: one reused text per column, and scratch for the digits.
+#[derive(Default)]
+struct FmpyCells {
+    texts: Vec<String>,
+    scratch: String,
 }
 
 impl CsvSink {
@@ -112,7 +121,16 @@ impl CsvSink {
             pending: None,
             cells: Vec::new(),
             rows: 0,
+            fmpy: None,
         }
+    }
+
+    /// Cells as fmpy's `write_csv` writes them (`harness simulate`): Booleans `True` and
+    /// `False`, and an array variable as one column whose cell holds its elements as `%.16g`,
+    /// separated by spaces.
+    pub fn fmpy_cells(mut self) -> CsvSink {
+        self.fmpy = Some(FmpyCells::default());
+        self
     }
 
     /// Header names other than the ports' `instance.variable` (`simulate` writes the bare
@@ -154,6 +172,16 @@ impl CsvSink {
 
 impl Sink for CsvSink {
     fn check(&self, columns: &[Port], rows: u64) -> Result<(), SinkError> {
+        if self.fmpy.is_some() {
+            // fmpy writes arrays as one column each.
+            return within_bytes(
+                &[],
+                self.estimate(columns, rows),
+                self.max_bytes,
+                || format!("bytes of CSV output ({rows} rows)"),
+                ("--max-output-bytes", "Limits::max_csv_bytes"),
+            );
+        }
         within_bytes(
             columns,
             self.estimate(columns, rows),
@@ -206,7 +234,25 @@ impl Sink for CsvSink {
             .as_mut()
             .ok_or_else(|| SinkError::Other("a row before the header".into()))?;
         let has_text = values.iter().any(|v| matches!(v, Value::String(_)));
-        if has_text {
+        if let Some(fmpy) = &mut self.fmpy {
+            fmpy.texts.resize(values.len(), String::new());
+            for (v, text) in values.iter().zip(fmpy.texts.iter_mut()) {
+                text.clear();
+                if let Value::Array(a) = v {
+                    crate::gformat::format_array(a, text, &mut fmpy.scratch);
+                }
+            }
+            let cells: Vec<Cell<'_>> = values
+                .iter()
+                .zip(&fmpy.texts)
+                .map(|(v, text)| match v {
+                    Value::Boolean(b) => Cell::Text(if *b { "True" } else { "False" }),
+                    Value::Array(_) => Cell::Text(text),
+                    other => cell(other),
+                })
+                .collect();
+            recorder.write_row(time, &cells)?;
+        } else if has_text {
             let cells: Vec<Cell<'_>> = values.iter().map(cell).collect();
             recorder.write_row(time, &cells)?;
         } else {

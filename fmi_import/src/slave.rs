@@ -55,7 +55,7 @@ impl FmiVersion {
     pub fn termination(self) -> &'static str {
         match self {
             FmiVersion::Fmi2 => "fmi2Discard with fmi2Terminated = true",
-            FmiVersion::Fmi3 => "fmi3DoStep with terminateSimulation = true",
+            FmiVersion::Fmi3 => "terminateSimulation = true",
         }
     }
 

@@ -808,3 +808,48 @@ fn no_feedthrough_lets_gauss_seidel_run_fmus_that_omit_dependencies() {
     }
     assert_eq!(rows, expected);
 }
+
+/// An FMI 3.0 FMU that sets terminateSimulation: the rows are kept and the last is at t + h
+/// (fmpy's rule; its lastSuccessfulTime, -1 in the fake, is not read); one that returns
+/// early, which was not allowed, fails the run naming the step.
+#[test]
+fn simulate_of_fmi3_ends_at_t_plus_h_after_terminate_and_refuses_an_early_return() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::fake_fmu3(dir.path(), "fake3", &[]);
+    let run = |behaviour: &str, out: &str| {
+        harness(
+            &[
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--start-values",
+                &format!("behaviour={behaviour}"),
+                "fail_at=0.25",
+                "--output",
+                out,
+            ],
+            dir.path(),
+            &[],
+        )
+    };
+    let o = run("2", "t.csv");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("fmi3DoStep from t = 0.2 returned terminateSimulation = true"),
+        "{}",
+        stderr(&o)
+    );
+    let text = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
+    let last = text.lines().last().unwrap();
+    assert!(last.starts_with("0.30000000000000004,0 0 0,"), "{text}");
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "\"time\",\"v\",\"y\",\"x\",\"n\",\"positive\""
+    );
+    let o = run("3", "e.csv");
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("the step returned early at t = 0.25, which the master did not allow"),
+        "{}",
+        stderr(&o)
+    );
+}

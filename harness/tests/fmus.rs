@@ -517,3 +517,60 @@ value = 1.0
         "{out}"
     );
 }
+
+/// `harness simulate` and `fmpy simulate` on one FMU, with default options: the two files.
+fn simulate_both(fmu: &Path) -> (String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let o = harness(
+        &["simulate", fmu.to_str().unwrap(), "--output", "harness.csv"],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    run_python(
+        &[
+            "-m",
+            "fmpy",
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--output-file",
+            "fmpy.csv",
+        ],
+        dir.path(),
+    );
+    let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+    (read("harness.csv"), read("fmpy.csv"))
+}
+
+/// The four FMI 3.0 Reference FMUs: every value type (Feedthrough, whose columns fmpy groups
+/// by type, with its Boolean as False and its Float32s as numpy writes them), arrays
+/// (StateSpace, one column of space-separated elements), an alias and the output interval of
+/// fixedInternalStepSize (BouncingBall), byte for byte as fmpy writes them.
+#[test]
+fn simulate_equals_fmpy_simulate_byte_for_byte_on_the_fmi3_reference_fmus() {
+    let data = root().join("testdata/reference-fmus-3.0");
+    for name in ["BouncingBall", "Dahlquist", "Feedthrough", "StateSpace"] {
+        let (ours, theirs) = simulate_both(&data.join(format!("{name}.fmu")));
+        assert_eq!(ours, theirs, "{name}");
+        assert!(ours.lines().count() > 10, "{name}");
+    }
+}
+
+/// Our FMI 3.0 FMUs, and the FMI 2.0 controller, whose Boolean `saturated` fmpy writes as
+/// False/True.
+#[test]
+fn simulate_equals_fmpy_simulate_byte_for_byte_on_our_fmi3_fmus_and_booleans_of_fmi2() {
+    for name in [
+        "fmi3/fsic_controller",
+        "fmi3/joint_plant",
+        "fsic_controller",
+    ] {
+        let (ours, theirs) = simulate_both(&fmu(name));
+        assert_eq!(ours, theirs, "{name}");
+    }
+    let (ours, _) = simulate_both(&fmu("fsic_controller"));
+    assert!(
+        ours.lines().nth(1).unwrap().ends_with(",False"),
+        "{ours:.200}"
+    );
+}

@@ -1,5 +1,6 @@
-//! `harness simulate`: one FMU, the way `fmpy simulate` runs a co-simulation FMU
-//! (the front-end is `cosim::simulate`).
+//! `harness simulate`: one FMU, the way `fmpy simulate` runs a co-simulation FMU (the
+//! front-ends are `cosim::simulate` for FMI 2.0 and `cosim::simulate3` for FMI 3.0), written
+//! with fmpy's cells: Booleans as `True`/`False`, an array as one column.
 
 #![forbid(unsafe_code)]
 
@@ -8,8 +9,8 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use cosim::runtime::{self, Limits, LogOptions, Simulation};
-use cosim::simulate;
 use cosim::sink::CsvSink;
+use cosim::{simulate, simulate3};
 use fmi_import::Fmu;
 
 use super::{refuse_overwriting_inputs, report, AppError, Report, Warn};
@@ -37,9 +38,11 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
     let fmu = Arc::new(Fmu::load(fmu_path)?);
     let mut warnings = Vec::new();
     options.warn.fmu(&mut warnings, &fmu, options.verbose);
-    let single = simulate::prepare(fmu_path, fmu.model_description(), &options.run, &mut |w| {
-        options.warn.emit(&mut warnings, w)
-    })?;
+    let mut warn = |w| options.warn.emit(&mut warnings, w);
+    let single = match fmu.fmi3() {
+        Some(fmi3) => simulate3::prepare(fmu_path, fmi3.description(), &options.run, &mut warn)?,
+        None => simulate::prepare(fmu_path, fmu.model_description(), &options.run, &mut warn)?,
+    };
     let output = options.output.clone().unwrap_or_else(|| {
         let stem = fmu_path
             .file_stem()
@@ -62,7 +65,9 @@ pub fn simulate(fmu_path: &Path, options: &SimulateOptions) -> Result<Report, Ap
         inputs_before_initialization: false,
         ..runtime::RunOptions::default()
     };
-    let mut sink = CsvSink::new(&output, options.limits.max_csv_bytes).with_names(single.names);
+    let mut sink = CsvSink::new(&output, options.limits.max_csv_bytes)
+        .with_names(single.names)
+        .fmpy_cells();
     let outcome = simulation.run(&run_options, &mut sink)?;
     Ok(report(output, outcome, warnings))
 }
