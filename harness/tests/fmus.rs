@@ -574,3 +574,59 @@ fn simulate_equals_fmpy_simulate_byte_for_byte_on_our_fmi3_fmus_and_booleans_of_
         "{ours:.200}"
     );
 }
+
+/// The compliance scenario over 2 s with the given controller and plant FMUs, algorithm and
+/// plant model: the CSV `harness run` writes.
+fn loop_csv(controller: &Path, plant: &Path, algorithm: &str, model: u8) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/compliance.toml"))
+        .unwrap()
+        .replace(
+            "\"../target/fmu/fsic_controller.fmu\"",
+            &format!("{:?}", controller.display().to_string()),
+        )
+        .replace(
+            "\"../target/fmu/joint_plant.fmu\"",
+            &format!("{:?}", plant.display().to_string()),
+        )
+        .replace("stop = 20.0", "stop = 2.0")
+        .replace(
+            "algorithm = \"gauss-seidel\"",
+            &format!("algorithm = \"{algorithm}\""),
+        );
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let o = harness(
+        &[
+            "run",
+            "s.toml",
+            "--set",
+            &format!("plant.model={model}"),
+            "--output",
+            "out.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::read_to_string(dir.path().join("out.csv")).unwrap()
+}
+
+/// Our FMI 3.0 pair, and one FMI 2.0 and one FMI 3.0 FMU either way round, give the FMI 2.0
+/// loop's CSV byte for byte, under both algorithms and for both plant models.
+#[test]
+fn fmi3_and_mixed_closed_loops_equal_the_fmi2_loop_byte_for_byte() {
+    let (c2, p2) = (fmu("fsic_controller"), fmu("joint_plant"));
+    let (c3, p3) = (fmu("fmi3/fsic_controller"), fmu("fmi3/joint_plant"));
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        for model in [0, 1] {
+            let reference = loop_csv(&c2, &p2, algorithm, model);
+            assert_eq!(reference.lines().count(), 2002);
+            for (c, p, what) in [(&c3, &p3, "3+3"), (&c3, &p2, "3+2"), (&c2, &p3, "2+3")] {
+                assert!(
+                    loop_csv(c, p, algorithm, model) == reference,
+                    "{what} {algorithm} model {model}"
+                );
+            }
+        }
+    }
+}
