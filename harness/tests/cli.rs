@@ -853,3 +853,45 @@ fn simulate_of_fmi3_ends_at_t_plus_h_after_terminate_and_refuses_an_early_return
         stderr(&o)
     );
 }
+
+/// `harness info` of FMI 3.0 FMUs: version and token, the FMI 3.0 capabilities, every
+/// variable with its type and dimensions (sized by structural parameters here), and the
+/// outputs' dependencies by name.
+#[test]
+fn info_shows_fmi3_fmus_with_types_dimensions_and_dependencies() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../testdata/reference-fmus-3.0");
+    let info = |name: &str| {
+        let o = harness(
+            &["info", data.join(format!("{name}.fmu")).to_str().unwrap()],
+            dir.path(),
+            &[],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let text = info("StateSpace");
+    for part in [
+        "FMI version:  3.0 (binary reports 3.0)",
+        "Token:        {D773325B-AB94-4630-BF85-643EB24FCB78}",
+        "Binary:       binaries/x86_64-linux/StateSpace.so",
+        "fixedInternalStepSize=1.0",
+        "structuralParameter",
+        "Float64[n,n] = [3,3]",
+        "Float64[m] = [3]       1.0 2.0 3.0",
+        "  y <- all knowns",
+    ] {
+        assert!(text.contains(part), "{part:?} not in\n{text}");
+    }
+    let text = info("Feedthrough");
+    for part in [
+        "Float32_continuous_input",
+        "Enumeration Option",
+        "UInt64",
+        "Binary_input",
+        "666f6f",
+        "  Int8_output <- Int8_input",
+    ] {
+        assert!(text.contains(part), "{part:?} not in\n{text}");
+    }
+}

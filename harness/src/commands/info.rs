@@ -8,7 +8,7 @@ use std::path::Path;
 use model_description::{ModelDescription, ScalarVariable, VariableType};
 
 use cosim::recorder::repr;
-use fmi_import::Fmu;
+use fmi_import::{Fmu, Fmu3, LoadError};
 
 use super::AppError;
 
@@ -24,6 +24,20 @@ pub struct Info {
 
 /// `harness info`: model, capabilities, variables.
 pub fn info(fmu_path: &Path) -> Result<Info, AppError> {
+    // An FMI 3.0 FMU is shown from its own description.
+    match Fmu3::describe(fmu_path) {
+        Ok((d, warnings)) => {
+            let loaded = Fmu3::load(fmu_path);
+            let warnings = match &loaded {
+                Ok(fmu) => fmu.warnings().to_vec(),
+                Err(_) => warnings,
+            };
+            let text = super::info3::text(&d, loaded.as_ref().map_err(|e| e.to_string()));
+            return Ok(Info { text, warnings });
+        }
+        Err(LoadError::OtherVersion { .. }) => {}
+        Err(e) => return Err(e.into()),
+    }
     // The description is shown even when the binary cannot be loaded here (a PythonFMU
     // binary without libpython preloaded, a missing function): that is reported as a line.
     let (description, mut warnings) = Fmu::describe(fmu_path)?;

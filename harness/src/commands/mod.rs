@@ -12,6 +12,7 @@
 #![forbid(unsafe_code)]
 
 mod info;
+mod info3;
 mod run;
 mod simulate;
 mod ssp;
