@@ -630,3 +630,44 @@ fn fmi3_and_mixed_closed_loops_equal_the_fmi2_loop_byte_for_byte() {
         }
     }
 }
+
+/// An SSP whose components are our FMI 3.0 FMUs, written by `harness export-ssp` from the
+/// compliance scenario, runs as the same SSP of the FMI 2.0 FMUs does, byte for byte.
+#[test]
+fn an_ssp_of_fmi3_components_runs_as_the_ssp_of_their_fmi2_twins() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_of = |controller: &Path, plant: &Path, tag: &str| {
+        let text = std::fs::read_to_string(root().join("scenarios/compliance.toml"))
+            .unwrap()
+            .replace(
+                "\"../target/fmu/fsic_controller.fmu\"",
+                &format!("{:?}", controller.display().to_string()),
+            )
+            .replace(
+                "\"../target/fmu/joint_plant.fmu\"",
+                &format!("{:?}", plant.display().to_string()),
+            )
+            .replace("stop = 20.0", "stop = 1.0");
+        let toml = format!("{tag}.toml");
+        let ssp = format!("{tag}.ssp");
+        let csv = format!("{tag}.csv");
+        std::fs::write(dir.path().join(&toml), text).unwrap();
+        let o = harness(
+            &["export-ssp", &toml, &ssp, "--drop-stimuli"],
+            dir.path(),
+            &[],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = harness(&["run", &ssp, "--output", &csv], dir.path(), &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(dir.path().join(&csv)).unwrap()
+    };
+    let fmi2 = csv_of(&fmu("fsic_controller"), &fmu("joint_plant"), "two");
+    let fmi3 = csv_of(
+        &fmu("fmi3/fsic_controller"),
+        &fmu("fmi3/joint_plant"),
+        "three",
+    );
+    assert_eq!(fmi2.lines().count(), 1002);
+    assert!(fmi3 == fmi2, "the FMI 3.0 SSP's CSV differs");
+}
