@@ -1,6 +1,6 @@
 //! No allocation in the stepping loop: a counting global allocator, and runs of the closed
-//! loop of the packaged FMUs (`cargo xtask package` into `FSIC_FMU_DIR`, default `target/fmu`)
-//! through the run API, with no sink, with a sink that only counts, and with the CSV sink. The
+//! loop of the packaged FMUs (`cargo xtask package` into `FSIC_FMU_DIR`, default `target/fmu`),
+//! of FMI 2.0 and of FMI 3.0 (`fmi3/` there), through the run API, with no sink, with a sink that only counts, and with the CSV sink. The
 //! sink wraps the real one and reads the allocator's counter at two rows of the steady state,
 //! so setup, initialisation, the first rows (the CSV file's header and rename) and shutdown are
 //! outside the window.
@@ -98,10 +98,14 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-fn simulation(model: i32, record: bool) -> Simulation {
+/// The FMU directories under `FSIC_FMU_DIR` of the two versions.
+const VERSIONS: [&str; 2] = ["", "fmi3"];
+
+fn simulation(version: &str, model: i32, record: bool) -> Simulation {
     let dir = std::env::var_os("FSIC_FMU_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target/fmu"));
+        .unwrap_or_else(|| root().join("target/fmu"))
+        .join(version);
     for name in ["fsic_controller", "joint_plant"] {
         let path = dir.join(format!("{name}.fmu"));
         assert!(
@@ -130,8 +134,8 @@ fn simulation(model: i32, record: bool) -> Simulation {
     Simulation::new(system, &cache).unwrap()
 }
 
-fn allocations_in_window(model: i32, record: bool, csv: Option<&Path>) -> u64 {
-    let sim = simulation(model, record);
+fn allocations_in_window(version: &str, model: i32, record: bool, csv: Option<&Path>) -> u64 {
+    let sim = simulation(version, model, record);
     let mut file_sink = csv.map(|p| CsvSink::new(p, DEFAULT_MAX_CSV_BYTES));
     let mut window = Window {
         inner: file_sink.as_mut().map(|s| s as &mut dyn Sink),
@@ -147,11 +151,11 @@ fn allocations_in_window(model: i32, record: bool, csv: Option<&Path>) -> u64 {
 
 #[test]
 fn stepping_allocates_nothing_without_a_sink() {
-    for model in [0, 1] {
+    for (version, model) in VERSIONS.iter().flat_map(|v| [(v, 0), (v, 1)]) {
         assert_eq!(
-            allocations_in_window(model, false, None),
+            allocations_in_window(version, model, false, None),
             0,
-            "model {model}: allocations in {} steps with nothing recorded",
+            "{version} model {model}: allocations in {} steps with nothing recorded",
             TO - FROM
         );
     }
@@ -159,11 +163,11 @@ fn stepping_allocates_nothing_without_a_sink() {
 
 #[test]
 fn stepping_allocates_nothing_while_recording() {
-    for model in [0, 1] {
+    for (version, model) in VERSIONS.iter().flat_map(|v| [(v, 0), (v, 1)]) {
         assert_eq!(
-            allocations_in_window(model, true, None),
+            allocations_in_window(version, model, true, None),
             0,
-            "model {model}: allocations in {} steps recording 6 outputs",
+            "{version} model {model}: allocations in {} steps recording 6 outputs",
             TO - FROM
         );
     }
@@ -172,12 +176,12 @@ fn stepping_allocates_nothing_while_recording() {
 #[test]
 fn stepping_allocates_nothing_with_the_csv_sink() {
     let dir = tempfile::tempdir().unwrap();
-    for model in [0, 1] {
-        let path = dir.path().join(format!("no_alloc_{model}.csv"));
+    for (version, model) in VERSIONS.iter().flat_map(|v| [(v, 0), (v, 1)]) {
+        let path = dir.path().join(format!("no_alloc_{version}{model}.csv"));
         assert_eq!(
-            allocations_in_window(model, true, Some(&path)),
+            allocations_in_window(version, model, true, Some(&path)),
             0,
-            "model {model}: allocations in {} steps recording 6 outputs to CSV",
+            "{version} model {model}: allocations in {} steps recording 6 outputs to CSV",
             TO - FROM
         );
         let text = std::fs::read_to_string(&path).unwrap();
