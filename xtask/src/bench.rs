@@ -19,6 +19,7 @@
 //!   surfaces are compared under the same load (their ratio is printed after the table);
 //! - `harness`: the run API on the packaged FMUs with nothing recorded and a sink that
 //!   discards; `harness csv6`: the six recorded outputs of the scenario to CSV every step;
+//!   `harness, FMI 3.0`: the `harness` row over the FMI 3.0 archives of the same binaries;
 //! - `fmpy loop`: a Python loop over fmpy's `FMU2Slave` making the same calls;
 //! - `libcosim`, `ecos`: the engines through libcosimpy and ecospy, recording nothing (no
 //!   stimuli either: their inputs keep their start values).
@@ -61,8 +62,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub python: Option<PathBuf>,
     /// Only these configurations (comma-separated keys: direct, native, native3, native-get6,
-    /// native3-get6, harness, harness-csv, fmpy, libcosim, ecos, fsic-step for the C library's
-    /// tick alone).
+    /// native3-get6, harness, harness-csv, harness3, fmpy, libcosim, ecos, fsic-step for the C
+    /// library's tick alone).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Plant models to run (0 rigid, 1 two-inertia).
@@ -104,6 +105,10 @@ const CONFIGS: &[Config] = &[
     Config {
         key: "harness-csv",
         label: "harness, 6 outputs to CSV",
+    },
+    Config {
+        key: "harness3",
+        label: "harness, no sink, FMI 3.0 FMUs",
     },
     Config {
         key: "fmpy",
@@ -466,7 +471,7 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
     let mut cmd = Command::new("taskset");
     cmd.arg("-c").arg(env.core.to_string());
     match key {
-        "direct" | "harness" | "harness-csv" => {
+        "direct" | "harness" | "harness-csv" | "harness3" => {
             cmd.arg(&env.exe)
                 .args(["bench-child", key, &model.to_string(), &steps.to_string()])
                 .arg(env.work.join(format!("{key}.csv")));
@@ -597,7 +602,7 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
             std::hint::black_box(&out);
             cpu
         }
-        "harness" | "harness-csv" => {
+        "harness" | "harness-csv" | "harness3" => {
             use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
             let cache = FmuCache::new();
             let overrides = cosim::scenario::Overrides {
@@ -609,7 +614,25 @@ pub fn child(key: &str, model: i32, steps: u64, csv: &Path) -> Result<()> {
                 stop: Some(steps as f64 * STEP),
                 ..Default::default()
             };
-            let scenario = workspace_root().join("scenarios/compliance.toml");
+            let mut scenario = workspace_root().join("scenarios/compliance.toml");
+            if key == "harness3" {
+                // The same scenario over the FMI 3.0 twins of the FMUs.
+                let fmi3 = workspace_root().join("target/fmu/fmi3");
+                let text = fs::read_to_string(&scenario)?
+                    .replace(
+                        "\"../target/fmu/fsic_controller.fmu\"",
+                        &format!(
+                            "{:?}",
+                            fmi3.join("fsic_controller.fmu").display().to_string()
+                        ),
+                    )
+                    .replace(
+                        "\"../target/fmu/joint_plant.fmu\"",
+                        &format!("{:?}", fmi3.join("joint_plant.fmu").display().to_string()),
+                    );
+                scenario = csv.with_extension("toml");
+                fs::write(&scenario, text)?;
+            }
             let (mut system, _) = runtime::load_system_file(&scenario, &overrides, &cache)?;
             let record = key == "harness-csv";
             if !record {
