@@ -253,3 +253,46 @@ def test_command_line_on_a_scheduler(client, tmp_path: Path):
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
+
+
+def test_a_case_reruns_from_its_row_exactly(client, tmp_path: Path):
+    """The data files hold full precision: the drawn parameters read back from a row of
+    montecarlo_cases.csv rerun the case to the row's own envelope and compliance, bit for bit."""
+    import csv
+
+    import fsic_cosim as fc
+    from fsic_cosim.studies.common import load_system
+
+    config = montecarlo.Config(**dict(MC, cases=2))
+    result = montecarlo.run(config, client)
+    files = montecarlo.write(result, tmp_path, config)
+    with open(files[0], newline="") as f:
+        rows = list(csv.DictReader(f))
+    row = next(r for r in rows if r["verdict"] == "stable" and not r["compliance_error"])
+    drawn = {f"plant.{k}": float(row[k]) for k in montecarlo.VARIED}
+    computed = next(r for r in result["rows"] if r["controller"] == row["controller"]
+                    and r["algorithm"] == row["algorithm"] and str(r["case"]) == row["case"])
+    assert {k: computed[k] for k in montecarlo.VARIED} == {k[len("plant."):]: v for k, v in drawn.items()}
+
+    fmus = fmu_dir()
+    case = {"controller.q_mode": fc.Q_MODES[row["controller"]], "plant.model": fc.PLANT_MODELS["two_inertia"],
+            **drawn, "algorithm": row["algorithm"]}
+    stability = fc.Stability("plant.theta", montecarlo.OFFSET, 5.0, saturation="controller.saturated")
+    held = fc.sweep(load_system(fmus, config.stability_stop), [{**case, "plant.theta0": montecarlo.OFFSET}],
+                    [stability], client, stop=config.stability_stop)
+    assert float(held["stability.envelope"][0]) == float(row["envelope"])
+    assert float(held["stability.max_abs"][0]) == float(row["max_abs"])
+    compliance = fc.Compliance("plant.theta", "plant.tau_ext", f=montecarlo.FREQUENCY, settle=config.settle)
+    pushed = load_system(fmus, config.compliance_stop, frequency=montecarlo.FREQUENCY, amplitude=montecarlo.AMPLITUDE)
+    again = fc.sweep(pushed, [case], [compliance], client, stop=config.compliance_stop)
+    assert float(again["compliance.amplitude"][0]) == float(row["compliance"])
+
+
+def test_data_cells_keep_full_precision_and_tables_round():
+    from fsic_cosim.studies.common import cell, fmt
+
+    x = 0.1 + 0.2
+    assert cell(x) == "0.30000000000000004" and float(cell(x)) == x
+    assert fmt(x) == "0.3"
+    assert cell(float("nan")) == "nan" and fmt(float("nan")) == "nan"
+    assert cell(True) == "true" and cell(None) == "" and cell(3) == "3"

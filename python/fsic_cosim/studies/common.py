@@ -219,34 +219,48 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> Tuple[float, fl
 
 
 def write_csv(path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> None:
+    """A data file: every float as its shortest round-trip text, so that a row reads back as
+    the very numbers that were computed (and a case reruns from its row exactly)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(columns)
         for r in rows:
-            w.writerow([fmt(r.get(c)) for c in columns])
+            w.writerow([cell(r.get(c)) for c in columns])
 
 
-def fmt(v: Any) -> str:
-    """A value as it is printed and written: floats with 6 significant digits."""
+def _plain(v: Any) -> Any:
+    """NumPy scalars as the Python numbers they hold."""
+    try:
+        import numpy as np
+
+        if isinstance(v, np.floating):
+            return float(v)
+        if isinstance(v, np.integer):
+            return int(v)
+    except ImportError:
+        pass
+    return v
+
+
+def cell(v: Any) -> str:
+    """A value as a data file holds it: floats at full precision (Python's ``repr``)."""
+    v = _plain(v)
     if v is None:
         return ""
     if isinstance(v, bool):
         return str(v).lower()
     if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        return f"{v:.6g}"
-    try:
-        import numpy as np
-
-        if isinstance(v, np.floating):
-            return fmt(float(v))
-        if isinstance(v, np.integer):
-            return str(int(v))
-    except ImportError:
-        pass
+        return "nan" if math.isnan(v) else repr(v)
     return str(v)
+
+
+def fmt(v: Any) -> str:
+    """A value as a printed table shows it: floats with 6 significant digits."""
+    v = _plain(v)
+    if isinstance(v, float) and not math.isnan(v):
+        return f"{v:.6g}"
+    return cell(v)
 
 
 def table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:
