@@ -22,6 +22,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._guard import require_main_guard
 from ._native import Compliance, MaxAbs, RmsError, Stability, System, UsageError
 
 Metric = Union[Compliance, MaxAbs, Stability, RmsError]
@@ -115,6 +116,7 @@ def local_cluster(workers: int) -> Any:
     of 1.1 gives a one-thread worker two). A case that kills its worker then takes no other
     case down with it: Dask counts a worker's death against every task it was processing, and
     an innocent case that shared a dying worker too often would become a ``KilledWorker`` row."""
+    require_main_guard("a sweep on a LocalCluster")
     import dask
     from dask.distributed import LocalCluster
 
