@@ -21,7 +21,7 @@
 //! - [`tables`]: the CSV files, one list of column definitions per file;
 //! - [`report`]: `report.md`, its outline and its text, section by section;
 //! - [`plots`]: the SVG figures;
-//! - [`readme`]: the README block the paper generates.
+//! - [`readme`]: the generated block of `docs/paper.md`.
 //!
 //! The analysis comes from the controller crate; the plant crate is not linked, as it is not
 //! needed: the plant is only ever run as its FMU. Each FMU's maths build is checked against the

@@ -30,9 +30,10 @@ struct Cli {
     #[arg(long)]
     quiet: bool,
     /// Rewrite the block between `<!-- paper:begin -->` and `<!-- paper:end -->` of this
-    /// README from the results, and copy compliance.svg, which it shows, to docs/ beside it.
+    /// documentation page from the results, and copy compliance.svg, which it shows, into the
+    /// page's directory.
     #[arg(long)]
-    readme: Option<PathBuf>,
+    page: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -53,12 +54,12 @@ fn main() -> ExitCode {
                 cli.out.display(),
                 start.elapsed().as_secs_f64()
             );
-            if let Some(readme) = &cli.readme {
-                if let Err(e) = write_readme(&config, &results, readme, &cli.out) {
+            if let Some(page) = &cli.page {
+                if let Err(e) = write_page(&config, &results, page, &cli.out) {
                     eprintln!("paper: error: {e}");
                     return ExitCode::FAILURE;
                 }
-                println!("rewrote the generated block of {}", readme.display());
+                println!("rewrote the generated block of {}", page.display());
             }
             let failed = paper::checks::failed(&results.checks);
             if failed.is_empty() {
@@ -78,31 +79,28 @@ fn main() -> ExitCode {
     }
 }
 
-fn write_readme(
+fn write_page(
     config: &paper::Config,
     results: &paper::Results,
-    readme: &std::path::Path,
+    page: &std::path::Path,
     out: &std::path::Path,
 ) -> Result<(), paper::PaperError> {
     let io = |p: &std::path::Path| {
         let p = p.to_path_buf();
         move |source| paper::PaperError::Io { path: p, source }
     };
-    let text = std::fs::read_to_string(readme).map_err(io(readme))?;
+    let text = std::fs::read_to_string(page).map_err(io(page))?;
     let block = paper::readme::block(config, results)?;
     let new = paper::readme::rewrite(&text, &block)?;
     if new != text {
-        std::fs::write(readme, new).map_err(io(readme))?;
+        std::fs::write(page, new).map_err(io(page))?;
     }
     if config.plots {
-        let docs = readme
+        let to = page
             .parent()
             .unwrap_or(std::path::Path::new("."))
-            .join("docs");
-        std::fs::create_dir_all(&docs).map_err(io(&docs))?;
-        let svg = out.join("compliance.svg");
-        let to = docs.join("compliance.svg");
-        std::fs::copy(&svg, &to).map_err(io(&to))?;
+            .join("compliance.svg");
+        std::fs::copy(out.join("compliance.svg"), &to).map_err(io(&to))?;
     }
     Ok(())
 }

@@ -1,8 +1,8 @@
-//! The block of the repository's README that the paper writes: everything between
-//! [`BEGIN`] and [`END`] is rendered from the results ([`block`]), so that the README states
+//! The block of the documentation page `docs/paper.md` that the paper writes: everything between
+//! [`BEGIN`] and [`END`] is rendered from the results ([`block`]), so that the page states
 //! only numbers the current code computes. `cargo xtask paper` rewrites it; a test of
 //! `cargo xtask test` recomputes it from the runs it needs ([`Config::readme`]) and fails when
-//! the README differs.
+//! the page differs.
 
 use std::fmt::Write as _;
 
@@ -21,7 +21,7 @@ pub const BEGIN: &str = "<!-- paper:begin -->";
 pub const END: &str = "<!-- paper:end -->";
 
 impl Config {
-    /// The runs the README block needs, and nothing else: the compliance experiment on both
+    /// The runs the generated block needs, and nothing else: the compliance experiment on both
     /// plants, FSIC's tracking at 1 Hz on the nominal plant, and the analytic stability
     /// ranges (no confirmation runs, no map, no multisine, no plots).
     pub fn readme() -> Config {
@@ -54,9 +54,9 @@ fn compliance_of(results: &Results, c: QMode, f: f64) -> Option<f64> {
         .map(|r| r.linear.compliance)
 }
 
-/// The README block, without the marker lines.
+/// The generated block, without the marker lines.
 pub fn block(config: &Config, results: &Results) -> Result<String, PaperError> {
-    let missing = |what: &str| PaperError::Config(format!("the README block needs {what}"));
+    let missing = |what: &str| PaperError::Config(format!("the generated block needs {what}"));
     let mut t = String::new();
     let a = config.compliance_amplitude;
     let freqs = &config.compliance_freqs;
@@ -212,7 +212,7 @@ pub fn extract(readme: &str) -> Option<&str> {
 
 /// `readme` with the text between the markers replaced by `block`.
 pub fn rewrite(readme: &str, block: &str) -> Result<String, PaperError> {
-    let bad = || PaperError::Config(format!("the README has no {BEGIN} ... {END} block"));
+    let bad = || PaperError::Config(format!("the page has no {BEGIN} ... {END} block"));
     let start = readme.find(BEGIN).ok_or_else(bad)? + BEGIN.len();
     let end = start + readme[start..].find(END).ok_or_else(bad)?;
     Ok(format!("{}\n{block}{}", &readme[..start], &readme[end..]))

@@ -2,7 +2,7 @@
 //! the multisine identification, the findings, the timings, and [`Results`], which holds them all.
 //!
 //! Why a module of its own: the tables ([`crate::tables`]), the checks ([`crate::checks`]), the
-//! findings ([`crate::findings`]), the report ([`crate::report`]), the plots and the README block
+//! findings ([`crate::findings`]), the report ([`crate::report`]), the plots and the generated block of `docs/paper.md`
 //! all read these types, and none of them needs to know how the pipeline filled them.
 
 use std::path::PathBuf;

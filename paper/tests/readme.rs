@@ -1,6 +1,6 @@
-//! The README's generated block is what the current code computes: the runs the block needs
+//! The generated block of docs/paper.md is what the current code computes: the runs the block needs
 //! ([`Config::readme`]) are made again on the packaged FMUs and the block rendered from them
-//! must equal the one in `README.md`. After a change that moves a number, `cargo xtask paper`
+//! must equal the one in `docs/paper.md`. After a change that moves a number, `cargo xtask paper`
 //! rewrites the block.
 //!
 //! The FMUs are looked up in `$FSIC_FMU_DIR` (set by `cargo xtask test`), else in
@@ -25,10 +25,10 @@ fn the_readme_block_is_what_the_code_computes() {
     let config = Config::readme();
     let results = paper::run(&config, &fmu_dir, out.path()).unwrap();
     let expected = paper::readme::block(&config, &results).unwrap();
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let found = paper::readme::extract(&readme).expect("README.md has the paper block");
+    let readme = std::fs::read_to_string(root.join("docs/paper.md")).unwrap();
+    let found = paper::readme::extract(&readme).expect("docs/paper.md has the paper block");
     assert!(
         found == expected,
-        "README.md's generated block is stale: run `cargo xtask paper`.\n--- README.md:\n{found}\n--- computed:\n{expected}"
+        "docs/paper.md's generated block is stale: run `cargo xtask paper`.\n--- docs/paper.md:\n{found}\n--- computed:\n{expected}"
     );
 }

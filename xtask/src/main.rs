@@ -15,12 +15,13 @@
 //!   created with the pinned versions of `tests/python/requirements.txt` and
 //!   `python/requirements.txt` when missing or when the pins changed; then the Python package
 //!   `fsic_cosim` (python/) is built with maturin into that environment, and its tests and
-//!   mypy's stubtest run. The time of each phase is printed at the end.
+//!   mypy's stubtest run; last, the code blocks of the README and of docs/ (tests/docs). The
+//!   time of each phase is printed at the end.
 //! - `bench-python`: `package`, the environment and the package as for `test`, then the
 //!   parallel-efficiency benchmark of sweeps on Dask (`python -m fsic_cosim.bench`).
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
-//!   the generated block of `README.md` (and `docs/compliance.svg`) and fails when one of the
+//!   the generated block of `docs/paper.md` (and `docs/compliance.svg`) and fails when one of the
 //!   paper's checks fails.
 //! - `bench`: `package`, then the cost of one step of the closed loop in the harness, the
 //!   maths in process, a native C loop over the FMU binaries, fmpy, libcosim and ecos: one
@@ -216,7 +217,10 @@ fn test_phases(pytest_args: &[String], phases: &mut Phases) -> Result<()> {
     phases.time("pytest python/tests", || {
         python::run_package_tests(&python, fmu_dir, pytest_args)
     })?;
-    phases.time("stubtest", || python::run_stubtest(&python))
+    phases.time("stubtest", || python::run_stubtest(&python))?;
+    phases.time("pytest tests/docs", || {
+        python::run_docs_tests(&python, fmu_dir, &harness, pytest_args)
+    })
 }
 
 fn bench_python(bench_args: &[String]) -> Result<()> {
@@ -264,7 +268,7 @@ fn paper(paper_args: &[String]) -> Result<()> {
         .arg(fmu_dir)
         .arg("--out")
         .arg(&out)
-        .arg("--readme")
-        .arg(workspace_root().join("README.md"))
+        .arg("--page")
+        .arg(workspace_root().join("docs").join("paper.md"))
         .args(paper_args))
 }

@@ -127,6 +127,20 @@ pub fn run_package_tests(python: &Path, fmu_dir: &Path, extra: &[String]) -> Res
     run(&mut cmd)
 }
 
+/// The code blocks of the README and of docs/ (tests/docs), run with the installed package,
+/// the packaged FMUs and `harness` on the path.
+pub fn run_docs_tests(
+    python: &Path,
+    fmu_dir: &Path,
+    harness: &Path,
+    extra: &[String],
+) -> Result<()> {
+    let mut cmd = pytest(python, "tests/docs", extra);
+    cmd.env("FSIC_FMU_DIR", fmu_dir)
+        .env("FSIC_HARNESS", harness);
+    run(&mut cmd)
+}
+
 /// mypy's stubtest: the stubs of `fsic_cosim._native` against the built module.
 pub fn run_stubtest(python: &Path) -> Result<()> {
     let root = workspace_root();

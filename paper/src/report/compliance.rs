@@ -66,7 +66,7 @@ pub(super) fn table1(results: &Results) -> String {
     t
 }
 
-/// The markdown table of compliance (also embedded in the README).
+/// The markdown table of compliance (also embedded in `docs/paper.md`).
 pub fn compliance_table(results: &Results) -> String {
     let mut t = String::new();
     let nonlinear = results.compliance.iter().any(|r| r.nonlinear.is_some());
