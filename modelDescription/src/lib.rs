@@ -69,6 +69,27 @@ pub enum Initial {
     Calculated,
 }
 
+impl Causality {
+    /// The attribute value, as the XML writes it (`calculatedParameter`).
+    pub fn name(self) -> &'static str {
+        write::causality_name(self)
+    }
+}
+
+impl Variability {
+    /// The attribute value, as the XML writes it.
+    pub fn name(self) -> &'static str {
+        write::variability_name(self)
+    }
+}
+
+impl Initial {
+    /// The attribute value, as the XML writes it.
+    pub fn name(self) -> &'static str {
+        write::initial_name(self)
+    }
+}
+
 /// The typed part of a ScalarVariable (its single child element).
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariableType {

@@ -7,6 +7,8 @@
   metrics, evaluated on a result (``spec.evaluate(result)``) or by :meth:`System.measure`.
 - :mod:`fsic_cosim.analysis`: fsic's analysis (compliance, S, T, stability boundaries).
 - :func:`sweep`: many runs on Dask, one row per case.
+- :func:`describe`: an FMU's model description (variables, types, start values, ranges,
+  units), read by the package's own reader.
 - :data:`Q_MODES`, :data:`PLANT_MODELS`: the controller modes and plant models by name, the
   values of ``controller.q_mode`` and ``plant.model`` (``fc.Q_MODES["fsic"]``), with their
   labels in :data:`Q_MODE_LABELS` and :data:`PLANT_MODEL_LABELS`.
@@ -22,6 +24,7 @@ import atexit as _atexit
 from typing import Any
 
 from . import analysis
+from .describe import ModelDescription, Variable, describe
 from ._native import (
     BUILD_ID,
     Compliance,
@@ -68,6 +71,7 @@ __all__ = [
     "FmuFailure",
     "FmuLoadError",
     "MaxAbs",
+    "ModelDescription",
     "MetricError",
     "OutputError",
     "PLANT_MODEL_LABELS",
@@ -79,7 +83,9 @@ __all__ = [
     "Stability",
     "System",
     "UsageError",
+    "Variable",
     "analysis",
+    "describe",
     "load",
     "run_count",
     "sweep",

@@ -20,7 +20,7 @@ __all__ = [
     "CosimError", "UsageError", "FmuLoadError", "FmuFailure", "OutputError",
     "CosimWarning", "EarlyEndWarning", "System", "Result", "load", "run_count", "MetricError",
     "Compliance", "MaxAbs", "RmsError", "Stability", "_metric", "_response", "_hinf_norm",
-    "_stability_range", "controller_params", "unpack_counts", "_cleanup",
+    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe",
 ]
 
 class CosimError(Exception):
@@ -150,6 +150,9 @@ class System:
 def load(path: Union[str, PathLike[str]], parameter_set: Optional[str] = None) -> System:
     """Reads a system file (TOML) and every file it names, and loads its FMUs. An SSP (``.ssp``,
     ``.ssd`` or its directory) is resolved with ``parameter_set`` applied."""
+
+def _describe(path: Union[str, PathLike[str]]) -> dict[str, Any]:
+    """The model description of an FMU as plain data (see :func:`fsic_cosim.describe`)."""
 
 def run_count() -> int:
     """How many runs this process has made."""

@@ -9,6 +9,8 @@
 //!   values (sets of variables typed, as the engine takes them).
 //! - [`metrics`]: the typed metric specs `Compliance`, `MaxAbs`, `Stability`, `RmsError`.
 //! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis;
+//! - [`describe`]: an FMU's model description (variables, types, start values, ranges, units)
+//!   from the importer's reader, for the studies and users that need start values;
 //! - [`vocabulary`]: the controller modes and plant models by name, with their FMU codes and
 //!   report labels, from the maths crates.
 //!
@@ -20,6 +22,7 @@
 
 mod analysis;
 mod bundle;
+mod describe;
 mod metrics;
 mod run_args;
 mod system;
@@ -88,5 +91,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     analysis::register(m)?;
     bundle::register(m)?;
     vocabulary::register(m)?;
+    describe::register(m)?;
     Ok(())
 }

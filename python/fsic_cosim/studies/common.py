@@ -8,8 +8,6 @@ import csv
 import math
 import os
 import tempfile
-import xml.etree.ElementTree as ET
-import zipfile
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
@@ -95,21 +93,11 @@ def load_system(fmus: Path, stop: float, frequency: Optional[float] = None, ampl
 
 
 def start_values(fmu: Path, names: Iterable[str]) -> Dict[str, float]:
-    """The start values of ``names`` in an FMU's model description."""
-    with zipfile.ZipFile(fmu) as z:
-        root = ET.fromstring(z.read("modelDescription.xml"))
-    wanted = set(names)
-    out: Dict[str, float] = {}
-    for v in root.iter("ScalarVariable"):
-        name = v.get("name")
-        if name in wanted:
-            for child in v:
-                if child.get("start") is not None:
-                    out[name] = float(child.get("start"))  # type: ignore[arg-type]
-    missing = wanted - set(out)
-    if missing:
-        raise SystemExit(f"{fmu}: no start value for {sorted(missing)}")
-    return out
+    """The start values of ``names`` in an FMU's model description, from the package's reader."""
+    try:
+        return {k: float(v) for k, v in fc.describe(fmu).start_values(names).items()}
+    except fc.CosimError as e:
+        raise SystemExit(str(e)) from None
 
 
 class Client:
