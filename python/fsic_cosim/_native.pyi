@@ -96,6 +96,9 @@ class Result:
         """``{"time": array, "plant.theta": array, ...}``."""
     def to_pandas(self) -> Any:
         """A pandas DataFrame (ImportError when pandas is not installed)."""
+    def plot(self, columns: Optional[Sequence[str]] = None, path: Optional[Union[str, PathLike[str]]] = None) -> Any:
+        """The recorded columns against time with matplotlib (the ``plot`` extra); PNG and SVG
+        at ``path`` (without suffix) when given. Returns the figure."""
 
 @final
 class System:

@@ -679,6 +679,30 @@ impl RunResult {
         pandas.getattr("DataFrame")?.call1((self.to_dict(py)?,))
     }
 
+    /// The recorded columns against time with matplotlib (`fsic_cosim.figures.plot_result`,
+    /// the `plot` extra): one panel per column, or per name of `columns`; written as PNG and
+    /// SVG when `path` (a file name without suffix) is given. Returns the figure.
+    #[pyo3(signature = (columns=None, path=None))]
+    fn plot<'py>(
+        slf: &Bound<'py, Self>,
+        columns: Option<Vec<String>>,
+        path: Option<std::path::PathBuf>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        if let Some(names) = &columns {
+            let known = &slf.get().names;
+            if let Some(bad) = names.iter().find(|n| !known.contains(n)) {
+                return Err(crate::UsageError::new_err(format!(
+                    "Result.plot: {bad:?} was not recorded (recorded: {})",
+                    known.join(", ")
+                )));
+            }
+        }
+        py.import("fsic_cosim.figures")?
+            .getattr("plot_result")?
+            .call1((slf, columns, path))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Result({} rows, columns={:?}, status={:?})",

@@ -35,14 +35,13 @@ def test_clopper_pearson_known_values():
     # k = n: the lower bound is (alpha/2)^(1/n).
     lo, hi = clopper_pearson(10, 10)
     assert hi == 1.0 and lo == pytest.approx(0.025 ** 0.1, rel=1e-9)
-    try:
-        from scipy.stats import beta
-    except ImportError:
-        return
-    for k, n in [(3, 50), (17, 1000), (499, 1000)]:
+    # The interval is the one whose binomial tails are alpha/2: check it against the exact
+    # binomial sums (math.comb), independently of the beta quantiles it is computed from.
+    for k, n in [(3, 50), (17, 1000), (1, 2)]:
         lo, hi = clopper_pearson(k, n)
-        assert lo == pytest.approx(beta.ppf(0.025, k, n - k + 1), abs=1e-9)
-        assert hi == pytest.approx(beta.ppf(0.975, k + 1, n - k), abs=1e-9)
+        upper_tail = sum(math.comb(n, i) * lo ** i * (1 - lo) ** (n - i) for i in range(k, n + 1))
+        lower_tail = sum(math.comb(n, i) * hi ** i * (1 - hi) ** (n - i) for i in range(0, k + 1))
+        assert upper_tail == pytest.approx(0.025, rel=1e-6) and lower_tail == pytest.approx(0.025, rel=1e-6)
 
 
 def test_draws_within_bounds_and_seeded():
@@ -102,18 +101,24 @@ def test_montecarlo_reduced(client, tmp_path: Path):
             assert math.isnan(r["compliance"])
     header = files_a[0].read_text().splitlines()[0].split(",")
     assert header == montecarlo.ROW_COLUMNS
-    assert [f.name for f in files_a] == ["montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_compliance.svg",
-                                         "montecarlo_bins.csv", "montecarlo_unstable.svg", "montecarlo_envelope.svg"]
-    histogram = files_a[2].read_text()
-    assert histogram.startswith("<svg")
+    assert [f.name for f in files_a] == [
+        "montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_bins.csv",
+        "montecarlo_compliance.png", "montecarlo_compliance.svg", "montecarlo_unstable.png", "montecarlo_unstable.svg",
+        "montecarlo_envelope.png", "montecarlo_envelope.svg"]
+    for f in files_a:
+        if f.suffix == ".png":
+            assert f.read_bytes().startswith(b"\x89PNG"), f.name
+    histogram = files_a[4].read_text()
+    assert "<svg" in histogram
     for s in summary:
         assert f"{s['controller']} {s['algorithm']}, {s['compliance_excluded']} of {MC['cases']} excluded" in histogram
-    bins = files_a[3].read_text().splitlines()
+    bins = files_a[2].read_text().splitlines()
     assert bins[0].split(",") == montecarlo.BIN_COLUMNS
     assert len(bins) == 1 + 4 * len(montecarlo.VARIED) * montecarlo.BINS
-    for f in files_a[4:]:
+    for f in (files_a[6], files_a[8]):
         text = f.read_text()
-        assert text.startswith("<svg") and all(f">{k} / " in text for k in montecarlo.VARIED), f.name
+        assert "<svg" in text and all(f"{k} / " in text for k in montecarlo.VARIED), f.name
+        assert "the paper&#39;s plant (ratio 1)" in text or "the paper's plant (ratio 1)" in text, f.name
 
 
 def test_binned_counts_and_intervals():
@@ -142,18 +147,30 @@ def test_binned_counts_and_intervals():
     assert math.isnan(j_l[3]["p_unstable"]) and j_l[4]["worst_envelope"] == 3e-4
 
 
-def test_svg_panels_skip_what_cannot_be_drawn(tmp_path: Path):
-    from fsic_cosim.studies.common import svg_panels
+def test_panels_leave_out_what_cannot_be_drawn(tmp_path: Path):
+    from fsic_cosim import figures
 
     pts = {"a": [(0.6, 1e-3, 1e-3, 1e-3), (0.8, math.nan, math.nan, math.nan), (1.0, 0.0, 0.0, 0.0)],
            "b": [(0.6, 2e-3, 1e-3, 4e-3)]}
-    f = tmp_path / "p.svg"
-    svg_panels(f, "t", [("x", pts)], "y", log_y=True)
-    text = f.read_text()
-    # On the log axis the NaN and the zero are left out; b's point has an error bar.
-    assert text.count("<circle") == 2 and text.count("<line") == 1 and "nan" not in text
-    svg_panels(f, "t", [("x", pts)], "y")
-    assert f.read_text().count("<circle") == 3
+
+    def drawn(fig):
+        ax = fig.axes[0]
+        return sorted(len(line.get_xdata()) for line in ax.lines if line.get_marker() == "o")
+
+    # On the log axis the NaN and the zero are left out; on the linear one only the NaN.
+    assert drawn(figures.panels(tmp_path / "log", "t", [("x", pts)], "y", log_y=True)) == [1, 1]
+    assert drawn(figures.panels(tmp_path / "lin", "t", [("x", pts)], "y")) == [1, 2]
+    assert (tmp_path / "log.png").exists() and (tmp_path / "log.svg").exists()
+
+
+def test_svg_files_are_reproducible(tmp_path: Path):
+    from fsic_cosim import figures
+
+    series = {"a": [0.1, 0.2, 0.2, 0.3], "b": []}
+    figures.histograms(tmp_path / "one", "t", "x", series)
+    figures.histograms(tmp_path / "two", "t", "x", series)
+    one, two = (tmp_path / "one.svg").read_bytes(), (tmp_path / "two.svg").read_bytes()
+    assert one == two and b"<dc:date>" not in one and b"no case" in one
 
 
 def test_tuning_reduced(client, tmp_path: Path):
@@ -165,7 +182,7 @@ def test_tuning_reduced(client, tmp_path: Path):
     for a, b in zip(files_a, files_b):
         assert a.read_bytes() == b.read_bytes(), a.name
     points = first["points"]
-    assert len(points) == 9 and len(files_a) == 6
+    assert len(points) == 9 and len(files_a) == 11
     assert sorted((p["i"], p["j"]) for p in points) == [(i, j) for i in range(3) for j in range(3)]
     for p in points:
         assert p["tau_u"] / p["tau_l"] == pytest.approx(p["gain"])
@@ -181,7 +198,10 @@ def test_tuning_reduced(client, tmp_path: Path):
     mid = tuning._analytic({"q_mode": 2, "tau_u": 1 / (2 * math.pi * 0.5), "tau_l": 1 / (2 * math.pi * 0.5) / 1.4})
     assert mid["analytic_c05"] == pytest.approx(abs(c[1]), rel=1e-12)
     for f in files_a[1:]:
-        assert f.read_text().startswith("<svg") and "paper" in f.read_text()
+        if f.suffix == ".svg":
+            assert "<svg" in f.read_text() and "paper (0.5 Hz, 1.4)" in f.read_text(), f.name
+        else:
+            assert f.suffix == ".png" and f.read_bytes().startswith(b"\x89PNG"), f.name
 
 
 def test_command_line(tmp_path: Path):

@@ -24,7 +24,8 @@ import numpy as np
 
 import fsic_cosim as fc
 
-from .common import Progress, clopper_pearson, fmu_dir, load_system, start_values, svg_histograms, svg_panels, table, write_csv
+from .. import figures
+from .common import Progress, clopper_pearson, fmu_dir, load_system, start_values, table, write_csv
 
 VARIED = ("J_l", "k_belt", "Fc_m", "backlash")
 #: The controllers compared, by name; ``fc.Q_MODES`` gives their ``q_mode``.
@@ -188,10 +189,9 @@ PRINTED = ["controller", "algorithm", "cases", "stable", "unstable", "undecided"
 
 
 def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
-    """The CSV files and the figures; returns their paths."""
+    """The CSV files and the figures (PNG and SVG, with matplotlib); returns their paths."""
     out.mkdir(parents=True, exist_ok=True)
-    files = [out / name for name in ("montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_compliance.svg",
-                                     "montecarlo_bins.csv", "montecarlo_unstable.svg", "montecarlo_envelope.svg")]
+    files = [out / name for name in ("montecarlo_cases.csv", "montecarlo_summary.csv", "montecarlo_bins.csv")]
     rows = result["rows"]
     write_csv(files[0], rows, ROW_COLUMNS)
     write_csv(files[1], result["summary"], SUMMARY_COLUMNS)
@@ -201,9 +201,10 @@ def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
         series[f"{key}, {s['compliance_excluded']} of {s['cases']} excluded (not stable, or a run failed)"] = [
             r["compliance"] for r in rows
             if f"{r['controller']} {r['algorithm']}" == key and r["verdict"] == "stable" and not r["compliance_error"]]
-    svg_histograms(files[2], f"Compliance at {FREQUENCY} Hz of the stable cases", "|theta / tau_ext| (rad/(N m))", series)
+    figures.histograms(out / "montecarlo_compliance", f"Compliance at {FREQUENCY} Hz of the stable cases",
+                       "|theta / tau_ext| (rad/(N m))", series)
     bins = binned(rows, result["defaults"])
-    write_csv(files[3], bins, BIN_COLUMNS)
+    write_csv(files[2], bins, BIN_COLUMNS)
 
     groups = list(dict.fromkeys(f"{b['controller']} {b['algorithm']}" for b in bins))
 
@@ -223,10 +224,13 @@ def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
             chosen.append((f"{k} / {result['defaults'][k]:g}", series))
         return chosen
 
-    svg_panels(files[4], "P(unstable) per bin of each drawn parameter, Clopper-Pearson 95 %", panels("p_unstable", True),
-               "P(unstable)")
-    svg_panels(files[5], "Worst stable case per bin: largest envelope of the last 5 s", panels("worst_envelope", False),
-               "envelope (rad)", log_y=True)
+    paper = "the paper's plant (ratio 1)"
+    figures.panels(out / "montecarlo_unstable", "P(unstable) per bin of each drawn parameter, Clopper-Pearson 95 %",
+                   panels("p_unstable", True), "P(unstable)", mark_x=1.0, mark_label=paper)
+    figures.panels(out / "montecarlo_envelope", "Worst stable case per bin: largest envelope of the last 5 s",
+                   panels("worst_envelope", False), "envelope (rad)", log_y=True, mark_x=1.0, mark_label=paper)
+    for stem in ("montecarlo_compliance", "montecarlo_unstable", "montecarlo_envelope"):
+        files += [out / f"{stem}.png", out / f"{stem}.svg"]
     return files
 
 

@@ -22,7 +22,8 @@ from typing import Any, Dict, List, Optional
 
 import fsic_cosim as fc
 
-from .common import Progress, fmu_dir, load_system, start_values, svg_heatmap, table, write_csv
+from .. import figures
+from .common import Progress, fmu_dir, load_system, start_values, table, write_csv
 
 PAPER = (0.5, 1.4)
 OFFSET = 0.05
@@ -116,18 +117,17 @@ def write(result: Dict[str, Any], out: Path, config: Config) -> List[Path]:
 
     code = {v: k for k, v in VERDICTS.items()}
     maps = [
-        ("tuning_analytic_c01.svg", "|compliance| at 0.1 Hz, analysis (rad/(N m))", z("analytic_c01"), True, None),
-        ("tuning_analytic_c05.svg", "|compliance| at 0.5 Hz, analysis (rad/(N m))", z("analytic_c05"), True, None),
-        ("tuning_j_high.svg", "Stability limit J/J_n, sampled loop under Gauss-Seidel", z("j_high"), True, None),
-        ("tuning_cosim_c05.svg", "|compliance| at 0.5 Hz, two-inertia co-simulation (rad/(N m))", z("cosim_c05"), True, None),
-        ("tuning_verdict_2jl.svg", "Stability with J_l doubled, two-inertia co-simulation",
+        ("tuning_analytic_c01", "|compliance| at 0.1 Hz, analysis (rad/(N m))", z("analytic_c01"), True, None),
+        ("tuning_analytic_c05", "|compliance| at 0.5 Hz, analysis (rad/(N m))", z("analytic_c05"), True, None),
+        ("tuning_j_high", "Stability limit J/J_n, sampled loop under Gauss-Seidel", z("j_high"), True, None),
+        ("tuning_cosim_c05", "|compliance| at 0.5 Hz, two-inertia co-simulation (rad/(N m))", z("cosim_c05"), True, None),
+        ("tuning_verdict_2jl", "Stability with J_l doubled, two-inertia co-simulation",
          [[code.get(grid[(i, j)]["verdict_2jl"], math.nan) for j in range(len(gains))] for i in range(len(onsets))], False, VERDICTS),
     ]
     for name, title, values, log, labels in maps:
-        path = out / name
-        svg_heatmap(path, title, onsets, gains, values, "compliance onset 1/(2 pi tau_u) (Hz)", "gain increase tau_u/tau_l",
-                    PAPER, log=log, labels=labels)
-        files.append(path)
+        figures.heatmap(out / name, title, onsets, gains, values, "compliance onset 1/(2 pi tau_u) (Hz)",
+                        "gain increase tau_u/tau_l", PAPER, log=log, labels=labels)
+        files += [out / f"{name}.png", out / f"{name}.svg"]
     return files
 
 
