@@ -20,7 +20,7 @@ __all__ = [
     "CosimError", "UsageError", "FmuLoadError", "FmuFailure", "OutputError",
     "CosimWarning", "EarlyEndWarning", "System", "Result", "load", "run_count", "MetricError",
     "Compliance", "MaxAbs", "RmsError", "Stability", "_metric", "_response", "_hinf_norm",
-    "_stability_range", "controller_params", "unpack_counts", "_cleanup",
+    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe",
 ]
 
 class CosimError(Exception):
@@ -96,6 +96,9 @@ class Result:
         """``{"time": array, "plant.theta": array, ...}``."""
     def to_pandas(self) -> Any:
         """A pandas DataFrame (ImportError when pandas is not installed)."""
+    def plot(self, columns: Optional[Sequence[str]] = None, path: Optional[Union[str, PathLike[str]]] = None) -> Any:
+        """The recorded columns against time with matplotlib (the ``plot`` extra); PNG and SVG
+        at ``path`` (without suffix) when given. Returns the figure."""
 
 @final
 class System:
@@ -150,6 +153,9 @@ class System:
 def load(path: Union[str, PathLike[str]], parameter_set: Optional[str] = None) -> System:
     """Reads a system file (TOML) and every file it names, and loads its FMUs. An SSP (``.ssp``,
     ``.ssd`` or its directory) is resolved with ``parameter_set`` applied."""
+
+def _describe(path: Union[str, PathLike[str]]) -> dict[str, Any]:
+    """The model description of an FMU as plain data (see :func:`fsic_cosim.describe`)."""
 
 def run_count() -> int:
     """How many runs this process has made."""
