@@ -61,9 +61,9 @@ impl RunError {
                 lines.extend(report.cleanup_warnings.iter().cloned());
                 lines
             }
-            RunError::Instantiate(InstanceError::Instantiate { log, .. }) => {
-                log.iter().map(|l| format!("log: {l}")).collect()
-            }
+            RunError::Instantiate(
+                InstanceError::Instantiate { log, .. } | InstanceError::Instantiate3 { log, .. },
+            ) => log.iter().map(|l| format!("log: {l}")).collect(),
             _ => Vec::new(),
         }
     }

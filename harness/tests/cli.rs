@@ -895,3 +895,50 @@ fn info_shows_fmi3_fmus_with_types_dimensions_and_dependencies() {
         assert!(text.contains(part), "{part:?} not in\n{text}");
     }
 }
+
+/// A system of FMI 3.0 FMUs: the fake runs in `harness run` (its Float64, Int32 and Boolean
+/// scalars resolved by name), and one with a token its binary refuses fails with the FMU's
+/// own reason among the error's lines.
+#[test]
+fn run_takes_fmi3_fmus_and_reports_a_refused_token_with_the_fmus_log() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu3(dir.path(), "good", &[]);
+    let so = support::compile3(dir.path(), "bad_bin", &[]);
+    support::pack3(
+        &dir.path().join("bad.fmu"),
+        &support::xml3("{other}", "fake3"),
+        Some((&so, "x86_64-linux")),
+        "fake3",
+    );
+    let system = |fmu: &str| {
+        format!(
+            "[experiment]\nstop = 0.3\nstep = 0.1\n\n[[fmu]]\nname = \"f\"\npath = \"{fmu}\"\n\
+             [fmu.parameters]\nk = 2.0\n\n[[stimulus]]\ninput = \"f.u\"\nkind = \"constant\"\n\
+             value = 1.5\n\n[record]\nvariables = [\"f.y\", \"f.x\", \"f.positive\"]\n"
+        )
+    };
+    std::fs::write(dir.path().join("good.toml"), system("good.fmu")).unwrap();
+    std::fs::write(dir.path().join("bad.toml"), system("bad.fmu")).unwrap();
+    let o = harness(&["run", "good.toml", "--output", "g.csv"], dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("g.csv")).unwrap();
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "\"time\",\"f.y\",\"f.x\",\"f.positive\""
+    );
+    assert_eq!(
+        text.lines().last().unwrap(),
+        "0.30000000000000004,3.0,0.45000000000000007,1"
+    );
+    let o = harness(&["run", "bad.toml", "--output", "b.csv"], dir.path(), &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("fmi3InstantiateCoSimulation returned NULL"),
+        "{e}"
+    );
+    assert!(
+        e.contains("log: [f] fmi3Error logStatusError: wrong instantiationToken"),
+        "{e}"
+    );
+}
