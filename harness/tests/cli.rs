@@ -942,3 +942,42 @@ fn run_takes_fmi3_fmus_and_reports_a_refused_token_with_the_fmus_log() {
         "{e}"
     );
 }
+
+/// Connections between an FMI 3.0 and an FMI 2.0 FMU: Float64 meets Real; other types are
+/// refused naming both ends; a variable of a type systems cannot use yet (the Float32 array
+/// `v`) is refused saying which variables an FMI 3.0 FMU is connected by.
+#[test]
+fn connections_between_fmi3_and_fmi2_fmus_follow_the_type_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu3(dir.path(), "three", &[]);
+    support::fake_fmu(dir.path(), "two");
+    let system = |from: &str| {
+        format!(
+            "[experiment]\nstop = 0.2\nstep = 0.1\n\n[[fmu]]\nname = \"a\"\npath = \"three.fmu\"\n\n\
+             [[fmu]]\nname = \"b\"\npath = \"two.fmu\"\n\n[[connection]]\nfrom = \"a.{from}\"\n\
+             to = \"b.u\"\n\n[record]\nvariables = [\"b.y\"]\n"
+        )
+    };
+    let run = |from: &str| {
+        let file = format!("{from}.toml");
+        std::fs::write(dir.path().join(&file), system(from)).unwrap();
+        harness(&["run", &file, "--output", "o.csv"], dir.path(), &[])
+    };
+    let o = run("y");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run("positive");
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("type mismatch, a.positive is Boolean but b.u is Real"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run("v");
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("a has no variable \"v\" that a system can use")
+            && stderr(&o).contains("scalar Float64, Int32, Boolean and String"),
+        "{}",
+        stderr(&o)
+    );
+}

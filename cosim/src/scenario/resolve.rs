@@ -61,6 +61,14 @@ impl<'a> Lookup<'a> {
         let md = self.descriptions[i];
         match md.variable(var) {
             Some(sv) => Ok((port(i, inst, sv), sv)),
+            // An FMI 3.0 FMU is resolved through its FMI 2.0 view, which holds only the
+            // scalars of the types FMI 2.0 has.
+            None if md.fmi_version.trim() == "3.0" => Err(format!(
+                "{inst} has no variable \"{var}\" that a system can use{}: an FMI 3.0 FMU is \
+                 connected, set and recorded by its scalar Float64, Int32, Boolean and String \
+                 variables",
+                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
+            )),
             None => Err(format!(
                 "{inst} has no variable \"{var}\"{}",
                 suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
