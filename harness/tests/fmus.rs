@@ -520,24 +520,26 @@ value = 1.0
 
 /// `harness simulate` and `fmpy simulate` on one FMU, with default options: the two files.
 fn simulate_both(fmu: &Path) -> (String, String) {
+    simulate_both_with(fmu, &[], &[])
+}
+
+/// The same with options of each (`ours` in the harness's spelling, `theirs` in fmpy's).
+fn simulate_both_with(fmu: &Path, ours: &[&str], theirs: &[&str]) -> (String, String) {
     let dir = tempfile::tempdir().unwrap();
-    let o = harness(
-        &["simulate", fmu.to_str().unwrap(), "--output", "harness.csv"],
-        dir.path(),
-        &[],
-    );
+    let mut args = vec!["simulate", fmu.to_str().unwrap(), "--output", "harness.csv"];
+    args.extend_from_slice(ours);
+    let o = harness(&args, dir.path(), &[]);
     assert!(o.status.success(), "{}", stderr(&o));
-    run_python(
-        &[
-            "-m",
-            "fmpy",
-            "simulate",
-            fmu.to_str().unwrap(),
-            "--output-file",
-            "fmpy.csv",
-        ],
-        dir.path(),
-    );
+    let mut args = vec![
+        "-m",
+        "fmpy",
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--output-file",
+        "fmpy.csv",
+    ];
+    args.extend_from_slice(theirs);
+    run_python(&args, dir.path());
     let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
     (read("harness.csv"), read("fmpy.csv"))
 }
@@ -554,6 +556,37 @@ fn simulate_equals_fmpy_simulate_byte_for_byte_on_the_fmi3_reference_fmus() {
         assert_eq!(ours, theirs, "{name}");
         assert!(ours.lines().count() > 10, "{name}");
     }
+    // Start values of several types, the largest UInt64 included, and an output grid of
+    // options.
+    let (ours, theirs) = simulate_both_with(
+        &data.join("Feedthrough.fmu"),
+        &[
+            "--start-values",
+            "Float64_continuous_input=2.5",
+            "Int8_input=-3",
+            "Float32_continuous_input=0.1",
+            "UInt64_input=18446744073709551615",
+        ],
+        &[
+            "--start-values",
+            "Float64_continuous_input",
+            "2.5",
+            "Int8_input",
+            "-3",
+            "Float32_continuous_input",
+            "0.1",
+            "UInt64_input",
+            "18446744073709551615",
+        ],
+    );
+    assert_eq!(ours, theirs, "Feedthrough with start values");
+    assert!(ours.contains(",-3,") && ours.contains(",18446744073709551615,"));
+    let (ours, theirs) = simulate_both_with(
+        &data.join("BouncingBall.fmu"),
+        &["--stop-time", "1.3", "--step", "0.03"],
+        &["--stop-time", "1.3", "--output-interval", "0.03"],
+    );
+    assert_eq!(ours, theirs, "BouncingBall on a grid of options");
 }
 
 /// Our FMI 3.0 FMUs, and the FMI 2.0 controller, whose Boolean `saturated` fmpy writes as
