@@ -981,3 +981,26 @@ fn connections_between_fmi3_and_fmi2_fmus_follow_the_type_rules() {
         stderr(&o)
     );
 }
+
+/// An FMI 3.0 FMU that logs with a NULL instanceEnvironment: its lines are printed as
+/// unattributed, naming the FMU whose call was in progress, as FMI 2.0's are; the run goes on.
+#[test]
+fn an_fmi3_log_line_with_a_null_environment_is_reported_as_unattributed() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::fake_fmu3(dir.path(), "null_env", &["LOG_NULL_ENV"]);
+    let o = harness(
+        &["simulate", fmu.to_str().unwrap(), "--output", "n.csv"],
+        dir.path(),
+        &[],
+    );
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("unattributed log message from FMU ")
+            && err.contains(
+                "null_env.fmu (its instanceEnvironment 0x0 is not one this importer passed)"
+            )
+            && err.contains("fmi3OK logEvents: step 0"),
+        "{err}"
+    );
+}
