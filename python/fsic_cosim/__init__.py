@@ -7,6 +7,9 @@
   metrics, evaluated on a result (``spec.evaluate(result)``) or by :meth:`System.measure`.
 - :mod:`fsic_cosim.analysis`: fsic's analysis (compliance, S, T, stability boundaries).
 - :func:`sweep`: many runs on Dask, one row per case.
+- :class:`SystemBuilder`: a system in code (FMUs by path or bytes, connections, typed
+  stimuli :class:`Sine`, :class:`Constant`, :class:`Step`, :class:`Ramp`, :class:`Chirp`,
+  :class:`Multisine`, :class:`Table`), built, or written as TOML or SSP.
 - :func:`describe`: an FMU's model description (variables, types, start values, ranges,
   units), read by the package's own reader.
 - :data:`Q_MODES`, :data:`PLANT_MODELS`: the controller modes and plant models by name, the
@@ -24,6 +27,7 @@ import atexit as _atexit
 from typing import Any
 
 from . import analysis
+from .build import Chirp, Constant, Multisine, Ramp, Sine, Step, SystemBuilder, Table
 from .describe import ModelDescription, Variable, describe
 from ._native import (
     BUILD_ID,
@@ -63,6 +67,14 @@ def sweep(*args: Any, **kwargs: Any) -> Any:
 
 
 __all__ = [
+    "Chirp",
+    "Constant",
+    "Multisine",
+    "Ramp",
+    "Sine",
+    "Step",
+    "SystemBuilder",
+    "Table",
     "BUILD_ID",
     "Compliance",
     "CosimError",

@@ -20,7 +20,7 @@ __all__ = [
     "CosimError", "UsageError", "FmuLoadError", "FmuFailure", "OutputError",
     "CosimWarning", "EarlyEndWarning", "System", "Result", "load", "run_count", "MetricError",
     "Compliance", "MaxAbs", "RmsError", "Stability", "_metric", "_response", "_hinf_norm",
-    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe",
+    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe", "_export_ssp",
 ]
 
 class CosimError(Exception):
@@ -156,6 +156,9 @@ def load(path: Union[str, PathLike[str]], parameter_set: Optional[str] = None) -
 
 def _describe(path: Union[str, PathLike[str]]) -> dict[str, Any]:
     """The model description of an FMU as plain data (see :func:`fsic_cosim.describe`)."""
+
+def _export_ssp(system: str, out: str, name: str, drop_stimuli: bool = False) -> list[str]:
+    """Writes the system file ``system`` as the SSP archive ``out``; returns the warnings."""
 
 def run_count() -> int:
     """How many runs this process has made."""

@@ -11,6 +11,7 @@
 //! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis;
 //! - [`describe`]: an FMU's model description (variables, types, start values, ranges, units)
 //!   from the importer's reader, for the studies and users that need start values;
+//! - [`ssp_export`]: a system file as an SSP archive, for systems built in Python;
 //! - [`vocabulary`]: the controller modes and plant models by name, with their FMU codes and
 //!   report labels, from the maths crates.
 //!
@@ -25,6 +26,7 @@ mod bundle;
 mod describe;
 mod metrics;
 mod run_args;
+mod ssp_export;
 mod system;
 mod vocabulary;
 
@@ -92,5 +94,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     bundle::register(m)?;
     vocabulary::register(m)?;
     describe::register(m)?;
+    ssp_export::register(m)?;
     Ok(())
 }

@@ -1,0 +1,65 @@
+//! `_export_ssp(system_file, out, name, drop_stimuli)`: a system file written as an SSP 1.0
+//! archive by the engine's SSP export, as `harness export-ssp` writes it, so that a system
+//! built in Python (`fsic_cosim.SystemBuilder.to_ssp`) reaches libcosim and ecos. The file
+//! is resolved against its FMUs' model descriptions first: the connectors' kinds, units and
+//! the parameter sets come from them.
+
+use std::path::PathBuf;
+
+use cosim::runtime::{resolve_scenario, FmuCache};
+use cosim::scenario::{Overrides, Scenario};
+use cosim::ssp_front::{self, ExportOptions};
+use pyo3::prelude::*;
+
+use crate::system::run_error;
+use crate::{FmuLoadError, OutputError, UsageError};
+
+/// Writes the system file `system` as the archive `out`; returns the export's warnings.
+#[pyfunction]
+#[pyo3(signature = (system, out, name, drop_stimuli=false))]
+fn _export_ssp(
+    py: Python<'_>,
+    system: PathBuf,
+    out: PathBuf,
+    name: String,
+    drop_stimuli: bool,
+) -> PyResult<Vec<String>> {
+    py.detach(|| {
+        let parsed = Scenario::read(&system)
+            .map_err(|e| UsageError::new_err(format!("{}: {e}", system.display())))?;
+        let cache = FmuCache::new();
+        let (resolved, mut warnings) =
+            resolve_scenario(&parsed, &Overrides::default(), &cache).map_err(run_error)?;
+        let fmus = resolved
+            .fmus
+            .iter()
+            .map(|p| cache.get(p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| FmuLoadError::new_err(e.to_string()))?;
+        let descriptions: Vec<_> = fmus.iter().map(|f| f.model_description()).collect();
+        let options = ExportOptions {
+            drop_stimuli,
+            name,
+            explicit_records: parsed.content().record.variables.is_some(),
+            ..ExportOptions::default()
+        };
+        let exported =
+            ssp_front::export(&resolved, &descriptions, &options, &out).map_err(|e| match e {
+                ssp_front::ExportError::Stimuli(labels) => UsageError::new_err(format!(
+                    "SSP 1.0 cannot hold stimuli, and the system has {}: {}; pass \
+                     drop_stimuli=True to export without them (the inputs then keep their \
+                     start values)",
+                    labels.len(),
+                    labels.join(", ")
+                )),
+                ssp_front::ExportError::Unsupported(_) => UsageError::new_err(e.to_string()),
+                _ => OutputError::new_err(format!("{}: {e}", out.display())),
+            })?;
+        warnings.extend(exported.warnings);
+        Ok(warnings)
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_export_ssp, m)?)
+}
