@@ -7,6 +7,8 @@
   metrics, evaluated on a result (``spec.evaluate(result)``) or by :meth:`System.measure`.
 - :mod:`fsic_cosim.analysis`: fsic's analysis (compliance, S, T, stability boundaries).
 - :func:`sweep`: many runs on Dask, one row per case.
+- :mod:`fsic_cosim.examples`: the paper's closed loop, ready to run
+  (``fc.examples.compliance().run(stop=1.0)``, ``tracking``, ``stability``).
 - :class:`SystemBuilder`: a system in code (FMUs by path or bytes, connections, typed
   stimuli :class:`Sine`, :class:`Constant`, :class:`Step`, :class:`Ramp`, :class:`Chirp`,
   :class:`Multisine`, :class:`Table`), built, or written as TOML or SSP.
@@ -26,7 +28,7 @@ from __future__ import annotations
 import atexit as _atexit
 from typing import Any
 
-from . import analysis
+from . import analysis, examples
 from .build import Chirp, Constant, Multisine, Ramp, Sine, Step, SystemBuilder, Table
 from .describe import ModelDescription, Variable, describe
 from ._native import (
@@ -97,6 +99,7 @@ __all__ = [
     "UsageError",
     "Variable",
     "analysis",
+    "examples",
     "describe",
     "load",
     "run_count",

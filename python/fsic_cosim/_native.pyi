@@ -20,7 +20,7 @@ __all__ = [
     "CosimError", "UsageError", "FmuLoadError", "FmuFailure", "OutputError",
     "CosimWarning", "EarlyEndWarning", "System", "Result", "load", "run_count", "MetricError",
     "Compliance", "MaxAbs", "RmsError", "Stability", "_metric", "_response", "_hinf_norm",
-    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe", "_export_ssp",
+    "_stability_range", "controller_params", "unpack_counts", "_cleanup", "_describe", "_export_ssp", "_example",
 ]
 
 class CosimError(Exception):
@@ -159,6 +159,10 @@ def _describe(path: Union[str, PathLike[str]]) -> dict[str, Any]:
 
 def _export_ssp(system: str, out: str, name: str, drop_stimuli: bool = False) -> list[str]:
     """Writes the system file ``system`` as the SSP archive ``out``; returns the warnings."""
+
+def _example(name: str, controller: str, plant: str, q_mode: int, model: int, stop: float, algorithm: str,
+             frequency: float, amplitude: float, theta0: float) -> str:
+    """The TOML text of the closed loop ``name`` of the crate closed_loop."""
 
 def run_count() -> int:
     """How many runs this process has made."""

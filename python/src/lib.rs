@@ -11,6 +11,7 @@
 //! - [`analysis`]: compliance, sensitivities and stability boundaries of fsic's analysis;
 //! - [`describe`]: an FMU's model description (variables, types, start values, ranges, units)
 //!   from the importer's reader, for the studies and users that need start values;
+//! - [`examples`]: the paper's closed loops of the crate `closed_loop`, as system files;
 //! - [`ssp_export`]: a system file as an SSP archive, for systems built in Python;
 //! - [`vocabulary`]: the controller modes and plant models by name, with their FMU codes and
 //!   report labels, from the maths crates.
@@ -24,6 +25,7 @@
 mod analysis;
 mod bundle;
 mod describe;
+mod examples;
 mod metrics;
 mod run_args;
 mod ssp_export;
@@ -95,5 +97,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     vocabulary::register(m)?;
     describe::register(m)?;
     ssp_export::register(m)?;
+    examples::register(m)?;
     Ok(())
 }

@@ -23,6 +23,7 @@
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
 //!   the generated block of `docs/paper.md` (and `docs/compliance.svg`) and fails when one of the
 //!   paper's checks fails.
+//! - `scenarios`: writes the committed `scenarios/*.toml` from the crate `closed_loop`.
 //! - `bench`: `package`, then the cost of one step of the closed loop in the harness, the
 //!   maths in process, a native C loop over the FMU binaries, fmpy, libcosim and ecos: one
 //!   table, also written as CSV (see `bench`).
@@ -80,6 +81,8 @@ enum Cmd {
         #[arg(last = true)]
         paper_args: Vec<String>,
     },
+    /// Write the committed scenario files scenarios/*.toml from the crate closed_loop.
+    Scenarios,
     /// Package the FMUs, then measure the cost of one step in every engine: a table on
     /// stdout, written as CSV to target/bench/bench.csv.
     Bench(bench::BenchArgs),
@@ -132,6 +135,7 @@ fn main() -> ExitCode {
         Cmd::BenchPython { bench_args } => bench_python(&bench_args),
         Cmd::Study { study_args } => study(&study_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
+        Cmd::Scenarios => scenarios(),
         Cmd::Bench(args) => bench::bench(&args),
         Cmd::BenchChild {
             key,
@@ -221,6 +225,18 @@ fn test_phases(pytest_args: &[String], phases: &mut Phases) -> Result<()> {
     phases.time("pytest tests/docs", || {
         python::run_docs_tests(&python, fmu_dir, &harness, pytest_args)
     })
+}
+
+fn scenarios() -> Result<()> {
+    for name in closed_loop::SCENARIOS {
+        let path = workspace_root()
+            .join("scenarios")
+            .join(format!("{name}.toml"));
+        let text = closed_loop::scenario_file(name).context("a scenario of SCENARIOS")?;
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("{}", path.display());
+    }
+    Ok(())
 }
 
 fn bench_python(bench_args: &[String]) -> Result<()> {

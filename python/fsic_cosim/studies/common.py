@@ -1,4 +1,4 @@
-"""What both studies share: the system files over the packaged FMUs, the plant's defaults from
+"""What both studies share: the loop of :mod:`fsic_cosim.examples` over the packaged FMUs, the plant's defaults from
 its model description, the Dask client, the Clopper-Pearson interval (scipy), CSV at full
 precision and printed tables; the figures are :mod:`fsic_cosim.figures` (matplotlib)."""
 
@@ -7,65 +7,10 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import fsic_cosim as fc
-
-#: The system of both studies: FSIC on the two-inertia plant, the controller first under
-#: Gauss-Seidel, H = Ts = 1 ms, the reference held at 0 and ``tau_ext`` either held at 0
-#: (stability) or a sine (compliance).
-SYSTEM = """
-[experiment]
-start = 0.0
-stop = {stop}
-step = 0.001
-algorithm = "gauss-seidel"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = "{controller}"
-[fmu.parameters]
-q_mode = {q_mode}
-
-[[fmu]]
-name = "plant"
-path = "{plant}"
-[fmu.parameters]
-model = {model}
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "constant"
-value = 0.0
-
-{tau_ext}
-
-[record]
-variables = ["plant.tau_ext", "plant.theta", "controller.saturated"]
-"""
-
-HELD = """[[stimulus]]
-input = "plant.tau_ext"
-kind = "constant"
-value = 0.0"""
-
-SINE = """[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = {amplitude}
-frequency = {frequency}"""
-
 
 def fmu_dir(given: Optional[str] = None) -> Path:
     """The packaged FMUs: ``given``, else ``FSIC_FMU_DIR``, else ``target/fmu``."""
@@ -76,20 +21,13 @@ def fmu_dir(given: Optional[str] = None) -> Path:
 
 
 def load_system(fmus: Path, stop: float, frequency: Optional[float] = None, amplitude: float = 0.5) -> fc.System:
-    """The two-inertia system, ``tau_ext`` held at 0 or, with ``frequency``, a sine."""
-    tau_ext = HELD if frequency is None else SINE.format(amplitude=amplitude, frequency=frequency)
-    text = SYSTEM.format(
-        stop=stop,
-        q_mode=fc.Q_MODES["fsic"],
-        model=fc.PLANT_MODELS["two_inertia"],
-        controller=(fmus / "fsic_controller.fmu").as_posix(),
-        plant=(fmus / "joint_plant.fmu").as_posix(),
-        tau_ext=tau_ext,
-    )
-    with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "system.toml"
-        path.write_text(text)
-        return fc.load(str(path))
+    """FSIC on the two-inertia plant, the loop of :mod:`fsic_cosim.examples`: the stability
+    experiment (``tau_ext`` held at 0, from ``theta0 = 0.05`` rad, which the cases set too) or,
+    with ``frequency``, the compliance experiment under a sine of ``amplitude`` N m."""
+    if frequency is None:
+        return fc.examples.stability("fsic", "two_inertia", theta0=0.05, stop=stop, fmu_dir=fmus)
+    return fc.examples.compliance("fsic", "two_inertia", frequency=frequency, amplitude=amplitude, stop=stop,
+                                  fmu_dir=fmus)
 
 
 def start_values(fmu: Path, names: Iterable[str]) -> Dict[str, float]:
