@@ -1,39 +1,69 @@
 //! Adaptive integration of the two-inertia mechanics (`integrator = 1`, the default): the
-//! Dormand-Prince 5(4) pair with error control, its step capped by the stability bound of the
-//! parameters, and the switches of the belt law located as events so that no step straddles
-//! one.
+//! Dormand-Prince 5(4) pair with error control where the joint moves, the Rosenbrock method
+//! RODAS4 where friction holds it, the current loop's torque transient integrated in closed
+//! form, steps kept short where a velocity passes through zero, and the switches of the belt
+//! law located as events so that no step straddles one.
 //!
-//! The mechanical state is advanced with the motor torque from the exact current-lag solution
-//! (as in the fixed-step RK4). The error of each step is the difference between the 5th- and
-//! the embedded 4th-order solution, in the max norm over the four states (angles in rad,
-//! velocities in rad/s); a step is accepted when it is at most `tol`, and the 5th-order
-//! solution is kept. The next step is `h min(5, 0.9 err^(-1/5))`, never above the cap.
+//! Error control. The error of each step is the difference between the solution and the
+//! embedded one of lower order (4 for the pair, 3 for RODAS4), in the max norm over the four
+//! states (angles in rad, velocities in rad/s); a step is accepted when it is at most `tol`.
+//! The next step is `h min(5, 0.9 err^(-1/(q+1)))`, `q` the embedded order, never above the
+//! cap.
 //!
-//! The cap. `min(0.95/spring, 3.2/damped)` with the two halves of
-//! [`PlantParams::rate_bound`]: complex eigenvalues of the linearised mechanics have
-//! `|lambda| <= spring` and real ones lie in `[-damped, 0]`, and the stability region of the
-//! pair holds the half-disc of radius 0.99 and the real interval `[-3.31, 0]`. So every step
-//! is stable for the linearisation anywhere in the state space, stick-slip included, and the
-//! controller never has to find the stability limit by rejections. With the defaults the cap
-//! is 107 us (the friction slope at rest `F_s/eps` over `J_l`), and the error at the cap is far
-//! below `tol` except near the switches: the cost of a step is nearly constant.
+//! The motor torque. The command is held over a step and the current loop solved exactly, so
+//! the motor torque is a known function of time, `droop(u) + phi(s)` with `phi` a sum of
+//! `e^{-n s/tau_cur}`. The pair integrates the motor state shifted by the closed-form integrals
+//! of `phi` (`crate::lag`): the same equations in other variables, in which the 0.2 ms torque
+//! transient that every new command starts no longer bounds the first step (with the defaults
+//! the joint then slides through a communication step in two steps instead of three or four).
+//!
+//! The cap. `0.95/spring`, with `spring = sqrt(2 k/J_r)` the bound on the complex eigenvalues of
+//! the linearised mechanics ([`PlantParams::rate_bound`]): the stability region of the pair
+//! holds the half-disc of radius 0.99, so the belt's oscillation is stable at every step
+//! whatever its damping (706 us with the defaults). The friction's real eigenvalues are not in
+//! the cap. They reach `F_s/(eps J)` (3e4 1/s on the link with the defaults), but only while a
+//! velocity is within a few `eps` of zero; a cap from that slope (107 us) bound every step,
+//! although where the joint slides the slope is that of `B`.
+//!
+//! Held velocities. Within `|v| <= 3 eps` of zero the friction `tanh(v/eps)` is steep
+//! (`tanh 3 = 0.995`). Along the velocity predicted over a step, `v + s v'`, the slope is
+//! bounded where that velocity comes nearest to zero ([`Coeffs::real_rate`]), and so is the
+//! step the pair can take stably, 3.2 over the rate (the pair's real interval reaches 3.3).
+//! When both velocities change by at most `eps` over the step and that bound is below 2/3 of
+//! the step, the joint is held by friction and its motion (a velocity relaxed to where the
+//! friction balances the belt) is smooth: the step is then a RODAS4 step (`crate::rosenbrock`),
+//! stable at any length, with its own error estimate. Otherwise the pair takes the step, no
+//! longer than the bound.
+//!
+//! Zero crossings. A velocity passing through the zone sees the friction swing from `-F` to
+//! `F`. A step that jumps the zone at once hides the swing from the error estimate, which is
+//! only asymptotically right, and a velocity that crosses zero a little early or late moves the
+//! joint's later path (at `tol` 1e-8 this cost up to 1e-6 rad on the accuracy test's corners).
+//! So when the predicted velocity enters the zone, the step ends at most `eps/|v'|` after it
+//! reaches it: at least six steps across it.
 //!
 //! Events. The belt torque is continuous in the state but its slope jumps where the law
 //! switches: at the edges of the gap (`delta = +-b/2`), where the damping part starts or stops
 //! being limited by the spring part (`tau_d = tau_c`) and where the belt would start pulling
 //! (`tau_c + tau_d = 0`). A step across such a switch loses the order of the method (without
 //! events the error stalls at 2e-7 to 3e-7 rad on the accuracy chirp whatever `tol`). So after
-//! a step passes the error test, the belt regime at its end is compared with the regime at
-//! its start; if they differ, the first change along the step is located by bisection on the
-//! cubic Hermite interpolant of `delta` and `delta'` (from the state and its derivative at
-//! both ends, which the FSAL pair has anyway), and the step is redone to just past the switch.
-//! The step after starts in the new regime.
+//! each step the belt regime at its end is compared with the regime at its start, before the
+//! error test (whose estimate means nothing across a kink); if they differ, the first change
+//! along the step is located by bisection on the cubic Hermite interpolant of `delta` and
+//! `delta'` (from the state and its derivative at both ends), and the step is redone to just
+//! past the switch. The step after starts in the new regime.
 //!
-//! State carried from one communication step to the next: only the proposed step size, which
-//! is part of the saved state (`h_next`), so that a restored plant continues bit-identically.
+//! State carried from one communication step to the next: the step proposed after the first
+//! step of the last communication step, part of the saved state (`h_next`), so that a restored
+//! plant continues bit-identically. The first step of a communication step starts where the
+//! command changed; the proposal after the last step comes from a short remainder that says
+//! nothing about it (taking that proposal, about one communication step in one began with a
+//! rejected step).
 
-use crate::nonlinear::{flush, flushed, Coeffs, Mech};
+use crate::lag::LagForcing;
+use crate::nonlinear::{combine, flush, flushed, Coeffs, Mech};
 use crate::params::PlantParams;
+use crate::rosenbrock::rodas4;
 
 /// Half-disc radius kept inside the stability region of the 5th-order Dormand-Prince solution
 /// (the region holds the half-disc of radius 0.99 in the left half-plane).
@@ -49,6 +79,20 @@ const SAFETY_POW: f64 = 0.590_49;
 /// than about 4000 ulps of the values, which keeps huge states from forcing endless rejections.
 const REL_FLOOR: f64 = 9.094_947_017_729_282e-13;
 
+/// Half-width of the zone around zero velocity in which the friction's `tanh(v/eps)` is not
+/// saturated, in units of `eps` (`tanh 3 = 0.995`).
+const ZONE: f64 = 3.0;
+
+/// Longest step inside that zone, in units of `eps/|v'|`: the time the velocity takes to
+/// change by `eps`, so that at least six steps cross the zone.
+const ZONE_STEP: f64 = 1.0;
+
+/// How far the pair's stability bound must fall short of the step for a held joint to take a
+/// Rosenbrock step instead: a RODAS4 step costs more than one of the pair (three more
+/// exponentials for its stage times, the friction slopes for its Jacobian), so the pair is
+/// kept where the two lengths are close.
+const HELD_RATIO: f64 = 1.5;
+
 /// Bisection iterations of the event location: the switch is placed within `2^-12` of the
 /// step that crosses it.
 const LOCATE_ITERATIONS: u32 = 12;
@@ -57,58 +101,75 @@ const LOCATE_ITERATIONS: u32 = 12;
 /// divergence at the time reached); the same number as the limit on fixed substeps.
 const MAX_ATTEMPTS: u64 = crate::plant::MAX_SUBSTEPS;
 
-/// One attempted step: the new state, the derivative there (FSAL), the difference of the 5th-
-/// and the 4th-order solution, and the current-lag deviation at the end.
+/// One attempted step: the new state, the derivative of the integrated variables there (FSAL:
+/// the next step's `f0`, see [`dp54`]), the difference of the 5th- and the 4th-order solution,
+/// and `e^{-h/tau_cur}`, the decay of the current-lag deviation over the step.
 struct Trial {
     x1: Mech,
     f1: Mech,
     e: Mech,
-    dev1: f64,
+    decay: f64,
+    /// The friction slopes at `x1`, for a Rosenbrock step from there, when they came with `f1`.
+    slopes: Option<(f64, f64)>,
 }
 
-/// `x + h sum_j w_j k_j`.
-fn combine<const N: usize>(x: &Mech, h: f64, w: [f64; N], k: [&Mech; N]) -> Mech {
-    let mut out = *x;
-    for i in 0..4 {
-        let mut acc = 0.0;
-        for j in 0..N {
-            acc += w[j] * k[j][i];
-        }
-        out[i] += h * acc;
-    }
-    out
+/// Derivative of the integrated variables `(p, w, theta_l, omega_l)` at time `s` into the step
+/// (`q = e^{-s/tau_cur}`): the mechanics at `theta_m = p + Phi2/J_m`, `omega_m = w + Phi1/J_m`
+/// with the motor torque `droop(u)`, and `p' = w` (see `crate::lag`).
+#[inline(always)]
+fn rhs(co: &Coeffs, lag: &LagForcing, y: &Mech, s: f64, q: f64, tau_ext: f64) -> Mech {
+    let shift = lag.shift(s, q);
+    let x = [y[0] + shift.theta, y[1] + shift.omega, y[2], y[3]];
+    let [_, acc_m, omega_l, acc_l] = co.rhs(&x, lag.tbar, tau_ext);
+    [y[1], acc_m, omega_l, acc_l]
 }
 
-/// One Dormand-Prince 5(4) step of `h` from `x`, where the derivative is `f0`: seven stages,
-/// the last evaluated at the new solution and reused as the first of the next step (FSAL), so
-/// six evaluations per step. The motor torque at the stage time `s` is
-/// `droop(u + dev e^{-s/tau_cur})`.
-fn dp54(co: &Coeffs, x: &Mech, f0: &Mech, u: f64, dev: f64, h: f64, tau_ext: f64) -> Trial {
-    // Decay of the current-lag deviation to the stage times 0.2 h, 0.3 h, 0.8 h, 8/9 h and h,
-    // from powers of e^{-0.1 h/tau_cur} (and one more exponential for 8/9).
-    let q = (-0.1 * h / co.tau_cur).exp();
-    let q2 = q * q;
-    let q3 = q2 * q;
-    let q4 = q2 * q2;
-    let q8 = q4 * q4;
-    let lag = |decay: f64| co.droop(u + dev * decay);
-    let f2 = co.rhs(&combine(x, h, [0.2], [f0]), lag(q2), tau_ext);
-    let f3 = co.rhs(
+/// One Dormand-Prince 5(4) step of `h` from the state `x`, where the derivative of the
+/// integrated variables is `f0`: seven stages, the last evaluated at the new solution and
+/// reused as the first of the next step (FSAL), so six evaluations per step. At the start of a
+/// step the integrated variables equal the state (the shift is 0), and the derivative there is
+/// the mechanics' with the motor torque `droop(u)`; so `f1` carries the new `omega_m` as the
+/// rate of `p`, and is the next step's `f0` as long as the command is held.
+fn dp54(co: &Coeffs, lag: &LagForcing, x: &Mech, f0: &Mech, h: f64, tau_ext: f64) -> Trial {
+    // `e^{-s/tau_cur}` at the stage times 0.2 h, 0.3 h, 0.8 h, 8/9 h and h, that is 18, 27, 72,
+    // 80 and 90 times h/90: powers of `b = e^{-h/(90 tau_cur)}`, one exponential per step (the
+    // products lose a few ulps, 1e-14 of the deviation, against 1e-8 of tolerance).
+    let b = (-h / (90.0 * co.tau_cur)).exp();
+    let b2 = b * b;
+    let b4 = b2 * b2;
+    let b8 = b4 * b4;
+    let b9 = b8 * b;
+    let q2 = b9 * b9;
+    let q3 = q2 * b9;
+    let b36 = q2 * q2;
+    let q8 = b36 * b36;
+    let q89 = q8 * b8;
+    let q10 = q89 * b9 * b;
+    let f2 = rhs(co, lag, &combine(x, h, [0.2], [f0]), 0.2 * h, q2, tau_ext);
+    let f3 = rhs(
+        co,
+        lag,
         &combine(x, h, [3.0 / 40.0, 9.0 / 40.0], [f0, &f2]),
-        lag(q3),
+        0.3 * h,
+        q3,
         tau_ext,
     );
-    let f4 = co.rhs(
+    let f4 = rhs(
+        co,
+        lag,
         &combine(
             x,
             h,
             [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
             [f0, &f2, &f3],
         ),
-        lag(q8),
+        0.8 * h,
+        q8,
         tau_ext,
     );
-    let f5 = co.rhs(
+    let f5 = rhs(
+        co,
+        lag,
         &combine(
             x,
             h,
@@ -120,12 +181,13 @@ fn dp54(co: &Coeffs, x: &Mech, f0: &Mech, u: f64, dev: f64, h: f64, tau_ext: f64
             ],
             [f0, &f2, &f3, &f4],
         ),
-        lag((-8.0 / 9.0 * h / co.tau_cur).exp()),
+        8.0 / 9.0 * h,
+        q89,
         tau_ext,
     );
-    let d_end = dev * (q8 * q2);
-    let tau_end = co.droop(u + d_end);
-    let f6 = co.rhs(
+    let f6 = rhs(
+        co,
+        lag,
         &combine(
             x,
             h,
@@ -138,10 +200,11 @@ fn dp54(co: &Coeffs, x: &Mech, f0: &Mech, u: f64, dev: f64, h: f64, tau_ext: f64
             ],
             [f0, &f2, &f3, &f4, &f5],
         ),
-        tau_end,
+        h,
+        q10,
         tau_ext,
     );
-    let x1 = combine(
+    let y1 = combine(
         x,
         h,
         [
@@ -153,7 +216,7 @@ fn dp54(co: &Coeffs, x: &Mech, f0: &Mech, u: f64, dev: f64, h: f64, tau_ext: f64
         ],
         [f0, &f3, &f4, &f5, &f6],
     );
-    let f1 = co.rhs(&x1, tau_end, tau_ext);
+    let g1 = rhs(co, lag, &y1, h, q10, tau_ext);
     let e = combine(
         &[0.0; 4],
         h,
@@ -165,13 +228,16 @@ fn dp54(co: &Coeffs, x: &Mech, f0: &Mech, u: f64, dev: f64, h: f64, tau_ext: f64
             22.0 / 525.0,
             -1.0 / 40.0,
         ],
-        [f0, &f3, &f4, &f5, &f6, &f1],
+        [f0, &f3, &f4, &f5, &f6, &g1],
     );
+    let shift = lag.shift(h, q10);
+    let x1 = [y1[0] + shift.theta, y1[1] + shift.omega, y1[2], y1[3]];
     Trial {
         x1,
-        f1,
+        f1: [x1[1], g1[1], g1[2], g1[3]],
         e,
-        dev1: d_end,
+        decay: q10,
+        slopes: None,
     }
 }
 
@@ -215,32 +281,23 @@ fn hermite(y0: f64, d0: f64, y1: f64, d1: f64, s: f64) -> f64 {
 pub(crate) struct Adaptive {
     /// Error tolerance (rad, rad/s).
     pub(crate) tol: f64,
-    /// Largest step (s), the stability cap (see the module documentation).
+    /// Largest step (s), the stability cap of the belt's oscillation (see the module
+    /// documentation).
     pub(crate) h_cap: f64,
 }
 
-/// The largest step of the adaptive integrator for the parameters `p`:
-/// `min(0.95/spring, 3.2/damped)`, with `spring = sqrt(2 k/J_r)` bounding the complex
-/// eigenvalues of the linearised mechanics and `damped = c/J_r + max` of the friction rates
-/// `(B + max(F_s, F_c)/eps + |F_s - F_c| sqrt(2/e)/v_s)/J` of the two sides bounding the real
-/// ones (the two halves of [`PlantParams::rate_bound`]).
+/// The largest step of the adaptive integrator for the parameters `p`: `0.95/spring`, with
+/// `spring = sqrt(2 k/J_r)`, `1/J_r = 1/J_m + 1/J_l`, bounding the complex eigenvalues of the
+/// linearised mechanics (the spring half of [`PlantParams::rate_bound`]); at most
+/// [`MAX_STEP`].
 pub(crate) fn stability_cap(p: &PlantParams) -> f64 {
     let inv_jr = 1.0 / p.j_m + 1.0 / p.j_l;
     let spring = (2.0 * p.k_belt * inv_jr).sqrt();
-    let side = |fc: f64, b: f64, j: f64| {
-        let fs = p.fs_ratio * fc;
-        let slope =
-            fs.max(fc) / p.eps + (fs - fc).abs() * (2.0 / std::f64::consts::E).sqrt() / p.v_s;
-        (b + slope) / j
-    };
-    let damped = p.c_belt * inv_jr + side(p.fc_m, p.b_m, p.j_m).max(side(p.fc_l, p.b_l, p.j_l));
-    (DP5_STABLE_RADIUS / spring)
-        .min(DP5_STABLE_INTERVAL / damped)
-        .min(MAX_STEP)
+    (DP5_STABLE_RADIUS / spring).min(MAX_STEP)
 }
 
-/// Upper bound on the step (s), for parameter sets with no stiffness at all (no belt, no
-/// friction, no damping), so that the proposed step stays finite.
+/// Upper bound on the step (s), for parameter sets with no belt, so that the proposed step
+/// stays finite.
 const MAX_STEP: f64 = 1.0;
 
 /// The outcome of one communication step of the adaptive integrator.
@@ -258,6 +315,70 @@ pub(crate) struct Work<'a> {
     pub(crate) x: &'a mut Mech,
     pub(crate) tau_i: &'a mut f64,
     pub(crate) h_next: &'a mut f64,
+}
+
+/// What the zone `|v| <= 3 eps` asks of a step of `h` from velocity `v` with acceleration `a`
+/// (of the motor, `motor`, or the link), along the predicted velocity `v + s a` (see the
+/// module documentation).
+#[derive(Debug, Clone, Copy)]
+struct ZoneBounds {
+    /// The longest step that keeps a passage through the zone resolved.
+    resolved: f64,
+    /// The longest step of the pair that is stable for the friction's slope where the
+    /// predicted velocity comes nearest to zero.
+    stable: f64,
+    /// Whether the predicted velocity changes by at most `eps` over the step.
+    held: bool,
+}
+
+#[inline(always)]
+fn zone_bounds(co: &Coeffs, motor: bool, v: f64, a: f64, h: f64) -> ZoneBounds {
+    let end = v + h * a;
+    let held = (h * a).abs() <= co.eps;
+    let nearest = if v * end <= 0.0 {
+        0.0
+    } else {
+        v.abs().min(end.abs())
+    };
+    let edge = ZONE * co.eps;
+    if nearest >= edge {
+        return ZoneBounds {
+            resolved: h,
+            stable: h,
+            held,
+        };
+    }
+    let stable = DP5_STABLE_INTERVAL / co.real_rate(motor, nearest / co.eps);
+    if a == 0.0 {
+        return ZoneBounds {
+            resolved: h,
+            stable,
+            held,
+        };
+    }
+    let rate = a.abs();
+    // Time to reach the zone when heading for it from outside, 0 from inside: up to there the
+    // slope is that of the sliding friction.
+    let reach = if v * a < 0.0 {
+        (v.abs() - edge).max(0.0) / rate
+    } else {
+        0.0
+    };
+    ZoneBounds {
+        resolved: h.min(reach + ZONE_STEP * co.eps / rate),
+        stable: stable.max(reach),
+        held,
+    }
+}
+
+/// `(k_eff, c_eff)`: the belt law in the regime `r` (see [`regime`]) as a linear spring and
+/// damper on `(delta, delta')`, its slopes within the regime.
+fn belt_slopes(co: &Coeffs, r: i8) -> (f64, f64) {
+    match r.abs() {
+        1 => (co.k, co.c),
+        2 => (2.0 * co.k, 0.0),
+        _ => (0.0, 0.0),
+    }
 }
 
 impl Adaptive {
@@ -293,6 +414,7 @@ impl Adaptive {
         let u = co.saturate(tau_cmd);
         // tau_i = u + dev, with dev decaying as e^{-s/tau_cur} (exact).
         let mut dev = *w.tau_i - u;
+        let mut lag = LagForcing::new(co, u, dev);
         let mut x = *w.x;
         let mut t = 0.0;
         let mut h = if *w.h_next > 0.0 {
@@ -301,10 +423,13 @@ impl Adaptive {
             self.h_cap
         }
         .min(self.h_cap);
-        let mut f0 = co.rhs(&x, co.droop(u + dev), tau_ext);
-        // The proposal as of the last accepted step: what a stop leaves in `h_next`, so that a
-        // step that integrates nothing changes nothing.
-        let mut h_accepted = *w.h_next;
+        // The derivative of the integrated variables at the start (the shift is 0 there).
+        let mut f0 = co.rhs(&x, lag.tbar, tau_ext);
+        // The friction slopes at `x` when known (after a Rosenbrock step).
+        let mut slopes = None;
+        // What the state keeps as the proposal: that after the first accepted step, and until
+        // then the one it had, so that a step that integrates nothing changes nothing.
+        let mut h_first = *w.h_next;
         // The step length before a cut to an event (0: the current attempt is not such a cut).
         let mut before_cut = 0.0;
         let mut attempts = 0u64;
@@ -312,32 +437,59 @@ impl Adaptive {
         while t < h_total {
             attempts += 1;
             if attempts > MAX_ATTEMPTS {
-                return stop(w, x, u + dev, h_accepted, t);
+                return stop(w, x, u + dev, h_first, t);
+            }
+            // The velocities' rates: the motor's has the torque's excess on top of `w'`.
+            let acc_m = f0[1] + lag.excess_acceleration(1.0);
+            let motor = zone_bounds(co, true, x[1], acc_m, h);
+            let link = zone_bounds(co, false, x[3], f0[3], h);
+            let resolved = motor.resolved.min(link.resolved);
+            // Where friction holds the joint and its slope would bind the pair to less than 2/3
+            // of the step, the step is a Rosenbrock step of the full length instead.
+            let stable = motor.stable.min(link.stable);
+            let stiff = motor.held && link.held && stable * HELD_RATIO < resolved;
+            let bound = if stiff {
+                resolved
+            } else {
+                resolved.min(stable)
+            };
+            if bound < h {
+                // A step shortened for the zone is not a cut to an event: what it was cut from
+                // is not kept.
+                h = bound.max(h_total * 1e-12);
             }
             let last = t + h >= step_end;
             let hs = if last { h_total - t } else { h };
-            let Trial { x1, f1, e, dev1 } = dp54(co, &x, &f0, u, dev, hs, tau_ext);
-            let err = self.error(&e, &x1);
-            let finite = x1.iter().chain(f1.iter()).all(|v| v.is_finite()) && dev1.is_finite();
-            if !finite || err.is_nan() || err > 1.0 {
-                // Rejected: shrink (by at most 10, more when the state overflowed).
-                let factor = if finite {
-                    (0.9 * err.powf(-0.2)).max(0.1)
-                } else {
-                    0.1
-                };
-                h = hs * factor;
-                before_cut = 0.0;
-                if h.is_nan() || h <= h_total * 1e-15 {
-                    return stop(w, x, u + dev, h_accepted, t);
+            let r0 = regime(co, x[0] - x[2], x[1] - x[3]);
+            // The physical derivative at the start (the motor torque of the current loop).
+            let mut d0 = f0;
+            d0[1] = acc_m;
+            let trial = if stiff {
+                let here = slopes.unwrap_or_else(|| co.friction_slopes(&x));
+                let step = rodas4(co, &lag, belt_slopes(co, r0), here, &x, &d0, hs, tau_ext);
+                let (f1, next) = co.rhs_with_slopes(&step.x1, lag.tbar, tau_ext);
+                slopes = Some(here);
+                Trial {
+                    x1: step.x1,
+                    f1,
+                    e: step.e,
+                    decay: step.decay,
+                    slopes: Some(next),
                 }
-                continue;
-            }
-            if before_cut == 0.0 {
-                let r0 = regime(co, x[0] - x[2], x[1] - x[3]);
+            } else {
+                dp54(co, &lag, &x, &f0, hs, tau_ext)
+            };
+            let Trial {
+                x1, f1, e, decay, ..
+            } = trial;
+            let finite = x1.iter().chain(f1.iter()).all(|v| v.is_finite());
+            if finite && before_cut == 0.0 {
                 let r1 = regime(co, x1[0] - x1[2], x1[1] - x1[3]);
                 if r0 != r1 {
-                    let s = locate(co, r0, &x, &f0, &x1, &f1, hs);
+                    // The interpolant wants the physical rates at both ends.
+                    let mut d1 = f1;
+                    d1[1] += lag.excess_acceleration(decay);
+                    let s = locate(co, r0, &x, &d0, &x1, &d1, hs);
                     if s < 1.0 {
                         before_cut = h;
                         h = hs * s;
@@ -345,23 +497,47 @@ impl Adaptive {
                     }
                 }
             }
+            let err = self.error(&e, &x1);
+            // The step-size update's exponent, `1/(q+1)` with `q` the order of the embedded
+            // solution: 4 for the pair, 3 for RODAS4.
+            let root = if stiff { 0.25 } else { 0.2 };
+            if !finite || err.is_nan() || err > 1.0 {
+                // Rejected: shrink (by at most 10, more when the state overflowed).
+                let factor = if finite {
+                    (0.9 * err.powf(-root)).max(0.1)
+                } else {
+                    0.1
+                };
+                h = hs * factor;
+                before_cut = 0.0;
+                if h.is_nan() || h <= h_total * 1e-15 {
+                    return stop(w, x, u + dev, h_first, t);
+                }
+                continue;
+            }
             // Accepted.
+            let first = t == 0.0;
             t = if last { h_total } else { t + hs };
             // Values too small for any quantity to resolve go to 0 before they turn subnormal
             // (see `FLUSH_BELOW`); `f0` keeps the derivative at the unflushed end, which
             // differs from the one at the flushed end by less than 1e-140 of the values.
             x = flushed(x1);
-            dev = flush(dev1);
+            dev = flush(dev * decay);
+            lag = LagForcing::new(co, u, dev);
             f0 = f1;
-            // `hs min(5, 0.9 err^(-1/(q+1)))`; when that reaches the cap (the usual case, the
-            // step being bound by stability), the root is not needed.
+            slopes = trial.slopes;
+            // `hs min(5, 0.9 err^(-1/(q+1)))`; when that reaches the cap or the factor 5
+            // (`err <= 0.9^5/5^5`: the short last step of a communication step), the root is
+            // not needed.
             let ratio = self.h_cap / hs;
-            let proposal = if ratio <= 5.0 && err * ratio.powi(5) <= SAFETY_POW {
+            let proposal = if stiff {
+                hs * (0.9 * err.powf(-root)).min(5.0)
+            } else if ratio <= 5.0 && err * ratio.powi(5) <= SAFETY_POW {
                 self.h_cap
-            } else if err > 0.0 {
-                hs * (0.9 * err.powf(-0.2)).min(5.0)
-            } else {
+            } else if err * 3125.0 <= SAFETY_POW {
                 hs * 5.0
+            } else {
+                hs * (0.9 * err.powf(-root))
             };
             // A step shortened on purpose (cut to an event, or to the end of the communication
             // step) says nothing against the length it was cut from.
@@ -373,18 +549,20 @@ impl Adaptive {
                 proposal
             }
             .min(self.h_cap);
-            h_accepted = h;
+            if first {
+                h_first = h;
+            }
             before_cut = 0.0;
         }
         *w.x = x;
         *w.tau_i = u + dev;
-        *w.h_next = h;
+        *w.h_next = h_first;
         AdaptiveAdvance::Completed
     }
 }
 
-/// Ends a communication step early at `t`, with the state, current and step proposal of the
-/// last accepted step.
+/// Ends a communication step early at `t`, with the state and current of the last accepted
+/// step and the first step's proposal.
 fn stop(w: Work<'_>, x: Mech, tau_i: f64, h_next: f64, t: f64) -> AdaptiveAdvance {
     *w.x = x;
     *w.tau_i = tau_i;

@@ -15,8 +15,11 @@
 //! - [`rigid`]: the exact solution of `J theta'' + B theta' = u` over a step;
 //! - `nonlinear`: the two-inertia equations and their fixed-step RK4 integration (the
 //!   reference);
-//! - `adaptive`: their adaptive Dormand-Prince integration, the step capped by the stability
-//!   bound and the belt contacts located as events (the default);
+//! - `adaptive`: their adaptive integration (the default): the Dormand-Prince 5(4) pair where
+//!   the joint moves, its step capped by the stability bound of the belt's oscillation, RODAS4
+//!   (`rosenbrock`) where friction holds the joint, and the belt contacts located as events;
+//! - `lag`: the current loop's torque over a step split into its limit and an excess
+//!   integrated in closed form, the variables the adaptive integrator advances;
 //! - [`plant`]: the step / output / state-vector interface over both models.
 //!
 //! All torques and angles are referred to the link side. Inputs are held over each step; the
@@ -30,7 +33,9 @@ pub mod plant;
 pub mod rigid;
 
 mod adaptive;
+mod lag;
 mod nonlinear;
+mod rosenbrock;
 
 pub use model::ModelNameError;
 pub use param_table::ParamSet;

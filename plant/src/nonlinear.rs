@@ -23,7 +23,8 @@
 //! the stability limit (a tiny current time constant would otherwise force tiny substeps).
 //! Two integrators advance the mechanics (the `integrator` parameter):
 //!
-//! - the adaptive Dormand-Prince 5(4) pair with the belt switches located as events (the
+//! - adaptive steps under error control, the Dormand-Prince 5(4) pair where the joint moves
+//!   and RODAS4 where friction holds it, with the belt switches located as events (the
 //!   default, in `crate::adaptive`);
 //! - classic RK4 in `n` equal substeps (here), the reference: the substep is the largest `H/n`
 //!   not above `min(h_max, 2.5 / rate_bound)`, where `rate_bound` bounds every eigenvalue of
@@ -66,6 +67,20 @@ pub(crate) fn flushed(x: Mech) -> Mech {
     x.map(flush)
 }
 
+/// `x + h sum_j w_j k_j`.
+#[inline(always)]
+pub(crate) fn combine<const N: usize>(x: &Mech, h: f64, w: [f64; N], k: [&Mech; N]) -> Mech {
+    let mut out = *x;
+    for i in 0..4 {
+        let mut acc = 0.0;
+        for j in 0..N {
+            acc += w[j] * k[j][i];
+        }
+        out[i] += h * acc;
+    }
+    out
+}
+
 /// Parameters of the two-inertia model in the form the right-hand side uses.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Coeffs {
@@ -88,11 +103,23 @@ pub(crate) struct Coeffs {
     inv_v_s: f64,
     inv_eps: f64,
     /// `1/J_m` and `1/J_l`.
-    inv_j_m: f64,
-    inv_j_l: f64,
+    pub(crate) inv_j_m: f64,
+    pub(crate) inv_j_l: f64,
     pub(crate) tau_sat: f64,
     droop: f64,
+    /// `1/tau_sat^2`, for the expansion of the droop in [`Coeffs::droop_excess`].
+    inv_sat2: f64,
     pub(crate) tau_cur: f64,
+    /// The regularisation velocity `eps` of the friction's `tanh`.
+    pub(crate) eps: f64,
+    /// `tau_n/J_m` and `tau_n^2/J_m` with `tau_n = tau_cur/n`, `n = 1, 2, 3`: the time
+    /// constants of the current loop's torque excess `e^{-n s/tau_cur}` (see `crate::lag`).
+    pub(crate) lag_tau: [f64; 3],
+    pub(crate) lag_tau2: [f64; 3],
+    /// The friction's real rates near zero velocity, motor and link side (see
+    /// [`Coeffs::real_rate`]).
+    rate_m: RealRate,
+    rate_l: RealRate,
     /// Quantisation step `2 pi/counts`, 0 for no quantisation.
     q: f64,
     /// `min(h_max, 2.5/rate_bound)`: the largest substep of the fixed-step RK4.
@@ -120,7 +147,13 @@ impl Coeffs {
             inv_j_l: 1.0 / p.j_l,
             tau_sat: p.tau_sat,
             droop: p.droop,
+            inv_sat2: 1.0 / (p.tau_sat * p.tau_sat),
             tau_cur: p.tau_cur,
+            eps: p.eps,
+            rate_m: RealRate::new(p, p.fc_m, p.b_m, p.j_m),
+            rate_l: RealRate::new(p, p.fc_l, p.b_l, p.j_l),
+            lag_tau: [1.0, 2.0, 3.0].map(|n| p.tau_cur / n / p.j_m),
+            lag_tau2: [1.0, 2.0, 3.0].map(|n| (p.tau_cur / n) * (p.tau_cur / n) / p.j_m),
             q: if p.counts == 0 {
                 0.0
             } else {
@@ -169,6 +202,27 @@ impl Coeffs {
         level * (v * self.inv_eps).tanh()
     }
 
+    /// One side's friction `f(v) = B v + L T` (as [`Coeffs::friction_m`] computes it, to the
+    /// bit) and its slope: with `L = F_c + (F_s - F_c) e^{-r^2}`, `r = v/v_s`, and
+    /// `T = tanh(v/eps)`, `f' = B + L (1 - T^2)/eps - 2 (F_s - F_c) e^{-r^2} r T/v_s`. Beyond
+    /// the cut of [`Coeffs::stribeck`] the exponential's terms are dropped, as they are in `f`.
+    #[inline(always)]
+    fn friction_with_slope(&self, fc: f64, fs: f64, cut: f64, b: f64, v: f64) -> (f64, f64) {
+        let r = v * self.inv_v_s;
+        let r2 = r * r;
+        let (level, level_slope) = if r2 > cut {
+            (fc, 0.0)
+        } else {
+            let g = (fs - fc) * (-r2).exp();
+            (fc + g, -2.0 * g * r * self.inv_v_s)
+        };
+        let t = (v * self.inv_eps).tanh();
+        (
+            b * v + level * t,
+            b + level * (1.0 - t * t) * self.inv_eps + level_slope * t,
+        )
+    }
+
     /// Motor-side friction torque, viscous plus Stribeck.
     pub(crate) fn friction_m(&self, v: f64) -> f64 {
         self.b_m * v + self.stribeck(self.fc_m, self.fs_m, self.cut_m, v)
@@ -183,6 +237,31 @@ impl Coeffs {
     pub(crate) fn droop(&self, tau_i: f64) -> f64 {
         let r = tau_i / self.tau_sat;
         tau_i * (1.0 - self.droop * r * r)
+    }
+
+    /// The motor torque in excess of its limit, as a polynomial in the current-loop deviation:
+    /// `droop(u + E) - droop(u) = d1 E + d2 E^2 + d3 E^3` with `d1 = 1 - 3 a u^2/tau_sat^2`,
+    /// `d2 = -3 a u/tau_sat^2`, `d3 = -a/tau_sat^2` (the droop is the cubic
+    /// `x - a x^3/tau_sat^2`). Returns `[d1 dev, d2 dev^2, d3 dev^3]`, the coefficients of
+    /// `q, q^2, q^3` when `E = dev q`.
+    pub(crate) fn droop_excess(&self, u: f64, dev: f64) -> [f64; 3] {
+        let a = self.droop * self.inv_sat2;
+        [
+            (1.0 - 3.0 * a * u * u) * dev,
+            -3.0 * a * u * dev * dev,
+            -a * dev * dev * dev,
+        ]
+    }
+
+    /// Bound on the real eigenvalues of the linearised mechanics (1/s) from the friction of the
+    /// motor (`motor`) or the link side, at any velocity at least `z eps` from zero. It uses
+    /// `sech^2 z <= 1/(1 + z^2/2 + z^4/24 + z^6/720)^2` (a truncated series of `cosh` is below
+    /// it), within 3 % of `sech^2` up to `z = 3`.
+    pub(crate) fn real_rate(&self, motor: bool, z: f64) -> f64 {
+        let r = if motor { self.rate_m } else { self.rate_l };
+        let z2 = z * z;
+        let cosh = 1.0 + z2 * (0.5 + z2 * (1.0 / 24.0 + z2 * (1.0 / 720.0)));
+        r.base + r.peak / (cosh * cosh)
     }
 
     /// Saturated command `clamp(tau_cmd, -tau_sat, tau_sat)`.
@@ -203,6 +282,32 @@ impl Coeffs {
         } else {
             self.q * (counts + 0.5).floor()
         }
+    }
+
+    /// [`Coeffs::rhs`] and, from the same exponentials and `tanh`, the friction slopes
+    /// `(f_m'(omega_m), f_l'(omega_l))` there (see [`Coeffs::friction_with_slope`]); the derivative
+    /// is the same to the bit.
+    #[inline(always)]
+    pub(crate) fn rhs_with_slopes(&self, x: &Mech, tau_m: f64, tau_ext: f64) -> (Mech, (f64, f64)) {
+        let [theta_m, omega_m, theta_l, omega_l] = *x;
+        let tau_s = self.belt(theta_m - theta_l, omega_m - omega_l);
+        let (f_m, slope_m) =
+            self.friction_with_slope(self.fc_m, self.fs_m, self.cut_m, self.b_m, omega_m);
+        let (f_l, slope_l) =
+            self.friction_with_slope(self.fc_l, self.fs_l, self.cut_l, self.b_l, omega_l);
+        let acc_m = (tau_m - tau_s - f_m) * self.inv_j_m;
+        let acc_l = (tau_s - f_l + tau_ext) * self.inv_j_l;
+        ([omega_m, acc_m, omega_l, acc_l], (slope_m, slope_l))
+    }
+
+    /// The friction slopes `(f_m'(omega_m), f_l'(omega_l))` at the state `x`.
+    pub(crate) fn friction_slopes(&self, x: &Mech) -> (f64, f64) {
+        (
+            self.friction_with_slope(self.fc_m, self.fs_m, self.cut_m, self.b_m, x[1])
+                .1,
+            self.friction_with_slope(self.fc_l, self.fs_l, self.cut_l, self.b_l, x[3])
+                .1,
+        )
     }
 
     /// Time derivative of the mechanical state for motor torque `tau_m`.
@@ -238,6 +343,29 @@ impl Coeffs {
             out[i] += w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         out
+    }
+}
+
+/// The parts of the bound on the real eigenvalues of the linearised mechanics that one side's
+/// friction contributes (see [`PlantParams::rate_bound`]): `|lambda| <= c/J_r + (B + |f'(v)|)/J`
+/// with `|f'(v)| <= max(F_s, F_c) sech^2(v/eps)/eps + |F_s - F_c| sqrt(2/e)/v_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RealRate {
+    /// `c/J_r + (B + |F_s - F_c| sqrt(2/e)/v_s)/J` (1/s): the part that does not depend on `v`.
+    base: f64,
+    /// `max(F_s, F_c)/(eps J)` (1/s): the `tanh` slope at rest.
+    peak: f64,
+}
+
+impl RealRate {
+    fn new(p: &PlantParams, fc: f64, b: f64, j: f64) -> Self {
+        let fs = p.fs_ratio * fc;
+        let inv_jr = 1.0 / p.j_m + 1.0 / p.j_l;
+        Self {
+            base: p.c_belt * inv_jr
+                + (b + (fs - fc).abs() * (2.0 / std::f64::consts::E).sqrt() / p.v_s) / j,
+            peak: fs.max(fc) / (p.eps * j),
+        }
     }
 }
 

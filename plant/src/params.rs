@@ -19,11 +19,15 @@ pub enum Integrator {
     /// reference integrator (at a small `h_max` it converges to the exact solution, and its
     /// work per step is a pure function of `H`).
     FixedRk4 = 0,
-    /// The Dormand-Prince 5(4) pair with error control at the tolerance `tol`, its step capped
-    /// by the stability bound of the parameters (107 us with the defaults), and the switches of
-    /// the belt law (gap edges, spring-limited damping, no pulling) located as events. With the
-    /// defaults it is about five times cheaper than the fixed-step RK4 at 10 us, and about 300
-    /// times more accurate (see [`DEFAULT_TOL`]).
+    /// Adaptive steps under error control at the tolerance `tol`: the Dormand-Prince 5(4) pair
+    /// where the joint moves, its step capped by the stability bound of the belt's oscillation
+    /// (706 us with the defaults) and kept stable for the friction's slope near zero velocity,
+    /// and the Rosenbrock method RODAS4 where friction holds the joint; the current loop's
+    /// torque transient integrated in closed form, every passage of a velocity through zero
+    /// resolved in several steps, and the switches of the belt law (gap edges, spring-limited
+    /// damping, no pulling) located as events. With the defaults it takes about a seventh of
+    /// the work of the fixed-step RK4 at 10 us, and is about seven times more accurate (see
+    /// [`DEFAULT_TOL`]).
     #[default]
     Adaptive = 1,
 }
@@ -95,14 +99,24 @@ impl ParamError {
 pub const DEFAULT_H_MAX: f64 = 1e-5;
 
 /// Default `tol` of the adaptive integrator (`integrator = 1`): the largest local error of a
-/// step, in rad on the angles and rad/s on the velocities. On the accuracy test (the chirp of
-/// `DEFAULT_H_MAX` above), the largest `theta_link` error against the reference (RK4 at
-/// 625 ns, itself converged to 1e-9) is 1.0e-9 rad at `tol` = 1e-9, 3.1e-9 at 1e-8 and 1.3e-7
-/// at 1e-7; at the 16 corners of `J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x it
-/// is at most 1e-8 rad at 1e-9. The step is mostly held at the stability cap, so a tighter
-/// tolerance costs little: 1e-9 costs 7 % more than 1e-8 and buys a margin of 1000 on the
-/// 1e-6 rad target.
-pub const DEFAULT_TOL: f64 = 1e-9;
+/// step, in rad on the angles and rad/s on the velocities. Against the RK4 reference at
+/// 625 ns, the largest `theta_link` error on the accuracy test (the chirp of `DEFAULT_H_MAX`
+/// above) and at its 16 corners (`J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x), and
+/// the worst of 92 parameter sets (those four at 0.5x, 1x and 1.5x in every combination, and
+/// `J_m`, `c_belt`, `eps`, `Fc_l` alone):
+///
+/// | `tol` | chirp | 16 corners | 92 sets |
+/// |---|---|---|---|
+/// | 5e-9 | 3.1e-8 | 4.5e-8 | 5.4e-8 |
+/// | 1e-8 | 4.3e-8 | 8.9e-8 | 9.8e-8 |
+/// | 2e-8 | 5.2e-8 | 1.6e-7 | 3.7e-7 |
+/// | 3e-8 | 8.4e-8 | 2.9e-7 | 2.6e-6 |
+///
+/// At 3e-8 one of the 92 sets parts from the reference by 2.6e-6 rad; 1e-8, half the loosest
+/// tolerance that holds everywhere, keeps a margin of 10 on the 1e-6 rad target in every case.
+/// The step is set by the error test, not by a cap: each halving of `tol` costs 5 to 10 % more
+/// work where the joint moves and 10 to 20 % where friction holds it.
+pub const DEFAULT_TOL: f64 = 1e-8;
 
 param_table::params! {
     /// All plant parameters, in link-side SI units (angles in rad, torques in N m), one line
@@ -159,7 +173,7 @@ param_table::params! {
         h_max: real = DEFAULT_H_MAX, "h_max", "s", Range::POSITIVE, fixed,
             "Substep of the fixed-step RK4 of model 1 (integrator = 0; the adaptive integrator ignores it)";
         integrator: mode(Integrator) = Integrator::Adaptive, "integrator", "", Range::between(0, 1), fixed,
-            "Integrator of model 1: 0 = fixed-step RK4 in substeps of h_max (the reference), 1 = adaptive Dormand-Prince 5(4) with error control at tol, the step capped by the stability bound of the parameters and the belt contacts located as events";
+            "Integrator of model 1: 0 = fixed-step RK4 in substeps of h_max (the reference), 1 = adaptive with error control at tol: Dormand-Prince 5(4) where the joint moves, the step capped by the stability bound of the belt mode, and Rosenbrock RODAS4 where friction holds it, the belt contacts located as events";
         tol: real = DEFAULT_TOL, "tol", "rad", Range::POSITIVE, fixed,
             "Local error tolerance of the adaptive integrator of model 1 (integrator = 1), in rad on the angles and rad/s on the velocities";
     }

@@ -111,6 +111,9 @@ pub enum StateError {
     },
 }
 
+// One per plant, built at instantiation and reset and never moved in the step: boxing the
+// two-inertia model to even the variants out would only make reset allocate.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 enum Core {
     Rigid(Rigid),
@@ -129,7 +132,8 @@ impl Core {
 /// Names of the state values of the rigid model, in [`Plant::save_state`] order.
 pub const RIGID_STATE_NAMES: [&str; 3] = ["theta", "omega", "tau_motor"];
 /// Names of the state values of the two-inertia model, in [`Plant::save_state`] order
-/// (`h_next`: the adaptive integrator's proposed step, s; a value not above 0 means none).
+/// (`h_next`: the first step the adaptive integrator proposes for the next communication
+/// step, s; a value not above 0 means none).
 pub const TWO_INERTIA_STATE_NAMES: [&str; 6] = [
     "theta_m",
     "omega_m",
@@ -169,9 +173,9 @@ impl Plant {
     }
 
     /// Largest substep the plant takes (s): in model 1 `min(h_max, 2.5/rate_bound)` with the
-    /// fixed-step RK4 and the stability cap `min(0.95/spring, 3.2/damped)` of the adaptive
-    /// integrator (see [`crate::Integrator::Adaptive`]); infinite in model 0 (exact for any
-    /// step).
+    /// fixed-step RK4 and the cap `0.95/spring` of the adaptive integrator, the stability bound
+    /// of the belt's oscillation (see [`crate::Integrator::Adaptive`]); infinite in model 0
+    /// (exact for any step).
     pub fn max_substep(&self) -> f64 {
         match &self.core {
             Core::Rigid(_) => f64::INFINITY,
@@ -279,9 +283,9 @@ impl Plant {
     }
 
     /// Length of the state vector: 3 in model 0 (`theta, omega, tau_motor`), 6 in model 1
-    /// (`theta_m, omega_m, theta_link, omega_link, tau_i, h_next`, the last the step the
-    /// adaptive integrator proposes for its next step, 0 before the first step and under the
-    /// fixed-step RK4). The outputs are functions of these values, so saving them saves the
+    /// (`theta_m, omega_m, theta_link, omega_link, tau_i, h_next`, the last the first step the
+    /// adaptive integrator proposes for the next communication step, 0 before the first step
+    /// and under the fixed-step RK4). The outputs are functions of these values, so saving them saves the
     /// outputs too, and with `h_next` a restored plant continues bit-identically.
     pub fn state_len(&self) -> usize {
         self.state_names().len()

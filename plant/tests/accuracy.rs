@@ -8,10 +8,15 @@
 //! must stay within 1e-6 rad of the reference on `theta_link` with the default parameters and
 //! at the 16 corners of `J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x their defaults,
 //! with no step refused or diverged; the fixed-step RK4 at its default `h_max` too.
+//!
+//! A joint held by friction is where the adaptive integrator changes method (RODAS4 instead of
+//! the explicit pair), so the closed-loop runs of the Monte Carlo study's stability test, the
+//! joint released 0.05 rad from its reference and brought to rest, are checked too.
 
 mod common;
 
 use common::{chirp, pulse, Reference, H};
+use fsic::{Controller, ControllerParams, QMode};
 use joint::{Integrator, Plant, PlantModel, PlantParams, StepOutcome, DEFAULT_H_MAX};
 
 const STEPS: u64 = 3000;
@@ -149,4 +154,72 @@ fn adaptive_plant_is_within_1e6_rad_at_the_16_corners() {
     }
     println!("worst corner: {worst:.3e} rad");
     assert!(worst <= 1e-6, "worst corner error {worst:e} rad");
+}
+
+/// `(theta, theta_link)` after every step of a stability run: `theta_ref = 0`, the joint
+/// released from `theta0 = 0.05` rad, `tau_ext = 0`, Gauss-Seidel with the controller first,
+/// 5 s (the joint is at rest, held by friction, from about 1 s on).
+fn stability_run(q_mode: QMode, plant: &PlantParams) -> Vec<(f64, f64)> {
+    let mut ctl = Controller::new(&ControllerParams {
+        q_mode,
+        ..ControllerParams::default()
+    })
+    .unwrap();
+    let mut joint = Plant::new(&PlantParams {
+        theta0: 0.05,
+        ..*plant
+    })
+    .unwrap();
+    (0..5000)
+        .map(|k| {
+            let tau = ctl.step(0.0, joint.outputs().theta).tau;
+            let outcome = joint.step(H, tau, 0.0).unwrap();
+            assert_eq!(outcome, StepOutcome::Completed, "{q_mode:?} at step {k}");
+            let o = joint.outputs();
+            (o.theta, o.theta_link)
+        })
+        .collect()
+}
+
+/// The stability runs of the conventional DOB and of FSIC on the default plant stay within
+/// 1e-6 rad of the same runs on the RK4 reference, on `theta` and `theta_link`, with the
+/// encoder (where a fraction of a count can move a reading by one count, 3.7e-8 rad), and
+/// within 1e-8 without quantisation, where the difference is the integration error alone.
+#[test]
+fn held_joint_tracks_the_reference() {
+    let adaptive = two_inertia();
+    let reference = PlantParams {
+        integrator: Integrator::FixedRk4,
+        h_max: DEFAULT_H_MAX / 16.0,
+        ..adaptive
+    };
+    let cases: Vec<(QMode, i32, f64)> = [QMode::Conventional, QMode::ImpedanceShaping]
+        .into_iter()
+        .flat_map(|q| [(q, adaptive.counts, 1e-6), (q, 0, 1e-8)])
+        .collect();
+    // Two threads: the references dominate the cost of this test.
+    std::thread::scope(|s| {
+        for chunk in cases.chunks(2) {
+            s.spawn(move || {
+                for &(q, counts, bound) in chunk {
+                    let r = stability_run(
+                        q,
+                        &PlantParams {
+                            counts,
+                            ..reference
+                        },
+                    );
+                    let a = stability_run(q, &PlantParams { counts, ..adaptive });
+                    let gap = a.iter().zip(&r).fold(0.0f64, |m, (x, y)| {
+                        m.max((x.0 - y.0).abs()).max((x.1 - y.1).abs())
+                    });
+                    let start = r[0].0.abs();
+                    println!("{q:?}, counts {counts}: within {gap:.3e} rad of the reference");
+                    // The run must really start away from rest.
+                    assert!(start > 0.04, "{q:?}: theta after one step {start}");
+                    assert!(gap <= bound, "{q:?}, counts {counts}: {gap:e} rad");
+                }
+            });
+        }
+    });
 }

@@ -27,17 +27,12 @@ fn rk4() -> PlantParams {
     }
 }
 
-/// The adaptive integrator's step cap: `min(0.95/spring, 3.2/damped)`, the two halves of the
-/// rate bound (recomputed here from the documented formula).
+/// The adaptive integrator's step cap: `0.95/spring`, the spring half of the rate bound (the
+/// stability bound of the belt's oscillation, recomputed here from the documented formula).
 fn adaptive_cap(p: &PlantParams) -> f64 {
     let inv_jr = 1.0 / p.j_m + 1.0 / p.j_l;
     let spring = (2.0 * p.k_belt * inv_jr).sqrt();
-    let side = |fc: f64, b: f64, j: f64| {
-        let fs = p.fs_ratio * fc;
-        (b + fs.max(fc) / p.eps + (fs - fc).abs() * (2.0 / std::f64::consts::E).sqrt() / p.v_s) / j
-    };
-    let damped = p.c_belt * inv_jr + side(p.fc_m, p.b_m, p.j_m).max(side(p.fc_l, p.b_l, p.j_l));
-    (0.95 / spring).min(3.2 / damped)
+    0.95 / spring
 }
 
 fn saved(plant: &Plant) -> Vec<f64> {
@@ -228,7 +223,7 @@ fn substep_count_ignores_the_last_bits_of_the_step() {
     let adaptive = Plant::new(&two_inertia()).unwrap();
     let cap = adaptive_cap(&two_inertia());
     assert!((adaptive.max_substep() / cap - 1.0).abs() < 1e-12, "{cap}");
-    assert!((1.0e-4..1.1e-4).contains(&cap), "{cap}");
+    assert!((7.0e-4..7.1e-4).contains(&cap), "{cap}");
     assert_eq!(
         adaptive.substeps_for(1e-3).unwrap(),
         (1e-3 / adaptive.max_substep()).ceil() as u64
@@ -611,7 +606,11 @@ fn fast_current_loop_costs_nothing() {
     assert_eq!(plant.outputs().tau_motor, 0.7);
 }
 
-/// The friction slope sets the bound when the belt is soft: halving `eps` halves the substep.
+/// The friction slope sets the bound when the belt is soft: halving `eps` halves the RK4's
+/// substep. The adaptive integrator's cap stays the belt's (the friction's slope bounds its
+/// steps only near zero velocity, or not at all where friction holds the joint), and with a
+/// friction 100 times as steep as the default it still tracks an RK4 at a tenth of its
+/// substep.
 #[test]
 fn steep_friction_lowers_the_substep() {
     let p = PlantParams {
@@ -634,10 +633,10 @@ fn steep_friction_lowers_the_substep() {
     .unwrap();
     let ratio = plant.max_substep() / half.max_substep();
     assert!((ratio - 2.0).abs() < 1e-3, "{ratio}");
-    // The adaptive cap is set by the same slope: 3.2/rate there.
     let adaptive = Plant::new(&p).unwrap();
-    assert!((adaptive.max_substep() * rate / 3.2 - 1.0).abs() < 1e-3);
-    let half = Plant::new(&PlantParams { eps: 0.5e-7, ..p }).unwrap();
-    let ratio = adaptive.max_substep() / half.max_substep();
-    assert!((ratio - 2.0).abs() < 1e-3, "{ratio}");
+    assert!((adaptive.max_substep() / adaptive_cap(&p) - 1.0).abs() < 1e-12);
+    stiff_lossy_case(&PlantParams {
+        eps: 1e-5,
+        ..two_inertia()
+    });
 }

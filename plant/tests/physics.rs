@@ -31,21 +31,27 @@ fn state(plant: &Plant) -> [f64; 6] {
 
 /// Lossless belt (no friction, damping or backlash), released with the belt stretched:
 /// `J_m w_m^2/2 + J_l w_l^2/2 + k delta^2/2` stays constant over 10 s (1500 periods of the
-/// belt mode) to 1e-8 relative under the fixed-step RK4 at 5 us, and to 3e-5 under the
-/// adaptive integrator at its default tolerance (1.1e-5 measured): the Dormand-Prince pair
-/// damps an undamped mode slightly, by about 1e-8 of the energy per period at the steps it
-/// takes here (without friction its stability cap does not bind and `tol` sets the step).
+/// belt mode) to 1e-8 relative under the fixed-step RK4 at 5 us, and under the adaptive
+/// integrator to 3e-5 at `tol` = 1e-9 (1.1e-5 measured) and to 3e-4 at its default tolerance
+/// (9.5e-5 measured): the Dormand-Prince pair damps an undamped mode slightly, by about 6e-8
+/// of the energy per period at the default (without friction no stability bound binds and
+/// `tol` sets the step). The belt's own damping takes about half the energy per period.
 #[test]
 fn lossless_belt_conserves_energy() {
     use joint::Integrator;
-    for (integrator, bound) in [(Integrator::FixedRk4, 1e-8), (Integrator::Adaptive, 3e-5)] {
-        lossless_case(integrator, bound);
+    for (integrator, tol, bound) in [
+        (Integrator::FixedRk4, joint::DEFAULT_TOL, 1e-8),
+        (Integrator::Adaptive, 1e-9, 3e-5),
+        (Integrator::Adaptive, joint::DEFAULT_TOL, 3e-4),
+    ] {
+        lossless_case(integrator, tol, bound);
     }
 }
 
-fn lossless_case(integrator: joint::Integrator, bound: f64) {
+fn lossless_case(integrator: joint::Integrator, tol: f64, bound: f64) {
     let p = PlantParams {
         integrator,
+        tol,
         b_m: 0.0,
         b_l: 0.0,
         c_belt: 0.0,
@@ -70,7 +76,7 @@ fn lossless_case(integrator: joint::Integrator, bound: f64) {
         drift = drift.max(((energy(&s) - e0) / e0).abs());
         max_rate = max_rate.max(s[1].abs());
     }
-    println!("{integrator:?}: energy drift over 10 s: {drift:.3e} relative");
+    println!("{integrator:?} (tol {tol:e}): energy drift over 10 s: {drift:.3e} relative");
     // The belt really oscillates: the energy moves between spring and inertias.
     assert!(max_rate > 0.5, "max |omega_m| = {max_rate}");
     assert!(drift < bound, "{integrator:?}: energy drift {drift:e}");
