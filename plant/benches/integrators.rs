@@ -8,8 +8,9 @@
 //! CPU time of this thread per 1 ms step, `Plant::step` plus `Plant::outputs`, best of 5 runs
 //! (no FMI: the `fmi_step` bench of crate `joint_plant` adds the C layer, about 0.1 us).
 //!
-//! Series: the fixed-step RK4 over `h_max` (the old default is 10 us) and the adaptive
-//! Dormand-Prince integrator over `tol` (the new default is 1e-9).
+//! Series: the fixed-step RK4 over `h_max` (its default is 10 us) and the adaptive integrator
+//! (Dormand-Prince 5(4) where the joint moves, RODAS4 where friction holds it) over `tol` (the
+//! default is 1e-8).
 //!
 //! `cargo bench -p joint --bench integrators` (rewrites the SVG).
 
@@ -140,19 +141,11 @@ fn draw(path: &Path, rk4: &[Point], adaptive: &[Point]) -> Result<(), String> {
     let red = RGBColor(214, 39, 40);
     // The adaptive points sit one above the other: label every other one, on the left.
     for (points, colour, label, unit, scale, every, left) in [
-        (
-            rk4,
-            blue,
-            "fixed-step RK4 over h_max (old)",
-            "us",
-            1e6,
-            1,
-            false,
-        ),
+        (rk4, blue, "fixed-step RK4 over h_max", "us", 1e6, 1, false),
         (
             adaptive,
             red,
-            "adaptive DP5(4) + events over tol (new)",
+            "adaptive (default) over tol",
             "",
             1.0,
             2,
@@ -212,7 +205,7 @@ fn main() {
     );
     let adaptive = series(
         &two,
-        &[1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11],
+        &[1e-6, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 1e-10],
         |p, tol| p.tol = tol,
     );
     println!("accuracy chirp, 3 s: largest |theta_link error| against RK4 at 625 ns, CPU time");
@@ -233,7 +226,7 @@ fn main() {
     for p in &adaptive {
         println!(
             "{:<16} {:>12.0e} {:>12.2} {:>12.2e}",
-            "adaptive DP5", p.setting, p.cost, p.error
+            "adaptive", p.setting, p.cost, p.error
         );
     }
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/integrators.svg");

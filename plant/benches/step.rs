@@ -6,11 +6,18 @@
 //! sweep behind the default of the fixed-step RK4 (`integrator = 0`): the largest
 //! `theta_link` error against the same plant at 1/64 of the default substep. The error and
 //! cost of the adaptive integrator over its tolerance is the `integrators` bench.
+//!
+//! The third table costs the plant in closed loop (the controller of crate `fsic` in process,
+//! Gauss-Seidel with the controller first, `H = Ts = 1 ms`, only the plant's step timed): the
+//! FSIC 0.4 Hz compliance run (`tau_ext = 0.5 sin(2 pi 0.4 t)` N m, 20 s) and the stability
+//! runs of the Monte Carlo study (the joint released from 0.05 rad and brought to rest, where
+//! friction holds it, 60 s) under the conventional DOB and FSIC.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
 
+use fsic::{Controller, ControllerParams, QMode};
 use joint::{Integrator, Plant, PlantModel, PlantParams, DEFAULT_H_MAX};
 
 const H: f64 = 1e-3;
@@ -52,6 +59,34 @@ fn ns_per_step(p: &PlantParams) -> f64 {
             black_box(plant.outputs());
         }
         best = best.min(start.elapsed().as_nanos() as f64 / STEPS as f64);
+    }
+    best
+}
+
+/// A closed-loop workload: its name, the controller, the start angle, the steps, the push.
+type Workload = (&'static str, QMode, f64, u64, fn(f64) -> f64);
+
+/// Fastest wall time of one plant step over `RUNS` closed-loop runs of `steps` steps [ns]:
+/// the controller `q_mode` against the plant `p` released from `theta0`, with the push
+/// `tau_ext(t)`.
+fn closed_loop_ns(p: &PlantParams, q_mode: QMode, steps: u64, tau_ext: fn(f64) -> f64) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..RUNS {
+        let mut ctl = Controller::new(&ControllerParams {
+            q_mode,
+            ..ControllerParams::default()
+        })
+        .expect("default controller");
+        let mut plant = Plant::new(p).expect("bench parameters are valid");
+        let mut spent = std::time::Duration::ZERO;
+        for k in 0..steps {
+            let tau = ctl.step(0.0, plant.outputs().theta).tau;
+            let push = tau_ext(k as f64 * H);
+            let start = Instant::now();
+            black_box(plant.step(black_box(H), tau, push).expect("step accepted"));
+            spent += start.elapsed();
+        }
+        best = best.min(spent.as_nanos() as f64 / steps as f64);
     }
     best
 }
@@ -107,5 +142,42 @@ fn main() {
             .fold(0.0, f64::max);
         let verdict = if err <= 1e-6 { "pass" } else { "fail" };
         println!("{:>10.3} {err:>14.3e} {verdict:>8}", h_max * 1e6);
+    }
+    println!();
+    println!("closed loop, the plant's step only, fastest of {RUNS} runs [ns/step]");
+    println!(
+        "{:<34} {:>14} {:>14} {:>14}",
+        "workload", "adaptive", "RK4 10 us", "ratio"
+    );
+    let workloads: [Workload; 3] = [
+        (
+            "FSIC 0.4 Hz compliance, 20 s",
+            QMode::ImpedanceShaping,
+            0.0,
+            20_000,
+            |t| 0.5 * (2.0 * PI * 0.4 * t).sin(),
+        ),
+        (
+            "conventional DOB at rest, 60 s",
+            QMode::Conventional,
+            0.05,
+            60_000,
+            |_| 0.0,
+        ),
+        (
+            "FSIC at rest, 60 s",
+            QMode::ImpedanceShaping,
+            0.05,
+            60_000,
+            |_| 0.0,
+        ),
+    ];
+    for (name, q_mode, theta0, steps, push) in workloads {
+        let adaptive = closed_loop_ns(&PlantParams { theta0, ..two }, q_mode, steps, push);
+        let fixed = closed_loop_ns(&PlantParams { theta0, ..rk4 }, q_mode, steps, push);
+        println!(
+            "{name:<34} {adaptive:>14.0} {fixed:>14.0} {:>14.2}",
+            fixed / adaptive
+        );
     }
 }
