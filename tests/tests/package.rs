@@ -130,7 +130,7 @@ fn archives_have_the_standard_layout() {
 /// new GUID goes here in the same commit.
 const GOLDEN_GUIDS: [(&str, &str); 2] = [
     ("fsic_controller", "{9a12c027-ff9c-5cec-b212-f0a9c63dbcc4}"),
-    ("joint_plant", "{b5fe4b30-b4af-5208-b3d6-5fe392611d0c}"),
+    ("joint_plant", "{a6caee58-9946-590f-91d7-c710a991e525}"),
 ];
 
 #[test]
