@@ -44,9 +44,9 @@
 use crate::lti::{
     DiscreteFilter, Discretisation, LtiError, StateVector, TransferFunction, MAX_ORDER,
 };
-pub use crate::q_mode::{QMode, QModeError};
+use core::f64::consts::PI;
+pub use param_table::vocabulary::{QMode, QModeError};
 use param_table::{ParamSet, Range, RangeError};
-use std::f64::consts::PI;
 use thiserror::Error;
 
 /// A refused parameter set; `name` is the parameter's FMI name.
@@ -542,7 +542,16 @@ impl Controller {
         let ff = f.f.step(theta_ref);
         let u_ff = if p.feedforward { ff } else { 0.0 };
         let u = u_fb + u_ff - d_hat;
-        let tau = u.clamp(-p.tau_max, p.tau_max);
+        // f64::clamp written out (the same comparisons, so the same result, NaN included):
+        // clamp's check of its bounds panics with the bounds formatted, which would bring float
+        // formatting into the step of a firmware build; tau_max > 0 is validated already.
+        let tau = if u < -p.tau_max {
+            -p.tau_max
+        } else if u > p.tau_max {
+            p.tau_max
+        } else {
+            u
+        };
         f.q.advance(tau);
         self.theta_prev = theta;
         self.e_prev = e;

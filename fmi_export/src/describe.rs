@@ -282,7 +282,13 @@ mod tests {
             build_id: "0.1.0+0123456789abcdef",
             documentation: "",
         });
-        assert_eq!(build_id::generation_tool::build_id_of(&tool), Some("0.1.0+0123456789abcdef"));
-        assert_eq!(build_id::generation_tool::build_id_of("another tool 1.0"), None);
+        assert_eq!(
+            build_id::generation_tool::build_id_of(&tool),
+            Some("0.1.0+0123456789abcdef")
+        );
+        assert_eq!(
+            build_id::generation_tool::build_id_of("another tool 1.0"),
+            None
+        );
     }
 }

@@ -92,7 +92,7 @@ pub const PLANT_BUILD_ID: &str = env!("PLANT_BUILD_ID");
 /// every table must describe the same controller and plant. The FMU states its maths crate's
 /// build id in `generationTool`.
 pub fn check_build(fmu: &Path, expected: &str) -> Result<(), PaperError> {
-    let (md, _) = harness::loader::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
+    let (md, _) = fmi_import::Fmu::describe(fmu).map_err(|e| PaperError::ResultFile {
         path: fmu.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -133,11 +133,10 @@ pub struct PlantDefaults {
 impl PlantDefaults {
     /// Reads the start values from `plant` (a `joint_plant.fmu`).
     pub fn read(plant: &Path) -> Result<PlantDefaults, PaperError> {
-        let (md, _) =
-            harness::loader::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
-                path: plant.to_path_buf(),
-                message: e.to_string(),
-            })?;
+        let (md, _) = fmi_import::Fmu::describe(plant).map_err(|e| PaperError::ResultFile {
+            path: plant.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let start = |name: &str| -> Result<f64, PaperError> {
             match md.variable(name).map(|v| &v.ty) {
                 Some(model_description::VariableType::Real { start: Some(x), .. }) => Ok(*x),
@@ -186,7 +185,7 @@ impl ControllerDefaults {
     /// Reads the start values from `controller` (a `fsic_controller.fmu`).
     pub fn read(controller: &Path) -> Result<ControllerDefaults, PaperError> {
         let (md, _) =
-            harness::loader::Fmu::describe(controller).map_err(|e| PaperError::ResultFile {
+            fmi_import::Fmu::describe(controller).map_err(|e| PaperError::ResultFile {
                 path: controller.to_path_buf(),
                 message: e.to_string(),
             })?;

@@ -13,7 +13,7 @@
 //!   an unstable lower boundary: the clamp turns the growing mode into a bounded limit cycle
 //!   within a fraction of a second.
 //!
-//! Everything is measured with `harness::metrics` on the in-memory recording: the amplitude
+//! Everything is measured with `measure` on the in-memory recording: the amplitude
 //! ratio and phase with [`Compliance`] (which fits the recorded input column too, shifted by
 //! one row, so the cases record `plant.tau_ext` and `controller.theta_ref`), the tracking
 //! error with [`RmsError`] over a derived column, and the verdict with [`Stability`].
@@ -25,16 +25,18 @@
 
 use fsic::analysis::LoopDelay;
 use fsic::QMode;
-use harness::metrics::{
-    self, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability, Thresholds, Window,
+use measure::{
+    self as metrics, Compliance, MetricError, Recorded, RmsError, Rows, RunEnd, Stability,
+    Thresholds, Window,
 };
+use param_table::vocabulary::PlantModel;
 
 use crate::cases::{algorithm_name, Config, ControllerCase, PlantDefaults};
 use crate::cosim::{Case, Param, Stimulus, STEP};
 use crate::error::PaperError;
 use crate::fit::SineFit;
 
-pub use harness::metrics::Verdict;
+pub use measure::Verdict;
 
 /// Rows kept for the plots: one every this many steps (10 ms).
 pub const DECIMATE: usize = 10;
@@ -63,26 +65,36 @@ impl PlantKind {
         PlantKind::NoFrictionNoBacklash,
     ];
 
-    /// Name in files and tables.
-    pub fn key(self) -> &'static str {
+    /// The plant FMU's model this plant runs.
+    pub fn plant_model(self) -> PlantModel {
         match self {
-            PlantKind::Rigid => "rigid",
-            PlantKind::TwoInertia => "two_inertia",
-            PlantKind::NoFriction => "two_inertia_no_friction",
-            PlantKind::NoBacklash => "two_inertia_no_backlash",
-            PlantKind::NoFrictionNoBacklash => "two_inertia_no_friction_no_backlash",
+            PlantKind::Rigid => PlantModel::RigidLinear,
+            _ => PlantModel::TwoInertia,
         }
     }
 
-    /// Name in the report.
-    pub fn label(self) -> &'static str {
+    /// What this plant takes out of its model's defaults, in file names and in prose.
+    fn without(self) -> Option<(&'static str, &'static str)> {
         match self {
-            PlantKind::Rigid => "rigid",
-            PlantKind::TwoInertia => "two-inertia",
-            PlantKind::NoFriction => "two-inertia without friction",
-            PlantKind::NoBacklash => "two-inertia without backlash",
-            PlantKind::NoFrictionNoBacklash => "two-inertia without friction and backlash",
+            PlantKind::Rigid | PlantKind::TwoInertia => None,
+            PlantKind::NoFriction => Some(("_no_friction", " without friction")),
+            PlantKind::NoBacklash => Some(("_no_backlash", " without backlash")),
+            PlantKind::NoFrictionNoBacklash => {
+                Some(("_no_friction_no_backlash", " without friction and backlash"))
+            }
         }
+    }
+
+    /// Name in files and tables: the model's name, then what is taken out.
+    pub fn key(self) -> String {
+        let without = self.without().map_or("", |(key, _)| key);
+        format!("{}{without}", self.plant_model().name())
+    }
+
+    /// Name in the report: the model's label, then what is taken out.
+    pub fn label(self) -> String {
+        let without = self.without().map_or("", |(_, label)| label);
+        format!("{}{without}", self.plant_model().label())
     }
 
     /// The link's static friction `Fs_ratio Fc_l` of this plant, N m (0 without friction and
@@ -96,11 +108,14 @@ impl PlantKind {
 
     /// The plant FMU's Integer parameter `model`: 0 = rigid linear, 1 = two-inertia.
     pub fn model(self) -> (&'static str, Param) {
-        let (value, name) = match self {
-            PlantKind::Rigid => (0, "rigid"),
-            _ => (1, "two-inertia"),
-        };
-        ("model", Param::Mode { value, name })
+        let model = self.plant_model();
+        (
+            "model",
+            Param::Mode {
+                value: model.code(),
+                name: model.label(),
+            },
+        )
     }
 
     /// The plant FMU's parameters (besides its defaults).

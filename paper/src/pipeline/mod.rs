@@ -27,7 +27,7 @@ use crate::cases::{log_space, Config, ControllerCase, ControllerDefaults, Fmus, 
 use crate::cosim::RunDirs;
 use crate::error::PaperError;
 use crate::results::{Findings, HinfTableRow, MapPanel, Results, Timings};
-use harness::runtime::FmuCache;
+use cosim::runtime::FmuCache;
 
 /// Frequencies of the Bode plots, Hz.
 pub const BODE_RANGE: (f64, f64) = (0.01, 100.0);
