@@ -1,15 +1,16 @@
-//! Where `unsafe` may be written. On the export side it is confined to the FMI 2.0 C surface
-//! of `fmi_export` (`fmi_export/src/fmi2/`), and there to the files listed in
-//! [`SURFACE_UNSAFE`] (the `export_fmi2!` macro included): every module of the version-free
-//! core, every other file of the surface, and `fmi2_types` forbid it with a module-level
-//! `#![forbid(unsafe_code)]`, the crate root denies it and allows it for the `fmi2` module
-//! alone, and every `unsafe` block or `unsafe impl` in the listed files says why it is sound
-//! in a `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own:
-//! their C functions come from the macro invocation. The controller's C library `fsic_c` has
-//! its `unsafe` in one module, `ffi.rs` (the crate root denies it and allows it for that module
-//! alone, every other module forbids it), and the maths crates under it (`fsic`, `param_table`)
-//! forbid it. The counting allocator of the no-allocation tests (`alloc_count`) documents each
-//! of its `unsafe` blocks.
+//! Where `unsafe` may be written. On the export side it is confined to the C modules of
+//! `fmi_export` ([`C_MODULES`]: the C mechanics both surfaces share in `fmi_export/src/c/`, the
+//! FMI 2.0 surface in `fmi_export/src/fmi2/` and the FMI 3.0 surface in `fmi_export/src/fmi3/`),
+//! and there to the files listed in [`SURFACE_UNSAFE`] (the export macros included): every
+//! module of the version-free core, every other file of those modules, `fmi2_types` and
+//! `fmi3_types` forbid it with a module-level `#![forbid(unsafe_code)]`, the crate root denies
+//! it and allows it for the C modules alone, and every `unsafe` block or `unsafe impl` in the
+//! listed files says why it is sound in a `// SAFETY:` comment right above it. The FMU crates
+//! hold no `unsafe` of their own: their C functions come from the macro invocations. The
+//! controller's C library `fsic_c` has its `unsafe` in one module, `ffi.rs` (the crate root
+//! denies it and allows it for that module alone, every other module forbids it), and the
+//! maths crates under it (`fsic`, `param_table`) forbid it. The counting allocator of the
+//! no-allocation tests (`alloc_count`) documents each of its `unsafe` blocks.
 //!
 //! On the import side it is confined to the four FFI modules of `fmi_import` (`ffi`,
 //! `library`, `instance`, `log`): its crate root denies it and allows it for those alone, every
@@ -71,15 +72,28 @@ fn unsafe_lines(source: &str) -> Vec<usize> {
         .collect()
 }
 
-/// The files of the FMI 2.0 surface that may hold `unsafe` code; every other file of the
-/// export layer forbids it.
-const SURFACE_UNSAFE: [&str; 5] = [
-    "fmi2/export.rs",
+/// The modules of the export layer that may hold `unsafe` code, below `fmi_export/src/`.
+const C_MODULES: [&str; 3] = ["c", "fmi2", "fmi3"];
+
+/// The files of the C modules that may hold `unsafe` code; every other file of the export
+/// layer forbids it.
+const SURFACE_UNSAFE: [&str; 8] = [
+    "c/forward.rs",
+    "c/raw.rs",
+    "c/state.rs",
     "fmi2/ffi.rs",
     "fmi2/logger.rs",
-    "fmi2/raw.rs",
-    "fmi2/state.rs",
+    "fmi3/ffi.rs",
+    "fmi3/logger.rs",
+    "fmi3/unsupported.rs",
 ];
+
+/// The C module a file below `fmi_export/src/` belongs to, if any.
+fn c_module(name: &str) -> Option<&'static str> {
+    C_MODULES
+        .into_iter()
+        .find(|m| name.starts_with(&format!("{m}/")))
+}
 
 /// The path of `file` below the export layer's `src/`, with forward slashes.
 fn export_name(file: &Path) -> String {
@@ -90,11 +104,11 @@ fn export_name(file: &Path) -> String {
 }
 
 #[test]
-fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
+fn the_core_forbids_unsafe_code_and_lets_only_the_c_modules_have_it() {
     let mut checked = 0;
     for file in rust_files(&root().join("fmi_export/src")) {
         let name = export_name(&file);
-        if name.starts_with("fmi2/") {
+        if c_module(&name).is_some() {
             continue;
         }
         let text = std::fs::read_to_string(&file).unwrap();
@@ -102,13 +116,15 @@ fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
             assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
             assert_eq!(
                 text.matches("#[allow(unsafe_code)]").count(),
-                1,
-                "lib.rs allows unsafe code for one module"
+                C_MODULES.len(),
+                "lib.rs allows unsafe code for the C modules only"
             );
-            assert!(
-                text.contains("#[allow(unsafe_code)]\npub mod fmi2;"),
-                "lib.rs allows unsafe code for the fmi2 surface only"
-            );
+            for module in C_MODULES {
+                assert!(
+                    text.contains(&format!("#[allow(unsafe_code)]\npub mod {module};")),
+                    "lib.rs does not allow unsafe code for {module}"
+                );
+            }
         } else {
             assert!(
                 text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
@@ -118,17 +134,25 @@ fn the_core_forbids_unsafe_code_and_lets_only_the_fmi2_surface_have_it() {
         assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
         checked += 1;
     }
-    assert!(checked >= 12, "only {checked} core modules checked");
-    // fmi2_types names `unsafe extern "C" fn` types, and holds no unsafe code.
-    let types = std::fs::read_to_string(root().join("fmi2_types/src/lib.rs")).unwrap();
-    assert!(types.lines().any(|l| l == "#![forbid(unsafe_code)]"));
+    assert!(checked >= 13, "only {checked} core modules checked");
+    // The types crates name `unsafe extern "C" fn` types, and hold no unsafe code.
+    for krate in ["fmi2_types", "fmi3_types"] {
+        let types = std::fs::read_to_string(root().join(krate).join("src/lib.rs")).unwrap();
+        assert!(
+            types.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+            "{krate}"
+        );
+    }
 }
 
 #[test]
-fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
+fn inside_the_c_modules_only_the_named_files_have_unsafe_code() {
     let mut safe = 0;
     let mut with_unsafe = Vec::new();
-    for file in rust_files(&root().join("fmi_export/src/fmi2")) {
+    let files = C_MODULES
+        .into_iter()
+        .flat_map(|m| rust_files(&root().join("fmi_export/src").join(m)));
+    for file in files {
         let name = export_name(&file);
         let text = std::fs::read_to_string(&file).unwrap();
         if SURFACE_UNSAFE.contains(&name.as_str()) {
@@ -140,14 +164,14 @@ fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
             with_unsafe.push(name);
             continue;
         }
-        if name == "fmi2/mod.rs" {
-            // The module root cannot forbid what its children need; it denies unsafe
-            // operations outside blocks and undocumented blocks for all of them.
+        if c_module(&name).is_some_and(|m| name == format!("{m}/mod.rs")) {
+            // A module root cannot forbid what its children need; it denies unsafe operations
+            // outside blocks and undocumented blocks for all of them.
             assert!(
                 text.contains(
                     "\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n"
                 ),
-                "fmi2/mod.rs"
+                "{name}"
             );
         } else {
             assert!(
@@ -160,7 +184,7 @@ fn inside_the_fmi2_surface_only_the_named_files_have_unsafe_code() {
     }
     with_unsafe.sort();
     assert_eq!(with_unsafe, SURFACE_UNSAFE, "every listed file exists");
-    assert!(safe >= 6, "only {safe} safe surface modules checked");
+    assert!(safe >= 12, "only {safe} safe surface modules checked");
 }
 
 /// The `unsafe` blocks and impls of `file`, each of which must have a `// SAFETY:` comment in
@@ -320,10 +344,10 @@ fn the_engine_the_measurements_and_the_command_line_hold_no_unsafe_but_the_signa
 }
 
 #[test]
-fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
+fn the_fmu_crates_have_no_unsafe_code_but_the_export_macros() {
     for krate in ["fmu", "plant_fmu"] {
         let src = root().join(krate).join("src");
-        let mut invocations = 0;
+        let mut invocations = [0; 2];
         for file in rust_files(&src) {
             let text = std::fs::read_to_string(&file).unwrap();
             assert_eq!(
@@ -332,16 +356,22 @@ fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
                 "unsafe in {}",
                 file.display()
             );
-            invocations += text
-                .lines()
-                .filter(|l| {
-                    code(l)
-                        .trim_start()
-                        .starts_with("fmi_export::export_fmi2!(")
-                })
-                .count();
+            for (count, name) in invocations.iter_mut().zip(["export_fmi2", "export_fmi3"]) {
+                *count += text
+                    .lines()
+                    .filter(|l| {
+                        code(l)
+                            .trim_start()
+                            .starts_with(&format!("fmi_export::{name}!("))
+                    })
+                    .count();
+            }
         }
-        assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");
+        assert_eq!(
+            invocations,
+            [1, 1],
+            "{krate}: one export_fmi2! and one export_fmi3! invocation"
+        );
     }
 }
 

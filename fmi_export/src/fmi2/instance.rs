@@ -51,6 +51,7 @@ impl<M: Model> Instance<M> {
     /// (when it gave one) and is returned.
     pub fn instantiate(args: InstantiateArgs<'_>) -> Result<Self, String> {
         crate::Instance::new(crate::InstantiateArgs {
+            function: "fmi2Instantiate",
             instance_name: args.instance_name,
             interface: interface::<M>(args.fmu_type),
             token: args.guid,
@@ -116,19 +117,5 @@ impl<M: Model> Instance<M> {
             function,
             format_args!("{name} ({kind}) is not available from this function"),
         )
-    }
-}
-
-/// The typed get and set of the in-process tests and tools, through the conversions of
-/// [`super::value`], under the names the C functions log.
-impl<M: Model> Instance<M> {
-    /// The get function of the value type `V`.
-    pub fn get<V: super::value::ValueType>(&self, vrs: &[u32], out: &mut [V::C]) -> Status {
-        self.get_values(V::GET, vrs, out, V::to_c)
-    }
-
-    /// The set function of the value type `V`.
-    pub fn set<V: super::value::ValueType>(&mut self, vrs: &[u32], values: &[V::C]) -> Status {
-        self.set_values(V::SET, vrs, values, V::from_c)
     }
 }
