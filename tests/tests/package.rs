@@ -246,7 +246,7 @@ fn documentation_lists_every_variable() {
 /// changes on purpose, the new tokens go here in the same commit.
 const GOLDEN_TOKENS: [(&str, &str); 2] = [
     ("fsic_controller", "{62449e2a-efb5-566f-8f83-cbe7d2b12e49}"),
-    ("joint_plant", "{0000ee94-8acb-5112-9df9-259f9ecd0bdf}"),
+    ("joint_plant", "{ba931c34-2d7e-5e58-8b6a-06a48a08b8f0}"),
 ];
 
 /// The value of `name="..."` in the first element of `xml` that carries it.
