@@ -26,6 +26,9 @@
 //! Ratios are taken against the `harness` row of the same model. `--memory` adds runs of the
 //! harness rows over ten times the simulated time, to show that peak memory does not grow.
 //!
+//! The `harness-run` rows (module [`process`]) follow: `harness run` and the native C loop as
+//! whole processes, CPU per step less a one-step run.
+//!
 //! The `fsic-step` rows (module [`fsic_step`]) come last: the cost of one tick of the C
 //! library, the median and the worst of a million calls.
 
@@ -38,6 +41,7 @@ use anyhow::{bail, Context, Result};
 use crate::workspace_root;
 
 mod fsic_step;
+mod process;
 
 /// H of every configuration.
 const STEP: f64 = 0.001;
@@ -61,13 +65,16 @@ pub struct BenchArgs {
     #[arg(long)]
     pub python: Option<PathBuf>,
     /// Only these configurations (comma-separated keys: direct, native, native3, native-get6,
-    /// native3-get6, harness, harness-csv, fmpy, libcosim, ecos, fsic-step for the C library's
-    /// tick alone).
+    /// native3-get6, harness, harness-csv, fmpy, libcosim, ecos; harness-run for `harness run`
+    /// and the C loop as processes; fsic-step for the C library's tick alone).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Plant models to run (0 rigid, 1 two-inertia).
     #[arg(long, value_delimiter = ',', default_values_t = [0, 1])]
     pub models: Vec<i32>,
+    /// Steps of each run of the `harness-run` rows, `harness run` and the C loop as processes.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub process_steps: u64,
 }
 
 /// One configuration of the table.
@@ -242,6 +249,16 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         .iter()
         .filter(|c| args.only.is_empty() || args.only.iter().any(|o| o == c.key))
         .collect();
+    let process_rows = args.only.is_empty() || args.only.iter().any(|o| o == process::KEY);
+    if configs.is_empty() {
+        if process_rows {
+            process::bench(&env, &args.models, args.runs, args.process_steps)?;
+        }
+        if step_rows {
+            fsic_step::bench(args.core)?;
+        }
+        return Ok(());
+    }
     let load_before = load_average();
     // samples[model][config][run]
     let mut samples: Vec<Vec<Vec<Sample>>> =
@@ -381,6 +398,9 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     fs::write(&out, csv).with_context(|| format!("cannot write {}", out.display()))?;
     println!();
     println!("written: {}", out.display());
+    if process_rows {
+        process::bench(&env, &args.models, args.runs, args.process_steps)?;
+    }
     if step_rows {
         fsic_step::bench(args.core)?;
     }
@@ -461,6 +481,27 @@ fn unpack3(fmu: &Path, dir: &Path) -> Result<Unpacked> {
     Ok((so, resources, md.instantiation_token, md.value_references))
 }
 
+impl Env {
+    /// The FMI 2.0 native C loop over `steps` steps of plant `model`, reading the six recorded
+    /// outputs each step if `get6`; its value references in `FSIC_BENCH_VRS`.
+    fn native_command(&self, model: i32, steps: u64, get6: bool) -> Command {
+        let mut cmd = Command::new(&self.native);
+        cmd.arg(&self.controller_so)
+            .arg(&self.controller_uri)
+            .arg(&self.controller_guid)
+            .arg(&self.plant_so)
+            .arg(&self.plant_uri)
+            .arg(&self.plant_guid)
+            .args([
+                model.to_string(),
+                steps.to_string(),
+                if get6 { "1" } else { "0" }.into(),
+            ])
+            .env("FSIC_BENCH_VRS", &self.vrs);
+        cmd
+    }
+}
+
 /// One child run of `key`.
 fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
     let mut cmd = Command::new("taskset");
@@ -484,19 +525,9 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
                 .env("FSIC_BENCH_VRS", &env.fmi3.vrs);
         }
         "native" | "native-get6" => {
-            cmd.arg(&env.native)
-                .arg(&env.controller_so)
-                .arg(&env.controller_uri)
-                .arg(&env.controller_guid)
-                .arg(&env.plant_so)
-                .arg(&env.plant_uri)
-                .arg(&env.plant_guid)
-                .args([
-                    model.to_string(),
-                    steps.to_string(),
-                    if key == "native" { "0" } else { "1" }.into(),
-                ])
-                .env("FSIC_BENCH_VRS", &env.vrs);
+            let native = env.native_command(model, steps, key == "native-get6");
+            cmd.arg(native.get_program()).args(native.get_args());
+            cmd.env("FSIC_BENCH_VRS", &env.vrs);
         }
         "fmpy" | "libcosim" | "ecos" => {
             let spec = env.work.join(format!("spec_{key}.json"));
