@@ -29,7 +29,7 @@
 //! codes), the measurements (crate `measure`), and the decision to stop a run, which is an
 //! `AtomicBool` the caller sets ([`runtime::RunOptions::cancel`]).
 
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 pub mod master;
 pub mod recorder;

@@ -1,6 +1,6 @@
-//! Results as CSV, streamed: one row per communication point goes through a `BufWriter` to
-//! disk as soon as it is known, so memory does not grow with simulated time and the rows
-//! written before a failure survive it.
+//! Results as CSV, streamed: each row is laid out in a buffer of 64 KiB as soon as it is known
+//! and the buffer goes to disk whenever it is full, so memory does not grow with simulated
+//! time and the rows written before a failure survive it.
 //!
 //! The layout is the one fmpy writes and reads (`fmpy.util.write_csv` / `read_csv`): a header
 //! of double-quoted names starting with `"time"`, then comma-separated values. Reals are
@@ -10,7 +10,7 @@
 //! written as `1`/`0` (fmpy's `read_csv` parses every field as a number).
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// One recorded value.
@@ -51,13 +51,22 @@ pub enum RecordError {
     },
 }
 
+/// Bytes of laid-out rows held before they are handed to the writer in one call.
+const BUFFER: usize = 64 * 1024;
+
 /// A CSV result file being written.
+///
+/// Rows are laid out straight into one byte buffer, each value formatted in place after the
+/// previous one, and the buffer goes to the writer in one `write_all` once it holds
+/// [`BUFFER`] bytes: no copy of a row or a value on the way, and no allocation once the buffer
+/// has grown to [`BUFFER`] plus the longest row. What is held is written when the recorder is
+/// flushed or dropped, so the rows before a failure reach the file.
 pub struct CsvRecorder<W: Write> {
-    writer: BufWriter<W>,
+    sink: W,
     file: String,
     columns: usize,
-    /// The row being laid out, written to `writer` in one call.
-    line: String,
+    /// Rows laid out and not yet written.
+    buffer: Vec<u8>,
 }
 
 impl CsvRecorder<File> {
@@ -75,29 +84,32 @@ impl CsvRecorder<File> {
 impl<W: Write> CsvRecorder<W> {
     /// Wraps `sink` (named `file` in errors) and writes the header.
     pub fn new(sink: W, file: String, names: &[String]) -> Result<Self, RecordError> {
-        let mut writer = BufWriter::with_capacity(64 * 1024, sink);
-        // The header is always quoted, as fmpy writes it; data fields are quoted only when
-        // they need it (as the csv crate's `QuoteStyle::Necessary`), so numbers stay bare.
-        let header: Vec<String> = std::iter::once("time")
-            .chain(names.iter().map(String::as_str))
-            .map(|n| format!("\"{}\"", n.replace('"', "\"\"")))
-            .collect();
-        writeln!(writer, "{}", header.join(",")).map_err(|source| RecordError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Ok(CsvRecorder {
-            writer,
+        let mut recorder = CsvRecorder {
+            sink,
             file,
             columns: names.len(),
-            line: String::with_capacity(32 * (names.len() + 1)),
-        })
+            buffer: Vec::with_capacity(BUFFER + 32 * (names.len() + 1)),
+        };
+        // The header is always quoted, as fmpy writes it; data fields are quoted only when
+        // they need it (as the csv crate's `QuoteStyle::Necessary`), so numbers stay bare.
+        let out = &mut recorder.buffer;
+        for (i, name) in std::iter::once("time")
+            .chain(names.iter().map(String::as_str))
+            .enumerate()
+        {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.push(b'"');
+            out.extend_from_slice(name.replace('"', "\"\"").as_bytes());
+            out.push(b'"');
+        }
+        out.push(b'\n');
+        recorder.write_out()?;
+        Ok(recorder)
     }
 
-    /// Appends one row: the time and one value per column.
-    ///
-    /// The row is laid out in a reused buffer and handed to the `BufWriter` whole: no
-    /// allocation once the buffer has grown to the longest row.
+    /// Appends one row: the time and one value per column, laid out in the buffer.
     pub fn write_row(&mut self, time: f64, values: &[Cell<'_>]) -> Result<(), RecordError> {
         if values.len() != self.columns {
             return Err(RecordError::RowLength {
@@ -106,48 +118,101 @@ impl<W: Write> CsvRecorder<W> {
                 expected: self.columns,
             });
         }
-        let line = &mut self.line;
-        line.clear();
-        format_real(time, line);
+        let out = &mut self.buffer;
+        put_real(time, out);
         for value in values {
-            line.push(',');
+            out.push(b',');
             match value {
-                Cell::Real(v) => format_real(*v, line),
-                Cell::Real32(v) => format_real32(*v, line),
-                Cell::Integer(v) => format_integer(*v, line),
-                Cell::Unsigned(v) => format_unsigned(*v, line),
-                Cell::Boolean(v) => line.push(if *v { '1' } else { '0' }),
-                Cell::Text(s) => push_text_field(s, line),
+                Cell::Real(v) => put_real(*v, out),
+                Cell::Real32(v) => put_real32(*v, out),
+                Cell::Integer(v) => put_integer(*v, out),
+                Cell::Unsigned(v) => put_unsigned(*v, out),
+                Cell::Boolean(v) => out.push(if *v { b'1' } else { b'0' }),
+                Cell::Text(s) => put_text_field(s, out),
             }
         }
-        line.push('\n');
-        self.writer
-            .write_all(line.as_bytes())
-            .map_err(|source| RecordError::Io {
-                file: self.file.clone(),
-                source,
-            })
+        out.push(b'\n');
+        if out.len() >= BUFFER {
+            self.write_out()?;
+        }
+        Ok(())
     }
 
-    /// Flushes everything written so far to the sink.
+    /// Hands the laid-out rows to the writer.
+    fn write_out(&mut self) -> Result<(), RecordError> {
+        let written = self.sink.write_all(&self.buffer);
+        self.buffer.clear();
+        written.map_err(|source| RecordError::Io {
+            file: self.file.clone(),
+            source,
+        })
+    }
+
+    /// Writes everything laid out so far and flushes the writer.
     pub fn flush(&mut self) -> Result<(), RecordError> {
-        self.writer.flush().map_err(|source| RecordError::Io {
+        self.write_out()?;
+        self.sink.flush().map_err(|source| RecordError::Io {
             file: self.file.clone(),
             source,
         })
     }
 }
 
-/// Writes `v` in decimal, as `{v}` does.
-fn format_integer(v: i64, out: &mut String) {
-    if v < 0 {
-        out.push('-');
+impl<W: Write> Drop for CsvRecorder<W> {
+    fn drop(&mut self) {
+        // As a BufWriter's drop: the rows laid out reach the writer, an error is not seen.
+        if !self.buffer.is_empty() {
+            let _ = self.sink.write_all(&self.buffer);
+        }
     }
-    format_unsigned(v.unsigned_abs(), out);
+}
+
+/// Text being laid out: the recorder's bytes, or a `String` (for [`repr`] and the `Num`
+/// displays). Only ASCII is ever put.
+trait Out {
+    fn put(&mut self, bytes: &[u8]);
+    fn put_byte(&mut self, b: u8);
+    /// ryu's text of the finite, non-negative `v` (positional in `[1e-4, 1e16)`).
+    fn put_shortest(&mut self, v: f64);
+}
+
+impl Out for Vec<u8> {
+    #[inline]
+    fn put(&mut self, bytes: &[u8]) {
+        self.extend_from_slice(bytes);
+    }
+    #[inline]
+    fn put_byte(&mut self, b: u8) {
+        self.push(b);
+    }
+    #[inline]
+    fn put_shortest(&mut self, v: f64) {
+        crate::sink::push_shortest(v, self);
+    }
+}
+
+impl Out for String {
+    fn put(&mut self, bytes: &[u8]) {
+        self.extend(bytes.iter().map(|&b| char::from(b)));
+    }
+    fn put_byte(&mut self, b: u8) {
+        self.push(char::from(b));
+    }
+    fn put_shortest(&mut self, v: f64) {
+        self.push_str(ryu::Buffer::new().format_finite(v));
+    }
+}
+
+/// Writes `v` in decimal, as `{v}` does.
+fn put_integer(v: i64, out: &mut Vec<u8>) {
+    if v < 0 {
+        out.push(b'-');
+    }
+    put_unsigned(v.unsigned_abs(), out);
 }
 
 /// Writes `n` in decimal, as `{n}` does.
-fn format_unsigned(mut n: u64, out: &mut String) {
+fn put_unsigned(mut n: u64, out: &mut Vec<u8>) {
     let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {
@@ -158,25 +223,23 @@ fn format_unsigned(mut n: u64, out: &mut String) {
             break;
         }
     }
-    for &d in &digits[i..] {
-        out.push(d as char);
-    }
+    out.extend_from_slice(&digits[i..]);
 }
 
 /// A text field as the csv crate writes it with `QuoteStyle::Necessary`: in double quotes
 /// (doubled inside) when it holds a comma, a double quote, CR or LF; bare otherwise.
-fn push_text_field(s: &str, out: &mut String) {
+fn put_text_field(s: &str, out: &mut Vec<u8>) {
     if s.bytes().any(|b| matches!(b, b',' | b'"' | b'\r' | b'\n')) {
-        out.push('"');
-        for c in s.chars() {
-            if c == '"' {
-                out.push('"');
+        out.push(b'"');
+        for b in s.bytes() {
+            if b == b'"' {
+                out.push(b'"');
             }
-            out.push(c);
+            out.push(b);
         }
-        out.push('"');
+        out.push(b'"');
     } else {
-        out.push_str(s);
+        out.extend_from_slice(s.as_bytes());
     }
 }
 
@@ -186,28 +249,37 @@ fn push_text_field(s: &str, out: &mut String) {
 /// when the decimal exponent is in `-4..16`, otherwise scientific with a sign and at least
 /// two exponent digits (`1e-05`, `1e+16`); `inf`, `-inf`, `nan` for the others.
 pub fn format_real(v: f64, out: &mut String) {
+    put_real(v, out);
+}
+
+/// [`format_real`] into the recorder's bytes.
+#[inline]
+fn put_real(v: f64, out: &mut impl Out) {
     if !sign_and_specials(v, out) {
         return;
     }
     // ryu gives the shortest round-trip digits (ties to even), in a layout of its own
-    // ("1e16", "1.5e-7", "0.001", "123.0").
+    // ("1e16", "1.5e-7", "0.001", "123.0"). In [1e-4, 1e16) the shortest digits have a
+    // decimal exponent in -4..=15, where ryu's positional layout (it is positional for
+    // -5..=15) is Python's: the text is written as it is, in place. Elsewhere it is laid out
+    // again from its digits.
     let a = v.abs();
-    let mut buffer = ryu::Buffer::new();
-    let text = buffer.format_finite(a);
-    // In [1e-4, 1e16) the shortest digits have a decimal exponent in -4..=15, where ryu's
-    // positional layout (it is positional for -5..=15) is Python's: the text is taken as it
-    // is. Elsewhere it is laid out again from its digits.
     if (1e-4..1e16).contains(&a) {
-        out.push_str(text);
+        out.put_shortest(a);
         return;
     }
-    let (digits, exponent) = Decimal::parse(text);
-    lay_out(digits.as_str(), exponent, out);
+    let mut buffer = ryu::Buffer::new();
+    let (digits, exponent) = Decimal::parse(buffer.format_finite(a));
+    lay_out(digits.as_bytes(), exponent, out);
 }
 
 /// The same for an `f32` (as numpy writes a float32): the shortest digits that give back the
 /// same `f32`, in the layout of [`format_real`].
 pub fn format_real32(v: f32, out: &mut String) {
+    put_real32(v, out);
+}
+
+fn put_real32(v: f32, out: &mut impl Out) {
     if !sign_and_specials(f64::from(v), out) {
         return;
     }
@@ -215,25 +287,26 @@ pub fn format_real32(v: f32, out: &mut String) {
     // again from the digits.
     let mut buffer = ryu::Buffer::new();
     let (digits, exponent) = Decimal::parse(buffer.format_finite(v.abs()));
-    lay_out(digits.as_str(), exponent, out);
+    lay_out(digits.as_bytes(), exponent, out);
 }
 
 /// Writes `nan`, `inf`, `-inf` or `0.0` (with its sign), or the sign of another number;
 /// `false` when the number is written already.
-fn sign_and_specials(v: f64, out: &mut String) -> bool {
+#[inline]
+fn sign_and_specials(v: f64, out: &mut impl Out) -> bool {
     if v.is_nan() {
-        out.push_str("nan");
+        out.put(b"nan");
         return false;
     }
     if v.is_infinite() {
-        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+        out.put(if v > 0.0 { b"inf" } else { b"-inf" });
         return false;
     }
     if v.is_sign_negative() {
-        out.push('-');
+        out.put_byte(b'-');
     }
     if v == 0.0 {
-        out.push_str("0.0");
+        out.put(b"0.0");
         return false;
     }
     true
@@ -275,49 +348,52 @@ impl Decimal {
         (d, exponent)
     }
 
-    fn as_str(&self) -> &str {
-        // Only ASCII digits are stored.
-        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("0")
+    fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..self.len]
     }
 }
 
 /// Python's `float_repr_style = 'short'` layout of `digits` x 10^(`exponent` - digits + 1).
-fn lay_out(digits: &str, exponent: i32, out: &mut String) {
-    use std::fmt::Write as _;
+fn lay_out(digits: &[u8], exponent: i32, out: &mut impl Out) {
+    if digits.is_empty() {
+        out.put(b"0.0");
+        return;
+    }
     if (-4..16).contains(&exponent) {
         if exponent < 0 {
-            out.push_str("0.");
+            out.put(b"0.");
             for _ in 0..(-exponent - 1) {
-                out.push('0');
+                out.put_byte(b'0');
             }
-            out.push_str(digits);
+            out.put(digits);
         } else {
             let point = exponent as usize + 1;
             if digits.len() <= point {
-                out.push_str(digits);
+                out.put(digits);
                 for _ in digits.len()..point {
-                    out.push('0');
+                    out.put_byte(b'0');
                 }
-                out.push_str(".0");
+                out.put(b".0");
             } else {
-                out.push_str(&digits[..point]);
-                out.push('.');
-                out.push_str(&digits[point..]);
+                out.put(&digits[..point]);
+                out.put_byte(b'.');
+                out.put(&digits[point..]);
             }
         }
     } else {
-        out.push_str(&digits[..1]);
+        out.put(&digits[..1]);
         if digits.len() > 1 {
-            out.push('.');
-            out.push_str(&digits[1..]);
+            out.put_byte(b'.');
+            out.put(&digits[1..]);
         }
-        // Writing to a String cannot fail.
-        let _ = write!(
-            out,
-            "e{}{:02}",
-            if exponent < 0 { '-' } else { '+' },
-            exponent.abs()
-        );
+        out.put_byte(b'e');
+        out.put_byte(if exponent < 0 { b'-' } else { b'+' });
+        let e = exponent.unsigned_abs();
+        if e >= 100 {
+            out.put_byte(b'0' + (e / 100) as u8);
+        }
+        out.put_byte(b'0' + (e / 10 % 10) as u8);
+        out.put_byte(b'0' + (e % 10) as u8);
     }
 }
 
@@ -448,6 +524,40 @@ mod tests {
             text,
             "\"time\",\"plant.theta\",\"ctl.saturated\"\n0.0,0.5,0\n0.001,-1e-09,1\n"
         );
+    }
+
+    #[test]
+    fn rows_held_in_the_buffer_reach_the_writer_on_drop() {
+        let mut buffer = Vec::new();
+        {
+            let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &["x".to_string()]).unwrap();
+            rec.write_row(0.0, &[Cell::Real(0.25)]).unwrap();
+        }
+        assert_eq!(
+            String::from_utf8(buffer).unwrap(),
+            "\"time\",\"x\"\n0.0,0.25\n"
+        );
+    }
+
+    #[test]
+    fn rows_across_many_buffers_are_written_whole_and_in_order() {
+        let mut buffer = Vec::new();
+        let mut expected = String::from("\"time\",\"a\",\"b\"\n");
+        {
+            let names = vec!["a".to_string(), "b".to_string()];
+            let mut rec = CsvRecorder::new(&mut buffer, "mem".into(), &names).unwrap();
+            let mut x = 0.123_456_789_f64;
+            for k in 0..20_000u32 {
+                x = (x * 7.123_456_1).fract() * 10f64.powi(((x * 1000.0) as i32 % 40) - 20);
+                let t = f64::from(k) * 1e-3;
+                rec.write_row(t, &[Cell::Real(-x), Cell::Integer(i64::from(k))])
+                    .unwrap();
+                expected.push_str(&format!("{},{},{k}\n", fmt(t), fmt(-x)));
+            }
+            rec.flush().unwrap();
+        }
+        assert!(buffer.len() > 4 * BUFFER);
+        assert_eq!(String::from_utf8(buffer).unwrap(), expected);
     }
 
     #[test]

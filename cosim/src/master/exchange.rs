@@ -73,8 +73,13 @@ macro_rules! exchange_functions {
         fn scatter(buffer: &Array, slots: &[usize], values: &mut [Value]) {
             match buffer {
                 $(Array::$v(v) => {
+                    // In place when the slot holds the type already (every row but the
+                    // first): no drop of the old value, no move of a whole `Value`.
                     for (x, &slot) in v.iter().zip(slots) {
-                        values[slot] = Value::$v(*x);
+                        match &mut values[slot] {
+                            Value::$v(y) => *y = *x,
+                            other => *other = Value::$v(*x),
+                        }
                     }
                 })*
                 Array::String(_) | Array::Binary(_) => {}
