@@ -308,7 +308,11 @@ impl Master<'_, '_> {
 
         let every = self.control.record_every;
         let mut steps = grid::Steps::new(self.grid, t0);
-        while let Some((t, h, next)) = steps.next_step() {
+        // Steps left until the next recorded row (every `every`-th step), counted down rather
+        // than divided; and the step after the one being made, asked of the grid once.
+        let mut until_row = every;
+        let mut upcoming = steps.next_step();
+        while let Some((t, h, next)) = upcoming {
             if self
                 .control
                 .cancel
@@ -367,7 +371,10 @@ impl Master<'_, '_> {
             }
             steps.advance(next);
             self.steps = steps.k;
-            if steps.k.is_multiple_of(every) || steps.next_step().is_none() {
+            upcoming = steps.next_step();
+            until_row -= 1;
+            if until_row == 0 || upcoming.is_none() {
+                until_row = every;
                 self.record(next, sink)?;
             }
         }
