@@ -111,6 +111,15 @@ impl<W: Write> CsvRecorder<W> {
 
     /// Appends one row: the time and one value per column, laid out in the buffer.
     pub fn write_row(&mut self, time: f64, values: &[Cell<'_>]) -> Result<(), RecordError> {
+        self.write_cells(time, values.iter().copied())
+    }
+
+    /// [`CsvRecorder::write_row`] from cells made as the row is laid out.
+    pub fn write_cells<'a>(
+        &mut self,
+        time: f64,
+        values: impl ExactSizeIterator<Item = Cell<'a>>,
+    ) -> Result<(), RecordError> {
         if values.len() != self.columns {
             return Err(RecordError::RowLength {
                 file: self.file.clone(),
@@ -123,11 +132,11 @@ impl<W: Write> CsvRecorder<W> {
         for value in values {
             out.push(b',');
             match value {
-                Cell::Real(v) => put_real(*v, out),
-                Cell::Real32(v) => put_real32(*v, out),
-                Cell::Integer(v) => put_integer(*v, out),
-                Cell::Unsigned(v) => put_unsigned(*v, out),
-                Cell::Boolean(v) => out.push(if *v { b'1' } else { b'0' }),
+                Cell::Real(v) => put_real(v, out),
+                Cell::Real32(v) => put_real32(v, out),
+                Cell::Integer(v) => put_integer(v, out),
+                Cell::Unsigned(v) => put_unsigned(v, out),
+                Cell::Boolean(v) => out.push(if v { b'1' } else { b'0' }),
                 Cell::Text(s) => put_text_field(s, out),
             }
         }

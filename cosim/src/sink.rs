@@ -116,7 +116,6 @@ pub struct CsvSink {
     recorder: Option<CsvRecorder<std::fs::File>>,
     /// The temporary file until the first row renames it to `path`; dropping it removes it.
     pending: Option<tempfile::TempPath>,
-    cells: Vec<Cell<'static>>,
     rows: u64,
 }
 
@@ -129,7 +128,6 @@ impl CsvSink {
             max_bytes,
             recorder: None,
             pending: None,
-            cells: Vec::new(),
             rows: 0,
         }
     }
@@ -215,7 +213,6 @@ impl Sink for CsvSink {
         let (handle, temp_path) = temp.into_parts();
         self.recorder = Some(CsvRecorder::new(handle, file, &names)?);
         self.pending = Some(temp_path);
-        self.cells = Vec::with_capacity(columns.len());
         Ok(())
     }
 
@@ -224,16 +221,8 @@ impl Sink for CsvSink {
             .recorder
             .as_mut()
             .ok_or_else(|| SinkError::Other("a row before the header".into()))?;
-        let has_text = values.iter().any(|v| matches!(v, Value::String(_)));
-        if has_text {
-            let cells: Vec<Cell<'_>> = values.iter().map(cell).collect();
-            recorder.write_row(time, &cells)?;
-        } else {
-            // No cell borrows from the row: the buffer of cells is reused.
-            self.cells.clear();
-            self.cells.extend(values.iter().map(number_cell));
-            recorder.write_row(time, &self.cells)?;
-        }
+        // Each value's cell is made as the row is laid out (a String's borrows from it).
+        recorder.write_cells(time, values.iter().map(cell))?;
         self.rows += 1;
         if let Some(temp) = self.pending.take() {
             temp.persist(&self.path)
