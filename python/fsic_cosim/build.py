@@ -41,6 +41,13 @@ def _number(name: str, value: Any) -> float:
     return float(value)
 
 
+def _entry(kind: str, signal: Any) -> Dict[str, Any]:
+    """A stimulus entry of ``kind`` from the fields of a signal made only of numbers."""
+    name = type(signal).__name__
+    return {"kind": kind, **{f.name: _number(f"{name}.{f.name}", getattr(signal, f.name))
+                             for f in dataclasses.fields(signal)}}
+
+
 @dataclasses.dataclass(frozen=True)
 class Constant:
     """``value`` throughout."""
@@ -48,7 +55,7 @@ class Constant:
     value: float
 
     def entry(self) -> Dict[str, Any]:
-        return {"kind": "constant", "value": _number("Constant.value", self.value)}
+        return _entry("constant", self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,8 +67,7 @@ class Step:
     before: float = 0.0
 
     def entry(self) -> Dict[str, Any]:
-        return {"kind": "step", "time": _number("Step.time", self.time), "before": _number("Step.before", self.before),
-                "after": _number("Step.after", self.after)}
+        return _entry("step", self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,8 +80,7 @@ class Ramp:
     offset: float = 0.0
 
     def entry(self) -> Dict[str, Any]:
-        return {"kind": "ramp", **{f.name: _number(f"Ramp.{f.name}", getattr(self, f.name))
-                                   for f in dataclasses.fields(self)}}
+        return _entry("ramp", self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -92,8 +97,7 @@ class Chirp:
     start_time: float = 0.0
 
     def entry(self) -> Dict[str, Any]:
-        return {"kind": "chirp", **{f.name: _number(f"Chirp.{f.name}", getattr(self, f.name))
-                                    for f in dataclasses.fields(self)}}
+        return _entry("chirp", self)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,8 +111,7 @@ class Sine:
     start_time: float = 0.0
 
     def entry(self) -> Dict[str, Any]:
-        return {"kind": "sine", **{f.name: _number(f"Sine.{f.name}", getattr(self, f.name))
-                                   for f in dataclasses.fields(self)}}
+        return _entry("sine", self)
 
 
 @dataclasses.dataclass(frozen=True)
