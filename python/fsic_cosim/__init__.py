@@ -33,6 +33,7 @@ from .build import Chirp, Constant, Multisine, Ramp, Sine, Step, SystemBuilder, 
 from .describe import ModelDescription, Variable, describe
 from ._native import (
     BUILD_ID,
+    PLANT_BUILD_ID,
     Compliance,
     CosimError,
     CosimWarning,
@@ -69,6 +70,7 @@ def sweep(*args: Any, **kwargs: Any) -> Any:
 
 
 __all__ = [
+    "PLANT_BUILD_ID",
     "Chirp",
     "Constant",
     "Multisine",

@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 BUILD_ID: str
+PLANT_BUILD_ID: str
 #: The controller modes by name (``none``, ``conventional``, ``fsic``, ``fspac``): the value of
 #: the controller FMU's ``q_mode``, and the label of the paper's report.
 Q_MODES: dict[str, int]
@@ -16,7 +17,7 @@ Q_MODE_LABELS: dict[str, str]
 PLANT_MODELS: dict[str, int]
 PLANT_MODEL_LABELS: dict[str, str]
 __all__ = [
-    "BUILD_ID", "Q_MODES", "Q_MODE_LABELS", "PLANT_MODELS", "PLANT_MODEL_LABELS",
+    "BUILD_ID", "PLANT_BUILD_ID", "Q_MODES", "Q_MODE_LABELS", "PLANT_MODELS", "PLANT_MODEL_LABELS",
     "CosimError", "UsageError", "FmuLoadError", "FmuFailure", "OutputError",
     "CosimWarning", "EarlyEndWarning", "System", "Result", "load", "run_count", "MetricError",
     "Compliance", "MaxAbs", "RmsError", "Stability", "_metric", "_response", "_hinf_norm",

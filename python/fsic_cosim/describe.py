@@ -44,6 +44,8 @@ class ModelDescription:
     guid: str
     description: Optional[str]
     generation_tool: Optional[str]
+    #: The maths build of one of this project's FMUs (from ``generation_tool``), else None.
+    build_id: Optional[str]
     variables: Dict[str, Variable]
     warnings: List[str]
 

@@ -5,7 +5,8 @@ The loop (the controller FMU and the plant FMU, ``controller.tau -> plant.tau`` 
 also writes the committed ``scenarios/*.toml``; these functions choose its fields and load it
 as :func:`fsic_cosim.load` loads a file. The FMUs are looked up in ``fmu_dir``, else in
 ``$FSIC_FMU_DIR``, else in the FMUs the package carries (``fsic_cosim/fmus/``, when the wheel
-was built with them), and a missing one is a :class:`UsageError` that says where it looked.
+was built with them), and a missing one is a :class:`UsageError` that says where it looked;
+FMUs of another maths build than the package's are refused (:func:`check_builds`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ import tempfile
 from pathlib import Path
 from typing import Optional, Union
 
-from ._native import PLANT_MODELS, Q_MODES, System, UsageError, _example, load
+from ._native import BUILD_ID, PLANT_BUILD_ID, PLANT_MODELS, Q_MODES, System, UsageError, _example, load
+from .describe import describe
 
 Mode = Union[str, int]
 
@@ -33,10 +35,24 @@ def fmu_dir(given: Optional[Union[str, "os.PathLike[str]"]] = None) -> Path:
             continue
         d = Path(candidate)
         if (d / "fsic_controller.fmu").is_file() and (d / "joint_plant.fmu").is_file():
+            check_builds(d)
             return d
         tried.append(str(d))
     raise UsageError("no fsic_controller.fmu and joint_plant.fmu in " + ", ".join(tried)
                      + " (pass fmu_dir=, set FSIC_FMU_DIR, or run `cargo xtask package`)")
+
+
+def check_builds(directory: Union[str, "os.PathLike[str]"]) -> None:
+    """Refuses FMUs of another maths build than the package's: the controller's build id (in
+    its ``generationTool``) must be the one the extension links (:data:`BUILD_ID`, whose
+    analysis ``fc.analysis`` computes), and the plant's the plant crate's
+    (:data:`PLANT_BUILD_ID`)."""
+    d = Path(directory)
+    for name, expected in (("fsic_controller", BUILD_ID), ("joint_plant", PLANT_BUILD_ID)):
+        found = describe(d / f"{name}.fmu").build_id
+        if found != expected:
+            raise UsageError(f"{d / (name + '.fmu')} is of the maths build {found}, not this package's {expected}: "
+                             "rebuild the FMUs (`cargo xtask package`) or the package from the same sources")
 
 
 def _code(kind: str, value: Mode, names: dict[str, int]) -> int:
@@ -87,4 +103,4 @@ def stability(q_mode: Mode = "fsic", plant: Mode = "rigid", *, theta0: float = 0
     return _load("stability", q_mode, plant, stop, algorithm, 0.0, 0.0, theta0, fmu_dir)
 
 
-__all__ = ["PACKAGED", "compliance", "fmu_dir", "stability", "tracking"]
+__all__ = ["PACKAGED", "check_builds", "compliance", "fmu_dir", "stability", "tracking"]

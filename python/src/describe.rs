@@ -105,6 +105,12 @@ fn _describe(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyDict>> {
     d.set_item("guid", &md.guid)?;
     d.set_item("description", md.description.as_deref())?;
     d.set_item("generation_tool", md.generation_tool.as_deref())?;
+    // The maths build of one of our FMUs (None for another exporter's).
+    let build = md
+        .generation_tool
+        .as_deref()
+        .and_then(build_id::generation_tool::build_id_of);
+    d.set_item("build_id", build)?;
     let variables = PyList::empty(py);
     for v in &md.model_variables {
         variables.append(variable(py, v)?)?;

@@ -90,6 +90,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CosimWarning", py.get_type::<CosimWarning>())?;
     m.add("EarlyEndWarning", py.get_type::<EarlyEndWarning>())?;
     m.add("BUILD_ID", fsic::BUILD_ID)?;
+    // The plant's maths build, which the FMUs the package carries are checked against.
+    m.add("PLANT_BUILD_ID", joint::BUILD_ID)?;
     system::register(m)?;
     metrics::register(m)?;
     analysis::register(m)?;

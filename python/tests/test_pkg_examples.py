@@ -52,3 +52,26 @@ def test_bad_choices_are_named(tmp_path: Path, monkeypatch):
         fc.examples.compliance(stop=-1.0, fmu_dir=fmu_dir())
     with pytest.raises(fc.UsageError, match=f"no fsic_controller.fmu and joint_plant.fmu in {tmp_path}"):
         fc.examples.compliance(fmu_dir=tmp_path)  # given: looked in alone, though FSIC_FMU_DIR is set
+
+
+def test_fmus_of_another_maths_build_are_refused(tmp_path: Path):
+    import zipfile
+
+    fc.examples.check_builds(fmu_dir())  # the packaged ones are the package's own
+    assert fc.describe(fmu_dir() / "joint_plant.fmu").build_id == fc.PLANT_BUILD_ID
+    for name in ("fsic_controller", "joint_plant"):
+        d = tmp_path / name
+        d.mkdir()
+        for other in ("fsic_controller", "joint_plant"):
+            source = fmu_dir() / f"{other}.fmu"
+            if other != name:
+                (d / f"{other}.fmu").write_bytes(source.read_bytes())
+                continue
+            with zipfile.ZipFile(source) as z, zipfile.ZipFile(d / f"{other}.fmu", "w") as out:
+                for item in z.infolist():
+                    data = z.read(item)
+                    if item.filename == "modelDescription.xml":
+                        data = data.replace(b"; maths build 0.1.0+", b"; maths build 0.0.9+")
+                    out.writestr(item, data)
+        with pytest.raises(fc.UsageError, match=f"{name}.fmu is of the maths build 0.0.9"):
+            fc.examples.compliance(fmu_dir=d)

@@ -15,14 +15,17 @@
 //!   created with the pinned versions of `tests/python/requirements.txt` and
 //!   `python/requirements.txt` when missing or when the pins changed; then the Python package
 //!   `fsic_cosim` (python/) is built with maturin into that environment, and its tests and
-//!   mypy's stubtest run; last, the code blocks of the README and of docs/ (tests/docs). The
-//!   time of each phase is printed at the end.
+//!   mypy's stubtest run; then the code blocks of the README and of docs/ (tests/docs); last,
+//!   `pip install ./python` into a fresh environment, whose wheel carries the FMUs, and the
+//!   package's example on them. The time of each phase is printed at the end.
 //! - `bench-python`: `package`, the environment and the package as for `test`, then the
 //!   parallel-efficiency benchmark of sweeps on Dask (`python -m fsic_cosim.bench`).
 //! - `paper`: `package`, then the `paper` binary in release mode on the packaged FMUs: the
 //!   paper's analysis and co-simulated experiments, written to `results/paper/`; it rewrites
 //!   the generated block of `docs/paper.md` (and `docs/compliance.svg`) and fails when one of the
 //!   paper's checks fails.
+//! - `python-data`: `package`, then the FMUs copied into `python/fsic_cosim/fmus/` for the
+//!   wheel (run by the package's build backend, `python/build_backend/`).
 //! - `scenarios`: writes the committed `scenarios/*.toml` from the crate `closed_loop`.
 //! - `bench`: `package`, then the cost of one step of the closed loop in the harness, the
 //!   maths in process, a native C loop over the FMU binaries, fmpy, libcosim and ecos: one
@@ -83,6 +86,9 @@ enum Cmd {
     },
     /// Write the committed scenario files scenarios/*.toml from the crate closed_loop.
     Scenarios,
+    /// Package the FMUs and copy them into python/fsic_cosim/fmus/, for the wheel (the
+    /// package's build backend calls it).
+    PythonData,
     /// Package the FMUs, then measure the cost of one step in every engine: a table on
     /// stdout, written as CSV to target/bench/bench.csv.
     Bench(bench::BenchArgs),
@@ -136,6 +142,7 @@ fn main() -> ExitCode {
         Cmd::Study { study_args } => study(&study_args),
         Cmd::Paper { paper_args } => paper(&paper_args),
         Cmd::Scenarios => scenarios(),
+        Cmd::PythonData => python_data().map(|dir| println!("{}", dir.display())),
         Cmd::Bench(args) => bench::bench(&args),
         Cmd::BenchChild {
             key,
@@ -216,6 +223,7 @@ fn test_phases(pytest_args: &[String], phases: &mut Phases) -> Result<()> {
     })?;
     let target = python_target(fmu_dir)?;
     phases.time("build fsic_cosim (maturin)", || {
+        python::stage_fmus(&fmus, fmu_dir)?;
         python::build_package(&python, &target)
     })?;
     phases.time("pytest python/tests", || {
@@ -224,7 +232,26 @@ fn test_phases(pytest_args: &[String], phases: &mut Phases) -> Result<()> {
     phases.time("stubtest", || python::run_stubtest(&python))?;
     phases.time("pytest tests/docs", || {
         python::run_docs_tests(&python, fmu_dir, &harness, pytest_args)
+    })?;
+    phases.time("pip install ./python (fresh venv)", || {
+        python::test_wheel(fmu_dir, &python_target(fmu_dir)?)
     })
+}
+
+/// `cargo xtask package`: the files written, and the directory of the FMI 2.0 FMUs.
+fn packaged() -> Result<(Vec<PathBuf>, PathBuf)> {
+    let fmus = package::package_all()?;
+    let fmu_dir = fmus
+        .first()
+        .and_then(|p| p.parent())
+        .context("no FMU was packaged")?
+        .to_path_buf();
+    Ok((fmus, fmu_dir))
+}
+
+fn python_data() -> Result<PathBuf> {
+    let (fmus, fmu_dir) = packaged()?;
+    python::stage_fmus(&fmus, &fmu_dir)
 }
 
 fn scenarios() -> Result<()> {
@@ -240,33 +267,26 @@ fn scenarios() -> Result<()> {
 }
 
 fn bench_python(bench_args: &[String]) -> Result<()> {
-    let fmus = package::package_all()?;
-    let fmu_dir = fmus
-        .first()
-        .and_then(|p| p.parent())
-        .context("no FMU was packaged")?;
+    let (fmus, fmu_dir) = packaged()?;
+    let fmu_dir = fmu_dir.as_path();
     let python = python::ensure_venv()?;
+    python::stage_fmus(&fmus, fmu_dir)?;
     python::build_package(&python, &python_target(fmu_dir)?)?;
     python::run_bench(&python, bench_args)
 }
 
 fn study(study_args: &[String]) -> Result<()> {
-    let fmus = package::package_all()?;
-    let fmu_dir = fmus
-        .first()
-        .and_then(|p| p.parent())
-        .context("no FMU was packaged")?;
+    let (fmus, fmu_dir) = packaged()?;
+    let fmu_dir = fmu_dir.as_path();
     let python = python::ensure_venv()?;
+    python::stage_fmus(&fmus, fmu_dir)?;
     python::build_package(&python, &python_target(fmu_dir)?)?;
     python::run_study(&python, fmu_dir, study_args)
 }
 
 fn paper(paper_args: &[String]) -> Result<()> {
-    let fmus = package::package_all()?;
-    let fmu_dir = fmus
-        .first()
-        .and_then(|p| p.parent())
-        .context("no FMU was packaged")?;
+    let (_, fmu_dir) = packaged()?;
+    let fmu_dir = fmu_dir.as_path();
     // The paper binary gets a target directory of its own: its dependencies enable other
     // features of crates the FMUs share (num-traits' `default`, through plotters), so building
     // it where the FMUs are built would rebuild the controller crate on every alternation

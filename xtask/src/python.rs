@@ -72,6 +72,30 @@ pub fn run_pytest(python: &Path, fmu_dir: &Path, harness: &Path, extra: &[String
     run(&mut cmd)
 }
 
+/// The package's own FMUs: every file `cargo xtask package` wrote (`packaged`, below
+/// `fmu_dir`), copied into the git-ignored `python/fsic_cosim/fmus/` with the layout of
+/// `fmu_dir` (FMI 3.0 archives in `fmi3/`), where the wheel takes them from
+/// (`[tool.maturin] include`) and `fsic_cosim.examples` finds them.
+pub fn stage_fmus(packaged: &[PathBuf], fmu_dir: &Path) -> Result<PathBuf> {
+    let dest = workspace_root().join("python/fsic_cosim/fmus");
+    if dest.exists() {
+        fs::remove_dir_all(&dest).with_context(|| format!("cannot remove {}", dest.display()))?;
+    }
+    for file in packaged {
+        let relative = file
+            .strip_prefix(fmu_dir)
+            .with_context(|| format!("{} is not below {}", file.display(), fmu_dir.display()))?;
+        let to = dest.join(relative);
+        if let Some(parent) = to.parent() {
+            fs::create_dir_all(parent)
+                .with_context(|| format!("cannot create {}", parent.display()))?;
+        }
+        fs::copy(file, &to)
+            .with_context(|| format!("cannot copy {} to {}", file.display(), to.display()))?;
+    }
+    Ok(dest)
+}
+
 /// Builds the package `fsic_cosim` (python/) with the pinned maturin, in a target directory of
 /// its own (`target/python`: maturin builds pyo3 for the venv's interpreter with its own
 /// flags, which would otherwise rebuild the workspace's crates on every alternation), and
@@ -139,6 +163,57 @@ pub fn run_docs_tests(
     cmd.env("FSIC_FMU_DIR", fmu_dir)
         .env("FSIC_HARNESS", harness);
     run(&mut cmd)
+}
+
+/// The package as a user installs it: `pip install ./python` into a fresh virtual environment
+/// (`target/wheel-venv`, made anew), through the package's own build backend, which builds the
+/// FMUs the wheel carries; then, away from the sources and without `FSIC_FMU_DIR`, the
+/// package's example runs on those FMUs, and each carried file is the one `cargo xtask
+/// package` wrote. maturin builds in `target` (the test's own Python build's directory), pip
+/// may use its cache.
+pub fn test_wheel(fmu_dir: &Path, target: &Path) -> Result<()> {
+    let root = workspace_root();
+    let venv = target.join("wheel-venv");
+    if venv.exists() {
+        fs::remove_dir_all(&venv).with_context(|| format!("cannot remove {}", venv.display()))?;
+    }
+    run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
+    let python = venv.join("bin/python");
+    run(Command::new(&python)
+        .current_dir(&root)
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "./python",
+        ])
+        .env(
+            "MATURIN_PEP517_ARGS",
+            format!("--target-dir {}", target.display()),
+        )
+        .env_remove("FSIC_FMU_DIR"))?;
+    // A directory with no `fsic_cosim/` in it, so that the installed package is imported.
+    let outside = venv.join("check");
+    fs::create_dir_all(&outside).with_context(|| format!("cannot create {}", outside.display()))?;
+    let check = r#"
+import hashlib, pathlib, sys
+import fsic_cosim as fc
+r = fc.examples.compliance().run(stop=1.0)
+assert len(r.time) == 1001 and r.status == "completed", r
+assert pathlib.Path(fc.examples.fmu_dir()) == fc.examples.PACKAGED, fc.examples.fmu_dir()
+carried = sorted(p.relative_to(fc.examples.PACKAGED) for p in fc.examples.PACKAGED.rglob("*") if p.is_file())
+expected = pathlib.Path(sys.argv[1])
+for p in carried:
+    assert hashlib.sha256((fc.examples.PACKAGED / p).read_bytes()).digest() ==         hashlib.sha256((expected / p).read_bytes()).digest(), p
+print(r, "; carried:", ", ".join(map(str, carried)))
+"#;
+    run(Command::new(&python)
+        .current_dir(&outside)
+        .args(["-c", check])
+        .arg(fmu_dir)
+        .env_remove("FSIC_FMU_DIR"))
 }
 
 /// mypy's stubtest: the stubs of `fsic_cosim._native` against the built module.
