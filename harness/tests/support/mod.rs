@@ -8,6 +8,8 @@ mod fake;
 
 pub use fake::*;
 
+pub mod ssp;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
