@@ -135,6 +135,12 @@ impl FmuCache {
 
     /// The FMU at `path`, loaded on first use.
     pub fn get(&self, path: &Path) -> Result<Arc<Fmu>, loader::LoadError> {
+        self.get_as(path, None)
+    }
+
+    /// The FMU at `path`, loaded on first use and then named `label` in its messages
+    /// ([`loader::LoadOptions::label`]; the path when `None`).
+    pub fn get_as(&self, path: &Path, label: Option<&str>) -> Result<Arc<Fmu>, loader::LoadError> {
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         // The lock is held while loading, so two threads asking for the same file load it
         // once.
@@ -145,7 +151,11 @@ impl FmuCache {
         if let Some(fmu) = fmus.get(&key) {
             return Ok(fmu.clone());
         }
-        let fmu = Arc::new(Fmu::load(path)?);
+        let options = loader::LoadOptions {
+            label: label.map(str::to_owned),
+            ..loader::LoadOptions::default()
+        };
+        let fmu = Arc::new(Fmu::load_with(path, &options)?);
         self.loads.fetch_add(1, Ordering::SeqCst);
         let once = fmu
             .model_description()

@@ -11,8 +11,10 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use crate::recorder::Num;
+use bounded_io::Bound;
 use serde::{Deserialize, Serialize};
+
+use crate::recorder::Num;
 
 /// An input stimulus, a function of time only.
 ///
@@ -148,6 +150,9 @@ pub struct CsvColumns {
 /// Errors building a signal or reading a table.
 #[derive(Debug, thiserror::Error)]
 pub enum SignalError {
+    /// The table is not a regular file, or larger than a table may be.
+    #[error(transparent)]
+    Read(#[from] bounded_io::FileError),
     #[error("{file}: {source}")]
     Csv {
         file: String,
@@ -582,16 +587,16 @@ impl CsvColumns {
     /// Reads a CSV file: a header row whose first field is `time` (quotes optional, as fmpy
     /// writes and reads them), then rows of numbers. Times must not decrease; every value
     /// must be finite.
+    ///
+    /// The file must be a regular file of at most [`Bound::TABLE`] bytes: a device such as
+    /// `/dev/zero` or a FIFO is refused before anything is read.
     pub fn read(path: &Path) -> Result<CsvColumns, SignalError> {
         let file = path.display().to_string();
+        let bytes = bounded_io::read(path, Bound::TABLE)?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
-            .from_path(path)
-            .map_err(|source| SignalError::Csv {
-                file: file.clone(),
-                source,
-            })?;
+            .from_reader(bytes.as_slice());
         let headers = reader
             .headers()
             .map_err(|source| SignalError::Csv {

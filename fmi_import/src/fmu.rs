@@ -112,6 +112,9 @@ fn count(n: usize) -> String {
 #[derive(Debug, Clone, Default)]
 pub struct LoadOptions {
     pub limits: Limits,
+    /// How messages name the FMU; default its path. An FMU unpacked from an SSP archive into
+    /// a temporary file is named by the archive and its entry instead, which the user knows.
+    pub label: Option<String>,
 }
 
 /// A loaded co-simulation FMU.
@@ -169,6 +172,12 @@ impl Fmu {
     /// The .fmu file this was loaded from.
     pub fn source(&self) -> &Path {
         &self.source
+    }
+
+    /// How messages name the FMU: its path, or the label it was loaded with
+    /// ([`LoadOptions::label`]).
+    pub fn label(&self) -> &str {
+        &self.shared.label
     }
 
     /// Where the archive was unpacked (removed when the FMU and its instances are dropped).
@@ -256,7 +265,10 @@ fn alias_summary(file: &str, count: usize) -> String {
 
 impl Unpacked {
     fn open(path: &Path, options: &LoadOptions) -> Result<Unpacked, LoadError> {
-        let file = path.display().to_string();
+        let file = options
+            .label
+            .clone()
+            .unwrap_or_else(|| path.display().to_string());
         let dir = tempfile::Builder::new()
             .prefix("harness-fmu-")
             .tempdir()
@@ -264,7 +276,7 @@ impl Unpacked {
                 file: file.clone(),
                 source,
             })?;
-        archive::unpack(path, dir.path(), &options.limits)?;
+        archive::unpack(path, &file, dir.path(), &options.limits)?;
 
         let xml_path = dir.path().join("modelDescription.xml");
         if !xml_path.is_file() {

@@ -146,7 +146,8 @@ impl Bundle {
             )));
         }
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| usage(format!("{name}: {e}")))?;
+        let text = bounded_io::read_text(path, bounded_io::Bound::SYSTEM_FILE)
+            .map_err(|e| usage(e.to_string()))?;
         let dir = path
             .parent()
             .map(Path::to_path_buf)
@@ -196,8 +197,12 @@ impl Bundle {
             } else {
                 dir.join(key)
             };
-            let data = std::fs::read(&full).map_err(|e| {
-                let message = format!("{name}: cannot read {}: {e}", full.display());
+            let bound = match role {
+                Role::Fmu => bounded_io::Bound::ARCHIVE,
+                Role::Table => bounded_io::Bound::TABLE,
+            };
+            let data = bounded_io::read(&full, bound).map_err(|e| {
+                let message = format!("{name}: cannot read {e}");
                 match role {
                     Role::Fmu => FmuLoadError::new_err(message),
                     Role::Table => usage(message),

@@ -120,7 +120,13 @@ pub enum SspError {
         #[source]
         source: std::io::Error,
     },
-    /// A zip archive cannot be read or written.
+    /// A file is not a regular file (a device, a FIFO), or holds more than a document may.
+    #[error(transparent)]
+    Read(#[from] bounded_io::FileError),
+    /// An archive is beyond its limits (a zip bomb, a name twice), or not a zip archive.
+    #[error(transparent)]
+    Unreadable(#[from] bounded_io::archive::ArchiveError),
+    /// A zip archive cannot be written.
     #[error("{path}: {source}")]
     Zip {
         path: String,

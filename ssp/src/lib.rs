@@ -32,7 +32,7 @@ mod write;
 mod tests;
 
 pub use error::{Location, Refusal, SspError};
-pub use read::{open, open_in_archive, Ignored, Loaded, Locations, Origin};
+pub use read::{open, open_in_archive, Ignored, Loaded, Locations, Origin, Resource, Resources};
 pub use write::write_archive;
 
 /// Namespace of System Structure Description files (`ssd:`).

@@ -141,6 +141,18 @@ fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
     path
 }
 
+/// The bytes of the archive entry a `source` of `loaded` names.
+fn resource(loaded: &Loaded, source: &str) -> Vec<u8> {
+    let mut resources = loaded.resources().unwrap();
+    let Resource::Entry { name, label } = resources.find(source).unwrap() else {
+        panic!("{source} is not in the archive");
+    };
+    assert!(label.ends_with(&format!(".ssp!/{name}")), "{label}");
+    let mut bytes = Vec::new();
+    resources.unpack(&name, &mut bytes).unwrap();
+    bytes
+}
+
 #[test]
 fn round_trip_through_an_archive() {
     let dir = tempfile::tempdir().unwrap();
@@ -166,14 +178,11 @@ fn round_trip_through_an_archive() {
             entry: DEFAULT_SSD.into()
         }
     );
-    assert_eq!(loaded.read_resource("resources/plant.fmu").unwrap(), b"p");
+    assert_eq!(resource(&loaded, "resources/plant.fmu"), b"p");
     // The variant in a subdirectory finds its .ssv beside it and its FMUs at the root.
     let other = open_in_archive(&archive, "variants/other.ssd").unwrap();
     assert_eq!(other.ssd, variant);
-    assert_eq!(
-        other.read_resource("resources/controller.fmu").unwrap(),
-        b"c"
-    );
+    assert_eq!(resource(&other, "resources/controller.fmu"), b"c");
     // Bits of every float survive.
     let t = other.ssd.system.connections[0].transformation.unwrap();
     assert_eq!(t.offset.to_bits(), (1.0f64 / 3.0).to_bits());

@@ -73,12 +73,9 @@ use crate::system::{Algorithm, System, Value};
 /// Why a system file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    #[error("{file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file is not a regular file, not UTF-8, or larger than a system file may be.
+    #[error(transparent)]
+    Read(#[from] bounded_io::FileError),
     #[error("{file}: {message}")]
     Syntax { file: String, message: String },
     #[error("{file}: {message}")]
@@ -156,13 +153,12 @@ impl Set {
 }
 
 impl Scenario {
-    /// Reads and parses a system file.
+    /// Reads and parses a system file: a regular file of at most
+    /// [`bounded_io::Bound::SYSTEM_FILE`] bytes (a device or a FIFO is refused before
+    /// anything is read).
     pub fn read(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text = bounded_io::read_text(path, bounded_io::Bound::SYSTEM_FILE)?;
         let dir = path
             .parent()
             .map(Path::to_path_buf)

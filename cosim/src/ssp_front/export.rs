@@ -70,6 +70,9 @@ pub enum ExportError {
     Unsupported(String),
     #[error(transparent)]
     Ssp(#[from] SspError),
+    /// An FMU to copy into the archive is not a regular file, or larger than an archive.
+    #[error(transparent)]
+    Read(#[from] bounded_io::FileError),
     #[error("{path}: {source}")]
     Io {
         path: String,
@@ -361,10 +364,7 @@ pub fn write_archive(out: &Path, ssds: &[(String, Exported)]) -> Result<(), Expo
     }
     let mut bytes = Vec::new();
     for (_, path) in &first.resources {
-        bytes.push(std::fs::read(path).map_err(|source| ExportError::Io {
-            path: path.display().to_string(),
-            source,
-        })?);
+        bytes.push(bounded_io::read(path, bounded_io::Bound::ARCHIVE)?);
     }
     let files: Vec<(&str, &[u8])> = first
         .resources

@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
 use ssp::{
-    ConnectorKind, ConnectorType, Loaded, Location, Origin, ParameterValue, SspError,
-    SystemStructureDescription,
+    ConnectorKind, ConnectorType, Loaded, Location, Origin, ParameterValue, Resource, Resources,
+    SspError, SystemStructureDescription,
 };
 
 use crate::runtime::FmuCache;
@@ -85,10 +85,13 @@ pub fn load(
 }
 
 /// The FMU of each component: a path on disk (unpacked from an archive into `resources`),
-/// deduplicated so that components of one source share one FMU.
+/// deduplicated so that components of one source share one FMU, and how messages name it.
 struct Sources {
     paths: Vec<PathBuf>,
     keys: Vec<String>,
+    /// The path, or for an FMU of an archive `archive.ssp!/entry (component name)`: the
+    /// temporary file it was unpacked to means nothing to the user.
+    labels: Vec<String>,
 }
 
 /// Resolves an SSD against its FMUs (loaded through `cache`).
@@ -150,34 +153,51 @@ pub fn resolve(
     let mut sources = Sources {
         paths: Vec::new(),
         keys: Vec::new(),
+        labels: Vec::new(),
     };
     let mut instance_fmu = Vec::new();
     let mut fmus: Vec<Arc<Fmu>> = Vec::new();
+    let mut files = loaded.resources()?;
     for (ci, c) in components.iter().enumerate() {
         let here = locations.component(ci);
-        let (key, path) = fmu_file(&loaded, &c.source, resources.as_ref(), sources.paths.len())
-            .map_err(|e| match e {
-                FmuFile::Missing(message) => located(
-                    here,
-                    format!("component {}: source {:?}: {message}", c.name, c.source),
-                ),
-                FmuFile::Other(e) => e,
-            })?;
-        let index = match sources.keys.iter().position(|k| *k == key) {
+        let missing = |message: String| {
+            located(
+                here,
+                format!("component {}: source {:?}: {message}", c.name, c.source),
+            )
+        };
+        let key = fmu_key(&files, &c.source).map_err(|e| match e {
+            FmuFile::Missing(message) => missing(message),
+            FmuFile::Other(e) => e,
+        })?;
+        let index = match sources.keys.iter().position(|k| *k == key.key) {
             Some(i) => i,
             None => {
-                let fmu = cache.get(&path)?;
+                let (path, label) = fmu_file(
+                    &mut files,
+                    key.clone(),
+                    &c.name,
+                    resources.as_ref(),
+                    sources.paths.len(),
+                )
+                .map_err(|e| match e {
+                    FmuFile::Missing(message) => missing(message),
+                    FmuFile::Other(e) => e,
+                })?;
+                let fmu = cache.get_as(&path, Some(&label))?;
                 for w in fmu.warnings() {
                     warnings.push(w.clone());
                 }
                 fmus.push(fmu);
-                sources.keys.push(key);
+                sources.keys.push(key.key);
                 sources.paths.push(path);
+                sources.labels.push(label);
                 sources.paths.len() - 1
             }
         };
         instance_fmu.push(index);
     }
+    drop(files);
     let descriptions: Vec<&ModelDescription> = instance_fmu
         .iter()
         .map(|&i| fmus[i].model_description())
@@ -194,7 +214,7 @@ pub fn resolve(
                     format!(
                         "component {}: the FMU {} has no variable {:?}{}",
                         c.name,
-                        sources.paths[instance_fmu[ci]].display(),
+                        sources.labels[instance_fmu[ci]],
                         connector.name,
                         suggest(
                             &connector.name,
@@ -352,7 +372,7 @@ pub fn resolve(
                         here,
                         format!(
                             "{what}: the FMU {} has no variable of that name{}",
-                            sources.paths[instance_fmu[ci]].display(),
+                            sources.labels[instance_fmu[ci]],
                             suggest(&p.name, md.model_variables.iter().map(|v| v.name.as_str()))
                         ),
                     ));
@@ -422,7 +442,7 @@ pub fn resolve(
 
     let mut instances = Vec::new();
     for (ci, c) in components.iter().enumerate() {
-        let what = format!("{} ({})", c.name, sources.paths[instance_fmu[ci]].display());
+        let what = format!("{} ({})", c.name, sources.labels[instance_fmu[ci]]);
         let feedthrough = feedthrough(descriptions[ci], &[], &what, &mut warnings)
             .map_err(|m| usage(format!("component {}: {m}", c.name)))?;
         instances.push(Instance {
@@ -524,54 +544,78 @@ enum FmuFile {
     Other(SspInputError),
 }
 
-/// The FMU a `source` names, as (deduplication key, path on disk). From an archive it is
-/// unpacked into `resources` as `<n>_<file name>`.
-fn fmu_file(
-    loaded: &Loaded,
-    source: &str,
-    resources: Option<&tempfile::TempDir>,
-    n: usize,
-) -> Result<(String, PathBuf), FmuFile> {
+/// Where a component's FMU is: the deduplication key, and the resource.
+#[derive(Clone)]
+struct FmuKey {
+    key: String,
+    resource: Resource,
+}
+
+/// The FMU a `source` names, without reading it.
+fn fmu_key(files: &Resources<'_>, source: &str) -> Result<FmuKey, FmuFile> {
     if source.contains("://") || source.starts_with("file:") {
         return Err(FmuFile::Missing(
             "only a path relative to the SSD (or to the archive's root) is supported".into(),
         ));
     }
-    match (&loaded.origin, resources) {
-        (Origin::Archive { .. }, Some(dir)) => {
-            let bytes = loaded.read_resource(source).map_err(|e| match e {
-                SspError::NotFound { message, .. } => FmuFile::Missing(message),
-                other => FmuFile::Other(other.into()),
-            })?;
-            let key = source.trim_start_matches("./").to_owned();
-            let name = Path::new(&key)
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "component.fmu".into());
-            let path = dir.path().join(format!("{n}_{name}"));
-            std::fs::write(&path, bytes).map_err(|source| {
-                FmuFile::Other(SspInputError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })
-            })?;
-            Ok((key, path))
-        }
-        (Origin::File(ssd), _) | (Origin::Archive { archive: ssd, .. }, None) => {
-            let relative = source.strip_prefix("./").unwrap_or(source);
-            let path = ssd.parent().unwrap_or(Path::new(".")).join(relative);
+    let resource = files.find(source).map_err(|e| match e {
+        SspError::NotFound { message, .. } => FmuFile::Missing(message),
+        other => FmuFile::Other(other.into()),
+    })?;
+    let key = match &resource {
+        Resource::Entry { name, .. } => name.clone(),
+        Resource::File(path) => {
             if !path.is_file() {
                 return Err(FmuFile::Missing(format!(
                     "{} is not a file",
                     path.display()
                 )));
             }
-            let path = std::path::absolute(&path).unwrap_or(path);
-            let key = std::fs::canonicalize(&path)
+            std::fs::canonicalize(path)
                 .unwrap_or_else(|_| path.clone())
                 .display()
-                .to_string();
-            Ok((key, path))
+                .to_string()
+        }
+    };
+    Ok(FmuKey { key, resource })
+}
+
+/// The FMU at `key` as (path on disk, label): a file beside the SSD as it is; an entry of an
+/// archive streamed into `resources` as `<n>_<file name>`, named by the archive, the entry
+/// and the component `component` in messages.
+fn fmu_file(
+    files: &mut Resources<'_>,
+    key: FmuKey,
+    component: &str,
+    resources: Option<&tempfile::TempDir>,
+    n: usize,
+) -> Result<(PathBuf, String), FmuFile> {
+    match (key.resource, resources) {
+        (Resource::Entry { name, label }, Some(dir)) => {
+            let file_name = Path::new(&name)
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "component.fmu".into());
+            let path = dir.path().join(format!("{n}_{file_name}"));
+            let io = |source| {
+                FmuFile::Other(SspInputError::Io {
+                    path: path.display().to_string(),
+                    source,
+                })
+            };
+            let mut out = std::fs::File::create_new(&path).map_err(io)?;
+            files
+                .unpack(&name, &mut out)
+                .map_err(|e| FmuFile::Other(e.into()))?;
+            Ok((path, format!("{label} (component {component})")))
+        }
+        (Resource::Entry { label, .. }, None) => Err(FmuFile::Missing(format!(
+            "{label}: an archive's FMUs need a directory to be unpacked into"
+        ))),
+        (Resource::File(path), _) => {
+            let path = std::path::absolute(&path).unwrap_or(path);
+            let label = path.display().to_string();
+            Ok((path, label))
         }
     }
 }

@@ -13,12 +13,14 @@ mod parameters;
 mod system;
 
 use std::fmt;
-use std::fs;
 use std::path::{Path, PathBuf};
+
+use bounded_io::archive::Archive;
+use bounded_io::Bound;
 
 use crate::{Location, SspError, SystemStructureDescription, DEFAULT_SSD};
 use doc::SsvLoader;
-use files::{is_zip, open_zip, read_zip_entry, resolve_in_zip, resolve_on_disk, utf8};
+use files::{open_input, open_zip, read_zip_entry, resolve_in_zip, resolve_on_disk, utf8, Input};
 
 /// Something the reader left aside because it does not change the simulation, for a caller's
 /// `--verbose` listing.
@@ -43,14 +45,17 @@ pub enum Origin {
     Archive { archive: PathBuf, entry: String },
 }
 
-/// An SSD as read: the system, what was left aside, where it came from, and where each part
-/// of the system is in its files.
+/// An SSD as read: the system, what was left aside, where it came from, where each part of
+/// the system is in its files, and the files on disk it was read from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loaded {
     pub ssd: SystemStructureDescription,
     pub ignored: Vec<Ignored>,
     pub origin: Origin,
     pub locations: Locations,
+    /// Every file on disk the reader read: the SSD and its `.ssv`s, or the archive. A caller
+    /// that writes results must not overwrite any of them.
+    pub files: Vec<PathBuf>,
 }
 
 /// Where the reader found each part of the system (file, line, element), index by index with
@@ -116,55 +121,95 @@ impl Origin {
 }
 
 impl Loaded {
-    /// The bytes of a file the SSD refers to (a component's FMU), relative to the SSD, else to
-    /// the archive's root.
-    pub fn read_resource(&self, source: &str) -> Result<Vec<u8>, SspError> {
-        match &self.origin {
-            Origin::File(ssd) => {
-                let path = resolve_on_disk(ssd, source)?;
-                fs::read(&path).map_err(|source| SspError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })
+    /// The files the components' `source`s name, for unpacking the FMUs of an archive.
+    pub fn resources(&self) -> Result<Resources<'_>, SspError> {
+        let archive = match &self.origin {
+            Origin::File(_) => None,
+            Origin::Archive { archive, .. } => Some(open_zip(archive)?),
+        };
+        Ok(Resources {
+            loaded: self,
+            archive,
+        })
+    }
+}
+
+/// Where the resources of a loaded SSD are: beside it on disk, or entries of its archive,
+/// which [`Resources::unpack`] streams to files within the archive's limits (the bytes of
+/// every entry unpacked through one `Resources` count against the archive's total).
+pub struct Resources<'a> {
+    loaded: &'a Loaded,
+    archive: Option<Archive>,
+}
+
+/// A resource a `source` names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Resource {
+    /// A file on disk.
+    File(PathBuf),
+    /// An entry of the archive: its name, and how messages name it (`archive.ssp!/entry`).
+    Entry { name: String, label: String },
+}
+
+impl Resources<'_> {
+    /// The resource `source` names: relative to the SSD, else (in an archive) to the
+    /// archive's root.
+    pub fn find(&self, source: &str) -> Result<Resource, SspError> {
+        match (&self.loaded.origin, &self.archive) {
+            (Origin::Archive { entry, .. }, Some(zip)) => {
+                let name = resolve_in_zip(zip, entry, source)?;
+                let label = format!("{}!/{name}", zip.file());
+                Ok(Resource::Entry { name, label })
             }
-            Origin::Archive { archive, entry } => {
-                let mut zip = open_zip(archive)?;
-                let name = resolve_in_zip(&zip, archive, entry, source)?;
-                read_zip_entry(&mut zip, archive, &name)
+            (Origin::File(ssd), _) | (Origin::Archive { archive: ssd, .. }, None) => {
+                resolve_on_disk(ssd, source).map(Resource::File)
             }
         }
+    }
+
+    /// Writes the archive entry `name` to `out`, streamed; returns the bytes written.
+    pub fn unpack(&mut self, name: &str, out: &mut impl std::io::Write) -> Result<u64, SspError> {
+        let zip = self.archive.as_mut().ok_or_else(|| SspError::NotFound {
+            path: self.loaded.origin.label(),
+            message: format!("{name}: the SSD is not in an archive"),
+        })?;
+        let index = zip.index_for_name(name).ok_or_else(|| SspError::NotFound {
+            path: zip.file().to_owned(),
+            message: format!("the archive has no entry {name}"),
+        })?;
+        Ok(zip.copy(index, out)?)
     }
 }
 
 /// Reads an SSP: an `.ssp` archive (its `SystemStructure.ssd`), a directory holding a
-/// `SystemStructure.ssd`, or an `.ssd` file.
+/// `SystemStructure.ssd`, or an `.ssd` file. The path is opened once: a directory or a
+/// regular file, never a device or a FIFO.
 pub fn open(path: &Path) -> Result<Loaded, SspError> {
-    let label = path.display().to_string();
-    let meta = fs::metadata(path).map_err(|source| SspError::Io {
-        path: label.clone(),
-        source,
-    })?;
-    if meta.is_dir() {
-        let ssd = path.join(DEFAULT_SSD);
-        if !ssd.is_file() {
-            return Err(SspError::NotFound {
-                path: label,
-                message: format!("the directory holds no {DEFAULT_SSD}"),
-            });
+    match open_input(path)? {
+        Input::Directory => {
+            let ssd = path.join(DEFAULT_SSD);
+            if !ssd.exists() {
+                return Err(SspError::NotFound {
+                    path: path.display().to_string(),
+                    message: format!("the directory holds no {DEFAULT_SSD}"),
+                });
+            }
+            let bytes = bounded_io::read(&ssd, Bound::SSP_DOCUMENT)?;
+            from_file(&ssd, bytes)
         }
-        return open_file(&ssd);
+        Input::Archive(zip) => from_archive(path, zip, DEFAULT_SSD),
+        Input::Document(bytes) => from_file(path, bytes),
     }
-    if is_zip(path)? {
-        return open_in_archive(path, DEFAULT_SSD);
-    }
-    open_file(path)
 }
 
 /// Reads the SSD `entry` (e.g. `SystemStructure.ssd`, `variant.ssd`) of an `.ssp` archive.
 pub fn open_in_archive(archive: &Path, entry: &str) -> Result<Loaded, SspError> {
-    let mut zip = open_zip(archive)?;
+    from_archive(archive, open_zip(archive)?, entry)
+}
+
+fn from_archive(archive: &Path, mut zip: Archive, entry: &str) -> Result<Loaded, SspError> {
     let entry = entry.trim_start_matches("./").to_owned();
-    let bytes = read_zip_entry(&mut zip, archive, &entry)?;
+    let bytes = read_zip_entry(&mut zip, &entry)?;
     let origin = Origin::Archive {
         archive: archive.to_path_buf(),
         entry: entry.clone(),
@@ -172,35 +217,43 @@ pub fn open_in_archive(archive: &Path, entry: &str) -> Result<Loaded, SspError> 
     let label = origin.label();
     let xml = utf8(bytes, &label)?;
     let mut load_ssv = |source: &str| -> Result<(String, String), SspError> {
-        let name = resolve_in_zip(&zip, archive, &entry, source)?;
-        let bytes = read_zip_entry(&mut zip, archive, &name)?;
+        let name = resolve_in_zip(&zip, &entry, source)?;
+        let bytes = read_zip_entry(&mut zip, &name)?;
         let label = format!("{}!/{name}", archive.display());
         Ok((label.clone(), utf8(bytes, &label)?))
     };
-    load(&xml, origin, &mut load_ssv)
+    load(&xml, origin, vec![archive.to_path_buf()], &mut load_ssv)
 }
 
-fn open_file(path: &Path) -> Result<Loaded, SspError> {
+/// An SSD read from the file at `path`, whose bytes are `bytes`.
+fn from_file(path: &Path, bytes: Vec<u8>) -> Result<Loaded, SspError> {
     let label = path.display().to_string();
-    let bytes = fs::read(path).map_err(|source| SspError::Io {
-        path: label.clone(),
-        source,
-    })?;
     let xml = utf8(bytes, &label)?;
+    let mut files = vec![path.to_path_buf()];
     let mut load_ssv = |source: &str| -> Result<(String, String), SspError> {
         let file = resolve_on_disk(path, source)?;
         let label = file.display().to_string();
-        let bytes = fs::read(&file).map_err(|source| SspError::Io {
-            path: label.clone(),
-            source,
-        })?;
+        let bytes = bounded_io::read(&file, Bound::SSP_DOCUMENT)?;
+        files.push(file);
         Ok((label.clone(), utf8(bytes, &label)?))
     };
-    load(&xml, Origin::File(path.to_path_buf()), &mut load_ssv)
+    let mut loaded = load(
+        &xml,
+        Origin::File(path.to_path_buf()),
+        Vec::new(),
+        &mut load_ssv,
+    )?;
+    loaded.files = files;
+    Ok(loaded)
 }
 
 /// Reads the SSD text of `origin`; `load_ssv` reads the `.ssv` files of `source` bindings.
-fn load(xml: &str, origin: Origin, load_ssv: &mut SsvLoader<'_>) -> Result<Loaded, SspError> {
+fn load(
+    xml: &str,
+    origin: Origin,
+    files: Vec<PathBuf>,
+    load_ssv: &mut SsvLoader<'_>,
+) -> Result<Loaded, SspError> {
     let mut ignored = Vec::new();
     let mut locations = Locations::default();
     let ssd = system::read_ssd(xml, &origin.label(), load_ssv, &mut ignored, &mut locations)?;
@@ -209,5 +262,6 @@ fn load(xml: &str, origin: Origin, load_ssv: &mut SsvLoader<'_>) -> Result<Loade
         ignored,
         origin,
         locations,
+        files,
     })
 }
