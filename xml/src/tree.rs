@@ -329,8 +329,14 @@ fn build<'a>(
         let event = match reader.next_event() {
             Ok(event) => event,
             Err(source) => {
-                return Err(TreeErrorKind::Syntax(source)
-                    .at(lines.line_at(reader.positions().error_position())))
+                // Most errors say where they are; one that does not (quick-xml's own nesting
+                // limit leaves the error position at 0) is where the reader stopped.
+                let positions = reader.positions();
+                let at = match positions.error_position() {
+                    at if at >= start => at,
+                    _ => positions.buffer_position(),
+                };
+                return Err(TreeErrorKind::Syntax(source).at(lines.line_at(at)));
             }
         };
         match event {
@@ -425,7 +431,9 @@ fn check_text(
     .at(line))
 }
 
-/// Line numbers from byte offsets, counted incrementally as the reader moves forward.
+/// Line numbers from byte offsets, counted incrementally as the reader moves forward. A line
+/// ends at a line feed, at a carriage return before a line feed, or at a carriage return
+/// alone: the line ends XML 1.0 (2.11) normalises to a line feed.
 struct LineCounter<'a> {
     bytes: &'a [u8],
     offset: usize,
@@ -446,15 +454,24 @@ impl<'a> LineCounter<'a> {
             .unwrap_or(usize::MAX)
             .min(self.bytes.len());
         if target >= self.offset {
-            self.line += self.bytes[self.offset..target]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count();
+            self.line += self.line_ends(self.offset, target);
         } else {
-            self.line = 1 + self.bytes[..target].iter().filter(|&&b| b == b'\n').count();
+            self.line = 1 + self.line_ends(0, target);
         }
         self.offset = target;
         self.line
+    }
+
+    /// The line ends in `bytes[from..to]`: a CR counts unless a LF follows it (which is then
+    /// counted itself, whether or not it is before `to`).
+    fn line_ends(&self, from: usize, to: usize) -> usize {
+        (from..to)
+            .filter(|&i| match self.bytes[i] {
+                b'\n' => true,
+                b'\r' => self.bytes.get(i + 1) != Some(&b'\n'),
+                _ => false,
+            })
+            .count()
     }
 }
 

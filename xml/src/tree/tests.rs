@@ -251,3 +251,38 @@ fn byte_order_mark_declaration_and_processing_instructions_are_skipped() {
     let root = parse(&format!("\u{feff}{xml}"), &strict(nowhere)).unwrap();
     assert_eq!(root.name, "r");
 }
+
+#[test]
+fn quick_xmls_own_nesting_limit_is_reported_at_its_line() {
+    // Without a depth limit of the caller's, quick-xml refuses 65 536 levels itself; the
+    // error is on the line of the element that passes the limit, not line 1.
+    let mut deep = String::from("<r>\n\n");
+    for _ in 0..70_000 {
+        deep.push_str("<a>\n");
+    }
+    let e = err(&deep, &with_namespaces());
+    assert!(matches!(e.kind, TreeErrorKind::Syntax(_)), "{e}");
+    assert_eq!(e.line, 65_537, "{e}");
+}
+
+#[test]
+fn carriage_returns_end_lines_alone_or_before_a_line_feed() {
+    // XML 1.0 (2.11) reads CR LF and a lone CR as one line end each.
+    for end in ["\r", "\r\n", "\n"] {
+        let xml = ["<r>", "  <a/>", "  <b x='1' x='2'/>", "</r>"].join(end);
+        let e = err(&xml, &Options::default());
+        assert_eq!(e.line, 3, "line ends {end:?}: {e}");
+        let deep = ["<r>", "<a>", "<a>", "<a>", "<a>", "<a>"].join(end);
+        let e = err(
+            &deep,
+            &Options {
+                max_depth: Some(4),
+                ..Options::default()
+            },
+        );
+        assert!(matches!(e.kind, TreeErrorKind::TooDeep { .. }), "{e}");
+        assert_eq!(e.line, 5, "line ends {end:?}: {e}");
+        let root = parse(&["<r>", "", "<a/>", "</r>"].join(end), &Options::default()).unwrap();
+        assert_eq!(root.children[0].line, 3, "line ends {end:?}");
+    }
+}
