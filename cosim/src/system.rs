@@ -261,6 +261,18 @@ pub enum SystemError {
     Stimulus(#[from] SignalError),
 }
 
+/// Refuses a name with a control character (`what` names it in the message): a NUL would
+/// end an FMU's C string, an ESC would reach a terminal, and either the header of the results.
+pub fn name_without_controls(what: &str, name: &str) -> Result<(), String> {
+    match name.chars().find(|c| c.is_control()) {
+        None => Ok(()),
+        Some(c) => Err(format!(
+            "{what} holds the control character U+{:04X}; names may not hold control characters",
+            u32::from(c)
+        )),
+    }
+}
+
 impl System {
     /// Checks the structure: instance names and indices, the execution order, the types of
     /// connections and start values, that no input is driven twice (two connections, a
@@ -274,6 +286,8 @@ impl System {
         }
         let mut names = std::collections::HashSet::new();
         for inst in &self.instances {
+            name_without_controls(&format!("instance name {:?}", inst.name), &inst.name)
+                .or_else(bad)?;
             if inst.name.is_empty() || inst.name.contains('.') {
                 return bad(format!(
                     "instance name \"{}\" must be non-empty and contain no '.'",
@@ -316,6 +330,7 @@ impl System {
             .chain(self.records.iter())
             .chain(self.start_values.iter().map(|s| &s.port));
         for p in ports {
+            name_without_controls(&format!("{:?}", p.name), &p.name).or_else(bad)?;
             if p.instance >= n {
                 return bad(format!(
                     "{} refers to instance {} of {n}",
@@ -519,6 +534,27 @@ mod tests {
         let mut s = two();
         s.stimuli.push(sine(0.4));
         s.validate().unwrap();
+    }
+
+    #[test]
+    fn control_characters_in_instance_and_variable_names_are_refused() {
+        let mut s = two();
+        s.instances[1].name = "b\u{1b}[31m".into();
+        let e = s.validate().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "instance name \"b\\u{1b}[31m\" holds the control character U+001B; names may not \
+             hold control characters"
+        );
+        // A variable name from a model description, on its way into the CSV header.
+        let mut s = two();
+        s.records = vec![real(1, 1, "b.y\0")];
+        let e = s.validate().unwrap_err().to_string();
+        assert!(
+            e.starts_with("\"b.y\\0\" holds the control character U+0000"),
+            "{e}"
+        );
+        assert!(!e.chars().any(char::is_control), "{e:?}");
     }
 
     #[test]

@@ -15,7 +15,9 @@
 //!   the line and the element, whatever it cannot honour without changing the meaning of the
 //!   system ([`Refusal`]), and returns in [`Loaded::ignored`] what it leaves aside because it
 //!   does not change the simulation: annotations of other tools, geometry, graphical elements,
-//!   units that need no conversion.
+//!   units that need no conversion. A connection between connectors of different units is the
+//!   one refusal it leaves to its caller ([`System::unit_conversion`]): the caller knows the
+//!   FMUs, and a connection that does not go from an output to an input is wrong first.
 //!
 //! Parameter bindings are kept in document order. SSP 1.0 applies them in that order, a later
 //! value of a parameter replacing an earlier one ([`Component::applied_parameters`]); a caller
@@ -54,6 +56,10 @@ pub const OSP_ANNOTATION_TYPE: &str = "com.opensimulationplatform";
 pub const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 /// The name of the SSD an `.ssp` archive or a directory is opened at.
 pub const DEFAULT_SSD: &str = "SystemStructure.ssd";
+/// How deep the reader lets elements nest (an SSD nests some ten levels; the annotations of
+/// other tools a few more): a tree of unbounded depth could exhaust the stack of the thread
+/// that drops it.
+pub const MAX_DEPTH: usize = 256;
 /// The SSP version this crate writes and reads.
 pub const SSP_VERSION: &str = "1.0";
 
@@ -196,6 +202,9 @@ pub struct Connection {
     pub end_connector: String,
     /// `ssc:LinearTransformation`: `end = factor * start + offset`.
     pub transformation: Option<LinearTransformation>,
+    /// `suppressUnitConversion`: the value passes unconverted between connectors of other
+    /// units.
+    pub suppress_unit_conversion: bool,
 }
 
 /// `ssc:LinearTransformation`.
@@ -356,6 +365,28 @@ impl System {
     /// The component of this name.
     pub fn component(&self, name: &str) -> Option<&Component> {
         self.components.iter().find(|c| c.name == name)
+    }
+
+    /// The unit conversion `connection` asks for, as the refusal of a reader that converts
+    /// no units: its ends are Real connectors of different units, and it does not suppress
+    /// the conversion.
+    ///
+    /// [`open`] leaves this to its caller: a caller that checks the connection against the
+    /// FMUs (an output to an input?) can then say what is wrong with it first, rather than
+    /// that its units differ.
+    pub fn unit_conversion(&self, connection: &Connection) -> Option<Refusal> {
+        let unit = |element: &str, connector: &str| match &self
+            .component(element)?
+            .connector(connector)?
+            .connector_type
+        {
+            Some(ConnectorType::Real { unit }) => unit.clone(),
+            _ => None,
+        };
+        let start = unit(&connection.start_element, &connection.start_connector)?;
+        let end = unit(&connection.end_element, &connection.end_connector)?;
+        (start != end && !connection.suppress_unit_conversion)
+            .then_some(Refusal::UnitConversion { start, end })
     }
 }
 

@@ -114,6 +114,7 @@ fn sample() -> SystemStructureDescription {
                         factor: -2.5,
                         offset: 1.0 / 3.0,
                     }),
+                    suppress_unit_conversion: false,
                 },
                 Connection {
                     start_element: "plant".into(),
@@ -121,6 +122,7 @@ fn sample() -> SystemStructureDescription {
                     end_element: "controller".into(),
                     end_connector: "theta".into(),
                     transformation: None,
+                    suppress_unit_conversion: true,
                 },
             ],
         },
@@ -470,15 +472,6 @@ fn refusals_name_the_file_the_line_and_the_element() {
             Refusal::SignalDictionary,
         ),
         (
-            "CONNECTIONS",
-            r#"<ssd:Connection startElement="plant" startConnector="theta" endElement="controller" endConnector="tau"/>"#,
-            "ssd:Connection",
-            Refusal::UnitConversion {
-                start: "rad".into(),
-                end: "N.m".into(),
-            },
-        ),
-        (
             "CONNECTION",
             r#"<ssc:BooleanMappingTransformation/>"#,
             "ssc:BooleanMappingTransformation",
@@ -581,7 +574,8 @@ fn shape_errors_are_located_too() {
             "BINDING",
             r#"<ssd:ParameterValues><ssv:ParameterSet version="1.0" name="q"><ssv:Parameters/></ssv:ParameterSet></ssd:ParameterValues>"#,
             "ssd:ParameterValues",
-            "unexpected element inside <ssd:ParameterBinding>",
+            "a second <ssd:ParameterValues> in <ssd:ParameterBinding> (the first is on line 28); \
+             SSP 1.0 allows one",
         ),
     ];
     for (place, fragment, element, message) in cases {
@@ -802,4 +796,186 @@ fn an_archive_refuses_two_different_entries_of_one_name() {
     // The same set twice is one entry.
     write_archive(&archive, &[(DEFAULT_SSD, &ssd), ("b.ssd", &ssd)], &[]).unwrap();
     assert_eq!(open_in_archive(&archive, "b.ssd").unwrap().ssd, ssd);
+}
+
+#[test]
+fn control_characters_in_names_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (xml, _) = fill("SYSTEM", "");
+    // A raw NUL, a raw ESC (which would colour a terminal, and passed into the CSV header),
+    // and a tab by character reference, in the names of a component, a connector, a
+    // parameter set and the system.
+    let cases = [
+        (
+            r#"name="controller""#,
+            "name=\"contr\0ller\"",
+            11,
+            "ssd:Component",
+            "U+0000",
+        ),
+        (
+            r#"name="controller""#,
+            "name=\"\u{1b}[31mcontroller\"",
+            11,
+            "ssd:Component",
+            "U+001B",
+        ),
+        (
+            r#"name="tau" kind="output""#,
+            r#"name="t&#9;au" kind="output""#,
+            18,
+            "ssd:Connector",
+            "U+0009",
+        ),
+        (
+            r#"name="p">"#,
+            "name=\"p\u{7f}\">",
+            29,
+            "ssv:ParameterSet",
+            "U+007F",
+        ),
+        (
+            r#"<ssd:System name="s">"#,
+            "<ssd:System name=\"s\u{85}\">",
+            7,
+            "ssd:System",
+            "U+0085",
+        ),
+    ];
+    for (from, to, line, element, code) in cases {
+        let path = write(dir.path(), "names.ssd", &xml.replacen(from, to, 1));
+        let e = open(&path).unwrap_err().to_string();
+        let prefix = format!("{} line {line}: <{element}>: ", path.display());
+        assert!(e.starts_with(&prefix), "{e:?}\nexpected {prefix}");
+        assert!(
+            e.contains(&format!("the control character {code}")),
+            "{e:?}"
+        );
+        // The message itself holds no control character.
+        assert!(!e.chars().any(char::is_control), "{e:?}");
+    }
+}
+
+#[test]
+fn an_element_ssp_allows_once_is_refused_the_second_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (xml, _) = fill("SYSTEM", "");
+    let experiment = |algorithms: &str| {
+        xml.replace(
+            "  </ssd:System>\n",
+            &format!(
+                "  </ssd:System>\n  <ssd:DefaultExperiment stopTime=\"1\">\n    <ssd:Annotations>\n      <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\">{algorithms}\n        </osp:Algorithm>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n"
+            ),
+        )
+    };
+    let one = "\n          <osp:FixedStepAlgorithm baseStepSize=\"0.01\"/>";
+    let path = write(dir.path(), "once.ssd", &experiment(one));
+    let step = open(&path).unwrap().ssd.default_experiment.unwrap();
+    assert_eq!(step.base_step_size, Some(0.01));
+    let two = format!("{one}\n          <osp:FixedStepAlgorithm baseStepSize=\"0.02\"/>");
+    let path = write(dir.path(), "twice.ssd", &experiment(&two));
+    let e = open(&path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{} line 51: <osp:FixedStepAlgorithm>: a second <osp:FixedStepAlgorithm> in \
+             <osp:Algorithm> (the first is on line 50); SSP 1.0 allows one",
+            path.display()
+        )
+    );
+    let cases = [
+        (
+            "COMPONENT",
+            "<ssd:Connectors/>",
+            13,
+            "ssd:Connectors",
+            "ssd:Component",
+            12,
+        ),
+        (
+            "CONNECTION",
+            r#"<ssc:LinearTransformation factor="2"/><ssc:LinearTransformation factor="3"/>"#,
+            41,
+            "ssc:LinearTransformation",
+            "ssd:Connection",
+            41,
+        ),
+        (
+            "SYSTEM",
+            "<ssd:Connections/>",
+            39,
+            "ssd:Connections",
+            "ssd:System",
+            8,
+        ),
+    ];
+    for (place, fragment, line, element, parent, first) in cases {
+        let (xml, _) = fill(place, fragment);
+        let path = write(dir.path(), "case.ssd", &xml);
+        let e = open(&path).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "{} line {line}: <{element}>: a second <{element}> in <{parent}> (the first \
+                 is on line {first}); SSP 1.0 allows one",
+                path.display()
+            )
+        );
+    }
+}
+
+#[test]
+fn elements_nested_beyond_the_limit_are_refused_at_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let deep = format!(
+        "<ssd:Annotations><ssc:Annotation type=\"x\">\n{}{}</ssc:Annotation></ssd:Annotations>",
+        "<x>".repeat(MAX_DEPTH),
+        "</x>".repeat(MAX_DEPTH)
+    );
+    let (xml, line) = fill("SYSTEM", &deep);
+    let path = write(dir.path(), "deep.ssd", &xml);
+    let e = open(&path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{} line {}: not well-formed XML: elements nest more than {MAX_DEPTH} deep",
+            path.display(),
+            line + 1
+        )
+    );
+}
+
+#[test]
+fn a_unit_conversion_is_read_and_left_to_the_caller_to_refuse() {
+    let dir = tempfile::tempdir().unwrap();
+    let converting = r#"<ssd:Connection startElement="plant" startConnector="theta" endElement="controller" endConnector="tau"/>"#;
+    let (xml, _) = fill("CONNECTIONS", converting);
+    let path = write(dir.path(), "units.ssd", &xml);
+    let loaded = open(&path).unwrap();
+    let system = &loaded.ssd.system;
+    assert_eq!(system.unit_conversion(&system.connections[0]), None);
+    assert_eq!(
+        system.unit_conversion(&system.connections[1]),
+        Some(Refusal::UnitConversion {
+            start: "rad".into(),
+            end: "N.m".into(),
+        })
+    );
+    // Suppressed, it is no conversion, and it is listed.
+    let (xml, _) = fill(
+        "CONNECTIONS",
+        &converting.replace("/>", r#" suppressUnitConversion="true"/>"#),
+    );
+    let path = write(dir.path(), "suppressed.ssd", &xml);
+    let loaded = open(&path).unwrap();
+    let system = &loaded.ssd.system;
+    assert!(system.connections[1].suppress_unit_conversion);
+    assert_eq!(system.unit_conversion(&system.connections[1]), None);
+    assert!(
+        loaded.ignored.iter().any(|i| i
+            .what
+            .starts_with("units \"rad\" and \"N.m\" (suppressUnitConversion")),
+        "{:?}",
+        loaded.ignored
+    );
 }

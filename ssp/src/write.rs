@@ -238,12 +238,15 @@ fn write_parameter_set(w: &mut XmlWriter, set: &ParameterSet, root: bool) -> io:
 }
 
 fn write_connection(w: &mut XmlWriter, c: &Connection) -> io::Result<()> {
-    let e = w.create_element("ssd:Connection").with_attributes([
+    let mut e = w.create_element("ssd:Connection").with_attributes([
         ("startElement", c.start_element.as_str()),
         ("startConnector", c.start_connector.as_str()),
         ("endElement", c.end_element.as_str()),
         ("endConnector", c.end_connector.as_str()),
     ]);
+    if c.suppress_unit_conversion {
+        e = e.with_attribute(("suppressUnitConversion", "true"));
+    }
     match &c.transformation {
         None => e.write_empty().map(|_| ()),
         Some(t) => e

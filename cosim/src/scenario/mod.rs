@@ -184,6 +184,8 @@ impl Scenario {
         };
         let mut seen = std::collections::HashSet::new();
         for f in &content.fmu {
+            crate::system::name_without_controls(&format!("instance name {:?}", f.name), &f.name)
+                .map_err(invalid)?;
             if f.name.is_empty() || f.name.contains('.') {
                 return Err(invalid(format!(
                     "instance name \"{}\" must be non-empty and contain no '.'",

@@ -555,6 +555,15 @@ fn file_level_checks() {
     assert!(e.contains("no [[fmu]] entry"), "{e}");
     let e = parse("not toml at all = = =").unwrap_err().to_string();
     assert!(e.starts_with("s.toml:"), "{e}");
+    // A control character in an instance name (TOML writes it as an escape).
+    let e = parse(&BASE.replace("name = \"plant\"", "name = \"pl\\u0000ant\""))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("instance name \"pl\\0ant\" holds the control character U+0000"),
+        "{e}"
+    );
+    assert!(!e.chars().any(char::is_control), "{e:?}");
 }
 
 #[test]

@@ -252,6 +252,7 @@ pub fn to_ssd(
                 factor: t.factor,
                 offset: t.offset,
             }),
+            suppress_unit_conversion: false,
         })
         .collect();
     let e = &system.experiment;

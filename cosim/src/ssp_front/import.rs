@@ -314,6 +314,15 @@ pub fn resolve(
                 ),
             ));
         }
+        // Units after causality and type: a connection that could not be made in any unit
+        // is wrong first.
+        if let Some(refusal) = ssd.system.unit_conversion(c) {
+            return Err(SspError::Refused {
+                at: at(here),
+                what: refusal,
+            }
+            .into());
+        }
         let transform = match c.transformation {
             None => None,
             Some(t) => {

@@ -12,7 +12,7 @@ use crate::{Location, Refusal, SspError};
 /// attributes).
 const TREE: Options = Options {
     namespaces: true,
-    max_depth: None,
+    max_depth: Some(crate::MAX_DEPTH),
     forbid_characters: false,
     text: TextPolicy::Skip,
 };
@@ -91,6 +91,62 @@ impl Doc<'_> {
             at: self.at(el),
             attribute: key.to_owned(),
         })
+    }
+
+    /// A required name attribute (of the system, a component, a connector, a parameter set, a
+    /// parameter, or one a connection refers to): a name holds no control character, which
+    /// would reach an FMU's C string (NUL), a terminal (ESC) or the header of the results.
+    pub(super) fn name<'e>(&self, el: &'e Element, key: &str) -> Result<&'e str, SspError> {
+        let value = self.req(el, key)?;
+        match value.chars().find(|c| c.is_control()) {
+            None => Ok(value),
+            Some(c) => self.invalid(
+                el,
+                format!(
+                    "{key}={value:?} holds the control character U+{:04X}; names may not hold \
+                     control characters",
+                    u32::from(c)
+                ),
+            ),
+        }
+    }
+
+    /// Refuses a second child of `el` that SSP 1.0 allows once (one of `singletons`, by
+    /// namespace and local name), as the model-description reader refuses a second element of
+    /// its own schema's singletons.
+    pub(super) fn once(&self, el: &Element, singletons: &[(&str, &str)]) -> Result<(), SspError> {
+        for (i, child) in el.children.iter().enumerate() {
+            let single = singletons
+                .iter()
+                .any(|&(namespace, local)| child.is(namespace, local));
+            if !single {
+                continue;
+            }
+            if let Some(first) = el.children[..i]
+                .iter()
+                .find(|c| c.namespace == child.namespace && c.local == child.local)
+            {
+                return self.second(el, child, first.line);
+            }
+        }
+        Ok(())
+    }
+
+    /// The error of `child`, a second element where `el` allows one, the first on line
+    /// `first`.
+    pub(super) fn second<T>(
+        &self,
+        el: &Element,
+        child: &Element,
+        first: usize,
+    ) -> Result<T, SspError> {
+        self.invalid(
+            child,
+            format!(
+                "a second <{}> in <{}> (the first is on line {first}); SSP 1.0 allows one",
+                child.name, el.name
+            ),
+        )
     }
 
     pub(super) fn invalid_value(

@@ -27,6 +27,14 @@ pub(super) fn read_binding(
     if let Some(p) = el.attribute("prefix").filter(|p| !p.is_empty()) {
         return doc.refuse(el, Refusal::BindingPrefix(p.to_owned()));
     }
+    doc.once(
+        el,
+        &[
+            (NS_SSD, "ParameterValues"),
+            (NS_SSD, "ParameterMapping"),
+            (NS_SSD, "Annotations"),
+        ],
+    )?;
     let source = el.attribute("source").map(str::to_owned);
     let mut inline = None;
     for child in &el.children {
@@ -89,8 +97,17 @@ pub(super) fn read_binding(
 }
 
 fn read_parameter_set(doc: &mut Doc<'_>, el: &Element) -> Result<ParameterSet, SspError> {
+    doc.once(
+        el,
+        &[
+            (NS_SSV, "Enumerations"),
+            (NS_SSV, "Units"),
+            (NS_SSV, "Parameters"),
+            (NS_SSV, "Annotations"),
+        ],
+    )?;
     let mut set = ParameterSet {
-        name: doc.req(el, "name")?.to_owned(),
+        name: doc.name(el, "name")?.to_owned(),
         version: doc.req(el, "version")?.to_owned(),
         parameters: Vec::new(),
     };
@@ -124,7 +141,8 @@ fn read_parameter_set(doc: &mut Doc<'_>, el: &Element) -> Result<ParameterSet, S
 }
 
 fn read_parameter(doc: &mut Doc<'_>, el: &Element) -> Result<Parameter, SspError> {
-    let name = doc.req(el, "name")?.to_owned();
+    let name = doc.name(el, "name")?.to_owned();
+    doc.once(el, &[(NS_SSV, "Annotations")])?;
     let at = doc.location(el);
     if let Some(list) = doc
         .locations

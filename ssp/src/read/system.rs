@@ -35,8 +35,18 @@ pub(super) fn read_ssd(
             format!("the root element is not ssd:SystemStructureDescription (namespace {NS_SSD})"),
         );
     }
-    let name = doc.req(&root, "name")?.to_owned();
+    let name = doc.name(&root, "name")?.to_owned();
     let version = doc.req(&root, "version")?.to_owned();
+    doc.once(
+        &root,
+        &[
+            (NS_SSD, "System"),
+            (NS_SSD, "Enumerations"),
+            (NS_SSD, "Units"),
+            (NS_SSD, "DefaultExperiment"),
+            (NS_SSD, "Annotations"),
+        ],
+    )?;
     let mut system = None;
     let mut default_experiment = None;
     for child in &root.children {
@@ -78,6 +88,9 @@ fn read_default_experiment(doc: &mut Doc<'_>, el: &Element) -> Result<DefaultExp
         stop_time: doc.f64_attr(el, "stopTime")?,
         base_step_size: None,
     };
+    doc.once(el, &[(NS_SSD, "Annotations")])?;
+    // The line of the first algorithm: one sets the step, a second would silently replace it.
+    let mut first_algorithm: Option<usize> = None;
     for child in &el.children {
         if !child.is(NS_SSD, "Annotations") {
             return doc.unexpected(el, child);
@@ -109,6 +122,10 @@ fn read_default_experiment(doc: &mut Doc<'_>, el: &Element) -> Result<DefaultExp
                             "unknown Open Simulation Platform algorithm (only osp:FixedStepAlgorithm)",
                         );
                     }
+                    if let Some(first) = first_algorithm {
+                        return doc.second(item, algorithm, first);
+                    }
+                    first_algorithm = Some(algorithm.line);
                     let step = doc.req(algorithm, "baseStepSize")?;
                     let step = parse_double(step)
                         .filter(|h| h.is_finite() && *h > 0.0)
@@ -136,8 +153,22 @@ fn read_system(
     el: &Element,
     load_ssv: &mut SsvLoader<'_>,
 ) -> Result<System, SspError> {
+    doc.once(
+        el,
+        &[
+            (NS_SSD, "Connectors"),
+            (NS_SSD, "ElementGeometry"),
+            (NS_SSD, "ParameterBindings"),
+            (NS_SSD, "Elements"),
+            (NS_SSD, "Connections"),
+            (NS_SSD, "SignalDictionaries"),
+            (NS_SSD, "SystemGeometry"),
+            (NS_SSD, "GraphicalElements"),
+            (NS_SSD, "Annotations"),
+        ],
+    )?;
     let mut system = System {
-        name: doc.req(el, "name")?.to_owned(),
+        name: doc.name(el, "name")?.to_owned(),
         description: el.attribute("description").map(str::to_owned),
         components: Vec::new(),
         connections: Vec::new(),
@@ -196,7 +227,7 @@ fn read_component(
     el: &Element,
     load_ssv: &mut SsvLoader<'_>,
 ) -> Result<Component, SspError> {
-    let name = doc.req(el, "name")?.to_owned();
+    let name = doc.name(el, "name")?.to_owned();
     let source = doc.req(el, "source")?.to_owned();
     let component_type = el.attribute("type").unwrap_or(FMU_TYPE).to_owned();
     if component_type != FMU_TYPE {
@@ -226,6 +257,15 @@ fn read_component(
         connectors: Vec::new(),
         parameter_bindings: Vec::new(),
     };
+    doc.once(
+        el,
+        &[
+            (NS_SSD, "Connectors"),
+            (NS_SSD, "ElementGeometry"),
+            (NS_SSD, "ParameterBindings"),
+            (NS_SSD, "Annotations"),
+        ],
+    )?;
     let at = doc.location(el);
     doc.locations.components.push(at);
     doc.locations.connectors.push(Vec::new());
@@ -275,7 +315,11 @@ fn read_component(
 }
 
 fn read_connector(doc: &mut Doc<'_>, el: &Element) -> Result<Connector, SspError> {
-    let name = doc.req(el, "name")?.to_owned();
+    let name = doc.name(el, "name")?.to_owned();
+    doc.once(
+        el,
+        &[(NS_SSD, "ConnectorGeometry"), (NS_SSD, "Annotations")],
+    )?;
     let kind_text = doc.req(el, "kind")?;
     let kind = ConnectorKind::parse(kind_text).ok_or_else(|| {
         doc.invalid_value(
@@ -321,18 +365,27 @@ fn read_connector(doc: &mut Doc<'_>, el: &Element) -> Result<Connector, SspError
 /// A connection as read, with the line of its element kept for the checks against the
 /// components.
 fn read_connection(doc: &mut Doc<'_>, el: &Element) -> Result<Connection, SspError> {
-    let (Some(start_element), Some(end_element)) =
-        (el.attribute("startElement"), el.attribute("endElement"))
-    else {
+    if el.attribute("startElement").is_none() || el.attribute("endElement").is_none() {
         return doc.refuse(el, Refusal::SystemConnection);
-    };
+    }
     let mut connection = Connection {
-        start_element: start_element.to_owned(),
-        start_connector: doc.req(el, "startConnector")?.to_owned(),
-        end_element: end_element.to_owned(),
-        end_connector: doc.req(el, "endConnector")?.to_owned(),
+        start_element: doc.name(el, "startElement")?.to_owned(),
+        start_connector: doc.name(el, "startConnector")?.to_owned(),
+        end_element: doc.name(el, "endElement")?.to_owned(),
+        end_connector: doc.name(el, "endConnector")?.to_owned(),
         transformation: None,
+        suppress_unit_conversion: doc
+            .bool_attr(el, "suppressUnitConversion")?
+            .unwrap_or(false),
     };
+    doc.once(
+        el,
+        &[
+            (NS_SSC, "LinearTransformation"),
+            (NS_SSD, "ConnectionGeometry"),
+            (NS_SSD, "Annotations"),
+        ],
+    )?;
     for child in &el.children {
         match qualified(child) {
             (Some(NS_SSC), "LinearTransformation") if connection.transformation.is_none() => {
@@ -352,7 +405,9 @@ fn read_connection(doc: &mut Doc<'_>, el: &Element) -> Result<Connection, SspErr
     Ok(connection)
 }
 
-/// Every connection joins declared connectors of components, without a unit conversion.
+/// Every connection joins declared connectors of components; the units of its ends are
+/// listed where no conversion is needed or asked for (a conversion itself is the caller's to
+/// refuse, [`System::unit_conversion`]).
 fn check_connections(doc: &mut Doc<'_>, root: &Element, system: &System) -> Result<(), SspError> {
     // The connection elements, in the order of `system.connections`.
     let elements: Vec<&Element> = root
@@ -387,13 +442,9 @@ fn check_connections(doc: &mut Doc<'_>, root: &Element, system: &System) -> Resu
             Some(ConnectorType::Real { unit }) => unit.clone(),
             _ => None,
         };
-        let suppressed = doc
-            .bool_attr(el, "suppressUnitConversion")?
-            .unwrap_or(false);
         match (unit(ends[0]), unit(ends[1])) {
-            (Some(a), Some(b)) if a != b && !suppressed => {
-                return doc.refuse(el, Refusal::UnitConversion { start: a, end: b })
-            }
+            // A conversion: refused by the caller (`System::unit_conversion`).
+            (Some(a), Some(b)) if a != b && !connection.suppress_unit_conversion => {}
             (Some(a), Some(b)) if a != b => doc.ignore(
                 el,
                 format!(
