@@ -5,8 +5,11 @@
 //! `#![forbid(unsafe_code)]`, the crate root denies it and allows it for the `fmi2` module
 //! alone, and every `unsafe` block or `unsafe impl` in the listed files says why it is sound
 //! in a `// SAFETY:` comment right above it. The FMU crates hold no `unsafe` of their own:
-//! their C functions come from the macro invocation.
-
+//! their C functions come from the macro invocation. The controller's C library `fsic_c` has
+//! its `unsafe` in one module, `ffi.rs` (the crate root denies it and allows it for that module
+//! alone, every other module forbids it), and the maths crates under it (`fsic`, `param_table`)
+//! forbid it. The counting allocator of the no-allocation tests (`alloc_count`) documents each
+//! of its `unsafe` blocks.
 //!
 //! On the import side it is confined to the four FFI modules of `fmi_import` (`ffi`,
 //! `library`, `instance`, `log`): its crate root denies it and allows it for those alone, every
@@ -339,6 +342,84 @@ fn the_fmu_crates_have_no_unsafe_code_but_the_export_macro() {
                 .count();
         }
         assert_eq!(invocations, 1, "{krate}: one export_fmi2! invocation");
+    }
+}
+
+#[test]
+fn the_c_library_has_unsafe_code_in_its_ffi_module_only() {
+    let src = root().join("fsic_c/src");
+    let mut safe = 0;
+    for file in rust_files(&src) {
+        let name = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(&file).unwrap();
+        match name.as_str() {
+            "ffi.rs" => {
+                assert!(
+                    text.contains(
+                        "\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n"
+                    ),
+                    "ffi.rs denies unsafe operations outside blocks and undocumented blocks"
+                );
+                assert_ne!(unsafe_lines(&text), Vec::<usize>::new(), "ffi.rs");
+                assert!(documented_unsafe_blocks(&file) >= 10);
+            }
+            "lib.rs" => {
+                assert!(text.contains("\n#![deny(unsafe_code)]\n"), "lib.rs");
+                assert_eq!(text.matches("#[allow(unsafe_code)]").count(), 1, "lib.rs");
+                assert!(
+                    text.contains("#[allow(unsafe_code)]\npub mod ffi;"),
+                    "lib.rs allows unsafe code for the ffi module only"
+                );
+                assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in lib.rs");
+                safe += 1;
+            }
+            _ => {
+                assert!(
+                    text.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+                    "fsic_c/src/{name} lacks #![forbid(unsafe_code)]"
+                );
+                assert_eq!(unsafe_lines(&text), Vec::<usize>::new(), "unsafe in {name}");
+                safe += 1;
+            }
+        }
+    }
+    assert!(safe >= 4, "only {safe} safe modules of fsic_c checked");
+}
+
+#[test]
+fn the_counting_allocator_documents_its_unsafe_code() {
+    let text = std::fs::read_to_string(root().join("alloc_count/src/lib.rs")).unwrap();
+    assert!(
+        text.contains("\n#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]\n")
+    );
+    assert_eq!(
+        documented_unsafe_blocks(&root().join("alloc_count/src/lib.rs")),
+        5
+    );
+}
+
+#[test]
+fn the_controller_maths_forbids_unsafe_code() {
+    for krate in ["control", "param_table"] {
+        let src = root().join(krate).join("src");
+        let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+        assert!(
+            lib.lines().any(|l| l == "#![forbid(unsafe_code)]"),
+            "{krate}/src/lib.rs lacks #![forbid(unsafe_code)]"
+        );
+        for file in rust_files(&src) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            assert_eq!(
+                unsafe_lines(&text),
+                Vec::<usize>::new(),
+                "unsafe in {}",
+                file.display()
+            );
+        }
     }
 }
 
