@@ -228,12 +228,24 @@ fn identity(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether `output` names the file `input`: the same canonical path, or the same inode on
+/// the same device (a hard link has a path of its own).
+fn same_file(output: &Path, input: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    if identity(output) == identity(input) {
+        return true;
+    }
+    match (std::fs::metadata(output), std::fs::metadata(input)) {
+        (Ok(o), Ok(i)) => o.dev() == i.dev() && o.ino() == i.ino(),
+        _ => false,
+    }
+}
+
 /// Refuses an output file that is one of the run's inputs (`what`, path), which writing the
 /// results would overwrite.
 fn refuse_overwriting_inputs(output: &Path, inputs: &[(&str, &Path)]) -> Result<(), AppError> {
-    let out = identity(output);
     for (what, input) in inputs {
-        if identity(input) == out {
+        if same_file(output, input) {
             return Err(AppError::Usage(format!(
                 "--output {} is the {what} {}: writing the results would overwrite it; choose \
                  another output file",

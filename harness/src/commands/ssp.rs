@@ -32,7 +32,8 @@ pub fn run_ssp(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
         .output
         .clone()
         .unwrap_or_else(|| default_output(path));
-    let mut inputs: Vec<(&str, &Path)> = vec![("system file", path)];
+    // The files read include `path` itself: the archive, or the SSD.
+    let mut inputs: Vec<(&str, &Path)> = files_read(&input.loaded).collect();
     inputs.extend(input.system.fmus.iter().map(|f| ("FMU", f.as_path())));
     refuse_overwriting_inputs(&output, &inputs)?;
     let simulation = Simulation::new(input.system.clone(), &cache)?;
@@ -52,6 +53,20 @@ pub fn run_ssp(path: &Path, options: &RunOptions) -> Result<Report, AppError> {
     // The FMUs unpacked from an archive are removed only now.
     drop(input);
     Ok(report)
+}
+
+/// The files on disk the reader read, each with what it is: the archive (the system file), or
+/// the SSD and then the `.ssv`s of its bindings.
+fn files_read(loaded: &::ssp::Loaded) -> impl Iterator<Item = (&'static str, &Path)> {
+    let first = match loaded.origin {
+        ::ssp::Origin::Archive { .. } => "system file",
+        ::ssp::Origin::File(_) => "SSD",
+    };
+    loaded
+        .files
+        .iter()
+        .enumerate()
+        .map(move |(i, f)| (if i == 0 { first } else { "SSV" }, f.as_path()))
 }
 
 /// `<stem>.csv` in the current directory (a directory's name for a directory).
