@@ -85,17 +85,20 @@ pub trait Sink {
 /// Streams rows to a CSV file; nothing is kept in memory.
 ///
 /// [`Sink::begin`] writes the header to a temporary file in the same directory
-/// (`.<name>.<random>.part`), and the first row renames it into place; the later rows go on
-/// streaming into it. So a run refused by its checks, or one that fails before its first row
-/// (in initialisation), leaves an existing file at the path untouched and no temporary file
-/// behind; a run that fails later keeps the rows before its failure.
+/// (`.<name>.<random>.part`), and the rows stream into it; [`Sink::finish`] renames it over
+/// the output when the run ends, at its stop time, on a cancel or after a failure (keeping the
+/// rows before it). Until then the output is the earlier file, whole. A run refused by its
+/// checks, or one that fails before its first row (in initialisation), leaves an existing file
+/// at the path untouched and no temporary file behind. A killed process leaves its temporary
+/// file, which the next run over the same output removes ([`remove_stale_parts`]): each run
+/// holds an exclusive lock on its own, so a part that can be locked belongs to no run.
 pub struct CsvSink {
     path: PathBuf,
     /// Column names; `None` for the `instance.variable` names of the ports.
     names: Option<Vec<String>>,
     max_bytes: u64,
     recorder: Option<CsvRecorder<std::fs::File>>,
-    /// The temporary file until the first row renames it to `path`; dropping it removes it.
+    /// The temporary file until [`Sink::finish`] renames it to `path`; dropping it removes it.
     pending: Option<tempfile::TempPath>,
     cells: Vec<Cell<'static>>,
     rows: u64,
@@ -177,24 +180,23 @@ impl Sink for CsvSink {
             file: file.clone(),
             source,
         };
-        let dir = match self.path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let name = self
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "results".into());
+        let (dir, prefix) = part_prefix(&self.path);
+        remove_stale_parts(dir, &prefix);
         let temp = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".part")
+            .prefix(&prefix)
+            .suffix(PART_SUFFIX)
             // The mode of a file created with File::create (the umask applies).
             .permissions(std::fs::Permissions::from_mode(0o666))
             .tempfile_in(dir)
             .map_err(io)?;
+        // Held until the handle is closed (by this sink, or by the kernel for a killed
+        // process); another run takes a part it can lock for a stale one.
+        temp.as_file().lock().map_err(io)?;
         let (handle, temp_path) = temp.into_parts();
-        self.recorder = Some(CsvRecorder::new(handle, file, &names)?);
+        let mut recorder = CsvRecorder::new(handle, file, &names)?;
+        // The header on disk at once: a part with bytes in it and no lock is stale.
+        recorder.flush()?;
+        self.recorder = Some(recorder);
         self.pending = Some(temp_path);
         self.cells = Vec::with_capacity(columns.len());
         Ok(())
@@ -216,20 +218,83 @@ impl Sink for CsvSink {
             recorder.write_row(time, &self.cells)?;
         }
         self.rows += 1;
-        if let Some(temp) = self.pending.take() {
-            temp.persist(&self.path)
-                .map_err(|e| recorder::RecordError::Io {
-                    file: self.path.display().to_string(),
-                    source: e.error,
-                })?;
-        }
         Ok(())
     }
 
+    /// Flushes the rows and renames the temporary file over the output; without a row, the
+    /// temporary file is removed and an existing output stays as it was.
     fn finish(&mut self) -> Result<(), SinkError> {
-        match &mut self.recorder {
-            Some(r) => Ok(r.flush()?),
-            None => Ok(()),
+        let Some(temp) = self.pending.take() else {
+            return Ok(());
+        };
+        if self.rows == 0 {
+            return Ok(());
+        }
+        if let Some(r) = &mut self.recorder {
+            r.flush()?;
+        }
+        temp.persist(&self.path)
+            .map_err(|e| recorder::RecordError::Io {
+                file: self.path.display().to_string(),
+                source: e.error,
+            })?;
+        Ok(())
+    }
+}
+
+/// The name ending of a CSV sink's temporary files.
+const PART_SUFFIX: &str = ".part";
+
+/// The directory of `path` and the name prefix of its temporary files (`.<name>.`).
+fn part_prefix(path: &Path) -> (&Path, String) {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "results".into());
+    (dir, format!(".{name}."))
+}
+
+/// A part older than this is stale even if it is empty.
+const EMPTY_PART_AGE: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Removes the temporary files `<prefix><random>.part` in `dir` that no run holds: those it can
+/// lock. A run creates its part, then locks it, then writes the header, so an empty part that
+/// can be locked may be one whose run has not locked it yet; it is removed only when it is
+/// older than [`EMPTY_PART_AGE`]. What cannot be read or removed is left alone: the run does
+/// not depend on it.
+fn remove_stale_parts(dir: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if !(name.starts_with(prefix) && name.ends_with(PART_SUFFIX)) {
+            continue;
+        }
+        if !entry.file_type().is_ok_and(|t| t.is_file()) {
+            continue;
+        }
+        let path = entry.path();
+        let Ok(file) = bounded_io::open_file(&path) else {
+            continue;
+        };
+        if file.try_lock().is_err() {
+            continue;
+        }
+        let stale = file.metadata().is_ok_and(|m| {
+            m.len() > 0
+                || m.modified()
+                    .ok()
+                    .and_then(|t| t.elapsed().ok())
+                    .is_some_and(|age| age > EMPTY_PART_AGE)
+        });
+        if stale {
+            let _ = std::fs::remove_file(&path);
         }
     }
 }
