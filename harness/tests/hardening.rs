@@ -208,10 +208,19 @@ fn interrupt(signal: i32, name: &str, code: i32) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the results file has rows on disk (the buffer has been flushed at least
-    // once), then a little more.
+    // Wait until the temporary file of the results has rows on disk (the buffer has been
+    // flushed at least once); the output appears only when the run ends.
+    let part_len = || {
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".part"))
+            .map(|e| e.metadata().map(|m| m.len()).unwrap_or(0))
+            .max()
+            .unwrap_or(0)
+    };
     let started = Instant::now();
-    while std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) < 16 * 1024 {
+    while part_len() < 16 * 1024 {
         assert!(
             started.elapsed() < Duration::from_secs(60),
             "no rows written"
@@ -222,6 +231,7 @@ fn interrupt(signal: i32, name: &str, code: i32) {
         std::fs::read_dir(&tmp).unwrap().count() > 0,
         "the FMU is unpacked under TMPDIR while it runs"
     );
+    assert!(!out.exists(), "the output appears when the run ends");
     // SAFETY: kill(2) on the child's pid, which has not been waited for yet.
     let rc = unsafe { libc::kill(child.id() as libc::pid_t, signal) };
     assert_eq!(rc, 0);
