@@ -124,11 +124,9 @@ pub fn check_range(
         }
     }
     if min.is_some_and(|lo| start < lo) || max.is_some_and(|hi| start > hi) {
-        let bound = |b: Option<f64>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
         return Err(bad(format!(
-            "start {start} is outside its range [{}, {}]",
-            bound(min),
-            bound(max)
+            "start {start} is outside its range {}",
+            crate::variable::range_text(min.map(|b| b.to_string()), max.map(|b| b.to_string()))
         )));
     }
     Ok(())
@@ -245,6 +243,10 @@ mod tests {
         assert_eq!(
             problem(check_range("q_mode", 4.0, Some(0.0), Some(3.0))),
             "q_mode: start 4 is outside its range [0, 3]"
+        );
+        assert_eq!(
+            problem(check_range("b", -1.0, Some(0.0), None)),
+            "b: start -1 is outside its range [0, inf)"
         );
         assert_eq!(
             problem(check_range("x", 0.0, Some(1.0), Some(-1.0))),

@@ -93,9 +93,20 @@ fn out_of_range<T: PartialOrd + std::fmt::Display + Copy>(
     let below = min.is_some_and(|lo| x < lo);
     let above = max.is_some_and(|hi| x > hi);
     (below || above).then(|| {
-        let bound = |b: Option<T>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
-        format!("{x} is outside its range [{}, {}]", bound(min), bound(max))
+        format!(
+            "{x} is outside its range {}",
+            range_text(min.map(|b| b.to_string()), max.map(|b| b.to_string()))
+        )
     })
+}
+
+/// `[min, max]`, an open side as infinity: `[0, inf)`, `(-inf, 3]`.
+pub(crate) fn range_text(min: Option<String>, max: Option<String>) -> String {
+    format!(
+        "{}, {}",
+        min.map_or_else(|| "(-inf".to_string(), |m| format!("[{m}")),
+        max.map_or_else(|| "inf)".to_string(), |m| format!("{m}]"))
+    )
 }
 
 /// A Real variable of this unit with this start value and no declared range.
@@ -615,6 +626,34 @@ mod tests {
         B: i32 = Variable::input("b", integer(3), "b"),
         C: bool = Variable::output("c", boolean(true), "c"),
         D: f64 = Variable::output("d", real("m", 0.5), "d"),
+    }
+
+    #[test]
+    fn a_value_outside_a_range_names_it_with_an_open_side_as_infinity() {
+        let half_open = Kind::Real {
+            unit: "N.m.s/rad",
+            start: 0.0,
+            min: Some(0.0),
+            max: None,
+        };
+        assert_eq!(
+            half_open.real_out_of_range(-1.5).as_deref(),
+            Some("-1.5 is outside its range [0, inf)")
+        );
+        assert_eq!(half_open.real_out_of_range(0.0), None);
+        let below = Kind::Integer {
+            start: 0,
+            min: None,
+            max: Some(3),
+        };
+        assert_eq!(
+            below.integer_out_of_range(7).as_deref(),
+            Some("7 is outside its range (-inf, 3]")
+        );
+        assert_eq!(
+            real_in("", 0.0, 0.0, 3.0).real_out_of_range(4.0).as_deref(),
+            Some("4 is outside its range [0, 3]")
+        );
     }
 
     #[test]

@@ -204,8 +204,16 @@ fn enumeration_integer(
     Ok(Value::Int32(v))
 }
 
-/// A TOML value for a variable, checked against its type.
+/// A TOML value for a variable, checked against its type and its range ([`within_range`]).
 pub fn toml_value(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    value: &toml::Value,
+) -> Result<Value, String> {
+    within_range(md, sv, from_toml(md, sv, value)?)
+}
+
+fn from_toml(
     md: &ModelDescription,
     sv: &ScalarVariable,
     value: &toml::Value,
@@ -244,8 +252,13 @@ fn finite(v: f64) -> Result<Value, String> {
     }
 }
 
-/// A command-line value for a variable (`--set`, `--start-values`), checked against its type.
+/// A command-line value for a variable (`--set`, `--start-values`), checked against its type
+/// and its range ([`within_range`]).
 pub fn text_value(md: &ModelDescription, sv: &ScalarVariable, text: &str) -> Result<Value, String> {
+    within_range(md, sv, from_text(md, sv, text)?)
+}
+
+fn from_text(md: &ModelDescription, sv: &ScalarVariable, text: &str) -> Result<Value, String> {
     match &sv.ty {
         VariableType::Real { .. } => text
             .parse::<f64>()
@@ -276,12 +289,17 @@ pub enum Given<'a> {
 
 /// A typed value for a variable (a library caller's [`super::Set::Typed`]), checked against
 /// its type with the rules of a value in the system file: any number sets a Real, an integer
-/// of any width an Integer whose range holds it, an integer or an item name an Enumeration.
+/// of any width an Integer whose range holds it, an integer or an item name an Enumeration;
+/// then against the variable's range ([`within_range`]).
 pub fn typed_value(
     md: &ModelDescription,
     sv: &ScalarVariable,
     value: &Value,
 ) -> Result<Value, String> {
+    within_range(md, sv, from_typed(md, sv, value)?)
+}
+
+fn from_typed(md: &ModelDescription, sv: &ScalarVariable, value: &Value) -> Result<Value, String> {
     let wrong = |expected: &str| {
         Err(format!(
             "expected {expected} for a {} variable, found {}",
@@ -315,6 +333,73 @@ pub fn typed_value(
         (VariableType::String { .. }, Value::String(s)) => Ok(Value::String(s.clone())),
         (VariableType::String { .. }, _) => wrong("a string"),
     }
+}
+
+/// The `min` and `max` of a Real, Integer or Enumeration variable: its own, else those of its
+/// declared type (FMI 2.0: a variable's attributes override its type's).
+fn range(md: &ModelDescription, sv: &ScalarVariable) -> (Option<f64>, Option<f64>) {
+    let declared = sv
+        .ty
+        .declared_type()
+        .and_then(|name| md.simple_type(name))
+        .map(|t| &t.kind);
+    let (type_min, type_max) = match declared {
+        Some(SimpleTypeKind::Real { min, max, .. }) => (*min, *max),
+        Some(SimpleTypeKind::Integer { min, max, .. }) => (min.map(f64::from), max.map(f64::from)),
+        _ => (None, None),
+    };
+    let (min, max) = match &sv.ty {
+        VariableType::Real { min, max, .. } => (*min, *max),
+        VariableType::Integer { min, max, .. } | VariableType::Enumeration { min, max, .. } => {
+            (min.map(f64::from), max.map(f64::from))
+        }
+        _ => (None, None),
+    };
+    (min.or(type_min), max.or(type_max))
+}
+
+/// Refuses a start value or an override outside the `min`/`max` of its variable, before any
+/// FMU is called: the FMU would refuse it with fmi2Error, and say why only in its log. The
+/// values passed over connections are not checked (they change at every step).
+pub fn within_range(
+    md: &ModelDescription,
+    sv: &ScalarVariable,
+    value: Value,
+) -> Result<Value, String> {
+    let integer = matches!(
+        sv.ty,
+        VariableType::Integer { .. } | VariableType::Enumeration { .. }
+    );
+    let x = match &value {
+        Value::Float64(x) => *x,
+        Value::Int32(i) => f64::from(*i),
+        _ => return Ok(value),
+    };
+    let (min, max) = range(md, sv);
+    if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
+        let text = |v: f64| {
+            if integer {
+                format!("{}", v as i64)
+            } else {
+                crate::recorder::Num(v).to_string()
+            }
+        };
+        return Err(format!(
+            "{} is outside its range {}",
+            text(x),
+            range_text(min.map(text), max.map(text))
+        ));
+    }
+    Ok(value)
+}
+
+/// `[min, max]`, with an open end as infinity: `[0, inf)`, `(-inf, 3]`.
+pub fn range_text(min: Option<String>, max: Option<String>) -> String {
+    format!(
+        "{}, {}",
+        min.map_or_else(|| "(-inf".to_string(), |m| format!("[{m}")),
+        max.map_or_else(|| "inf)".to_string(), |m| format!("{m}]"))
+    )
 }
 
 /// The integer an integer value of any width holds.

@@ -12,7 +12,9 @@ use ssp::{
 
 use crate::runtime::FmuCache;
 use crate::scenario::resolve::feedthrough;
-use crate::scenario::values::{causality_text, compatible, type_text, value_type, Given};
+use crate::scenario::values::{
+    causality_text, compatible, type_text, value_type, within_range, Given,
+};
 use crate::scenario::{settable, suggest, text_value, typed_value, Overrides, Set};
 use crate::system::{
     Algorithm, Connection, Experiment, Instance, Port, StartValue, System, Transform, Value,
@@ -386,12 +388,14 @@ pub fn resolve(
                         ),
                     ));
                 };
-                let value = parameter_value(&p.value, sv).map_err(|m| {
-                    located(
-                        here,
-                        format!("{what}: {m} (the variable is {})", type_text(&sv.ty)),
-                    )
-                })?;
+                let value = parameter_value(&p.value, sv)
+                    .and_then(|v| within_range(md, sv, v))
+                    .map_err(|m| {
+                        located(
+                            here,
+                            format!("{what}: {m} (the variable is {})", type_text(&sv.ty)),
+                        )
+                    })?;
                 let phase = settable(sv).map_err(|m| located(here, format!("{what}: {m}")))?;
                 put(StartValue {
                     port: port(ci, sv),

@@ -304,14 +304,16 @@ pub fn documentation_html<M: Model>(md: &ModelDescription) -> String {
     out
 }
 
-/// `[min, max]` of a variable with a declared range (`-` for an open side), else empty.
+/// `[min, max]` of a variable with a declared range (`[0, inf)` for an open side), else empty.
 fn range(ty: &VariableType) -> String {
     fn text<T: std::fmt::Display>(min: &Option<T>, max: &Option<T>) -> String {
         if min.is_none() && max.is_none() {
             return String::new();
         }
-        let side = |b: &Option<T>| b.as_ref().map_or_else(|| "-".to_string(), T::to_string);
-        format!("[{}, {}]", side(min), side(max))
+        crate::variable::range_text(
+            min.as_ref().map(T::to_string),
+            max.as_ref().map(T::to_string),
+        )
     }
     match ty {
         VariableType::Real { min, max, .. } => text(min, max),
