@@ -50,7 +50,19 @@ impl Fmi2Slave {
             kind: FailureKind::Error,
             message: "the instance was already freed".into(),
         })?;
-        f(instance).map_err(failure)
+        match f(instance) {
+            Ok(v) => Ok(v),
+            // A refusal of the FMU says why only in its log: its last error line goes with it.
+            Err(e) => {
+                let mut failure = failure(e);
+                if failure.message.is_empty() {
+                    if let Some(line) = instance.last_error_log() {
+                        failure.message = format!("the FMU logged: {}", line.message);
+                    }
+                }
+                Err(failure)
+            }
+        }
     }
 
     fn keep_log(&mut self) {

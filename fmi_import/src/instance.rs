@@ -197,6 +197,11 @@ impl Instance {
         self.log.recent()
     }
 
+    /// The last line the FMU logged with fmi2Discard, fmi2Error or fmi2Fatal, if any is kept.
+    pub fn last_error_log(&self) -> Option<LogLine> {
+        self.log.last_error()
+    }
+
     /// Marks every instance of this FMU as dead after fmi2Fatal: no further call reaches the
     /// FMU, and `Drop` skips fmi2FreeInstance.
     pub fn mark_fatal(&self) {

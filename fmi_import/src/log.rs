@@ -133,6 +133,16 @@ impl OwnedContext {
         unsafe { self.ptr.as_ref() }
     }
 
+    /// The most recent line logged with an error status (fmi2Discard, fmi2Error, fmi2Fatal).
+    pub(crate) fn last_error(&self) -> Option<LogLine> {
+        let lines = self.context().lines.lock().ok()?;
+        lines
+            .iter()
+            .rev()
+            .find(|l| matches!(l.status, Status::Discard | Status::Error | Status::Fatal))
+            .cloned()
+    }
+
     /// The most recent lines, oldest first.
     pub(crate) fn recent(&self) -> Vec<LogLine> {
         self.context()

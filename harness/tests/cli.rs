@@ -280,7 +280,8 @@ fn discard_with_terminated_ends_cleanly_and_without_fails() {
     assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
     assert!(
         stderr(&o).contains(
-            "fmi2Discard at t = 0.4: fmi2Terminated is false (results written up to t = 0.4)"
+            "fmi2Discard at t = 0.4: the FMU logged: state not finite after t = 0.45; \
+             fmi2Terminated is false (results written up to t = 0.4)"
         ),
         "{}",
         stderr(&o)

@@ -1,4 +1,5 @@
-//! Values checked against the model description's `min`/`max` before an FMU is called.
+//! Values checked against the model description's `min`/`max` before an FMU is called, and
+//! an FMU's failure reported with the reason it logged.
 
 mod support;
 
@@ -106,5 +107,28 @@ fn an_ssp_parameter_outside_its_range_is_refused_at_its_element() {
             "parameter \"k\"",
             "-2.0 is outside its range [0.0, inf)",
         ],
+    );
+}
+
+#[test]
+fn an_fmu_failure_carries_the_last_error_the_fmu_logged() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu(dir.path(), "a");
+    std::fs::write(
+        dir.path().join("s.toml"),
+        format!("{SYSTEM}[fmu.parameters]\nfail_at = 0.45\n"),
+    )
+    .unwrap();
+    let o = harness(&["run", "s.toml", "--output", "r.csv"], dir.path(), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(4), "{err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("error: "))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(
+        line.contains("fmi2DoStep returned fmi2Error at t = 0.4")
+            && line.contains("the FMU logged: step from t = 0.4 failed"),
+        "{line}"
     );
 }
