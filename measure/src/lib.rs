@@ -197,12 +197,7 @@ impl Compliance {
     /// holds (a run planned to last exactly `n` periods, up to rounding of the grid, holds
     /// `n`).
     pub fn window(&self, end: f64) -> Result<(f64, f64), MetricError> {
-        if !(self.f.is_finite() && self.f > 0.0) {
-            return Err(MetricError::Spec {
-                metric: Self::NAME,
-                message: format!("frequency {} Hz must be positive", self.f),
-            });
-        }
+        self.check()?;
         let periods = ((end - self.settle) * self.f + 1e-6).floor();
         if periods.is_nan() || periods < 1.0 {
             return Err(MetricError::TooShort {
@@ -215,8 +210,64 @@ impl Compliance {
         Ok((self.settle, self.settle + periods / self.f))
     }
 
+    /// Refuses a spec out of its domain: a frequency that is not positive and finite, a
+    /// settling time that is negative or not finite.
+    pub fn check(&self) -> Result<(), MetricError> {
+        let spec = |message: String| {
+            Err(MetricError::Spec {
+                metric: Self::NAME,
+                message,
+            })
+        };
+        if !(self.f.is_finite() && self.f > 0.0) {
+            return spec(format!("frequency {} Hz must be positive", self.f));
+        }
+        if !(self.settle.is_finite() && self.settle >= 0.0) {
+            return spec(format!(
+                "settle {} s must be zero or positive and finite",
+                self.settle
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a frequency the rows cannot resolve: at or above half their sampling rate,
+    /// from the mean spacing of the rows in the window `(start, end)` (within `1e-9` relative,
+    /// so that the rounding of row times does not decide).
+    fn resolvable(&self, time: &[f64], (start, end): (f64, f64)) -> Result<(), MetricError> {
+        let inside: Vec<f64> = time
+            .iter()
+            .copied()
+            .filter(|&t| t >= start && t < end)
+            .collect();
+        let (Some(first), Some(last)) = (inside.first(), inside.last()) else {
+            return Ok(());
+        };
+        if inside.len() < 2 {
+            return Ok(());
+        }
+        let spacing = (last - first) / (inside.len() - 1) as f64;
+        let half_rate = 0.5 / spacing;
+        if self.f >= half_rate * (1.0 - 1e-9) {
+            // Rounded to 12 digits: 50 Hz, not 49.999999999992184.
+            let round = |x: f64| format!("{:.12e}", x).parse::<f64>().unwrap_or(x);
+            return Err(MetricError::Spec {
+                metric: Self::NAME,
+                message: format!(
+                    "frequency {} Hz is at or above half the sampling rate of the recorded rows \
+                     ({} Hz, rows {} s apart): record more often",
+                    self.f,
+                    round(half_rate),
+                    round(spacing)
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Evaluate on a completed run.
     pub fn evaluate(&self, run: &dyn Recorded) -> Result<ComplianceValue, MetricError> {
+        self.check()?;
         if run.end() != RunEnd::Completed {
             return Err(MetricError::TooShort {
                 metric: Self::NAME,
@@ -229,6 +280,7 @@ impl Compliance {
         let y = column(run, Self::NAME, &self.output)?;
         let u = column(run, Self::NAME, &self.input)?;
         let w = self.window(last_time(run))?;
+        self.resolvable(time, w)?;
         let fit = |t: &[f64], v: &[f64], name: &str| {
             fit_sine(t, v, self.f, w.0, w.1).map_err(|source| MetricError::Fit {
                 metric: Self::NAME,
@@ -244,10 +296,25 @@ impl Compliance {
         } else {
             fit(&time[..n - 1], &u[1..n], &self.input)?
         };
+        // An input without a component at f (all zero, or constant) leaves the ratio
+        // undefined: 0/0 or x/0, not a compliance.
+        let amplitude = output.amplitude / input.amplitude;
+        if !(input.amplitude > 0.0 && amplitude.is_finite()) {
+            return Err(MetricError::Spec {
+                metric: Self::NAME,
+                message: format!(
+                    "the input {} has no component at {} Hz (amplitude {}): the compliance \
+                     is undefined",
+                    self.input,
+                    self.f,
+                    Num(input.amplitude)
+                ),
+            });
+        }
         let dphi = output.phase - input.phase;
         let phase_deg = wrap_deg(dphi.to_degrees());
         Ok(ComplianceValue {
-            amplitude: output.amplitude / input.amplitude,
+            amplitude,
             phase: phase_deg.to_radians(),
             phase_deg,
             output,
@@ -439,14 +506,38 @@ pub struct StabilityValue {
 impl Stability {
     const NAME: &'static str = "stability";
 
+    /// Refuses a spec out of its domain: an offset or a window that is not positive and
+    /// finite, thresholds that are not `0 < stable <= unstable`.
+    pub fn check(&self) -> Result<(), MetricError> {
+        let spec = |message: String| {
+            Err(MetricError::Spec {
+                metric: Self::NAME,
+                message,
+            })
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.offset) {
+            return spec(format!("offset {} must be positive", self.offset));
+        }
+        if !positive(self.window) {
+            return spec(format!(
+                "window {} s must be positive and finite",
+                self.window
+            ));
+        }
+        let Thresholds { stable, unstable } = self.thresholds;
+        if !(positive(stable) && positive(unstable) && stable <= unstable) {
+            return spec(format!(
+                "thresholds stable = {stable}, unstable = {unstable} must be positive and \
+                 finite, stable at most unstable"
+            ));
+        }
+        Ok(())
+    }
+
     /// Evaluate on any run, completed or not.
     pub fn evaluate(&self, run: &dyn Recorded) -> Result<StabilityValue, MetricError> {
-        if !(self.offset.is_finite() && self.offset > 0.0) {
-            return Err(MetricError::Spec {
-                metric: Self::NAME,
-                message: format!("offset {} must be positive", self.offset),
-            });
-        }
+        self.check()?;
         let time = run.time();
         let y = column(run, Self::NAME, &self.variable)?;
         let end_time = last_time(run);
