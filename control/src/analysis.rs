@@ -79,6 +79,14 @@ pub enum AnalysisError {
     /// A frequency or frequency range is unusable.
     #[error("frequency {0} Hz must be positive, finite and (sampled loop) below Nyquist")]
     Frequency(f64),
+    /// A band whose lower end is not below its upper end.
+    #[error("f_min = {f_min} Hz must be below f_max = {f_max} Hz")]
+    Band {
+        /// The lower end.
+        f_min: f64,
+        /// The upper end.
+        f_max: f64,
+    },
     /// The loop is unstable at the starting point of a boundary search (`J = J_n`).
     #[error("the loop is unstable at J = J_n, so there is no stability range around it")]
     NominalUnstable,
@@ -614,7 +622,7 @@ pub fn hinf_norm(mag: impl Fn(f64) -> f64, f_min: f64, f_max: f64) -> Result<Pea
     check_freq(f_min)?;
     check_freq(f_max)?;
     if f_max <= f_min {
-        return Err(AnalysisError::Frequency(f_max));
+        return Err(AnalysisError::Band { f_min, f_max });
     }
     let decades = (f_max / f_min).log10();
     let n = ((decades * 100.0).ceil() as usize).max(2);
@@ -814,7 +822,14 @@ mod tests {
         let v_peak = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt()) / (w * w);
         assert!((peak.freq_hz / f_peak - 1.0).abs() < 1e-6, "{peak:?}");
         assert!((peak.value / v_peak - 1.0).abs() < 1e-12, "{peak:?}");
-        assert!(hinf_norm(mag, 1.0, 0.5).is_err());
+        assert_eq!(
+            hinf_norm(mag, 1.0, 0.5).unwrap_err().to_string(),
+            "f_min = 1 Hz must be below f_max = 0.5 Hz"
+        );
+        assert_eq!(
+            hinf_norm(mag, 0.0, 0.5).unwrap_err(),
+            AnalysisError::Frequency(0.0)
+        );
     }
 
     #[test]
