@@ -22,7 +22,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use fmi_import::{self as loader, Fmu, InstanceError, InstanceOptions, LogLine, Slave, Status};
+use fmi_import::{
+    self as loader, Fmu, InstanceError, InstanceOptions, LineHandler, LogLine, Slave, Status,
+};
 
 use crate::master::{self, Control, End, Grid, MasterError, Outcome};
 use crate::recorder::Num;
@@ -106,6 +108,20 @@ pub struct RunOptions {
     /// Set the stimuli's values at `t_0` before fmi2EnterInitializationMode too (default
     /// true; [`Control::inputs_before_initialization`]); `simulate` turns it off, as fmpy.
     pub inputs_before_initialization: bool,
+    /// Where the instances' log lines go as they arrive (every line, whatever `log.debug`
+    /// says); default: stderr ([`instance_options`]).
+    pub on_log: Option<LogHandler>,
+}
+
+/// A handler of the instances' log lines ([`RunOptions::on_log`]). It is called inside the
+/// FMU's call, on the run's thread: it must neither block for long nor call back into a run.
+#[derive(Clone)]
+pub struct LogHandler(pub LineHandler);
+
+impl std::fmt::Debug for LogHandler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("LogHandler")
+    }
 }
 
 impl Default for RunOptions {
@@ -117,6 +133,7 @@ impl Default for RunOptions {
             log: LogOptions::default(),
             grid: None,
             inputs_before_initialization: true,
+            on_log: None,
         }
     }
 }
@@ -277,7 +294,10 @@ impl Simulation {
             inputs_before_initialization: options.inputs_before_initialization,
         };
         let prepared = master::prepare(&self.system, &grid, control, sink)?;
-        let instance_options = instance_options(options.log);
+        let mut instance_options = instance_options(options.log);
+        if let Some(LogHandler(handler)) = &options.on_log {
+            instance_options.on_line = Some(handler.clone());
+        }
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(self.system.instances.len());
         for inst in &self.system.instances {
             let slave = self.fmus[inst.fmu].slave(&inst.name, &instance_options)?;

@@ -1,6 +1,8 @@
 //! `fsic_cosim._native`: the harness's in-memory run API, its metrics and fsic's analysis as
 //! a Python extension module.
 //!
+//! - [`logs`]: the FMUs' log lines of a run, kept while the GIL is released and handed to
+//!   `logging` (the `fsic_cosim` logger) when the call returns.
 //! - [`bundle`]: a system file and every file it names (FMUs, tables) as bytes, the form in
 //!   which a system is pickled and sent to machines that share no files; each process writes
 //!   an FMU out and loads it once, keyed by its SHA-256.
@@ -20,6 +22,7 @@
 
 mod analysis;
 mod bundle;
+mod logs;
 mod metrics;
 mod run_args;
 mod system;

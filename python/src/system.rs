@@ -24,6 +24,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 
 use crate::bundle::{hex, materialize, Bundle};
+use crate::logs::LogBuffer;
 use crate::metrics::MetricSpec;
 use crate::run_args::RunArgs;
 use crate::{CosimWarning, EarlyEndWarning, FmuFailure, FmuLoadError, OutputError, UsageError};
@@ -64,6 +65,7 @@ fn run_once(
     content: &SystemFile,
     args: &RunArgs,
     cancel: Arc<AtomicBool>,
+    logs: &LogBuffer,
 ) -> Result<Ran, PyErr> {
     let (content, cache) = materialize(bundle, content)?;
     let content = args.apply(&content);
@@ -75,6 +77,7 @@ fn run_once(
     let options = RunOptions {
         record_every: args.record_every,
         cancel: Some(cancel),
+        on_log: Some(logs.handler()),
         ..RunOptions::default()
     };
     RUNS.fetch_add(1, Ordering::SeqCst);
@@ -165,12 +168,22 @@ impl System {
         Ok(system)
     }
 
+    /// Runs once with the GIL released; the FMUs' log lines go to `logging` when the run is
+    /// over, whatever its outcome.
     fn run_recording(&self, py: Python<'_>, args: &RunArgs) -> PyResult<Ran> {
         let cancel = Arc::new(AtomicBool::new(false));
         let bundle = self.bundle.clone();
         let content = &self.content;
         let flag = cancel.clone();
-        run_interruptible(py, cancel, move || run_once(&bundle, content, args, flag))
+        let logs = LogBuffer::default();
+        let kept = logs.clone();
+        let ran = run_interruptible(py, cancel, move || {
+            run_once(&bundle, content, args, flag, &kept)
+        });
+        let emitted = logs.emit(py);
+        let ran = ran?;
+        emitted?;
+        Ok(ran)
     }
 }
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import pickle
 import re
@@ -86,17 +87,54 @@ def test_errors_are_exceptions_of_the_harness_classes(tmp_path: Path, system_fil
         system.run(stimuli={"plant.tau_ext": {"kind": "sinus"}})
     with pytest.raises(fc.UsageError, match="No such file"):
         fc.load(tmp_path / "missing.toml")
-    # An FMU out of range fails at its start value: FmuFailure, with the rows (none) and log.
-    with pytest.raises(fc.FmuFailure, match="fmi2Error") as e:
-        system.run(set={"controller.Kp": -1.0})
+    # A value the FMU refuses though its model description's range holds it (J > 0 is
+    # written min="0"): FmuFailure, with the rows (none), the log, and the FMU's reason.
+    with pytest.raises(fc.FmuFailure, match=r"fmi2Error.*the FMU logged: .*J") as e:
+        system.run(set={"plant.J": 0.0})
     assert e.value.result.status == "failed" and len(e.value.result.time) == 0
-    assert any("Kp" in line for line in e.value.log)
+    assert any("J" in line for line in e.value.log)
     # An archive that is no FMU.
     broken = tmp_path / "broken"
     path = write_system(broken)
     (broken / "fmus" / "joint_plant.fmu").write_bytes(b"not a zip archive")
     with pytest.raises(fc.FmuLoadError, match="joint_plant.fmu"):
         fc.load(path)
+
+
+def test_a_value_outside_its_range_is_refused_before_the_fmu_is_called(system_file: Path) -> None:
+    system = fc.load(system_file)
+    with pytest.raises(fc.UsageError, match=r"controller\.q_mode: 7 is outside its range \[0, 3\]"):
+        system.run(set={"controller.q_mode": 7})
+    with pytest.raises(fc.UsageError, match=r"controller\.Kp: -1\.0 is outside its range \[0\.0, inf\)"):
+        system.run(set={"controller.Kp": -1.0})
+
+
+def test_the_fmus_log_lines_go_to_logging_after_the_call(
+    system_file: Path, caplog: pytest.LogCaptureFixture, capfd: pytest.CaptureFixture[str]
+) -> None:
+    system = fc.load(system_file)
+    seen: list[int] = []
+
+    class Probe(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            # Handed over on the calling thread once the run is over, never from the run's
+            # own thread inside the FMU's log callback.
+            seen.append(threading.get_ident())
+
+    probe = Probe()
+    logger = logging.getLogger("fsic_cosim")
+    logger.addHandler(probe)
+    try:
+        with caplog.at_level(logging.INFO, logger="fsic_cosim"):
+            with pytest.raises(fc.FmuFailure):
+                system.run(set={"plant.J": 0.0})
+    finally:
+        logger.removeHandler(probe)
+    records = [r for r in caplog.records if r.name == "fsic_cosim"]
+    assert records and set(seen) == {threading.get_ident()}, (records, seen)
+    assert any(r.levelno == logging.ERROR and "plant" in r.getMessage() and "J" in r.getMessage() for r in records)
+    # Nothing of the FMU's went straight to stderr.
+    assert "log:" not in capfd.readouterr().err
 
 
 def test_an_ssp_loads_with_its_parameter_set(tmp_path: Path, system_file: Path) -> None:
@@ -201,7 +239,7 @@ def test_metrics_on_a_result_equal_measure(system_file: Path) -> None:
     assert on_result["compliance.amplitude"] > 0.0 and -np.pi < on_result["compliance.phase"] <= np.pi
     with pytest.raises(fc.UsageError, match="two metrics are named"):
         system.measure([fc.MaxAbs("plant.theta"), fc.MaxAbs("plant.tau_ext")])
-    failed = system.measure(metrics, set={"controller.Kp": -1.0})
+    failed = system.measure(metrics, set={"plant.J": 0.0})
     assert failed["error"].startswith("FmuFailure") and np.isnan(failed["compliance.amplitude"])
 
 

@@ -75,8 +75,8 @@ def test_local_cluster_equals_a_serial_loop(cluster: Client, system_file: Path) 
     assert list(df.columns[:3]) == ["controller.q_mode", "controller.Kp", "plant.model"]
     assert len(df) == 17 and list(df["controller.Kp"][:16]) == [c["controller.Kp"] for c in cs[:16]]
     assert_same(df.iloc[:16], serial(system, cs[:16], stop=1.0))
-    # The failing case is a row with its error; the sweep went on.
-    assert df["error"].iloc[16].startswith("FmuFailure") and "Kp" not in df["error"].iloc[:16].str.cat()
+    # The failing case (Kp outside its range) is a row with its error; the sweep went on.
+    assert df["error"].iloc[16].startswith("UsageError") and "Kp" not in df["error"].iloc[:16].str.cat()
     assert np.isnan(df["compliance.amplitude"].iloc[16])
     # One unpack per FMU per worker, however many cases each ran.
     shas = {sha for _, _, sha, _ in system.files}
