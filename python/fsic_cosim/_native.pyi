@@ -129,7 +129,7 @@ class System:
         stop: Optional[float] = None,
         step: Optional[float] = None,
         algorithm: Optional[str] = None,
-        record: Optional[Sequence[str]] = None,
+        record: Union[str, Sequence[str], None] = None,
         record_every: int = 1,
     ) -> Result:
         """Runs once and returns the recorded columns as NumPy arrays."""

@@ -14,7 +14,15 @@ fn to_toml(value: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
     if value.is_instance_of::<PyBool>() {
         Ok(toml::Value::Boolean(value.extract()?))
     } else if value.is_instance_of::<PyInt>() {
-        Ok(toml::Value::Integer(value.extract()?))
+        value
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| {
+                usage(format!(
+                    "{what}: {} is beyond the 64-bit integers",
+                    shown(value)
+                ))
+            })
     } else if value.is_instance_of::<PyFloat>() {
         Ok(toml::Value::Float(value.extract()?))
     } else if value.is_instance_of::<PyString>() {
@@ -50,6 +58,79 @@ fn to_toml(value: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
             "{what}: cannot use a value of type {}",
             value.get_type().name()?
         )))
+    }
+}
+
+/// A Python value for a message: its repr, or for a long one its type and length.
+fn shown(value: &Bound<'_, PyAny>) -> String {
+    match value.repr().map(|r| r.to_string()) {
+        Ok(r) if r.chars().count() <= 40 => r,
+        Ok(r) => format!(
+            "an {} of {} characters",
+            value
+                .get_type()
+                .name()
+                .map_or_else(|_| "object".into(), |n| n.to_string()),
+            r.chars().count()
+        ),
+        Err(_) => "a value without a repr".into(),
+    }
+}
+
+/// `record_every`: a whole number at least 1; anything else is a `UsageError` that names the
+/// argument (rather than pyo3's conversion errors, which name the C type).
+#[derive(Debug, Clone, Copy)]
+pub struct RecordEvery(pub u64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for RecordEvery {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        let n = if obj.is_instance_of::<PyBool>() {
+            None
+        } else {
+            obj.extract::<u64>().ok().filter(|n| *n >= 1)
+        };
+        n.map(RecordEvery).ok_or_else(|| {
+            usage(format!(
+                "record_every must be a whole number at least 1, not {}",
+                shown(&obj)
+            ))
+        })
+    }
+}
+
+/// `record`: the recorded variables, a list of names or one name; anything else is a
+/// `UsageError` that names the argument.
+#[derive(Debug, Clone)]
+pub struct RecordList(pub Vec<String>);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for RecordList {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(name) = obj.cast::<PyString>() {
+            return Ok(RecordList(vec![name.to_string()]));
+        }
+        let bad = || {
+            usage(format!(
+                "record must be a variable name or a list of them, not {}",
+                shown(&obj)
+            ))
+        };
+        let items = obj.try_iter().map_err(|_| bad())?;
+        let mut names = Vec::new();
+        for item in items {
+            let item = item?;
+            let name = item.cast::<PyString>().map_err(|_| {
+                usage(format!(
+                    "record: every entry must be a variable name, not {}",
+                    shown(&item)
+                ))
+            })?;
+            names.push(name.to_string());
+        }
+        Ok(RecordList(names))
     }
 }
 
@@ -98,8 +179,8 @@ impl RunArgs {
         stop: Option<f64>,
         step: Option<f64>,
         algorithm: Option<&str>,
-        record: Option<Vec<String>>,
-        record_every: u64,
+        record: Option<RecordList>,
+        record_every: RecordEvery,
     ) -> PyResult<RunArgs> {
         let mut sets = Vec::new();
         if let Some(set) = set {
@@ -137,9 +218,6 @@ impl RunArgs {
         let algorithm = algorithm
             .map(|a| a.parse::<Algorithm>().map_err(usage))
             .transpose()?;
-        if record_every == 0 {
-            return Err(usage("record_every must be at least 1"));
-        }
         Ok(RunArgs {
             sets,
             stimuli: list,
@@ -147,8 +225,8 @@ impl RunArgs {
             stop,
             step,
             algorithm,
-            record,
-            record_every,
+            record: record.map(|r| r.0),
+            record_every: record_every.0,
         })
     }
 

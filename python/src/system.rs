@@ -26,7 +26,7 @@ use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 use crate::bundle::{hex, materialize, Bundle};
 use crate::logs::LogBuffer;
 use crate::metrics::MetricSpec;
-use crate::run_args::RunArgs;
+use crate::run_args::{RecordEvery, RecordList, RunArgs};
 use crate::{CosimWarning, EarlyEndWarning, FmuFailure, FmuLoadError, OutputError, UsageError};
 
 /// Runs made in this process (a sweep's test watches it to kill a busy worker).
@@ -295,7 +295,10 @@ impl System {
     /// An FMU failure raises `FmuFailure` (its `result` holds the rows before it); a run an
     /// FMU ended early with fmi2Discard and fmi2Terminated returns its rows and warns
     /// (`EarlyEndWarning`). Ctrl-C stops the run and raises `KeyboardInterrupt`.
-    #[pyo3(signature = (*, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=1))]
+    #[pyo3(
+        signature = (*, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=RecordEvery(1)),
+        text_signature = "($self, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=1)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -306,8 +309,8 @@ impl System {
         stop: Option<f64>,
         step: Option<f64>,
         algorithm: Option<&str>,
-        record: Option<Vec<String>>,
-        record_every: u64,
+        record: Option<RecordList>,
+        record_every: RecordEvery,
     ) -> PyResult<Py<RunResult>> {
         let args = RunArgs::extract(
             set,
@@ -354,7 +357,10 @@ impl System {
     /// `"<name>.<field>"`, and `"error"`, empty when the run and every metric succeeded.
     /// A run that cannot be made, or fails, or a metric that cannot be computed, is reported
     /// in `"error"` rather than raised (the values it could not give are NaN).
-    #[pyo3(signature = (metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=1))]
+    #[pyo3(
+        signature = (metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=RecordEvery(1)),
+        text_signature = "($self, metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=1)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn measure<'py>(
         &self,
@@ -366,7 +372,7 @@ impl System {
         stop: Option<f64>,
         step: Option<f64>,
         algorithm: Option<&str>,
-        record_every: u64,
+        record_every: RecordEvery,
     ) -> PyResult<Bound<'py, PyDict>> {
         let specs = metrics
             .iter()

@@ -67,6 +67,13 @@ def test_hinf_norms() -> None:
     assert printed(value, "1.061") and printed(f, "4.19")
 
 
+def test_a_band_upside_down_names_both_ends() -> None:
+    with pytest.raises(UsageError, match=r"f_min = 100 Hz must be below f_max = 0\.001 Hz"):
+        analysis.hinf_norm("compliance", 100.0, 0.001)
+    with pytest.raises(UsageError, match="frequency 0 Hz must be positive"):
+        analysis.hinf_norm("compliance", 0.0, 1.0)
+
+
 def test_stability_boundaries() -> None:
     rng = analysis.stability_range
     assert rng(NONE) == (None, None)

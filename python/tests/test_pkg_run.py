@@ -101,6 +101,26 @@ def test_errors_are_exceptions_of_the_harness_classes(tmp_path: Path, system_fil
         fc.load(path)
 
 
+def test_bad_arguments_are_usage_errors_that_name_them(system_file: Path) -> None:
+    system = fc.load(system_file)
+    for big in (2**70, 10**400):
+        with pytest.raises(fc.UsageError, match=r"controller\.q_mode: .* is beyond the 64-bit integers"):
+            system.run(set={"controller.q_mode": big})
+    for every in (-1, 0, 2**70, 1.5, True, "2"):
+        with pytest.raises(fc.UsageError, match="record_every must be a whole number at least 1"):
+            system.run(record_every=every)  # type: ignore[arg-type]
+        with pytest.raises(fc.UsageError, match="record_every"):
+            system.measure([], record_every=every)  # type: ignore[arg-type]
+    with pytest.raises(fc.UsageError, match="record must be a variable name or a list of them"):
+        system.run(record=3)  # type: ignore[arg-type]
+    with pytest.raises(fc.UsageError, match="record: every entry must be a variable name"):
+        system.run(record=["plant.theta", 3])  # type: ignore[list-item]
+    # One name is a list of one.
+    result = system.run(record="plant.theta", stop=0.01)
+    assert result.columns == ["plant.theta"]
+    assert len(system.run(record_every=np.int64(5), stop=0.01).time) == 3
+
+
 def test_a_value_outside_its_range_is_refused_before_the_fmu_is_called(system_file: Path) -> None:
     system = fc.load(system_file)
     with pytest.raises(fc.UsageError, match=r"controller\.q_mode: 7 is outside its range \[0, 3\]"):
