@@ -219,17 +219,24 @@ pub struct Compliance {
 impl Compliance {
     #[new]
     #[pyo3(signature = (output, input, f, settle, *, name=None))]
-    fn new(output: String, input: String, f: f64, settle: f64, name: Option<String>) -> Compliance {
+    fn new(
+        output: String,
+        input: String,
+        f: f64,
+        settle: f64,
+        name: Option<String>,
+    ) -> PyResult<Compliance> {
         let name = name.unwrap_or_else(|| "compliance".into());
-        Compliance {
-            spec: metrics::Compliance {
-                output,
-                input,
-                f,
-                settle,
-            },
-            name,
-        }
+        let spec = metrics::Compliance {
+            output,
+            input,
+            f,
+            settle,
+        };
+        // A spec out of its domain is refused where it is written, not at its first run.
+        spec.check()
+            .map_err(|e| UsageError::new_err(e.to_string()))?;
+        Ok(Compliance { spec, name })
     }
     #[getter]
     fn output(&self) -> &str {
@@ -417,18 +424,18 @@ impl Stability {
         unstable: f64,
         saturation: Option<String>,
         name: Option<String>,
-    ) -> Stability {
+    ) -> PyResult<Stability> {
         let name = name.unwrap_or_else(|| "stability".into());
-        Stability {
-            spec: metrics::Stability {
-                variable,
-                offset,
-                window,
-                thresholds: Thresholds { stable, unstable },
-                saturation,
-            },
-            name,
-        }
+        let spec = metrics::Stability {
+            variable,
+            offset,
+            window,
+            thresholds: Thresholds { stable, unstable },
+            saturation,
+        };
+        spec.check()
+            .map_err(|e| UsageError::new_err(e.to_string()))?;
+        Ok(Stability { spec, name })
     }
     #[getter]
     fn variable(&self) -> &str {

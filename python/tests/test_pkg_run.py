@@ -121,6 +121,14 @@ def test_bad_arguments_are_usage_errors_that_name_them(system_file: Path) -> Non
     assert len(system.run(record_every=np.int64(5), stop=0.01).time) == 3
 
 
+def test_a_metric_out_of_its_domain_is_refused_where_it_is_written() -> None:
+    for window in (-1.0, 0.0, float("inf"), float("nan")):
+        with pytest.raises(fc.UsageError, match="stability: window .* must be positive and finite"):
+            fc.Stability("plant.theta", 0.05, window)
+    with pytest.raises(fc.UsageError, match="compliance: settle -1(.0)? s must be zero or positive"):
+        fc.Compliance("plant.theta", "plant.tau_ext", 1.0, -1.0)
+
+
 def test_a_value_outside_its_range_is_refused_before_the_fmu_is_called(system_file: Path) -> None:
     system = fc.load(system_file)
     with pytest.raises(fc.UsageError, match=r"controller\.q_mode: 7 is outside its range \[0, 3\]"):
