@@ -44,6 +44,14 @@ pub enum RunError {
     System(#[from] SystemError),
     #[error(transparent)]
     Load(#[from] loader::LoadError),
+    /// An FMU a system file names cannot be loaded: the file and the instance say which.
+    #[error("{file}: fmu {instance}: {source}")]
+    LoadOf {
+        file: String,
+        instance: String,
+        #[source]
+        source: loader::LoadError,
+    },
     #[error(transparent)]
     Instantiate(#[from] InstanceError),
     #[error(transparent)]
@@ -225,7 +233,11 @@ pub fn resolve_scenario_reporting(
 ) -> Result<(System, Vec<String>), RunError> {
     let mut fmus: Vec<Arc<Fmu>> = Vec::new();
     for spec in scenario.instances() {
-        let fmu = cache.get(&spec.path)?;
+        let fmu = cache.get(&spec.path).map_err(|source| RunError::LoadOf {
+            file: scenario.name().to_string(),
+            instance: spec.name.clone(),
+            source,
+        })?;
         if !fmus.iter().any(|f| f.source() == fmu.source()) {
             loaded(&fmu);
         }

@@ -190,3 +190,33 @@ fn a_second_fixed_step_algorithm_is_refused_at_its_element() {
         "{err}"
     );
 }
+
+#[test]
+fn an_fmu_of_a_system_file_that_cannot_be_loaded_is_named_with_the_file_and_its_instance() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu(dir.path(), "a");
+    std::fs::create_dir(dir.path().join("d.fmu")).unwrap();
+    for (path, reason) in [
+        (
+            "/dev/zero",
+            "/dev/zero is a character device, not a regular file",
+        ),
+        ("d.fmu", "d.fmu is a directory, not a regular file"),
+        ("missing.fmu", "missing.fmu"),
+    ] {
+        std::fs::write(
+            dir.path().join("s.toml"),
+            format!(
+                "[experiment]\nstop = 1.0\nstep = 0.1\n\n[[fmu]]\nname = \"a\"\npath = \"a.fmu\"\n\n[[fmu]]\nname = \"b\"\npath = \"{path}\"\n"
+            ),
+        )
+        .unwrap();
+        let err = refused(dir.path(), Path::new("s.toml"), 3);
+        let line = err.lines().find(|l| l.starts_with("error: ")).unwrap();
+        assert!(
+            line.starts_with("error: s.toml: fmu b: ") && line.contains(reason),
+            "{line}"
+        );
+        assert!(!line.contains("os error 22"), "{line}");
+    }
+}

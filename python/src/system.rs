@@ -40,7 +40,9 @@ pub fn run_error(e: RunError) -> PyErr {
     let message = e.to_string();
     match e {
         RunError::Scenario(_) | RunError::System(_) => UsageError::new_err(message),
-        RunError::Load(_) | RunError::Instantiate(_) => FmuLoadError::new_err(message),
+        RunError::Load(_) | RunError::LoadOf { .. } | RunError::Instantiate(_) => {
+            FmuLoadError::new_err(message)
+        }
         RunError::Master(MasterError::Slave(_)) => FmuFailure::new_err(message),
         RunError::Master(MasterError::Sink { .. }) => OutputError::new_err(message),
         RunError::Master(_) => UsageError::new_err(message),

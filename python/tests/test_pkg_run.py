@@ -129,6 +129,23 @@ def test_a_metric_out_of_its_domain_is_refused_where_it_is_written() -> None:
         fc.Compliance("plant.theta", "plant.tau_ext", 1.0, -1.0)
 
 
+def test_files_that_are_not_regular_files_are_refused_by_name(tmp_path: Path, system_file: Path) -> None:
+    system = fc.load(system_file)
+    # A table stimulus that never ends is refused before it is read.
+    with pytest.raises(fc.UsageError, match="/dev/zero.*character device"):
+        system.run(stimuli={"plant.tau_ext": {"kind": "table", "file": "/dev/zero", "column": "u"}})
+    # So is a system file on /dev/zero, and an FMU path that is a directory.
+    with pytest.raises(fc.UsageError, match="/dev/zero.*character device"):
+        fc.load("/dev/zero")
+    broken = tmp_path / "broken"
+    path = write_system(broken)
+    (broken / "fmus" / "joint_plant.fmu").unlink()
+    (broken / "fmus" / "joint_plant.fmu").mkdir()
+    with pytest.raises(fc.CosimError, match="joint_plant.fmu is a directory, not a regular file") as e:
+        fc.load(path)
+    assert "os error" not in str(e.value)
+
+
 def test_a_value_outside_its_range_is_refused_before_the_fmu_is_called(system_file: Path) -> None:
     system = fc.load(system_file)
     with pytest.raises(fc.UsageError, match=r"controller\.q_mode: 7 is outside its range \[0, 3\]"):

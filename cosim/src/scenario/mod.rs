@@ -209,6 +209,11 @@ impl Scenario {
         })
     }
 
+    /// How messages name the file (its path as given).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
     /// The parsed content.
     pub fn content(&self) -> &SystemFile {
         &self.content

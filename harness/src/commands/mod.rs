@@ -100,7 +100,9 @@ impl AppError {
         match self {
             AppError::Usage(_) | AppError::Signal(_) => exit::USAGE,
             AppError::Run(RunError::Scenario(_) | RunError::System(_)) => exit::USAGE,
-            AppError::Run(RunError::Load(_) | RunError::Instantiate(_)) => exit::LOAD,
+            AppError::Run(
+                RunError::Load(_) | RunError::LoadOf { .. } | RunError::Instantiate(_),
+            ) => exit::LOAD,
             AppError::SspInput(SspInputError::Load(_)) => exit::LOAD,
             AppError::SspInput(_) => exit::USAGE,
             AppError::SspExport(ExportError::Io { .. }) => exit::OUTPUT,
