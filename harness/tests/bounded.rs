@@ -11,47 +11,10 @@ mod support;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
 use support::ssp::{system_dir, zip_dir, Ssd};
-use support::stderr;
-
-/// The address space of one run, KiB: far more than a run of the test FMU needs, far less than
-/// an unbounded reader reaches.
-const MEMORY_KIB: u64 = 1 << 20;
-
-/// How long one run may take.
-const DEADLINE: Duration = Duration::from_secs(20);
-
-/// Runs the harness in `cwd` with TMPDIR = `tmp`, its memory capped and a deadline.
-fn harness_capped(args: &[&str], cwd: &Path, tmp: &Path) -> Output {
-    let mut child = Command::new("sh")
-        .arg("-c")
-        .arg(format!("ulimit -v {MEMORY_KIB} && exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_harness"))
-        .args(args)
-        .current_dir(cwd)
-        .env("TMPDIR", tmp)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run harness");
-    let started = Instant::now();
-    while child.try_wait().expect("wait for harness").is_none() {
-        if started.elapsed() > DEADLINE {
-            let _ = child.kill();
-            let o = child.wait_with_output().unwrap();
-            panic!(
-                "harness {args:?} still runs after {DEADLINE:?} (blocked?): {}",
-                stderr(&o)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    child.wait_with_output().unwrap()
-}
+use support::{harness_capped, stderr};
 
 /// A refusal with exit code 2 or 3 whose message holds every part, and an empty TMPDIR.
 fn assert_refused(o: &Output, tmp: &Path, parts: &[&str]) {
