@@ -17,8 +17,10 @@ use std::path::PathBuf;
 use crate::logger::{Category, Logger};
 use crate::machine::{self, Call, Refusal, State};
 use crate::snapshot::Snapshot;
-use crate::surface::Surface;
-use crate::variable::{Causality, SlotType, Value, Values, Variability, Variable};
+use crate::surface::{Surface, ValueType};
+use crate::variable::{
+    time_value_reference, Causality, SlotType, Value, Values, Variability, Variable, TIME,
+};
 use crate::{Model, Status, StepError, StepOutcome};
 
 /// Relative tolerance on communication points: `|t - t_fmu| <= TIME_TOLERANCE * max(1, |t|)`.
@@ -58,6 +60,8 @@ pub struct Instance<M: Model, S: Surface> {
 /// `logger: None` makes an instance that logs nothing. They are checked in this order: the
 /// name, the interface, the token, the resources.
 pub struct InstantiateArgs<'a, C> {
+    /// The entry point called, as messages name it (FMI 3.0 has one per interface).
+    pub function: &'a str,
     pub instance_name: &'a str,
     /// The surface's verdict on the interface asked for (FMI 2.0's `fmuType`): why it is
     /// refused, if it is.
@@ -89,7 +93,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
             logger.log(
                 Status::Error,
                 Category::StatusError,
-                format_args!("{}: {msg}", names.instantiate),
+                format_args!("{}: {msg}", args.function),
             );
             Err(msg)
         };
@@ -126,7 +130,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
                 logger.log(
                     Status::Warning,
                     Category::StatusWarning,
-                    format_args!("{}: {e}; continuing without resources", names.instantiate),
+                    format_args!("{}: {e}; continuing without resources", args.function),
                 );
                 None
             }
@@ -152,7 +156,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
         };
         inst.event(format_args!(
             "{}: {} instance \"{}\" created (visible = {})",
-            names.instantiate,
+            args.function,
             M::INFO.model_identifier,
             args.instance_name,
             args.visible
@@ -404,18 +408,39 @@ impl<M: Model, S: Surface> Instance<M, S> {
         Status::Ok
     }
 
+    /// The variable of a value reference: one of the table, or the independent variable of a
+    /// surface that declares it (looked for only past the table, off the real-time path).
+    #[inline]
     fn variable(&self, function: &str, vr: u32) -> Result<&'static Variable, Status> {
-        M::VARIABLES.get(vr as usize).ok_or_else(|| {
-            self.usage(
-                function,
-                format_args!(
-                    "unknown value reference {vr} ({} has {} variables, 0 to {})",
-                    M::INFO.model_identifier,
-                    M::VARIABLES.len(),
-                    M::VARIABLES.len().saturating_sub(1)
-                ),
-            )
-        })
+        match M::VARIABLES.get(vr as usize) {
+            Some(v) => Ok(v),
+            None if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) => Ok(&TIME),
+            None => Err(self.unknown_value_reference(function, vr)),
+        }
+    }
+
+    #[cold]
+    fn unknown_value_reference(&self, function: &str, vr: u32) -> Status {
+        let count = M::VARIABLES.len() + usize::from(S::DECLARES_TIME);
+        self.usage(
+            function,
+            format_args!(
+                "unknown value reference {vr} ({} has {count} variables, 0 to {})",
+                M::INFO.model_identifier,
+                count.saturating_sub(1)
+            ),
+        )
+    }
+
+    /// The value of a known value reference (the time for the independent variable).
+    #[inline]
+    fn value_of(&self, vr: u32) -> Option<Value> {
+        match self.values.get(vr) {
+            None if S::DECLARES_TIME && vr == time_value_reference(M::VARIABLES) => {
+                Some(Value::Real(self.time))
+            }
+            value => value,
+        }
     }
 
     fn type_mismatch(&self, function: &str, vr: u32, var: &Variable) -> Status {
@@ -424,7 +449,7 @@ impl<M: Model, S: Surface> Instance<M, S> {
             format_args!(
                 "variable \"{}\" (value reference {vr}) is of type {}",
                 var.name,
-                var.kind.type_name()
+                S::type_name(&var.kind)
             ),
         )
     }
@@ -442,16 +467,26 @@ impl<M: Model, S: Surface> Instance<M, S> {
             return s;
         }
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let var = match self.variable(function, *vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
             match self.values.get(*vr).and_then(T::of) {
                 Some(x) => *slot = to_c(x),
-                None => return self.type_mismatch(function, *vr, var),
+                None => match self.get_other::<T>(function, *vr) {
+                    Ok(x) => *slot = to_c(x),
+                    Err(s) => return s,
+                },
             }
         }
         Status::Ok
+    }
+
+    /// A get of what is not a slot of type `T`: the independent variable, or the refusal of a
+    /// variable of another type or an unknown value reference. Off the real-time path, so that
+    /// a get of the table costs the same through every surface.
+    #[cold]
+    fn get_other<T: SlotType>(&self, function: &str, vr: u32) -> Result<T, Status> {
+        let var = self.variable(function, vr)?;
+        self.value_of(vr)
+            .and_then(T::of)
+            .ok_or_else(|| self.type_mismatch(function, vr, var))
     }
 
     /// A typed set (`function` names the entry point): each element of `values`, through
@@ -469,9 +504,20 @@ impl<M: Model, S: Surface> Instance<M, S> {
         })
     }
 
-    /// GetString and SetString: these models have no String variables, so any value reference
-    /// is refused (an empty request succeeds).
-    pub fn string_access(&self, function: &str, call: Call, vrs: &[u32]) -> Status {
+    /// The get function of the surface's value type `V`, under its name.
+    pub fn get<V: ValueType>(&self, vrs: &[u32], out: &mut [V::C]) -> Status {
+        self.get_values(V::GET, vrs, out, V::to_c)
+    }
+
+    /// The set function of the surface's value type `V`, under its name.
+    pub fn set<V: ValueType>(&mut self, vrs: &[u32], values: &[V::C]) -> Status {
+        self.set_values(V::SET, vrs, values, V::from_c)
+    }
+
+    /// A get or set of a type that no variable of these models has (String; in FMI 3.0 also
+    /// Float32 and the integer types other than Int32): any value reference is refused, naming
+    /// the variable's own type, and an empty request succeeds.
+    pub fn absent_type_access(&self, function: &str, call: Call, vrs: &[u32]) -> Status {
         if let Err(s) = self.check(call, function) {
             return s;
         }
@@ -498,26 +544,13 @@ impl<M: Model, S: Surface> Instance<M, S> {
         }
         let mut tuning = false;
         for (i, vr) in vrs.iter().enumerate() {
-            let var = match self.variable(function, *vr) {
-                Ok(v) => v,
-                Err(s) => return s,
+            // Only the table holds settable variables (the independent one never is).
+            let var = match M::VARIABLES.get(*vr as usize) {
+                Some(v) => v,
+                None => return self.set_past_the_table(function, *vr),
             };
             if let Err(refusal) = machine::settable(var, self.state) {
-                let why = match refusal {
-                    Refusal::NeverSettable => format!(
-                        "variable \"{}\" (value reference {vr}) has causality {:?} and \
-                         variability {:?} and cannot be set",
-                        var.name, var.causality, var.variability
-                    ),
-                    Refusal::FixedAfterInitialization => format!(
-                        "parameter \"{}\" (value reference {vr}) is fixed and can be set only \
-                         before {} (state is {})",
-                        var.name,
-                        S::NAMES.exit_initialization_mode,
-                        self.state.name()
-                    ),
-                };
-                return self.usage(function, format_args!("{why}"));
+                return self.set_refused(function, *vr, var, refusal);
             }
             if let Err(e) = new(i, var) {
                 return self.usage(
@@ -562,6 +595,36 @@ impl<M: Model, S: Surface> Instance<M, S> {
         }
         self.refresh_initial_outputs();
         Status::Ok
+    }
+
+    /// The refusal of a set of a value reference past the table: of the independent variable,
+    /// which cannot be set, or of an unknown one.
+    #[cold]
+    fn set_past_the_table(&self, function: &str, vr: u32) -> Status {
+        match self.variable(function, vr) {
+            Ok(var) => self.set_refused(function, vr, var, Refusal::NeverSettable),
+            Err(s) => s,
+        }
+    }
+
+    /// Log why `var` may not be set now, and return the usage error.
+    #[cold]
+    fn set_refused(&self, function: &str, vr: u32, var: &Variable, refusal: Refusal) -> Status {
+        let why = match refusal {
+            Refusal::NeverSettable => format!(
+                "variable \"{}\" (value reference {vr}) has causality {:?} and variability {:?} \
+                 and cannot be set",
+                var.name, var.causality, var.variability
+            ),
+            Refusal::FixedAfterInitialization => format!(
+                "parameter \"{}\" (value reference {vr}) is fixed and can be set only before {} \
+                 (state is {})",
+                var.name,
+                S::NAMES.exit_initialization_mode,
+                self.state.name()
+            ),
+        };
+        self.usage(function, format_args!("{why}"))
     }
 
     /// DoStep.
