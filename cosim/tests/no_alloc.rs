@@ -2,7 +2,7 @@
 //! loop of the packaged FMUs (`cargo xtask package` into `FSIC_FMU_DIR`, default `target/fmu`)
 //! through the run API, with no sink, with a sink that only counts, and with the CSV sink. The
 //! sink wraps the real one and reads the allocator's counter at two rows of the steady state,
-//! so setup, initialisation, the first rows (the CSV file's header and rename) and shutdown are
+//! so setup, initialisation, the first rows (the CSV file's header), shutdown and the rename are
 //! outside the window.
 
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
