@@ -57,7 +57,11 @@ fn a_discarded_step_ends_the_run_only_when_the_fmu_says_it_terminated() {
     let mut slave = start("b", false);
     let f = slave.do_step(0.2, 0.1).unwrap_err();
     assert_eq!(f.kind, FailureKind::Discard);
-    assert_eq!(f.message, "fmi2Terminated is false");
+    // The reason the FMU logged goes with the failure.
+    assert_eq!(
+        f.message,
+        "the FMU logged: state not finite after t = 0.25; fmi2Terminated is false"
+    );
     assert_eq!(calls("b").last().unwrap(), "fmi2GetBooleanStatus 3");
 
     // Types FMI 2.0 lacks never reach the FMU.
