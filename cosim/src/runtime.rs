@@ -50,7 +50,7 @@ pub enum RunError {
         file: String,
         instance: String,
         #[source]
-        source: loader::LoadError,
+        source: Box<loader::LoadError>,
     },
     #[error(transparent)]
     Instantiate(#[from] InstanceError),
@@ -236,7 +236,7 @@ pub fn resolve_scenario_reporting(
         let fmu = cache.get(&spec.path).map_err(|source| RunError::LoadOf {
             file: scenario.name().to_string(),
             instance: spec.name.clone(),
-            source,
+            source: Box::new(source),
         })?;
         if !fmus.iter().any(|f| f.source() == fmu.source()) {
             loaded(&fmu);
