@@ -22,7 +22,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use fmi_import::{self as loader, Fmu, InstanceError, InstanceOptions, LogLine, Slave, Status};
+use fmi_import::{
+    self as loader, Fmu, InstanceError, InstanceOptions, LineHandler, LogLine, Slave, Status,
+};
 
 use crate::master::{self, Control, End, Grid, MasterError, Outcome};
 use crate::recorder::Num;
@@ -42,6 +44,14 @@ pub enum RunError {
     System(#[from] SystemError),
     #[error(transparent)]
     Load(#[from] loader::LoadError),
+    /// An FMU a system file names cannot be loaded: the file and the instance say which.
+    #[error("{file}: fmu {instance}: {source}")]
+    LoadOf {
+        file: String,
+        instance: String,
+        #[source]
+        source: Box<loader::LoadError>,
+    },
     #[error(transparent)]
     Instantiate(#[from] InstanceError),
     #[error(transparent)]
@@ -106,6 +116,20 @@ pub struct RunOptions {
     /// Set the stimuli's values at `t_0` before fmi2EnterInitializationMode too (default
     /// true; [`Control::inputs_before_initialization`]); `simulate` turns it off, as fmpy.
     pub inputs_before_initialization: bool,
+    /// Where the instances' log lines go as they arrive (every line, whatever `log.debug`
+    /// says); default: stderr ([`instance_options`]).
+    pub on_log: Option<LogHandler>,
+}
+
+/// A handler of the instances' log lines ([`RunOptions::on_log`]). It is called inside the
+/// FMU's call, on the run's thread: it must neither block for long nor call back into a run.
+#[derive(Clone)]
+pub struct LogHandler(pub LineHandler);
+
+impl std::fmt::Debug for LogHandler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("LogHandler")
+    }
 }
 
 impl Default for RunOptions {
@@ -117,6 +141,7 @@ impl Default for RunOptions {
             log: LogOptions::default(),
             grid: None,
             inputs_before_initialization: true,
+            on_log: None,
         }
     }
 }
@@ -135,6 +160,12 @@ impl FmuCache {
 
     /// The FMU at `path`, loaded on first use.
     pub fn get(&self, path: &Path) -> Result<Arc<Fmu>, loader::LoadError> {
+        self.get_as(path, None)
+    }
+
+    /// The FMU at `path`, loaded on first use and then named `label` in its messages
+    /// ([`loader::LoadOptions::label`]; the path when `None`).
+    pub fn get_as(&self, path: &Path, label: Option<&str>) -> Result<Arc<Fmu>, loader::LoadError> {
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         // The lock is held while loading, so two threads asking for the same file load it
         // once.
@@ -145,7 +176,11 @@ impl FmuCache {
         if let Some(fmu) = fmus.get(&key) {
             return Ok(fmu.clone());
         }
-        let fmu = Arc::new(Fmu::load(path)?);
+        let options = loader::LoadOptions {
+            label: label.map(str::to_owned),
+            ..loader::LoadOptions::default()
+        };
+        let fmu = Arc::new(Fmu::load_with(path, &options)?);
         self.loads.fetch_add(1, Ordering::SeqCst);
         let once = fmu
             .model_description()
@@ -198,7 +233,11 @@ pub fn resolve_scenario_reporting(
 ) -> Result<(System, Vec<String>), RunError> {
     let mut fmus: Vec<Arc<Fmu>> = Vec::new();
     for spec in scenario.instances() {
-        let fmu = cache.get(&spec.path)?;
+        let fmu = cache.get(&spec.path).map_err(|source| RunError::LoadOf {
+            file: scenario.name().to_string(),
+            instance: spec.name.clone(),
+            source: Box::new(source),
+        })?;
         if !fmus.iter().any(|f| f.source() == fmu.source()) {
             loaded(&fmu);
         }
@@ -267,7 +306,10 @@ impl Simulation {
             inputs_before_initialization: options.inputs_before_initialization,
         };
         let prepared = master::prepare(&self.system, &grid, control, sink)?;
-        let instance_options = instance_options(options.log);
+        let mut instance_options = instance_options(options.log);
+        if let Some(LogHandler(handler)) = &options.on_log {
+            instance_options.on_line = Some(handler.clone());
+        }
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(self.system.instances.len());
         for inst in &self.system.instances {
             let slave = self.fmus[inst.fmu].slave(&inst.name, &instance_options)?;

@@ -51,14 +51,14 @@ impl Declared {
         }
     }
 
-    /// `[min, max]` of a variable with a declared range (`-` for an open side), else empty.
+    /// `[min, max]` of a variable with a declared range (`[0, inf)` for an open side), else
+    /// empty.
     fn range_text(&self) -> String {
         fn text<T: std::fmt::Display>(min: Option<T>, max: Option<T>) -> String {
             if min.is_none() && max.is_none() {
                 return String::new();
             }
-            let side = |b: Option<T>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
-            format!("[{}, {}]", side(min), side(max))
+            crate::variable::range_text(min.map(|b| b.to_string()), max.map(|b| b.to_string()))
         }
         match self.variable.kind {
             Kind::Real { min, max, .. } => text(min, max),
