@@ -133,6 +133,9 @@ enum Imp {
 #[derive(Debug, Clone, Default)]
 pub struct LoadOptions {
     pub limits: Limits,
+    /// How messages name the FMU; default its path. An FMU unpacked from an SSP archive into
+    /// a temporary file is named by the archive and its entry instead, which the user knows.
+    pub label: Option<String>,
 }
 
 /// A loaded co-simulation FMU.
@@ -247,6 +250,15 @@ impl Fmu {
         &self.source
     }
 
+    /// How messages name the FMU: its path, or the label it was loaded with
+    /// ([`LoadOptions::label`]).
+    pub fn label(&self) -> &str {
+        match &self.imp {
+            Imp::Fmi2(shared) => &shared.label,
+            Imp::Fmi3(fmu) => fmu.label(),
+        }
+    }
+
     /// Where the archive was unpacked (removed when the FMU and its instances are dropped).
     pub fn unpacked_dir(&self) -> &Path {
         &self.unpacked
@@ -330,7 +342,10 @@ pub(crate) fn unpack(
     path: &Path,
     options: &LoadOptions,
 ) -> Result<(String, tempfile::TempDir, String), LoadError> {
-    let file = path.display().to_string();
+    let file = options
+        .label
+        .clone()
+        .unwrap_or_else(|| path.display().to_string());
     let dir = tempfile::Builder::new()
         .prefix("harness-fmu-")
         .tempdir()
@@ -338,7 +353,7 @@ pub(crate) fn unpack(
             file: file.clone(),
             source,
         })?;
-    archive::unpack(path, dir.path(), &options.limits)?;
+    archive::unpack(path, &file, dir.path(), &options.limits)?;
     let xml_path = dir.path().join("modelDescription.xml");
     if !xml_path.is_file() {
         return Err(LoadError::NoModelDescription { file });

@@ -170,6 +170,12 @@ impl Fmu3 {
         &self.warnings
     }
 
+    /// How messages name the FMU: its path, or the label it was loaded with
+    /// ([`LoadOptions::label`]).
+    pub fn label(&self) -> &str {
+        &self.shared.label
+    }
+
     /// The .fmu file this was loaded from.
     pub fn source(&self) -> &Path {
         &self.source

@@ -1,6 +1,8 @@
 //! `fsic_cosim._native`: the harness's in-memory run API, its metrics and fsic's analysis as
 //! a Python extension module.
 //!
+//! - [`logs`]: the FMUs' log lines of a run, kept while the GIL is released and handed to
+//!   `logging` (the `fsic_cosim` logger) when the call returns.
 //! - [`bundle`]: a system file and every file it names (FMUs, tables) as bytes, the form in
 //!   which a system is pickled and sent to machines that share no files; each process writes
 //!   an FMU out and loads it once, keyed by its SHA-256.
@@ -26,6 +28,7 @@ mod analysis;
 mod bundle;
 mod describe;
 mod examples;
+mod logs;
 mod metrics;
 mod run_args;
 mod ssp_export;
@@ -90,6 +93,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CosimWarning", py.get_type::<CosimWarning>())?;
     m.add("EarlyEndWarning", py.get_type::<EarlyEndWarning>())?;
     m.add("BUILD_ID", fsic::BUILD_ID)?;
+    // The plant's maths build, which the FMUs the package carries are checked against.
+    m.add("PLANT_BUILD_ID", joint::BUILD_ID)?;
     system::register(m)?;
     metrics::register(m)?;
     analysis::register(m)?;

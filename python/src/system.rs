@@ -24,8 +24,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 
 use crate::bundle::{hex, materialize, Bundle};
+use crate::logs::LogBuffer;
 use crate::metrics::MetricSpec;
-use crate::run_args::RunArgs;
+use crate::run_args::{RecordEvery, RecordList, RunArgs};
 use crate::{CosimWarning, EarlyEndWarning, FmuFailure, FmuLoadError, OutputError, UsageError};
 
 /// Runs made in this process (a sweep's test watches it to kill a busy worker).
@@ -39,7 +40,9 @@ pub fn run_error(e: RunError) -> PyErr {
     let message = e.to_string();
     match e {
         RunError::Scenario(_) | RunError::System(_) => UsageError::new_err(message),
-        RunError::Load(_) | RunError::Instantiate(_) => FmuLoadError::new_err(message),
+        RunError::Load(_) | RunError::LoadOf { .. } | RunError::Instantiate(_) => {
+            FmuLoadError::new_err(message)
+        }
         RunError::Master(MasterError::Slave(_)) => FmuFailure::new_err(message),
         RunError::Master(MasterError::Sink { .. }) => OutputError::new_err(message),
         RunError::Master(_) => UsageError::new_err(message),
@@ -64,6 +67,7 @@ fn run_once(
     content: &SystemFile,
     args: &RunArgs,
     cancel: Arc<AtomicBool>,
+    logs: &LogBuffer,
 ) -> Result<Ran, PyErr> {
     let (content, cache) = materialize(bundle, content)?;
     let content = args.apply(&content);
@@ -75,6 +79,7 @@ fn run_once(
     let options = RunOptions {
         record_every: args.record_every,
         cancel: Some(cancel),
+        on_log: Some(logs.handler()),
         ..RunOptions::default()
     };
     RUNS.fetch_add(1, Ordering::SeqCst);
@@ -165,12 +170,22 @@ impl System {
         Ok(system)
     }
 
+    /// Runs once with the GIL released; the FMUs' log lines go to `logging` when the run is
+    /// over, whatever its outcome.
     fn run_recording(&self, py: Python<'_>, args: &RunArgs) -> PyResult<Ran> {
         let cancel = Arc::new(AtomicBool::new(false));
         let bundle = self.bundle.clone();
         let content = &self.content;
         let flag = cancel.clone();
-        run_interruptible(py, cancel, move || run_once(&bundle, content, args, flag))
+        let logs = LogBuffer::default();
+        let kept = logs.clone();
+        let ran = run_interruptible(py, cancel, move || {
+            run_once(&bundle, content, args, flag, &kept)
+        });
+        let emitted = logs.emit(py);
+        let ran = ran?;
+        emitted?;
+        Ok(ran)
     }
 }
 
@@ -282,7 +297,10 @@ impl System {
     /// An FMU failure raises `FmuFailure` (its `result` holds the rows before it); a run an
     /// FMU ended early with fmi2Discard and fmi2Terminated returns its rows and warns
     /// (`EarlyEndWarning`). Ctrl-C stops the run and raises `KeyboardInterrupt`.
-    #[pyo3(signature = (*, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=1))]
+    #[pyo3(
+        signature = (*, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=RecordEvery(1)),
+        text_signature = "($self, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record=None, record_every=1)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -293,8 +311,8 @@ impl System {
         stop: Option<f64>,
         step: Option<f64>,
         algorithm: Option<&str>,
-        record: Option<Vec<String>>,
-        record_every: u64,
+        record: Option<RecordList>,
+        record_every: RecordEvery,
     ) -> PyResult<Py<RunResult>> {
         let args = RunArgs::extract(
             set,
@@ -341,7 +359,10 @@ impl System {
     /// `"<name>.<field>"`, and `"error"`, empty when the run and every metric succeeded.
     /// A run that cannot be made, or fails, or a metric that cannot be computed, is reported
     /// in `"error"` rather than raised (the values it could not give are NaN).
-    #[pyo3(signature = (metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=1))]
+    #[pyo3(
+        signature = (metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=RecordEvery(1)),
+        text_signature = "($self, metrics, *, set=None, stimuli=None, start=None, stop=None, step=None, algorithm=None, record_every=1)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn measure<'py>(
         &self,
@@ -353,7 +374,7 @@ impl System {
         stop: Option<f64>,
         step: Option<f64>,
         algorithm: Option<&str>,
-        record_every: u64,
+        record_every: RecordEvery,
     ) -> PyResult<Bound<'py, PyDict>> {
         let specs = metrics
             .iter()
