@@ -183,12 +183,13 @@ impl Phases {
     }
 }
 
-/// The target directory of the Python package's build.
+/// The cargo target directory the FMUs were built in (`target/`, the parent of `target/fmu`),
+/// where the Python package is built too.
 fn python_target(fmu_dir: &Path) -> Result<PathBuf> {
     Ok(fmu_dir
         .parent()
         .context("the FMU directory has no parent")?
-        .join("python"))
+        .to_path_buf())
 }
 
 fn test(pytest_args: &[String]) -> Result<()> {

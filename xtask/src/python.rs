@@ -96,13 +96,14 @@ pub fn stage_fmus(packaged: &[PathBuf], fmu_dir: &Path) -> Result<PathBuf> {
     Ok(dest)
 }
 
-/// Builds the package `fsic_cosim` (python/) with the pinned maturin, in a target directory of
-/// its own (`target/python`: maturin builds pyo3 for the venv's interpreter with its own
-/// flags, which would otherwise rebuild the workspace's crates on every alternation), and
-/// installs the wheel into the environment.
+/// Builds the package `fsic_cosim` (python/) with the pinned maturin in the workspace's target
+/// directory `target`, where `cargo test` has built the same crates with the same flags (only
+/// pyo3's interpreter configuration and the extension itself are built again, and again by
+/// the next `cargo test`: seconds, where a target directory of its own rebuilt every crate),
+/// and installs the wheel (written to `target/python/wheels`) into the environment.
 pub fn build_package(python: &Path, target: &Path) -> Result<()> {
     let root = workspace_root();
-    let wheels = target.join("wheels");
+    let wheels = target.join("python").join("wheels");
     let _ = fs::remove_dir_all(&wheels);
     let venv = python
         .parent()
@@ -166,14 +167,14 @@ pub fn run_docs_tests(
 }
 
 /// The package as a user installs it: `pip install ./python` into a fresh virtual environment
-/// (`target/wheel-venv`, made anew), through the package's own build backend, which builds the
+/// (`target/python/wheel-venv`, made anew), through the package's own build backend, which builds the
 /// FMUs the wheel carries; then, away from the sources and without `FSIC_FMU_DIR`, the
 /// package's example runs on those FMUs, and each carried file is the one `cargo xtask
-/// package` wrote. maturin builds in `target` (the test's own Python build's directory), pip
-/// may use its cache.
+/// package` wrote. maturin builds in `target`, the workspace's target directory, where the
+/// package was just built; pip may use its cache.
 pub fn test_wheel(fmu_dir: &Path, target: &Path) -> Result<()> {
     let root = workspace_root();
-    let venv = target.join("wheel-venv");
+    let venv = target.join("python").join("wheel-venv");
     if venv.exists() {
         fs::remove_dir_all(&venv).with_context(|| format!("cannot remove {}", venv.display()))?;
     }
