@@ -146,6 +146,28 @@ def test_files_that_are_not_regular_files_are_refused_by_name(tmp_path: Path, sy
     assert "os error" not in str(e.value)
 
 
+def test_crafted_bytes_naming_an_endless_table_are_refused(system_file: Path) -> None:
+    """System.from_bytes of a bundle whose system file names a table on /dev/zero that the
+    bundle does not carry: refused by name, the interpreter alive, nothing read from the path."""
+    import json
+    import os
+    import struct
+    import tempfile
+
+    data = fc.load(system_file).to_bytes()
+    (length,) = struct.unpack("<Q", data[8:16])
+    header = json.loads(data[16:16 + length])
+    header["text"] += '\n[[stimulus]]\ninput = "controller.theta_ref"\nkind = "table"\nfile = "/dev/zero"\n'
+    header["text"] = header["text"].replace(
+        '[[stimulus]]\ninput = "controller.theta_ref"\nkind = "constant"\nvalue = 0.0\n', "", 1)
+    new_header = json.dumps(header).encode()
+    crafted = data[:8] + struct.pack("<Q", len(new_header)) + new_header + data[16 + length:]
+    before = set(os.listdir(tempfile.gettempdir()))
+    with pytest.raises(fc.UsageError, match="controller.theta_ref: /dev/zero is a character device, not a regular file"):
+        fc.System.from_bytes(crafted).run()
+    assert set(os.listdir(tempfile.gettempdir())) - before == set()
+
+
 def test_a_value_outside_its_range_is_refused_before_the_fmu_is_called(system_file: Path) -> None:
     system = fc.load(system_file)
     with pytest.raises(fc.UsageError, match=r"controller\.q_mode: 7 is outside its range \[0, 3\]"):
