@@ -62,31 +62,8 @@ pub(super) fn model_description(root: &Element) -> Result<ModelDescription, Read
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         },
-        log_categories: match root.child("LogCategories") {
-            Some(list) => list
-                .children_named("Category")
-                .map(|el| {
-                    let c = Ctx::plain(el);
-                    Ok(LogCategory {
-                        name: c.req_str("name")?,
-                        description: c.opt_str("description"),
-                    })
-                })
-                .collect::<Result<_, ReadError>>()?,
-            None => Vec::new(),
-        },
-        default_experiment: root
-            .child("DefaultExperiment")
-            .map(|el| {
-                let c = Ctx::plain(el);
-                Ok::<_, ReadError>(DefaultExperiment {
-                    start_time: c.opt_f64("startTime")?,
-                    stop_time: c.opt_f64("stopTime")?,
-                    tolerance: c.opt_f64("tolerance")?,
-                    step_size: c.opt_f64("stepSize")?,
-                })
-            })
-            .transpose()?,
+        log_categories: log_categories(root)?,
+        default_experiment: default_experiment(root)?,
         model_variables: match root.child("ModelVariables") {
             Some(list) => list
                 .children_named("ScalarVariable")
@@ -100,6 +77,37 @@ pub(super) fn model_description(root: &Element) -> Result<ModelDescription, Read
             None => ModelStructure::default(),
         },
     })
+}
+
+/// The root's `LogCategories`, the same element in FMI 2.0 and FMI 3.0.
+pub(crate) fn log_categories(root: &Element) -> Result<Vec<LogCategory>, ReadError> {
+    let Some(list) = root.child("LogCategories") else {
+        return Ok(Vec::new());
+    };
+    list.children_named("Category")
+        .map(|el| {
+            let c = Ctx::plain(el);
+            Ok(LogCategory {
+                name: c.req_str("name")?,
+                description: c.opt_str("description"),
+            })
+        })
+        .collect()
+}
+
+/// The root's `DefaultExperiment`, the same element in FMI 2.0 and FMI 3.0.
+pub(crate) fn default_experiment(root: &Element) -> Result<Option<DefaultExperiment>, ReadError> {
+    root.child("DefaultExperiment")
+        .map(|el| {
+            let c = Ctx::plain(el);
+            Ok(DefaultExperiment {
+                start_time: c.opt_f64("startTime")?,
+                stop_time: c.opt_f64("stopTime")?,
+                tolerance: c.opt_f64("tolerance")?,
+                step_size: c.opt_f64("stepSize")?,
+            })
+        })
+        .transpose()
 }
 
 fn co_simulation(el: &Element) -> Result<CoSimulation, ReadError> {

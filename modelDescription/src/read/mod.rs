@@ -29,7 +29,7 @@
 
 pub(crate) mod context;
 mod definitions;
-mod header;
+pub(crate) mod header;
 mod structure;
 #[cfg(test)]
 pub(crate) mod test_support;

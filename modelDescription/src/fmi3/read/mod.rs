@@ -23,7 +23,7 @@ mod view;
 use xml_base::Element;
 
 use crate::read::context::Ctx;
-use crate::read::{ReadError, ReadWarning};
+use crate::read::{header, ReadError, ReadWarning};
 use crate::{DefaultExperiment, Initial, LogCategory};
 
 pub use variables::{parse_values, Causality, Dimension, Type, Values, Variable};
@@ -228,31 +228,8 @@ fn read_root(root: &Element) -> Result<Description, ReadError> {
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         },
-        log_categories: match root.child("LogCategories") {
-            Some(list) => list
-                .children_named("Category")
-                .map(|el| {
-                    let c = Ctx::plain(el);
-                    Ok(LogCategory {
-                        name: c.req_str("name")?,
-                        description: c.opt_str("description"),
-                    })
-                })
-                .collect::<Result<_, ReadError>>()?,
-            None => Vec::new(),
-        },
-        default_experiment: root
-            .child("DefaultExperiment")
-            .map(|el| {
-                let c = Ctx::plain(el);
-                Ok::<_, ReadError>(DefaultExperiment {
-                    start_time: c.opt_f64("startTime")?,
-                    stop_time: c.opt_f64("stopTime")?,
-                    tolerance: c.opt_f64("tolerance")?,
-                    step_size: c.opt_f64("stepSize")?,
-                })
-            })
-            .transpose()?,
+        log_categories: header::log_categories(root)?,
+        default_experiment: header::default_experiment(root)?,
         model_variables,
         model_structure: match root.child("ModelStructure") {
             Some(el) => model_structure(el)?,
