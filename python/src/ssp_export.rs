@@ -6,13 +6,12 @@
 
 use std::path::PathBuf;
 
-use cosim::runtime::{resolve_scenario, FmuCache};
 use cosim::scenario::{Overrides, Scenario};
-use cosim::ssp_front::{self, ExportOptions};
+use cosim::ssp_front::{self, ExportError, ExportOptions, ScenarioExportError};
 use pyo3::prelude::*;
 
 use crate::system::run_error;
-use crate::{FmuLoadError, OutputError, UsageError};
+use crate::{OutputError, UsageError};
 
 /// Writes the system file `system` as the archive `out`; returns the export's warnings.
 #[pyfunction]
@@ -27,35 +26,32 @@ fn _export_ssp(
     py.detach(|| {
         let parsed = Scenario::read(&system)
             .map_err(|e| UsageError::new_err(format!("{}: {e}", system.display())))?;
-        let cache = FmuCache::new();
-        let (resolved, mut warnings) =
-            resolve_scenario(&parsed, &Overrides::default(), &cache).map_err(run_error)?;
-        let fmus = resolved
-            .fmus
-            .iter()
-            .map(|p| cache.get(p))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| FmuLoadError::new_err(e.to_string()))?;
-        let descriptions: Vec<_> = fmus.iter().map(|f| f.model_description()).collect();
         let options = ExportOptions {
             drop_stimuli,
             name,
-            explicit_records: parsed.content().record.variables.is_some(),
             ..ExportOptions::default()
         };
-        let exported =
-            ssp_front::export(&resolved, &descriptions, &options, &out).map_err(|e| match e {
-                ssp_front::ExportError::Stimuli(labels) => UsageError::new_err(format!(
-                    "SSP 1.0 cannot hold stimuli, and the system has {}: {}; pass \
-                     drop_stimuli=True to export without them (the inputs then keep their \
-                     start values)",
-                    labels.len(),
-                    labels.join(", ")
-                )),
-                ssp_front::ExportError::Unsupported(_) => UsageError::new_err(e.to_string()),
-                _ => OutputError::new_err(format!("{}: {e}", out.display())),
-            })?;
-        warnings.extend(exported.warnings);
+        let (_, warnings) =
+            ssp_front::export_scenario(&parsed, &Overrides::default(), &options, &out).map_err(
+                |e| match e {
+                    ScenarioExportError::Run(e) => run_error(e),
+                    ScenarioExportError::Export(ExportError::Stimuli(labels)) => {
+                        UsageError::new_err(format!(
+                            "SSP 1.0 cannot hold stimuli, and the system has {}: {}; pass \
+                             drop_stimuli=True to export without them (the inputs then keep \
+                             their start values)",
+                            labels.len(),
+                            labels.join(", ")
+                        ))
+                    }
+                    ScenarioExportError::Export(e @ ExportError::Unsupported(_)) => {
+                        UsageError::new_err(e.to_string())
+                    }
+                    ScenarioExportError::Export(e) => {
+                        OutputError::new_err(format!("{}: {e}", out.display()))
+                    }
+                },
+            )?;
         Ok(warnings)
     })
 }

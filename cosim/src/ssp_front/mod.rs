@@ -25,11 +25,13 @@
 //! - the record list: every output of every instance, as for a TOML file without `[record]`.
 
 pub mod export;
+mod from_scenario;
 pub mod import;
 
 use std::path::Path;
 
 pub use export::{export, to_ssd, write_archive, ExportError, ExportOptions, Exported};
+pub use from_scenario::{export_scenario, ScenarioExportError};
 pub use import::{load, resolve, SspInput, SspInputError, SspOptions};
 
 /// Whether `path` is SSP input rather than a TOML system file: a directory, or a file named

@@ -32,7 +32,7 @@ use cosim::scenario::ScenarioError;
 use cosim::signal;
 use cosim::simulate::SimulateError;
 use cosim::sink::SinkError;
-use cosim::ssp_front::{ExportError, SspInputError};
+use cosim::ssp_front::{ExportError, ScenarioExportError, SspInputError};
 use cosim::system::SystemError;
 use fmi_import::{InstanceError, LoadError};
 
@@ -85,6 +85,15 @@ through_run_error!(
     MasterError,
     SinkError
 );
+
+impl From<ScenarioExportError> for AppError {
+    fn from(e: ScenarioExportError) -> Self {
+        match e {
+            ScenarioExportError::Run(e) => AppError::Run(e),
+            ScenarioExportError::Export(e) => AppError::SspExport(e),
+        }
+    }
+}
 
 impl From<SimulateError> for AppError {
     fn from(e: SimulateError) -> Self {

@@ -108,34 +108,23 @@ pub fn export_ssp(
     out: &Path,
     options: &ExportSspOptions,
 ) -> Result<ExportReport, AppError> {
-    let cache = FmuCache::new();
     let parsed = Scenario::read(scenario)?;
-    let (system, mut warnings) = runtime::resolve_scenario(&parsed, &options.overrides, &cache)?;
-    let fmus = system
-        .fmus
-        .iter()
-        .map(|p| cache.get(p))
-        .collect::<Result<Vec<_>, _>>()?;
-    let descriptions: Vec<&model_description::ModelDescription> =
-        fmus.iter().map(|f| f.model_description()).collect();
     let name = options.name.clone().unwrap_or_else(|| {
         scenario
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "system".into())
     });
-    let exported = ssp_front::export(
-        &system,
-        &descriptions,
+    let (exported, warnings) = ssp_front::export_scenario(
+        &parsed,
+        &options.overrides,
         &ExportOptions {
             drop_stimuli: options.drop_stimuli,
             name,
-            explicit_records: parsed.content().record.variables.is_some(),
             ..ExportOptions::default()
         },
         out,
     )?;
-    warnings.extend(exported.warnings);
     Ok(ExportReport {
         output: out.to_path_buf(),
         components: exported.ssd.system.components.len(),
