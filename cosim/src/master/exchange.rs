@@ -90,23 +90,48 @@ macro_rules! exchange_functions {
 
 copy_types!(exchange_functions);
 
-/// A signal's value in a scalar port's type: numbers converted with `as`, which truncates
+/// A signal's value as a scalar of type `T`: numbers converted with `as`, which truncates
 /// toward zero and saturates at the type's range (NaN gives 0), as numpy's cast of fmpy's
 /// input tables does; a Boolean is `v != 0`.
+pub(super) trait FromSignal {
+    fn from_signal(v: f64) -> Self;
+}
+
+macro_rules! from_signal_as {
+    ($($t:ty)*) => {$(
+        impl FromSignal for $t {
+            #[inline]
+            fn from_signal(v: f64) -> $t {
+                v as $t
+            }
+        }
+    )*};
+}
+
+from_signal_as!(f32 f64 i8 u8 i16 u16 i32 u32 i64 u64);
+
+impl FromSignal for bool {
+    #[inline]
+    fn from_signal(v: f64) -> bool {
+        v != 0.0
+    }
+}
+
+/// A signal's value in a scalar port's type ([`FromSignal`]).
 #[inline]
 pub(super) fn signal_value(ty: ValueType, v: f64) -> Value {
     match ty {
-        ValueType::Float32 => Value::Float32(v as f32),
+        ValueType::Float32 => Value::Float32(f32::from_signal(v)),
         ValueType::Float64 => Value::Float64(v),
-        ValueType::Int8 => Value::Int8(v as i8),
-        ValueType::UInt8 => Value::UInt8(v as u8),
-        ValueType::Int16 => Value::Int16(v as i16),
-        ValueType::UInt16 => Value::UInt16(v as u16),
-        ValueType::Int32 => Value::Int32(v as i32),
-        ValueType::UInt32 => Value::UInt32(v as u32),
-        ValueType::Int64 => Value::Int64(v as i64),
-        ValueType::UInt64 => Value::UInt64(v as u64),
-        ValueType::Boolean => Value::Boolean(v != 0.0),
+        ValueType::Int8 => Value::Int8(i8::from_signal(v)),
+        ValueType::UInt8 => Value::UInt8(u8::from_signal(v)),
+        ValueType::Int16 => Value::Int16(i16::from_signal(v)),
+        ValueType::UInt16 => Value::UInt16(u16::from_signal(v)),
+        ValueType::Int32 => Value::Int32(i32::from_signal(v)),
+        ValueType::UInt32 => Value::UInt32(u32::from_signal(v)),
+        ValueType::Int64 => Value::Int64(i64::from_signal(v)),
+        ValueType::UInt64 => Value::UInt64(u64::from_signal(v)),
+        ValueType::Boolean => Value::Boolean(bool::from_signal(v)),
         // Refused as stimulus targets by `System::validate`.
         ValueType::String => Value::String(String::new()),
         ValueType::Binary => Value::Binary(Vec::new()),

@@ -6,7 +6,7 @@
 //! rows. That keeps it testable with in-memory fakes, which is where the ordering, the time
 //! grid and the failure policy are pinned down. It is cut along its concerns: the time grid
 //! and its fmpy mimicry ([`grid`]), the algebraic-loop search ([`loops`]), the typed exchange
-//! with the slaves (`exchange`) and the failure policy ([`policy`]); this module holds the
+//! with the slaves (`exchange`, `inputs`) and the failure policy ([`policy`]); this module holds the
 //! checks before a run ([`prepare`]) and the order of calls of one run.
 //!
 //! Algorithms, for a step from `t_k` to `t_{k+1}`:
@@ -16,6 +16,9 @@
 //!   feedthrough (an algebraic loop) cannot be ordered and is refused.
 //! - Jacobi: all connected outputs are read at `t_k` first, then every slave steps: each
 //!   coupling is delayed by one step.
+//!
+//! Before a slave steps, its connected and driven inputs are set, scalars of one type in one
+//! call ([`inputs`]).
 //!
 //! A connection with a [`crate::system::Transform`] passes `factor * output + offset` instead
 //! of the output, in the initial exchange and in every exchange of either algorithm.
@@ -33,6 +36,7 @@
 
 mod exchange;
 pub mod grid;
+mod inputs;
 pub mod loops;
 pub mod policy;
 
@@ -46,6 +50,7 @@ use crate::system::{Algorithm, Phase, System, SystemError, Value};
 
 use exchange::RecordReads;
 pub use grid::{check_resolution, ulp, Grid, MIN_STEP_ULPS};
+use inputs::SlaveInputs;
 pub use loops::find_algebraic_loop;
 pub use policy::FailureReport;
 use policy::Life;
@@ -194,6 +199,7 @@ impl Prepared<'_> {
                 .iter()
                 .map(|c| Value::zero_of(&c.from))
                 .collect(),
+            inputs: SlaveInputs::of(self.system),
             last_recorded: None,
             steps: 0,
             rows: 0,
@@ -271,6 +277,8 @@ struct Master<'s, 'a> {
     reads: RecordReads,
     /// Per connection, its output's value as last read.
     carried: Vec<Value>,
+    /// Per instance, the inputs set before its step.
+    inputs: Vec<SlaveInputs>,
     last_recorded: Option<f64>,
     steps: u64,
     rows: u64,
@@ -328,28 +336,17 @@ impl Master<'_, '_> {
                 });
             }
             if system.algorithm == Algorithm::Jacobi {
-                for (j, c) in system.connections.iter().enumerate() {
-                    let r = exchange::get(
-                        &mut *self.slaves[c.from.instance],
-                        c.from.vr,
-                        &mut self.carried[j],
-                    );
-                    self.check_call(c.from.instance, "Get", t, r)?;
-                }
-                for (j, c) in system.connections.iter().enumerate() {
-                    let r = exchange::set_carried(
-                        &mut *self.slaves[c.to.instance],
-                        c,
-                        &self.carried[j],
-                    );
-                    self.check_call(c.to.instance, "Set", t, r)?;
+                for j in 0..system.connections.len() {
+                    self.read_output(j, t)?;
                 }
             }
             for &i in &system.order {
                 if system.algorithm == Algorithm::GaussSeidel {
-                    self.exchange_into(i, t)?;
+                    for k in 0..self.inputs[i].connections.len() {
+                        self.read_output(self.inputs[i].connections[k], t)?;
+                    }
                 }
-                self.drive(i, t)?;
+                self.set_inputs(i, t)?;
                 match self.slaves[i].do_step(t, h) {
                     Ok(end) if !end.terminate && !end.early_return => {}
                     Ok(end) if end.terminate => {
@@ -426,23 +423,30 @@ impl Master<'_, '_> {
         Ok(())
     }
 
-    /// Gauss-Seidel: sets the connected inputs of slave `i` from the sources' current outputs.
-    fn exchange_into(&mut self, i: usize, t: f64) -> Result<(), MasterError> {
-        let system = self.system;
-        for (j, c) in system.connections.iter().enumerate() {
-            if c.to.instance != i {
-                continue;
-            }
-            let r = exchange::get(
-                &mut *self.slaves[c.from.instance],
-                c.from.vr,
-                &mut self.carried[j],
-            );
-            self.check_call(c.from.instance, "Get", t, r)?;
-            let r = exchange::set_carried(&mut *self.slaves[i], c, &self.carried[j]);
-            self.check_call(i, "Set", t, r)?;
-        }
-        Ok(())
+    /// Reads the output of connection `j` into its carried value.
+    #[inline]
+    fn read_output(&mut self, j: usize, t: f64) -> Result<(), MasterError> {
+        let from = &self.system.connections[j].from;
+        let r = exchange::get(
+            &mut *self.slaves[from.instance],
+            from.vr,
+            &mut self.carried[j],
+        );
+        self.check_call(from.instance, "Get", t, r)
+    }
+
+    /// Sets the inputs of slave `i` before its step from `t`: the connected ones from the
+    /// carried values, the driven ones from their signals ([`inputs`]).
+    #[inline]
+    fn set_inputs(&mut self, i: usize, t: f64) -> Result<(), MasterError> {
+        let r = inputs::set_inputs(
+            &mut *self.slaves[i],
+            self.system,
+            &self.carried,
+            &mut self.inputs[i],
+            t,
+        );
+        r.map_err(|(call, f)| self.fail(i, call, t, f))
     }
 
     /// Sets the signal-driven inputs of slave `i` at time `t`.

@@ -481,3 +481,77 @@ fn a_grid_finer_than_256_ulp_of_its_times_is_refused() {
         check(0.0, 1e-300, fmpy).unwrap();
     }
 }
+
+/// Slave 1 of two samplers, with input vr 0 connected from slave 0's output and inputs vr 2
+/// and 3 driven by constants: three Float64 inputs of one slave.
+fn three_inputs(algorithm: Algorithm, journal: &Journal) -> ([Box<Fake>; 2], Setup) {
+    let slaves = [sampler("a", journal), sampler("b", journal)];
+    let mut s = setup(2, fixed(1.0, 2), algorithm);
+    s.connections
+        .push(Connection::new(real(0, 1, "a.y"), real(1, 0, "b.u")));
+    for (vr, value) in [(2, 5.0), (3, 7.0)] {
+        s.stimuli.push(Stimulus {
+            port: real(1, vr, &format!("b.w{vr}")),
+            signal: Signal::Constant { value },
+            label: format!("stimulus on b.w{vr}"),
+        });
+    }
+    (slaves, s)
+}
+
+#[test]
+fn the_scalar_inputs_of_one_type_are_set_in_one_call_connections_first() {
+    for algorithm in [Algorithm::GaussSeidel, Algorithm::Jacobi] {
+        let journal = Journal::default();
+        let (slaves, s) = three_inputs(algorithm, &journal);
+        let mut slaves: Vec<Box<dyn Slave>> = slaves.into_iter().map(|b| b as _).collect();
+        go(&mut slaves, &s, &mut Rows::default()).unwrap();
+        let j = journal.borrow();
+        let before_steps: Vec<&str> = j
+            .iter()
+            .map(String::as_str)
+            .skip_while(|e| *e != "b:exit")
+            .filter(|e| e.starts_with("b:"))
+            .collect();
+        // After initialisation, each step of b is one call of three values, in the order of
+        // the system: the connection, then the stimuli.
+        assert_eq!(
+            before_steps,
+            [
+                "b:exit",
+                "b:batch [0, 2, 3]",
+                "b:set 0=0",
+                "b:set 2=5",
+                "b:set 3=7",
+                "b:step 0",
+                "b:batch [0, 2, 3]",
+                "b:set 0=0",
+                "b:set 2=5",
+                "b:set 3=7",
+                "b:step 1",
+                "b:terminate",
+                "b:free",
+            ],
+            "{algorithm:?}"
+        );
+    }
+}
+
+#[test]
+fn a_refused_batch_names_every_input_of_the_call() {
+    let journal = Journal::default();
+    let (mut slaves, s) = three_inputs(Algorithm::GaussSeidel, &journal);
+    slaves[1].refuse_batches = Some(Failure {
+        kind: FailureKind::Error,
+        message: "a value is out of range".into(),
+    });
+    let mut slaves: Vec<Box<dyn Slave>> = slaves.into_iter().map(|b| b as _).collect();
+    let text = go(&mut slaves, &s, &mut Rows::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        text.starts_with("b: fmi2Set (inputs) returned fmi2Error at t = 0.0")
+            && text.contains("setting b.u, b.w2, b.w3 in one call: a value is out of range"),
+        "{text}"
+    );
+}

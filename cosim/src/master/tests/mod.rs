@@ -29,6 +29,8 @@ struct Fake {
     journal: Journal,
     reals: HashMap<u32, f64>,
     step: StepFn,
+    /// The failure of every fmi2SetReal of more than one value, when set.
+    refuse_batches: Option<Failure>,
 }
 
 impl Fake {
@@ -38,6 +40,7 @@ impl Fake {
             journal: journal.clone(),
             reals: HashMap::new(),
             step,
+            refuse_batches: None,
         })
     }
 
@@ -68,6 +71,12 @@ impl Slave for Fake {
         Ok(())
     }
     fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> SlaveResult {
+        if vrs.len() > 1 {
+            self.note(format!("batch {vrs:?}"));
+            if let Some(f) = self.refuse_batches.clone() {
+                return Err(f);
+            }
+        }
         for (vr, v) in vrs.iter().zip(values) {
             self.note(format!("set {vr}={v}"));
             self.reals.insert(*vr, *v);
@@ -285,7 +294,7 @@ fn calls_of(journal: &Journal, name: &str) -> Vec<String> {
         .borrow()
         .iter()
         .filter_map(|e| e.strip_prefix(&prefix).map(str::to_string))
-        .filter(|e| !e.starts_with("step ") && !e.starts_with("set "))
+        .filter(|e| !["step ", "set ", "batch "].iter().any(|p| e.starts_with(p)))
         .collect()
 }
 
