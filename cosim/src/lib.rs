@@ -29,7 +29,7 @@
 //! codes), the measurements (crate `measure`), and the decision to stop a run, which is an
 //! `AtomicBool` the caller sets ([`runtime::RunOptions::cancel`]).
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
 pub mod gformat;
 pub mod master;

@@ -181,7 +181,8 @@ impl<W: Write> Drop for CsvRecorder<W> {
 trait Out {
     fn put(&mut self, bytes: &[u8]);
     fn put_byte(&mut self, b: u8);
-    /// ryu's text of the finite, non-negative `v` (positional in `[1e-4, 1e16)`).
+    /// The shortest round-trip text of the finite, non-negative `v`, in zmij's layout (which
+    /// is ryu's, and positional in `[1e-4, 1e16)`).
     fn put_shortest(&mut self, v: f64);
 }
 
@@ -196,7 +197,7 @@ impl Out for Vec<u8> {
     }
     #[inline]
     fn put_shortest(&mut self, v: f64) {
-        crate::sink::push_shortest(v, self);
+        self.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
     }
 }
 
@@ -208,7 +209,7 @@ impl Out for String {
         self.push(char::from(b));
     }
     fn put_shortest(&mut self, v: f64) {
-        self.push_str(ryu::Buffer::new().format_finite(v));
+        self.push_str(zmij::Buffer::new().format_finite(v));
     }
 }
 
@@ -267,17 +268,16 @@ fn put_real(v: f64, out: &mut impl Out) {
     if !sign_and_specials(v, out) {
         return;
     }
-    // ryu gives the shortest round-trip digits (ties to even), in a layout of its own
-    // ("1e16", "1.5e-7", "0.001", "123.0"). In [1e-4, 1e16) the shortest digits have a
-    // decimal exponent in -4..=15, where ryu's positional layout (it is positional for
-    // -5..=15) is Python's: the text is written as it is, in place. Elsewhere it is laid out
-    // again from its digits.
+    // zmij gives the shortest round-trip digits (ties to even), in ryu's layout but for the
+    // `+` of a positive exponent ("1e+16", "1.5e-7", "0.001", "123.0"). In [1e-4, 1e16) the shortest digits have a decimal
+    // exponent in -4..=15, where that positional layout (it is positional for -5..=15) is
+    // Python's: the text is written as it is. Elsewhere it is laid out again from its digits.
     let a = v.abs();
     if (1e-4..1e16).contains(&a) {
         out.put_shortest(a);
         return;
     }
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     let (digits, exponent) = Decimal::parse(buffer.format_finite(a));
     lay_out(digits.as_bytes(), exponent, out);
 }
@@ -292,9 +292,9 @@ fn put_real32(v: f32, out: &mut impl Out) {
     if !sign_and_specials(f64::from(v), out) {
         return;
     }
-    // ryu's own layout of an f32 turns scientific earlier than Python's: always laid out
+    // zmij's own layout of an f32 turns scientific earlier than Python's: always laid out
     // again from the digits.
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     let (digits, exponent) = Decimal::parse(buffer.format_finite(v.abs()));
     lay_out(digits.as_bytes(), exponent, out);
 }
@@ -500,6 +500,23 @@ mod tests {
         for (v, expected) in cases {
             assert_eq!(fmt(v), expected, "formatting {v:e}");
         }
+    }
+
+    #[test]
+    fn the_row_bytes_hold_the_text_of_format_real() {
+        let mut row = Vec::new();
+        let mut expected = String::new();
+        let mut x = 0.123_456_789_f64;
+        for _ in 0..5000 {
+            x = (x * 7.123_456_1).fract() * 10f64.powi(((x * 1000.0) as i32 % 40) - 20);
+            for v in [x, -x] {
+                put_real(v, &mut row);
+                row.push(b',');
+                format_real(v, &mut expected);
+                expected.push(',');
+            }
+        }
+        assert_eq!(String::from_utf8(row).unwrap(), expected);
     }
 
     #[test]

@@ -28,25 +28,6 @@ pub const CSV_BYTES_PER_VALUE: u64 = 25;
 /// the size of its header).
 pub const MEMORY_BYTES_PER_VALUE: u64 = 8;
 
-/// Appends ryu's shortest round-trip text of the finite, non-negative `v` to `out`, formatted
-/// in place in the vector's spare capacity (no stack buffer, no copy): the CSV recorder's
-/// path for every number of a row. This is the engine's one `unsafe` block.
-#[allow(unsafe_code)]
-pub(crate) fn push_shortest(v: f64, out: &mut Vec<u8>) {
-    // The longest text ryu writes for an f64 ("-2.2250738585072014E-308").
-    const MAX: usize = 24;
-    out.reserve(MAX);
-    let len = out.len();
-    // SAFETY: after `reserve(MAX)` the vector owns at least `MAX` bytes of capacity past
-    // `len`, and `format64` writes at most `MAX` bytes from the pointer it is given and
-    // returns how many it wrote, all of them ASCII it initialised; so the first `len + n`
-    // bytes are initialised and within the capacity when the length is set.
-    unsafe {
-        let n = ryu::raw::format64(v, out.as_mut_ptr().add(len));
-        out.set_len(len + n);
-    }
-}
-
 /// A run that would exceed a limit.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("the run needs {} {quantity}, more than the limit of {limit} (raise it with {option}, or {field} in the library)", needed_text(*.needed))]
@@ -653,27 +634,6 @@ impl Sink for MemorySink {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn numbers_formatted_in_place_are_ryus_text() {
-        let mut out = b"x,".to_vec();
-        let mut expected = String::from("x,");
-        let mut v = 0.123_456_789_f64;
-        for _ in 0..5000 {
-            v = (v * 7.123_456_1).fract() * 10f64.powi(((v * 1000.0) as i32 % 40) - 20);
-            // Each time with the spare capacity used up, so that the reserve is needed.
-            out.shrink_to_fit();
-            push_shortest(v, &mut out);
-            out.push(b',');
-            expected.push_str(ryu::Buffer::new().format_finite(v));
-            expected.push(',');
-        }
-        for v in [f64::MAX, f64::MIN_POSITIVE, 5e-324, 1e16, 1e-4, 0.1] {
-            push_shortest(v, &mut out);
-            expected.push_str(ryu::Buffer::new().format_finite(v));
-        }
-        assert_eq!(String::from_utf8(out).unwrap(), expected);
-    }
 
     fn port(name: &str, ty: ValueType) -> Port {
         Port::scalar(0, 0, ty, name)

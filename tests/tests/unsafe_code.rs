@@ -15,9 +15,7 @@
 //! On the import side it is confined to the six FFI modules of `fmi_import` (`ffi`, `ffi3`,
 //! `library`, `instance`, `instance3`, `log`): its crate root denies it and allows it for those
 //! alone, every other module forbids it, and every block says why it is sound. The engine
-//! (`cosim`) denies it at its root and holds one block, in its sink module (`sink.rs`,
-//! `push_shortest`: a number formatted in place in the CSV recorder's buffer), the one function
-//! that allows it; the measurements (`measure`) forbid it and write none; the command line
+//! (`cosim`) and the measurements (`measure`) forbid it and write none; the command line
 //! (`harness`) holds only its signal handlers' (`interrupt.rs`), under the same rules.
 
 use std::path::{Path, PathBuf};
@@ -302,36 +300,8 @@ fn unsafe_on_the_import_side_is_in_the_ffi_modules_of_fmi_import_only() {
 }
 
 #[test]
-fn the_engine_the_measurements_and_the_command_line_hold_no_unsafe_but_two_places() {
-    // The engine: one function of its sink module formats a number in place in the CSV
-    // recorder's buffer; the crate root denies unsafe code, only that function allows it.
-    let cosim = root().join("cosim/src");
-    let lib = std::fs::read_to_string(cosim.join("lib.rs")).unwrap();
-    assert!(lib.contains("\n#![deny(unsafe_code)]\n"), "cosim lib.rs");
-    for file in rust_files(&cosim) {
-        let text = std::fs::read_to_string(&file).unwrap();
-        if file.ends_with("sink.rs") {
-            assert_eq!(
-                text.matches("#[allow(unsafe_code)]").count(),
-                1,
-                "cosim sink.rs"
-            );
-            assert!(
-                text.contains("#[allow(unsafe_code)]\npub(crate) fn push_shortest("),
-                "cosim sink.rs allows unsafe code in push_shortest only"
-            );
-            assert_eq!(documented_unsafe_blocks(&file), 1, "cosim sink.rs");
-            continue;
-        }
-        assert!(!text.contains("allow(unsafe_code)"), "{}", file.display());
-        assert_eq!(
-            unsafe_lines(&text),
-            Vec::<usize>::new(),
-            "unsafe in {}",
-            file.display()
-        );
-    }
-    for krate in ["measure"] {
+fn the_engine_and_the_measurements_hold_no_unsafe_and_the_command_line_one_module() {
+    for krate in ["cosim", "measure"] {
         let lib = std::fs::read_to_string(root().join(krate).join("src/lib.rs")).unwrap();
         assert!(
             lib.lines().any(|l| l == "#![forbid(unsafe_code)]"),
@@ -339,6 +309,7 @@ fn the_engine_the_measurements_and_the_command_line_hold_no_unsafe_but_two_place
         );
         for file in rust_files(&root().join(krate).join("src")) {
             let text = std::fs::read_to_string(&file).unwrap();
+            assert!(!text.contains("allow(unsafe_code)"), "{}", file.display());
             assert_eq!(
                 unsafe_lines(&text),
                 Vec::<usize>::new(),
