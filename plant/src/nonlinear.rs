@@ -67,6 +67,33 @@ pub(crate) fn flushed(x: Mech) -> Mech {
     x.map(flush)
 }
 
+/// `2^-55`: below it `tanh z` rounds to `z (1 + z)`.
+const TANH_TINY: f64 = 2.775_557_561_562_891_4e-17;
+
+/// `tanh z`, the friction's regularisation, inlined: the algorithm of the C library's
+/// `tanh` (fdlibm's, which glibc uses), on the same `expm1`, so the value is the same to the
+/// bit there (`tanh_is_the_library_value` checks it), without the call where the friction is
+/// saturated. Beyond `|z| = 22` it is `+-1` exactly (`2 e^{-44}` is far below half an ulp of 1),
+/// which is most evaluations of a sliding joint; below, `tanh |z| = 1 - 2/(e^{2|z|} + 1)` from
+/// `expm1(2|z|)` for `|z| >= 1`, and `-expm1(-2|z|)/(expm1(-2|z|) + 2)` (no cancellation)
+/// for `|z| < 1`.
+#[inline(always)]
+pub(crate) fn tanh(z: f64) -> f64 {
+    let a = z.abs();
+    let t = if a >= 22.0 {
+        1.0
+    } else if a < TANH_TINY {
+        // Also 0 and -0; NaN goes on to `expm1`, which returns it.
+        return z * (1.0 + z);
+    } else if a >= 1.0 {
+        1.0 - 2.0 / ((2.0 * a).exp_m1() + 2.0)
+    } else {
+        let e = (-2.0 * a).exp_m1();
+        -e / (e + 2.0)
+    };
+    t.copysign(z)
+}
+
 /// `x + h sum_j w_j k_j`.
 #[inline(always)]
 pub(crate) fn combine<const N: usize>(x: &Mech, h: f64, w: [f64; N], k: [&Mech; N]) -> Mech {
@@ -199,7 +226,7 @@ impl Coeffs {
         } else {
             fc + (fs - fc) * (-r2).exp()
         };
-        level * (v * self.inv_eps).tanh()
+        level * tanh(v * self.inv_eps)
     }
 
     /// One side's friction `f(v) = B v + L T` (as [`Coeffs::friction_m`] computes it, to the
@@ -216,7 +243,7 @@ impl Coeffs {
             let g = (fs - fc) * (-r2).exp();
             (fc + g, -2.0 * g * r * self.inv_v_s)
         };
-        let t = (v * self.inv_eps).tanh();
+        let t = tanh(v * self.inv_eps);
         (
             b * v + level * t,
             b + level * (1.0 - t * t) * self.inv_eps + level_slope * t,
@@ -510,6 +537,49 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The inlined `tanh` is the C library's, to the bit with glibc (the same algorithm on the
+    /// same `expm1`) and within an ulp elsewhere, over twenty decades of `|z|` either side of
+    /// each branch's edge (2^-55, 1, 22), both signs, and at 0, the infinities and NaN.
+    #[test]
+    fn tanh_is_the_library_value() {
+        let bitwise = cfg!(all(target_os = "linux", target_env = "gnu"));
+        let mut zs = vec![
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1.0,
+            22.0,
+            TANH_TINY,
+        ];
+        for edge in [TANH_TINY, 1.0, 22.0] {
+            let mut z = edge;
+            for _ in 0..64 {
+                zs.extend([
+                    z,
+                    f64::from_bits(z.to_bits() - 1),
+                    f64::from_bits(z.to_bits() + 1),
+                ]);
+                z = f64::from_bits(z.to_bits() + 1);
+            }
+        }
+        for i in 0..200_000 {
+            zs.push(10f64.powf(-20.0 + 22.0 * f64::from(i) / 200_000.0));
+        }
+        for z in zs {
+            for z in [z, -z] {
+                let (ours, libm) = (tanh(z), z.tanh());
+                if bitwise {
+                    assert_eq!(ours.to_bits(), libm.to_bits(), "tanh({z:e})");
+                } else {
+                    let ulp = f64::from_bits(libm.abs().to_bits() + 1) - libm.abs();
+                    assert!((ours - libm).abs() <= ulp, "tanh({z:e}): {ours:e} {libm:e}");
+                }
+            }
+        }
+        assert!(tanh(f64::NAN).is_nan());
     }
 
     /// The cut of the Stribeck exponential changes no friction value, to the bit, whatever the
