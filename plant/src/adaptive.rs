@@ -498,13 +498,10 @@ impl Adaptive {
                 }
             }
             let err = self.error(&e, &x1);
-            // The step-size update's exponent, `1/(q+1)` with `q` the order of the embedded
-            // solution: 4 for the pair, 3 for RODAS4.
-            let root = if stiff { 0.25 } else { 0.2 };
             if !finite || err.is_nan() || err > 1.0 {
                 // Rejected: shrink (by at most 10, more when the state overflowed).
                 let factor = if finite {
-                    (0.9 * err.powf(-root)).max(0.1)
+                    (0.9 * update_root(err, stiff)).max(0.1)
                 } else {
                     0.1
                 };
@@ -531,13 +528,13 @@ impl Adaptive {
             // not needed.
             let ratio = self.h_cap / hs;
             let proposal = if stiff {
-                hs * (0.9 * err.powf(-root)).min(5.0)
+                hs * (0.9 * update_root(err, stiff)).min(5.0)
             } else if ratio <= 5.0 && err * ratio.powi(5) <= SAFETY_POW {
                 self.h_cap
             } else if err * 3125.0 <= SAFETY_POW {
                 hs * 5.0
             } else {
-                hs * (0.9 * err.powf(-root))
+                hs * (0.9 * update_root(err, stiff))
             };
             // A step shortened on purpose (cut to an event, or to the end of the communication
             // step) says nothing against the length it was cut from.
@@ -568,6 +565,39 @@ fn stop(w: Work<'_>, x: Mech, tau_i: f64, h_next: f64, t: f64) -> AdaptiveAdvanc
     *w.tau_i = tau_i;
     *w.h_next = h_next;
     AdaptiveAdvance::Diverged { advanced: t }
+}
+
+/// The root of the step-size update, `err^(-1/(q+1))` with `q` the order of the embedded
+/// solution, for an error `err > 0` in units of the tolerance: `1/sqrt(sqrt(err))` for RODAS4
+/// (`q = 3`), exact to rounding; `err^(-1/5)` for the pair (`q = 4`) by [`inv_fifth_root`].
+/// Both replace `powf`, which cost a twentieth of a step.
+#[inline]
+fn update_root(err: f64, stiff: bool) -> f64 {
+    if stiff {
+        1.0 / err.sqrt().sqrt()
+    } else {
+        inv_fifth_root(err)
+    }
+}
+
+/// `x^(-1/5)` for `x > 0`, within `1e-8` of it (relative): a first guess from the exponent's
+/// bits (the bits of a positive double are, up to scale and shift, a piecewise linear
+/// `log2`, so `bits(y) = bits(1) - (bits(x) - bits(1))/5`, lowered by 0.058 in `log2` to
+/// centre its error, is within 3.2 % of the root), then three Newton steps on `y^-5 = x`,
+/// `y <- y (6 - x y^5)/5`, each about squaring the relative error (times 3). The update
+/// multiplies the step by 0.9 of this root, a safety factor far coarser than its error.
+#[inline]
+fn inv_fifth_root(x: f64) -> f64 {
+    const ONE: i64 = 0x3ff0_0000_0000_0000;
+    const CENTRE: i64 = 0xed91_6872_b020;
+    // A positive double's bits fit in an i64 (the sign bit is clear).
+    let bits = x.to_bits() as i64;
+    let mut y = f64::from_bits((ONE - (bits - ONE) / 5 - CENTRE) as u64);
+    for _ in 0..3 {
+        let y2 = y * y;
+        y *= 1.2 - 0.2 * x * (y2 * y2 * y);
+    }
+    y
 }
 
 /// Fraction `s` of the step at which the belt regime first leaves `r0`, just past the switch
@@ -601,5 +631,37 @@ fn locate(co: &Coeffs, r0: i8, x0: &Mech, f0: &Mech, x1: &Mech, f1: &Mech, h: f6
         1.0
     } else {
         hi
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The update's roots are `powf`'s within 1e-8 (the pair's) and 4 ulps (RODAS4's) over
+    /// the errors the update sees, from the smallest that reaches the root (`0.9^5/5^5` when
+    /// the step would grow fivefold) to far beyond the largest a finite state gives.
+    #[test]
+    fn update_roots_match_powf() {
+        let mut worst = [0.0f64; 2];
+        for i in 0..=100_000 {
+            let err = 10f64.powf(-12.0 + 312.0 * f64::from(i) / 100_000.0);
+            for (stiff, exponent, bound) in [(false, -0.2, 1e-8), (true, -0.25, 1e-15)] {
+                let exact = err.powf(exponent);
+                let rel = (update_root(err, stiff) / exact - 1.0).abs();
+                assert!(
+                    rel <= bound,
+                    "err {err:e}, stiff {stiff}: relative error {rel:e}"
+                );
+                worst[usize::from(stiff)] = worst[usize::from(stiff)].max(rel);
+            }
+        }
+        println!(
+            "largest relative error: pair {:.2e}, RODAS4 {:.2e}",
+            worst[0], worst[1]
+        );
+        // A rejected step is never lengthened, and a tiny error lets the step grow.
+        assert!(update_root(1.0 + 1e-12, false) < 1.0 && update_root(1.0 + 1e-12, true) <= 1.0);
+        assert!(0.9 * update_root(1e-5, false) > 5.0);
     }
 }
