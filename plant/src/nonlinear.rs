@@ -70,26 +70,26 @@ pub(crate) fn flushed(x: Mech) -> Mech {
 /// `2^-55`: below it `tanh z` rounds to `z (1 + z)`.
 const TANH_TINY: f64 = 2.775_557_561_562_891_4e-17;
 
-/// `tanh z`, the friction's regularisation, inlined: the algorithm of the C library's
-/// `tanh` (fdlibm's, which glibc uses), on the same `expm1`, so the value is the same to the
-/// bit there (`tanh_is_the_library_value` checks it), without the call where the friction is
-/// saturated. Beyond `|z| = 22` it is `+-1` exactly (`2 e^{-44}` is far below half an ulp of 1),
-/// which is most evaluations of a sliding joint; below, `tanh |z| = 1 - 2/(e^{2|z|} + 1)` from
-/// `expm1(2|z|)` for `|z| >= 1`, and `-expm1(-2|z|)/(expm1(-2|z|) + 2)` (no cancellation)
-/// for `|z| < 1`.
+/// `tanh z`, the friction's regularisation, inlined and on one exponential: beyond
+/// `|z| = 22` it is `+-1` exactly (`2 e^{-44}` is far below half an ulp of 1), which is most
+/// evaluations of a sliding joint, and costs no call; below, `(1 - E)/(1 + E)` with
+/// `E = e^{-2|z|}`, one `exp` where the C library's `tanh` calls `expm1` (a fifth dearer) and
+/// adds its own call. Within 3e-16 of `tanh` (absolute: `1 - E` is exact, `E` within half an
+/// ulp of 1; `tanh_is_within_ulps_of_the_library` checks it) and within 4 ulps (relative)
+/// from `|z| = 1/2` on; near 0 the relative error grows as `1e-16/|z|`, an absolute error of
+/// the friction torque below `3e-16 F_s`, ten orders of magnitude under what the tolerance
+/// resolves. Odd, and exact at 0.
 #[inline(always)]
 pub(crate) fn tanh(z: f64) -> f64 {
     let a = z.abs();
     let t = if a >= 22.0 {
         1.0
     } else if a < TANH_TINY {
-        // Also 0 and -0; NaN goes on to `expm1`, which returns it.
+        // Also 0 and -0; NaN goes on to `exp`, which returns it.
         return z * (1.0 + z);
-    } else if a >= 1.0 {
-        1.0 - 2.0 / ((2.0 * a).exp_m1() + 2.0)
     } else {
-        let e = (-2.0 * a).exp_m1();
-        -e / (e + 2.0)
+        let e = (-2.0 * a).exp();
+        (1.0 - e) / (1.0 + e)
     };
     t.copysign(z)
 }
@@ -539,22 +539,14 @@ mod tests {
         }
     }
 
-    /// The inlined `tanh` is the C library's, to the bit with glibc (the same algorithm on the
-    /// same `expm1`) and within an ulp elsewhere, over twenty decades of `|z|` either side of
-    /// each branch's edge (2^-55, 1, 22), both signs, and at 0, the infinities and NaN.
+    /// The inlined `tanh` is within 3e-16 of the C library's everywhere, and within 4 ulps of
+    /// it from `|z| = 1/2` on, over twenty decades of `|z|` either side of each branch's edge
+    /// (2^-55 and 22) and of 1/2, both signs; odd, exact at 0 and at the infinities, NaN for
+    /// NaN.
     #[test]
-    fn tanh_is_the_library_value() {
-        let bitwise = cfg!(all(target_os = "linux", target_env = "gnu"));
-        let mut zs = vec![
-            0.0,
-            -0.0,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            1.0,
-            22.0,
-            TANH_TINY,
-        ];
-        for edge in [TANH_TINY, 1.0, 22.0] {
+    fn tanh_is_within_ulps_of_the_library() {
+        let mut zs = vec![f64::INFINITY, 1.0, 22.0, TANH_TINY];
+        for edge in [TANH_TINY, 0.5, 22.0] {
             let mut z = edge;
             for _ in 0..64 {
                 zs.extend([
@@ -568,17 +560,23 @@ mod tests {
         for i in 0..200_000 {
             zs.push(10f64.powf(-20.0 + 22.0 * f64::from(i) / 200_000.0));
         }
+        let (mut worst_abs, mut worst_ulps) = (0.0f64, 0.0f64);
         for z in zs {
-            for z in [z, -z] {
-                let (ours, libm) = (tanh(z), z.tanh());
-                if bitwise {
-                    assert_eq!(ours.to_bits(), libm.to_bits(), "tanh({z:e})");
-                } else {
-                    let ulp = f64::from_bits(libm.abs().to_bits() + 1) - libm.abs();
-                    assert!((ours - libm).abs() <= ulp, "tanh({z:e}): {ours:e} {libm:e}");
-                }
+            let (ours, libm) = (tanh(z), z.tanh());
+            assert_eq!(tanh(-z).to_bits(), (-ours).to_bits(), "odd at {z:e}");
+            let gap = (ours - libm).abs();
+            assert!(gap <= 3e-16, "tanh({z:e}): {ours:e} against {libm:e}");
+            worst_abs = worst_abs.max(gap);
+            if z >= 0.5 {
+                let ulp = f64::from_bits(libm.to_bits() + 1) - libm;
+                assert!(gap <= 4.0 * ulp, "tanh({z:e}): {ours:e} against {libm:e}");
+                worst_ulps = worst_ulps.max(gap / ulp);
             }
         }
+        println!("inlined tanh: within {worst_abs:.1e}, {worst_ulps:.1} ulps from 1/2 on");
+        assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
         assert!(tanh(f64::NAN).is_nan());
     }
 
@@ -602,10 +600,10 @@ mod tests {
             let fs = ratio * fc;
             for i in 0..20_000 {
                 let v = 1e-4 * f64::from(i) * (1.0 + 1e-3 * f64::from(i % 7));
-                // The plant multiplies by the reciprocals of v_s and eps.
+                // The plant multiplies by the reciprocals of v_s and eps, and takes its own `tanh`.
                 let r = v * (1.0 / p.v_s);
                 let full =
-                    p.b_l * v + (fc + (fs - fc) * (-(r * r)).exp()) * (v * (1.0 / p.eps)).tanh();
+                    p.b_l * v + (fc + (fs - fc) * (-(r * r)).exp()) * tanh(v * (1.0 / p.eps));
                 assert_eq!(
                     co.friction_l(v).to_bits(),
                     full.to_bits(),
