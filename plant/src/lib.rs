@@ -19,6 +19,7 @@
 //! - `adaptive`: their adaptive integration (the default): the Dormand-Prince 5(4) pair where
 //!   the joint moves, its step capped by the stability bound of the belt's oscillation, RODAS4
 //!   (`rosenbrock`) where friction holds the joint, and the belt contacts located as events;
+//! - `elementary`: `e^x` for `x <= 0` and `tanh`, the friction law's functions, inlined;
 //! - `lag`: the current loop's torque over a step split into its limit and an excess
 //!   integrated in closed form, the variables the adaptive integrator advances;
 //! - [`plant`]: the step / output / state-vector interface over both models.
@@ -33,6 +34,7 @@ pub mod plant;
 pub mod rigid;
 
 mod adaptive;
+mod elementary;
 mod lag;
 mod nonlinear;
 mod rosenbrock;

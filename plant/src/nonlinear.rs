@@ -36,6 +36,7 @@
 use std::f64::consts::TAU;
 
 use crate::adaptive::Adaptive;
+use crate::elementary::{exp_neg, tanh};
 use crate::params::{Integrator, PlantParams, RK4_STABLE_RADIUS};
 
 /// Mechanical state `(theta_m, omega_m, theta_l, omega_l)`.
@@ -65,33 +66,6 @@ pub(crate) fn flush(v: f64) -> f64 {
 #[inline]
 pub(crate) fn flushed(x: Mech) -> Mech {
     x.map(flush)
-}
-
-/// `2^-55`: below it `tanh z` rounds to `z (1 + z)`.
-const TANH_TINY: f64 = 2.775_557_561_562_891_4e-17;
-
-/// `tanh z`, the friction's regularisation, inlined and on one exponential: beyond
-/// `|z| = 22` it is `+-1` exactly (`2 e^{-44}` is far below half an ulp of 1), which is most
-/// evaluations of a sliding joint, and costs no call; below, `(1 - E)/(1 + E)` with
-/// `E = e^{-2|z|}`, one `exp` where the C library's `tanh` calls `expm1` (a fifth dearer) and
-/// adds its own call. Within 3e-16 of `tanh` (absolute: `1 - E` is exact, `E` within half an
-/// ulp of 1; `tanh_is_within_ulps_of_the_library` checks it) and within 4 ulps (relative)
-/// from `|z| = 1/2` on; near 0 the relative error grows as `1e-16/|z|`, an absolute error of
-/// the friction torque below `3e-16 F_s`, ten orders of magnitude under what the tolerance
-/// resolves. Odd, and exact at 0.
-#[inline(always)]
-pub(crate) fn tanh(z: f64) -> f64 {
-    let a = z.abs();
-    let t = if a >= 22.0 {
-        1.0
-    } else if a < TANH_TINY {
-        // Also 0 and -0; NaN goes on to `exp`, which returns it.
-        return z * (1.0 + z);
-    } else {
-        let e = (-2.0 * a).exp();
-        (1.0 - e) / (1.0 + e)
-    };
-    t.copysign(z)
 }
 
 /// `x + h sum_j w_j k_j`.
@@ -218,13 +192,14 @@ impl Coeffs {
     /// Beyond `cut` the exponential is not evaluated: the sum it would enter rounds to `F_c`
     /// anyway, so the value is the same to the bit and the cost of a sliding evaluation drops
     /// by the exponential.
+    #[inline(always)]
     fn stribeck(&self, fc: f64, fs: f64, cut: f64, v: f64) -> f64 {
         let r = v * self.inv_v_s;
         let r2 = r * r;
         let level = if r2 > cut {
             fc
         } else {
-            fc + (fs - fc) * (-r2).exp()
+            fc + (fs - fc) * exp_neg(-r2)
         };
         level * tanh(v * self.inv_eps)
     }
@@ -240,7 +215,7 @@ impl Coeffs {
         let (level, level_slope) = if r2 > cut {
             (fc, 0.0)
         } else {
-            let g = (fs - fc) * (-r2).exp();
+            let g = (fs - fc) * exp_neg(-r2);
             (fc + g, -2.0 * g * r * self.inv_v_s)
         };
         let t = tanh(v * self.inv_eps);
@@ -251,11 +226,13 @@ impl Coeffs {
     }
 
     /// Motor-side friction torque, viscous plus Stribeck.
+    #[inline(always)]
     pub(crate) fn friction_m(&self, v: f64) -> f64 {
         self.b_m * v + self.stribeck(self.fc_m, self.fs_m, self.cut_m, v)
     }
 
     /// Link-side friction torque, viscous plus Stribeck.
+    #[inline(always)]
     pub(crate) fn friction_l(&self, v: f64) -> f64 {
         self.b_l * v + self.stribeck(self.fc_l, self.fs_l, self.cut_l, v)
     }
@@ -539,47 +516,6 @@ mod tests {
         }
     }
 
-    /// The inlined `tanh` is within 3e-16 of the C library's everywhere, and within 4 ulps of
-    /// it from `|z| = 1/2` on, over twenty decades of `|z|` either side of each branch's edge
-    /// (2^-55 and 22) and of 1/2, both signs; odd, exact at 0 and at the infinities, NaN for
-    /// NaN.
-    #[test]
-    fn tanh_is_within_ulps_of_the_library() {
-        let mut zs = vec![f64::INFINITY, 1.0, 22.0, TANH_TINY];
-        for edge in [TANH_TINY, 0.5, 22.0] {
-            let mut z = edge;
-            for _ in 0..64 {
-                zs.extend([
-                    z,
-                    f64::from_bits(z.to_bits() - 1),
-                    f64::from_bits(z.to_bits() + 1),
-                ]);
-                z = f64::from_bits(z.to_bits() + 1);
-            }
-        }
-        for i in 0..200_000 {
-            zs.push(10f64.powf(-20.0 + 22.0 * f64::from(i) / 200_000.0));
-        }
-        let (mut worst_abs, mut worst_ulps) = (0.0f64, 0.0f64);
-        for z in zs {
-            let (ours, libm) = (tanh(z), z.tanh());
-            assert_eq!(tanh(-z).to_bits(), (-ours).to_bits(), "odd at {z:e}");
-            let gap = (ours - libm).abs();
-            assert!(gap <= 3e-16, "tanh({z:e}): {ours:e} against {libm:e}");
-            worst_abs = worst_abs.max(gap);
-            if z >= 0.5 {
-                let ulp = f64::from_bits(libm.to_bits() + 1) - libm;
-                assert!(gap <= 4.0 * ulp, "tanh({z:e}): {ours:e} against {libm:e}");
-                worst_ulps = worst_ulps.max(gap / ulp);
-            }
-        }
-        println!("inlined tanh: within {worst_abs:.1e}, {worst_ulps:.1} ulps from 1/2 on");
-        assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
-        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
-        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
-        assert!(tanh(f64::NAN).is_nan());
-    }
-
     /// The cut of the Stribeck exponential changes no friction value, to the bit, whatever the
     /// ratio of static to Coulomb friction.
     #[test]
@@ -600,10 +536,11 @@ mod tests {
             let fs = ratio * fc;
             for i in 0..20_000 {
                 let v = 1e-4 * f64::from(i) * (1.0 + 1e-3 * f64::from(i % 7));
-                // The plant multiplies by the reciprocals of v_s and eps, and takes its own `tanh`.
+                // The plant multiplies by the reciprocals of v_s and eps, and takes its own
+                // `exp` and `tanh`.
                 let r = v * (1.0 / p.v_s);
                 let full =
-                    p.b_l * v + (fc + (fs - fc) * (-(r * r)).exp()) * tanh(v * (1.0 / p.eps));
+                    p.b_l * v + (fc + (fs - fc) * exp_neg(-(r * r))) * tanh(v * (1.0 / p.eps));
                 assert_eq!(
                     co.friction_l(v).to_bits(),
                     full.to_bits(),
