@@ -60,6 +60,7 @@
 //! nothing about it (taking that proposal, about one communication step in one began with a
 //! rejected step).
 
+use crate::elementary::exp_neg;
 use crate::lag::LagForcing;
 use crate::nonlinear::{combine, flush, flushed, Coeffs, Mech};
 use crate::params::PlantParams;
@@ -134,7 +135,7 @@ fn dp54(co: &Coeffs, lag: &LagForcing, x: &Mech, f0: &Mech, h: f64, tau_ext: f64
     // `e^{-s/tau_cur}` at the stage times 0.2 h, 0.3 h, 0.8 h, 8/9 h and h, that is 18, 27, 72,
     // 80 and 90 times h/90: powers of `b = e^{-h/(90 tau_cur)}`, one exponential per step (the
     // products lose a few ulps, 1e-14 of the deviation, against 1e-8 of tolerance).
-    let b = (-h / (90.0 * co.tau_cur)).exp();
+    let b = exp_neg(-h / (90.0 * co.tau_cur));
     let b2 = b * b;
     let b4 = b2 * b2;
     let b8 = b4 * b4;

@@ -32,6 +32,7 @@
 //!
 //! with `a = k_eff/J`, `e = c_eff/J` and `d = (c_eff + f')/J` on each side.
 
+use crate::elementary::exp_neg;
 use crate::lag::LagForcing;
 use crate::nonlinear::{combine, Coeffs, Mech};
 
@@ -213,14 +214,14 @@ pub(crate) fn rodas4(
     let jerk = lag.excess_jerk(co.tau_cur);
     // The motor torque at the stage times 0.386 h, 0.21 h, 0.63 h = 3 x 0.21 h and h.
     let z = h / co.tau_cur;
-    let decay = (-z).exp();
-    let q21 = (-ALPHA[2] * z).exp();
+    let decay = exp_neg(-z);
+    let q21 = exp_neg(-ALPHA[2] * z);
     let torque = |q: f64| lag.tbar + lag.excess_torque(q);
     let f = |y: &Mech, q: f64| co.rhs(y, torque(q), tau_ext);
     let one = 1.0;
     let k1 = g.solve(&stage_rhs(*d0, [], [], h, GAMMA_T[0], jerk));
     let k2 = g.solve(&stage_rhs(
-        f(&combine(x, one, [A[1][0]], [&k1]), (-ALPHA[1] * z).exp()),
+        f(&combine(x, one, [A[1][0]], [&k1]), exp_neg(-ALPHA[1] * z)),
         [C[1][0]],
         [&k1],
         h,
