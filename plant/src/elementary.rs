@@ -1,4 +1,5 @@
-//! The elementary functions of the friction law, inlined: `e^x` for `x <= 0` and `tanh`.
+//! The elementary functions of the friction law, inlined: `e^x` for `x <= 0` and `tanh` (the
+//! exponential also gives the current loop's decays at the stage times).
 //!
 //! Each evaluation of the two-inertia right-hand side takes up to two exponentials per side
 //! (the Stribeck term's `e^{-(v/v_s)^2}` and, through `tanh(v/eps)`, `e^{-2|v|/eps}`), and
