@@ -33,7 +33,10 @@
 //! the step, the joint is held by friction and its motion (a velocity relaxed to where the
 //! friction balances the belt) is smooth: the step is then a RODAS4 step (`crate::rosenbrock`),
 //! stable at any length, with its own error estimate. Otherwise the pair takes the step, no
-//! longer than the bound.
+//! longer than the bound. The two take turns where the joint creeps at the edge of that
+//! condition, and the pair's proposal says nothing of what RODAS4's error test (of an
+//! embedded order 3, more pessimistic) allows: so within a communication step a RODAS4 step
+//! is at most as long as RODAS4's own last proposal (or its last rejected step shortened).
 //!
 //! Zero crossings. A velocity passing through the zone sees the friction swing from `-F` to
 //! `F`. A step that jumps the zone at once hides the swing from the error estimate, which is
@@ -433,6 +436,7 @@ impl Adaptive {
         let mut h_first = *w.h_next;
         // The step length before a cut to an event (0: the current attempt is not such a cut).
         let mut before_cut = 0.0;
+        let mut h_stiff = f64::INFINITY;
         let mut attempts = 0u64;
         let step_end = h_total * (1.0 - 1e-12);
         while t < h_total {
@@ -458,6 +462,9 @@ impl Adaptive {
                 // A step shortened for the zone is not a cut to an event: what it was cut from
                 // is not kept.
                 h = bound.max(h_total * 1e-12);
+            }
+            if stiff && h > h_stiff {
+                h = h_stiff;
             }
             let last = t + h >= step_end;
             let hs = if last { h_total - t } else { h };
@@ -507,6 +514,11 @@ impl Adaptive {
                     0.1
                 };
                 h = hs * factor;
+                if stiff {
+                    h_stiff = h;
+                    #[cfg(test)]
+                    tests::STIFF_REJECTED.with(|n| n.set(n.get() + 1));
+                }
                 before_cut = 0.0;
                 if h.is_nan() || h <= h_total * 1e-15 {
                     return stop(w, x, u + dev, h_first, t);
@@ -529,7 +541,8 @@ impl Adaptive {
             // not needed.
             let ratio = self.h_cap / hs;
             let proposal = if stiff {
-                hs * (0.9 * update_root(err, stiff)).min(5.0)
+                h_stiff = hs * (0.9 * update_root(err, stiff)).min(5.0);
+                h_stiff
             } else if ratio <= 5.0 && err * ratio.powi(5) <= SAFETY_POW {
                 self.h_cap
             } else if err * 3125.0 <= SAFETY_POW {
@@ -638,6 +651,42 @@ fn locate(co: &Coeffs, r0: i8, x0: &Mech, f0: &Mech, x1: &Mech, f1: &Mech, h: f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::PlantModel;
+    use crate::plant::Plant;
+
+    thread_local! {
+        /// RODAS4 steps rejected on this thread.
+        pub(super) static STIFF_REJECTED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    }
+
+    /// RODAS4 attempts rejected over the accuracy chirp (3 s of 1 ms steps, see
+    /// `tests/accuracy.rs`).
+    fn chirp_stiff_rejections() -> u64 {
+        let mut plant = Plant::new(&PlantParams {
+            model: PlantModel::TwoInertia,
+            ..PlantParams::default()
+        })
+        .unwrap();
+        STIFF_REJECTED.with(|n| n.set(0));
+        for k in 0..3000u64 {
+            let t = k as f64 * 1e-3;
+            let tau = 0.5 * (2.0 * std::f64::consts::PI * (0.2 * t + 0.8 * t * t)).sin();
+            let tau_ext = if (1000..1300).contains(&k) { 0.3 } else { 0.0 };
+            plant.step(1e-3, tau, tau_ext).unwrap();
+        }
+        STIFF_REJECTED.with(|n| n.get())
+    }
+
+    /// Where friction holds the joint the pair and RODAS4 take turns, and the pair's proposal
+    /// says nothing of what RODAS4's error test allows: started from it, RODAS4 was rejected
+    /// 386 times over the chirp (0.13 per 1 ms step). Started from its own last length in
+    /// the communication step, it is rejected 60 times.
+    #[test]
+    fn rodas4_starts_from_its_own_step() {
+        let rejected = chirp_stiff_rejections();
+        println!("RODAS4 rejections over the chirp: {rejected}");
+        assert!(rejected < 190, "{rejected} RODAS4 steps rejected");
+    }
 
     /// The update's roots are `powf`'s within 1e-8 (the pair's) and 4 ulps (RODAS4's) over
     /// the errors the update sees, from the smallest that reaches the root (`0.9^5/5^5` when
