@@ -132,6 +132,19 @@ impl Loop {
         }
     }
 
+    /// The system file as an SSP 1.0 system can hold it (for `cosim::ssp_front`'s export):
+    /// SSP has no stimuli, so `theta_ref` and `tau_ext` stay unconnected at their start values
+    /// (a plant parameter `tau_ext` sets the push), and no record list; the controller's `Ts`
+    /// is left at the FMU's start value, the step the SSD's annotation carries, so that each
+    /// parameter set holds only what the loop changes.
+    pub fn ssp_system_file(&self) -> SystemFile {
+        let mut file = self.system_file();
+        file.stimulus.clear();
+        file.record.variables = None;
+        file.fmu[0].parameters.remove("Ts");
+        file
+    }
+
     /// The system file's TOML text.
     pub fn to_toml(&self) -> String {
         self.system_file()

@@ -61,3 +61,25 @@ fn the_fields_are_what_the_file_says() {
         toml::Value::Boolean(true)
     );
 }
+
+#[test]
+fn the_ssp_system_file_is_the_loop_without_what_ssp_cannot_carry() {
+    let mut l = stability("c.fmu", "p.fmu", 0.05);
+    l.plant_params
+        .push(("tau_ext".into(), toml::Value::Float(-0.1)));
+    let full = l.system_file();
+    let ssp = l.ssp_system_file();
+    assert!(ssp.stimulus.is_empty());
+    assert_eq!(ssp.record.variables, None);
+    assert!(!ssp.fmu[0].parameters.contains_key("Ts"));
+    assert_eq!(
+        ssp.fmu[0].parameters["q_mode"],
+        full.fmu[0].parameters["q_mode"]
+    );
+    assert_eq!(ssp.fmu[1], full.fmu[1]);
+    assert_eq!(ssp.fmu[1].parameters["tau_ext"], toml::Value::Float(-0.1));
+    assert_eq!(
+        (ssp.experiment, ssp.connection),
+        (full.experiment, full.connection)
+    );
+}

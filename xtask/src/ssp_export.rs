@@ -16,19 +16,19 @@
 //! engine applies the same values whatever it does with several sets (libcosim applies the first
 //! by default, ecos only a set it is asked for by name).
 //!
-//! Each configuration is a system file built in code and resolved against the FMUs' model
+//! Each configuration is the closed loop of the crate `closed_loop` (its
+//! `Loop::ssp_system_file`, the loop as SSP holds it) resolved against the FMUs' model
 //! descriptions by the engine's TOML front-end, and the archive is written by the engine's SSP
 //! export (`cosim::ssp_front`), the one `harness export-ssp` uses: connectors, their types and
-//! units, and the parameter sets come from there. The modes' ranges and defaults and the step
-//! (the controller's `Ts`) are read from the model descriptions, so the export follows the
-//! FMUs; every SSD is read back with the `ssp` crate's reader before the archive is kept.
+//! units, and the parameter sets come from there. The modes' ranges and defaults are read from
+//! the model descriptions, so the export follows the FMUs, and the controller's `Ts` must start
+//! at the loop's step; every SSD is read back with the `ssp` crate's reader before the archive
+//! is kept.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, ensure, Context, Result};
-use cosim::scenario::{
-    ConnectionEntry, ExperimentEntry, FmuEntry, Overrides, RecordEntry, Scenario, SystemFile,
-};
+use cosim::scenario::{Overrides, Scenario, SystemFile};
 use cosim::ssp_front::{self, ExportOptions};
 use cosim::system::Algorithm;
 use fsic::QMode;
@@ -43,9 +43,6 @@ const SSD_NAME: &str = "fsic_joint";
 /// Model identifiers of the two FMUs.
 const CONTROLLER_ID: &str = "fsic_controller";
 const PLANT_ID: &str = "joint_plant";
-/// Instance names in the system.
-const CONTROLLER: &str = "controller";
-const PLANT: &str = "plant";
 /// The plant's start angle in every set, rad.
 const THETA0: f64 = 0.05;
 /// The constant external torque on the plant in every set, N m: the start value of the
@@ -64,58 +61,24 @@ struct Configuration {
 }
 
 impl Configuration {
-    /// The closed loop of this configuration as a system file: the two FMUs with the
-    /// configuration's modes and the start of every set, `controller.tau -> plant.tau` and
-    /// `plant.theta -> controller.theta`, from 0 to [`STOP_TIME`] at `step`.
-    fn system_file(&self, controller: &Path, plant: &Path, step: f64) -> SystemFile {
-        let fmu = |name: &str, path: &Path, parameters: Vec<(&str, toml::Value)>| FmuEntry {
-            name: name.to_owned(),
-            path: path.to_path_buf(),
-            no_feedthrough: Vec::new(),
-            parameters: parameters
-                .into_iter()
-                .map(|(k, v)| (k.to_owned(), v))
-                .collect(),
-        };
-        let connection = |from: &str, to: &str| ConnectionEntry {
-            from: from.to_owned(),
-            to: to.to_owned(),
-            factor: None,
-            offset: None,
-        };
-        SystemFile {
-            experiment: ExperimentEntry {
-                start: 0.0,
-                stop: STOP_TIME,
-                step,
-                // What SSP importers run; the components are written controller first.
-                algorithm: Some(Algorithm::Jacobi),
-                order: Some(vec![CONTROLLER.into(), PLANT.into()]),
-                tolerance: None,
-            },
-            fmu: vec![
-                fmu(
-                    CONTROLLER,
-                    controller,
-                    vec![("q_mode", self.q_mode.code().into())],
-                ),
-                fmu(
-                    PLANT,
-                    plant,
-                    vec![
-                        ("model", self.model.code().into()),
-                        ("theta0", THETA0.into()),
-                        ("tau_ext", TAU_EXT.into()),
-                    ],
-                ),
+    /// The closed loop of this configuration (`closed_loop::Loop`, as SSP holds it: no
+    /// stimuli, no record list, `Ts` at the FMU's start value): the two FMUs with the
+    /// configuration's modes and the start of every set, from 0 to [`STOP_TIME`], Jacobi
+    /// with the controller written first.
+    fn system_file(&self, controller: &Path, plant: &Path) -> SystemFile {
+        closed_loop::Loop {
+            q_mode: self.q_mode,
+            model: self.model,
+            // What SSP importers run.
+            algorithm: Algorithm::Jacobi,
+            stop: STOP_TIME,
+            plant_params: vec![
+                ("theta0".into(), THETA0.into()),
+                ("tau_ext".into(), TAU_EXT.into()),
             ],
-            connection: vec![
-                connection("controller.tau", "plant.tau"),
-                connection("plant.theta", "controller.theta"),
-            ],
-            stimulus: Vec::new(),
-            record: RecordEntry { variables: None },
+            ..closed_loop::Loop::new(controller, plant)
         }
+        .ssp_system_file()
     }
 
     /// What the SSD says its system is.
@@ -146,12 +109,19 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
     };
     let (controller_fmu, controller) = find(CONTROLLER_ID)?;
     let (plant_fmu, plant) = find(PLANT_ID)?;
+    // The loop's step is its controller's sample period: the FMU's Ts, which the parameter
+    // sets leave at its start value, must be that step.
     let step = match &expect(controller, "Ts", Causality::Parameter, "Real")? {
         VariableType::Real {
             start: Some(ts), ..
         } => *ts,
         _ => bail!("{CONTROLLER_ID}: Ts has no start value"),
     };
+    ensure!(
+        step == closed_loop::STEP,
+        "{CONTROLLER_ID}: Ts starts at {step} s, the closed loop steps at {} s",
+        closed_loop::STEP
+    );
     // The FMUs' ranges must be exactly the modes the maths crates name.
     let q_default = integer_mode(controller, "q_mode", QMode::ALL.map(QMode::code))?;
     let m_default = integer_mode(plant, "model", PlantModel::ALL.map(PlantModel::code))?;
@@ -167,11 +137,7 @@ pub fn export(out_dir: &Path, fmus: &[(PathBuf, ModelDescription)]) -> Result<Pa
     let mut ssds = Vec::new();
     for c in configurations {
         let file = format!("{}.toml", c.name);
-        let scenario = Scenario::new(
-            c.system_file(controller_fmu, plant_fmu, step),
-            &file,
-            out_dir,
-        )?;
+        let scenario = Scenario::new(c.system_file(controller_fmu, plant_fmu), &file, out_dir)?;
         let resolved = scenario.resolve(&descriptions, &Overrides::default())?;
         let options = ExportOptions {
             name: c.name.clone(),
