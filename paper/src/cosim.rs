@@ -2,10 +2,11 @@
 //!
 //! A [`Case`] is one run of the controller FMU against the plant FMU: the master algorithm,
 //! the stop time, the parameters of each instance and the two stimuli (`theta_ref`,
-//! `tau_ext`). It becomes a system file ([`cosim::scenario::SystemFile`], built in code),
-//! which the harness resolves against the FMUs of one [`FmuCache`] (each FMU is unpacked and
-//! loaded once for all runs) and runs in memory ([`cosim::runtime::Simulation`]): the
-//! numbers are read from the [`Recording`], never from a file. The resolved system is also
+//! `tau_ext`). It becomes a system file ([`cosim::scenario::SystemFile`]: the closed loop of
+//! the crate `closed_loop` with the case's fields), which the harness resolves against the
+//! FMUs of one [`FmuCache`] (each FMU is unpacked and loaded once for all runs) and runs in
+//! memory ([`cosim::runtime::Simulation`]): the numbers are read from the [`Recording`], never
+//! from a file. The resolved system is also
 //! written back as a file (absolute paths to the .fmu files, every default explicit), the
 //! artefact that reruns the case with `harness run <file>`.
 //!
@@ -16,23 +17,22 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use closed_loop::Loop;
 use cosim::runtime::{self, FmuCache, RunOptions, Simulation};
-use cosim::scenario::{
-    ConnectionEntry, ExperimentEntry, FmuEntry, Overrides, RecordEntry, Scenario, StimulusEntry,
-    SystemFile,
-};
+use cosim::scenario::{Overrides, Scenario, SystemFile};
 use cosim::signal::Signal;
 use cosim::sink::Recording;
 use cosim::system::{Algorithm, System};
 use cosim::value::Value;
 use fsic::analysis::LoopDelay;
 use indicatif::ProgressBar;
+use param_table::vocabulary::{PlantModel, QMode};
 
 use crate::cases::Fmus;
 use crate::error::PaperError;
 
-/// The communication step and controller sample period, s.
-pub const STEP: f64 = 1e-3;
+/// The communication step and controller sample period, s: the closed loop's.
+pub const STEP: f64 = closed_loop::STEP;
 
 /// A parameter value in a case: the engine's typed value and, for an Integer mode parameter
 /// (`q_mode`, `model`), the label of the mode it selects, written as a comment beside it.
@@ -157,75 +157,53 @@ impl Stimulus {
 }
 
 impl Case {
-    /// The system file of the case, in the section order of `scenarios/*.toml`.
+    /// The system file of the case: the closed loop of the crate `closed_loop` with the
+    /// case's fields. The Integer modes of the parameter lists (`controller.q_mode`,
+    /// `plant.model`) become the loop's modes, every other parameter is passed on.
     pub fn system_file(&self, fmus: &Fmus) -> Result<SystemFile, PaperError> {
+        let error = |message: String| PaperError::Scenario {
+            case: self.id.clone(),
+            message,
+        };
         for (key, _) in self.controller.iter().chain(&self.plant) {
             if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                return Err(PaperError::Scenario {
-                    case: self.id.clone(),
-                    message: format!("parameter name \"{key}\" is not a plain TOML key"),
-                });
+                return Err(error(format!(
+                    "parameter name \"{key}\" is not a plain TOML key"
+                )));
             }
         }
-        let mut controller_params = vec![("Ts", Param::real(STEP))];
-        controller_params.extend(self.controller.iter().cloned());
-        let entry = |name: &str, path: &Path, params: &[(&'static str, Param)]| {
-            Ok(FmuEntry {
-                name: name.to_string(),
-                path: path.to_path_buf(),
-                no_feedthrough: Vec::new(),
-                parameters: params
-                    .iter()
-                    .map(|(k, v)| Ok((k.to_string(), param_value(v)?)))
-                    .collect::<Result<_, String>>()
-                    .map_err(|message| PaperError::Scenario {
-                        case: self.id.clone(),
-                        message,
-                    })?,
-            })
+        let mut l = Loop {
+            algorithm: match self.algorithm {
+                LoopDelay::GaussSeidel => Algorithm::GaussSeidel,
+                LoopDelay::Jacobi => Algorithm::Jacobi,
+            },
+            stop: self.stop,
+            theta_ref: self.theta_ref.signal(),
+            tau_ext: self.tau_ext.signal(),
+            record: self.record.iter().map(|v| v.to_string()).collect(),
+            ..Loop::new(&fmus.controller, &fmus.plant)
         };
-        Ok(SystemFile {
-            experiment: ExperimentEntry {
-                start: 0.0,
-                stop: self.stop,
-                step: STEP,
-                algorithm: Some(match self.algorithm {
-                    LoopDelay::GaussSeidel => Algorithm::GaussSeidel,
-                    LoopDelay::Jacobi => Algorithm::Jacobi,
-                }),
-                order: Some(vec!["controller".into(), "plant".into()]),
-                tolerance: None,
-            },
-            fmu: vec![
-                entry("controller", &fmus.controller, &controller_params)?,
-                entry("plant", &fmus.plant, &self.plant)?,
-            ],
-            connection: [
-                ("controller.tau", "plant.tau"),
-                ("plant.theta", "controller.theta"),
-            ]
-            .iter()
-            .map(|(from, to)| ConnectionEntry {
-                from: from.to_string(),
-                to: to.to_string(),
-                factor: None,
-                offset: None,
-            })
-            .collect(),
-            stimulus: vec![
-                StimulusEntry {
-                    input: "controller.theta_ref".into(),
-                    signal: self.theta_ref.signal(),
-                },
-                StimulusEntry {
-                    input: "plant.tau_ext".into(),
-                    signal: self.tau_ext.signal(),
-                },
-            ],
-            record: RecordEntry {
-                variables: Some(self.record.iter().map(|v| v.to_string()).collect()),
-            },
-        })
+        for (key, p) in &self.controller {
+            match (*key, &p.value) {
+                ("q_mode", Value::Int32(code)) => {
+                    l.q_mode = QMode::try_from(*code).map_err(|e| error(e.to_string()))?
+                }
+                _ => l
+                    .controller_params
+                    .push((key.to_string(), param_value(p).map_err(error)?)),
+            }
+        }
+        for (key, p) in &self.plant {
+            match (*key, &p.value) {
+                ("model", Value::Int32(code)) => {
+                    l.model = PlantModel::try_from(*code).map_err(|e| error(e.to_string()))?
+                }
+                _ => l
+                    .plant_params
+                    .push((key.to_string(), param_value(p).map_err(error)?)),
+            }
+        }
+        Ok(l.system_file())
     }
 
     /// The comment heading the case's system file: how to rerun it, and what the Integer
@@ -422,6 +400,14 @@ mod tests {
         };
         let e = bad.system_file(&fmus()).unwrap_err().to_string();
         assert!(e.contains("\"J x\""), "{e}");
+        // So is a mode code the FMU does not have.
+        let bad = Case {
+            controller: vec![("q_mode", Param::mode(7, "?"))],
+            plant: Vec::new(),
+            ..bad
+        };
+        let e = bad.system_file(&fmus()).unwrap_err().to_string();
+        assert!(e.contains("q_mode 7"), "{e}");
     }
 
     #[test]
