@@ -9,6 +9,7 @@ mod support;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use param_table::vocabulary::{PlantModel, QMode};
 use support::{harness, read_csv, stderr};
 
 fn root() -> PathBuf {
@@ -181,62 +182,36 @@ fn the_tracking_scenario_tracks_with_feedforward() {
     }
 }
 
-/// Runs the loop in the harness and in Python with fmpy's FMU2Slave; every value agrees to
-/// 1e-12 (relative to max(1, |value|)). `q_mode` and `model` are the Integer mode parameters.
+/// Runs the loop (`closed_loop::Loop`, with sines on both inputs) in the harness and in Python
+/// with fmpy's FMU2Slave; every value agrees to 1e-12 (relative to max(1, |value|)). `q_mode`
+/// and `model` are the Integer mode parameters.
 fn compare_closed_loop(algorithm: &str, q_mode: i32, model: i32) {
     let dir = tempfile::tempdir().unwrap();
     let controller = fmu("fsic_controller");
     let plant = fmu("joint_plant");
     let steps = 3000;
-    let step = 0.001;
-    let scenario = format!(
-        r#"
-[experiment]
-stop = {stop:?}
-step = {step:?}
-algorithm = "{algorithm}"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = {controller:?}
-[fmu.parameters]
-q_mode = {q_mode}
-Ts = {step:?}
-
-[[fmu]]
-name = "plant"
-path = {plant:?}
-[fmu.parameters]
-model = {model}
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "sine"
-amplitude = 0.5
-frequency = 0.7
-
-[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = 0.5
-frequency = 2.0
-
-[record]
-variables = ["plant.theta", "plant.theta_link", "plant.omega", "controller.tau", "controller.d_hat", "controller.u_fb", "controller.saturated"]
-"#,
-        stop = steps as f64 * step,
-        controller = controller.display().to_string(),
-        plant = plant.display().to_string(),
-    );
+    let step = closed_loop::STEP;
+    let scenario = closed_loop::Loop {
+        q_mode: QMode::try_from(q_mode).unwrap(),
+        model: PlantModel::try_from(model).unwrap(),
+        algorithm: algorithm.parse().unwrap(),
+        stop: steps as f64 * step,
+        theta_ref: closed_loop::sine(0.5, 0.7),
+        tau_ext: closed_loop::sine(0.5, 2.0),
+        record: [
+            "plant.theta",
+            "plant.theta_link",
+            "plant.omega",
+            "controller.tau",
+            "controller.d_hat",
+            "controller.u_fb",
+            "controller.saturated",
+        ]
+        .map(String::from)
+        .to_vec(),
+        ..closed_loop::Loop::new(&controller, &plant)
+    }
+    .to_toml();
     std::fs::write(dir.path().join("loop.toml"), scenario).unwrap();
     let o = harness(
         &["run", "loop.toml", "--output", "harness.csv"],

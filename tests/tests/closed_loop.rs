@@ -9,11 +9,13 @@
 
 use std::path::PathBuf;
 
+use cosim::signal::Signal;
 use direct_loop::{Algorithm, Excitation, Sample};
 use fsic::ControllerParams;
 use joint::{PlantModel, PlantParams};
 
-const H: f64 = 1e-3;
+/// The loop's step, the controller's `Ts`.
+const H: f64 = closed_loop::STEP;
 const STEPS: u64 = 10_000;
 const THETA0: f64 = 0.05;
 const EXCITATION: Excitation = Excitation {
@@ -36,65 +38,27 @@ fn fmu(id: &str) -> PathBuf {
     p
 }
 
-/// The same loop as a scenario of the harness, run on the packaged FMUs; `theta` and `tau` of
-/// every recorded row after t0.
-fn cosimulated(model: i32, algorithm: Algorithm) -> Vec<Sample> {
+/// The same loop as a scenario of the harness (`closed_loop::Loop`, which records `theta` and
+/// `tau`), run on the packaged FMUs; `theta` and `tau` of every recorded row after t0.
+fn cosimulated(model: PlantModel, algorithm: Algorithm) -> Vec<Sample> {
     let dir = tempfile::tempdir().unwrap();
-    let algorithm = match algorithm {
-        Algorithm::GaussSeidel => "gauss-seidel",
-        Algorithm::Jacobi => "jacobi",
-    };
-    let scenario = format!(
-        r#"
-[experiment]
-start = 0.0
-stop = {stop}
-step = {H}
-algorithm = "{algorithm}"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = {controller:?}
-
-[[fmu]]
-name = "plant"
-path = {plant:?}
-[fmu.parameters]
-model = {model}
-theta0 = {THETA0}
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "step"
-time = {step_time}
-after = {step}
-
-[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = {amplitude}
-frequency = {frequency}
-
-[record]
-variables = ["plant.theta", "controller.tau"]
-"#,
-        stop = STEPS as f64 * H,
-        controller = fmu("fsic_controller"),
-        plant = fmu("joint_plant"),
-        step_time = EXCITATION.ref_step_time,
-        step = EXCITATION.ref_step,
-        amplitude = EXCITATION.push_amplitude,
-        frequency = EXCITATION.push_frequency,
-    );
+    let scenario = closed_loop::Loop {
+        model,
+        algorithm: match algorithm {
+            Algorithm::GaussSeidel => cosim::system::Algorithm::GaussSeidel,
+            Algorithm::Jacobi => cosim::system::Algorithm::Jacobi,
+        },
+        stop: STEPS as f64 * H,
+        theta_ref: Signal::Step {
+            time: EXCITATION.ref_step_time,
+            before: 0.0,
+            after: EXCITATION.ref_step,
+        },
+        tau_ext: closed_loop::sine(EXCITATION.push_amplitude, EXCITATION.push_frequency),
+        plant_params: vec![("theta0".into(), THETA0.into())],
+        ..closed_loop::Loop::new(fmu("fsic_controller"), fmu("joint_plant"))
+    }
+    .to_toml();
     let path = dir.path().join("loop.toml");
     std::fs::write(&path, scenario).unwrap();
     let output = dir.path().join("loop.csv");
@@ -146,7 +110,7 @@ fn in_process(model: PlantModel, algorithm: Algorithm) -> Vec<Sample> {
 
 fn check(model: PlantModel, algorithm: Algorithm) {
     let direct = in_process(model, algorithm);
-    let cosim = cosimulated(model as i32, algorithm);
+    let cosim = cosimulated(model, algorithm);
     assert_eq!(direct.len(), cosim.len());
     for (k, (d, c)) in direct.iter().zip(&cosim).enumerate() {
         assert_eq!(
