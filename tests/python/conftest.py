@@ -23,9 +23,11 @@ import math
 import os
 import pathlib
 import struct
+import tomllib
 
 import numpy as np
 import pytest
+import tomli_w
 from fmpy import calloc, extract, free, read_model_description, simulate_fmu
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -111,6 +113,38 @@ def plant_dir(plant_fmu, tmp_path_factory) -> str:
 def controller_dir(controller_fmu, tmp_path_factory) -> str:
     target = tmp_path_factory.mktemp("fsic_controller")
     return extract(str(controller_fmu), unzipdir=str(target))
+
+
+#: The committed scenario of the compliance experiment: the paper's closed loop as the Rust crate
+#: `closed_loop` writes it (`cargo xtask scenarios`; a test of that crate holds the file to it).
+#: These tests never link the Rust code and run before the Python package is built, so the loop
+#: is read from this file, and a test changes the fields it needs.
+LOOP_SCENARIO = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "compliance.toml"
+
+
+def loop_system(controller_fmu: pathlib.Path, plant_fmu: pathlib.Path) -> dict:
+    """The paper's closed loop as a system-file table: `LOOP_SCENARIO` read with tomllib, its FMU
+    paths pointed at the FMUs under test."""
+    with LOOP_SCENARIO.open("rb") as f:
+        system = tomllib.load(f)
+    controller, plant = system["fmu"]
+    assert (controller["name"], plant["name"]) == ("controller", "plant"), LOOP_SCENARIO
+    controller["path"], plant["path"] = str(controller_fmu), str(plant_fmu)
+    return system
+
+
+def set_stimulus(system: dict, variable: str, signal: dict) -> None:
+    """Drives the input `variable` of the loop `system` with `signal` (`{"kind": ..., ...}`)."""
+    (entry,) = [s for s in system["stimulus"] if s["input"] == variable]
+    entry.clear()
+    entry.update(input=variable, **signal)
+
+
+def write_system(path: pathlib.Path, system: dict) -> pathlib.Path:
+    """Writes the system-file table `system` to `path` (tomli_w, of the package's pinned
+    requirements installed in the same environment)."""
+    path.write_text(tomli_w.dumps(system))
+    return path
 
 
 def variables(md) -> dict:

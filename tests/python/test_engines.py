@@ -10,7 +10,9 @@ rad and a reference `theta_ref = 0.1` rad set as the input's start value (libcos
 `real_initial_value`, an entry of the ecos parameter set, a constant stimulus in the harness);
 5 s with H = Ts = 1 ms, Jacobi (the fixed-step scheme of both engines: every instance steps on
 the outputs of the previous communication point). Samples are compared by step index k: each
-engine's sample after its k-th step against the harness row at t_k = k H.
+engine's sample after its k-th step against the harness row at t_k = k H. The harness runs the
+paper's closed loop as the committed `scenarios/compliance.toml` holds it (conftest's
+`loop_system`), with these fields changed.
 
 ecos gives the harness's numbers exactly. libcosim does too with the plant's encoder off
 (`counts = 0`, to about 1e-14 rad), but not with the default encoder: libcosim counts time in
@@ -41,7 +43,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2True
 
-from conftest import RealPort, Slave, variables
+from conftest import RealPort, Slave, loop_system, set_stimulus, variables, write_system
 
 H = 1e-3
 STEPS = 5000
@@ -51,44 +53,6 @@ TOLERANCE = 1e-12  # rad, at every step
 MODES = {"controller.q_mode": 1, "plant.model": 1}  # conventional DOB, two-inertia plant
 BAD_LEVEL = re.compile(r"\[(warning|error|fatal|critical)\]", re.IGNORECASE)
 
-SCENARIO = """\
-[experiment]
-start = 0.0
-stop = {stop}
-step = {step}
-algorithm = "jacobi"
-
-[[fmu]]
-name = "controller"
-path = {controller}
-[fmu.parameters]
-q_mode = {q_mode}  # 0 = none, 1 = conventional DOB, 2 = FSIC (default), 3 = FSPAC
-
-[[fmu]]
-name = "plant"
-path = {plant}
-[fmu.parameters]
-model = {model}  # 0 = rigid (default), 1 = two-inertia nonlinear
-theta0 = {theta0}
-{plant_extra}
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "constant"
-value = {theta_ref}
-
-[record]
-variables = ["plant.theta", "controller.tau"]
-"""
-
-
 CASES = {
     # name: extra plant parameters; the default encoder quantises theta to 2 pi/counts rad
     "encoder": {},
@@ -96,16 +60,28 @@ CASES = {
 }
 
 
+def scenario(controller_fmu, plant_fmu, q_mode, model, plant_extra) -> dict:
+    """The closed loop of the case (`loop_system`): Jacobi over STEPS steps of H, the modes, the
+    plant's start angle and `plant_extra`, `theta_ref` held at THETA_REF and `tau_ext` at 0."""
+    system = loop_system(controller_fmu, plant_fmu)
+    assert system["experiment"]["step"] == H, system["experiment"]
+    system["experiment"].update(stop=STEPS * H, algorithm="jacobi")
+    controller, plant = system["fmu"]
+    controller["parameters"]["q_mode"] = q_mode  # 0 = none, 1 = conventional DOB, 2 = FSIC, 3 = FSPAC
+    plant["parameters"].update(model=model, theta0=THETA0, **plant_extra)  # model 1 = two-inertia
+    set_stimulus(system, "controller.theta_ref", {"kind": "constant", "value": THETA_REF})
+    set_stimulus(system, "plant.tau_ext", {"kind": "constant", "value": 0.0})
+    system["record"]["variables"] = ["plant.theta", "controller.tau"]
+    return system
+
+
 def run_harness(harness, controller_fmu, plant_fmu, tmp_path, q_mode, model, plant_extra=None):
     """`harness run --algorithm jacobi` of the case; rows k = 0..STEPS of (t, theta, tau)."""
-    extra = "".join(f"{name} = {value}\n" for name, value in (plant_extra or {}).items())
-    name = f"engines_{q_mode}_{model}_{len(extra)}"
-    scenario = tmp_path / f"{name}.toml"
-    scenario.write_text(SCENARIO.format(
-        stop=STEPS * H, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
-        q_mode=q_mode, model=model, theta0=THETA0, theta_ref=THETA_REF, plant_extra=extra))
+    extra = plant_extra or {}
+    name = f"engines_{q_mode}_{model}_{'_'.join(extra)}"
+    scenario_file = write_system(tmp_path / f"{name}.toml", scenario(controller_fmu, plant_fmu, q_mode, model, extra))
     output = tmp_path / f"{name}.csv"
-    run = subprocess.run([str(harness), "run", str(scenario), "--algorithm", "jacobi", "--output", str(output)],
+    run = subprocess.run([str(harness), "run", str(scenario_file), "--algorithm", "jacobi", "--output", str(output)],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, f"harness failed ({run.returncode}):\n{run.stderr}"
     with output.open() as f:

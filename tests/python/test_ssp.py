@@ -28,9 +28,10 @@ running FMUs), the loop moves (`max |theta - theta0| > 0.01` rad after t0) in ev
 libcosim's log has no warning, libcosim agrees with the harness to 1e-12 rad at every recorded
 step, ecos agrees with the harness in theta to 1e-12 rad step index by step index (and with
 libcosim), and the configurations differ from each other by more than 1e-3 rad in every engine.
-The harness's run of the SSP is also bit for bit its run of the equivalent TOML scenario (the same
-modes, theta0 and tau_ext, controller first, Jacobi), and `harness export-ssp` of that scenario
-runs in libcosim, without a warning, as in the harness.
+The harness's run of the SSP is also bit for bit its run of the equivalent TOML scenario (the
+paper's closed loop as the committed `scenarios/compliance.toml` holds it, without its stimuli,
+with the same modes, theta0 and tau_ext, controller first, Jacobi), and `harness export-ssp` of
+that scenario runs in libcosim, without a warning, as in the harness.
 
 fmpy 0.3.32 validates every SSD against the SSP 1.0 schema and reads its parameter sets; its
 `simulate_ssp` does not run the archive (see the last tests).
@@ -51,7 +52,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from conftest import variables
+from conftest import loop_system, variables, write_system
 
 ARCHIVE = "fsic_joint.ssp"
 H = 1e-3
@@ -114,39 +115,19 @@ Q_MODES, MODELS, ARCHIVED, DEFAULT = read_vocabulary()
 CONFIGURATIONS = [f"{q}-{m}" for q in Q_MODES for m in MODELS] or [UNREAD]
 BAD_LEVEL = re.compile(r"\[(warning|error|fatal|critical)\]", re.IGNORECASE)
 
-SCENARIO = """\
-[experiment]
-start = 0.0
-stop = {stop}
-step = {step}
-algorithm = "jacobi"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = {controller}
-[fmu.parameters]
-q_mode = {q_mode}
-
-[[fmu]]
-name = "plant"
-path = {plant}
-[fmu.parameters]
-model = {model}
-theta0 = {theta0}
-tau_ext = {tau_ext}
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[record]
-variables = ["plant.theta", "controller.tau"]
-"""
+def equivalent_scenario(configuration: str, controller_fmu, plant_fmu) -> dict:
+    """The configuration as a TOML scenario: the closed loop (`loop_system`) as the SSP holds it,
+    the modes, theta0 and tau_ext as parameters and no stimuli, controller first, Jacobi, STOP."""
+    system = loop_system(controller_fmu, plant_fmu)
+    assert system["experiment"]["step"] == H, system["experiment"]
+    system["experiment"].update(stop=STOP, algorithm="jacobi")
+    modes = modes_of(configuration)
+    controller, plant = system["fmu"]
+    controller["parameters"]["q_mode"] = modes["controller.q_mode"]
+    plant["parameters"].update(model=modes["plant.model"], theta0=THETA0, tau_ext=TAU_EXT)
+    del system["stimulus"]
+    system["record"]["variables"] = ["plant.theta", "controller.tau"]
+    return system
 
 
 def modes_of(configuration: str) -> dict:
@@ -317,11 +298,8 @@ def test_harness_runs_the_configuration_from_the_ssp(configuration, harness_runs
 def test_harness_runs_the_ssp_as_the_equivalent_scenario(configuration, harness_runs, harness_bin,
                                                           controller_fmu, plant_fmu, tmp_path):
     """`harness run` of the SSP and of the equivalent TOML scenario, bit for bit."""
-    modes = modes_of(configuration)
-    scenario = tmp_path / f"{configuration}.toml"
-    scenario.write_text(SCENARIO.format(
-        stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
-        q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0, tau_ext=TAU_EXT))
+    scenario = write_system(tmp_path / f"{configuration}.toml",
+                            equivalent_scenario(configuration, controller_fmu, plant_fmu))
     output = tmp_path / "toml.csv"
     run = subprocess.run([str(harness_bin), "run", str(scenario), "--output", str(output)],
                          capture_output=True, text=True, timeout=300)
@@ -407,11 +385,8 @@ def test_an_exported_scenario_runs_in_libcosim_as_in_the_harness(harness_bin, co
     """`harness export-ssp` of the equivalent scenario of a configuration, run by libcosim and
     by `harness run`: the same theta at every step, and no warning from libcosim."""
     configuration = "conventional-two_inertia"
-    modes = modes_of(configuration)
-    scenario = tmp_path / f"{configuration}.toml"
-    scenario.write_text(SCENARIO.format(
-        stop=STOP, step=H, controller=json.dumps(str(controller_fmu)), plant=json.dumps(str(plant_fmu)),
-        q_mode=modes["controller.q_mode"], model=modes["plant.model"], theta0=THETA0, tau_ext=TAU_EXT))
+    scenario = write_system(tmp_path / f"{configuration}.toml",
+                            equivalent_scenario(configuration, controller_fmu, plant_fmu))
     archive = tmp_path / "exported.ssp"
     run = subprocess.run([str(harness_bin), "export-ssp", str(scenario), str(archive)],
                          capture_output=True, text=True, timeout=120)
