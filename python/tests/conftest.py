@@ -1,13 +1,19 @@
 """Fixtures of the fsic_cosim tests: the packaged FMUs (FSIC_FMU_DIR, set by `cargo xtask
-test`) and short system files written next to copies of them."""
+test`) and short system files of the paper's closed loop (``fc.examples``, the crate
+``closed_loop``'s) over copies of them."""
 
 from __future__ import annotations
 
 import os
 import shutil
+import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
+
+import fsic_cosim as fc
+from fsic_cosim._native import _example
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -19,56 +25,24 @@ def fmu_dir() -> Path:
     return d
 
 
-COMPLIANCE = """
-[experiment]
-stop = {stop}
-step = 0.001
-algorithm = "gauss-seidel"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = "fmus/fsic_controller.fmu"
-[fmu.parameters]
-q_mode = 2
-
-[[fmu]]
-name = "plant"
-path = "fmus/joint_plant.fmu"
-[fmu.parameters]
-model = 0
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "constant"
-value = 0.0
-
-[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = 0.5
-frequency = 1.0
-
-[record]
-variables = ["plant.tau_ext", "plant.theta", "controller.tau", "controller.saturated"]
-"""
+#: What the compliance system of these tests records.
+RECORD = ["plant.tau_ext", "plant.theta", "controller.tau", "controller.saturated"]
 
 
 def write_system(directory: Path, stop: float = 2.0) -> Path:
-    """A compliance system file (1 Hz push, FSIC, rigid plant) over copies of the FMUs."""
-    (directory / "fmus").mkdir(parents=True, exist_ok=True)
+    """A compliance system file over copies of the FMUs in ``directory/fmus``: the loop that
+    ``fc.examples.compliance`` loads (FSIC, rigid plant, Gauss-Seidel), with a 0.5 N m push of
+    1 Hz, and `RECORD` recorded."""
+    fmus = directory / "fmus"
+    fmus.mkdir(parents=True, exist_ok=True)
     for name in ("fsic_controller.fmu", "joint_plant.fmu"):
-        shutil.copy(fmu_dir() / name, directory / "fmus" / name)
+        shutil.copy(fmu_dir() / name, fmus / name)
+    text = _example("compliance", str(fmus.resolve() / "fsic_controller.fmu"), str(fmus.resolve() / "joint_plant.fmu"),
+                    fc.Q_MODES["fsic"], fc.PLANT_MODELS["rigid"], stop, "gauss-seidel", 1.0, 0.5, 0.0)
+    system = tomllib.loads(text)
+    system["record"]["variables"] = RECORD
     path = directory / "system.toml"
-    path.write_text(COMPLIANCE.format(stop=stop))
+    path.write_text(tomli_w.dumps(system))
     return path
 
 
