@@ -14,11 +14,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
+use cosim::signal::Signal;
 use fsic::QMode;
+use param_table::vocabulary::PlantModel;
 use support::{Build, BUILDS};
 
 const STEPS: usize = 10_000;
-const H: f64 = 1e-3;
+/// The loop's step, the controller's `Ts`.
+const H: f64 = closed_loop::STEP;
 /// The recorded columns, in the order the C program prints them.
 const COLUMNS: [&str; 8] = [
     "plant.theta",
@@ -126,60 +129,25 @@ fn c_loop(build: Build, model: i32, q_mode: QMode) -> (String, Vec<Row>) {
     (id.to_string(), rows)
 }
 
-/// `harness run` on the packaged FMU pair: the same loop as a scenario.
+/// `harness run` on the packaged FMU pair: the same loop as a scenario (`closed_loop::Loop`,
+/// Gauss-Seidel, controller first).
 fn harness(model: i32, q_mode: QMode) -> Vec<Row> {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = format!(
-        r#"
-[experiment]
-start = 0.0
-stop = {stop}
-step = {H}
-algorithm = "gauss-seidel"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = {controller:?}
-[fmu.parameters]
-q_mode = {q_mode}
-
-[[fmu]]
-name = "plant"
-path = {plant:?}
-[fmu.parameters]
-model = {model}
-theta0 = 0.05
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "step"
-time = 1.0
-after = 0.1
-
-[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = 0.5
-frequency = 0.4
-
-[record]
-variables = {columns:?}
-"#,
-        stop = STEPS as f64 * H,
-        controller = support::fmu("fsic_controller"),
-        plant = support::fmu("joint_plant"),
-        q_mode = q_mode.code(),
-        columns = COLUMNS,
-    );
+    let scenario = closed_loop::Loop {
+        q_mode,
+        model: PlantModel::try_from(model).unwrap(),
+        stop: STEPS as f64 * H,
+        theta_ref: Signal::Step {
+            time: 1.0,
+            before: 0.0,
+            after: 0.1,
+        },
+        tau_ext: closed_loop::sine(0.5, 0.4),
+        plant_params: vec![("theta0".into(), 0.05.into())],
+        record: COLUMNS.map(String::from).to_vec(),
+        ..closed_loop::Loop::new(support::fmu("fsic_controller"), support::fmu("joint_plant"))
+    }
+    .to_toml();
     let path = dir.path().join("loop.toml");
     std::fs::write(&path, scenario).unwrap();
     let csv = dir.path().join("loop.csv");
