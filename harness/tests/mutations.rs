@@ -21,6 +21,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use cosim::signal::{Signal, TableSource};
 use mutate::{mutate, Rng};
 use support::{harness_capped, stderr};
 
@@ -230,50 +231,22 @@ fn mutate_archive(entries: &mut Vec<(String, Vec<u8>)>, rng: &mut Rng) -> String
     }
 }
 
-/// The TOML system file over `fmus/` and `table.csv`.
-const TOML: &str = r#"[experiment]
-start = 0.0
-stop = 2.0
-step = 0.001
-algorithm = "gauss-seidel"
-order = ["controller", "plant"]
-
-[[fmu]]
-name = "controller"
-path = "fmus/fsic_controller.fmu"
-[fmu.parameters]
-q_mode = 2
-Ts = 0.001
-
-[[fmu]]
-name = "plant"
-path = "fmus/joint_plant.fmu"
-[fmu.parameters]
-model = 0
-
-[[connection]]
-from = "controller.tau"
-to = "plant.tau"
-
-[[connection]]
-from = "plant.theta"
-to = "controller.theta"
-
-[[stimulus]]
-input = "controller.theta_ref"
-kind = "table"
-file = "table.csv"
-column = "u"
-
-[[stimulus]]
-input = "plant.tau_ext"
-kind = "sine"
-amplitude = 0.5
-frequency = 0.4
-
-[record]
-variables = ["plant.theta", "controller.tau"]
-"#;
+/// The TOML system file over `fmus/` and `table.csv`: the paper's loop (`closed_loop::Loop`)
+/// for 2 s, its reference read from the table, a 0.5 N m push at 0.4 Hz.
+fn system_text() -> String {
+    closed_loop::Loop {
+        stop: 2.0,
+        theta_ref: Signal::Table(TableSource {
+            file: "table.csv".into(),
+            column: Some("u".into()),
+            interpolation: None,
+            samples: None,
+        }),
+        tau_ext: closed_loop::sine(0.5, 0.4),
+        ..closed_loop::Loop::new("fmus/fsic_controller.fmu", "fmus/joint_plant.fmu")
+    }
+    .to_toml()
+}
 
 /// Values a TOML key may be given.
 const ODD_VALUES: &[&str] = &[
@@ -462,6 +435,7 @@ fn mutated_toml_system_files_are_run_or_refused_cleanly() {
         std::fs::copy(packaged(name), dir.path().join("fmus").join(name)).unwrap();
     }
     std::fs::write(dir.path().join("table.csv"), "time,u\n0,0\n1,0.1\n2,0\n").unwrap();
+    let system = system_text();
     let started = Instant::now();
     let mut codes = Vec::new();
     for case in 0..CASES {
@@ -470,7 +444,7 @@ fn mutated_toml_system_files_are_run_or_refused_cleanly() {
         }
         let seed = SEED.wrapping_add(case);
         let mut rng = Rng::new(seed);
-        let (text, mutations) = mutate_toml(TOML, &mut rng);
+        let (text, mutations) = mutate_toml(&system, &mut rng);
         std::fs::write(dir.path().join("s.toml"), &text).unwrap();
         let describe = || {
             format!(
