@@ -4,8 +4,10 @@
  * theta_ref = 0, fmi2DoStep of the controller, fmi2GetReal/fmi2SetReal of tau, fmi2SetReal of
  * tau_ext = 0.5 sin(2 pi 0.4 t), fmi2DoStep of the plant; t_k = k H. With RECORD = 1 it also
  * reads the six recorded outputs after every step (one fmi2Get call each, as the harness).
+ * With the optional BATCH = 1 it sets each FMU's two inputs in one fmi2SetReal, as the
+ * harness's master does (its connected input, then its stimulus).
  *
- *   native_loop CTL_SO CTL_URI CTL_GUID PLANT_SO PLANT_URI PLANT_GUID MODEL STEPS RECORD
+ *   native_loop CTL_SO CTL_URI CTL_GUID PLANT_SO PLANT_URI PLANT_GUID MODEL STEPS RECORD [BATCH]
  *
  * Value references are those of the packaged modelDescription.xml files, passed by
  * `cargo xtask bench` in the environment variable FSIC_BENCH_VRS as
@@ -95,7 +97,7 @@ static long peak_kb(void) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 10 || !getenv("FSIC_BENCH_VRS")) { fprintf(stderr, "usage: see the source\n"); return 2; }
+    if ((argc != 10 && argc != 11) || !getenv("FSIC_BENCH_VRS")) { fprintf(stderr, "usage: see the source\n"); return 2; }
     unsigned v[12];
     if (sscanf(getenv("FSIC_BENCH_VRS"), "%u %u %u %u %u %u %u %u %u %u %u %u", &v[0], &v[1], &v[2],
                &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11]) != 12) return 2;
@@ -104,6 +106,8 @@ int main(int argc, char **argv) {
     int model = atoi(argv[7]);
     long steps = atol(argv[8]);
     int record = atoi(argv[9]);
+    int batch = argc == 11 && atoi(argv[10]) != 0;
+    const unsigned c_in[2] = {c_theta, c_ref}, p_in[2] = {p_tau, p_ext};
     const double h = 0.001, stop = steps * h;
     callbacks cb = {logger, calloc, free, NULL, NULL};
     api c = load(argv[1]), p = load(argv[4]);
@@ -134,13 +138,23 @@ int main(int argc, char **argv) {
     for (long k = 0; k < steps; k++) {
         double t = k * h;
         CHECK(p.get_real(pi, &p_theta, 1, &x));
-        CHECK(c.set_real(ci, &c_theta, 1, &x));
-        CHECK(c.set_real(ci, &c_ref, 1, &zero));
+        if (batch) {
+            const double in[2] = {x, zero};
+            CHECK(c.set_real(ci, c_in, 2, in));
+        } else {
+            CHECK(c.set_real(ci, &c_theta, 1, &x));
+            CHECK(c.set_real(ci, &c_ref, 1, &zero));
+        }
         CHECK(c.do_step(ci, t, h, 1));
         CHECK(c.get_real(ci, &c_tau, 1, &x));
-        CHECK(p.set_real(pi, &p_tau, 1, &x));
         double ext = 0.5 * sin(w * t);
-        CHECK(p.set_real(pi, &p_ext, 1, &ext));
+        if (batch) {
+            const double in[2] = {x, ext};
+            CHECK(p.set_real(pi, p_in, 2, in));
+        } else {
+            CHECK(p.set_real(pi, &p_tau, 1, &x));
+            CHECK(p.set_real(pi, &p_ext, 1, &ext));
+        }
         CHECK(p.do_step(pi, t, h, 1));
         if (record) {
             CHECK(p.get_real(pi, &p_ext, 1, &rec[0]));

@@ -13,6 +13,9 @@
 //! - `native C`: `bench/native_loop.c`, compiled here with `cc`, dlopens both FMU binaries and
 //!   makes the FMI calls the harness makes, with no master at all; `native C, + 6 fmi2Get`
 //!   also reads the six recorded outputs every step (the cost of the calls of recording);
+//!   `native C, inputs batched` sets each FMU's two inputs in one fmi2SetReal, as the harness's
+//!   master does, where the others make one call a variable, as fmpy does: the harness's
+//!   overhead over the FMI calls it makes is its ratio to this row;
 //! - `native C, FMI 3.0` and its `+ 6 fmi3Get`: `bench/native_loop3.c`, the same loops through
 //!   the FMI 3.0 functions of the same binaries (from the FMI 3.0 archives), compiled against
 //!   the standard's header, in the same interleaved runs as their FMI 2.0 twins, so that the two
@@ -65,7 +68,8 @@ pub struct BenchArgs {
     /// Python with fmpy, libcosimpy and ecospy (default: $FSIC_PYTHON, else .venv/bin/python).
     #[arg(long)]
     pub python: Option<PathBuf>,
-    /// Only these configurations (comma-separated keys: direct, native, native3, native-get6,
+    /// Only these configurations (comma-separated keys: direct, native, native-batched,
+    /// native3, native-get6,
     /// native3-get6, harness, harness-csv, harness3, fmpy, libcosim, ecos; harness-run for
     /// `harness run` and the C loop as processes; fsic-step for the C library's tick alone).
     #[arg(long, value_delimiter = ',')]
@@ -92,6 +96,10 @@ const CONFIGS: &[Config] = &[
     Config {
         key: "native",
         label: "native C loop over the FMU binaries",
+    },
+    Config {
+        key: "native-batched",
+        label: "native C loop, inputs batched",
     },
     Config {
         key: "native3",
@@ -489,7 +497,7 @@ fn unpack3(fmu: &Path, dir: &Path) -> Result<Unpacked> {
 impl Env {
     /// The FMI 2.0 native C loop over `steps` steps of plant `model`, reading the six recorded
     /// outputs each step if `get6`; its value references in `FSIC_BENCH_VRS`.
-    fn native_command(&self, model: i32, steps: u64, get6: bool) -> Command {
+    fn native_command(&self, model: i32, steps: u64, get6: bool, batch: bool) -> Command {
         let mut cmd = Command::new(&self.native);
         cmd.arg(&self.controller_so)
             .arg(&self.controller_uri)
@@ -501,6 +509,7 @@ impl Env {
                 model.to_string(),
                 steps.to_string(),
                 if get6 { "1" } else { "0" }.into(),
+                if batch { "1" } else { "0" }.into(),
             ])
             .env("FSIC_BENCH_VRS", &self.vrs);
         cmd
@@ -529,8 +538,9 @@ fn measure(env: &Env, key: &str, model: i32, steps: u64) -> Result<Sample> {
                 ])
                 .env("FSIC_BENCH_VRS", &env.fmi3.vrs);
         }
-        "native" | "native-get6" => {
-            let native = env.native_command(model, steps, key == "native-get6");
+        "native" | "native-get6" | "native-batched" => {
+            let native =
+                env.native_command(model, steps, key == "native-get6", key == "native-batched");
             cmd.arg(native.get_program()).args(native.get_args());
             cmd.env("FSIC_BENCH_VRS", &env.vrs);
         }

@@ -16,8 +16,10 @@
 //! - six recorded variables: the time and the scenario's six variables each step.
 //!
 //! Per recorded value is (six - one) / 5: the cost of a column of a row, its read from the FMU
-//! included. The native C loop is `bench/native_loop.c` over the same binaries, the same calls
-//! and the same sine, recording nothing.
+//! included. The native C loop is `bench/native_loop.c` over the same binaries and the same
+//! sine, recording nothing, in two rows: one call a variable (as fmpy makes them; the targets
+//! are ratios to it), and each FMU's two inputs in one call, as the harness sets them (its
+//! ratio is the harness's overhead over the FMI calls it makes).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -44,11 +46,13 @@ const SIX: [&str; 6] = [
     "controller.saturated",
 ];
 
-/// One row: its key, its label, the scenario file and `--record-every` (`None` for the C loop).
+/// One row: its key, its label, the scenario file and `--record-every` (`None` for the C loop),
+/// and for the C loop whether it batches the inputs as the harness does.
 struct Row {
     key: &'static str,
     label: &'static str,
     scenario: Option<(PathBuf, u64)>,
+    batch: bool,
 }
 
 /// The user plus system CPU time of the children of this process waited for so far [s].
@@ -117,7 +121,7 @@ fn command(env: &Env, harness: &Path, row: &Row, model: i32, steps: u64) -> Comm
     cmd.arg("-c").arg(env.core.to_string());
     match &row.scenario {
         None => {
-            let native = env.native_command(model, steps, false);
+            let native = env.native_command(model, steps, false, row.batch);
             cmd.arg(native.get_program()).args(native.get_args());
             for (k, v) in native.get_envs() {
                 if let Some(v) = v {
@@ -159,21 +163,31 @@ pub fn bench(env: &Env, models: &[i32], runs: usize, steps: u64) -> Result<()> {
             key: "native",
             label: "native C loop, a process",
             scenario: None,
+            batch: false,
+        },
+        Row {
+            key: "batched",
+            label: "native C loop, inputs batched",
+            scenario: None,
+            batch: true,
         },
         Row {
             key: "nothing",
             label: "harness run, nothing recorded",
             scenario: Some((six.clone(), RECORD_NEVER)),
+            batch: false,
         },
         Row {
             key: "one",
             label: "harness run, time + plant.theta",
             scenario: Some((one, 1)),
+            batch: false,
         },
         Row {
             key: "six",
             label: "harness run, time + 6 variables",
             scenario: Some((six, 1)),
+            batch: false,
         },
     ];
     let load_before = load_average();
@@ -207,35 +221,39 @@ pub fn bench(env: &Env, models: &[i32], runs: usize, steps: u64) -> Result<()> {
         machine(),
         env.core
     );
-    let mut csv = String::from("load_before,load_after,model,configuration,us_per_step,vs_c\n");
+    let mut csv =
+        String::from("load_before,load_after,model,configuration,us_per_step,vs_c,vs_batched_c\n");
     for (m, &model) in models.iter().enumerate() {
         let med: Vec<f64> = per_step[m].iter().map(|v| median(v.clone())).collect();
         println!();
         println!(
-            "model = {model} | {:<38} | {:>10} | {:>9} | {:>7}",
-            "configuration", "us/step", "vs C", "target"
+            "model = {model} | {:<38} | {:>10} | {:>9} | {:>9} | {:>7}",
+            "configuration", "us/step", "vs C", "vs batch", "target"
         );
-        println!("{}", "-".repeat(82));
-        let targets = ["", "1.3", "1.6", ""];
+        println!("{}", "-".repeat(94));
+        // The targets are ratios to the C loop of one call a variable (the first row).
+        let targets = ["", "", "1.3", "1.6", ""];
         for ((row, us), target) in rows.iter().zip(&med).zip(targets) {
             println!(
-                "          | {:<38} | {us:>10.3} | {:>9.2} | {target:>7}",
+                "          | {:<38} | {us:>10.3} | {:>9.2} | {:>9.2} | {target:>7}",
                 row.label,
-                us / med[0]
+                us / med[0],
+                us / med[1]
             );
             csv.push_str(&format!(
-                "{load_before},{load_after},{model},{},{us:.4},{:.4}\n",
+                "{load_before},{load_after},{model},{},{us:.4},{:.4},{:.4}\n",
                 row.key,
-                us / med[0]
+                us / med[0],
+                us / med[1]
             ));
         }
-        let per_value = (med[3] - med[2]) / 5.0 * 1e3;
+        let per_value = (med[4] - med[3]) / 5.0 * 1e3;
         println!(
-            "          | {:<38} | {:>7.1} ns | {:>9} | {:>7}",
-            "per recorded value, (six - one) / 5", per_value, "", "40 ns"
+            "          | {:<38} | {:>7.1} ns | {:>9} | {:>9} | {:>7}",
+            "per recorded value, (six - one) / 5", per_value, "", "", "40 ns"
         );
         csv.push_str(&format!(
-            "{load_before},{load_after},{model},per-value,{:.4},\n",
+            "{load_before},{load_after},{model},per-value,{:.4},,\n",
             per_value / 1e3
         ));
     }
