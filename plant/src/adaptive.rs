@@ -67,6 +67,7 @@ use crate::elementary::exp_neg;
 use crate::lag::LagForcing;
 use crate::nonlinear::{combine, flush, flushed, Coeffs, Mech};
 use crate::params::PlantParams;
+use crate::plant::StepWork;
 use crate::rosenbrock::rodas4;
 
 /// Half-disc radius kept inside the stability region of the 5th-order Dormand-Prince solution
@@ -319,6 +320,8 @@ pub(crate) struct Work<'a> {
     pub(crate) x: &'a mut Mech,
     pub(crate) tau_i: &'a mut f64,
     pub(crate) h_next: &'a mut f64,
+    /// The steps taken, counted up (see [`StepWork`]).
+    pub(crate) work: &'a mut StepWork,
 }
 
 /// What the zone `|v| <= 3 eps` asks of a step of `h` from velocity `v` with acceleration `a`
@@ -501,6 +504,7 @@ impl Adaptive {
                     if s < 1.0 {
                         before_cut = h;
                         h = hs * s;
+                        w.work.cut += 1;
                         continue;
                     }
                 }
@@ -514,6 +518,7 @@ impl Adaptive {
                     0.1
                 };
                 h = hs * factor;
+                w.work.rejected += 1;
                 if stiff {
                     h_stiff = h;
                     #[cfg(test)]
@@ -526,6 +531,7 @@ impl Adaptive {
                 continue;
             }
             // Accepted.
+            w.work.accepted += 1;
             let first = t == 0.0;
             t = if last { h_total } else { t + hs };
             // Values too small for any quantity to resolve go to 0 before they turn subnormal

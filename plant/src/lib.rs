@@ -46,7 +46,7 @@ pub use params::{
     DEFAULT_TOL, RK4_STABLE_RADIUS,
 };
 pub use plant::{
-    Plant, PlantOutputs, StateError, StepError, StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS,
+    Plant, PlantOutputs, StateError, StepError, StepOutcome, StepWork, MAX_STATE_LEN, MAX_SUBSTEPS,
     RIGID_STATE_NAMES, TWO_INERTIA_STATE_NAMES,
 };
 

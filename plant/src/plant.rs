@@ -45,6 +45,37 @@ pub struct PlantOutputs {
     pub tau_friction: f64,
 }
 
+/// The steps one or more communication steps took ([`Plant::step_counted`]): the work of the
+/// integrator as a count, which is the same on every run and every machine, where a timing
+/// moves with the load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StepWork {
+    /// Steps kept: the fixed-step RK4's substeps, the adaptive integrator's steps that passed
+    /// the error test, the one exact step of model 0.
+    pub accepted: u64,
+    /// Steps of the adaptive integrator refused by the error test (or whose state was not
+    /// finite) and taken again shorter.
+    pub rejected: u64,
+    /// Steps of the adaptive integrator that crossed a switch of the belt law and were taken
+    /// again to just past it.
+    pub cut: u64,
+}
+
+impl StepWork {
+    /// Every step computed: accepted, rejected and cut.
+    pub fn attempted(&self) -> u64 {
+        self.accepted + self.rejected + self.cut
+    }
+}
+
+impl std::ops::AddAssign for StepWork {
+    fn add_assign(&mut self, other: Self) {
+        self.accepted += other.accepted;
+        self.rejected += other.rejected;
+        self.cut += other.cut;
+    }
+}
+
 /// How a step ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepOutcome {
@@ -211,7 +242,19 @@ impl Plant {
 
     /// Advances the plant by `h` seconds with the command `tau` and the external link torque
     /// `tau_ext` held constant. Allocation-free.
+    #[inline]
     pub fn step(&mut self, h: f64, tau: f64, tau_ext: f64) -> Result<StepOutcome, StepError> {
+        self.step_counted(h, tau, tau_ext)
+            .map(|(outcome, _)| outcome)
+    }
+
+    /// [`Plant::step`], with the steps it took (up to where it stopped when it diverged).
+    pub fn step_counted(
+        &mut self,
+        h: f64,
+        tau: f64,
+        tau_ext: f64,
+    ) -> Result<(StepOutcome, StepWork), StepError> {
         let n = self.substeps_for(h)?;
         for (name, value) in [("tau", tau), ("tau_ext", tau_ext)] {
             if !value.is_finite() {
@@ -227,32 +270,44 @@ impl Plant {
                     r.theta = flush(theta);
                     r.omega = flush(omega);
                     r.tau_applied = tau;
-                    Ok(StepOutcome::Completed)
+                    let work = StepWork {
+                        accepted: 1,
+                        ..StepWork::default()
+                    };
+                    Ok((StepOutcome::Completed, work))
                 } else {
-                    Ok(StepOutcome::Diverged { advanced: 0.0 })
+                    Ok((StepOutcome::Diverged { advanced: 0.0 }, StepWork::default()))
                 }
             }
             Core::TwoInertia(m) => {
+                let mut work = StepWork::default();
                 if let Some(adaptive) = m.adaptive {
-                    let work = Work {
+                    let state = Work {
                         co: &m.co,
                         x: &mut m.x,
                         tau_i: &mut m.tau_i,
                         h_next: &mut m.h_next,
+                        work: &mut work,
                     };
-                    return Ok(match adaptive.advance(work, h, tau, tau_ext) {
+                    let outcome = match adaptive.advance(state, h, tau, tau_ext) {
                         AdaptiveAdvance::Completed => StepOutcome::Completed,
                         AdaptiveAdvance::Diverged { advanced } => {
                             StepOutcome::Diverged { advanced }
                         }
-                    });
+                    };
+                    return Ok((outcome, work));
                 }
                 let hs = h / n as f64;
                 Ok(match m.advance(n, hs, tau, tau_ext) {
-                    Advance::Completed => StepOutcome::Completed,
-                    Advance::Diverged { good } => StepOutcome::Diverged {
-                        advanced: good as f64 * hs,
-                    },
+                    Advance::Completed => {
+                        work.accepted = n;
+                        (StepOutcome::Completed, work)
+                    }
+                    Advance::Diverged { good } => {
+                        work.accepted = good;
+                        let advanced = good as f64 * hs;
+                        (StepOutcome::Diverged { advanced }, work)
+                    }
                 })
             }
         }

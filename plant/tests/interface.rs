@@ -8,7 +8,7 @@ mod common;
 use common::{chirp, pulse, H};
 use joint::{
     Integrator, ParamError, ParamSet, Plant, PlantModel, PlantParams, StateError, StepError,
-    StepOutcome, MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
+    StepOutcome, StepWork, MAX_STATE_LEN, MAX_SUBSTEPS, RK4_STABLE_RADIUS,
 };
 use param_table::Value;
 
@@ -342,6 +342,63 @@ fn divergence_stops_at_the_last_good_substep() {
         plant.step(H, 0.0, 0.0).unwrap(),
         StepOutcome::Diverged { advanced: 0.0 }
     );
+}
+
+/// `step_counted` is `step` with its count of steps: the same state to the bit; the fixed-step
+/// RK4's 100 substeps a step (2 before the divergence above), model 0's one exact step, and the
+/// adaptive integrator's steps, at least the cap's count each step, with rejections and cuts
+/// at events over the chirp, and more of them at a tighter `tol`.
+#[test]
+fn counted_steps_are_the_steps_taken() {
+    let work = |p: PlantParams| {
+        let mut plant = Plant::new(&p).unwrap();
+        let mut twin = plant.clone();
+        let least = plant.substeps_for(H).unwrap();
+        let mut total = StepWork::default();
+        for k in 0..3000u64 {
+            let (tau, tau_ext) = (chirp(k as f64 * H), pulse(k));
+            let (outcome, w) = plant.step_counted(H, tau, tau_ext).unwrap();
+            assert_eq!(outcome, twin.step(H, tau, tau_ext).unwrap());
+            assert_eq!(bits(&plant), bits(&twin), "step {k}");
+            assert!(w.accepted >= least, "step {k}: {w:?}");
+            total += w;
+        }
+        assert_eq!(
+            total.attempted(),
+            total.accepted + total.rejected + total.cut
+        );
+        total
+    };
+    let exact = work(PlantParams::default());
+    assert_eq!(
+        exact,
+        StepWork {
+            accepted: 3000,
+            rejected: 0,
+            cut: 0
+        }
+    );
+    let rk4_work = work(rk4());
+    assert_eq!(rk4_work.accepted, 300_000);
+    assert_eq!(rk4_work.attempted(), 300_000);
+    let adaptive = work(two_inertia());
+    let tight = work(PlantParams {
+        tol: 1e-9,
+        ..two_inertia()
+    });
+    println!("chirp: {adaptive:?} at tol 1e-8, {tight:?} at 1e-9");
+    assert!(adaptive.rejected > 0 && adaptive.cut > 0, "{adaptive:?}");
+    assert!(adaptive.accepted > 3000, "{adaptive:?}");
+    assert!(tight.accepted > adaptive.accepted, "{tight:?} {adaptive:?}");
+
+    let mut plant = Plant::new(&rk4()).unwrap();
+    let omega = 1e300;
+    let theta = f64::MAX - 2.5 * 1e-5 * omega;
+    plant
+        .load_state(&[theta, omega, theta, omega, 0.0, 0.0])
+        .unwrap();
+    let (_, w) = plant.step_counted(H, 0.0, 0.0).unwrap();
+    assert_eq!(w.attempted(), 2);
 }
 
 /// The same state under the adaptive integrator: it shrinks its step as the angle nears the
