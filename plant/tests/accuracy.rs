@@ -15,50 +15,13 @@
 
 mod common;
 
-use common::{chirp, pulse, Reference, H};
+use common::accuracy::{
+    corner_factors, corners, errors, fine, reference, scaled, set_factors, set_name, two_inertia,
+    Run, RunError, SCALED, STEPS,
+};
+use common::H;
 use fsic::{Controller, ControllerParams, QMode};
-use joint::{Integrator, Plant, PlantModel, PlantParams, StepOutcome, DEFAULT_H_MAX};
-
-const STEPS: u64 = 3000;
-
-/// Reference substeps per 1 ms step at `1/div` of the default `h_max`.
-fn fine(div: u32) -> u32 {
-    div * (H / DEFAULT_H_MAX).round() as u32
-}
-
-fn two_inertia() -> PlantParams {
-    PlantParams {
-        model: PlantModel::TwoInertia,
-        ..PlantParams::default()
-    }
-}
-
-/// The reference's `(theta_link, theta)` after every step.
-fn reference(p: &PlantParams, substeps: u32) -> Vec<(f64, f64)> {
-    let mut r = Reference::new(p);
-    (0..STEPS)
-        .map(|k| {
-            r.step(H, substeps, chirp(k as f64 * H), pulse(k));
-            (r.x[2], r.theta_measured())
-        })
-        .collect()
-}
-
-/// Largest `theta_link` and `theta` errors of the plant against `reference`, and the largest
-/// `|theta_link|`.
-fn errors(p: &PlantParams, reference: &[(f64, f64)]) -> (f64, f64, f64) {
-    let mut plant = Plant::new(p).unwrap();
-    let (mut err_link, mut err_theta, mut travel) = (0.0f64, 0.0f64, 0.0f64);
-    for (k, &(link, theta)) in (0..STEPS).zip(reference) {
-        let outcome = plant.step(H, chirp(k as f64 * H), pulse(k)).unwrap();
-        assert_eq!(outcome, StepOutcome::Completed, "{p:?} at step {k}");
-        let o = plant.outputs();
-        err_link = err_link.max((o.theta_link - link).abs());
-        err_theta = err_theta.max((o.theta - theta).abs());
-        travel = travel.max(o.theta_link.abs());
-    }
-    (err_link, err_theta, travel)
-}
+use joint::{Integrator, Plant, PlantParams, StepOutcome, DEFAULT_H_MAX};
 
 /// RK4 at 1/8, 1/16 and 1/32 of 10 us agree to far below 1e-6 rad: the reference at 1/16 is
 /// converged.
@@ -83,7 +46,12 @@ fn default_plant_tracks_fine_reference_within_1e6_rad() {
     let reference = reference(&p, fine(16));
     let q = 2.0 * std::f64::consts::PI / f64::from(p.counts);
     for integrator in [Integrator::Adaptive, Integrator::FixedRk4] {
-        let (err_link, err_theta, travel) = errors(&PlantParams { integrator, ..p }, &reference);
+        let Run {
+            link: err_link,
+            theta: err_theta,
+            travel,
+            ..
+        } = errors(&PlantParams { integrator, ..p }, &reference).unwrap();
         println!(
             "{integrator:?}: |theta_link err| <= {err_link:.3e} rad, |theta err| <= \
              {err_theta:.3e} rad (q = {q:.3e}), max |theta_link| = {travel:.3} rad"
@@ -101,23 +69,6 @@ fn default_plant_tracks_fine_reference_within_1e6_rad() {
     }
 }
 
-/// The 16 corners of `J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x their defaults.
-pub fn corners() -> Vec<PlantParams> {
-    let d = two_inertia();
-    (0..16u32)
-        .map(|bits| {
-            let f = |bit: u32| if bits & (1 << bit) == 0 { 0.5 } else { 1.5 };
-            PlantParams {
-                j_l: d.j_l * f(0),
-                k_belt: d.k_belt * f(1),
-                fc_m: d.fc_m * f(2),
-                backlash: d.backlash * f(3),
-                ..d
-            }
-        })
-        .collect()
-}
-
 #[test]
 fn adaptive_plant_is_within_1e6_rad_at_the_16_corners() {
     let corners = corners();
@@ -130,8 +81,8 @@ fn adaptive_plant_is_within_1e6_rad_at_the_16_corners() {
                     chunk
                         .iter()
                         .map(|p| {
-                            let (err, _, travel) = errors(p, &reference(p, fine(16)));
-                            (err, travel)
+                            let run = errors(p, &reference(p, fine(16))).unwrap();
+                            (run.link, run.travel)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -222,4 +173,113 @@ fn held_joint_tracks_the_reference() {
             });
         }
     });
+}
+
+/// The study's sets: the 81 points of `J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x, 1x and
+/// 1.5x, then `J_m`, `c_belt`, `eps` and `Fc_l` alone at 0.5x and 1.5x; every one distinct,
+/// named apart and a valid plant, the default and the 16 corners among them, each factor on
+/// the field of its name.
+#[test]
+fn study_sets_are_the_grid_and_the_singles() {
+    let sets = set_factors();
+    assert_eq!(sets.len(), 89);
+    for (i, f) in sets.iter().enumerate() {
+        let moved: Vec<usize> = (0..8).filter(|&j| f[j] != 1.0).collect();
+        if i < 81 {
+            assert!(f[..4].iter().all(|x| [0.5, 1.0, 1.5].contains(x)), "{f:?}");
+            assert!(moved.iter().all(|&j| j < 4), "{f:?}");
+        } else {
+            assert!(moved.len() == 1 && moved[0] >= 4, "{f:?}");
+            assert!([0.5, 1.5].contains(&f[moved[0]]), "{f:?}");
+        }
+        Plant::new(&scaled(*f)).unwrap();
+    }
+    let mut names: Vec<String> = sets.iter().map(|f| set_name(*f)).collect();
+    assert!(names.contains(&"default".to_owned()));
+    assert!(names.contains(&"J_m 1.5x".to_owned()));
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), 89, "names not distinct");
+    let corner_sets = corner_factors();
+    assert_eq!(corner_sets.len(), 16);
+    assert!(corner_sets.iter().all(|c| sets.contains(c)));
+    assert_eq!(corners().len(), 16);
+    assert_eq!(scaled([1.0; 8]), two_inertia());
+    let d = two_inertia();
+    let fields: [fn(&PlantParams) -> f64; 8] = [
+        |p| p.j_l,
+        |p| p.k_belt,
+        |p| p.fc_m,
+        |p| p.backlash,
+        |p| p.j_m,
+        |p| p.c_belt,
+        |p| p.eps,
+        |p| p.fc_l,
+    ];
+    for (j, field) in fields.iter().enumerate() {
+        let mut f = [1.0; 8];
+        f[j] = 0.5;
+        let p = scaled(f);
+        assert_eq!(field(&p), 0.5 * field(&d), "{}", SCALED[j]);
+        assert_eq!(
+            fields.iter().filter(|g| g(&p) != g(&d)).count(),
+            1,
+            "{} moved another field",
+            SCALED[j]
+        );
+    }
+}
+
+/// `errors` of a plant against its own trajectory are 0, and it counts the steps: the
+/// fixed-step RK4 takes exactly 100 a step, none rejected; bad input is refused by name.
+#[test]
+fn errors_compare_step_by_step_and_count_the_work() {
+    let p = PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..two_inertia()
+    };
+    let mut plant = Plant::new(&p).unwrap();
+    let own: Vec<(f64, f64)> = (0..STEPS)
+        .map(|k| {
+            plant
+                .step(H, common::chirp(k as f64 * H), common::pulse(k))
+                .unwrap();
+            (plant.outputs().theta_link, plant.outputs().theta)
+        })
+        .collect();
+    let run = errors(&p, &own).unwrap();
+    assert_eq!((run.link, run.theta), (0.0, 0.0));
+    assert!(run.travel > 1.0, "{run:?}");
+    assert_eq!(run.work.accepted, STEPS * 100);
+    assert_eq!(run.work.attempted(), STEPS * 100);
+    // One step off by 1e-3 rad is seen.
+    let mut off = own.clone();
+    off[1234].0 += 1e-3;
+    assert!((errors(&p, &off).unwrap().link - 1e-3).abs() < 1e-12);
+    assert_eq!(
+        errors(&p, &own[..10]),
+        Err(RunError::ShortReference { got: 10 })
+    );
+    let bad = PlantParams { j_l: -1.0, ..p };
+    match errors(&bad, &own) {
+        Err(RunError::Params(e)) => assert_eq!(e.name(), "J_l"),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// The reference at the plant's own substep (10 us) is the same RK4 as the plant's fixed-step
+/// one, on equations written apart (the current lag integrated by RK4, not in closed form):
+/// the two agree closely, far more closely than either agrees with the converged reference.
+#[test]
+fn reference_at_the_plants_substep_matches_its_rk4() {
+    let p = PlantParams {
+        integrator: Integrator::FixedRk4,
+        ..two_inertia()
+    };
+    let run = errors(&p, &reference(&p, fine(1))).unwrap();
+    println!(
+        "reference at 10 us against the plant's RK4: {:.3e} rad",
+        run.link
+    );
+    assert!(run.link < 1e-10, "{run:?}");
 }

@@ -4,8 +4,11 @@
 //! The reference is written from the equations, not from the plant's code: it integrates all
 //! five states (`theta_m, omega_m, theta_l, omega_l, tau_i`, the current lag included) with one
 //! plain RK4 at a fixed substep chosen by the caller, typically 1/16 of the plant's.
+//! [`accuracy`] runs the plant against it.
 
 #![allow(dead_code)]
+
+pub mod accuracy;
 
 use std::f64::consts::PI;
 
