@@ -101,21 +101,28 @@ pub const DEFAULT_H_MAX: f64 = 1e-5;
 /// Default `tol` of the adaptive integrator (`integrator = 1`): the largest local error of a
 /// step, in rad on the angles and rad/s on the velocities. Against the RK4 reference at
 /// 625 ns, the largest `theta_link` error on the accuracy test (the chirp of `DEFAULT_H_MAX`
-/// above) and at its 16 corners (`J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x), and
-/// the worst of 92 parameter sets (those four at 0.5x, 1x and 1.5x in every combination, and
-/// `J_m`, `c_belt`, `eps`, `Fc_l` alone):
+/// above), at its 16 corners (`J_l`, `k_belt`, `Fc_m` and `backlash` at 0.5x and 1.5x) and
+/// over 89 parameter sets (those four at 0.5x, 1x and 1.5x in every combination, 81 with the
+/// default and the corners among them, and `J_m`, `c_belt`, `eps`, `Fc_l` alone at 0.5x and
+/// 1.5x, 8), the worst of those sets, and the steps over the chirp (accepted + rejected + cut
+/// at an event: a count, the same on every run), measured 2026-12-22 on the 2-core AMD EPYC
+/// build machine with
+/// `cargo run --release -p joint --example tol_frontier -- 5e-9 1e-8 1.5e-8 2e-8 3e-8`:
 ///
-/// | `tol` | chirp | 16 corners | 92 sets |
-/// |---|---|---|---|
-/// | 5e-9 | 3.1e-8 | 4.5e-8 | 5.4e-8 |
-/// | 1e-8 | 4.3e-8 | 8.9e-8 | 9.8e-8 |
-/// | 2e-8 | 5.2e-8 | 1.6e-7 | 3.7e-7 |
-/// | 3e-8 | 8.4e-8 | 2.9e-7 | 2.6e-6 |
+/// | `tol` | chirp | 16 corners | 89 sets | worst set | chirp steps |
+/// |---|---|---|---|---|---|
+/// | 5e-9 | 3.0e-8 | 4.1e-8 | 5.8e-8 | `J_l` 1.5x, `k_belt` 1.5x, `Fc_m` 0.5x | 14 294 |
+/// | 1e-8 | 4.1e-8 | 7.7e-8 | 1.7e-7 | `k_belt` 1.5x, `Fc_m` 0.5x | 12 910 |
+/// | 1.5e-8 | 6.1e-8 | 1.8e-7 | 3.3e-7 | `J_l` 1.5x, `k_belt` 1.5x, `Fc_m` 0.5x | 12 244 |
+/// | 2e-8 | 5.4e-8 | 1.6e-7 | 2.8e-7 | `J_l` 1.5x, `k_belt` 1.5x, `backlash` 1.5x | 11 746 |
+/// | 3e-8 | 8.3e-8 | 2.9e-7 | 2.5e-6 | `J_l` 1.5x, `Fc_m` 0.5x, `backlash` 1.5x | 11 185 |
 ///
-/// At 3e-8 one of the 92 sets parts from the reference by 2.6e-6 rad; 1e-8, half the loosest
-/// tolerance that holds everywhere, keeps a margin of 10 on the 1e-6 rad target in every case.
-/// The step is set by the error test, not by a cap: each halving of `tol` costs 5 to 10 % more
-/// work where the joint moves and 10 to 20 % where friction holds it.
+/// At 3e-8 one of the sets parts from the reference by 2.5e-6 rad; 2e-8, the loosest of these
+/// that holds everywhere, keeps a margin of 3.5 on the 1e-6 rad target, and 1e-8 a margin of
+/// 5.75 (its worst set is not a corner). The errors are not monotone in `tol` (1.5e-8 errs more
+/// than 2e-8 on every column), so a margin measured at one `tol` says little about its
+/// neighbours. The step is set by the error test, not by a cap: each halving of `tol` costs
+/// about 10 % more steps, on the chirp and summed over the 89 sets alike.
 pub const DEFAULT_TOL: f64 = 1e-8;
 
 param_table::params! {
