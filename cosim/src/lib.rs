@@ -32,6 +32,7 @@
 #![forbid(unsafe_code)]
 
 pub mod gformat;
+pub mod input_file;
 pub mod master;
 pub mod recorder;
 pub mod runtime;

@@ -8,23 +8,23 @@
 //!   `stepSize` doubled until at most 1000 steps, else fmpy's [`auto_interval`];
 //! - input columns are applied at the start of each step, with fmpy's interpolation, and
 //!   their discontinuities become extra communication points when the FMU can handle a
-//!   variable step;
+//!   variable step ([`crate::input_file`], shared with FMI 3.0);
 //! - the recorded columns are the outputs (else the first five variables), Reals first, then
 //!   Integers and Enumerations, then Booleans (fmpy's recorder order), named bare.
 //!
 //! Unlike fmpy, an input-file column that is not an input (nor a tunable variable) is refused
 //! rather than ignored, and an input without a column gets a warning.
 
-use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use model_description::{Causality, ModelDescription, ScalarVariable, Variability, VariableType};
 
+use crate::input_file::{self, InputTarget, Variables};
 use crate::master::Grid;
 use crate::recorder::Num;
 use crate::scenario::{self, resolve, values};
-use crate::signal::{CsvColumns, Signal, SignalError, TableSource};
-use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
+use crate::signal::SignalError;
+use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, System};
 
 /// What `fmpy simulate` takes besides the FMU.
 #[derive(Debug, Clone, Default)]
@@ -214,66 +214,34 @@ pub fn prepare(
         });
     }
 
-    let mut drives = Vec::new();
-    let mut events = Vec::new();
-    if let Some(input_file) = &options.input_file {
-        let columns = CsvColumns::read(input_file)?;
-        let mut used: HashSet<String> = HashSet::new();
-        for (name, _) in &columns.columns {
-            let sv = md.variable(name).ok_or_else(|| {
-                SimulateError::Usage(format!(
-                    "{}: column \"{name}\" names no variable of {}{}",
-                    input_file.display(),
-                    fmu_path.display(),
-                    scenario::suggest(name, md.model_variables.iter().map(|v| v.name.as_str()))
-                ))
-            })?;
-            if sv.causality != Causality::Input && sv.variability != Variability::Tunable {
-                return Err(SimulateError::Usage(format!(
-                    "{}: column \"{name}\" is not an input (nor a tunable variable) of {}",
-                    input_file.display(),
-                    fmu_path.display()
-                )));
-            }
-            if matches!(sv.ty, VariableType::String { .. }) {
-                return Err(SimulateError::Usage(format!(
-                    "{}: column \"{name}\" is a String variable",
-                    input_file.display()
-                )));
-            }
-            let interpolation = scenario::default_interpolation(sv);
-            // A present column always yields a table.
-            if let Some(table) = columns.table(name, interpolation) {
-                events.extend(table.event_times());
-                drives.push(Stimulus {
+    let (drives, events) = match &options.input_file {
+        Some(file) => input_file::stimuli(
+            file,
+            fmu_path,
+            |name| {
+                let sv = md.variable(name)?;
+                Some(InputTarget {
                     port: port(sv),
-                    signal: Signal::Table(TableSource::read(
-                        input_file.clone(),
-                        name.clone(),
-                        table,
-                    )),
-                    label: format!("{} column \"{name}\"", input_file.display()),
-                });
-            }
-            used.insert(name.clone());
-        }
-        for sv in md
-            .model_variables
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-        {
-            if !used.contains(&sv.name) {
-                warn(format!(
-                    "{}: no column for input \"{}\"",
-                    input_file.display(),
-                    sv.name
-                ));
-            }
-        }
-        // A repeated time is an event at that time (fmpy's findEvents).
-        events.sort_by(f64::total_cmp);
-        events.dedup();
-    }
+                    settable: sv.causality == Causality::Input
+                        || sv.variability == Variability::Tunable,
+                    interpolation: scenario::default_interpolation(sv),
+                    refused: matches!(sv.ty, VariableType::String { .. })
+                        .then(|| "a String variable".to_string()),
+                })
+            },
+            &Variables {
+                names: md.model_variables.iter().map(|v| v.name.as_str()).collect(),
+                inputs: md
+                    .model_variables
+                    .iter()
+                    .filter(|v| v.causality == Causality::Input)
+                    .map(|v| v.name.as_str())
+                    .collect(),
+            },
+            warn,
+        )?,
+        None => (Vec::new(), Vec::new()),
+    };
 
     let records: Vec<Port> = default_records(md).into_iter().map(port).collect();
     let variable_step = md

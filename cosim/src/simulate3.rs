@@ -8,17 +8,20 @@
 //! - the recorded columns are the outputs, aliases after all variables (fmpy lists them
 //!   last), grouped by type in the order Float32, Float64, Int8 ... UInt64, Boolean, with
 //!   Enumerations as Int64; String and Binary outputs are left out; an array is one column;
-//! - start values are parsed as the variable's type, arrays as space-separated lists.
-//!
-//! An input file is not taken for FMI 3.0 FMUs yet: it is refused by name.
+//! - start values are parsed as the variable's type, arrays as space-separated lists;
+//! - an input file ([`crate::input_file`], the FMI 2.0 code) drives scalar inputs of every
+//!   numeric type and Boolean; a column of an array input is refused by name, where fmpy
+//!   would take space-separated elements.
 
 use std::path::Path;
 
 use model_description::fmi3::read::{parse_values, Causality, Description, Type, Values, Variable};
 use model_description::{Initial, Variability};
 
+use crate::input_file::{self, InputTarget, Variables};
 use crate::master::Grid;
 use crate::scenario::{self, resolve};
+use crate::signal::Interpolation;
 use crate::simulate::{output_interval, start_stop, SimulateError, SimulateOptions, Single};
 use crate::system::{
     Algorithm, Array, Experiment, Instance, Phase, Port, StartValue, System, Value, ValueType,
@@ -96,6 +99,15 @@ fn phase(v: &Variable) -> Result<Phase, String> {
     Err(format!("cannot be set: it is {}", v.causality.name()))
 }
 
+/// How an input-file column of this variable is read between its rows: linearly for a
+/// continuous Float32 or Float64, held otherwise (fmpy's `Input`).
+fn interpolation(v: &Variable) -> Interpolation {
+    match (v.ty, v.variability) {
+        (Type::Float32 | Type::Float64, Variability::Continuous) => Interpolation::Linear,
+        _ => Interpolation::Hold,
+    }
+}
+
 /// The run of the FMI 3.0 FMU at `fmu_path`, whose description is `d`, as `fmpy simulate`
 /// makes it.
 pub fn prepare(
@@ -104,13 +116,6 @@ pub fn prepare(
     options: &SimulateOptions,
     warn: &mut dyn FnMut(String),
 ) -> Result<Single, SimulateError> {
-    if let Some(input_file) = &options.input_file {
-        return Err(SimulateError::Usage(format!(
-            "{}: an input file is not taken for FMI 3.0 FMUs ({} is one)",
-            input_file.display(),
-            fmu_path.display()
-        )));
-    }
     let instance_name = d.co_simulation.model_identifier.clone();
     let experiment = d.default_experiment.clone().unwrap_or_default();
     let (start, stop) = start_stop(options, &experiment)?;
@@ -161,6 +166,46 @@ pub fn prepare(
             phase: phase(v).map_err(|m| usage(format!("{name} {m}")))?,
         });
     }
+
+    let (stimuli, events) = match &options.input_file {
+        Some(file) => input_file::stimuli(
+            file,
+            fmu_path,
+            |name| {
+                let v = d
+                    .model_variables
+                    .iter()
+                    .find(|v| v.name == name || v.aliases.iter().any(|a| a == name))?;
+                let shape = d.shape(v).unwrap_or_default();
+                let refused = match v.ty {
+                    Type::String | Type::Binary => Some(format!("a {} variable", v.ty.name())),
+                    _ if v.is_array() => Some(format!(
+                        "an array ({}{shape:?}); array inputs are not taken",
+                        v.ty.name()
+                    )),
+                    _ => None,
+                };
+                Some(InputTarget {
+                    port: port(v, name),
+                    settable: v.causality == Causality::Input
+                        || v.variability == Variability::Tunable,
+                    interpolation: interpolation(v),
+                    refused,
+                })
+            },
+            &Variables {
+                names: d.model_variables.iter().map(|v| v.name.as_str()).collect(),
+                inputs: d
+                    .model_variables
+                    .iter()
+                    .filter(|v| v.causality == Causality::Input)
+                    .map(|v| v.name.as_str())
+                    .collect(),
+            },
+            warn,
+        )?,
+        None => (Vec::new(), Vec::new()),
+    };
 
     // The outputs in the order of ModelVariables, then their aliases, as fmpy lists them.
     let outputs: Vec<(&Variable, &str)> = d
@@ -216,7 +261,7 @@ pub fn prepare(
         order: vec![0],
         start_values,
         connections: Vec::new(),
-        stimuli: Vec::new(),
+        stimuli,
         records,
     };
     let names = system.records.iter().map(|r| r.name.clone()).collect();
@@ -225,7 +270,7 @@ pub fn prepare(
         grid: Grid::Fmpy {
             interval,
             stop,
-            events: Vec::new(),
+            events,
             variable_step: d.co_simulation.can_handle_variable_communication_step_size,
         },
         names,

@@ -564,6 +564,71 @@ fn simulate_equals_fmpy_simulate_byte_for_byte_on_the_fmi3_reference_fmus() {
     assert_eq!(ours, theirs, "BouncingBall on a grid of options");
 }
 
+/// An input file of Feedthrough's scalar inputs of every numeric type and Boolean, rows
+/// from t = 0.25 (before it the first row holds) to 1.5 (after it the last row holds), with
+/// repeated times at 0.33 and 0.91 (thrice): fractional integers, which numpy's cast
+/// truncates, and Booleans of 0.5 and -2, which are true.
+const FEEDTHROUGH_INPUT: &str = r#""time","Float32_continuous_input","Float32_discrete_input","Float64_continuous_input","Float64_discrete_input","Int8_input","UInt8_input","Int16_input","UInt16_input","Int32_input","UInt32_input","Int64_input","UInt64_input","Boolean_input","Enumeration_input"
+0.25,-1.5722122374486518,0.26537535177571137,-0.7802690007115247,0.6235202315771669,25.144060821610807,13.105771847962622,-2893,59560,798451156,2015337560,-2098889381569229,7154141955770544,1,1
+0.33,0.8091639497111309,2.20827184285978,0.13908726229980806,1.4475111372089415,34.282295073918505,12.806287645399461,1842,2804,-353032625,3350403033,700100566528352,6982538266009656,-2,2
+0.33,1.3687558383155807,0.46145798763428836,2.7845625103527336,-2.1951053345710045,-26.89606830857052,7.177326285792662,1054,14220,-445989537,2886395106,6166272954862991,7342236220484276,1,2
+0.47,1.0918928198098001,2.573673607200102,2.138403398380534,2.945937869212891,34.254708432503634,32.61992439421395,-327,35505,942819827,2456530607,-5257471317702770,4811375152137274,0.5,1
+0.77,-2.619236537128624,2.1236549305360812,2.938836089529488,-2.46889144134163,60.11906425150039,82.09236546918177,-1765,1318,-368873349,1834559884,5951861606550422,2142226061568225,0,1
+0.91,-0.7331713861924198,0.5182505844959975,0.30510864619487377,2.531294032065678,-44.18530090835635,47.19031154887221,-2705,20294,-984467814,330586681,-7876697137633619,3555773140095144,-2,2
+0.91,0.6628027378040491,-2.062806053918612,-2.7453850516727747,2.206674203566334,-37.233896016781664,191.731885281691,94,24690,-11277841,3736155642,4906869225390276,1847787527060387,0.5,2
+0.91,0.8057424599071403,1.2937283026115125,2.618615417231032,-0.37532544235301124,-48.35342538188803,60.5986275500513,-224,750,693068514,1783314825,-8284719978660531,1082310856139026,0.5,2
+1.23,-0.88250485006207,2.504031584527059,0.6531835067398957,-1.3264535335585053,-2.0994260576628676,117.87539133515477,2537,1392,-207224566,1078561971,7433178042243423,5765064170204903,1,2
+1.5,-1.8885237285791048,1.5486427710572164,2.0630456773469525,-1.4151765122829094,57.46038314276984,20.974345165898512,-2780,37306,468305114,3157544779,2162327619422942,4008885966910425,0.5,1
+"#;
+
+/// `harness simulate --input-file` and `fmpy simulate --input-file` on FMI 3.0 FMUs, byte for
+/// byte: Feedthrough (every scalar type; its variable step makes the repeated times and the
+/// discrete changes communication points; on a grid of 0.013, off the rows, the Float32
+/// input is interpolated between values rounded to Float32, as numpy's table holds them),
+/// and our controller, whose theta_ref and theta are continuous inputs, Kp a tunable Float64
+/// and feedforward a tunable Boolean, both held, on a fixed step.
+#[test]
+fn simulate_applies_an_fmi3_input_file_as_fmpy_does_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("feedthrough.csv");
+    std::fs::write(&input, FEEDTHROUGH_INPUT).unwrap();
+    let input = input.to_str().unwrap();
+    let feedthrough = root().join("testdata/reference-fmus-3.0/Feedthrough.fmu");
+    let (ours, theirs) = simulate_both_with(
+        &feedthrough,
+        &["--input-file", input],
+        &["--input-file", input],
+    );
+    assert_eq!(ours, theirs, "Feedthrough");
+    // The events are rows of their own.
+    assert!(
+        ours.contains("\n0.33,") && ours.contains("\n0.77,"),
+        "{ours}"
+    );
+    let (ours, theirs) = simulate_both_with(
+        &feedthrough,
+        &["--input-file", input, "--step", "0.013"],
+        &["--input-file", input, "--output-interval", "0.013"],
+    );
+    assert_eq!(ours, theirs, "Feedthrough on a grid of 0.013");
+
+    let controller_input = dir.path().join("controller.csv");
+    std::fs::write(
+        &controller_input,
+        "time,theta_ref,theta,Kp,feedforward\n0,0,0,3,1\n0.1,0.5,0.01,3,1\n0.1,1.0,0.02,5,1\n\
+         0.2,1.0,0.3,5,0\n0.35,0.2,0.4,4.5,0\n",
+    )
+    .unwrap();
+    let controller_input = controller_input.to_str().unwrap();
+    let (ours, theirs) = simulate_both_with(
+        &fmu("fmi3/fsic_controller"),
+        &["--input-file", controller_input, "--stop-time", "0.5"],
+        &["--input-file", controller_input, "--stop-time", "0.5"],
+    );
+    assert_eq!(ours, theirs, "fmi3/fsic_controller");
+    assert_eq!(ours.lines().count(), 502);
+}
+
 /// Our FMI 3.0 FMUs, and the FMI 2.0 controller, whose Boolean `saturated` fmpy writes as
 /// False/True.
 #[test]

@@ -564,3 +564,72 @@ fn numbers_in_messages_are_in_their_shortest_form() {
         "{err}"
     );
 }
+
+/// The input file of an FMI 3.0 FMU is checked as FMI 2.0's is, naming the file, the column
+/// and, for a value, the row: a column naming no variable, or one that no column may drive;
+/// time going back; an integer that does not fit its type, which numpy's cast would wrap
+/// (fmpy sets 300 as 44); an array input, whose cells fmpy reads as space-separated lists.
+/// The same range check holds for an FMI 2.0 Integer.
+#[test]
+fn a_bad_fmi3_input_file_names_the_file_the_column_and_the_row() {
+    let feedthrough = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../testdata/reference-fmus-3.0/Feedthrough.fmu");
+    let state_space = feedthrough.with_file_name("StateSpace.fmu");
+    let dir = tempfile::tempdir().unwrap();
+    let refused = |fmu: &Path, csv: &str| {
+        std::fs::write(dir.path().join("in.csv"), csv).unwrap();
+        let o = harness(
+            &["simulate", fmu.to_str().unwrap(), "--input-file", "in.csv"],
+            dir.path(),
+            &[],
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let err = stderr(&o);
+        err.lines()
+            .find(|l| l.starts_with("error: "))
+            .unwrap_or_else(|| panic!("{err}"))
+            .to_string()
+    };
+    let fmu = feedthrough.display();
+    assert_eq!(
+        refused(&feedthrough, "time,Int8_inptu\n0,1\n"),
+        format!(
+            "error: in.csv: column \"Int8_inptu\" names no variable of {fmu}; did you mean \
+             \"Int8_input\"?"
+        )
+    );
+    assert_eq!(
+        refused(&feedthrough, "time,Int8_output\n0,1\n"),
+        format!("error: in.csv: column \"Int8_output\" is not an input (nor a tunable variable) of {fmu}")
+    );
+    assert_eq!(
+        refused(&feedthrough, "time,String_input\n0,1\n"),
+        "error: in.csv: column \"String_input\" is a String variable"
+    );
+    assert_eq!(
+        refused(&feedthrough, "time,Int8_input\n0,1\n1,2\n0.5,3\n"),
+        "error: in.csv: time decreases at row 4 (1.0 then 0.5)"
+    );
+    assert_eq!(
+        refused(&feedthrough, "time,Int8_input,UInt8_input\n0,1,2\n1,127.9,-1\n2,-128.9,0\n"),
+        "error: in.csv: row 3, column \"UInt8_input\": -1.0 does not fit the UInt8 input (from 0 to 255)"
+    );
+    assert_eq!(
+        refused(&feedthrough, "time,Int8_input\n0,1\n1,-128.5\n2,300\n"),
+        "error: in.csv: row 4, column \"Int8_input\": 300.0 does not fit the Int8 input (from -128 to 127)"
+    );
+    assert_eq!(
+        refused(&state_space, "time,u\n0,1 2 3\n"),
+        "error: in.csv: column \"u\" is an array (Float64[3]); array inputs are not taken"
+    );
+
+    let xml = plain_xml().replace(
+        "  </ModelVariables>",
+        "    <ScalarVariable name=\"count\" valueReference=\"10\" causality=\"input\" variability=\"discrete\"><Integer start=\"0\"/></ScalarVariable>\n  </ModelVariables>",
+    );
+    let fmi2 = fmu_with(dir.path(), "a", &[], &xml);
+    assert_eq!(
+        refused(&fmi2, "time,count\n0,2147483647.5\n1,2147483648\n"),
+        "error: in.csv: row 3, column \"count\": 2147483648.0 does not fit the Int32 input (from -2147483648 to 2147483647)"
+    );
+}

@@ -91,8 +91,9 @@ macro_rules! exchange_functions {
 copy_types!(exchange_functions);
 
 /// A signal's value as a scalar of type `T`: numbers converted with `as`, which truncates
-/// toward zero and saturates at the type's range (NaN gives 0), as numpy's cast of fmpy's
-/// input tables does; a Boolean is `v != 0`.
+/// toward zero, as numpy's cast of fmpy's input tables does, and saturates at the type's
+/// range (NaN gives 0), where numpy's wraps (an input file's values are checked against the
+/// range before the run, [`crate::input_file`]); a Boolean is `v != 0`.
 pub(super) trait FromSignal {
     fn from_signal(v: f64) -> Self;
 }
