@@ -141,6 +141,7 @@ pub(crate) fn step_end<S>(
             terminate: true,
             early_return: true,
             last_successful_time: last_successful_time(slave).unwrap_or(t),
+            warning: false,
         }),
         Ok(false) => Err(Failure {
             kind: FailureKind::Discard,
@@ -362,7 +363,8 @@ mod tests {
             StepEnd {
                 terminate: true,
                 early_return: true,
-                last_successful_time: 2.5
+                last_successful_time: 2.5,
+                warning: false,
             }
         );
         assert_eq!(q.asked, ["terminated?", "last_successful_time"]);

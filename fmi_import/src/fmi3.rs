@@ -14,6 +14,8 @@
 
 #![forbid(unsafe_code)]
 
+use fmi3_types::Status;
+
 use crate::fmi2::failure;
 use crate::instance::InstanceError;
 use crate::instance3::{Instance3, StepOut};
@@ -59,8 +61,14 @@ impl Fmi3Slave {
     }
 }
 
-/// The end of a step from `t` to `t + h` whose fmi3DoStep gave `status` and `out`.
-pub(crate) fn step_end(status: SlaveResult, out: StepOut, t: f64, h: f64) -> SlaveResult<StepEnd> {
+/// The end of a step from `t` to `t + h` whose fmi3DoStep gave `status` (when not a failure,
+/// whether it was fmi3Warning) and `out`.
+pub(crate) fn step_end(
+    status: SlaveResult<bool>,
+    out: StepOut,
+    t: f64,
+    h: f64,
+) -> SlaveResult<StepEnd> {
     let at = if out.early_return {
         out.last_successful_time
     } else {
@@ -70,9 +78,10 @@ pub(crate) fn step_end(status: SlaveResult, out: StepOut, t: f64, h: f64) -> Sla
         terminate: out.terminate_simulation,
         early_return: out.early_return,
         last_successful_time: at,
+        warning: matches!(status, Ok(true)),
     };
     match status {
-        Ok(()) => Ok(end),
+        Ok(_) => Ok(end),
         Err(f) if f.kind == FailureKind::Discard && out.terminate_simulation => Ok(end),
         Err(f) if f.kind == FailureKind::Discard => Err(Failure {
             kind: FailureKind::Discard,
@@ -139,7 +148,8 @@ impl Slave for Fmi3Slave {
             message: "the instance was already freed".into(),
         })?;
         let (status, out) = instance.do_step(t, h);
-        step_end(status.map_err(failure), out, t, h)
+        let status = status.map(|s| s == Status::Warning).map_err(failure);
+        step_end(status, out, t, h)
     }
     fn terminate(&mut self) -> SlaveResult {
         self.with(|i| i.terminate())
@@ -177,7 +187,7 @@ mod tests {
         }
     }
 
-    fn failed(kind: FailureKind) -> SlaveResult {
+    fn failed(kind: FailureKind) -> SlaveResult<bool> {
         Err(Failure {
             kind,
             message: String::new(),
@@ -187,17 +197,17 @@ mod tests {
     #[test]
     fn the_last_successful_time_counts_only_after_an_early_return() {
         assert_eq!(
-            step_end(Ok(()), out(false, false), 2.0, 0.5),
+            step_end(Ok(false), out(false, false), 2.0, 0.5),
             Ok(StepEnd::complete(2.5))
         );
-        let end = step_end(Ok(()), out(true, false), 2.0, 0.5).unwrap();
+        let end = step_end(Ok(false), out(true, false), 2.0, 0.5).unwrap();
         assert_eq!((end.terminate, end.last_successful_time), (true, 2.5));
-        let end = step_end(Ok(()), out(true, true), 2.0, 0.5).unwrap();
+        let end = step_end(Ok(false), out(true, true), 2.0, 0.5).unwrap();
         assert_eq!(
             (end.terminate, end.early_return, end.last_successful_time),
             (true, true, 2.25)
         );
-        let end = step_end(Ok(()), out(false, true), 2.0, 0.5).unwrap();
+        let end = step_end(Ok(false), out(false, true), 2.0, 0.5).unwrap();
         assert_eq!(
             (end.terminate, end.early_return, end.last_successful_time),
             (false, true, 2.25)

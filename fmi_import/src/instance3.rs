@@ -403,10 +403,11 @@ impl Instance3 {
         })
     }
 
-    /// fmi3DoStep with noSetFMUStatePriorToCurrentPoint = true: the status, checked, and the
+    /// fmi3DoStep with noSetFMUStatePriorToCurrentPoint = true: the status, checked (fmi3OK or
+    /// fmi3Warning when it is not a failure), and the
     /// out-arguments, which are read after fmi3Discard too (the slave decides what a
     /// discard with terminateSimulation means).
-    pub fn do_step(&mut self, t: f64, h: f64) -> (CallResult<()>, StepOut) {
+    pub fn do_step(&mut self, t: f64, h: f64) -> (CallResult<Status>, StepOut) {
         let (mut event, mut terminate, mut early) = (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE);
         let mut last = t + h;
         let status = self.raw_call("fmi3DoStep", |f, c| {
@@ -430,7 +431,8 @@ impl Instance3 {
             early_return: early != FMI3_FALSE,
             last_successful_time: last,
         };
-        (status.and_then(|s| self.check("fmi3DoStep", s)), out)
+        let status = status.and_then(|s| self.check("fmi3DoStep", s).map(|()| s));
+        (status, out)
     }
 }
 

@@ -178,6 +178,9 @@ pub struct StepEnd {
     /// Where the slave's time stands: `t + h` after a full step, else the last successful
     /// time it reported (FMI 2.0 fmi2LastSuccessfulTime, or `t` when it cannot say).
     pub last_successful_time: f64,
+    /// The step's status was a warning (fmi2Warning, fmi3Warning), not OK: a step refused for
+    /// its out-arguments (an early return) is reported with the status it had.
+    pub warning: bool,
 }
 
 impl StepEnd {
@@ -187,6 +190,7 @@ impl StepEnd {
             terminate: false,
             early_return: false,
             last_successful_time: end,
+            warning: false,
         }
     }
 }

@@ -193,13 +193,17 @@ fn a_step_ends_as_its_out_arguments_say() {
         StepEnd {
             terminate: true,
             early_return: false,
-            last_successful_time: 0.4
+            last_successful_time: 0.4,
+            warning: false,
         }
     );
     // An early return reports lastSuccessfulTime, for the master to refuse.
     let end = misbehaving(&fmu, "e", 3, 0).do_step(0.2, 0.2).unwrap();
-    assert!(end.early_return && !end.terminate);
+    assert!(end.early_return && !end.terminate && !end.warning);
     assert_eq!(end.last_successful_time, 0.2 + 0.1);
+    // The same with fmi3Warning: the status is kept for the report.
+    let end = misbehaving(&fmu, "w", 5, 0).do_step(0.2, 0.2).unwrap();
+    assert!(end.early_return && !end.terminate && end.warning);
     // fmi3Discard with terminateSimulation ends the run as FMI 2.0's fmi2Terminated does.
     let end = misbehaving(&fmu, "d", 4, 0).do_step(0.2, 0.2).unwrap();
     assert!(end.terminate);

@@ -42,7 +42,8 @@ fn a_discarded_step_ends_the_run_only_when_the_fmu_says_it_terminated() {
         StepEnd {
             terminate: true,
             early_return: true,
-            last_successful_time: 0.25
+            last_successful_time: 0.25,
+            warning: false,
         }
     );
     assert_eq!(

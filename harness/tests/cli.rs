@@ -812,7 +812,8 @@ fn no_feedthrough_lets_gauss_seidel_run_fmus_that_omit_dependencies() {
 
 /// An FMI 3.0 FMU that sets terminateSimulation: the rows are kept and the last is at t + h
 /// (fmpy's rule; its lastSuccessfulTime, -1 in the fake, is not read); one that returns
-/// early, which was not allowed, fails the run naming the step.
+/// early, which was not allowed, fails the run with a message that says so, with the status
+/// the step had (fmi3OK, fmi3Warning), not the discard whose policy it gets.
 #[test]
 fn simulate_of_fmi3_ends_at_t_plus_h_after_terminate_and_refuses_an_early_return() {
     let dir = tempfile::tempdir().unwrap();
@@ -846,13 +847,21 @@ fn simulate_of_fmi3_ends_at_t_plus_h_after_terminate_and_refuses_an_early_return
         text.lines().next().unwrap(),
         "\"time\",\"v\",\"y\",\"x\",\"n\",\"positive\""
     );
-    let o = run("3", "e.csv");
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("the step returned early at t = 0.25, which the master did not allow"),
-        "{}",
-        stderr(&o)
-    );
+    for (behaviour, status) in [("3", "fmi3OK"), ("5", "fmi3Warning")] {
+        let o = run(behaviour, "e.csv");
+        assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+        let err = stderr(&o);
+        let first = err.lines().find(|l| l.starts_with("error: ")).unwrap();
+        assert_eq!(
+            first,
+            format!(
+                "error: fake3: fmi3DoStep from t = 0.2 returned early (earlyReturn = true) at \
+                 lastSuccessfulTime = 0.25 though early return was not allowed; its status was \
+                 {status} (results written up to t = 0.2)"
+            ),
+            "{err}"
+        );
+    }
 }
 
 /// `harness info` of FMI 3.0 FMUs: version and token, the FMI 3.0 capabilities, every

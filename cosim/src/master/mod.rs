@@ -52,8 +52,8 @@ use exchange::RecordReads;
 pub use grid::{check_resolution, ulp, Grid, MIN_STEP_ULPS};
 use inputs::SlaveInputs;
 pub use loops::find_algebraic_loop;
-pub use policy::FailureReport;
 use policy::Life;
+pub use policy::{EarlyReturn, FailureReport};
 
 /// The default limit of steps of one run.
 pub const DEFAULT_MAX_STEPS: u64 = 1_000_000_000;
@@ -352,17 +352,7 @@ impl Master<'_, '_> {
                     Ok(end) if end.terminate => {
                         return self.end_early(i, t, end.last_successful_time, sink);
                     }
-                    Ok(end) => {
-                        let f = fmi_import::Failure {
-                            kind: fmi_import::FailureKind::Discard,
-                            message: format!(
-                                "the step returned early at t = {}, which the master did not \
-                                 allow",
-                                Num(end.last_successful_time)
-                            ),
-                        };
-                        return Err(self.fail(i, "DoStep", t, f));
-                    }
+                    Ok(end) => return Err(self.refuse_early_return(i, t, end)),
                     Err(f) => return Err(self.fail(i, "DoStep", t, f)),
                 }
             }

@@ -19,7 +19,7 @@
 
 use std::fmt;
 
-use fmi_import::{Failure, FailureKind, FmiVersion, SlaveResult};
+use fmi_import::{Failure, FailureKind, FmiVersion, SlaveResult, StepEnd};
 
 use crate::recorder::Num;
 use crate::sink::Sink;
@@ -47,22 +47,47 @@ pub struct FailureReport {
     /// The slave's FMI version, which names the status.
     pub fmi: FmiVersion,
     pub message: String,
+    /// Set when the call was a step that returned early, which this importer does not allow
+    /// (it instantiates with `earlyReturnAllowed = false`): the run ends as after a discard
+    /// (`kind`), though the FMU's status was OK or a warning.
+    pub early_return: Option<EarlyReturn>,
     pub log: Vec<String>,
     /// Time of the last row given to the observer, if any.
     pub last_recorded: Option<f64>,
     pub cleanup_warnings: Vec<String>,
 }
 
+/// What a step that returned early reported.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EarlyReturn {
+    pub last_successful_time: f64,
+    /// Its status was a warning, not OK.
+    pub warning: bool,
+}
+
 impl fmt::Display for FailureReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: {} returned {} at t = {}",
-            self.slave,
-            self.call,
-            self.fmi.status(self.kind),
-            Num(self.time)
-        )?;
+        match self.early_return {
+            Some(e) => write!(
+                f,
+                "{}: {} from t = {} returned early (earlyReturn = true) at lastSuccessfulTime = \
+                 {} though early return was not allowed; its status was {}{}",
+                self.slave,
+                self.call,
+                Num(self.time),
+                Num(e.last_successful_time),
+                self.fmi.prefix(),
+                if e.warning { "Warning" } else { "OK" }
+            )?,
+            None => write!(
+                f,
+                "{}: {} returned {} at t = {}",
+                self.slave,
+                self.call,
+                self.fmi.status(self.kind),
+                Num(self.time)
+            )?,
+        }
         if !self.message.is_empty() {
             write!(f, ": {}", self.message)?;
         }
@@ -136,10 +161,28 @@ impl Master<'_, '_> {
             kind: f.kind,
             fmi,
             message: f.message,
+            early_return: None,
             log,
             last_recorded: self.last_recorded,
             cleanup_warnings,
         }))
+    }
+
+    /// A step of slave `i` from `t` returned early, which was not allowed: the policy of a
+    /// discard, and a report that says what the step did.
+    pub(super) fn refuse_early_return(&mut self, i: usize, t: f64, end: StepEnd) -> MasterError {
+        let discard = Failure {
+            kind: FailureKind::Discard,
+            message: String::new(),
+        };
+        let mut error = self.fail(i, "DoStep", t, discard);
+        if let MasterError::Slave(report) = &mut error {
+            report.early_return = Some(EarlyReturn {
+                last_successful_time: end.last_successful_time,
+                warning: end.warning,
+            });
+        }
+        error
     }
 
     /// After a fatal failure of slave `i`: no call at all on any instance of its FMU.

@@ -11,7 +11,8 @@
  *   5 behaviour    parameter, Int32: what a step ending after fail_at does
  *                    0 nothing, 1 returns fail_status, 2 sets terminateSimulation,
  *                    3 returns early (earlyReturn, lastSuccessfulTime = t + h / 2),
- *                    4 returns fmi3Discard with terminateSimulation
+ *                    4 returns fmi3Discard with terminateSimulation,
+ *                    5 returns early as 3 does, with fmi3Warning
  *   6 fail_at      parameter, Float64, start 1e300
  *   7 fail_status  parameter, Int32, start 3 (fmi3Error)
  *   8 v            output, Float32[3]: v[i] = (i + 1) x
@@ -337,6 +338,10 @@ EXPORT fmi3Status fmi3DoStep(fmi3Instance i, double t, double h, bool no_set_pri
         case 4:
             *terminate = true;
             return fmi3Discard;
+        case 5:
+            *early_return = true;
+            *last_successful_time = t + h / 2;
+            return fmi3Warning;
         default:
             break;
         }

@@ -244,6 +244,7 @@ fn an_early_return_that_does_not_terminate_is_a_failure() {
                 terminate: false,
                 early_return: true,
                 last_successful_time: t + h / 4.0,
+                warning: true,
             })
         }
         fn terminate(&mut self) -> SlaveResult {
@@ -268,10 +269,20 @@ fn an_early_return_that_does_not_terminate_is_a_failure() {
     let MasterError::Slave(report) = go(&mut slaves, &s, &mut Rows::default()).unwrap_err() else {
         panic!("not a slave failure")
     };
+    // Ended as after a discard, and reported as what it was.
     assert_eq!(report.kind, FailureKind::Discard);
     assert_eq!(
-        report.message,
-        "the step returned early at t = 0.25, which the master did not allow"
+        report.early_return,
+        Some(EarlyReturn {
+            last_successful_time: 0.25,
+            warning: true
+        })
+    );
+    assert_eq!(
+        report.to_string(),
+        "b: fmi2DoStep from t = 0.0 returned early (earlyReturn = true) at lastSuccessfulTime = \
+         0.25 though early return was not allowed; its status was fmi2Warning (results \
+         written up to t = 0.0)"
     );
     assert_eq!(calls_of(&journal, "a")[3..], ["terminate", "free"]);
     assert_eq!(calls_of(&journal, "b")[3..], ["terminate", "free"]);

@@ -124,6 +124,7 @@ impl Slave for Fake {
                     terminate: true,
                     early_return: true,
                     last_successful_time: t + h / 2.0,
+                    warning: false,
                 })
             }
             Err(f) => Err(f),
