@@ -91,6 +91,7 @@ pub(crate) fn failure(e: InstanceError) -> Failure {
             _ => FailureKind::Error,
         },
         InstanceError::AfterFatal { .. } | InstanceError::AfterFatal3 { .. } => FailureKind::Fatal,
+        InstanceError::Unwritten { .. } => FailureKind::Refused,
         _ => FailureKind::Error,
     };
     let message = match &e {

@@ -12,6 +12,7 @@ use std::ptr::NonNull;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
+use crate::canary::{checked_get, pointer_canary, unwritten, Unwritten};
 use crate::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions};
 use crate::fmu::Shared;
 use crate::log::{decode_status, text, Calling, OwnedContext};
@@ -75,6 +76,19 @@ pub enum InstanceError {
     },
     #[error("{instance}: the FMU can be instantiated only once per process")]
     OnlyOnce { instance: String },
+    /// A get returned a status that is not a failure but left values unwritten (found by a
+    /// canary bit pattern in the buffer, checked by a second call when a written value could
+    /// be the canary).
+    #[error("{instance}: {function} returned {status} but left {count} of the {asked} values asked for unwritten (the first at index {first})")]
+    Unwritten {
+        instance: String,
+        function: &'static str,
+        /// `fmi2OK`, `fmi3Warning`.
+        status: &'static str,
+        count: usize,
+        asked: usize,
+        first: usize,
+    },
     /// An FMI 3.0 call returned fmi3Discard, fmi3Error or fmi3Fatal.
     #[error("{instance}: {function} returned {status}")]
     Call3 {
@@ -284,6 +298,27 @@ impl Instance {
         }
     }
 
+    /// The status of a get, or the failure of one that left values unwritten.
+    fn written(
+        &self,
+        function: &'static str,
+        status: Status,
+        asked: usize,
+        left: Option<Unwritten>,
+    ) -> CallResult {
+        match left {
+            None => Ok(status),
+            Some(Unwritten { count, first }) => Err(InstanceError::Unwritten {
+                instance: self.name.clone(),
+                function,
+                status: status.name(),
+                count,
+                asked,
+                first,
+            }),
+        }
+    }
+
     fn optional<T>(&self, function: &'static str, f: Option<T>) -> CallResult<T> {
         f.ok_or_else(|| InstanceError::NotExported {
             instance: self.name.clone(),
@@ -358,10 +393,13 @@ impl Instance {
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
         self.same_length("fmi2GetReal", vrs.len(), values.len())?;
-        self.call("fmi2GetReal", |f, c| {
-            // SAFETY: both arrays hold `vrs.len()` elements.
-            unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
-        })
+        let (status, left) = checked_get(values, |values| {
+            self.call("fmi2GetReal", |f, c| {
+                // SAFETY: both arrays hold `vrs.len()` elements.
+                unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
+            })
+        })?;
+        self.written("fmi2GetReal", status, values.len(), left)
     }
 
     /// fmi2SetReal.
@@ -376,10 +414,13 @@ impl Instance {
     /// fmi2GetInteger (also for Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
         self.same_length("fmi2GetInteger", vrs.len(), values.len())?;
-        self.call("fmi2GetInteger", |f, c| {
-            // SAFETY: both arrays hold `vrs.len()` elements; fmi2Integer is a C int.
-            unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
-        })
+        let (status, left) = checked_get(values, |values| {
+            self.call("fmi2GetInteger", |f, c| {
+                // SAFETY: both arrays hold `vrs.len()` elements; fmi2Integer is a C int.
+                unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
+            })
+        })?;
+        self.written("fmi2GetInteger", status, values.len(), left)
     }
 
     /// fmi2SetInteger (also for Enumeration variables).
@@ -397,15 +438,18 @@ impl Instance {
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.resize(vrs.len(), ffi::FMI2_FALSE);
-        let r = self.call("fmi2GetBoolean", |f, c| {
-            // SAFETY: both arrays hold `vrs.len()` elements.
-            unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), scratch.as_mut_ptr()) }
+        let r = checked_get(&mut scratch, |scratch| {
+            self.call("fmi2GetBoolean", |f, c| {
+                // SAFETY: both arrays hold `vrs.len()` elements.
+                unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), scratch.as_mut_ptr()) }
+            })
         });
         for (out, raw) in values.iter_mut().zip(&scratch) {
             *out = *raw != ffi::FMI2_FALSE;
         }
         self.bool_scratch = scratch;
-        r
+        let (status, left) = r?;
+        self.written("fmi2GetBoolean", status, values.len(), left)
     }
 
     /// fmi2SetBoolean.
@@ -427,18 +471,20 @@ impl Instance {
         self.same_length("fmi2GetString", vrs.len(), values.len())?;
         let mut scratch = std::mem::take(&mut self.string_scratch);
         scratch.clear();
-        scratch.resize(vrs.len(), std::ptr::null());
+        let canary = pointer_canary().cast::<c_char>();
+        scratch.resize(vrs.len(), canary);
         let r = self.call("fmi2GetString", |f, c| {
             // SAFETY: both arrays hold `vrs.len()` elements.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), scratch.as_mut_ptr()) }
         });
-        if r.is_ok() {
+        let left = unwritten(&scratch, |p| p == canary);
+        if r.is_ok() && left.is_none() {
             for (out, ptr) in values.iter_mut().zip(&scratch) {
                 *out = text(*ptr);
             }
         }
         self.string_scratch = scratch;
-        r
+        self.written("fmi2GetString", r?, values.len(), left)
     }
 
     /// fmi2SetString.

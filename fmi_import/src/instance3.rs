@@ -20,6 +20,7 @@ use std::sync::Arc;
 
 use fmi3_types::Status;
 
+use crate::canary::{checked_get, pointer_canary, unwritten, Unwritten};
 use crate::ffi3::{self, Fmi3Boolean, Functions, FMI3_FALSE, FMI3_TRUE};
 use crate::fmu3::Shared3;
 use crate::instance::{CallResult, InstanceError, InstanceOptions, LogLine};
@@ -53,13 +54,16 @@ macro_rules! numeric {
         $(
             #[doc = concat!($gname, ": `values.len()` values of the variables `vrs`.")]
             pub fn $get(&mut self, vrs: &[u32], values: &mut [$t]) -> CallResult<()> {
-                self.call($gname, |f, c| {
-                    // SAFETY: `vrs` holds `vrs.len()` references and `values` `values.len()`
-                    // writable elements, the counts passed.
-                    unsafe {
-                        (f.$get)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr(), values.len())
-                    }
-                })
+                let (status, left) = checked_get(values, |values| {
+                    self.status_call($gname, |f, c| {
+                        // SAFETY: `vrs` holds `vrs.len()` references and `values`
+                        // `values.len()` writable elements, the counts passed.
+                        unsafe {
+                            (f.$get)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr(), values.len())
+                        }
+                    })
+                })?;
+                self.written($gname, status, values.len(), left)
             }
 
             #[doc = concat!($sname, ": `values.len()` values to the variables `vrs`.")]
@@ -175,6 +179,37 @@ impl Instance3 {
         self.check(function, status)
     }
 
+    /// [`Self::call`], keeping the status when it is not a failure (fmi3OK, fmi3Warning).
+    fn status_call(
+        &mut self,
+        function: &'static str,
+        f: impl FnOnce(&Functions, ffi3::Fmi3Instance) -> ffi3::Fmi3StatusC,
+    ) -> CallResult<Status> {
+        let status = self.raw_call(function, f)?;
+        self.check(function, status).map(|()| status)
+    }
+
+    /// The failure of a get that left values unwritten.
+    fn written(
+        &self,
+        function: &'static str,
+        status: Status,
+        asked: usize,
+        left: Option<Unwritten>,
+    ) -> CallResult<()> {
+        match left {
+            None => Ok(()),
+            Some(Unwritten { count, first }) => Err(InstanceError::Unwritten {
+                instance: self.name.clone(),
+                function,
+                status: status.name(),
+                count,
+                asked,
+                first,
+            }),
+        }
+    }
+
     fn raw_call(
         &mut self,
         function: &'static str,
@@ -264,23 +299,26 @@ impl Instance3 {
         let mut scratch = std::mem::take(&mut self.bool_scratch);
         scratch.clear();
         scratch.resize(values.len(), FMI3_FALSE);
-        let r = self.call("fmi3GetBoolean", |f, c| {
-            // SAFETY: `scratch` holds `values.len()` writable bytes, the count passed.
-            unsafe {
-                (f.get_boolean)(
-                    c,
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    scratch.as_mut_ptr(),
-                    scratch.len(),
-                )
-            }
+        let r = checked_get(&mut scratch, |scratch| {
+            self.status_call("fmi3GetBoolean", |f, c| {
+                // SAFETY: `scratch` holds `values.len()` writable bytes, the count passed.
+                unsafe {
+                    (f.get_boolean)(
+                        c,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        scratch.as_mut_ptr(),
+                        scratch.len(),
+                    )
+                }
+            })
         });
         for (out, raw) in values.iter_mut().zip(&scratch) {
             *out = *raw != FMI3_FALSE;
         }
         self.bool_scratch = scratch;
-        r
+        let (status, left) = r?;
+        self.written("fmi3GetBoolean", status, values.len(), left)
     }
 
     /// fmi3SetBoolean.
@@ -300,8 +338,9 @@ impl Instance3 {
     pub fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> CallResult<()> {
         let mut scratch = std::mem::take(&mut self.string_scratch);
         scratch.clear();
-        scratch.resize(values.len(), std::ptr::null());
-        let r = self.call("fmi3GetString", |f, c| {
+        let canary = pointer_canary().cast::<c_char>();
+        scratch.resize(values.len(), canary);
+        let r = self.status_call("fmi3GetString", |f, c| {
             // SAFETY: `scratch` holds `values.len()` writable pointers, the count passed.
             unsafe {
                 (f.get_string)(
@@ -313,13 +352,14 @@ impl Instance3 {
                 )
             }
         });
-        if r.is_ok() {
+        let left = unwritten(&scratch, |p| p == canary);
+        if r.is_ok() && left.is_none() {
             for (out, ptr) in values.iter_mut().zip(&scratch) {
                 *out = text(*ptr);
             }
         }
         self.string_scratch = scratch;
-        r
+        self.written("fmi3GetString", r?, values.len(), left)
     }
 
     /// fmi3SetString.
@@ -353,10 +393,11 @@ impl Instance3 {
         let mut pointers = std::mem::take(&mut self.binary_scratch);
         let mut sizes = std::mem::take(&mut self.size_scratch);
         pointers.clear();
-        pointers.resize(values.len(), std::ptr::null());
+        let canary = pointer_canary();
+        pointers.resize(values.len(), canary);
         sizes.clear();
         sizes.resize(values.len(), 0);
-        let r = self.call("fmi3GetBinary", |f, c| {
+        let r = self.status_call("fmi3GetBinary", |f, c| {
             // SAFETY: `sizes` and `pointers` hold `values.len()` writable elements each.
             unsafe {
                 (f.get_binary)(
@@ -369,7 +410,8 @@ impl Instance3 {
                 )
             }
         });
-        if r.is_ok() {
+        let left = unwritten(&pointers, |p| p == canary);
+        if r.is_ok() && left.is_none() {
             for ((out, ptr), size) in values.iter_mut().zip(&pointers).zip(&sizes) {
                 out.clear();
                 if !ptr.is_null() {
@@ -381,7 +423,7 @@ impl Instance3 {
         }
         self.binary_scratch = pointers;
         self.size_scratch = sizes;
-        r
+        self.written("fmi3GetBinary", r?, values.len(), left)
     }
 
     /// fmi3SetBinary.

@@ -27,6 +27,7 @@
 #![deny(unsafe_code)]
 
 pub mod archive;
+mod canary;
 #[allow(unsafe_code)]
 pub mod ffi;
 #[allow(unsafe_code)]

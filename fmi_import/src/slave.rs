@@ -143,6 +143,10 @@ pub enum FailureKind {
     Error,
     /// Every instance of the FMU is broken: nothing more may be called on any of them.
     Fatal,
+    /// The call returned OK or a warning, but what it did breaks the standard (a get that
+    /// left values unwritten): the run fails as after a discard, and the report says what
+    /// happened rather than a status the FMU did not return.
+    Refused,
 }
 
 impl FailureKind {
@@ -152,6 +156,8 @@ impl FailureKind {
             FailureKind::Discard => "Discard",
             FailureKind::Error => "Error",
             FailureKind::Fatal => "Fatal",
+            // Not a status: the call's own status was OK or a warning.
+            FailureKind::Refused => "Refused",
         }
     }
 }

@@ -346,3 +346,69 @@ fn the_loader_of_both_versions_takes_fmi3_with_its_fmi2_view() {
         .to_string();
     assert!(e.contains("the FMU is FMI 3.0"), "{e}");
 }
+
+/// An FMI 3.0 FMU whose gets return fmi3OK but leave the last value unwritten: a get of
+/// every type, an array's included, is refused naming the function, the status and the
+/// values left, as FMI 2.0's are.
+#[test]
+fn a_get_that_writes_fewer_values_than_asked_is_refused_for_every_type() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu3::load(&support::fake_fmu3(dir.path(), "short", &["SHORT_WRITE"])).unwrap();
+    let mut s = started(&fmu, "s", |_| {});
+    let message = |function: &str, left: usize, asked: usize, first: usize| {
+        format!(
+            "s: {function} returned fmi3OK but left {left} of the {asked} values asked for \
+             unwritten (the first at index {first})"
+        )
+    };
+    let refused = |r: fmi_import::SlaveResult| {
+        let f = r.unwrap_err();
+        assert_eq!(f.kind, FailureKind::Refused);
+        f.message
+    };
+    // v is a Float32[3]: 3 values of one reference, the last left.
+    assert_eq!(
+        refused(s.get_float32(&[8], &mut [0.0; 3])),
+        message("fmi3GetFloat32", 1, 3, 2)
+    );
+    assert_eq!(
+        refused(s.get_float64(&[1, 3], &mut [0.0; 2])),
+        message("fmi3GetFloat64", 1, 2, 1)
+    );
+    macro_rules! integers {
+        ($($get:ident $t:ty, $name:literal;)+) => {
+            $(assert_eq!(
+                refused(s.$get(&[20, 21], &mut [0 as $t; 2])),
+                message($name, 1, 2, 1)
+            );)+
+        };
+    }
+    integers! {
+        get_int8 i8, "fmi3GetInt8";
+        get_uint8 u8, "fmi3GetUInt8";
+        get_int16 i16, "fmi3GetInt16";
+        get_uint32 u32, "fmi3GetUInt32";
+        get_int64 i64, "fmi3GetInt64";
+        get_uint64 u64, "fmi3GetUInt64";
+    }
+    assert_eq!(
+        refused(s.get_int32(&[5, 7], &mut [0; 2])),
+        message("fmi3GetInt32", 1, 2, 1)
+    );
+    assert_eq!(
+        refused(s.get_uint16(&[10], &mut [0])),
+        message("fmi3GetUInt16", 1, 1, 0)
+    );
+    assert_eq!(
+        refused(s.get_boolean(&[9, 13], &mut [false; 2])),
+        message("fmi3GetBoolean", 1, 2, 1)
+    );
+    assert_eq!(
+        refused(s.get_string(&[11], &mut [String::new()])),
+        message("fmi3GetString", 1, 1, 0)
+    );
+    assert_eq!(
+        refused(s.get_binary(&[12, 12], &mut [Vec::new(), Vec::new()])),
+        message("fmi3GetBinary", 1, 2, 1)
+    );
+}

@@ -82,3 +82,72 @@ fn a_discarded_step_ends_the_run_only_when_the_fmu_says_it_terminated() {
     assert_eq!(support::trace(&trace).len(), before);
     std::env::remove_var("HARNESS_FAKE_TRACE");
 }
+
+/// An FMI 2.0 FMU whose gets return fmi2OK but leave the last value unwritten: each get of
+/// each type is refused, with a message naming the function, the status and the values left.
+/// The same FMU compiled whole is read as before (no false alarm, also for a value equal to
+/// the importer's canary, which the second call tells apart).
+#[test]
+fn a_get_that_writes_fewer_values_than_asked_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = support::compile(dir.path(), "short", &["SHORT_WRITE"]);
+    let path = dir.path().join("short.fmu");
+    support::pack(
+        &path,
+        &support::xml(support::GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
+    let fmu = Fmu::load(&path).unwrap();
+    let mut s = fmu.slave("s", &InstanceOptions::default()).unwrap();
+    s.setup_experiment(None, 0.0, Some(1.0)).unwrap();
+    s.enter_initialization_mode(None, 0.0, Some(1.0)).unwrap();
+    s.exit_initialization_mode().unwrap();
+    let refused = |r: fmi_import::SlaveResult| {
+        let f = r.unwrap_err();
+        assert_eq!(f.kind, FailureKind::Refused);
+        f.message
+    };
+    assert_eq!(
+        refused(s.get_float64(&[0, 1, 2], &mut [0.0; 3])),
+        "s: fmi2GetReal returned fmi2OK but left 1 of the 3 values asked for unwritten (the \
+         first at index 2)"
+    );
+    assert_eq!(
+        refused(s.get_int32(&[4], &mut [0])),
+        "s: fmi2GetInteger returned fmi2OK but left 1 of the 1 values asked for unwritten (the \
+         first at index 0)"
+    );
+    assert_eq!(
+        refused(s.get_boolean(&[8, 8], &mut [false; 2])),
+        "s: fmi2GetBoolean returned fmi2OK but left 1 of the 2 values asked for unwritten (the \
+         first at index 1)"
+    );
+    assert_eq!(
+        refused(s.get_string(&[9], &mut [String::new()])),
+        "s: fmi2GetString returned fmi2OK but left 1 of the 1 values asked for unwritten (the \
+         first at index 0)"
+    );
+
+    let fmu = Fmu::load(&support::fake_fmu(dir.path(), "whole")).unwrap();
+    let mut s = fmu.slave("w", &InstanceOptions::default()).unwrap();
+    s.setup_experiment(None, 0.0, Some(1.0)).unwrap();
+    // k = the Real canary's bits, fail_status = the Integer canary: written, and read back.
+    let real_canary = f64::from_bits(0x7FF8_5A5A_5A5A_5A5A);
+    s.set_float64(&[0], &[real_canary]).unwrap();
+    s.set_int32(&[7], &[0x5A5A_5A5A]).unwrap();
+    s.enter_initialization_mode(None, 0.0, Some(1.0)).unwrap();
+    s.exit_initialization_mode().unwrap();
+    let mut reals = [0.0; 3];
+    s.get_float64(&[0, 1, 2], &mut reals).unwrap();
+    assert_eq!(reals[0].to_bits(), real_canary.to_bits());
+    let mut n = [0];
+    s.get_int32(&[7], &mut n).unwrap();
+    assert_eq!(n, [0x5A5A_5A5A]);
+    let mut b = [true];
+    s.get_boolean(&[8], &mut b).unwrap();
+    let mut label = [String::new()];
+    s.get_string(&[9], &mut label).unwrap();
+    assert_eq!(label[0], "a");
+}

@@ -864,6 +864,47 @@ fn simulate_of_fmi3_ends_at_t_plus_h_after_terminate_and_refuses_an_early_return
     }
 }
 
+/// FMUs whose gets return OK but leave the last value unwritten, FMI 2.0 and FMI 3.0: the run
+/// fails at the first recorded row with a report that says so, not with a status the FMU did
+/// not return.
+#[test]
+fn simulate_refuses_a_get_that_writes_fewer_values_than_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmi3 = support::fake_fmu3(dir.path(), "short3", &["SHORT_WRITE"]);
+    let so = support::compile(dir.path(), "short2_bin", &["SHORT_WRITE"]);
+    let fmi2 = dir.path().join("short2.fmu");
+    support::pack(
+        &fmi2,
+        &support::xml(support::GUID, "fake"),
+        Some(&so),
+        "fake",
+        &[],
+    );
+    for (fmu, expected) in [
+        (
+            &fmi3,
+            "error: fake3: fmi3Get (record) at t = 0.0: fake3: fmi3GetFloat32 returned fmi3OK but \
+             left 1 of the 3 values asked for unwritten (the first at index 2) (no results \
+             written)",
+        ),
+        (
+            &fmi2,
+            "error: fake: fmi2Get (record) at t = 0.0: fake: fmi2GetReal returned fmi2OK but left \
+             1 of the 2 values asked for unwritten (the first at index 1) (no results written)",
+        ),
+    ] {
+        let o = harness(
+            &["simulate", fmu.to_str().unwrap(), "--output", "o.csv"],
+            dir.path(),
+            &[],
+        );
+        assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+        let err = stderr(&o);
+        let first = err.lines().find(|l| l.starts_with("error: ")).unwrap();
+        assert_eq!(first, expected, "{err}");
+    }
+}
+
 /// `harness info` of FMI 3.0 FMUs: version and token, the FMI 3.0 capabilities, every
 /// variable with its type and dimensions (sized by structural parameters here), and the
 /// outputs' dependencies by name.

@@ -79,6 +79,9 @@ impl fmt::Display for FailureReport {
                 self.fmi.prefix(),
                 if e.warning { "Warning" } else { "OK" }
             )?,
+            None if self.kind == FailureKind::Refused => {
+                write!(f, "{}: {} at t = {}", self.slave, self.call, Num(self.time))?
+            }
             None => write!(
                 f,
                 "{}: {} returned {} at t = {}",
@@ -151,7 +154,7 @@ impl Master<'_, '_> {
                 self.slaves[i].free_instance();
                 self.life[i] = Life::Freed;
             }
-            FailureKind::Discard => {}
+            FailureKind::Discard | FailureKind::Refused => {}
         }
         let cleanup_warnings = self.shutdown();
         MasterError::Slave(Box::new(FailureReport {

@@ -20,6 +20,8 @@
  * there, as OpenModelica's FMUs do: x takes the value u has at that moment.
  * Compiled with -DSTEP_SLEEP_US=<microseconds>, every fmi2DoStep sleeps that long first.
  * Compiled with -DFAIL_ENTER_INIT, fmi2EnterInitializationMode returns fmi2Error.
+ * Compiled with -DSHORT_WRITE, every get leaves its last value as it was and returns fmi2OK,
+ * as an FMU that miscounts its values would.
  *
  * With HARNESS_FAKE_TRACE set to a file name, every call is appended to that file as
  * "<instance> <function> [arguments]", so a test can check which calls a master made.
@@ -87,6 +89,13 @@ typedef struct {
 } Instance;
 
 #define EXPORT __attribute__((visibility("default")))
+
+/* How many of the n values asked for a get writes. */
+#ifdef SHORT_WRITE
+#define WRITTEN(n) ((n) > 0 ? (n) - 1 : 0)
+#else
+#define WRITTEN(n) (n)
+#endif
 
 static void trace(Instance *inst, const char *function, const char *format, ...) {
     const char *file = getenv("HARNESS_FAKE_TRACE");
@@ -290,7 +299,7 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
                               fmi2Real v[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < WRITTEN(n); i++) {
         double *p = real_ref(&inst->m, vr[i]);
         if (p == NULL) return bad_vr(inst, "fmi2GetReal", vr[i]);
         /* y has direct feedthrough: it follows u at once, also in initialisation mode. */
@@ -316,7 +325,7 @@ EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[],
                                  fmi2Integer v[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < WRITTEN(n); i++) {
         int *p = int_ref(&inst->m, vr[i]);
         if (p == NULL) return bad_vr(inst, "fmi2GetInteger", vr[i]);
         v[i] = *p;
@@ -341,7 +350,7 @@ EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[],
                                  fmi2Boolean v[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < WRITTEN(n); i++) {
         if (vr[i] != 8) return bad_vr(inst, "fmi2GetBoolean", vr[i]);
         v[i] = inst->m.discard_terminates;
     }
@@ -363,7 +372,7 @@ EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], 
                                 fmi2String v[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < WRITTEN(n); i++) {
         if (vr[i] != 9) return bad_vr(inst, "fmi2GetString", vr[i]);
         v[i] = inst->label;
     }

@@ -23,6 +23,9 @@
  *  13 short_get    parameter, Boolean: Get of v with fewer values than it has is answered
  *                  with fmi3Error (the FMU checks nValues, as the standard asks)
  *
+ * With -DSHORT_WRITE every get leaves its last value as it was and returns fmi3OK (the
+ * types without variables write zeros before it), as an FMU that miscounts its values would.
+ *
  * Every step logs "step <t>" in category logEvents through the instanceEnvironment it was
  * given; with -DLOG_NULL_ENV it passes NULL there instead.
  */
@@ -48,6 +51,13 @@ typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment, fmi3Status, fmi3
 typedef void (*fmi3IntermediateUpdateCallback)(void);
 
 #define EXPORT __attribute__((visibility("default")))
+
+/* A getter: exported, or under SHORT_WRITE the body the exported wrapper (at the end) calls. */
+#ifdef SHORT_WRITE
+#define GETTER(name) static fmi3Status get_##name
+#else
+#define GETTER(name) EXPORT fmi3Status fmi3Get##name
+#endif
 
 typedef struct {
     fmi3InstanceEnvironment env;
@@ -127,7 +137,7 @@ static fmi3Status bad(Fake *f, const char *what) {
     return fmi3Error;
 }
 
-EXPORT fmi3Status fmi3GetFloat64(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(Float64)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                  double v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -160,7 +170,7 @@ EXPORT fmi3Status fmi3SetFloat64(fmi3Instance i, const fmi3ValueReference vr[], 
     return fmi3OK;
 }
 
-EXPORT fmi3Status fmi3GetInt32(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(Int32)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                int32_t v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -185,7 +195,7 @@ EXPORT fmi3Status fmi3SetInt32(fmi3Instance i, const fmi3ValueReference vr[], si
 }
 
 /* v is three values: nValues counts every element. */
-EXPORT fmi3Status fmi3GetFloat32(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(Float32)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                  float v[], size_t nv) {
     Fake *f = i;
     size_t k = 0;
@@ -199,7 +209,7 @@ EXPORT fmi3Status fmi3GetFloat32(fmi3Instance i, const fmi3ValueReference vr[], 
     return k == nv ? fmi3OK : bad(f, "nValues");
 }
 
-EXPORT fmi3Status fmi3GetBoolean(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(Boolean)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                  bool v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -222,7 +232,7 @@ EXPORT fmi3Status fmi3SetBoolean(fmi3Instance i, const fmi3ValueReference vr[], 
     return fmi3OK;
 }
 
-EXPORT fmi3Status fmi3GetUInt16(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(UInt16)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                 uint16_t v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -233,7 +243,7 @@ EXPORT fmi3Status fmi3GetUInt16(fmi3Instance i, const fmi3ValueReference vr[], s
     return fmi3OK;
 }
 
-EXPORT fmi3Status fmi3GetString(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(String)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                 fmi3String v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -255,7 +265,7 @@ EXPORT fmi3Status fmi3SetString(fmi3Instance i, const fmi3ValueReference vr[], s
     return fmi3OK;
 }
 
-EXPORT fmi3Status fmi3GetBinary(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+GETTER(Binary)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                 size_t sizes[], fmi3Binary v[], size_t nv) {
     Fake *f = i;
     if (nv != nvr) return bad(f, "nValues");
@@ -279,11 +289,21 @@ EXPORT fmi3Status fmi3SetBinary(fmi3Instance i, const fmi3ValueReference vr[], s
     return fmi3OK;
 }
 
+#ifdef SHORT_WRITE
+#define SHORT 1
+#else
+#define SHORT 0
+#endif
+
 /* The types the model has no variable of. */
 #define NONE(T, name, ctype)                                                                  \
-    EXPORT fmi3Status fmi3Get##name(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr, \
-                                    ctype v[], size_t nv) {                                   \
-        (void)vr; (void)nvr; (void)v; (void)nv;                                               \
+    GETTER(name)(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr, ctype v[],        \
+                 size_t nv) {                                                                 \
+        (void)vr; (void)nvr;                                                                  \
+        if (SHORT) {                                                                          \
+            for (size_t k = 0; k < nv; k++) v[k] = 0;                                         \
+            return fmi3OK;                                                                    \
+        }                                                                                     \
         return bad(i, #name " reference");                                                    \
     }                                                                                         \
     EXPORT fmi3Status fmi3Set##name(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr, \
@@ -351,3 +371,38 @@ EXPORT fmi3Status fmi3DoStep(fmi3Instance i, double t, double h, bool no_set_pri
     f->n++;
     return fmi3OK;
 }
+
+#ifdef SHORT_WRITE
+/* The exported getters: the model's get, with the last value's bytes put back as they were
+   (copied as bytes, so that a bool holding the importer's canary stays as it was). */
+#define SHORT_GETTER(name, ctype)                                                              \
+    EXPORT fmi3Status fmi3Get##name(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr, \
+                                    ctype v[], size_t nv) {                                   \
+        unsigned char kept[sizeof(ctype)];                                                    \
+        if (nv > 0) memcpy(kept, &v[nv - 1], sizeof kept);                                    \
+        fmi3Status status = get_##name(i, vr, nvr, v, nv);                                    \
+        if (nv > 0) memcpy(&v[nv - 1], kept, sizeof kept);                                    \
+        return status;                                                                        \
+    }
+SHORT_GETTER(Float32, float)
+SHORT_GETTER(Float64, double)
+SHORT_GETTER(Int8, int8_t)
+SHORT_GETTER(UInt8, uint8_t)
+SHORT_GETTER(Int16, int16_t)
+SHORT_GETTER(UInt16, uint16_t)
+SHORT_GETTER(Int32, int32_t)
+SHORT_GETTER(UInt32, uint32_t)
+SHORT_GETTER(Int64, int64_t)
+SHORT_GETTER(UInt64, uint64_t)
+SHORT_GETTER(Boolean, bool)
+SHORT_GETTER(String, fmi3String)
+
+EXPORT fmi3Status fmi3GetBinary(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
+                                size_t sizes[], fmi3Binary v[], size_t nv) {
+    fmi3Binary kept;
+    if (nv > 0) kept = v[nv - 1];
+    fmi3Status status = get_Binary(i, vr, nvr, sizes, v, nv);
+    if (nv > 0) v[nv - 1] = kept;
+    return status;
+}
+#endif
