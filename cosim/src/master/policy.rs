@@ -8,6 +8,8 @@
 //!   error); the others are terminated and freed;
 //! - a fatal failure: nothing more is called on any instance of the same FMU, not even to
 //!   free it; the others are terminated and freed;
+//! - a refused call (it returned OK or a warning but broke the standard: a get that left
+//!   values unwritten, a step that returned early): as a discard, reported as what it did;
 //! - a step that asks to end the simulation ([`fmi_import::StepEnd::terminate`]) ends the
 //!   run cleanly at its last successful time: with a single slave the row there is
 //!   recorded, as fmpy does; with several, the others may already be at `t_{k+1}` and the
@@ -48,8 +50,8 @@ pub struct FailureReport {
     pub fmi: FmiVersion,
     pub message: String,
     /// Set when the call was a step that returned early, which this importer does not allow
-    /// (it instantiates with `earlyReturnAllowed = false`): the run ends as after a discard
-    /// (`kind`), though the FMU's status was OK or a warning.
+    /// (it instantiates with `earlyReturnAllowed = false`): `kind` is Refused, the FMU's
+    /// status was OK or a warning.
     pub early_return: Option<EarlyReturn>,
     pub log: Vec<String>,
     /// Time of the last row given to the observer, if any.
@@ -171,14 +173,14 @@ impl Master<'_, '_> {
         }))
     }
 
-    /// A step of slave `i` from `t` returned early, which was not allowed: the policy of a
-    /// discard, and a report that says what the step did.
+    /// A step of slave `i` from `t` returned early, which was not allowed: refused (the
+    /// policy of a discard), with a report that says what the step did.
     pub(super) fn refuse_early_return(&mut self, i: usize, t: f64, end: StepEnd) -> MasterError {
-        let discard = Failure {
-            kind: FailureKind::Discard,
+        let refused = Failure {
+            kind: FailureKind::Refused,
             message: String::new(),
         };
-        let mut error = self.fail(i, "DoStep", t, discard);
+        let mut error = self.fail(i, "DoStep", t, refused);
         if let MasterError::Slave(report) = &mut error {
             report.early_return = Some(EarlyReturn {
                 last_successful_time: end.last_successful_time,

@@ -269,8 +269,8 @@ fn an_early_return_that_does_not_terminate_is_a_failure() {
     let MasterError::Slave(report) = go(&mut slaves, &s, &mut Rows::default()).unwrap_err() else {
         panic!("not a slave failure")
     };
-    // Ended as after a discard, and reported as what it was.
-    assert_eq!(report.kind, FailureKind::Discard);
+    // Refused (ended as after a discard), and reported as what it was.
+    assert_eq!(report.kind, FailureKind::Refused);
     assert_eq!(
         report.early_return,
         Some(EarlyReturn {
