@@ -77,18 +77,33 @@ pub(crate) struct Unwritten {
     pub first: usize,
 }
 
+/// The last call's status of a get, and what it left unwritten.
+pub(crate) type Checked<S> = (S, Option<Unwritten>);
+
 /// Runs `get`, one FMI get into `values`, and finds the values it did not write (see the
-/// module's description). Its result (the status) is the last call's; an error of either
-/// call is returned as it is.
+/// module's description), with the last call's status. An error of either call is returned
+/// as it is.
+#[inline]
 pub(crate) fn checked_get<T: Canary, S, E>(
     values: &mut [T],
     mut get: impl FnMut(&mut [T]) -> Result<S, E>,
-) -> Result<(S, Option<Unwritten>), E> {
+) -> Result<Checked<S>, E> {
     values.fill(T::A);
     let status = get(values)?;
     if !values.iter().any(|v| v.same(T::A)) {
         return Ok((status, None));
     }
+    confirm(values, status, &mut get)
+}
+
+/// The second call of [`checked_get`], out of the common path: some slot still holds `A`.
+#[cold]
+#[inline(never)]
+fn confirm<T: Canary, S, E>(
+    values: &mut [T],
+    status: S,
+    get: &mut dyn FnMut(&mut [T]) -> Result<S, E>,
+) -> Result<Checked<S>, E> {
     let written = |b: T| values.iter().any(|v| !v.same(T::A) && v.same(b));
     let Some(b) = T::B.into_iter().find(|&b| !written(b)) else {
         return Ok((status, None));
@@ -118,11 +133,12 @@ pub(crate) fn pointer_canary() -> *const u8 {
 mod tests {
     use super::*;
 
-    /// A fake FMU get that writes `value(i)` into the first `n` slots.
+    /// A fake FMU get that writes `value(i)` into the first `n` slots; its status counts the
+    /// calls.
     fn writes<T: Copy>(
         n: usize,
         value: impl Fn(usize) -> T,
-    ) -> impl FnMut(&mut [T]) -> Result<u32, ()> {
+    ) -> impl FnMut(&mut [T]) -> Result<u32, Unwritten> {
         let mut calls = 0;
         move |v: &mut [T]| {
             calls += 1;
@@ -133,49 +149,63 @@ mod tests {
         }
     }
 
+    /// The calls made, or what was left unwritten.
+    fn check<T: Canary>(
+        values: &mut [T],
+        n: usize,
+        value: impl Fn(usize) -> T,
+    ) -> Result<u32, Unwritten> {
+        match checked_get(values, writes(n, value)).unwrap() {
+            (calls, None) => Ok(calls),
+            (_, Some(left)) => Err(left),
+        }
+    }
+
     #[test]
     fn a_full_write_is_one_call_and_a_short_one_is_found() {
         let mut v = [0.0f64; 4];
-        let (calls, left) = checked_get(&mut v, writes(4, |i| i as f64)).unwrap();
-        assert_eq!((calls, left), (1, None));
+        assert_eq!(check(&mut v, 4, |i| i as f64), Ok(1));
         assert_eq!(v, [0.0, 1.0, 2.0, 3.0]);
-        let (calls, left) = checked_get(&mut v, writes(1, |_| 7.0)).unwrap();
-        assert_eq!((calls, left), (2, Some(Unwritten { count: 3, first: 1 })));
+        assert_eq!(
+            check(&mut v, 1, |_| 7.0),
+            Err(Unwritten { count: 3, first: 1 })
+        );
         let mut v = [0u8; 3];
-        let (_, left) = checked_get(&mut v, writes(0, |_| 0)).unwrap();
-        assert_eq!(left, Some(Unwritten { count: 3, first: 0 }));
+        assert_eq!(
+            check(&mut v, 0, |_| 0),
+            Err(Unwritten { count: 3, first: 0 })
+        );
     }
 
     #[test]
     fn a_written_value_equal_to_the_canary_is_not_taken_for_a_short_write() {
         // Every value is A: the second call tells they were written.
         let mut v = [0i8; 5];
-        let (calls, left) = checked_get(&mut v, writes(5, |_| i8::A)).unwrap();
-        assert_eq!((calls, left), (2, None));
+        assert_eq!(check(&mut v, 5, |_| i8::A), Ok(2));
         assert_eq!(v, [i8::A; 5]);
         // A and the first B among the written values: the next B is taken.
+        let written = [u16::A, u16::B[0], 1];
         let mut v = [0u16; 3];
-        let (_, left) = checked_get(&mut v, writes(3, |i| [u16::A, u16::B[0], 1][i])).unwrap();
-        assert_eq!(left, None);
-        assert_eq!(v, [u16::A, u16::B[0], 1]);
+        assert_eq!(check(&mut v, 3, |i| written[i]), Ok(2));
+        assert_eq!(v, written);
         let mut v = [0u16; 4];
-        let (_, left) = checked_get(&mut v, writes(3, |i| [u16::A, u16::B[0], 1][i])).unwrap();
-        assert_eq!(left, Some(Unwritten { count: 1, first: 3 }));
+        assert_eq!(
+            check(&mut v, 3, |i| written[i]),
+            Err(Unwritten { count: 1, first: 3 })
+        );
         // Every B among the written values: nothing is claimed, though a slot was left.
-        let mut v = [0u8; 5];
         let all = [u8::A, u8::B[0], u8::B[1], u8::B[2]];
-        let (_, left) = checked_get(&mut v, writes(4, |i| all[i])).unwrap();
-        assert_eq!(left, None);
+        let mut v = [0u8; 5];
+        assert_eq!(check(&mut v, 4, |i| all[i]), Ok(1));
         // A NaN of the canary's bits, written, is a value like another.
         let mut v = [0.0f32; 2];
-        let (_, left) = checked_get(&mut v, writes(2, |_| f32::A)).unwrap();
-        assert_eq!(left, None);
+        assert_eq!(check(&mut v, 2, |_| f32::A), Ok(2));
     }
 
     #[test]
     fn an_error_of_the_call_is_returned() {
         let mut v = [0i32; 2];
-        let r: Result<((), _), &str> = checked_get(&mut v, |_| Err("failed"));
+        let r: Result<Checked<()>, &str> = checked_get(&mut v, |_| Err("failed"));
         assert_eq!(r.unwrap_err(), "failed");
     }
 }

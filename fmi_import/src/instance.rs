@@ -12,7 +12,7 @@ use std::ptr::NonNull;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
-use crate::canary::{checked_get, pointer_canary, unwritten, Unwritten};
+use crate::canary::{checked_get, pointer_canary, unwritten, Checked, Unwritten};
 use crate::ffi::{self, CallbackFunctions, Fmi2Component, Fmi2FmuState, Functions};
 use crate::fmu::Shared;
 use crate::log::{decode_status, text, Calling, OwnedContext};
@@ -302,13 +302,12 @@ impl Instance {
     fn written(
         &self,
         function: &'static str,
-        status: Status,
+        checked: Checked<Status>,
         asked: usize,
-        left: Option<Unwritten>,
     ) -> CallResult {
-        match left {
-            None => Ok(status),
-            Some(Unwritten { count, first }) => Err(InstanceError::Unwritten {
+        match checked {
+            (status, None) => Ok(status),
+            (status, Some(Unwritten { count, first })) => Err(InstanceError::Unwritten {
                 instance: self.name.clone(),
                 function,
                 status: status.name(),
@@ -393,13 +392,13 @@ impl Instance {
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
         self.same_length("fmi2GetReal", vrs.len(), values.len())?;
-        let (status, left) = checked_get(values, |values| {
+        let checked = checked_get(values, |values| {
             self.call("fmi2GetReal", |f, c| {
                 // SAFETY: both arrays hold `vrs.len()` elements.
                 unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
             })
         })?;
-        self.written("fmi2GetReal", status, values.len(), left)
+        self.written("fmi2GetReal", checked, values.len())
     }
 
     /// fmi2SetReal.
@@ -414,13 +413,13 @@ impl Instance {
     /// fmi2GetInteger (also for Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
         self.same_length("fmi2GetInteger", vrs.len(), values.len())?;
-        let (status, left) = checked_get(values, |values| {
+        let checked = checked_get(values, |values| {
             self.call("fmi2GetInteger", |f, c| {
                 // SAFETY: both arrays hold `vrs.len()` elements; fmi2Integer is a C int.
                 unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
             })
         })?;
-        self.written("fmi2GetInteger", status, values.len(), left)
+        self.written("fmi2GetInteger", checked, values.len())
     }
 
     /// fmi2SetInteger (also for Enumeration variables).
@@ -448,8 +447,8 @@ impl Instance {
             *out = *raw != ffi::FMI2_FALSE;
         }
         self.bool_scratch = scratch;
-        let (status, left) = r?;
-        self.written("fmi2GetBoolean", status, values.len(), left)
+        let checked = r?;
+        self.written("fmi2GetBoolean", checked, values.len())
     }
 
     /// fmi2SetBoolean.
@@ -484,7 +483,7 @@ impl Instance {
             }
         }
         self.string_scratch = scratch;
-        self.written("fmi2GetString", r?, values.len(), left)
+        self.written("fmi2GetString", (r?, left), values.len())
     }
 
     /// fmi2SetString.

@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use fmi3_types::Status;
 
-use crate::canary::{checked_get, pointer_canary, unwritten, Unwritten};
+use crate::canary::{checked_get, pointer_canary, unwritten, Checked, Unwritten};
 use crate::ffi3::{self, Fmi3Boolean, Functions, FMI3_FALSE, FMI3_TRUE};
 use crate::fmu3::Shared3;
 use crate::instance::{CallResult, InstanceError, InstanceOptions, LogLine};
@@ -54,7 +54,7 @@ macro_rules! numeric {
         $(
             #[doc = concat!($gname, ": `values.len()` values of the variables `vrs`.")]
             pub fn $get(&mut self, vrs: &[u32], values: &mut [$t]) -> CallResult<()> {
-                let (status, left) = checked_get(values, |values| {
+                let checked = checked_get(values, |values| {
                     self.status_call($gname, |f, c| {
                         // SAFETY: `vrs` holds `vrs.len()` references and `values`
                         // `values.len()` writable elements, the counts passed.
@@ -63,7 +63,7 @@ macro_rules! numeric {
                         }
                     })
                 })?;
-                self.written($gname, status, values.len(), left)
+                self.written($gname, checked, values.len())
             }
 
             #[doc = concat!($sname, ": `values.len()` values to the variables `vrs`.")]
@@ -193,13 +193,12 @@ impl Instance3 {
     fn written(
         &self,
         function: &'static str,
-        status: Status,
+        checked: Checked<Status>,
         asked: usize,
-        left: Option<Unwritten>,
     ) -> CallResult<()> {
-        match left {
-            None => Ok(()),
-            Some(Unwritten { count, first }) => Err(InstanceError::Unwritten {
+        match checked {
+            (_, None) => Ok(()),
+            (status, Some(Unwritten { count, first })) => Err(InstanceError::Unwritten {
                 instance: self.name.clone(),
                 function,
                 status: status.name(),
@@ -317,8 +316,8 @@ impl Instance3 {
             *out = *raw != FMI3_FALSE;
         }
         self.bool_scratch = scratch;
-        let (status, left) = r?;
-        self.written("fmi3GetBoolean", status, values.len(), left)
+        let checked = r?;
+        self.written("fmi3GetBoolean", checked, values.len())
     }
 
     /// fmi3SetBoolean.
@@ -359,7 +358,7 @@ impl Instance3 {
             }
         }
         self.string_scratch = scratch;
-        self.written("fmi3GetString", r?, values.len(), left)
+        self.written("fmi3GetString", (r?, left), values.len())
     }
 
     /// fmi3SetString.
@@ -423,7 +422,7 @@ impl Instance3 {
         }
         self.binary_scratch = pointers;
         self.size_scratch = sizes;
-        self.written("fmi3GetBinary", r?, values.len(), left)
+        self.written("fmi3GetBinary", (r?, left), values.len())
     }
 
     /// fmi3SetBinary.
