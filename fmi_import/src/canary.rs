@@ -88,9 +88,17 @@ pub(crate) fn checked_get<T: Canary, S, E>(
     values: &mut [T],
     mut get: impl FnMut(&mut [T]) -> Result<S, E>,
 ) -> Result<Checked<S>, E> {
-    values.fill(T::A);
+    // One value (a connection's) is the common get: no loop for it.
+    match values {
+        [one] => *one = T::A,
+        _ => values.fill(T::A),
+    }
     let status = get(values)?;
-    if !values.iter().any(|v| v.same(T::A)) {
+    let left = match values {
+        [one] => one.same(T::A),
+        _ => values.iter().any(|v| v.same(T::A)),
+    };
+    if !left {
         return Ok((status, None));
     }
     confirm(values, status, &mut get)
