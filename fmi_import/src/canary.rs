@@ -183,6 +183,15 @@ mod tests {
             check(&mut v, 0, |_| 0),
             Err(Unwritten { count: 3, first: 0 })
         );
+        // One value, the path without a loop: written, left, written as the canary.
+        let mut v = [0i32];
+        assert_eq!(check(&mut v, 1, |_| 5), Ok(1));
+        assert_eq!(v, [5]);
+        assert_eq!(
+            check(&mut v, 0, |_| 5),
+            Err(Unwritten { count: 1, first: 0 })
+        );
+        assert_eq!(check(&mut v, 1, |_| i32::A), Ok(2));
     }
 
     #[test]
