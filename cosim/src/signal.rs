@@ -426,6 +426,18 @@ impl Signal {
         Ok(())
     }
 
+    /// The value at the start time `t`, in initialisation mode: a table's before an event at
+    /// `t` ([`Table::value_at`]), as fmpy sets it then; any other signal's [`Signal::value`].
+    pub fn initial_value(&self, t: f64) -> f64 {
+        match self {
+            Signal::Table(TableSource {
+                samples: Some(table),
+                ..
+            }) => table.value_at(t, false),
+            other => other.value(t),
+        }
+    }
+
     /// The value at time `t`.
     pub fn value(&self, t: f64) -> f64 {
         match self {
@@ -521,6 +533,14 @@ impl Table {
     /// discrete, after_event=True)` takes it (the call fmpy makes before every co-simulation
     /// step).
     pub fn value(&self, time: f64) -> f64 {
+        self.value_at(time, true)
+    }
+
+    /// The table value at `t` before or after an event there: fmpy's
+    /// `Input.interpolate(..., after_event)`. Before it (fmpy's call in initialisation mode),
+    /// a held table gives the sample before `t` even when one is at `t`, and a linear one the
+    /// first of the samples of a repeated `t`.
+    pub fn value_at(&self, time: f64, after_event: bool) -> f64 {
         let t = &self.times;
         let v = &self.values;
         let n = t.len();
@@ -540,12 +560,15 @@ impl Table {
         }
         if self.interpolation == Interpolation::Hold {
             let mut i = i0 - 1;
-            while i + 1 < n && (t[i + 1] < time || isclose(time, t[i + 1])) {
+            while after_event && i + 1 < n && (t[i + 1] < time || isclose(time, t[i + 1])) {
                 i += 1;
             }
             return v[i];
         }
         if isclose(time, t[i0]) && i0 < n - 1 && isclose(t[i0], t[i0 + 1]) {
+            if !after_event {
+                return v[i0];
+            }
             // A repeated time is a discontinuity: take the value after it.
             let mut i = i0;
             while i < n - 1 && isclose(t[i], t[i + 1]) {
@@ -897,6 +920,24 @@ mod tests {
         assert_eq!(tab.value(1.0), 5.0);
         assert_eq!(tab.value(0.5), 0.5);
         assert_eq!(tab.event_times(), vec![1.0]);
+    }
+
+    #[test]
+    fn before_an_event_a_table_gives_the_value_fmpy_sets_in_initialisation_mode() {
+        let linear = table(
+            &[0.0, 1.0, 1.0, 2.0],
+            &[0.0, 1.0, 5.0, 5.0],
+            Interpolation::Linear,
+        );
+        assert_eq!(linear.value_at(1.0, false), 1.0);
+        assert_eq!(linear.value_at(0.5, false), 0.5);
+        let hold = table(&[0.0, 1.0, 2.0], &[1.0, 2.0, 3.0], Interpolation::Hold);
+        assert_eq!(hold.value_at(1.0, false), 1.0);
+        assert_eq!(hold.value_at(1.5, false), 2.0);
+        // Before the first row the first value holds either way.
+        assert_eq!(hold.value_at(0.0, false), 1.0);
+        let s = Signal::Table(TableSource::read("x.csv".into(), "x".into(), hold));
+        assert_eq!((s.initial_value(1.0), s.value(1.0)), (1.0, 2.0));
     }
 
     #[test]

@@ -584,7 +584,8 @@ const FEEDTHROUGH_INPUT: &str = r#""time","Float32_continuous_input","Float32_di
 /// `harness simulate --input-file` and `fmpy simulate --input-file` on FMI 3.0 FMUs, byte for
 /// byte: Feedthrough (every scalar type; its variable step makes the repeated times and the
 /// discrete changes communication points; on a grid of 0.013, off the rows, the Float32
-/// input is interpolated between values rounded to Float32, as numpy's table holds them),
+/// input is interpolated between values rounded to Float32, as numpy's table holds them;
+/// from a start time that is a repeated time, initialised with the values before the event),
 /// and our controller, whose theta_ref and theta are continuous inputs, Kp a tunable Float64
 /// and feedforward a tunable Boolean, both held, on a fixed step.
 #[test]
@@ -611,6 +612,15 @@ fn simulate_applies_an_fmi3_input_file_as_fmpy_does_byte_for_byte() {
         &["--input-file", input, "--output-interval", "0.013"],
     );
     assert_eq!(ours, theirs, "Feedthrough on a grid of 0.013");
+    // Starting at a repeated time: in initialisation mode fmpy sets the values before the
+    // event (the row at the start shows them), the first step the values after it.
+    let (ours, theirs) = simulate_both_with(
+        &feedthrough,
+        &["--input-file", input, "--start-time", "0.33"],
+        &["--input-file", input, "--start-time", "0.33"],
+    );
+    assert_eq!(ours, theirs, "Feedthrough from t = 0.33");
+    assert!(ours.contains("\n0.33,0.8091639,"), "{ours}");
 
     let controller_input = dir.path().join("controller.csv");
     std::fs::write(

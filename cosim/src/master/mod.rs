@@ -297,7 +297,7 @@ impl Master<'_, '_> {
         self.apply_start_values(Phase::Instantiated)?;
         if self.control.inputs_before_initialization {
             for &i in &system.order {
-                self.drive(i, t0)?;
+                self.drive(i, t0, true)?;
             }
         }
         for &i in &system.order {
@@ -389,7 +389,7 @@ impl Master<'_, '_> {
     /// output may depend on inputs, so one pass in execution order could leave a stale value.
     fn initial_exchange(&mut self, t0: f64) -> Result<(), MasterError> {
         for &i in &self.system.order {
-            self.drive(i, t0)?;
+            self.drive(i, t0, true)?;
         }
         let system = self.system;
         let mut last: Vec<Option<Value>> = vec![None; system.connections.len()];
@@ -439,11 +439,19 @@ impl Master<'_, '_> {
         r.map_err(|(call, f)| self.fail(i, call, t, f))
     }
 
-    /// Sets the signal-driven inputs of slave `i` at time `t`.
-    fn drive(&mut self, i: usize, t: f64) -> Result<(), MasterError> {
+    /// Sets the signal-driven inputs of slave `i` at time `t`; `initial` in initialisation
+    /// mode, where a table gives its value before an event at `t`
+    /// ([`crate::signal::Signal::initial_value`], fmpy's rule), the first step then setting
+    /// the value after it.
+    fn drive(&mut self, i: usize, t: f64, initial: bool) -> Result<(), MasterError> {
         let system = self.system;
         for d in system.stimuli.iter().filter(|d| d.port.instance == i) {
-            let v = exchange::signal_value(d.port.ty, d.signal.value(t));
+            let value = if initial {
+                d.signal.initial_value(t)
+            } else {
+                d.signal.value(t)
+            };
+            let v = exchange::signal_value(d.port.ty, value);
             let r = exchange::set(&mut *self.slaves[i], d.port.vr, &v);
             self.check_call(i, "Set (stimulus)", t, r)?;
         }
