@@ -243,8 +243,10 @@ pub fn resolve_scenario_reporting(
         }
         fmus.push(fmu);
     }
-    let descriptions: Vec<&model_description::ModelDescription> =
-        fmus.iter().map(|f| f.model_description()).collect();
+    let descriptions: Vec<crate::scenario::Described<'_>> = fmus
+        .iter()
+        .map(|f| crate::scenario::Described::of(f))
+        .collect();
     let resolved = scenario.resolve(&descriptions, overrides)?;
     Ok((resolved.system, resolved.warnings))
 }

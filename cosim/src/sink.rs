@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use crate::master::{EarlyEnd, FailureReport};
 use crate::recorder::{self, Cell, CsvRecorder, Num};
-use crate::system::{Port, Value, ValueType};
+use crate::system::{Array, Port, Value, ValueType};
 
 /// The default limit of CSV output, bytes (10 GiB).
 pub const DEFAULT_MAX_CSV_BYTES: u64 = 10 << 30;
@@ -154,7 +154,17 @@ impl CsvSink {
     fn header(&self, columns: &[Port]) -> Vec<String> {
         self.names
             .clone()
-            .unwrap_or_else(|| columns.iter().map(|p| p.name.clone()).collect())
+            .unwrap_or_else(|| columns.iter().flat_map(Port::column_names).collect())
+    }
+
+    /// The values of a row in the file: one per element of an array column, except in
+    /// fmpy's cells, where an array is one.
+    fn values(&self, columns: &[Port]) -> u64 {
+        if self.fmpy.is_some() {
+            columns.len() as u64
+        } else {
+            columns.iter().map(|p| p.columns() as u64).sum()
+        }
     }
 
     /// The estimated size of the file: the header, then `rows` rows of time and the columns
@@ -166,7 +176,7 @@ impl CsvSink {
             .map(|n| n.len() as u64 + 3)
             .sum::<u64>()
             + 7;
-        let per_row = (columns.len() as u64 + 1).saturating_mul(CSV_BYTES_PER_VALUE);
+        let per_row = (self.values(columns) + 1).saturating_mul(CSV_BYTES_PER_VALUE);
         header.saturating_add(rows.saturating_mul(per_row))
     }
 }
@@ -191,7 +201,7 @@ impl Sink for CsvSink {
                 format!(
                     "bytes of CSV output ({rows} rows of {} values at up to \
                      {CSV_BYTES_PER_VALUE} bytes)",
-                    columns.len() + 1
+                    self.values(columns) + 1
                 )
             },
             ("--max-output-bytes", "Limits::max_csv_bytes"),
@@ -248,6 +258,9 @@ impl Sink for CsvSink {
                     other => cell(other),
                 }),
             )?;
+        } else if values.iter().any(|v| matches!(v, Value::Array(_))) {
+            // A cell per element of an array, made as the row is laid out.
+            recorder.write_cells(time, Cells::new(values))?;
         } else {
             // Each value's cell is made as the row is laid out (a String's borrows from it).
             recorder.write_cells(time, values.iter().map(cell))?;
@@ -342,8 +355,88 @@ fn cell(v: &Value) -> Cell<'_> {
     }
 }
 
-/// The cell of a number or a Boolean; the sinks refuse Binary and array columns before the
-/// run ([`recordable`]), and a String goes through [`cell`].
+/// The cells of a row whose values hold arrays: one per scalar, one per element of an array.
+struct Cells<'a> {
+    values: std::slice::Iter<'a, Value>,
+    /// The array being laid out and its next element.
+    array: Option<(&'a Array, usize)>,
+    left: usize,
+}
+
+impl<'a> Cells<'a> {
+    fn new(values: &'a [Value]) -> Cells<'a> {
+        Cells {
+            left: values.iter().map(|v| v.elements().unwrap_or(1)).sum(),
+            values: values.iter(),
+            array: None,
+        }
+    }
+}
+
+impl<'a> Iterator for Cells<'a> {
+    type Item = Cell<'a>;
+
+    fn next(&mut self) -> Option<Cell<'a>> {
+        loop {
+            if let Some((a, k)) = &mut self.array {
+                if *k < a.len() {
+                    let c = element_cell(a, *k);
+                    *k += 1;
+                    self.left -= 1;
+                    return Some(c);
+                }
+                self.array = None;
+            }
+            match self.values.next()? {
+                Value::Array(a) => self.array = Some((a, 0)),
+                v => {
+                    self.left -= 1;
+                    return Some(cell(v));
+                }
+            }
+        }
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.left, Some(self.left))
+    }
+}
+
+impl ExactSizeIterator for Cells<'_> {}
+
+/// Element `k` of an array as a cell, as [`cell`] makes that of a scalar.
+fn element_cell(a: &Array, k: usize) -> Cell<'_> {
+    match a {
+        Array::Float32(v) => Cell::Real32(v[k]),
+        Array::Float64(v) => Cell::Real(v[k]),
+        Array::Int8(v) => Cell::Integer(i64::from(v[k])),
+        Array::UInt8(v) => Cell::Unsigned(u64::from(v[k])),
+        Array::Int16(v) => Cell::Integer(i64::from(v[k])),
+        Array::UInt16(v) => Cell::Unsigned(u64::from(v[k])),
+        Array::Int32(v) => Cell::Integer(i64::from(v[k])),
+        Array::UInt32(v) => Cell::Unsigned(u64::from(v[k])),
+        Array::Int64(v) => Cell::Integer(v[k]),
+        Array::UInt64(v) => Cell::Unsigned(v[k]),
+        Array::Boolean(v) => Cell::Boolean(v[k]),
+        Array::String(v) => Cell::Text(&v[k]),
+        Array::Binary(_) => Cell::Text(""),
+    }
+}
+
+/// Element `k` of an array as the memory sink keeps it ([`number`]).
+fn element_number(a: &Array, k: usize) -> f64 {
+    match element_cell(a, k) {
+        Cell::Real32(x) => f64::from(x),
+        Cell::Real(x) => x,
+        Cell::Integer(x) => x as f64,
+        Cell::Unsigned(x) => x as f64,
+        Cell::Boolean(x) => f64::from(u8::from(x)),
+        Cell::Text(_) => f64::NAN,
+    }
+}
+
+/// The cell of a number or a Boolean; the sinks refuse Binary columns before the run
+/// ([`recordable`]), a String goes through [`cell`] and an array through [`Cells`].
 fn number_cell(v: &Value) -> Cell<'static> {
     match v {
         Value::Float32(x) => Cell::Real32(*x),
@@ -380,8 +473,6 @@ fn number(v: &Value) -> f64 {
     }
 }
 
-/// Refuses the columns no sink records: array variables (a column per element comes with
-/// FMI 3.0 array outputs) and Binary values (fmpy leaves them out too).
 /// A sink's check before a run: every column recordable, and the `needed` bytes within `limit`
 /// (else a [`LimitExceeded`] counting `quantity()`, raised by the option and field named).
 fn within_bytes(
@@ -405,13 +496,11 @@ fn within_bytes(
     Ok(())
 }
 
+/// Refuses the columns no sink records: Binary values (fmpy leaves them out too).
 fn recordable(columns: &[Port]) -> Result<(), SinkError> {
-    match columns
-        .iter()
-        .find(|p| p.elements().is_some() || p.ty == ValueType::Binary)
-    {
+    match columns.iter().find(|p| p.ty == ValueType::Binary) {
         Some(p) => Err(SinkError::Other(format!(
-            "{} is a {} variable: the results record scalar numbers, Booleans and Strings",
+            "{} is a {} variable: the results record numbers, Booleans and Strings",
             p.name,
             p.type_text()
         ))),
@@ -544,9 +633,9 @@ impl MemorySink {
         }
     }
 
-    /// The bytes `rows` rows of time and `columns` take.
+    /// The bytes `rows` rows of time and `columns` (an array's elements each) take.
     pub fn estimate(columns: &[Port], rows: u64) -> u64 {
-        rows.saturating_mul(columns.len() as u64 + 1)
+        rows.saturating_mul(columns.iter().map(|p| p.columns() as u64).sum::<u64>() + 1)
             .saturating_mul(MEMORY_BYTES_PER_VALUE)
     }
 
@@ -571,7 +660,7 @@ impl Sink for MemorySink {
                 format!(
                     "bytes of in-memory results ({rows} rows of {} values at \
                      {MEMORY_BYTES_PER_VALUE} bytes)",
-                    columns.len() + 1
+                    columns.iter().map(Port::columns).sum::<usize>() + 1
                 )
             },
             ("a larger memory limit", "Limits::max_memory_bytes"),
@@ -589,38 +678,58 @@ impl Sink for MemorySink {
         self.time.try_reserve_exact(n).map_err(fail)?;
         self.columns = Vec::with_capacity(columns.len());
         for p in columns {
-            let data = if p.ty == ValueType::String {
-                let mut v = Vec::new();
-                v.try_reserve_exact(n).map_err(fail)?;
-                ColumnData::Text(v)
-            } else {
-                let mut v = Vec::new();
-                v.try_reserve_exact(n).map_err(fail)?;
-                ColumnData::Numbers(v)
-            };
-            self.columns.push(Column {
-                name: p.name.clone(),
-                ty: p.ty,
-                data,
-            });
+            for name in p.column_names() {
+                let data = if p.ty == ValueType::String {
+                    let mut v = Vec::new();
+                    v.try_reserve_exact(n).map_err(fail)?;
+                    ColumnData::Text(v)
+                } else {
+                    let mut v = Vec::new();
+                    v.try_reserve_exact(n).map_err(fail)?;
+                    ColumnData::Numbers(v)
+                };
+                self.columns.push(Column {
+                    name,
+                    ty: p.ty,
+                    data,
+                });
+            }
         }
         Ok(())
     }
 
     fn row(&mut self, time: f64, values: &[Value]) -> Result<(), SinkError> {
-        if values.len() != self.columns.len() {
+        let found: usize = values.iter().map(|v| v.elements().unwrap_or(1)).sum();
+        if found != self.columns.len() {
             return Err(SinkError::Other(format!(
-                "a row of {} values for {} columns",
-                values.len(),
+                "a row of {found} values for {} columns",
                 self.columns.len()
             )));
         }
         self.time.push(time);
-        for (column, value) in self.columns.iter_mut().zip(values) {
-            match (&mut column.data, value) {
-                (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
-                (ColumnData::Text(v), other) => v.push(other.to_string()),
-                (ColumnData::Numbers(v), other) => v.push(number(other)),
+        let mut columns = self.columns.iter_mut();
+        for value in values {
+            match value {
+                Value::Array(a) => {
+                    for (k, column) in columns.by_ref().take(a.len()).enumerate() {
+                        match (&mut column.data, a) {
+                            (ColumnData::Text(v), Array::String(s)) => v.push(s[k].clone()),
+                            (ColumnData::Text(v), other) => {
+                                v.push(other.get(k).map(|x| x.to_string()).unwrap_or_default())
+                            }
+                            (ColumnData::Numbers(v), other) => v.push(element_number(other, k)),
+                        }
+                    }
+                }
+                scalar => {
+                    if let Some(column) = columns.next() {
+                        match (&mut column.data, scalar) {
+                            (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
+                            (ColumnData::Text(v), other) => v.push(other.to_string()),
+                            (ColumnData::Numbers(v), other) => v.push(number(other)),
+                        }
+                    }
+                }
             }
         }
         Ok(())
@@ -742,15 +851,7 @@ mod tests {
     }
 
     #[test]
-    fn arrays_and_binaries_are_not_recorded_and_other_numbers_are() {
-        let mut array = port("a.v", ValueType::Float64);
-        array.dimensions = vec![3];
-        let memory = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
-        let e = memory.check(&[array], 10).unwrap_err().to_string();
-        assert!(
-            e.contains("a.v is a Real[3] variable: the results record scalar"),
-            "{e}"
-        );
+    fn binaries_are_not_recorded_and_other_numbers_are() {
         let csv = CsvSink::new(Path::new("x.csv"), u64::MAX);
         assert!(csv.check(&[port("a.b", ValueType::Binary)], 1).is_err());
         let columns = [
@@ -770,5 +871,47 @@ mod tests {
         assert_eq!(r.values("a.f"), Some(&[0.5][..]));
         assert_eq!(r.values("a.u"), Some(&[7.0][..]));
         assert_eq!(r.values("a.i"), Some(&[-3.0][..]));
+    }
+
+    #[test]
+    fn an_array_is_recorded_as_a_column_per_element_named_row_major() {
+        let mut v = port("a.y", ValueType::Int8);
+        v.dimensions = vec![3];
+        let mut m = port("a.A", ValueType::Float32);
+        m.dimensions = vec![2, 2];
+        let columns = [port("a.x", ValueType::Float64), v, m];
+        assert_eq!(
+            columns[2].column_names(),
+            ["a.A[1,1]", "a.A[1,2]", "a.A[2,1]", "a.A[2,2]"]
+        );
+        let row = [
+            Value::Float64(0.5),
+            Value::Array(Array::Int8(vec![-1, 0, 127])),
+            Value::Array(Array::Float32(vec![0.1, 2.0, -3.5, 1e-3])),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.csv");
+        let mut sink = CsvSink::new(&path, u64::MAX);
+        sink.check(&columns, 1).unwrap();
+        sink.begin(&columns, 1).unwrap();
+        sink.row(1.0, &row).unwrap();
+        sink.finish().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "\"time\",\"a.x\",\"a.y[1]\",\"a.y[2]\",\"a.y[3]\",\"a.A[1,1]\",\"a.A[1,2]\",\
+             \"a.A[2,1]\",\"a.A[2,2]\"\n1.0,0.5,-1,0,127,0.1,2.0,-3.5,0.001\n"
+        );
+        assert!(std::fs::metadata(&path).unwrap().len() <= sink.estimate(&columns, 1));
+        let mut memory = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        memory.check(&columns, 1).unwrap();
+        memory.begin(&columns, 1).unwrap();
+        memory.row(1.0, &row).unwrap();
+        // A row of the wrong shape is refused, not spread over the columns.
+        assert!(memory.row(2.0, &row[..2]).is_err());
+        let r = memory.into_recording(RunStatus::Completed, Vec::new());
+        assert_eq!(r.columns.len(), 8);
+        assert_eq!(r.values("a.y[3]"), Some(&[127.0][..]));
+        assert_eq!(r.values("a.A[2,1]"), Some(&[-3.5][..]));
+        assert_eq!(r.columns[5].ty, ValueType::Float32);
     }
 }

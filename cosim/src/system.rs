@@ -72,6 +72,35 @@ impl Port {
         }
     }
 
+    /// The names of its recorded columns: the port's name for a scalar; for an array one
+    /// per element, row-major with 1-based indices, `a.y[1]`, `a.y[2]`, and for more
+    /// dimensions `a.A[1,1]`, `a.A[1,2]`, ... (Modelica's and FMI 3.0's structured naming).
+    pub fn column_names(&self) -> Vec<String> {
+        let Some(n) = self.elements() else {
+            return vec![self.name.clone()];
+        };
+        let mut index = vec![1usize; self.dimensions.len()];
+        let mut names = Vec::with_capacity(n);
+        for _ in 0..n {
+            let text: Vec<String> = index.iter().map(|i| i.to_string()).collect();
+            names.push(format!("{}[{}]", self.name, text.join(",")));
+            // The last index runs fastest.
+            for (i, &size) in index.iter_mut().zip(&self.dimensions).rev() {
+                if *i < size {
+                    *i += 1;
+                    break;
+                }
+                *i = 1;
+            }
+        }
+        names
+    }
+
+    /// The number of recorded columns: 1 for a scalar, the elements of an array.
+    pub fn columns(&self) -> usize {
+        self.elements().unwrap_or(1)
+    }
+
     /// The variable's name without the instance: `theta` of `plant.theta`.
     pub fn variable(&self) -> &str {
         self.name
@@ -126,7 +155,8 @@ pub struct Connection {
     pub from: Port,
     pub to: Port,
     /// A linear transformation of the value on its way (SSP's `ssc:LinearTransformation`);
-    /// Real connections only. `None` passes the value unchanged.
+    /// floating-point scalars only (Real, Float32, Float64). `None` passes the value
+    /// unchanged.
     pub transform: Option<Transform>,
 }
 
@@ -155,14 +185,29 @@ impl Connection {
         }
     }
 
-    /// The transformed value the input takes for the output's value `v`, when the
-    /// connection transforms it (a Float64 scalar; [`System::validate`] refuses the others);
-    /// `None` when the input takes `v` itself.
+    /// The value the input takes for the output's value `v` when it is not `v` itself:
+    /// transformed when the connection says so, and converted between Float64 and Float32
+    /// when the ends differ (an FMI 2.0 Real meeting an FMI 3.0 Float32; Float64 to Float32
+    /// rounds to nearest). `None` when the input takes `v` itself. Scalars only
+    /// ([`System::validate`] refuses the other cases).
     pub fn transformed(&self, v: &Value) -> Option<Value> {
-        match (self.transform, v) {
-            (Some(t), Value::Float64(x)) => Some(Value::Float64(t.apply(*x))),
-            _ => None,
-        }
+        let x = match (self.transform, v) {
+            (None, _) if self.from.ty == self.to.ty => return None,
+            (Some(t), Value::Float64(x)) => t.apply(*x),
+            (Some(t), Value::Float32(x)) => t.apply(f64::from(*x)),
+            (None, Value::Float64(x)) => *x,
+            (None, Value::Float32(x)) => f64::from(*x),
+            _ => return None,
+        };
+        Some(match self.to.ty {
+            ValueType::Float32 => Value::Float32(x as f32),
+            _ => Value::Float64(x),
+        })
+    }
+
+    /// Whether the input takes the output's value as it is read (no transform, one type).
+    pub fn passes_unchanged(&self) -> bool {
+        self.transform.is_none() && self.from.ty == self.to.ty
     }
 }
 
@@ -338,8 +383,12 @@ impl System {
                 ));
             }
         }
+        let float = |p: &Port| {
+            matches!(p.ty, ValueType::Float32 | ValueType::Float64) && p.elements().is_none()
+        };
         for c in &self.connections {
-            if c.from.ty != c.to.ty || c.from.elements() != c.to.elements() {
+            let converted = float(&c.from) && float(&c.to);
+            if !converted && (c.from.ty != c.to.ty || c.from.dimensions != c.to.dimensions) {
                 return bad(format!(
                     "connection {} -> {}: a {} output cannot drive a {} input",
                     c.from.name,
@@ -349,12 +398,12 @@ impl System {
                 ));
             }
             if let Some(t) = c.transform {
-                if c.from.ty != ValueType::Float64 || c.from.elements().is_some() {
+                if let Some(p) = [&c.from, &c.to].into_iter().find(|p| !float(p)) {
                     return bad(format!(
                         "connection {} -> {}: a linear transformation needs Real ends, not {}",
                         c.from.name,
                         c.to.name,
-                        c.from.type_text()
+                        p.type_text()
                     ));
                 }
                 if !(t.factor.is_finite() && t.offset.is_finite()) {

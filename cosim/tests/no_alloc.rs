@@ -193,6 +193,80 @@ fn stepping_allocates_nothing_with_the_csv_sink() {
     }
 }
 
+/// A run of FMI 3.0 arrays and conversions: two StateSpace Reference FMUs, `a.y`
+/// (Float64[3]) driving `b.u`, and the FMI 2.0 plant's Real `theta` driving a Feedthrough's
+/// Float32 input (converted at each exchange), the arrays recorded a column per element.
+fn arrays_and_conversions(csv: Option<&Path>) -> u64 {
+    let reference = |name: &str| root().join(format!("testdata/reference-fmus-3.0/{name}.fmu"));
+    let fmus = std::env::var_os("FSIC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target/fmu"));
+    let text = std::fs::read_to_string(root().join("scenarios/compliance.toml"))
+        .unwrap()
+        .replace("../target/fmu", &fmus.display().to_string())
+        .replace(
+            "order = [\"controller\", \"plant\"]",
+            "order = [\"controller\", \"plant\", \"a\", \"b\", \"f\"]",
+        )
+        .replace(
+            "[record]\nvariables = [",
+            &format!(
+                "[[fmu]]\nname = \"a\"\npath = \"{ss}\"\n\n[[fmu]]\nname = \"b\"\npath = \"{ss}\"\n\n\
+                 [[fmu]]\nname = \"f\"\npath = \"{ft}\"\n\n\
+                 [[connection]]\nfrom = \"a.y\"\nto = \"b.u\"\n\n\
+                 [[connection]]\nfrom = \"plant.theta\"\nto = \"f.Float32_continuous_input\"\n\n\
+                 [record]\nvariables = [\"b.y\", \"a.x\", \"f.Float32_continuous_output\", ",
+                ss = reference("StateSpace").display(),
+                ft = reference("Feedthrough").display()
+            ),
+        );
+    assert!(
+        text.contains("b.u"),
+        "the record list of compliance.toml moved"
+    );
+    let scenario =
+        cosim::scenario::Scenario::parse(&text, "arrays.toml", &root().join("scenarios")).unwrap();
+    let cache = FmuCache::new();
+    let overrides = Overrides {
+        stop: Some(STEPS as f64 * 0.001),
+        ..Default::default()
+    };
+    let (system, warnings) = runtime::resolve_scenario(&scenario, &overrides, &cache).unwrap();
+    assert!(
+        warnings.iter().any(|w| w.contains("rounded to Float32")),
+        "{warnings:?}"
+    );
+    let sim = Simulation::new(system, &cache).unwrap();
+    let mut file_sink = csv.map(|p| CsvSink::new(p, DEFAULT_MAX_CSV_BYTES));
+    let mut window = Window {
+        inner: file_sink.as_mut().map(|s| s as &mut dyn Sink),
+        rows: 0,
+        at_from: 0,
+        at_to: 0,
+    };
+    let outcome = sim.run(&RunOptions::default(), &mut window).unwrap();
+    assert_eq!(outcome.steps, STEPS);
+    window.at_to - window.at_from
+}
+
+#[test]
+fn stepping_allocates_nothing_with_array_connections_and_conversions() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(arrays_and_conversions(None), 0, "without a sink");
+    let path = dir.path().join("arrays.csv");
+    assert_eq!(arrays_and_conversions(Some(&path)), 0, "to CSV");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .starts_with("\"time\",\"b.y[1]\",\"b.y[2]\",\"b.y[3]\",\"a.x[1]\","),
+        "{}",
+        text.lines().next().unwrap()
+    );
+    assert_eq!(text.lines().count() as u64, 1 + STEPS + 1);
+}
+
 #[test]
 fn the_counter_sees_an_allocation() {
     let before = allocations();

@@ -994,9 +994,8 @@ fn run_takes_fmi3_fmus_and_reports_a_refused_token_with_the_fmus_log() {
     );
 }
 
-/// Connections between an FMI 3.0 and an FMI 2.0 FMU: Float64 meets Real; other types are
-/// refused naming both ends; a variable of a type systems cannot use yet (the Float32 array
-/// `v`) is refused saying which variables an FMI 3.0 FMU is connected by.
+/// Connections between an FMI 3.0 and an FMI 2.0 FMU: Float64 meets Real; other types (a
+/// Boolean, the Float32 array `v`) are refused naming both ends and their types.
 #[test]
 fn connections_between_fmi3_and_fmi2_fmus_follow_the_type_rules() {
     let dir = tempfile::tempdir().unwrap();
@@ -1026,8 +1025,7 @@ fn connections_between_fmi3_and_fmi2_fmus_follow_the_type_rules() {
     let o = run("v");
     assert!(!o.status.success());
     assert!(
-        stderr(&o).contains("a has no variable \"v\" that a system can use")
-            && stderr(&o).contains("scalar Float64, Int32, Boolean and String"),
+        stderr(&o).contains("type mismatch, a.v is Float32[3] but b.u is Real"),
         "{}",
         stderr(&o)
     );

@@ -140,9 +140,9 @@ pub(super) fn signal_value(ty: ValueType, v: f64) -> Value {
 }
 
 /// Sets the input of `c` from `value`, its output's value as last read: transformed when the
-/// connection says so.
+/// connection says so, converted when its ends are Float64 and Float32.
 pub(super) fn set_carried(slave: &mut dyn Slave, c: &Connection, value: &Value) -> SlaveResult {
-    if c.transform.is_none() {
+    if c.passes_unchanged() {
         return set(slave, c.to.vr, value);
     }
     match c.transformed(value) {

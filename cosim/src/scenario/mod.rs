@@ -55,6 +55,8 @@
 pub mod file;
 pub mod resolve;
 pub mod values;
+mod values3;
+pub mod variable;
 
 use std::path::{Path, PathBuf};
 
@@ -65,8 +67,7 @@ pub use resolve::{to_file, Resolved};
 pub use values::{
     default_interpolation, edit_distance, settable, suggest, text_value, typed_value,
 };
-
-use model_description::ModelDescription;
+pub use variable::{Described, Var};
 
 use crate::system::{Algorithm, System, Value};
 
@@ -249,12 +250,14 @@ impl Scenario {
 
     /// Resolves every name against the model descriptions (one per instance, in the order of
     /// [`Scenario::instances`]), applies the overrides and validates the system.
-    pub fn resolve(
+    pub fn resolve<'a, D: Copy + Into<variable::Described<'a>>>(
         &self,
-        descriptions: &[&ModelDescription],
+        descriptions: &[D],
         overrides: &Overrides,
     ) -> Result<Resolved, ScenarioError> {
-        resolve::resolve(self, descriptions, overrides)
+        let described: Vec<variable::Described<'a>> =
+            descriptions.iter().map(|&d| d.into()).collect();
+        resolve::resolve(self, &described, overrides)
     }
 }
 

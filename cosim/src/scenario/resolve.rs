@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
-
 use crate::recorder::Num;
 use crate::signal::{CsvColumns, Interpolation, Signal, TableSource};
 use crate::system::{
@@ -15,10 +13,8 @@ use crate::system::{
 use super::file::{
     ConnectionEntry, ExperimentEntry, FmuEntry, RecordEntry, StimulusEntry, SystemFile,
 };
-use super::values::{
-    causality_text, compatible, default_interpolation, settable, suggest, text_value, to_toml,
-    toml_value, type_text, typed_value, value_type, Given,
-};
+use super::values::{suggest, to_toml, Given};
+use super::variable::{connect, Described, Refusal, Var};
 use super::{Overrides, Scenario, ScenarioError, Set};
 
 /// A resolved system file: the system, and what resolution warned about (a stop time off the
@@ -29,18 +25,9 @@ pub struct Resolved {
     pub warnings: Vec<String>,
 }
 
-fn port(instance: usize, instance_name: &str, sv: &ScalarVariable) -> Port {
-    Port::scalar(
-        instance,
-        sv.value_reference,
-        value_type(sv),
-        format!("{instance_name}.{}", sv.name),
-    )
-}
-
 struct Lookup<'a> {
     names: &'a [&'a str],
-    descriptions: &'a [&'a ModelDescription],
+    descriptions: &'a [Described<'a>],
 }
 
 impl<'a> Lookup<'a> {
@@ -53,107 +40,77 @@ impl<'a> Lookup<'a> {
         })
     }
 
-    fn variable(&self, full: &str) -> Result<(Port, &'a ScalarVariable), String> {
+    fn variable(&self, full: &str) -> Result<(Port, Var<'a>), String> {
         let (inst, var) = full
             .split_once('.')
             .ok_or_else(|| format!("\"{full}\" is not of the form instance.variable"))?;
         let i = self.instance(inst)?;
-        let md = self.descriptions[i];
-        match md.variable(var) {
-            Some(sv) => Ok((port(i, inst, sv), sv)),
-            // An FMI 3.0 FMU is resolved through its FMI 2.0 view, which holds only the
-            // scalars of the types FMI 2.0 has.
-            None if md.fmi_version.trim() == "3.0" => Err(format!(
-                "{inst} has no variable \"{var}\" that a system can use{}: an FMI 3.0 FMU is \
-                 connected, set and recorded by its scalar Float64, Int32, Boolean and String \
-                 variables",
-                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
-            )),
+        let d = self.descriptions[i];
+        match d.variable(var) {
+            Some(v) => Ok((v.port(i, inst), v)),
             None => Err(format!(
                 "{inst} has no variable \"{var}\"{}",
-                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
+                suggest(var, d.names())
             )),
         }
     }
 }
 
 /// The direct feedthrough of every output, from ModelStructure/Outputs (`dependencies` lists
-/// 1-based ModelVariables indices; only the inputs among them matter to the master), with the
-/// outputs of `no_feedthrough` declared independent of every input where the model
-/// description says nothing. Where it does declare `dependencies`, it wins: the entry is
-/// ignored with a warning that names the FMU (`what`), the output and the declared
-/// dependencies.
-pub fn feedthrough(
-    md: &ModelDescription,
+/// FMI 2.0's 1-based ModelVariables indices or FMI 3.0's value references; only the inputs
+/// among them matter to the master), with the outputs of `no_feedthrough` declared
+/// independent of every input where the model description says nothing. Where it does
+/// declare `dependencies`, it wins: the entry is ignored with a warning that names the FMU
+/// (`what`), the output and the declared dependencies.
+pub fn feedthrough<'a>(
+    md: impl Into<Described<'a>>,
     no_feedthrough: &[String],
     what: &str,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Feedthrough>, String> {
-    let mut list: Vec<Feedthrough> = md
-        .model_structure
-        .outputs
+    let d: Described<'a> = md.into();
+    let declared = d.declared_outputs();
+    let mut list: Vec<Feedthrough> = declared
         .iter()
-        .filter_map(|unknown| {
-            let output = md.variable_at(unknown.index)?;
-            let dependencies = match &unknown.dependencies {
+        .map(|o| Feedthrough {
+            output: o.output.vr(),
+            dependencies: match &o.dependencies {
                 None => Dependencies::All,
-                Some(indices) => Dependencies::Inputs(
-                    indices
-                        .iter()
-                        .filter_map(|&i| md.variable_at(i))
-                        .filter(|v| v.causality == Causality::Input)
-                        .map(|v| v.value_reference)
+                Some((vars, _)) => Dependencies::Inputs(
+                    vars.iter()
+                        .filter(|v| v.is_input())
+                        .map(|v| v.vr())
                         .collect(),
                 ),
-            };
-            Some(Feedthrough {
-                output: output.value_reference,
-                dependencies,
-            })
+            },
         })
         .collect();
     for name in no_feedthrough {
-        let sv = md.variable(name).ok_or_else(|| {
+        let v = d.variable(name).ok_or_else(|| {
             format!(
                 "no_feedthrough: no variable \"{name}\"{}",
                 suggest(
                     name,
-                    md.model_variables
-                        .iter()
-                        .filter(|v| v.causality == Causality::Output)
-                        .map(|v| v.name.as_str())
+                    d.outputs().iter().map(|v| v.name()).collect::<Vec<_>>()
                 )
             )
         })?;
-        if sv.causality != Causality::Output {
+        if !v.is_output() {
             return Err(format!(
                 "no_feedthrough: {name} is {}, not an output",
-                causality_text(sv.causality)
+                v.causality_text()
             ));
         }
-        let declared = md
-            .model_structure
-            .outputs
+        let declared = declared
             .iter()
-            .find(|u| {
-                md.variable_at(u.index).map(|v| v.value_reference) == Some(sv.value_reference)
-            })
-            .and_then(|u| u.dependencies.as_ref());
-        if let Some(indices) = declared {
-            let names: Vec<&str> = indices
-                .iter()
-                .filter_map(|&i| md.variable_at(i))
-                .map(|v| v.name.as_str())
-                .collect();
+            .find(|o| o.output.vr() == v.vr())
+            .and_then(|o| o.dependencies.as_ref());
+        if let Some((vars, attribute)) = declared {
+            let names: Vec<&str> = vars.iter().map(|v| v.name()).collect();
             warnings.push(format!(
                 "{what}: no_feedthrough lists output \"{name}\", but its model description \
-                 declares dependencies=\"{}\" ({}); the model description wins and the entry is \
+                 declares dependencies=\"{attribute}\" ({}); the model description wins and the entry is \
                  ignored",
-                indices
-                    .iter()
-                    .map(|i| i.to_string())
-                    .collect::<Vec<_>>()
-                    .join(" "),
                 if names.is_empty() {
                     "no direct feedthrough".to_string()
                 } else {
@@ -163,10 +120,10 @@ pub fn feedthrough(
             continue;
         }
         let entry = Feedthrough {
-            output: sv.value_reference,
+            output: v.vr(),
             dependencies: Dependencies::Inputs(Vec::new()),
         };
-        match list.iter_mut().find(|f| f.output == sv.value_reference) {
+        match list.iter_mut().find(|f| f.output == v.vr()) {
             Some(slot) => *slot = entry,
             None => list.push(entry),
         }
@@ -181,7 +138,7 @@ fn fmu_key(path: &std::path::Path) -> PathBuf {
 
 pub(super) fn resolve(
     scenario: &Scenario,
-    descriptions: &[&ModelDescription],
+    descriptions: &[Described<'_>],
     overrides: &Overrides,
 ) -> Result<Resolved, ScenarioError> {
     let content = &scenario.content;
@@ -296,37 +253,60 @@ pub(super) fn resolve(
         let (to, to_var) = lookup
             .variable(&c.to)
             .map_err(|m| scenario.invalid(format!("{what}: {m}")))?;
-        if from_var.causality != Causality::Output {
+        if !from_var.is_output() {
             return Err(scenario.invalid(format!(
                 "{what}: {} is {}, a connection must start at an output",
                 c.from,
-                causality_text(from_var.causality)
+                from_var.causality_text()
             )));
         }
-        if to_var.causality != Causality::Input {
+        if !to_var.is_input() {
             return Err(scenario.invalid(format!(
                 "{what}: {} is {}, a connection must end at an input",
                 c.to,
-                causality_text(to_var.causality)
+                to_var.causality_text()
             )));
         }
-        if !compatible(&from_var.ty, &to_var.ty) {
-            return Err(scenario.invalid(format!(
-                "{what}: type mismatch, {} is {} but {} is {}",
+        match connect(&from_var, &to_var) {
+            Ok(None) => {}
+            Ok(Some(note)) => warnings.push(format!(
+                "{}: {what}: {} is {} and {} is {}: {note}",
+                scenario.name,
                 c.from,
-                type_text(&from_var.ty),
+                from_var.type_text(),
                 c.to,
-                type_text(&to_var.ty)
-            )));
+                to_var.type_text()
+            )),
+            Err(Refusal::Binary(_)) => {
+                return Err(scenario.invalid(format!(
+                    "{what}: {} is {} and {} is {}: Binary variables cannot be connected",
+                    c.from,
+                    from_var.type_text(),
+                    c.to,
+                    to_var.type_text()
+                )))
+            }
+            Err(Refusal::Types) => {
+                return Err(scenario.invalid(format!(
+                    "{what}: type mismatch, {} is {} but {} is {}",
+                    c.from,
+                    from_var.type_text(),
+                    c.to,
+                    to_var.type_text()
+                )))
+            }
         }
         let transform = match (c.factor, c.offset) {
             (None, None) => None,
             (factor, offset) => {
-                if from.ty != crate::system::ValueType::Float64 {
+                if let Some((name, v)) = [(&c.from, &from_var), (&c.to, &to_var)]
+                    .into_iter()
+                    .find(|(_, v)| !v.is_float_scalar())
+                {
                     return Err(scenario.invalid(format!(
-                        "{what}: factor and offset apply to Real connections only, {} is {}",
-                        c.from,
-                        type_text(&from_var.ty)
+                        "{what}: factor and offset apply to connections of floating-point \
+                         scalars only (Real, Float32, Float64), {name} is {}",
+                        v.type_text()
                     )));
                 }
                 Some(crate::system::Transform {
@@ -354,15 +334,18 @@ pub(super) fn resolve(
         Some(slot) => *slot = value,
         None => start_values.push(value),
     };
-    for (entry, f) in content.fmu.iter().enumerate() {
+    for f in &content.fmu {
         for (key, value) in &f.parameters {
             let full = format!("{}.{key}", f.name);
-            let (port, sv) = lookup
+            let (port, v) = lookup
                 .variable(&full)
                 .map_err(|m| scenario.invalid(format!("[fmu.parameters] of {}: {m}", f.name)))?;
-            let value = toml_value(descriptions[entry], sv, value)
+            let value = v
+                .toml_value(value)
                 .map_err(|m| scenario.invalid(format!("{full}: {m}")))?;
-            let phase = settable(sv).map_err(|m| scenario.invalid(format!("{full}: {m}")))?;
+            let phase = v
+                .settable()
+                .map_err(|m| scenario.invalid(format!("{full}: {m}")))?;
             put(StartValue { port, value, phase });
         }
     }
@@ -384,7 +367,7 @@ pub(super) fn resolve(
                 value,
             } => (format!("{instance}.{variable}"), Given::Value(value)),
         };
-        let (port, sv) = lookup.variable(&name).map_err(bad)?;
+        let (port, v) = lookup.variable(&name).map_err(bad)?;
         if let Some((_, earlier)) = set_before.iter().find(|(n, _)| *n == port.name) {
             return Err(bad(format!(
                 "{} is already set by {earlier}; give each variable once",
@@ -392,13 +375,8 @@ pub(super) fn resolve(
             )));
         }
         set_before.push((port.name.clone(), label.clone()));
-        let md = descriptions[port.instance];
-        let value = match given {
-            Given::Text(text) => text_value(md, sv, text),
-            Given::Value(value) => typed_value(md, sv, value),
-        }
-        .map_err(bad)?;
-        let phase = settable(sv).map_err(bad)?;
+        let value = v.given_value(given).map_err(bad)?;
+        let phase = v.settable().map_err(bad)?;
         put(StartValue { port, value, phase });
     }
 
@@ -412,19 +390,14 @@ pub(super) fn resolve(
                     .map_err(|m| scenario.invalid(format!("[record] variables: {m}")))
             })
             .collect::<Result<Vec<_>, _>>()?,
-        None => {
-            let mut all = Vec::new();
-            for (i, md) in descriptions.iter().enumerate() {
-                for sv in md
-                    .model_variables
-                    .iter()
-                    .filter(|v| v.causality == Causality::Output)
-                {
-                    all.push(port(i, names[i], sv));
-                }
-            }
-            all
-        }
+        None => descriptions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, d)| {
+                let name = names[i];
+                d.outputs().into_iter().map(move |v| v.port(i, name))
+            })
+            .collect(),
     };
 
     let system = System {
@@ -452,16 +425,16 @@ fn stimulus(
 ) -> Result<Stimulus, ScenarioError> {
     let input = &entry.input;
     let label = format!("stimulus #{} on {input}", n + 1);
-    let (port, sv) = lookup
+    let (port, v) = lookup
         .variable(input)
         .map_err(|m| scenario.invalid(format!("{label}: {m}")))?;
-    if sv.causality != Causality::Input {
+    if !v.is_input() {
         return Err(scenario.invalid(format!(
             "{label}: {input} is {}, a stimulus drives an input",
-            causality_text(sv.causality)
+            v.causality_text()
         )));
     }
-    if matches!(sv.ty, VariableType::String { .. }) {
+    if v.is_string() {
         return Err(scenario.invalid(format!("{label}: {input} is a String input")));
     }
     let signal = match &entry.signal {
@@ -469,10 +442,13 @@ fn stimulus(
             let path = scenario.path(&source.file);
             let columns =
                 CsvColumns::read(&path).map_err(|e| scenario.invalid(format!("{label}: {e}")))?;
-            let column = source.column.clone().unwrap_or_else(|| sv.name.clone());
+            let column = source
+                .column
+                .clone()
+                .unwrap_or_else(|| v.name().to_string());
             let interpolation: Interpolation = source
                 .interpolation
-                .unwrap_or_else(|| default_interpolation(sv));
+                .unwrap_or_else(|| v.default_interpolation());
             let table = columns.table(&column, interpolation).ok_or_else(|| {
                 scenario.invalid(format!(
                     "{label}: {} has no column \"{column}\"{}",

@@ -20,22 +20,31 @@ pub fn default_interpolation(sv: &ScalarVariable) -> Interpolation {
 /// When a variable can be given a value before the first step (the rules fmpy applies:
 /// settable in the instantiated state, else in initialisation mode, else not at all).
 pub fn settable(sv: &ScalarVariable) -> Result<Phase, String> {
-    let initial = sv.effective_initial();
-    let non_constant = sv.variability != Variability::Constant;
-    if sv.causality == Causality::Input
+    settable_by(sv.causality, sv.variability, sv.effective_initial())
+}
+
+/// [`settable`] by a variable's causality, variability and `initial` in effect (FMI 3.0
+/// keeps FMI 2.0's rules).
+pub fn settable_by(
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+) -> Result<Phase, String> {
+    let non_constant = variability != Variability::Constant;
+    if causality == Causality::Input
         || (non_constant && matches!(initial, Some(Initial::Exact | Initial::Approx)))
     {
         return Ok(Phase::Instantiated);
     }
-    if (sv.causality != Causality::Parameter && sv.variability == Variability::Tunable)
+    if (causality != Causality::Parameter && variability == Variability::Tunable)
         || (non_constant && initial == Some(Initial::Exact))
     {
         return Ok(Phase::Initialization);
     }
     Err(format!(
         "cannot be set: it is {} with variability {}{}",
-        causality_text(sv.causality),
-        variability_text(sv.variability),
+        causality_text(causality),
+        variability_text(variability),
         match initial {
             Some(Initial::Calculated) => " and initial=\"calculated\"",
             _ => "",
