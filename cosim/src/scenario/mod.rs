@@ -55,7 +55,7 @@
 pub mod file;
 pub mod resolve;
 pub mod values;
-mod values3;
+pub(crate) mod values3;
 pub mod variable;
 
 use std::path::{Path, PathBuf};

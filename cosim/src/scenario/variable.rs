@@ -315,6 +315,14 @@ impl<'a> Var<'a> {
         }
     }
 
+    /// Whether it is an Enumeration (of either version).
+    pub fn is_enumeration(&self) -> bool {
+        match self {
+            Var::Fmi2 { sv, .. } => matches!(sv.ty, VariableType::Enumeration { .. }),
+            Var::Fmi3 { v, .. } => v.ty == Type::Enumeration,
+        }
+    }
+
     /// Whether it is a String variable.
     pub fn is_string(&self) -> bool {
         match self {

@@ -19,13 +19,15 @@
 
 use std::path::{Path, PathBuf};
 
-use model_description::{Causality, ModelDescription, SimpleTypeKind, VariableType};
+use model_description::fmi3::read::{Causality as Causality3, Type};
+use model_description::{Causality, SimpleTypeKind, VariableType};
 use ssp::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, DefaultExperiment,
     Implementation, LinearTransformation, Parameter, ParameterBinding, ParameterSet, SspError,
     SystemStructureDescription, DEFAULT_SSD, FMU_TYPE, SSP_VERSION,
 };
 
+use crate::scenario::Described;
 use crate::system::{Algorithm, System, Value};
 
 /// How to export.
@@ -119,12 +121,13 @@ fn parameter(name: &str, value: &Value) -> Result<Parameter, String> {
 }
 
 /// The SSD of a system: `descriptions` holds the model description of each of
-/// [`System::fmus`].
-pub fn to_ssd(
+/// [`System::fmus`] (of either FMI version).
+pub fn to_ssd<'a, D: Copy + Into<Described<'a>>>(
     system: &System,
-    descriptions: &[&ModelDescription],
+    descriptions: &[D],
     options: &ExportOptions,
 ) -> Result<Exported, ExportError> {
+    let descriptions: Vec<Described<'a>> = descriptions.iter().map(|&d| d.into()).collect();
     let mut warnings = Vec::new();
     if !system.stimuli.is_empty() {
         let labels: Vec<String> = system.stimuli.iter().map(|s| s.label.clone()).collect();
@@ -206,17 +209,14 @@ pub fn to_ssd(
             .collect();
         starts.sort_by_key(|s| {
             md.variable(s.port.variable())
-                .is_none_or(|v| v.causality != Causality::Parameter)
+                .is_none_or(|v| v.causality() != Some(Causality::Parameter))
         });
         let parameters: Vec<Parameter> = starts
             .into_iter()
             .map(|s| parameter(s.port.variable(), &s.value).map_err(ExportError::Unsupported))
             .collect::<Result<_, _>>()?;
         for p in &parameters {
-            if matches!(
-                md.variable(&p.name).map(|v| &v.ty),
-                Some(VariableType::Enumeration { .. })
-            ) {
+            if md.variable(&p.name).is_some_and(|v| v.is_enumeration()) {
                 warnings.push(format!(
                     "{}.{} is an Enumeration, written as an ssv:Integer (libcosim ignores \
                      Enumeration variables)",
@@ -282,69 +282,146 @@ pub fn to_ssd(
 }
 
 /// The connectors of instance `i`: every input, output, parameter and calculated parameter
-/// of its FMU, Enumerations left out unless the system connects them (then refused: SSP
-/// importers refuse or ignore Enumeration connectors).
+/// of its FMU, Enumerations, Binaries and arrays left out unless the system connects them or
+/// sets them (then refused by name: SSP importers refuse or ignore Enumeration connectors, and
+/// SSP 1.0 has no Binary or array connector).
 fn connectors(
-    md: &ModelDescription,
+    md: Described<'_>,
     system: &System,
     i: usize,
     units: bool,
 ) -> Result<Vec<Connector>, ExportError> {
     let inst = &system.instances[i];
+    let connected = |vr: u32| {
+        system.connections.iter().any(|c| {
+            (c.from.instance == i && c.from.vr == vr) || (c.to.instance == i && c.to.vr == vr)
+        })
+    };
+    let set = |vr: u32| {
+        system
+            .start_values
+            .iter()
+            .any(|s| s.port.instance == i && s.port.vr == vr)
+    };
     let mut out = Vec::new();
-    for v in &md.model_variables {
-        let kind = match v.causality {
-            Causality::Input => ConnectorKind::Input,
-            Causality::Output => ConnectorKind::Output,
-            Causality::Parameter => ConnectorKind::Parameter,
-            Causality::CalculatedParameter => ConnectorKind::CalculatedParameter,
-            _ => continue,
-        };
-        let connector_type = match &v.ty {
-            VariableType::Real {
-                unit,
-                declared_type,
-                ..
-            } => ConnectorType::Real {
-                unit: units
-                    .then(|| {
-                        unit.clone().or_else(|| {
-                            declared_type
-                                .as_deref()
-                                .and_then(|t| md.simple_type(t))
-                                .and_then(|t| match &t.kind {
-                                    SimpleTypeKind::Real { unit, .. } => unit.clone(),
-                                    _ => None,
+    match md {
+        Described::Fmi2(md) => {
+            for v in &md.model_variables {
+                let Some(kind) = connector_kind(v.causality) else {
+                    continue;
+                };
+                let connector_type = match &v.ty {
+                    VariableType::Real {
+                        unit,
+                        declared_type,
+                        ..
+                    } => ConnectorType::Real {
+                        unit: units
+                            .then(|| {
+                                unit.clone().or_else(|| {
+                                    declared_type
+                                        .as_deref()
+                                        .and_then(|t| md.simple_type(t))
+                                        .and_then(|t| match &t.kind {
+                                            SimpleTypeKind::Real { unit, .. } => unit.clone(),
+                                            _ => None,
+                                        })
                                 })
-                        })
-                    })
-                    .flatten(),
-            },
-            VariableType::Integer { .. } => ConnectorType::Integer,
-            VariableType::Boolean { .. } => ConnectorType::Boolean,
-            VariableType::String { .. } => ConnectorType::String,
-            VariableType::Enumeration { .. } => {
-                let connected = system.connections.iter().any(|c| {
-                    (c.from.instance == i && c.from.vr == v.value_reference)
-                        || (c.to.instance == i && c.to.vr == v.value_reference)
+                            })
+                            .flatten(),
+                    },
+                    VariableType::Integer { .. } => ConnectorType::Integer,
+                    VariableType::Boolean { .. } => ConnectorType::Boolean,
+                    VariableType::String { .. } => ConnectorType::String,
+                    VariableType::Enumeration { .. } => {
+                        if connected(v.value_reference) {
+                            return Err(enumeration_connected(&inst.name, &v.name));
+                        }
+                        continue;
+                    }
+                };
+                out.push(Connector {
+                    name: v.name.clone(),
+                    kind,
+                    connector_type: Some(connector_type),
                 });
-                if connected {
-                    return Err(ExportError::Unsupported(format!(
-                        "{}.{} is an Enumeration in a connection; SSP importers refuse or \
-                         ignore Enumeration connectors (declare it as an Integer in the FMU)",
-                        inst.name, v.name
-                    )));
-                }
-                continue;
             }
-        };
-        out.push(Connector {
-            name: v.name.clone(),
-            kind,
-            connector_type: Some(connector_type),
-        });
+        }
+        Described::Fmi3(d) => {
+            for v in &d.model_variables {
+                let causality = match v.causality {
+                    Causality3::Input => Causality::Input,
+                    Causality3::Output => Causality::Output,
+                    Causality3::Parameter => Causality::Parameter,
+                    Causality3::CalculatedParameter => Causality::CalculatedParameter,
+                    _ => continue,
+                };
+                let Some(kind) = connector_kind(causality) else {
+                    continue;
+                };
+                let used = connected(v.value_reference) || set(v.value_reference);
+                if v.is_array() {
+                    if used {
+                        return Err(ExportError::Unsupported(format!(
+                            "{}.{} is an array ({}); SSP 1.0 has no array connectors or \
+                             parameters, so a system that connects or sets an array variable \
+                             cannot be exported",
+                            inst.name,
+                            v.name,
+                            crate::scenario::values3::type_text(d, v)
+                        )));
+                    }
+                    continue;
+                }
+                let connector_type = match v.ty {
+                    Type::Float32 | Type::Float64 => ConnectorType::Real {
+                        unit: if units { v.unit.clone() } else { None },
+                    },
+                    Type::Int8
+                    | Type::UInt8
+                    | Type::Int16
+                    | Type::UInt16
+                    | Type::Int32
+                    | Type::UInt32
+                    | Type::Int64
+                    | Type::UInt64 => ConnectorType::Integer,
+                    Type::Boolean => ConnectorType::Boolean,
+                    Type::String => ConnectorType::String,
+                    Type::Enumeration => {
+                        if connected(v.value_reference) {
+                            return Err(enumeration_connected(&inst.name, &v.name));
+                        }
+                        continue;
+                    }
+                    Type::Binary => continue,
+                };
+                out.push(Connector {
+                    name: v.name.clone(),
+                    kind,
+                    connector_type: Some(connector_type),
+                });
+            }
+        }
     }
     Ok(out)
+}
+
+/// The kind of the connector of a variable of this causality (`None`: not a connector).
+fn connector_kind(causality: Causality) -> Option<ConnectorKind> {
+    Some(match causality {
+        Causality::Input => ConnectorKind::Input,
+        Causality::Output => ConnectorKind::Output,
+        Causality::Parameter => ConnectorKind::Parameter,
+        Causality::CalculatedParameter => ConnectorKind::CalculatedParameter,
+        _ => return None,
+    })
+}
+
+fn enumeration_connected(instance: &str, variable: &str) -> ExportError {
+    ExportError::Unsupported(format!(
+        "{instance}.{variable} is an Enumeration in a connection; SSP importers refuse or \
+         ignore Enumeration connectors (declare it as an Integer in the FMU)"
+    ))
 }
 
 /// Writes SSDs made by [`to_ssd`] into the archive `out`, each under its entry name (the
@@ -449,9 +526,9 @@ fn read_back(path: &Path, ssds: &[(String, Exported)]) -> Result<(), ExportError
 }
 
 /// Exports a system to the archive `out` as its one SSD ([`to_ssd`], then [`write_archive`]).
-pub fn export(
+pub fn export<'a, D: Copy + Into<Described<'a>>>(
     system: &System,
-    descriptions: &[&ModelDescription],
+    descriptions: &[D],
     options: &ExportOptions,
     out: &Path,
 ) -> Result<Exported, ExportError> {

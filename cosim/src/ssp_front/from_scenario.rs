@@ -37,7 +37,10 @@ pub fn export_scenario(
         .map(|p| cache.get(p))
         .collect::<Result<Vec<_>, _>>()
         .map_err(RunError::from)?;
-    let descriptions: Vec<_> = fmus.iter().map(|f| f.model_description()).collect();
+    let descriptions: Vec<crate::scenario::Described<'_>> = fmus
+        .iter()
+        .map(|f| crate::scenario::Described::of(f))
+        .collect();
     let options = ExportOptions {
         explicit_records: scenario.content().record.variables.is_some(),
         ..options.clone()

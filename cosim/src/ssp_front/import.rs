@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use model_description::{Causality, ModelDescription, ScalarVariable, VariableType};
+use model_description::{Causality, VariableType};
 use ssp::{
     ConnectorKind, ConnectorType, Loaded, Location, Origin, ParameterValue, Resource, Resources,
     SspError, SystemStructureDescription,
@@ -12,10 +12,9 @@ use ssp::{
 
 use crate::runtime::FmuCache;
 use crate::scenario::resolve::feedthrough;
-use crate::scenario::values::{
-    causality_text, compatible, type_text, value_type, within_range, Given,
-};
-use crate::scenario::{settable, suggest, text_value, typed_value, Overrides, Set};
+use crate::scenario::values::{within_range, Given};
+use crate::scenario::variable::{connect, Described, Refusal, Var};
+use crate::scenario::{suggest, Overrides, Set};
 use crate::system::{
     Algorithm, Connection, Experiment, Instance, Port, StartValue, System, Transform, Value,
 };
@@ -200,9 +199,9 @@ pub fn resolve(
         instance_fmu.push(index);
     }
     drop(files);
-    let descriptions: Vec<&ModelDescription> = instance_fmu
+    let descriptions: Vec<Described<'_>> = instance_fmu
         .iter()
-        .map(|&i| fmus[i].model_description())
+        .map(|&i| Described::of(&fmus[i]))
         .collect();
 
     // Connectors against the variables.
@@ -210,7 +209,7 @@ pub fn resolve(
         let md = descriptions[ci];
         for (k, connector) in c.connectors.iter().enumerate() {
             let here = locations.connector(ci, k);
-            let Some(sv) = md.variable(&connector.name) else {
+            let Some(v) = md.variable(&connector.name) else {
                 return Err(located(
                     here,
                     format!(
@@ -218,15 +217,12 @@ pub fn resolve(
                         c.name,
                         sources.labels[instance_fmu[ci]],
                         connector.name,
-                        suggest(
-                            &connector.name,
-                            md.model_variables.iter().map(|v| v.name.as_str())
-                        )
+                        suggest(&connector.name, md.names())
                     ),
                 ));
             };
             if let Some(ty) = &connector.connector_type {
-                if !same_type(ty, &sv.ty) {
+                if !same_type(ty, &v) {
                     return Err(located(
                         here,
                         format!(
@@ -234,32 +230,25 @@ pub fn resolve(
                             c.name,
                             connector.name,
                             connector_type_text(ty),
-                            type_text(&sv.ty)
+                            v.type_text()
                         ),
                     ));
                 }
             }
-            if !kind_matches(connector.kind, sv.causality) {
+            if !kind_matches(connector.kind, v.causality()) {
                 let l = at(here);
                 warnings.push(format!(
                     "{l}: component {}: connector {} is of kind {}, but the FMU's variable is {}",
                     c.name,
                     connector.name,
                     connector.kind.as_str(),
-                    causality_text(sv.causality)
+                    v.causality_text()
                 ));
             }
         }
     }
 
-    let port = |ci: usize, sv: &ScalarVariable| {
-        Port::scalar(
-            ci,
-            sv.value_reference,
-            value_type(sv),
-            format!("{}.{}", components[ci].name, sv.name),
-        )
-    };
+    let port = |ci: usize, v: &Var<'_>| -> Port { v.port(ci, &components[ci].name) };
     let index_of = |name: &str| components.iter().position(|c| c.name == name);
 
     // Connections. The reader has checked that both ends are declared connectors.
@@ -278,43 +267,56 @@ pub fn resolve(
         for (element, connector) in ends {
             let ci = index_of(element)
                 .ok_or_else(|| located(here, format!("{what}: no component {element:?}")))?;
-            let sv = descriptions[ci]
+            let v = descriptions[ci]
                 .variable(connector)
                 .ok_or_else(|| located(here, format!("{what}: no variable {connector:?}")))?;
-            vars.push((ci, sv));
+            vars.push((ci, v));
         }
         let ((from_i, from_var), (to_i, to_var)) = (vars[0], vars[1]);
-        if from_var.causality != Causality::Output {
+        if !from_var.is_output() {
             return Err(located(
                 here,
                 format!(
                     "{what}: {}.{} is {} of the FMU; a connection starts at an output",
                     c.start_element,
                     c.start_connector,
-                    causality_text(from_var.causality)
+                    from_var.causality_text()
                 ),
             ));
         }
-        if to_var.causality != Causality::Input {
+        if !to_var.is_input() {
             return Err(located(
                 here,
                 format!(
                     "{what}: {}.{} is {} of the FMU; a connection ends at an input",
                     c.end_element,
                     c.end_connector,
-                    causality_text(to_var.causality)
+                    to_var.causality_text()
                 ),
             ));
         }
-        if !compatible(&from_var.ty, &to_var.ty) {
-            return Err(located(
-                here,
-                format!(
-                    "{what}: a {} output cannot drive a {} input",
-                    type_text(&from_var.ty),
-                    type_text(&to_var.ty)
-                ),
-            ));
+        match connect(&from_var, &to_var) {
+            Ok(None) => {}
+            Ok(Some(note)) => warnings.push(format!(
+                "{}: {what}: a {} output drives a {} input: {note}",
+                at(here),
+                from_var.type_text(),
+                to_var.type_text()
+            )),
+            Err(refusal) => {
+                return Err(located(
+                    here,
+                    format!(
+                        "{what}: a {} output cannot drive a {} input{}",
+                        from_var.type_text(),
+                        to_var.type_text(),
+                        match refusal {
+                            Refusal::Binary(_) => ": Binary variables cannot be connected",
+                            Refusal::Types => "",
+                        }
+                    ),
+                ))
+            }
         }
         // Units after causality and type: a connection that could not be made in any unit
         // is wrong first.
@@ -328,12 +330,15 @@ pub fn resolve(
         let transform = match c.transformation {
             None => None,
             Some(t) => {
-                if !matches!(from_var.ty, VariableType::Real { .. }) {
+                if let Some(v) = [&from_var, &to_var]
+                    .into_iter()
+                    .find(|v| !v.is_float_scalar())
+                {
                     return Err(located(
                         here,
                         format!(
                             "{what}: ssc:LinearTransformation applies to Real connections, not {}",
-                            type_text(&from_var.ty)
+                            v.type_text()
                         ),
                     ));
                 }
@@ -353,8 +358,8 @@ pub fn resolve(
             }
         };
         connections.push(Connection {
-            from: port(from_i, from_var),
-            to: port(to_i, to_var),
+            from: port(from_i, &from_var),
+            to: port(to_i, &to_var),
             transform,
         });
     }
@@ -378,27 +383,27 @@ pub fn resolve(
                     "component {}: parameter {:?} of set {:?}",
                     c.name, p.name, binding.parameter_set.name
                 );
-                let Some(sv) = md.variable(&p.name) else {
+                let Some(v) = md.variable(&p.name) else {
                     return Err(located(
                         here,
                         format!(
                             "{what}: the FMU {} has no variable of that name{}",
                             sources.labels[instance_fmu[ci]],
-                            suggest(&p.name, md.model_variables.iter().map(|v| v.name.as_str()))
+                            suggest(&p.name, md.names())
                         ),
                     ));
                 };
-                let value = parameter_value(&p.value, sv)
-                    .and_then(|v| within_range(md, sv, v))
-                    .map_err(|m| {
-                        located(
-                            here,
-                            format!("{what}: {m} (the variable is {})", type_text(&sv.ty)),
-                        )
-                    })?;
-                let phase = settable(sv).map_err(|m| located(here, format!("{what}: {m}")))?;
+                let value = parameter_value(&p.value, &v).map_err(|m| {
+                    located(
+                        here,
+                        format!("{what}: {m} (the variable is {})", v.type_text()),
+                    )
+                })?;
+                let phase = v
+                    .settable()
+                    .map_err(|m| located(here, format!("{what}: {m}")))?;
                 put(StartValue {
-                    port: port(ci, sv),
+                    port: port(ci, &v),
                     value,
                     phase,
                 });
@@ -432,20 +437,16 @@ pub fn resolve(
             ))
         })?;
         let md = descriptions[ci];
-        let sv = md.variable(var).ok_or_else(|| {
+        let v = md.variable(var).ok_or_else(|| {
             bad(format!(
                 "{inst} has no variable {var:?}{}",
-                suggest(var, md.model_variables.iter().map(|v| v.name.as_str()))
+                suggest(var, md.names())
             ))
         })?;
-        let value = match given {
-            Given::Text(text) => text_value(md, sv, text),
-            Given::Value(value) => typed_value(md, sv, value),
-        }
-        .map_err(bad)?;
-        let phase = settable(sv).map_err(bad)?;
+        let value = v.given_value(given).map_err(bad)?;
+        let phase = v.settable().map_err(bad)?;
         put(StartValue {
-            port: port(ci, sv),
+            port: port(ci, &v),
             value,
             phase,
         });
@@ -469,10 +470,10 @@ pub fn resolve(
         .iter()
         .enumerate()
         .flat_map(|(ci, md)| {
-            md.model_variables
-                .iter()
-                .filter(|v| v.causality == Causality::Output)
-                .map(move |sv| port(ci, sv))
+            md.outputs()
+                .into_iter()
+                .map(move |v| port(ci, &v))
+                .collect::<Vec<_>>()
         })
         .collect();
     let system = System {
@@ -633,17 +634,34 @@ fn fmu_file(
     }
 }
 
-/// Whether a connector's type is the variable's (Integer also names an Enumeration variable:
-/// both go through fmi2Get/SetInteger).
-fn same_type(connector: &ConnectorType, ty: &VariableType) -> bool {
-    matches!(
-        (connector, ty),
-        (ConnectorType::Real { .. }, VariableType::Real { .. })
-            | (ConnectorType::Integer, VariableType::Integer { .. })
-            | (ConnectorType::Integer, VariableType::Enumeration { .. })
-            | (ConnectorType::Boolean, VariableType::Boolean { .. })
-            | (ConnectorType::String, VariableType::String { .. })
-    )
+/// Whether a connector's type is the variable's: `ssc:Real` names a Real, Float32 or Float64
+/// scalar, `ssc:Integer` an Integer or an integer of any width, or an Enumeration (all go
+/// through integer get and set functions), `ssc:Boolean` and `ssc:String` theirs. SSP 1.0
+/// has no array connector.
+fn same_type(connector: &ConnectorType, v: &Var<'_>) -> bool {
+    use crate::system::ValueType as T;
+    if !v.dimensions().is_empty() {
+        return false;
+    }
+    match (v, connector) {
+        (Var::Fmi2 { sv, .. }, _) => matches!(
+            (connector, &sv.ty),
+            (ConnectorType::Real { .. }, VariableType::Real { .. })
+                | (ConnectorType::Integer, VariableType::Integer { .. })
+                | (ConnectorType::Integer, VariableType::Enumeration { .. })
+                | (ConnectorType::Boolean, VariableType::Boolean { .. })
+                | (ConnectorType::String, VariableType::String { .. })
+        ),
+        (Var::Fmi3 { .. }, ConnectorType::Real { .. }) => {
+            matches!(v.value_type(), T::Float32 | T::Float64)
+        }
+        (Var::Fmi3 { .. }, ConnectorType::Integer) => matches!(
+            v.value_type(),
+            T::Int8 | T::UInt8 | T::Int16 | T::UInt16 | T::Int32 | T::UInt32 | T::Int64 | T::UInt64
+        ),
+        (Var::Fmi3 { .. }, ConnectorType::Boolean) => v.value_type() == T::Boolean,
+        (Var::Fmi3 { .. }, ConnectorType::String) => v.value_type() == T::String,
+    }
 }
 
 fn connector_type_text(ty: &ConnectorType) -> &'static str {
@@ -655,36 +673,70 @@ fn connector_type_text(ty: &ConnectorType) -> &'static str {
     }
 }
 
-fn kind_matches(kind: ConnectorKind, causality: Causality) -> bool {
+fn kind_matches(kind: ConnectorKind, causality: Option<Causality>) -> bool {
     matches!(
         (kind, causality),
-        (ConnectorKind::Input, Causality::Input)
-            | (ConnectorKind::Output, Causality::Output)
-            | (ConnectorKind::Parameter, Causality::Parameter)
+        (ConnectorKind::Input, Some(Causality::Input))
+            | (ConnectorKind::Output, Some(Causality::Output))
+            | (ConnectorKind::Parameter, Some(Causality::Parameter))
             | (
                 ConnectorKind::CalculatedParameter,
-                Causality::CalculatedParameter
+                Some(Causality::CalculatedParameter)
             )
     )
 }
 
 /// The value of a parameter for its variable: the same base type (an `ssv:Integer` also sets
-/// an Enumeration), finite when Real.
-fn parameter_value(value: &ParameterValue, sv: &ScalarVariable) -> Result<Value, String> {
+/// an Enumeration; an `ssv:Real` a Real, Float32 or Float64, an `ssv:Integer` an integer of
+/// any width), finite when Real, and within the variable's type (300 does not set an Int8)
+/// and, for FMI 2.0, its range.
+fn parameter_value(value: &ParameterValue, v: &Var<'_>) -> Result<Value, String> {
     use VariableType as T;
-    match (value, &sv.ty) {
-        (ParameterValue::Real { value, .. }, T::Real { .. }) => {
-            if value.is_finite() {
-                Ok(Value::Float64(*value))
-            } else {
-                Err(format!("the value {value} is not finite"))
+    match *v {
+        Var::Fmi2 { md, sv } => {
+            let value = match (value, &sv.ty) {
+                (ParameterValue::Real { value, .. }, T::Real { .. }) => {
+                    if value.is_finite() {
+                        Value::Float64(*value)
+                    } else {
+                        return Err(format!("the value {value} is not finite"));
+                    }
+                }
+                (ParameterValue::Integer(v), T::Integer { .. } | T::Enumeration { .. }) => {
+                    Value::Int32(*v)
+                }
+                (ParameterValue::Boolean(v), T::Boolean { .. }) => Value::Boolean(*v),
+                (ParameterValue::String(v), T::String { .. }) => Value::String(v.clone()),
+                (v, _) => return Err(format!("an ssv:{} value", v.type_name())),
+            };
+            within_range(md, sv, value)
+        }
+        Var::Fmi3 { .. } => {
+            use crate::system::ValueType as VT;
+            let ty = v.value_type();
+            let given = match (value, ty) {
+                (ParameterValue::Real { value, .. }, VT::Float32 | VT::Float64) => {
+                    Value::Float64(*value)
+                }
+                (
+                    ParameterValue::Integer(i),
+                    VT::Int8
+                    | VT::UInt8
+                    | VT::Int16
+                    | VT::UInt16
+                    | VT::Int32
+                    | VT::UInt32
+                    | VT::Int64
+                    | VT::UInt64,
+                ) => Value::Int32(*i),
+                (ParameterValue::Boolean(b), VT::Boolean) => Value::Boolean(*b),
+                (ParameterValue::String(s), VT::String) => Value::String(s.clone()),
+                (other, _) => return Err(format!("an ssv:{} value", other.type_name())),
+            };
+            if !v.dimensions().is_empty() {
+                return Err("an array variable, which SSP 1.0 parameters cannot set".into());
             }
+            v.given_value(Given::Value(&given))
         }
-        (ParameterValue::Integer(v), T::Integer { .. } | T::Enumeration { .. }) => {
-            Ok(Value::Int32(*v))
-        }
-        (ParameterValue::Boolean(v), T::Boolean { .. }) => Ok(Value::Boolean(*v)),
-        (ParameterValue::String(v), T::String { .. }) => Ok(Value::String(v.clone())),
-        (v, _) => Err(format!("an ssv:{} value", v.type_name())),
     }
 }

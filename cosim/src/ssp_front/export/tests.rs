@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::scenario::{Overrides, Scenario};
+use model_description::ModelDescription;
 
 /// One FMU: an input `a_in` (in rad), an output `y`, a parameter `z_gain`.
 const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
