@@ -247,6 +247,25 @@ fn arrays_sized_by_structural_parameters_connect_set_and_record_per_element() {
         "\"time\",\"b.y[1]\",\"b.y[2]\",\"b.y[3]\",\"a.u[1]\",\"a.u[2]\",\"a.u[3]\""
     );
     assert_eq!(csv.lines().last().unwrap(), "0.1,0.5,-2.0,4.0,0.5,-2.0,4.0");
+    // On the command line an array's values are separated by spaces.
+    let o = harness(
+        &[
+            "run",
+            "ss.toml",
+            "--set",
+            "a.u=1 -1 0.25",
+            "--output",
+            "set.csv",
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.path().join("set.csv")).unwrap();
+    assert_eq!(
+        text.lines().last().unwrap(),
+        "0.1,1.0,-1.0,0.25,1.0,-1.0,0.25"
+    );
     for (params, message) in [
         (
             "u = [1.0, 2.0]",

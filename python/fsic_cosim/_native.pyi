@@ -52,6 +52,8 @@ class EarlyEndWarning(CosimWarning):
     """A run that an FMU ended early with fmi2Discard and fmi2Terminated."""
 
 _Scalar = Union[float, int, bool, str]
+# A scalar, or an FMI 3.0 array variable's values as a list (nested lists row by row).
+_Value = Union[_Scalar, Sequence[Any]]
 _Stimulus = Optional[Mapping[str, Any]]
 
 @final
@@ -127,7 +129,7 @@ class System:
     def run(
         self,
         *,
-        set: Optional[Mapping[str, _Scalar]] = None,
+        set: Optional[Mapping[str, _Value]] = None,
         stimuli: Optional[Mapping[str, _Stimulus]] = None,
         start: Optional[float] = None,
         stop: Optional[float] = None,
@@ -141,7 +143,7 @@ class System:
         self,
         metrics: Sequence[_Metric],
         *,
-        set: Optional[Mapping[str, _Scalar]] = None,
+        set: Optional[Mapping[str, _Value]] = None,
         stimuli: Optional[Mapping[str, _Stimulus]] = None,
         start: Optional[float] = None,
         stop: Optional[float] = None,

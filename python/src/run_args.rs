@@ -3,7 +3,7 @@
 //! record list.
 
 use cosim::scenario::{Overrides, Set, StimulusEntry, SystemFile};
-use cosim::system::{Algorithm, Value};
+use cosim::system::{Algorithm, Array, Value};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
@@ -142,9 +142,11 @@ fn typed_set(name: &str, value: &Bound<'_, PyAny>) -> PyResult<Set> {
         toml::Value::Integer(i) => Value::Int64(i),
         toml::Value::Float(f) => Value::Float64(f),
         toml::Value::String(s) => Value::String(s),
+        toml::Value::Array(list) => Value::Array(array(name, &list)?),
         _ => {
             return Err(usage(format!(
-                "set {name}: a value must be a number, a Boolean or a string"
+                "set {name}: a value must be a number, a Boolean, a string or a list of them \
+                 (an array variable's values, row-major)"
             )))
         }
     };
@@ -154,6 +156,46 @@ fn typed_set(name: &str, value: &Bound<'_, PyAny>) -> PyResult<Set> {
         ))
     })?;
     Ok(Set::typed(instance, variable, value))
+}
+
+/// A list (nested lists row by row) as the typed array of an array variable's values: all
+/// Booleans, all strings, all integers, or numbers with a float among them (as floats); the
+/// front-end checks each against the variable's type.
+fn array(name: &str, list: &[toml::Value]) -> PyResult<Array> {
+    fn flatten(list: &[toml::Value], out: &mut Vec<toml::Value>) {
+        for x in list {
+            match x {
+                toml::Value::Array(inner) => flatten(inner, out),
+                other => out.push(other.clone()),
+            }
+        }
+    }
+    let mut items = Vec::new();
+    flatten(list, &mut items);
+    let all = |f: fn(&toml::Value) -> bool| items.iter().all(f);
+    Ok(if all(|x| x.is_bool()) {
+        Array::Boolean(items.iter().filter_map(toml::Value::as_bool).collect())
+    } else if all(|x| x.is_str()) {
+        Array::String(
+            items
+                .iter()
+                .filter_map(|x| x.as_str().map(str::to_owned))
+                .collect(),
+        )
+    } else if all(|x| x.is_integer()) {
+        Array::Int64(items.iter().filter_map(toml::Value::as_integer).collect())
+    } else if all(|x| x.is_integer() || x.is_float()) {
+        Array::Float64(
+            items
+                .iter()
+                .filter_map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                .collect(),
+        )
+    } else {
+        return Err(usage(format!(
+            "set {name}: a list must hold numbers, Booleans or strings, one kind only"
+        )));
+    })
 }
 
 /// The options of one run, extracted with the GIL.

@@ -17,8 +17,9 @@ use cosim::runtime::{resolve_scenario, RunError, RunOptions, Simulation};
 use cosim::scenario::{Scenario, SystemFile};
 use cosim::sink::{ColumnData, Recording, RunStatus, SinkError};
 use cosim::system::Algorithm;
+use cosim::system::ValueType;
 use measure::{Recorded, RunEnd};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyKeyError, PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
@@ -148,6 +149,35 @@ fn end_text(recording: &Recording) -> String {
         RunEnd::Completed => String::new(),
         RunEnd::Early { reason } => reason.to_string(),
         RunEnd::Failed { message } => message.to_string(),
+    }
+}
+
+/// A recorded column as the NumPy array of its type's dtype: float64 for Real and Float64,
+/// float32, the integer of its width (int8 ... uint64; FMI 2.0's Integer is int32), bool. The
+/// memory sink keeps numbers as f64, which holds every value of these types exactly but
+/// 64-bit integers beyond 2^53.
+fn typed_array(py: Python<'_>, ty: ValueType, v: Vec<f64>) -> Py<PyAny> {
+    macro_rules! cast {
+        ($t:ty) => {
+            PyArray1::from_vec(py, v.into_iter().map(|x| x as $t).collect::<Vec<$t>>())
+                .into_any()
+                .unbind()
+        };
+    }
+    match ty {
+        ValueType::Float32 => cast!(f32),
+        ValueType::Int8 => cast!(i8),
+        ValueType::UInt8 => cast!(u8),
+        ValueType::Int16 => cast!(i16),
+        ValueType::UInt16 => cast!(u16),
+        ValueType::Int32 => cast!(i32),
+        ValueType::UInt32 => cast!(u32),
+        ValueType::Int64 => cast!(i64),
+        ValueType::UInt64 => cast!(u64),
+        ValueType::Boolean => PyArray1::from_vec(py, v.into_iter().map(|x| x != 0.0).collect())
+            .into_any()
+            .unbind(),
+        _ => PyArray1::from_vec(py, v).into_any().unbind(),
     }
 }
 
@@ -476,7 +506,7 @@ impl RunResult {
         for c in recording.columns {
             names.push(c.name);
             columns.push(match c.data {
-                ColumnData::Numbers(v) => PyArray1::from_vec(py, v).into_any().unbind(),
+                ColumnData::Numbers(v) => typed_array(py, c.ty, v),
                 ColumnData::Text(v) => PyList::new(py, v)?.into_any().unbind(),
             });
         }
@@ -491,19 +521,26 @@ impl RunResult {
         })
     }
 
-    /// The numeric columns as the metrics read them (borrowed from the arrays).
+    /// The numeric columns as the metrics read them: float64 arrays borrowed, those of
+    /// other dtypes (float32, integers, bool) as float64 copies.
     pub fn with_recorded<R>(
         &self,
         py: Python<'_>,
         f: impl FnOnce(&dyn Recorded) -> R,
     ) -> PyResult<R> {
         let time = self.time.bind(py).readonly();
-        let mut arrays: Vec<(&str, PyReadonlyArray1<'_, f64>)> = Vec::new();
+        let mut wide: Vec<(&str, Bound<'_, PyArray1<f64>>)> = Vec::new();
         for (name, col) in self.names.iter().zip(&self.columns) {
-            if let Ok(a) = col.bind(py).cast::<PyArray1<f64>>() {
-                arrays.push((name.as_str(), a.readonly()));
+            let col = col.bind(py);
+            if let Ok(a) = col.cast::<PyArray1<f64>>() {
+                wide.push((name.as_str(), a.clone()));
+            } else if col.cast::<PyUntypedArray>().is_ok() {
+                let a = col.call_method1("astype", ("float64",))?;
+                wide.push((name.as_str(), a.cast_into::<PyArray1<f64>>()?));
             }
         }
+        let arrays: Vec<(&str, PyReadonlyArray1<'_, f64>)> =
+            wide.iter().map(|(n, a)| (*n, a.readonly())).collect();
         let view = View {
             time: time.as_slice()?,
             columns: arrays
@@ -569,6 +606,9 @@ impl RunResult {
             names.push(name);
             if let Ok(a) = col.extract::<PyReadonlyArray1<'_, f64>>() {
                 cols.push(PyArray1::from_vec(py, a.to_vec()?).into_any().unbind());
+            } else if col.cast::<PyUntypedArray>().is_ok() {
+                // A column of another dtype, copied with its dtype.
+                cols.push(col.call_method0("copy")?.unbind());
             } else {
                 let v: Vec<String> = col.extract()?;
                 cols.push(PyList::new(py, v)?.into_any().unbind());
