@@ -30,6 +30,8 @@ import tempfile
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Union
 
+import numpy as np
+
 from ._native import System, UsageError, _export_ssp, load
 
 Source = Union[str, "os.PathLike[str]", bytes]
@@ -192,16 +194,26 @@ class SystemBuilder:
             raise UsageError(f"fmu {name!r}: the source must be a path or the bytes of an .fmu, not {type(source).__name__}")
         values: Dict[str, Any] = {}
         for key, value in parameters.items():
+            if isinstance(value, (list, tuple)) or getattr(value, "ndim", 0) > 0:
+                # An FMI 3.0 array variable's values, row-major (a NumPy array or nested lists).
+                items = np.asarray(value, dtype=object).ravel().tolist()
+                items = [getattr(x, "item", lambda x=x: x)() for x in items]
+                bad = [x for x in items if not isinstance(x, (bool, int, float, str))]
+                if bad:
+                    raise UsageError(f"{name}.{key}: an array's values are bools, ints, floats or strs, not {type(bad[0]).__name__}")
+                values[key] = items
+                continue
             value = getattr(value, "item", lambda: value)()  # a NumPy scalar as the number it holds
             if not isinstance(value, (bool, int, float, str)):
-                raise UsageError(f"{name}.{key}: a start value is a bool, int, float or str, not {type(value).__name__}")
+                raise UsageError(f"{name}.{key}: a start value is a bool, int, float or str (or a list of them for an array), not {type(value).__name__}")
             values[key] = value
         self._instances.append(_Instance(name, source, values))
         return self
 
     def connect(self, output: str, input: str, *, factor: Optional[float] = None,
                 offset: Optional[float] = None) -> "SystemBuilder":
-        """``input = factor * output + offset`` at every exchange (a Real for factor/offset)."""
+        """``input = factor * output + offset`` at every exchange (floating-point ends only: Real,
+        Float32, Float64)."""
         c: Dict[str, Any] = {"from": output, "to": input}
         if factor is not None:
             c["factor"] = _number("factor", factor)

@@ -84,7 +84,10 @@ def test_bad_input_is_named(tmp_path: Path):
     with pytest.raises(fc.UsageError, match="already in the system"):
         b.fmu("plant", fmu_dir() / "joint_plant.fmu")
     with pytest.raises(fc.UsageError, match="plant.J_l: a start value"):
-        fc.SystemBuilder(stop=1.0, step=0.001).fmu("plant", fmu_dir() / "joint_plant.fmu", J_l=[1.0])
+        fc.SystemBuilder(stop=1.0, step=0.001).fmu("plant", fmu_dir() / "joint_plant.fmu", J_l={"x": 1.0})
+    # A list is an array's values, which an FMI 2.0 Real does not take.
+    with pytest.raises(fc.UsageError, match=r"plant\.J_l: expected a number for a Real variable, found array"):
+        fc.SystemBuilder(stop=1.0, step=0.001).fmu("plant", fmu_dir() / "joint_plant.fmu", J_l=[1.0]).build()
     with pytest.raises(fc.UsageError, match="Sine.frequency must be a finite number"):
         fc.Sine(amplitude=1.0, frequency=float("inf")).entry()
     with pytest.raises(fc.UsageError, match="not a fsic_cosim signal"):

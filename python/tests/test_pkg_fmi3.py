@@ -160,3 +160,16 @@ def test_an_fmi2_real_driving_an_fmi3_float32_warns_that_it_rounds(tmp_path: Pat
     assert rounded.dtype == np.float32
     assert np.array_equal(rounded, r["plant.theta"].astype(np.float32))
     assert np.max(np.abs(r["plant.theta"])) > 0.0
+
+
+def test_the_builder_takes_an_array_start_value_as_a_list_or_an_ndarray(tmp_path: Path) -> None:
+    fmu = REFERENCE / "StateSpace.fmu"
+    b = fc.SystemBuilder(stop=0.1, step=0.1)
+    zeros = np.zeros((3, 3))
+    b.fmu("a", fmu, u=np.array([0.5, -2.0, 4.0]), A=zeros, B=zeros, C=[[0, 0, 0]] * 3)
+    b.record("a.y")
+    r = b.build().run()
+    assert r.columns == ["a.y[1]", "a.y[2]", "a.y[3]"]
+    assert [r[c][-1] for c in r.columns] == [0.5, -2.0, 4.0]
+    with pytest.raises(fc.UsageError, match="an array's values are"):
+        fc.SystemBuilder(stop=0.1, step=0.1).fmu("a", fmu, u=[1.0, None])
