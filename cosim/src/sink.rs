@@ -511,8 +511,13 @@ fn recordable(columns: &[Port]) -> Result<(), SinkError> {
 /// The values of one recorded column.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ColumnData {
-    /// Reals, Integers and Booleans (as 0 and 1).
+    /// Reals, Integers and Booleans (as 0 and 1): every value of these types exactly, but
+    /// for the 64-bit integers, which have variants of their own.
     Numbers(Vec<f64>),
+    /// Int64 values (an FMI 3.0 Enumeration's too), exactly, and as the f64 the metrics read.
+    Int64 { exact: Vec<i64>, numbers: Vec<f64> },
+    /// UInt64 values, exactly, and as the f64 the metrics read.
+    UInt64 { exact: Vec<u64>, numbers: Vec<f64> },
     /// Strings.
     Text(Vec<String>),
 }
@@ -588,7 +593,9 @@ impl Recording {
             .iter()
             .find(|c| c.name == name)
             .and_then(|c| match &c.data {
-                ColumnData::Numbers(v) => Some(v.as_slice()),
+                ColumnData::Numbers(v)
+                | ColumnData::Int64 { numbers: v, .. }
+                | ColumnData::UInt64 { numbers: v, .. } => Some(v.as_slice()),
                 ColumnData::Text(_) => None,
             })
     }
@@ -600,7 +607,7 @@ impl Recording {
             .find(|c| c.name == name)
             .and_then(|c| match &c.data {
                 ColumnData::Text(v) => Some(v.as_slice()),
-                ColumnData::Numbers(_) => None,
+                _ => None,
             })
     }
 
@@ -633,9 +640,17 @@ impl MemorySink {
         }
     }
 
-    /// The bytes `rows` rows of time and `columns` (an array's elements each) take.
+    /// The bytes `rows` rows of time and `columns` (an array's elements each) take; a 64-bit
+    /// integer is kept twice (exactly, and as an f64).
     pub fn estimate(columns: &[Port], rows: u64) -> u64 {
-        rows.saturating_mul(columns.iter().map(|p| p.columns() as u64).sum::<u64>() + 1)
+        let values: u64 = columns
+            .iter()
+            .map(|p| {
+                let wide = matches!(p.ty, ValueType::Int64 | ValueType::UInt64);
+                p.columns() as u64 * if wide { 2 } else { 1 }
+            })
+            .sum();
+        rows.saturating_mul(values + 1)
             .saturating_mul(MEMORY_BYTES_PER_VALUE)
     }
 
@@ -679,14 +694,29 @@ impl Sink for MemorySink {
         self.columns = Vec::with_capacity(columns.len());
         for p in columns {
             for name in p.column_names() {
-                let data = if p.ty == ValueType::String {
-                    let mut v = Vec::new();
-                    v.try_reserve_exact(n).map_err(fail)?;
-                    ColumnData::Text(v)
-                } else {
-                    let mut v = Vec::new();
-                    v.try_reserve_exact(n).map_err(fail)?;
-                    ColumnData::Numbers(v)
+                let mut numbers = Vec::new();
+                let data = match p.ty {
+                    ValueType::String => {
+                        let mut v = Vec::new();
+                        v.try_reserve_exact(n).map_err(fail)?;
+                        ColumnData::Text(v)
+                    }
+                    ValueType::Int64 => {
+                        let mut exact = Vec::new();
+                        exact.try_reserve_exact(n).map_err(fail)?;
+                        numbers.try_reserve_exact(n).map_err(fail)?;
+                        ColumnData::Int64 { exact, numbers }
+                    }
+                    ValueType::UInt64 => {
+                        let mut exact = Vec::new();
+                        exact.try_reserve_exact(n).map_err(fail)?;
+                        numbers.try_reserve_exact(n).map_err(fail)?;
+                        ColumnData::UInt64 { exact, numbers }
+                    }
+                    _ => {
+                        numbers.try_reserve_exact(n).map_err(fail)?;
+                        ColumnData::Numbers(numbers)
+                    }
                 };
                 self.columns.push(Column {
                     name,
@@ -717,7 +747,20 @@ impl Sink for MemorySink {
                             (ColumnData::Text(v), other) => {
                                 v.push(other.get(k).map(|x| x.to_string()).unwrap_or_default())
                             }
-                            (ColumnData::Numbers(v), other) => v.push(element_number(other, k)),
+                            (ColumnData::Int64 { exact, numbers }, Array::Int64(x)) => {
+                                exact.push(x[k]);
+                                numbers.push(x[k] as f64);
+                            }
+                            (ColumnData::UInt64 { exact, numbers }, Array::UInt64(x)) => {
+                                exact.push(x[k]);
+                                numbers.push(x[k] as f64);
+                            }
+                            (
+                                ColumnData::Numbers(v)
+                                | ColumnData::Int64 { numbers: v, .. }
+                                | ColumnData::UInt64 { numbers: v, .. },
+                                other,
+                            ) => v.push(element_number(other, k)),
                         }
                     }
                 }
@@ -726,7 +769,20 @@ impl Sink for MemorySink {
                         match (&mut column.data, scalar) {
                             (ColumnData::Text(v), Value::String(s)) => v.push(s.clone()),
                             (ColumnData::Text(v), other) => v.push(other.to_string()),
-                            (ColumnData::Numbers(v), other) => v.push(number(other)),
+                            (ColumnData::Int64 { exact, numbers }, Value::Int64(x)) => {
+                                exact.push(*x);
+                                numbers.push(*x as f64);
+                            }
+                            (ColumnData::UInt64 { exact, numbers }, Value::UInt64(x)) => {
+                                exact.push(*x);
+                                numbers.push(*x as f64);
+                            }
+                            (
+                                ColumnData::Numbers(v)
+                                | ColumnData::Int64 { numbers: v, .. }
+                                | ColumnData::UInt64 { numbers: v, .. },
+                                other,
+                            ) => v.push(number(other)),
                         }
                     }
                 }
@@ -871,6 +927,23 @@ mod tests {
         assert_eq!(r.values("a.f"), Some(&[0.5][..]));
         assert_eq!(r.values("a.u"), Some(&[7.0][..]));
         assert_eq!(r.values("a.i"), Some(&[-3.0][..]));
+        // 64-bit integers are also kept exactly.
+        let wide = [
+            port("a.w", ValueType::UInt64),
+            port("a.v", ValueType::Int64),
+        ];
+        let mut sink = MemorySink::new(DEFAULT_MAX_MEMORY_BYTES);
+        sink.begin(&wide, 1).unwrap();
+        sink.row(0.0, &[Value::UInt64(u64::MAX), Value::Int64(i64::MIN + 1)])
+            .unwrap();
+        let r = sink.into_recording(RunStatus::Completed, Vec::new());
+        assert!(
+            matches!(&r.columns[0].data, ColumnData::UInt64 { exact, .. } if exact == &[u64::MAX])
+        );
+        assert!(
+            matches!(&r.columns[1].data, ColumnData::Int64 { exact, .. } if exact == &[i64::MIN + 1])
+        );
+        assert_eq!(MemorySink::estimate(&wide, 1), 5 * MEMORY_BYTES_PER_VALUE);
     }
 
     #[test]

@@ -153,9 +153,9 @@ fn end_text(recording: &Recording) -> String {
 }
 
 /// A recorded column as the NumPy array of its type's dtype: float64 for Real and Float64,
-/// float32, the integer of its width (int8 ... uint64; FMI 2.0's Integer is int32), bool. The
-/// memory sink keeps numbers as f64, which holds every value of these types exactly but
-/// 64-bit integers beyond 2^53.
+/// float32, the integer of its width (int8 ... uint32; FMI 2.0's Integer is int32), bool,
+/// from the f64 the memory sink keeps, which holds every value of these types exactly (the
+/// 64-bit integers come exactly from columns of their own).
 fn typed_array(py: Python<'_>, ty: ValueType, v: Vec<f64>) -> Py<PyAny> {
     macro_rules! cast {
         ($t:ty) => {
@@ -172,8 +172,6 @@ fn typed_array(py: Python<'_>, ty: ValueType, v: Vec<f64>) -> Py<PyAny> {
         ValueType::UInt16 => cast!(u16),
         ValueType::Int32 => cast!(i32),
         ValueType::UInt32 => cast!(u32),
-        ValueType::Int64 => cast!(i64),
-        ValueType::UInt64 => cast!(u64),
         ValueType::Boolean => PyArray1::from_vec(py, v.into_iter().map(|x| x != 0.0).collect())
             .into_any()
             .unbind(),
@@ -507,6 +505,12 @@ impl RunResult {
             names.push(c.name);
             columns.push(match c.data {
                 ColumnData::Numbers(v) => typed_array(py, c.ty, v),
+                ColumnData::Int64 { exact, .. } => {
+                    PyArray1::from_vec(py, exact).into_any().unbind()
+                }
+                ColumnData::UInt64 { exact, .. } => {
+                    PyArray1::from_vec(py, exact).into_any().unbind()
+                }
                 ColumnData::Text(v) => PyList::new(py, v)?.into_any().unbind(),
             });
         }

@@ -77,8 +77,8 @@ TYPES = [
     ("UInt16", 60000, np.uint16),
     ("Int32", -2000000000, np.int32),
     ("UInt32", 4000000000, np.uint32),
-    ("Int64", -(2**40), np.int64),
-    ("UInt64", 2**40, np.uint64),
+    ("Int64", -(2**62) - 3, np.int64),  # beyond 2^53: kept exactly, not through a float64
+    ("UInt64", 2**62 + 1, np.uint64),
     ("Boolean", True, np.bool_),
 ]
 
