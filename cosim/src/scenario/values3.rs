@@ -331,3 +331,85 @@ fn finite(f: f64) -> Result<f64, String> {
         Err(format!("{} is not finite", Num(f)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
+  <CoSimulation modelIdentifier="m"/>
+  <TypeDefinitions>
+    <EnumerationType name="Mode"><Item name="off" value="0"/><Item name="on" value="5"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>
+    <UInt64 name="big" valueReference="2" causality="parameter" variability="fixed" start="0"/>
+    <Enumeration name="mode" valueReference="3" declaredType="Mode" causality="parameter" variability="fixed" start="0"/>
+    <Int16 name="m" valueReference="4" causality="parameter" variability="fixed" start="0 0 0 0">
+      <Dimension valueReference="1"/><Dimension start="2"/>
+    </Int16>
+    <String name="s" valueReference="5" causality="parameter" variability="fixed"><Start value="a"/></String>
+  </ModelVariables>
+</fmiModelDescription>
+"#;
+
+    fn check(name: &str, f: impl Fn(&Description, &Variable) -> Result<Value, String>) -> String {
+        let d = Description::from_xml(XML).unwrap();
+        let v = d.variable(name).unwrap();
+        match f(&d, v) {
+            Ok(v) => v.to_string(),
+            Err(e) => format!("error: {e}"),
+        }
+    }
+
+    #[test]
+    fn values_meet_the_type_and_shape_of_their_variable() {
+        let typed = |value: Value| move |d: &Description, v: &Variable| typed_value(d, v, &value);
+        let text = |t: &'static str| move |d: &Description, v: &Variable| text_value(d, v, t);
+        let toml = |t: &'static str| {
+            move |d: &Description, v: &Variable| {
+                toml_value(d, v, &t.parse::<toml::Table>().unwrap()["x"])
+            }
+        };
+        // The whole UInt64 range, typed; TOML's integers stop at i64::MAX.
+        assert_eq!(
+            check("big", typed(Value::UInt64(u64::MAX))),
+            "18446744073709551615"
+        );
+        assert_eq!(
+            check("big", typed(Value::Int8(-1))),
+            "error: -1 is out of the UInt64 range [0, 18446744073709551615]"
+        );
+        // Enumerations by item name or by a value among the items, as an Int64.
+        assert_eq!(check("mode", text("on")), "5");
+        assert_eq!(check("mode", toml("x = 5")), "5");
+        assert_eq!(
+            check("mode", toml("x = 3")),
+            "error: 3 is not a value of Enumeration Mode (items: off=0, on=5)"
+        );
+        assert_eq!(
+            check("mode", text("of")),
+            "error: \"of\" is not an item of Enumeration Mode; did you mean \"off\"? (items: \
+             off=0, on=5)"
+        );
+        // A 2 x 2 array sized by a structural parameter: four values, row-major, as a flat or
+        // a nested list, or as text.
+        assert_eq!(check("m", toml("x = [[1, 2], [3, -4]]")), "[1, 2, 3, -4]");
+        assert_eq!(check("m", text("1 2 3 4")), "[1, 2, 3, 4]");
+        assert_eq!(
+            check("m", toml("x = [1, 2, 3]")),
+            "error: expected 4 values for a Int16[2,2] variable, found 3"
+        );
+        assert_eq!(
+            check("m", toml("x = [1, 2, 3, 40000]")),
+            "error: element 4: 40000 is out of the Int16 range [-32768, 32767]"
+        );
+        // A String scalar is the whole text; a String is not a number.
+        assert_eq!(check("s", text("two words")), "\"two words\"");
+        assert_eq!(
+            check("s", toml("x = 1")),
+            "error: expected a string for a String variable, found 1"
+        );
+    }
+}

@@ -426,3 +426,65 @@ pub fn connect(from: &Var<'_>, to: &Var<'_>) -> Result<Option<String>, Refusal> 
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FMI2: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
+  <CoSimulation modelIdentifier="m"/>
+  <ModelVariables>
+    <ScalarVariable name="r" valueReference="1" causality="output"><Real/></ScalarVariable>
+    <ScalarVariable name="i" valueReference="2" causality="output"><Integer/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="3" causality="output"><Boolean/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="4" causality="output"><String/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/><Unknown index="2"/><Unknown index="3"/><Unknown index="4"/></Outputs></ModelStructure>
+</fmiModelDescription>
+"#;
+
+    const FMI3: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
+  <CoSimulation modelIdentifier="m"/>
+  <ModelVariables>
+    <Float64 name="f64" valueReference="1" causality="input" start="0"/>
+    <Float32 name="f32" valueReference="2" causality="input" start="0"/>
+    <Int32 name="i32" valueReference="3" causality="input" start="0"/>
+    <Int64 name="i64" valueReference="4" causality="input" start="0"/>
+    <Boolean name="b" valueReference="5" causality="input" start="false"/>
+    <String name="s" valueReference="6" causality="input"><Start value=""/></String>
+    <Float64 name="v" valueReference="7" causality="input" start="0 0"><Dimension start="2"/></Float64>
+    <Binary name="bin" valueReference="8" causality="input"><Start value="00"/></Binary>
+  </ModelVariables>
+</fmiModelDescription>
+"#;
+
+    #[test]
+    fn fmi2_and_fmi3_variables_meet_by_the_rules_of_connect() {
+        let md = ModelDescription::from_xml(FMI2).unwrap();
+        let d = Description::from_xml(FMI3).unwrap();
+        let (two, three) = (Described::Fmi2(&md), Described::Fmi3(&d));
+        let meet = |from: &str, to: &str| {
+            connect(&two.variable(from).unwrap(), &three.variable(to).unwrap())
+        };
+        for (from, to) in [("r", "f64"), ("i", "i32"), ("b", "b")] {
+            assert_eq!(meet(from, to), Ok(None), "{from} -> {to}");
+        }
+        assert!(matches!(meet("r", "f32"), Ok(Some(note)) if note.contains("rounded to Float32")));
+        for (from, to) in [
+            ("r", "i32"),
+            ("i", "i64"),
+            ("s", "s"),
+            ("r", "v"),
+            ("b", "f64"),
+        ] {
+            assert_eq!(meet(from, to), Err(Refusal::Types), "{from} -> {to}");
+        }
+        assert_eq!(meet("r", "bin"), Err(Refusal::Binary("bin".into())));
+        assert_eq!(three.variable("v").unwrap().type_text(), "Float64[2]");
+        assert_eq!(three.variable("v").unwrap().dimensions(), [2]);
+        assert!(!three.variable("v").unwrap().is_float_scalar());
+        assert!(three.variable("f32").unwrap().is_float_scalar());
+    }
+}
