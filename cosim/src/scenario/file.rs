@@ -72,7 +72,8 @@ pub struct ConnectionEntry {
     pub from: String,
     /// An input.
     pub to: String,
-    /// The input takes `factor * output + offset` (Real connections only); default 1.
+    /// The input takes `factor * output + offset` (floating-point ends only: Real, Float32,
+    /// Float64); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub factor: Option<f64>,
     /// Default 0.

@@ -35,7 +35,7 @@
 //! [[connection]]
 //! from = "controller.tau"   # an output
 //! to = "plant.tau"          # an input
-//! # factor = 1.0            # optional: the input takes factor * output + offset (Real only)
+//! # factor = 1.0            # optional: the input takes factor * output + offset (float ends only)
 //! # offset = 0.0
 //!
 //! [[stimulus]]

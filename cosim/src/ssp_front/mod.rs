@@ -12,7 +12,7 @@
 //! - connectors, checked against the FMU's variables (a connector that names no variable, or
 //!   one of another type, is refused at the `ssd:Connector`);
 //! - connections from an output to an input, with `ssc:LinearTransformation` (`input = factor *
-//!   output + offset`, Real only, a [`crate::system::Transform`]);
+//!   output + offset`, floating-point ends only, a [`crate::system::Transform`]);
 //! - parameter bindings, inline or from `.ssv` files, applied in document order, a later value
 //!   winning; `--parameter-set NAME` applies only the sets of that name; a warning when a
 //!   component's sets carry different names and none is chosen; `--set` wins over every set;
