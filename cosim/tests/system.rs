@@ -323,3 +323,55 @@ to = "a.u"
         "{e}"
     );
 }
+
+/// A system of FMI 3.0 Reference FMUs written back resolves to the same system: start values
+/// of FMI 3.0 types (a Float32, an Int8, a UInt64, an Enumeration as its Int64, an array of a
+/// StateSpace sized by its structural parameters), the connections and the records.
+#[test]
+fn an_fmi3_system_written_back_resolves_to_the_same_system() {
+    let reference = |name: &str| {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../testdata/reference-fmus-3.0")
+            .join(format!("{name}.fmu"))
+    };
+    let text = format!(
+        "[experiment]\nstop = 0.2\nstep = 0.1\n\n[[fmu]]\nname = \"f\"\npath = \"{}\"\n\
+         [fmu.parameters]\nFloat32_continuous_input = 0.1\nInt8_input = -3\n\
+         UInt64_input = 9000000000000000000\nEnumeration_input = \"Option 2\"\n\n\
+         [[fmu]]\nname = \"s\"\npath = \"{}\"\n[fmu.parameters]\nu = [0.5, 1.5, -2.0]\n\
+         A = [[-1, 0, 0], [0, -1, 0], [0, 0, -1]]\n",
+        reference("Feedthrough").display(),
+        reference("StateSpace").display()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), &text).unwrap();
+    let cache = FmuCache::new();
+    let (system, _) =
+        runtime::load_system_file(&dir.path().join("s.toml"), &Overrides::default(), &cache)
+            .unwrap();
+    assert!(system
+        .start_values
+        .iter()
+        .any(|s| s.value == Value::Float32(0.1)));
+    let written = scenario::write(&system).unwrap();
+    std::fs::write(dir.path().join("w.toml"), &written).unwrap();
+    let (again, _) =
+        runtime::load_system_file(&dir.path().join("w.toml"), &Overrides::default(), &cache)
+            .unwrap();
+    assert_eq!(again.records, system.records);
+    assert!(again
+        .records
+        .iter()
+        .any(|p| p.name == "s.y" && p.dimensions == [3]));
+    assert_eq!(again.start_values.len(), system.start_values.len());
+    for s in &system.start_values {
+        assert!(again.start_values.contains(s), "{s:?} lost in\n{written}");
+    }
+    let r = Simulation::new(again, &cache)
+        .unwrap()
+        .run_in_memory(&RunOptions::default())
+        .unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    assert_eq!(r.values("f.Int8_output").unwrap().last(), Some(&-3.0));
+    assert!(r.values("s.y[3]").is_some());
+}

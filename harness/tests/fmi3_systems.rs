@@ -334,3 +334,22 @@ fn fmi2_reals_meet_fmi3_float64_and_float32_with_a_warning() {
         stderr(&o)
     );
 }
+
+/// The C FMI 3.0 test FMU recorded without a record list: every output of a type a result
+/// holds, its Float32[3] array `v` a column per element.
+#[test]
+fn the_default_records_of_an_fmi3_fmu_hold_its_arrays_per_element() {
+    let dir = tempfile::tempdir().unwrap();
+    support::fake_fmu3(dir.path(), "three", &[]);
+    let (o, csv) = run(
+        dir.path(),
+        "all",
+        "[experiment]\nstop = 0.2\nstep = 0.1\n\n[[fmu]]\nname = \"f\"\npath = \"three.fmu\"\n",
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "\"time\",\"f.y\",\"f.x\",\"f.v[1]\",\"f.v[2]\",\"f.v[3]\",\"f.positive\",\"f.n\""
+    );
+    assert_eq!(csv.lines().count(), 4);
+}
