@@ -103,6 +103,8 @@ pub struct CsvSink {
     rows: u64,
     /// fmpy's `write_csv` cells ([`CsvSink::fmpy_cells`]), with the reused texts of array cells.
     fmpy: Option<FmpyCells>,
+    /// Whether a column is an array (its row is laid out a cell per element).
+    arrays: bool,
 }
 
 /// The state of fmpy's cells: one reused text per column, and scratch for the digits.
@@ -123,6 +125,7 @@ impl CsvSink {
             pending: None,
             rows: 0,
             fmpy: None,
+            arrays: false,
         }
     }
 
@@ -233,6 +236,7 @@ impl Sink for CsvSink {
         // The header on disk at once: a part with bytes in it and no lock is stale.
         recorder.flush()?;
         self.recorder = Some(recorder);
+        self.arrays = columns.iter().any(|p| p.elements().is_some());
         self.pending = Some(temp_path);
         Ok(())
     }
@@ -258,7 +262,7 @@ impl Sink for CsvSink {
                     other => cell(other),
                 }),
             )?;
-        } else if values.iter().any(|v| matches!(v, Value::Array(_))) {
+        } else if self.arrays {
             // A cell per element of an array, made as the row is laid out.
             recorder.write_cells(time, Cells::new(values))?;
         } else {
