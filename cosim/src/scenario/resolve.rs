@@ -234,7 +234,7 @@ pub(super) fn resolve(
             }
         };
         let what = format!("{} ({})", spec.name, spec.path.display());
-        let feedthrough = feedthrough(md, &entry.no_feedthrough, &what, &mut warnings)
+        let feedthrough = feedthrough(*md, &entry.no_feedthrough, &what, &mut warnings)
             .map_err(|m| scenario.invalid(format!("[[fmu]] {}: {m}", spec.name)))?;
         system_instances.push(Instance {
             name: spec.name.clone(),

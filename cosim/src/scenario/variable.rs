@@ -37,12 +37,6 @@ impl<'a> From<&'a Description> for Described<'a> {
     }
 }
 
-impl<'a> From<&'a Described<'a>> for Described<'a> {
-    fn from(d: &'a Described<'a>) -> Self {
-        *d
-    }
-}
-
 /// Why two variables cannot be connected.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Refusal {
