@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from os import PathLike
-from typing import Any, Dict, Iterable, Iterator, List, Optional, Union
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Tuple, Union
 
 from ._native import UsageError, _describe
 
@@ -21,7 +21,10 @@ class Variable:
 
     name: str
     value_reference: int
-    type: str  #: "Real", "Integer", "Boolean", "String" or "Enumeration"
+    #: FMI 2.0: "Real", "Integer", "Boolean", "String" or "Enumeration"; FMI 3.0: the element's
+    #: name, "Float32", "Float64", "Int8" ... "UInt64", "Boolean", "String", "Binary" or
+    #: "Enumeration"
+    type: str
     causality: str
     variability: str
     initial: Optional[str]
@@ -32,6 +35,9 @@ class Variable:
     max: Optional[Union[float, int]]
     nominal: Optional[float]
     unit: Optional[str]
+    #: An FMI 3.0 array's sizes (structural parameters at their start values), its ``start``
+    #: then a list of its values row-major; empty for a scalar.
+    dimensions: Tuple[int, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)

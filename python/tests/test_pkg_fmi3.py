@@ -173,3 +173,17 @@ def test_the_builder_takes_an_array_start_value_as_a_list_or_an_ndarray(tmp_path
     assert [r[c][-1] for c in r.columns] == [0.5, -2.0, 4.0]
     with pytest.raises(fc.UsageError, match="an array's values are"):
         fc.SystemBuilder(stop=0.1, step=0.1).fmu("a", fmu, u=[1.0, None])
+
+
+def test_describe_reads_an_fmi3_fmu_by_its_own_description() -> None:
+    ft = fc.describe(REFERENCE / "Feedthrough.fmu")
+    assert ft.fmi_version == "3.0"
+    assert ft["Int8_input"].type == "Int8" and ft["Int8_input"].start == 0
+    assert ft["Float32_continuous_output"].type == "Float32"
+    assert ft["Enumeration_input"].type == "Enumeration" and ft["Enumeration_input"].declared_type == "Option"
+    assert ft["Binary_input"].type == "Binary"
+    assert ft["Int8_input"].dimensions == ()
+    ss = fc.describe(REFERENCE / "StateSpace.fmu")
+    assert ss["m"].causality == "structuralParameter" and ss["m"].start == 3
+    assert ss["A"].dimensions == (3, 3) and ss["A"].start == [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    assert ss["u"].causality == "input" and ss["u"].dimensions == (3,)
