@@ -8,8 +8,8 @@
 //! same, in the same order (connections first, then stimuli, as the system lists them).
 //!
 //! What cannot be batched keeps a call of its own: an array input (its values are one call
-//! already), a String or Binary input, and a connection whose ends differ in type (it goes
-//! through [`exchange::set_carried`], which converts).
+//! already), a String or Binary input, and a connection that transforms or converts its value
+//! (it goes through [`exchange::set_carried`], which does both).
 //!
 //! A failure of a batched call names every input of the batch, since FMI does not say which
 //! value the FMU refused.
@@ -70,7 +70,7 @@ impl SlaveInputs {
         let connected = connections
             .filter(|(_, c)| c.to.instance == i)
             .map(|(j, c)| {
-                let scalar = c.to.elements().is_none() && c.from.ty == c.to.ty;
+                let scalar = c.to.elements().is_none() && c.passes_unchanged();
                 (Source::Connection(j), &c.to, scalar)
             });
         let stimuli = system.stimuli.iter().enumerate();
@@ -123,21 +123,15 @@ macro_rules! fill_functions {
                 $(Array::$v(values) => {
                     for (x, source) in values.iter_mut().zip(&batch.sources) {
                         *x = match *source {
-                            Source::Connection(j) => {
-                                let c = &system.connections[j];
-                                match (&carried[j], c.transform) {
-                                    (Value::$v(v), None) => *v,
-                                    // A transformation has Float64 ends (`System::validate`).
-                                    (Value::Float64(v), Some(tr)) => {
-                                        <$t>::from_signal(tr.apply(*v))
-                                    }
-                                    // A batch holds only connections whose ends have its
-                                    // type, read into a value of that type: not reached.
-                                    (other, _) => {
-                                        return Err(mismatch(other.value_type(), ValueType::$v))
-                                    }
+                            Source::Connection(j) => match &carried[j] {
+                                Value::$v(v) => *v,
+                                // A batch holds only connections that pass their output's
+                                // value unchanged, read into a value of the batch's type:
+                                // not reached.
+                                other => {
+                                    return Err(mismatch(other.value_type(), ValueType::$v))
                                 }
-                            }
+                            },
                             Source::Stimulus(d) => {
                                 <$t>::from_signal(system.stimuli[d].signal.value(t))
                             }
