@@ -4,11 +4,13 @@ of one FMU of each version, load, run and sweep as the FMI 2.0 system does, bit 
 from __future__ import annotations
 
 import shutil
+import tomllib
 from pathlib import Path
 from typing import Dict, Tuple
 
 import numpy as np
 import pytest
+import tomli_w
 from dask.distributed import Client, LocalCluster
 
 import fsic_cosim as fc
@@ -147,13 +149,12 @@ def test_fmi3_arrays_are_set_as_lists_and_recorded_a_column_per_element(tmp_path
 
 def test_an_fmi2_real_driving_an_fmi3_float32_warns_that_it_rounds(tmp_path: Path) -> None:
     path = write_system(tmp_path)
-    text = path.read_text().replace(
-        "[record]",
-        f'[[fmu]]\nname = "f"\npath = "{REFERENCE / "Feedthrough.fmu"}"\n\n'
-        '[[connection]]\nfrom = "plant.theta"\nto = "f.Float32_continuous_input"\n\n[record]',
-    ).replace('order = ["controller", "plant"]', 'order = ["controller", "plant", "f"]')
-    text = text.replace('variables = ["plant.tau_ext"', 'variables = ["f.Float32_continuous_output", "plant.tau_ext"')
-    path.write_text(text)
+    system = tomllib.loads(path.read_text())
+    system["fmu"].append({"name": "f", "path": str(REFERENCE / "Feedthrough.fmu")})
+    system["connection"].append({"from": "plant.theta", "to": "f.Float32_continuous_input"})
+    system["experiment"]["order"] = ["controller", "plant", "f"]
+    system["record"]["variables"] = ["f.Float32_continuous_output", *system["record"]["variables"]]
+    path.write_text(tomli_w.dumps(system))
     with pytest.warns(fc.CosimWarning, match="the Real values are rounded to Float32"):
         r = fc.load(path).run(stop=0.5)
     rounded = r["f.Float32_continuous_output"]
