@@ -150,10 +150,10 @@ impl Call {
     ];
 }
 
-/// Whether `call` is legal in `state` (the table above).
-pub fn allowed(call: Call, state: State) -> bool {
+/// The states in which `call` is legal (the table above).
+const fn legal_states(call: Call) -> &'static [State] {
     use State::*;
-    let states: &[State] = match call {
+    match call {
         Call::SetDebugLogging
         | Call::FreeInstance
         | Call::Reset
@@ -186,8 +186,35 @@ pub fn allowed(call: Call, state: State) -> bool {
         }
         Call::DoStep => &[StepComplete],
         Call::CancelStep => &[],
-    };
-    states.contains(&state)
+    }
+}
+
+/// Per call, one bit per state (bit `s` for the state of discriminant `s`) in which it is
+/// legal: [`legal_states`] laid out once at compile time, so that the check of every FMI call
+/// is a load and a shift. The `match` it replaces compiled to a jump table whose target
+/// changes from one call to the next (set, get, step, of two FMUs), mispredicted about six
+/// times a step of the closed loop under callgrind's branch simulation.
+const LEGAL: [u8; Call::ALL.len()] = {
+    let mut table = [0u8; Call::ALL.len()];
+    let mut c = 0;
+    while c < Call::ALL.len() {
+        // The table is indexed by discriminant: ALL lists the calls in declaration order.
+        assert!(Call::ALL[c] as usize == c);
+        let states = legal_states(Call::ALL[c]);
+        let mut s = 0;
+        while s < states.len() {
+            table[c] |= 1 << (states[s] as u8);
+            s += 1;
+        }
+        c += 1;
+    }
+    table
+};
+
+/// Whether `call` is legal in `state` (the table above).
+#[inline]
+pub fn allowed(call: Call, state: State) -> bool {
+    LEGAL[call as usize] & (1 << (state as u8)) != 0
 }
 
 /// Whether a poisoned (panicked) instance still accepts `call`.
