@@ -45,6 +45,20 @@ pub(crate) struct Variables<'a> {
     pub inputs: Vec<&'a str>,
 }
 
+impl<'a> Variables<'a> {
+    /// The variables of a description, as `(name, is an input)` in its order.
+    pub fn of(variables: impl IntoIterator<Item = (&'a str, bool)>) -> Variables<'a> {
+        let (mut names, mut inputs) = (Vec::new(), Vec::new());
+        for (name, input) in variables {
+            names.push(name);
+            if input {
+                inputs.push(name);
+            }
+        }
+        Variables { names, inputs }
+    }
+}
+
 /// The range of the values an integer type holds, as `f64`s: the least, and the bound the
 /// truncated value must stay below.
 fn integer_range(ty: ValueType) -> Option<(f64, f64)> {

@@ -24,7 +24,7 @@ use crate::master::Grid;
 use crate::recorder::Num;
 use crate::scenario::{self, resolve, values};
 use crate::signal::SignalError;
-use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, System};
+use crate::system::{Algorithm, Experiment, Instance, Port, StartValue, Stimulus, System};
 
 /// What `fmpy simulate` takes besides the FMU.
 #[derive(Debug, Clone, Default)]
@@ -229,15 +229,11 @@ pub fn prepare(
                         .then(|| "a String variable".to_string()),
                 })
             },
-            &Variables {
-                names: md.model_variables.iter().map(|v| v.name.as_str()).collect(),
-                inputs: md
-                    .model_variables
+            &Variables::of(
+                md.model_variables
                     .iter()
-                    .filter(|v| v.causality == Causality::Input)
-                    .map(|v| v.name.as_str())
-                    .collect(),
-            },
+                    .map(|v| (v.name.as_str(), v.causality == Causality::Input)),
+            ),
             warn,
         )?,
         None => (Vec::new(), Vec::new()),
@@ -248,12 +244,45 @@ pub fn prepare(
         .co_simulation
         .as_ref()
         .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
+    single(
+        fmu_path,
+        md,
+        instance_name,
+        Experiment {
+            start,
+            stop,
+            step: interval,
+            tolerance: experiment.tolerance,
+        },
+        (start_values, drives, records),
+        events,
+        variable_step,
+        warn,
+    )
+}
+
+/// The one-instance system of a `simulate` run and its fmpy grid, for both FMI versions:
+/// the instance's feedthrough from `md` (an FMI 3.0 FMU's FMI 2.0 view), its start values,
+/// the input file's stimuli and the recorded ports, Gauss-Seidel over the one instance, and
+/// the grid of `experiment.step` with the input file's `events`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn single(
+    fmu_path: &Path,
+    md: &ModelDescription,
+    instance_name: String,
+    experiment: Experiment,
+    (start_values, stimuli, records): (Vec<StartValue>, Vec<Stimulus>, Vec<Port>),
+    events: Vec<f64>,
+    variable_step: bool,
+    warn: &mut dyn FnMut(String),
+) -> Result<Single, SimulateError> {
     let mut feedthrough_warnings = Vec::new();
     let feedthrough = resolve::feedthrough(md, &[], &instance_name, &mut feedthrough_warnings)
         .map_err(SimulateError::Usage)?;
     for w in feedthrough_warnings {
         warn(w);
     }
+    let (interval, stop) = (experiment.step, experiment.stop);
     let system = System {
         fmus: vec![std::path::absolute(fmu_path).unwrap_or_else(|_| fmu_path.to_path_buf())],
         instances: vec![Instance {
@@ -262,17 +291,12 @@ pub fn prepare(
             feedthrough,
             no_feedthrough: Vec::new(),
         }],
-        experiment: Experiment {
-            start,
-            stop,
-            step: interval,
-            tolerance: experiment.tolerance,
-        },
+        experiment,
         algorithm: Algorithm::GaussSeidel,
         order: vec![0],
         start_values,
         connections: Vec::new(),
-        stimuli: drives,
+        stimuli,
         records,
     };
     let names = system.records.iter().map(|r| r.name.clone()).collect();

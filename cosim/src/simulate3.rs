@@ -19,13 +19,12 @@ use model_description::fmi3::read::{parse_values, Causality, Description, Type, 
 use model_description::{Initial, Variability};
 
 use crate::input_file::{self, InputTarget, Variables};
-use crate::master::Grid;
-use crate::scenario::{self, resolve};
+use crate::scenario;
 use crate::signal::Interpolation;
-use crate::simulate::{output_interval, start_stop, SimulateError, SimulateOptions, Single};
-use crate::system::{
-    Algorithm, Array, Experiment, Instance, Phase, Port, StartValue, System, Value, ValueType,
+use crate::simulate::{
+    output_interval, single, start_stop, SimulateError, SimulateOptions, Single,
 };
+use crate::system::{Array, Experiment, Phase, Port, StartValue, Value, ValueType};
 
 /// fmpy's recorder order of the types.
 const ORDER: [Type; 11] = [
@@ -193,15 +192,11 @@ pub fn prepare(
                     refused,
                 })
             },
-            &Variables {
-                names: d.model_variables.iter().map(|v| v.name.as_str()).collect(),
-                inputs: d
-                    .model_variables
+            &Variables::of(
+                d.model_variables
                     .iter()
-                    .filter(|v| v.causality == Causality::Input)
-                    .map(|v| v.name.as_str())
-                    .collect(),
-            },
+                    .map(|v| (v.name.as_str(), v.causality == Causality::Input)),
+            ),
             warn,
         )?,
         None => (Vec::new(), Vec::new()),
@@ -232,47 +227,19 @@ pub fn prepare(
         .collect();
 
     let view = d.fmi2_view();
-    let mut feedthrough_warnings = Vec::new();
-    let feedthrough = resolve::feedthrough(
+    single(
+        fmu_path,
         &view.model_description,
-        &[],
-        &instance_name,
-        &mut feedthrough_warnings,
-    )
-    .map_err(SimulateError::Usage)?;
-    for w in feedthrough_warnings {
-        warn(w);
-    }
-    let system = System {
-        fmus: vec![std::path::absolute(fmu_path).unwrap_or_else(|_| fmu_path.to_path_buf())],
-        instances: vec![Instance {
-            name: instance_name,
-            fmu: 0,
-            feedthrough,
-            no_feedthrough: Vec::new(),
-        }],
-        experiment: Experiment {
+        instance_name,
+        Experiment {
             start,
             stop,
             step: interval,
             tolerance: experiment.tolerance,
         },
-        algorithm: Algorithm::GaussSeidel,
-        order: vec![0],
-        start_values,
-        connections: Vec::new(),
-        stimuli,
-        records,
-    };
-    let names = system.records.iter().map(|r| r.name.clone()).collect();
-    Ok(Single {
-        system,
-        grid: Grid::Fmpy {
-            interval,
-            stop,
-            events,
-            variable_step: d.co_simulation.can_handle_variable_communication_step_size,
-        },
-        names,
-    })
+        (start_values, stimuli, records),
+        events,
+        d.co_simulation.can_handle_variable_communication_step_size,
+        warn,
+    )
 }
