@@ -193,15 +193,7 @@ fn a_binary_missing_functions_is_refused_naming_every_one() {
 #[test]
 fn an_optional_function_missing_without_its_capability_is_a_warning() {
     let dir = tempfile::tempdir().unwrap();
-    let so = support::compile(dir.path(), "nocancel", &["OMIT_CANCEL_STEP"]);
-    let path = dir.path().join("nocancel.fmu");
-    support::pack(
-        &path,
-        &support::xml(support::GUID, "fake"),
-        Some(&so),
-        "fake",
-        &[],
-    );
+    let path = support::fake_fmu_with(dir.path(), "nocancel", &["OMIT_CANCEL_STEP"]);
     let fmu = Fmu::load(&path).unwrap();
     assert_eq!(fmu.warnings().len(), 1, "{:?}", fmu.warnings());
     assert!(fmu.warnings()[0].contains("fmi2CancelStep"));

@@ -90,15 +90,7 @@ fn a_discarded_step_ends_the_run_only_when_the_fmu_says_it_terminated() {
 #[test]
 fn a_get_that_writes_fewer_values_than_asked_is_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
-    let so = support::compile(dir.path(), "short", &["SHORT_WRITE"]);
-    let path = dir.path().join("short.fmu");
-    support::pack(
-        &path,
-        &support::xml(support::GUID, "fake"),
-        Some(&so),
-        "fake",
-        &[],
-    );
+    let path = support::fake_fmu_with(dir.path(), "short", &["SHORT_WRITE"]);
     let fmu = Fmu::load(&path).unwrap();
     let mut s = fmu.slave("s", &InstanceOptions::default()).unwrap();
     s.setup_experiment(None, 0.0, Some(1.0)).unwrap();

@@ -102,7 +102,13 @@ pub fn pack(
 
 /// The good test FMU as `dir/<name>.fmu`.
 pub fn fake_fmu(dir: &Path, name: &str) -> PathBuf {
-    let so = compile(dir, &format!("{name}_bin"), &[]);
+    fake_fmu_with(dir, name, &[])
+}
+
+/// The test FMU compiled with `defines` (the misbehaviours of `fake_fmu.c`) as
+/// `dir/<name>.fmu`, with the good FMU's description.
+pub fn fake_fmu_with(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
+    let so = compile(dir, &format!("{name}_bin"), defines);
     let path = dir.join(format!("{name}.fmu"));
     pack(&path, &xml(GUID, "fake"), Some(&so), "fake", &[]);
     path
